@@ -1,0 +1,169 @@
+// 2D LIDAR scans (scan.hpp).
+#include "common.hpp"
+#include "rangefuse/scan.hpp"
+
+namespace rangefuse::bindings {
+namespace {
+
+using Scan = LaserScan<double>;
+
+// Owns a private float64 copy of the ranges; `view` points into it.
+struct PyLaserScan {
+  py::array_t<double> ranges;
+  Scan view;
+};
+
+py::array_t<double> copy_ranges(py::handle obj) {
+  const py::array array = as_float64_array(obj, "ranges");
+  if (array.ndim() != 1) throw py::value_error("ranges must be one-dimensional, got shape " + shape_text(array));
+  py::array_t<double> owned(array.shape(0));
+  owned.attr("__setitem__")(py::ellipsis(), array);
+  owned.attr("setflags")(py::arg("write") = false);
+  return owned;
+}
+
+PyLaserScan make_scan(py::handle ranges, py::handle angle_min, py::handle angle_increment, py::handle range_min,
+                      py::handle range_max) {
+  PyLaserScan scan{copy_ranges(ranges), {}};
+  scan.view = unwrap(Scan::create(scan.ranges.data(), static_cast<std::size_t>(scan.ranges.size()),
+                                  as_real(angle_min, "angle_min"), as_real(angle_increment, "angle_increment"),
+                                  as_real(range_min, "range_min"), as_real(range_max, "range_max")));
+  return scan;
+}
+
+PyLaserScan make_hokuyo(py::handle ranges, py::handle range_min, py::handle range_max) {
+  PyLaserScan scan{copy_ranges(ranges), {}};
+  const auto result = Scan::hokuyo_utm30lx(scan.ranges.data(), static_cast<std::size_t>(scan.ranges.size()),
+                                           as_real(range_min, "range_min"), as_real(range_max, "range_max"));
+  if (result.status == Status::invalid_beam_count) {
+    throw py::value_error("ranges must hold 1080 beams for the Hokuyo UTM-30LX layout, got " +
+                          std::to_string(scan.ranges.size()));
+  }
+  scan.view = unwrap(result);
+  return scan;
+}
+
+py::array_t<double> angles(const PyLaserScan& s) {
+  py::array_t<double> out(static_cast<py::ssize_t>(s.view.count));
+  double* o = out.mutable_data();
+  for (std::size_t i = 0; i < s.view.count; ++i) o[i] = s.view.angle(i);
+  return out;
+}
+
+py::tuple to_cartesian(const PyLaserScan& s) {
+  const auto n = static_cast<py::ssize_t>(s.view.count);
+  py::array_t<double> points({n, py::ssize_t{2}});
+  py::array_t<bool> valid(n);
+  double* p = points.mutable_data();
+  bool* v = valid.mutable_data();
+  {
+    py::gil_scoped_release release;
+    for (std::size_t i = 0; i < s.view.count; ++i) {
+      const Point2<double> xy = s.view.point(i);
+      p[2 * i] = xy.x, p[2 * i + 1] = xy.y;
+      v[i] = s.view.is_valid(i);
+    }
+  }
+  return py::make_tuple(points, valid);
+}
+
+py::object beam_indices(const PyLaserScan& s, py::handle angle) {
+  return map_elementwise<std::int64_t, 1, 1, false>({angle}, {"angle"}, [&s](const std::array<double, 1>& a) {
+    return std::array<std::int64_t, 1>{static_cast<std::int64_t>(s.view.beam_index(a[0]))};
+  });
+}
+
+py::object nearest(const PyLaserScan& s, py::handle lo, py::handle hi) {
+  bool inverted = false;
+  py::object result = map_elementwise<double, 2, 2, false>(
+      {lo, hi}, {"angle_lo", "angle_hi"}, [&s, &inverted](const std::array<double, 2>& a) {
+        if (a[0] > a[1]) inverted = true;
+        const SectorHit<double> hit = s.view.nearest_in_sector(a[0], a[1]);
+        return std::array<double, 2>{hit.range, hit.angle};
+      });
+  if (inverted) raise_if_failed(Status::inverted_sector);
+  return result;
+}
+
+}  // namespace
+
+void bind_scan(py::module_& m) {
+  py::class_<PyLaserScan>(m, "LaserScan", R"doc(A 2D LIDAR scan with the meaning of ROS sensor_msgs/LaserScan.
+
+Beam i points at angle_min + i * angle_increment (radians, counter-clockwise,
+0 = forward). A beam is valid when its range is finite and
+range_min <= r <= range_max; NaN, inf, negative and out-of-limit ranges are
+invalid beams, not errors. The ranges are copied.
+
+Parameters
+----------
+ranges : array_like, shape (N,)
+    Ranges (any unit).
+angle_min : float
+    Angle of beam 0 in radians.
+angle_increment : float
+    Angle between beams in radians, > 0.
+range_min, range_max : float
+    Valid range limits, 0 <= range_min < range_max (range_max may be inf).
+)doc")
+      .def(py::init(&make_scan), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
+           py::arg("range_min") = 0.0, py::arg("range_max") = std::numeric_limits<double>::infinity())
+      .def_static("hokuyo_utm30lx", &make_hokuyo, py::arg("ranges"), py::arg("range_min") = 0.0,
+                  py::arg("range_max") = std::numeric_limits<double>::infinity(),
+                  R"doc(The Hokuyo UTM-30LX layout of the Trajectories paper (eq. 9).
+
+1080 beams of 0.25 deg over 270 deg: alpha(value) = (-135 + value/1080 * 270) deg
+for value = 1..1080, so beam i sits at -134.75 + 0.25 i degrees and beam 539
+(value 540) points forward. The datasheet range is 0.1-30 m; pass range_min and
+range_max in the ranges' unit to apply it.
+
+Parameters
+----------
+ranges : array_like, shape (1080,)
+range_min, range_max : float
+)doc")
+      .def_property_readonly("ranges", [](const PyLaserScan& s) { return s.ranges; }, "The ranges (read-only copy).")
+      .def_property_readonly("angle_min", [](const PyLaserScan& s) { return s.view.angle_min; }, "Radians.")
+      .def_property_readonly("angle_max", [](const PyLaserScan& s) { return s.view.angle_max(); },
+                             "Angle of the last beam in radians.")
+      .def_property_readonly("angle_increment", [](const PyLaserScan& s) { return s.view.angle_increment; },
+                             "Radians.")
+      .def_property_readonly("range_min", [](const PyLaserScan& s) { return s.view.range_min; })
+      .def_property_readonly("range_max", [](const PyLaserScan& s) { return s.view.range_max; })
+      .def("__len__", [](const PyLaserScan& s) { return s.view.count; })
+      .def("angles", &angles, "Beam angles in radians, shape (N,).")
+      .def("to_cartesian", &to_cartesian,
+           R"doc(Beam end points in the scan frame and the validity mask.
+
+Returns
+-------
+points : ndarray, shape (N, 2)
+    x = r cos(angle), y = r sin(angle); NaN rows for invalid beams.
+valid : ndarray of bool, shape (N,)
+)doc")
+      .def("beam_index", &beam_indices, py::arg("angle"),
+           "Index of the beam nearest to `angle` (radians); -1 outside the scan or for NaN.")
+      .def("nearest_in_sector", &nearest, py::arg("angle_lo"), py::arg("angle_hi"),
+           R"doc(Minimum valid range over the beams whose angle is in [angle_lo, angle_hi].
+
+Broadcasts over arrays of sectors. Ties keep the lower angle.
+
+Returns
+-------
+(range, angle) : NaN for both where the sector holds no valid beam.
+)doc")
+      .def("__repr__", [](const PyLaserScan& s) {
+        return std::string(py::str("LaserScan(<{} beams>, angle_min={!r}, angle_increment={!r}, range_min={!r}, "
+                                   "range_max={!r})")
+                               .format(s.view.count, s.view.angle_min, s.view.angle_increment, s.view.range_min,
+                                       s.view.range_max));
+      })
+      .def(py::pickle(
+          [](const PyLaserScan& s) {
+            return py::make_tuple(s.ranges, s.view.angle_min, s.view.angle_increment, s.view.range_min,
+                                  s.view.range_max);
+          },
+          [](const py::tuple& t) { return make_scan(t[0], t[1], t[2], t[3], t[4]); }));
+}
+
+}  // namespace rangefuse::bindings

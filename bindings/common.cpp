@@ -1,0 +1,54 @@
+#include "common.hpp"
+
+namespace rangefuse::bindings {
+
+std::string shape_text(const py::array& array) { return py::str(array.attr("shape")); }
+
+Rows::Rows(py::handle obj, const char* name, py::ssize_t columns, const char* layout) {
+  keep_ = as_float64_array(obj, name);
+  const bool matrix = keep_.ndim() == 2 && keep_.shape(1) == columns;
+  const bool vector = keep_.ndim() == 1 && keep_.shape(0) == columns;
+  if (!matrix && !vector) {
+    throw py::value_error(std::string(name) + " must have shape (N, " + std::to_string(columns) + ") or (" +
+                          std::to_string(columns) + ",), one row " + layout + " each; got shape " +
+                          shape_text(keep_));
+  }
+  single_ = vector;
+  data_ = static_cast<const char*>(keep_.data());
+  count_ = matrix ? keep_.shape(0) : 1;
+  row_stride_ = matrix ? keep_.strides(0) : 0;
+  column_stride_ = matrix ? keep_.strides(1) : keep_.strides(0);
+}
+
+py::ssize_t Broadcast::size() const {
+  py::ssize_t total = 1;
+  for (const py::ssize_t extent : shape) total *= extent;
+  return total;
+}
+
+Broadcast broadcast(const py::handle* inputs, const char* const* names, std::size_t count) {
+  Broadcast b;
+  b.all_scalars = true;
+  py::list arrays, shapes;
+  for (std::size_t k = 0; k < count; ++k) {
+    py::array array = as_float64_array(inputs[k], names[k]);
+    b.all_scalars = b.all_scalars && array.ndim() == 0;
+    shapes.append(array.attr("shape"));
+    arrays.append(std::move(array));
+  }
+  py::object shape;
+  try {
+    shape = numpy().attr("broadcast_shapes")(*shapes);
+  } catch (py::error_already_set&) {
+    std::string message;
+    for (std::size_t k = 0; k < count; ++k) {
+      message += std::string(k ? " and " : "") + names[k] + " with shape " + std::string(py::str(shapes[k]));
+    }
+    throw py::value_error(message + " cannot be broadcast together; give arrays of one shape or scalars");
+  }
+  for (py::handle extent : shape) b.shape.push_back(extent.cast<py::ssize_t>());
+  for (py::handle array : arrays) b.views.push_back(numpy().attr("broadcast_to")(array, shape));
+  return b;
+}
+
+}  // namespace rangefuse::bindings

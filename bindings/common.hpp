@@ -1,0 +1,217 @@
+// Argument conversion and broadcasting shared by every bind_<area>.cpp.
+// Arrays come in with their own strides (no copy unless the dtype must change);
+// scalars and arrays broadcast as in numpy; loops run with the GIL released.
+#pragma once
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "rangefuse/box.hpp"
+#include "rangefuse/status.hpp"
+
+namespace py = pybind11;
+
+namespace rangefuse::bindings {
+
+inline void raise_if_failed(Status status) {
+  if (status != Status::ok) throw py::value_error(status_message(status));
+}
+
+template <class V>
+V unwrap(const Result<V>& result) {
+  raise_if_failed(result.status);
+  return result.value;
+}
+
+inline py::module_ numpy() { return py::module_::import("numpy"); }
+
+inline std::string describe(py::handle obj) {
+  std::string text = py::str(py::repr(obj));
+  if (text.size() > 60) text = text.substr(0, 57) + "...";
+  return std::string(py::str(py::type::handle_of(obj).attr("__name__"))) + " " + text;
+}
+
+// obj as a float64 ndarray of any strides; TypeError naming `name` unless it
+// holds real numbers (bool, int, uint, float).
+inline py::array as_float64_array(py::handle obj, const char* name) {
+  py::object converted;
+  try {
+    converted = numpy().attr("asarray")(obj);
+  } catch (py::error_already_set&) {
+    throw py::type_error(std::string(name) + " must be a real number or an array of real numbers, got " +
+                         describe(obj));
+  }
+  const char kind = py::cast<py::array>(converted).dtype().kind();
+  if (kind != 'b' && kind != 'i' && kind != 'u' && kind != 'f') {
+    throw py::type_error(std::string(name) + " must be a real number or an array of real numbers, got " +
+                         describe(obj));
+  }
+  auto array = py::cast<py::array>(converted);
+  if (kind == 'f' && array.itemsize() == sizeof(double)) return array;
+  return py::cast<py::array>(array.attr("astype")(numpy().attr("float64")));
+}
+
+inline double as_real(py::handle obj, const char* name) {
+  const py::array array = as_float64_array(obj, name);
+  if (array.size() != 1 || array.ndim() > 1) {
+    throw py::type_error(std::string(name) + " must be a single real number, got an array of shape " +
+                         std::string(py::str(array.attr("shape"))));
+  }
+  return *static_cast<const double*>(array.data());
+}
+
+// None (or NaN) means "not given"; the core reads it as NaN.
+inline double as_optional_real(py::handle obj, const char* name) {
+  return obj.is_none() ? nan_v<double> : as_real(obj, name);
+}
+
+inline py::object none_if_nan(double value) { return std::isnan(value) ? py::object(py::none()) : py::float_(value); }
+
+std::string shape_text(const py::array& array);
+
+// A (N, columns) or (columns,) float64 array read through its strides.
+class Rows {
+ public:
+  Rows(py::handle obj, const char* name, py::ssize_t columns, const char* layout);
+
+  py::ssize_t size() const { return count_; }
+  bool single() const { return single_; }
+  double at(py::ssize_t row, py::ssize_t column) const {
+    return *reinterpret_cast<const double*>(data_ + row * row_stride_ + column * column_stride_);
+  }
+  Box<double> box(py::ssize_t row) const { return {at(row, 0), at(row, 1), at(row, 2), at(row, 3)}; }
+
+  // Output of `width` values per row, shaped like the input's leading axis.
+  template <class V>
+  py::array_t<V> make_output(py::ssize_t width) const {
+    if (single_) return width == 0 ? py::array_t<V>(std::vector<py::ssize_t>{}) : py::array_t<V>({width});
+    if (width == 0) return py::array_t<V>({count_});
+    return py::array_t<V>({count_, width});
+  }
+
+ private:
+  py::array keep_;
+  const char* data_;
+  py::ssize_t count_, row_stride_, column_stride_;
+  bool single_;
+};
+
+inline Rows as_boxes(py::handle obj, const char* name) { return Rows(obj, name, 4, "[x1, y1, x2, y2]"); }
+
+// Scalar per box; a (4,) box gives a Python float.
+template <class F>
+py::object map_boxes_to_values(const Rows& boxes, F&& f) {
+  auto out = boxes.make_output<double>(0);
+  double* o = out.mutable_data();
+  {
+    py::gil_scoped_release release;
+    for (py::ssize_t i = 0; i < boxes.size(); ++i) o[i] = f(boxes.box(i));
+  }
+  if (boxes.single()) return py::float_(o[0]);
+  return std::move(out);
+}
+
+// Box per box, (N, 4) -> (N, 4).
+template <class F>
+py::array_t<double> map_boxes_to_boxes(const Rows& boxes, F&& f) {
+  auto out = boxes.make_output<double>(4);
+  double* o = out.mutable_data();
+  py::gil_scoped_release release;
+  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+    const Box<double> b = f(boxes.box(i));
+    o[4 * i] = b.x1, o[4 * i + 1] = b.y1, o[4 * i + 2] = b.x2, o[4 * i + 3] = b.y2;
+  }
+  return out;
+}
+
+// Inputs broadcast against each other, as numpy ufuncs do.
+struct Broadcast {
+  std::vector<py::ssize_t> shape;
+  std::vector<py::array> views;  // each of `shape`, any strides (0 where broadcast)
+  bool all_scalars;
+  py::ssize_t size() const;
+};
+
+Broadcast broadcast(const py::handle* inputs, const char* const* names, std::size_t count);
+
+// Calls visit(offsets) for every element in C order, where offsets[k] is the
+// byte offset of the element in views[k].
+template <std::size_t N, class Visit>
+void for_each_element(const Broadcast& b, Visit&& visit) {
+  const std::size_t ndim = b.shape.size();
+  std::array<const char*, N> base{};
+  std::array<std::vector<py::ssize_t>, N> strides;
+  for (std::size_t k = 0; k < N; ++k) {
+    base[k] = static_cast<const char*>(b.views[k].data());
+    strides[k].assign(b.views[k].strides(), b.views[k].strides() + ndim);
+  }
+  std::vector<py::ssize_t> index(ndim, 0);
+  std::array<const char*, N> ptr = base;
+  const py::ssize_t total = b.size();
+  for (py::ssize_t flat = 0; flat < total; ++flat) {
+    visit(ptr);
+    for (std::size_t axis = ndim; axis-- > 0;) {  // odometer step, last axis fastest
+      for (std::size_t k = 0; k < N; ++k) ptr[k] += strides[k][axis];
+      if (++index[axis] < b.shape[axis]) break;
+      for (std::size_t k = 0; k < N; ++k) ptr[k] -= strides[k][axis] * b.shape[axis];
+      index[axis] = 0;
+    }
+  }
+}
+
+// Applies f(const std::array<double, NIn>&) -> std::array<Out, NOut> over the
+// broadcast inputs. Separate outputs come back as a tuple (one array each, or
+// Python scalars when every input was a scalar); packed outputs as one array of
+// shape (..., NOut).
+template <class Out, std::size_t NIn, std::size_t NOut, bool Packed, class F>
+py::object map_elementwise(const std::array<py::handle, NIn>& inputs, const std::array<const char*, NIn>& names,
+                           F&& f) {
+  const Broadcast b = broadcast(inputs.data(), names.data(), NIn);
+  std::vector<py::ssize_t> out_shape = b.shape;
+  if (Packed) out_shape.push_back(static_cast<py::ssize_t>(NOut));
+  std::array<py::array_t<Out>, Packed ? 1 : NOut> outs;
+  for (auto& out : outs) out = py::array_t<Out>(Packed ? out_shape : b.shape);
+  std::array<Out*, Packed ? 1 : NOut> write{};
+  for (std::size_t k = 0; k < outs.size(); ++k) write[k] = outs[k].mutable_data();
+  {
+    py::gil_scoped_release release;
+    for_each_element<NIn>(b, [&](const std::array<const char*, NIn>& ptr) {
+      std::array<double, NIn> in{};
+      for (std::size_t k = 0; k < NIn; ++k) in[k] = *reinterpret_cast<const double*>(ptr[k]);
+      const std::array<Out, NOut> result = f(in);
+      for (std::size_t k = 0; k < NOut; ++k) *(Packed ? write[0]++ : write[k]++) = result[k];
+    });
+  }
+  if (Packed) return std::move(outs[0]);
+  auto scalar_or_array = [&](std::size_t k) -> py::object {
+    if (b.all_scalars) return py::cast(outs[k].data()[0]);
+    return std::move(outs[k]);
+  };
+  if (NOut == 1) return scalar_or_array(0);
+  py::tuple result(NOut);
+  for (std::size_t k = 0; k < NOut; ++k) result[k] = scalar_or_array(k);
+  return result;
+}
+
+// The common case: NIn real inputs, one float64 output.
+template <std::size_t NIn, class F>
+py::object map_values(const std::array<py::handle, NIn>& inputs, const std::array<const char*, NIn>& names,
+                      F&& f) {
+  return map_elementwise<double, NIn, 1, false>(
+      inputs, names, [&](const std::array<double, NIn>& in) { return std::array<double, 1>{f(in)}; });
+}
+
+void bind_box(py::module_& m);
+void bind_camera(py::module_& m);
+void bind_ranging(py::module_& m);
+void bind_polar(py::module_& m);
+void bind_scan(py::module_& m);
+
+}  // namespace rangefuse::bindings

@@ -1,0 +1,13 @@
+// rangefuse._core: the compiled half of the rangefuse package.
+#include "common.hpp"
+#include "rangefuse/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar and LIDAR scans.";
+  m.attr("__version__") = RANGEFUSE_VERSION_STRING;
+  rangefuse::bindings::bind_box(m);
+  rangefuse::bindings::bind_camera(m);
+  rangefuse::bindings::bind_ranging(m);
+  rangefuse::bindings::bind_polar(m);
+  rangefuse::bindings::bind_scan(m);
+}

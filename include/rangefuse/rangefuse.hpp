@@ -1,0 +1,19 @@
+// rangefuse: boxes, depth and scans in; range, bearing and ground positions out.
+//
+// Configuration macros (define before including any rangefuse header):
+//   RANGEFUSE_NO_DEBUG        compile out RANGEFUSE_ASSERT precondition checks
+//                             (NDEBUG does the same).
+//   RANGEFUSE_ASSERT(cond)    replace the precondition check (default: assert).
+//
+// Every header here is header-only C++17 in namespace rangefuse, templated on
+// the scalar type, and free of exceptions, RTTI, heap use and iostream, so it
+// builds for microcontrollers with -fno-exceptions -fno-rtti.
+#pragma once
+
+#include "rangefuse/box.hpp"
+#include "rangefuse/camera.hpp"
+#include "rangefuse/polar.hpp"
+#include "rangefuse/ranging.hpp"
+#include "rangefuse/scan.hpp"
+#include "rangefuse/status.hpp"
+#include "rangefuse/version.hpp"
