@@ -1,0 +1,6 @@
+add_executable(locate_people locate_people.cpp)
+target_link_libraries(locate_people PRIVATE rangefuse::rangefuse)
+target_compile_options(locate_people PRIVATE -fno-exceptions -fno-rtti $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
+if(RANGEFUSE_BUILD_TESTS)
+  add_test(NAME example_locate_people COMMAND locate_people)
+endif()

@@ -1,0 +1,27 @@
+# cmake -DARM_CXX=... -DARM_NM=... -DSOURCE=... -DINCLUDE_DIR=... -DOUTPUT=... -P check_firmware.cmake
+set(flags -std=c++17 -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -fno-exceptions -fno-rtti -Os
+          -Wall -Wextra -Wpedantic -Werror -Wdouble-promotion)
+if(ALLOW_EXCEPTIONS)
+  list(REMOVE_ITEM flags -fno-exceptions)
+endif()
+execute_process(COMMAND ${ARM_CXX} ${flags} -I${INCLUDE_DIR} -c ${SOURCE} -o ${OUTPUT} RESULT_VARIABLE rc
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "Cortex-M4 compile failed:\n${err}")
+endif()
+execute_process(COMMAND ${ARM_NM} -C ${OUTPUT} OUTPUT_VARIABLE symbols RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "arm-none-eabi-nm failed on ${OUTPUT}")
+endif()
+# Heap, exceptions, RTTI and stdio have no place in the core.
+set(forbidden "malloc|calloc|realloc|free|operator new|operator delete|__cxa_throw|__cxa_allocate_exception|typeinfo|printf|puts|std::cout")
+string(REGEX MATCHALL "[^\n]*(${forbidden})[^\n]*" hits "${symbols}")
+if(hits)
+  message(FATAL_ERROR "forbidden symbols in the Cortex-M4 object:\n${hits}")
+endif()
+string(REGEX MATCHALL " [TW] [^\n]*" defined "${symbols}")
+list(LENGTH defined count)
+if(count LESS 20)
+  message(FATAL_ERROR "only ${count} functions were instantiated; the check compiled too little:\n${symbols}")
+endif()
+message(STATUS "Cortex-M4 object clean: ${count} instantiated functions, no heap, exception or RTTI symbols")

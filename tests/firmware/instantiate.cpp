@@ -1,0 +1,52 @@
+// Instantiates every template of the dependency-free core with float, the
+// scalar of a Cortex-M4F, so that the cross-compile sees all of their code.
+// Also built on the host with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti.
+#include "rangefuse/rangefuse.hpp"
+
+namespace rangefuse {
+
+template struct Box<float>;
+template struct FovCamera<float>;
+template struct PinholeCamera<float>;
+template struct InversePixelProjection<float>;
+template struct LaserScan<float>;
+
+template PixelRange pixel_range<float>(const Box<float>&, std::ptrdiff_t, std::ptrdiff_t) noexcept;
+template Box<float> xywh_to_xyxy<float>(float, float, float, float) noexcept;
+template Box<float> cxcywh_to_xyxy<float>(float, float, float, float) noexcept;
+template Status check_image_size<float>(float, float) noexcept;
+template Box<float> normalized_to_pixels<float>(const Box<float>&, float, float) noexcept;
+template Box<float> scale_box<float>(const Box<float>&, float, float, float, float) noexcept;
+template Box<float> clip_box<float>(const Box<float>&, float, float) noexcept;
+template Status check_shrink_factor<float>(float) noexcept;
+template Box<float> shrink_box<float>(const Box<float>&, float) noexcept;
+template float iou<float>(const Box<float>&, const Box<float>&) noexcept;
+template Status check_fov<float>(float, Status) noexcept;
+template float vfov_from_aspect<float>(float, float, float) noexcept;
+template float focal_from_reference<float>(float, float, float) noexcept;
+template float distance_from_size<float>(float, float, float) noexcept;
+template Status check_stereo<float>(float, float) noexcept;
+template float depth_from_disparity<float>(float, float, float) noexcept;
+template Status check_depth_range<float>(float, float) noexcept;
+template float disp_to_depth<float>(float, float, float) noexcept;
+template Point2<float> polar_to_cartesian<float>(float, float) noexcept;
+template Polar<float> cartesian_to_polar<float>(float, float) noexcept;
+template Point2<float> bev_from_camera<float>(float, float) noexcept;
+
+}  // namespace rangefuse
+
+// A firmware-style frame step: fixed storage, statuses instead of exceptions.
+extern "C" float rangefuse_firmware_frame(const float* ranges, unsigned count, float box_x1, float box_y1,
+                                          float box_x2, float box_y2) {
+  using namespace rangefuse;
+  const auto camera = PinholeCamera<float>::from_fov(640.0f, 480.0f, deg_to_rad(60.0f));
+  const auto scan = LaserScan<float>::hokuyo_utm30lx(ranges, count);
+  if (!camera.ok() || !scan.ok()) return nan_v<float>;
+  const Box<float> box{box_x1, box_y1, box_x2, box_y2};
+  const float bearing = camera.value.box_bearing(box);
+  // Camera bearing is positive right; scan angles are counter-clockwise.
+  const SectorHit<float> hit =
+      scan.value.nearest_in_sector(-camera.value.bearing(box.x2), -camera.value.bearing(box.x1));
+  const Point2<float> ground = bev_from_camera(hit.range, bearing);
+  return ground.x + ground.y;
+}
