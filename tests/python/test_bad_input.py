@@ -1,0 +1,176 @@
+"""Bad arguments raise ValueError/TypeError naming the argument; bad values give NaN."""
+
+import numpy as np
+import pytest
+
+import rangefuse as rf
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("hfov", [0.0, -30.0, 180.0, 200.0, NAN, INF])
+def test_bad_fov(hfov):
+    for make in (rf.FovCamera, rf.PinholeCamera.from_fov):
+        with pytest.raises(ValueError, match="hfov_deg"):
+            make(640, 480, hfov)
+
+
+@pytest.mark.parametrize("vfov", [0.0, -1.0, 180.0, INF])
+def test_bad_vfov(vfov):
+    with pytest.raises(ValueError, match="vfov_deg"):
+        rf.FovCamera(640, 480, 60, vfov)
+
+
+@pytest.mark.parametrize("size", [0.0, -640.0, NAN, INF])
+def test_bad_image_size(size):
+    with pytest.raises(ValueError, match="width"):
+        rf.FovCamera(size, 480, 60)
+    with pytest.raises(ValueError, match="height"):
+        rf.PinholeCamera.from_fov(640, size, 60)
+    with pytest.raises(ValueError, match="width"):
+        rf.clip_boxes([0, 0, 1, 1], size, 10)
+
+
+@pytest.mark.parametrize("focal", [0.0, -500.0, NAN, INF])
+def test_bad_focal_length(focal):
+    with pytest.raises(ValueError, match="fx"):
+        rf.PinholeCamera(focal, 500, 320, 240)
+    with pytest.raises(ValueError, match="fy"):
+        rf.PinholeCamera(500, focal, 320, 240)
+    with pytest.raises(ValueError, match="focal_px"):
+        rf.depth_from_disparity([1.0], focal, 0.1)
+    with pytest.raises(ValueError, match="fx"):
+        rf.PinholeCamera.from_matrix([[focal, 0, 1], [0, 1, 1], [0, 0, 1]])
+
+
+def test_bad_matrices():
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_opencv(np.eye(4))
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_matrix([[500, 2, 320], [0, 500, 240], [0, 0, 1]])  # skew
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_matrix([500, 0, 320])
+
+
+def test_bad_principal_point():
+    with pytest.raises(ValueError, match="cx"):
+        rf.PinholeCamera(500, 500, NAN, 240)
+
+
+def test_unknown_image_size_for_fov():
+    camera = rf.PinholeCamera(500, 500, 320, 240)
+    assert camera.width is None
+    with pytest.raises(ValueError, match="width="):
+        _ = camera.hfov
+
+
+@pytest.mark.parametrize("shape", [(3,), (5,), (2, 3), (2, 5), (2, 2, 4), ()])
+def test_boxes_of_the_wrong_shape(shape):
+    boxes = np.zeros(shape)
+    with pytest.raises(ValueError, match=r"boxes must have shape \(N, 4\)"):
+        rf.shrink_boxes(boxes, 0.5)
+    with pytest.raises(ValueError, match="boxes"):
+        rf.InversePixelProjection().diagonal(boxes)
+    with pytest.raises(ValueError, match="boxes"):
+        rf.FovCamera(640, 480, 60).box_bearing(boxes)
+
+
+def test_nan_and_inverted_boxes_give_nan_not_errors():
+    boxes = [[NAN, 0, 10, 10], [10, 10, 0, 0], [0, 0, INF, 10]]
+    assert np.isnan(rf.InversePixelProjection().forward(boxes)).all()
+    assert np.isnan(rf.shrink_boxes(boxes, 0.5)).all()
+    assert np.isnan(rf.iou(boxes, [0, 0, 10, 10])).all()
+
+
+@pytest.mark.parametrize("factor", [0.0, -0.5, NAN, INF])
+def test_bad_shrink_factor(factor):
+    with pytest.raises(ValueError, match="factor"):
+        rf.shrink_boxes([0, 0, 10, 10], factor)
+
+
+def test_bad_sizes_for_scale_boxes():
+    with pytest.raises(ValueError, match="from_size"):
+        rf.scale_boxes([0, 0, 1, 1], (0, 10), (5, 5))
+    with pytest.raises(ValueError, match="to_size"):
+        rf.scale_boxes([0, 0, 1, 1], (10, 10), (5, -5))
+    with pytest.raises(ValueError, match="from_size"):
+        rf.scale_boxes([0, 0, 1, 1], (10, 10, 3), (5, 5))
+
+
+def test_bad_ipp_constants():
+    with pytest.raises(ValueError, match="k2"):
+        rf.InversePixelProjection(800, 0, 1300)
+    with pytest.raises(ValueError, match="k3"):
+        rf.InversePixelProjection(800, 7500, -1)
+    with pytest.raises(ValueError, match="k1"):
+        rf.InversePixelProjection(NAN, 7500, 1300)
+
+
+def test_bad_depth_ranges():
+    with pytest.raises(ValueError, match="baseline"):
+        rf.depth_from_disparity(1.0, 700.0, 0.0)
+    with pytest.raises(ValueError, match="min_depth"):
+        rf.disp_to_depth(0.5, min_depth=0.0)
+    with pytest.raises(ValueError, match="min_depth must be smaller"):
+        rf.disp_to_depth(0.5, min_depth=10.0, max_depth=1.0)
+
+
+@pytest.mark.parametrize("increment", [0.0, -0.01, NAN, INF])
+def test_bad_scan_increment(increment):
+    with pytest.raises(ValueError, match="angle_increment"):
+        rf.LaserScan([1.0, 2.0], 0.0, increment)
+
+
+def test_bad_scan_limits_and_shapes():
+    with pytest.raises(ValueError, match="range_min must be smaller"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_min=5.0, range_max=1.0)
+    with pytest.raises(ValueError, match="range_min"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_min=-1.0)
+    with pytest.raises(ValueError, match="range_max"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_max=NAN)
+    with pytest.raises(ValueError, match="ranges must be one-dimensional"):
+        rf.LaserScan(np.ones((2, 3)), 0.0, 0.1)
+    with pytest.raises(ValueError, match="1080"):
+        rf.LaserScan.hokuyo_utm30lx(np.ones(1000))
+    scan = rf.LaserScan([1.0, 2.0, 3.0], 0.0, 0.1)
+    with pytest.raises(ValueError, match="angle_lo"):
+        scan.nearest_in_sector(0.2, 0.1)
+
+
+def test_nan_inf_negative_scan_ranges_are_invalid_beams():
+    scan = rf.LaserScan([NAN, INF, -INF, -1.0, 2.0], 0.0, 0.1)
+    points, valid = scan.to_cartesian()
+    np.testing.assert_array_equal(valid, [False, False, False, False, True])
+    assert np.isfinite(points[4]).all() and np.isnan(points[:4]).all()
+
+
+@pytest.mark.parametrize("bad", ["abc", b"12", None, [1, "a"], {"a": 1}, 1 + 2j, [[1, 2], [3]]])
+def test_non_numbers_raise_type_error_naming_the_argument(bad):
+    with pytest.raises(TypeError, match="hfov_deg"):
+        rf.FovCamera(640, 480, bad)
+    with pytest.raises(TypeError, match="u must be a real number"):
+        rf.PinholeCamera(500, 500, 320, 240).bearing(bad)
+    with pytest.raises(TypeError, match="boxes"):
+        rf.shrink_boxes(bad, 0.5)
+    with pytest.raises(TypeError, match="ranges"):
+        rf.LaserScan(bad, 0.0, 0.1)
+
+
+def test_arrays_where_scalars_belong():
+    with pytest.raises(TypeError, match="width must be a single real number"):
+        rf.FovCamera([640, 320], 480, 60)
+
+
+def test_mismatched_shapes_raise_value_error():
+    with pytest.raises(ValueError, match="r with shape .* and angle with shape .* cannot be broadcast"):
+        rf.polar_to_cartesian(np.ones(3), np.ones(4))
+    with pytest.raises(ValueError, match="cannot be broadcast"):
+        rf.PinholeCamera(500, 500, 320, 240).deproject(np.ones(3), np.ones(2), 1.0)
+
+
+def test_empty_inputs():
+    camera = rf.FovCamera(640, 480, 60)
+    assert camera.bearing(np.array([])).shape == (0,)
+    assert camera.box_bearing(np.empty((0, 4))).shape == (0,)
+    assert rf.iou(np.empty((0, 4)), np.empty((3, 4))).shape == (0, 3)
+    assert rf.PinholeCamera(1, 1, 0, 0).project(np.empty((0, 3))).shape == (0, 2)

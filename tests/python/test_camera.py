@@ -1,0 +1,144 @@
+"""Cameras against closed forms, ROS image_geometry's formulas and each other."""
+
+import math
+import pickle
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rangefuse as rf
+
+RNG = np.random.default_rng(20261212)
+
+
+def ros_pixel_to_ray(k, u_ros, v_ros):
+    """image_geometry.PinholeCameraModel.projectPixelTo3dRay (ROS, integer pixel centres)."""
+    x = (u_ros - k[0, 2]) / k[0, 0]
+    y = (v_ros - k[1, 2]) / k[1, 1]
+    norm = np.sqrt(x * x + y * y + 1)
+    return np.stack([x / norm, y / norm, 1 / norm], axis=-1)
+
+
+def ros_project(k, points):
+    """image_geometry.PinholeCameraModel.project3dToPixel with P = [K | 0]."""
+    return np.column_stack(
+        [k[0, 0] * points[:, 0] / points[:, 2] + k[0, 2], k[1, 1] * points[:, 1] / points[:, 2] + k[1, 2]]
+    )
+
+
+def random_k():
+    fx, fy = RNG.uniform(300, 2000, 2)
+    cx, cy = RNG.uniform(200, 900, 2)
+    return np.array([[fx, 0, cx], [0, fy, cy], [0, 0, 1]])
+
+
+@pytest.mark.parametrize("trial", range(5))
+def test_from_opencv_matches_ros_image_geometry(trial):
+    k = random_k()
+    camera = rf.PinholeCamera.from_opencv(k)
+    u_ros, v_ros = RNG.uniform(-100, 1500, (2, 200))
+    # ROS pixel u sits at rangefuse u + 0.5 (API.md: OpenCV pixel centres are integers).
+    np.testing.assert_allclose(camera.ray(u_ros + 0.5, v_ros + 0.5), ros_pixel_to_ray(k, u_ros, v_ros), rtol=1e-12)
+    points = np.column_stack([RNG.uniform(-5, 5, (200, 2)), RNG.uniform(0.5, 30, 200)])
+    np.testing.assert_allclose(camera.project(points) - 0.5, ros_project(k, points), rtol=1e-12)
+
+
+def test_from_opencv_is_the_half_pixel_shift_of_from_matrix():
+    k = random_k()
+    a = rf.PinholeCamera.from_opencv(k, width=1280, height=720)
+    b = rf.PinholeCamera.from_matrix(k, width=1280, height=720)
+    assert a.cx == b.cx + 0.5 and a.cy == b.cy + 0.5
+    assert (a.fx, a.fy) == (b.fx, b.fy)
+    np.testing.assert_array_equal(b.K, k)
+
+
+def test_ray_z1_and_unit_forms():
+    camera = rf.PinholeCamera(600, 610, 320, 240)
+    u, v = RNG.uniform(0, 640, 50), RNG.uniform(0, 480, 50)
+    z1 = camera.ray(u, v, normalize=False)
+    np.testing.assert_array_equal(z1[:, 2], 1.0)
+    np.testing.assert_allclose(z1[:, 0], (u - 320) / 600, rtol=1e-15)
+    unit = camera.ray(u, v)
+    np.testing.assert_allclose(np.linalg.norm(unit, axis=1), 1.0, rtol=1e-15)
+    np.testing.assert_allclose(unit, z1 / np.linalg.norm(z1, axis=1, keepdims=True), rtol=1e-15)
+
+
+def test_project_deproject_round_trip_and_invalid_depth():
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+    u, v = RNG.uniform(0, 1280, 100), RNG.uniform(0, 720, 100)
+    depth = RNG.uniform(0.1, 50, 100)
+    points = camera.deproject(u, v, depth)
+    np.testing.assert_array_equal(points[:, 2], depth)  # z-depth, not range
+    np.testing.assert_allclose(camera.project(points), np.column_stack([u, v]), rtol=1e-12)
+    bad = camera.deproject([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], [0.0, -1.0, np.nan])
+    assert np.isnan(bad).all()
+    assert np.isnan(camera.project([[1.0, 1.0, 0.0], [1.0, 1.0, -3.0], [np.nan, 0, 1]])).all()
+
+
+def test_pinhole_bearing_is_atan_and_positive_right():
+    camera = rf.PinholeCamera(800, 800, 640.5, 360)
+    u = RNG.uniform(0, 1280, 100)
+    np.testing.assert_allclose(camera.bearing(u), np.arctan((u - 640.5) / 800), rtol=1e-14)
+    assert camera.bearing(1000) > 0 and camera.bearing(100) < 0
+    assert camera.elevation(700) > 0  # positive down
+    boxes = np.column_stack([u - 10, np.zeros(100), u + 10, np.full(100, 50.0)])
+    np.testing.assert_allclose(camera.box_bearing(boxes), np.arctan((u - 640.5) / 800), rtol=1e-12)
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    width=st.floats(16, 8000),
+    aspect=st.floats(0.2, 2.0),
+    hfov_deg=st.floats(1.0, 179.0),
+)
+def test_fov_and_pinhole_agree_at_centre_and_edges(width, aspect, hfov_deg):
+    height = width * aspect
+    fov = rf.FovCamera(width, height, hfov_deg)
+    pin = rf.PinholeCamera.from_fov(width, height, hfov_deg)
+    u = np.array([0.0, width / 2, width])
+    np.testing.assert_allclose(pin.bearing(u), fov.bearing(u), rtol=1e-12, atol=1e-15)
+    assert pin.hfov == pytest.approx(math.radians(hfov_deg), rel=1e-12)
+    assert pin.vfov == pytest.approx(fov.vfov, rel=1e-12)
+    v = np.array([0.0, height / 2, height])
+    np.testing.assert_allclose(pin.elevation(v), fov.elevation(v), rtol=1e-12, atol=1e-15)
+
+
+def test_fov_camera_is_linear_in_between():
+    fov = rf.FovCamera(1000, 500, 90)
+    u = RNG.uniform(0, 1000, 100)
+    np.testing.assert_allclose(fov.bearing(u), math.radians(45) * (u - 500) / 500, rtol=1e-14)
+    pin = rf.PinholeCamera.from_fov(1000, 500, 90)
+    assert abs(pin.bearing(750) - fov.bearing(750)) > 0.01  # the models differ off centre and edges
+
+
+def test_from_fov_with_vfov_sets_fy():
+    pin = rf.PinholeCamera.from_fov(1280, 720, 70, vfov_deg=50)
+    assert pin.fy == pytest.approx(360 / math.tan(math.radians(25)), rel=1e-14)
+    assert pin.vfov == pytest.approx(math.radians(50), rel=1e-12)
+
+
+def test_hfov_of_off_centre_principal_point():
+    pin = rf.PinholeCamera(500, 500, 200, 240, width=640, height=480)
+    assert pin.hfov == pytest.approx(math.atan(200 / 500) + math.atan(440 / 500), rel=1e-14)
+
+
+def test_cameras_pickle_and_repr():
+    for camera in (rf.FovCamera(640, 480, 60), rf.PinholeCamera.from_fov(640, 480, 60)):
+        clone = pickle.loads(pickle.dumps(camera))
+        assert clone.bearing(100.0) == camera.bearing(100.0)
+        assert type(camera).__name__ in repr(camera)
+
+
+def test_strided_and_integer_inputs_are_read_without_surprises():
+    camera = rf.PinholeCamera(700, 700, 320, 240)
+    grid = np.arange(0, 640 * 3, dtype=np.float64).reshape(3, 640)
+    strided = grid[:, ::7]  # non-contiguous
+    np.testing.assert_allclose(camera.bearing(strided), np.arctan((strided - 320) / 700), rtol=1e-14)
+    ints = np.arange(0, 640, dtype=np.int32)
+    np.testing.assert_allclose(camera.bearing(ints), np.arctan((ints - 320) / 700), rtol=1e-14)
+    assert isinstance(camera.bearing(3), float)
+    assert camera.bearing(np.float32(320)) == 0.0
+    fortran = np.asfortranarray(RNG.uniform(0, 640, (4, 5)))
+    np.testing.assert_allclose(camera.bearing(fortran), np.arctan((fortran - 320) / 700), rtol=1e-14)

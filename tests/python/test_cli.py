@@ -1,0 +1,66 @@
+"""The demo recovers the synthetic truth; the CLI and the package metadata are sound."""
+
+import csv
+import importlib.metadata
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import rangefuse as rf
+from rangefuse import demo
+
+
+def test_version_has_one_source():
+    assert rf.__version__ == importlib.metadata.version("rangefuse")
+    assert rf.__version__ == rf._core.__version__
+
+
+def test_demo_recovers_truth_from_whole_pixel_boxes():
+    result = demo.run()
+    # Boxes are rounded to whole pixels, so the height error is at most 1 px in ~60+ px.
+    rel = np.abs(result.range - result.true_range) / result.true_range
+    assert rel.max() < 0.02
+    assert np.abs(result.bearing - result.true_bearing).max() < np.radians(0.1)
+    # The linear FOV model is exact only at the centre and edges.
+    assert np.abs(result.bearing_fov - result.true_bearing).max() > np.radians(0.5)
+    np.testing.assert_allclose(result.xy, result.true_xy, rtol=0.02, atol=0.05)
+    # API.md, "Depth versus range": an upright object's ground x is its z-depth.
+    np.testing.assert_allclose(result.xy[:, 0], result.depth, rtol=1e-12)
+
+
+def test_demo_boxes_are_the_pinhole_projection():
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+    boxes = demo.render_boxes(camera, [[10.0, 0.0]])
+    fy = 640 / np.tan(np.radians(35))
+    expected_height = fy * demo.PERSON_HEIGHT_M / 10.0
+    assert abs((boxes[0, 3] - boxes[0, 1]) - expected_height) <= 1.0
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "rangefuse", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_cli_demo_writes_outputs(tmp_path):
+    out = tmp_path / "demo"
+    proc = run_cli("demo", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert "mean |range error|" in proc.stdout
+    with open(out / "observations.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == len(demo.TRUE_GROUND_XY)
+    truth = np.array([[float(r["true_x"]), float(r["true_y"])] for r in rows])
+    np.testing.assert_array_equal(truth, demo.TRUE_GROUND_XY)
+    pytest.importorskip("matplotlib")
+    assert (out / "bev.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_cli_bad_arguments_exit_2(tmp_path):
+    assert run_cli("nonsense").returncode == 2
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    proc = run_cli("demo", "--out", str(blocker / "sub"))
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr
+    assert "--out" in proc.stderr
