@@ -17,19 +17,20 @@ py::object bearings(const Camera& camera, py::handle u) {
 
 template <class Camera>
 py::object elevations(const Camera& camera, py::handle v) {
-  return map_values<1>({v}, {"v"},
-                       [&camera](const std::array<double, 1>& in) { return camera.elevation(in[0]); });
+  return map_values<1>({v}, {"v"}, [&camera](const std::array<double, 1>& in) { return camera.elevation(in[0]); });
 }
 
 template <class Camera>
 py::object box_bearings(const Camera& camera, py::handle boxes) {
-  return map_boxes_to_values(as_boxes(boxes, "boxes"), [&camera](const Box<double>& b) { return camera.box_bearing(b); });
+  return map_boxes_to_values(as_boxes(boxes, "boxes"),
+                             [&camera](const Box<double>& b) { return camera.box_bearing(b); });
 }
 
 // A 3x3 intrinsic matrix as a row-major array; ValueError unless shape (3, 3).
 std::array<double, 9> as_matrix(py::handle k_obj) {
   const Rows k(k_obj, "K", 3, "of a 3x3 intrinsic matrix");
-  if (k.single() || k.size() != 3) throw py::value_error("K must have shape (3, 3), got " + std::to_string(k.size()) + " rows");
+  if (k.single() || k.size() != 3)
+    throw py::value_error("K must have shape (3, 3), got " + std::to_string(k.size()) + " rows");
   std::array<double, 9> out{};
   for (py::ssize_t r = 0; r < 3; ++r) {
     for (py::ssize_t c = 0; c < 3; ++c) out[static_cast<std::size_t>(3 * r + c)] = k.at(r, c);
@@ -114,8 +115,7 @@ width, height : float, optional
 )doc";
 
 void bind_pinhole_constructors(py::class_<Pinhole>& cls) {
-  cls.def(py::init([](py::handle fx, py::handle fy, py::handle cx, py::handle cy, py::handle width,
-                      py::handle height) {
+  cls.def(py::init([](py::handle fx, py::handle fy, py::handle cx, py::handle cy, py::handle width, py::handle height) {
             return unwrap(Pinhole::create(as_real(fx, "fx"), as_real(fy, "fy"), as_real(cx, "cx"), as_real(cy, "cy"),
                                           as_optional_real(width, "width"), as_optional_real(height, "height")));
           }),
@@ -145,7 +145,9 @@ vfov_deg : float, optional
 )doc")
       .def_static(
           "from_matrix",
-          [](py::handle k, py::handle width, py::handle height) { return pinhole_from(as_matrix(k), width, height, false); },
+          [](py::handle k, py::handle width, py::handle height) {
+            return pinhole_from(as_matrix(k), width, height, false);
+          },
           py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(),
           R"doc(From a 3x3 K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] already in rangefuse coordinates.
 
@@ -158,7 +160,9 @@ width, height : float, optional
 )doc")
       .def_static(
           "from_opencv",
-          [](py::handle k, py::handle width, py::handle height) { return pinhole_from(as_matrix(k), width, height, true); },
+          [](py::handle k, py::handle width, py::handle height) {
+            return pinhole_from(as_matrix(k), width, height, true);
+          },
           py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(),
           R"doc(From an OpenCV / ROS K, whose pixel centres sit at integers: cx and cy gain 0.5.
 
@@ -179,11 +183,10 @@ py::object rays(const Pinhole& c, py::handle u, py::handle v, bool normalize) {
 }
 
 py::object deprojections(const Pinhole& c, py::handle u, py::handle v, py::handle depth) {
-  return map_elementwise<double, 3, 3, true>(
-      {u, v, depth}, {"u", "v", "depth"}, [&c](const std::array<double, 3>& in) {
-        const Point3<double> p = c.deproject(in[0], in[1], in[2]);
-        return std::array<double, 3>{p.x, p.y, p.z};
-      });
+  return map_elementwise<double, 3, 3, true>({u, v, depth}, {"u", "v", "depth"}, [&c](const std::array<double, 3>& in) {
+    const Point3<double> p = c.deproject(in[0], in[1], in[2]);
+    return std::array<double, 3>{p.x, p.y, p.z};
+  });
 }
 
 py::array_t<double> projections(const Pinhole& c, py::handle points_obj) {
@@ -203,19 +206,26 @@ void bind_pinhole_methods(py::class_<Pinhole>& cls) {
       .def_readonly("fy", &Pinhole::fy, "Vertical focal length in pixels.")
       .def_readonly("cx", &Pinhole::cx, "Principal point column, rangefuse coordinates (px).")
       .def_readonly("cy", &Pinhole::cy, "Principal point row, rangefuse coordinates (px).")
-      .def_property_readonly("width", [](const Pinhole& c) { return none_if_nan(c.width); }, "Image width (px) or None.")
-      .def_property_readonly("height", [](const Pinhole& c) { return none_if_nan(c.height); }, "Image height (px) or None.")
-      .def_property_readonly("K", [](const Pinhole& c) {
-        py::array_t<double> k({3, 3});
-        double* d = k.mutable_data();
-        const double values[9] = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
-        std::copy(values, values + 9, d);
-        return k;
-      }, "The 3x3 intrinsic matrix in rangefuse coordinates.")
-      .def_property_readonly("hfov", [](const Pinhole& c) { return known_fov(c.hfov(), "hfov"); },
-                             "Horizontal field of view in radians over [0, width].")
-      .def_property_readonly("vfov", [](const Pinhole& c) { return known_fov(c.vfov(), "vfov"); },
-                             "Vertical field of view in radians over [0, height].")
+      .def_property_readonly(
+          "width", [](const Pinhole& c) { return none_if_nan(c.width); }, "Image width (px) or None.")
+      .def_property_readonly(
+          "height", [](const Pinhole& c) { return none_if_nan(c.height); }, "Image height (px) or None.")
+      .def_property_readonly(
+          "K",
+          [](const Pinhole& c) {
+            py::array_t<double> k({3, 3});
+            double* d = k.mutable_data();
+            const double values[9] = {c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1};
+            std::copy(values, values + 9, d);
+            return k;
+          },
+          "The 3x3 intrinsic matrix in rangefuse coordinates.")
+      .def_property_readonly(
+          "hfov", [](const Pinhole& c) { return known_fov(c.hfov(), "hfov"); },
+          "Horizontal field of view in radians over [0, width].")
+      .def_property_readonly(
+          "vfov", [](const Pinhole& c) { return known_fov(c.vfov(), "vfov"); },
+          "Vertical field of view in radians over [0, height].")
       .def("bearing", &bearings<Pinhole>, py::arg("u"),
            "Bearing atan((u - cx) / fx) in radians, positive right, of pixel column(s) `u`.")
       .def("elevation", &elevations<Pinhole>, py::arg("v"),
@@ -236,10 +246,11 @@ projectPixelTo3dRay does.
 
 NaN where depth is not finite and > 0.
 )doc")
-      .def("__repr__", [](const Pinhole& c) {
-        return std::string(py::str("PinholeCamera(fx={!r}, fy={!r}, cx={!r}, cy={!r}, width={!r}, height={!r})")
-                               .format(c.fx, c.fy, c.cx, c.cy, none_if_nan(c.width), none_if_nan(c.height)));
-      })
+      .def("__repr__",
+           [](const Pinhole& c) {
+             return std::string(py::str("PinholeCamera(fx={!r}, fy={!r}, cx={!r}, cy={!r}, width={!r}, height={!r})")
+                                    .format(c.fx, c.fy, c.cx, c.cy, none_if_nan(c.width), none_if_nan(c.height)));
+           })
       .def(py::pickle([](const Pinhole& c) { return py::make_tuple(c.fx, c.fy, c.cx, c.cy, c.width, c.height); },
                       [](const py::tuple& t) {
                         return unwrap(Pinhole::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),

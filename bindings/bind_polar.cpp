@@ -45,11 +45,11 @@ Returns
   m.def(
       "bev_from_camera",
       [](py::handle range, py::handle bearing) {
-        return map_elementwise<double, 2, 2, false>(
-            {range, bearing}, {"range", "bearing"}, [](const std::array<double, 2>& a) {
-              const Point2<double> p = bev_from_camera(a[0], a[1]);
-              return std::array<double, 2>{p.x, p.y};
-            });
+        return map_elementwise<double, 2, 2, false>({range, bearing}, {"range", "bearing"},
+                                                    [](const std::array<double, 2>& a) {
+                                                      const Point2<double> p = bev_from_camera(a[0], a[1]);
+                                                      return std::array<double, 2>{p.x, p.y};
+                                                    });
       },
       py::arg("range"), py::arg("bearing"),
       R"doc(Ground-frame (REP-103) position of an object seen by the camera.

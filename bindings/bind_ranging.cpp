@@ -51,9 +51,10 @@ k3 : float
            "Lateral distance per box, positive right (eq. 4 read as forward * x / k3).")
       .def("bearing", &per_box<&Ipp::bearing>, py::arg("boxes"), "Bearing atan(x / k3) in radians, positive right.")
       .def("locate", &locate, py::arg("boxes"), "(forward, lateral) per box, as two arrays.")
-      .def("__repr__", [](const Ipp& p) {
-        return std::string(py::str("InversePixelProjection(k1={!r}, k2={!r}, k3={!r})").format(p.k1, p.k2, p.k3));
-      })
+      .def("__repr__",
+           [](const Ipp& p) {
+             return std::string(py::str("InversePixelProjection(k1={!r}, k2={!r}, k3={!r})").format(p.k1, p.k2, p.k3));
+           })
       .def(py::pickle([](const Ipp& p) { return py::make_tuple(p.k1, p.k2, p.k3); },
                       [](const py::tuple& t) {
                         return unwrap(Ipp::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()));

@@ -122,12 +122,14 @@ Parameters
 ranges : array_like, shape (1080,)
 range_min, range_max : float
 )doc")
-      .def_property_readonly("ranges", [](const PyLaserScan& s) { return s.ranges; }, "The ranges (read-only copy).")
-      .def_property_readonly("angle_min", [](const PyLaserScan& s) { return s.view.angle_min; }, "Radians.")
-      .def_property_readonly("angle_max", [](const PyLaserScan& s) { return s.view.angle_max(); },
-                             "Angle of the last beam in radians.")
-      .def_property_readonly("angle_increment", [](const PyLaserScan& s) { return s.view.angle_increment; },
-                             "Radians.")
+      .def_property_readonly(
+          "ranges", [](const PyLaserScan& s) { return s.ranges; }, "The ranges (read-only copy).")
+      .def_property_readonly(
+          "angle_min", [](const PyLaserScan& s) { return s.view.angle_min; }, "Radians.")
+      .def_property_readonly(
+          "angle_max", [](const PyLaserScan& s) { return s.view.angle_max(); }, "Angle of the last beam in radians.")
+      .def_property_readonly(
+          "angle_increment", [](const PyLaserScan& s) { return s.view.angle_increment; }, "Radians.")
       .def_property_readonly("range_min", [](const PyLaserScan& s) { return s.view.range_min; })
       .def_property_readonly("range_max", [](const PyLaserScan& s) { return s.view.range_max; })
       .def("__len__", [](const PyLaserScan& s) { return s.view.count; })
@@ -152,12 +154,13 @@ Returns
 -------
 (range, angle) : NaN for both where the sector holds no valid beam.
 )doc")
-      .def("__repr__", [](const PyLaserScan& s) {
-        return std::string(py::str("LaserScan(<{} beams>, angle_min={!r}, angle_increment={!r}, range_min={!r}, "
-                                   "range_max={!r})")
-                               .format(s.view.count, s.view.angle_min, s.view.angle_increment, s.view.range_min,
-                                       s.view.range_max));
-      })
+      .def("__repr__",
+           [](const PyLaserScan& s) {
+             return std::string(py::str("LaserScan(<{} beams>, angle_min={!r}, angle_increment={!r}, range_min={!r}, "
+                                        "range_max={!r})")
+                                    .format(s.view.count, s.view.angle_min, s.view.angle_increment, s.view.range_min,
+                                            s.view.range_max));
+           })
       .def(py::pickle(
           [](const PyLaserScan& s) {
             return py::make_tuple(s.ranges, s.view.angle_min, s.view.angle_increment, s.view.range_min,

@@ -10,8 +10,7 @@ Rows::Rows(py::handle obj, const char* name, py::ssize_t columns, const char* la
   const bool vector = keep_.ndim() == 1 && keep_.shape(0) == columns;
   if (!matrix && !vector) {
     throw py::value_error(std::string(name) + " must have shape (N, " + std::to_string(columns) + ") or (" +
-                          std::to_string(columns) + ",), one row " + layout + " each; got shape " +
-                          shape_text(keep_));
+                          std::to_string(columns) + ",), one row " + layout + " each; got shape " + shape_text(keep_));
   }
   single_ = vector;
   data_ = static_cast<const char*>(keep_.data());

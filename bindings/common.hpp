@@ -141,26 +141,31 @@ struct Broadcast {
 
 Broadcast broadcast(const py::handle* inputs, const char* const* names, std::size_t count);
 
-// Calls visit(offsets) for every element in C order, where offsets[k] is the
-// byte offset of the element in views[k].
+// Calls visit(pointers) for every element in C order, where pointers[k] points
+// at the element in views[k]. The last axis runs as a plain strided loop; the
+// axes before it step like an odometer.
 template <std::size_t N, class Visit>
 void for_each_element(const Broadcast& b, Visit&& visit) {
   const std::size_t ndim = b.shape.size();
-  std::array<const char*, N> base{};
-  std::array<std::vector<py::ssize_t>, N> strides;
-  for (std::size_t k = 0; k < N; ++k) {
-    base[k] = static_cast<const char*>(b.views[k].data());
-    strides[k].assign(b.views[k].strides(), b.views[k].strides() + ndim);
-  }
-  std::vector<py::ssize_t> index(ndim, 0);
-  std::array<const char*, N> ptr = base;
+  std::array<const char*, N> row{};
+  for (std::size_t k = 0; k < N; ++k) row[k] = static_cast<const char*>(b.views[k].data());
+  if (ndim == 0) return visit(row);
   const py::ssize_t total = b.size();
-  for (py::ssize_t flat = 0; flat < total; ++flat) {
-    visit(ptr);
-    for (std::size_t axis = ndim; axis-- > 0;) {  // odometer step, last axis fastest
-      for (std::size_t k = 0; k < N; ++k) ptr[k] += strides[k][axis];
+  const py::ssize_t inner = b.shape[ndim - 1];
+  if (total == 0) return;
+  std::array<py::ssize_t, N> step{};
+  for (std::size_t k = 0; k < N; ++k) step[k] = b.views[k].strides(ndim - 1);
+  std::vector<py::ssize_t> index(ndim, 0);
+  for (py::ssize_t done = 0; done < total; done += inner) {
+    std::array<const char*, N> ptr = row;
+    for (py::ssize_t j = 0; j < inner; ++j) {
+      visit(ptr);
+      for (std::size_t k = 0; k < N; ++k) ptr[k] += step[k];
+    }
+    for (std::size_t axis = ndim - 1; axis-- > 0;) {  // odometer over the outer axes
+      for (std::size_t k = 0; k < N; ++k) row[k] += b.views[k].strides(axis);
       if (++index[axis] < b.shape[axis]) break;
-      for (std::size_t k = 0; k < N; ++k) ptr[k] -= strides[k][axis] * b.shape[axis];
+      for (std::size_t k = 0; k < N; ++k) row[k] -= b.views[k].strides(axis) * b.shape[axis];
       index[axis] = 0;
     }
   }
@@ -202,8 +207,7 @@ py::object map_elementwise(const std::array<py::handle, NIn>& inputs, const std:
 
 // The common case: NIn real inputs, one float64 output.
 template <std::size_t NIn, class F>
-py::object map_values(const std::array<py::handle, NIn>& inputs, const std::array<const char*, NIn>& names,
-                      F&& f) {
+py::object map_values(const std::array<py::handle, NIn>& inputs, const std::array<const char*, NIn>& names, F&& f) {
   return map_elementwise<double, NIn, 1, false>(
       inputs, names, [&](const std::array<double, NIn>& in) { return std::array<double, 1>{f(in)}; });
 }

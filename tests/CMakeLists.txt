@@ -8,6 +8,12 @@ set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshado
 add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp)
 target_link_libraries(rangefuse_tests PRIVATE rangefuse::rangefuse Catch2::Catch2WithMain)
 target_compile_options(rangefuse_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
+option(RANGEFUSE_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(RANGEFUSE_SANITIZE)
+  set(_rf_sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_compile_options(rangefuse_tests PRIVATE ${_rf_sanitize})
+  target_link_options(rangefuse_tests PRIVATE ${_rf_sanitize})
+endif()
 include(Catch)
 catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 

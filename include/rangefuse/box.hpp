@@ -21,8 +21,7 @@ struct Box {
   T center_y() const noexcept { return (y1 + y2) / T(2); }
   // Finite and not inverted; a zero-area box is well formed (it holds no pixel).
   bool well_formed() const noexcept {
-    return std::isfinite(x1) && std::isfinite(y1) && std::isfinite(x2) && std::isfinite(y2) && x2 >= x1 &&
-           y2 >= y1;
+    return std::isfinite(x1) && std::isfinite(y1) && std::isfinite(x2) && std::isfinite(y2) && x2 >= x1 && y2 >= y1;
   }
   T area() const noexcept { return well_formed() ? width() * height() : nan_v<T>; }
 };

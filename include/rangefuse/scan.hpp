@@ -25,8 +25,7 @@ struct LaserScan {
   T angle_min{}, angle_increment{}, range_min{}, range_max{};
 
   static Result<LaserScan> create(const T* ranges, std::size_t count, T angle_min, T angle_increment,
-                                  T range_min = T(0),
-                                  T range_max = std::numeric_limits<T>::infinity()) noexcept {
+                                  T range_min = T(0), T range_max = std::numeric_limits<T>::infinity()) noexcept {
     if (!std::isfinite(angle_min)) return {{}, Status::invalid_angle_min};
     if (!is_positive_finite(angle_increment)) return {{}, Status::invalid_angle_increment};
     if (!(std::isfinite(range_min) && range_min >= T(0))) return {{}, Status::invalid_range_min};

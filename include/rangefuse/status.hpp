@@ -56,39 +56,63 @@ enum class Status : std::uint8_t {
 // A message that names the argument and says what a valid value is.
 constexpr const char* status_message(Status status) noexcept {
   switch (status) {
-    case Status::ok: return "ok";
-    case Status::invalid_width: return "width must be a finite number of pixels > 0";
-    case Status::invalid_height: return "height must be a finite number of pixels > 0";
+    case Status::ok:
+      return "ok";
+    case Status::invalid_width:
+      return "width must be a finite number of pixels > 0";
+    case Status::invalid_height:
+      return "height must be a finite number of pixels > 0";
     case Status::invalid_hfov:
       return "hfov_deg must be finite and strictly between 0 and 180 degrees (hfov in (0, pi) radians)";
     case Status::invalid_vfov:
       return "vfov_deg must be finite and strictly between 0 and 180 degrees (vfov in (0, pi) radians), "
              "or None to derive it from hfov and the aspect ratio";
-    case Status::invalid_fx: return "fx (K[0, 0]) must be a finite focal length in pixels > 0";
-    case Status::invalid_fy: return "fy (K[1, 1]) must be a finite focal length in pixels > 0";
-    case Status::invalid_cx: return "cx (K[0, 2]) must be a finite pixel coordinate";
-    case Status::invalid_cy: return "cy (K[1, 2]) must be a finite pixel coordinate";
+    case Status::invalid_fx:
+      return "fx (K[0, 0]) must be a finite focal length in pixels > 0";
+    case Status::invalid_fy:
+      return "fy (K[1, 1]) must be a finite focal length in pixels > 0";
+    case Status::invalid_cx:
+      return "cx (K[0, 2]) must be a finite pixel coordinate";
+    case Status::invalid_cy:
+      return "cy (K[1, 2]) must be a finite pixel coordinate";
     case Status::invalid_matrix:
       return "K must be a 3x3 intrinsic matrix [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] with zero skew";
-    case Status::invalid_k1: return "k1 (the image centre column, px) must be finite";
-    case Status::invalid_k2: return "k2 (distance times box height) must be finite and > 0";
-    case Status::invalid_k3: return "k3 (a focal length in pixels) must be finite and > 0";
-    case Status::invalid_focal: return "focal_px must be a finite focal length in pixels > 0";
-    case Status::invalid_baseline: return "baseline must be finite and > 0";
-    case Status::invalid_min_depth: return "min_depth must be finite and > 0";
-    case Status::invalid_max_depth: return "max_depth must be finite and > 0";
-    case Status::inverted_depth_range: return "min_depth must be smaller than max_depth";
-    case Status::invalid_factor: return "factor must be finite and > 0 (1 keeps the box, 0.5 halves each side)";
-    case Status::invalid_from_size: return "from_size must be (width, height) with finite sizes > 0";
-    case Status::invalid_to_size: return "to_size must be (width, height) with finite sizes > 0";
-    case Status::invalid_angle_min: return "angle_min must be a finite angle in radians";
+    case Status::invalid_k1:
+      return "k1 (the image centre column, px) must be finite";
+    case Status::invalid_k2:
+      return "k2 (distance times box height) must be finite and > 0";
+    case Status::invalid_k3:
+      return "k3 (a focal length in pixels) must be finite and > 0";
+    case Status::invalid_focal:
+      return "focal_px must be a finite focal length in pixels > 0";
+    case Status::invalid_baseline:
+      return "baseline must be finite and > 0";
+    case Status::invalid_min_depth:
+      return "min_depth must be finite and > 0";
+    case Status::invalid_max_depth:
+      return "max_depth must be finite and > 0";
+    case Status::inverted_depth_range:
+      return "min_depth must be smaller than max_depth";
+    case Status::invalid_factor:
+      return "factor must be finite and > 0 (1 keeps the box, 0.5 halves each side)";
+    case Status::invalid_from_size:
+      return "from_size must be (width, height) with finite sizes > 0";
+    case Status::invalid_to_size:
+      return "to_size must be (width, height) with finite sizes > 0";
+    case Status::invalid_angle_min:
+      return "angle_min must be a finite angle in radians";
     case Status::invalid_angle_increment:
       return "angle_increment must be finite and > 0 radians (beams ordered counter-clockwise)";
-    case Status::invalid_range_min: return "range_min must be finite and >= 0";
-    case Status::invalid_range_max: return "range_max must be > 0 (inf allowed) and not NaN";
-    case Status::inverted_range_limits: return "range_min must be smaller than range_max";
-    case Status::invalid_beam_count: return "ranges has the wrong number of beams for this scan layout";
-    case Status::inverted_sector: return "angle_lo must be <= angle_hi (both in radians, scan frame)";
+    case Status::invalid_range_min:
+      return "range_min must be finite and >= 0";
+    case Status::invalid_range_max:
+      return "range_max must be > 0 (inf allowed) and not NaN";
+    case Status::inverted_range_limits:
+      return "range_min must be smaller than range_max";
+    case Status::invalid_beam_count:
+      return "ranges has the wrong number of beams for this scan layout";
+    case Status::inverted_sector:
+      return "angle_lo must be <= angle_hi (both in radians, scan frame)";
   }
   return "unknown status";
 }

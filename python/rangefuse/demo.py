@@ -96,18 +96,20 @@ def format_table(result: DemoResult) -> str:
         head,
         "-" * len(head),
     ]
+    range_error = result.range - result.true_range
+    bearings_deg = np.degrees([result.true_bearing, result.bearing, result.bearing_fov])
     for i in range(len(result.boxes)):
+        true_bearing, pinhole, fov = bearings_deg[:, i]
         lines.append(
             f"{i:>2} {result.true_xy[i, 0]:7.2f} {result.true_xy[i, 1]:7.2f}"
-            f" {result.true_range[i]:7.2f} {result.range[i]:7.2f} {result.range[i] - result.true_range[i]:+6.2f}"
-            f" {np.degrees(result.true_bearing[i]):8.2f} {np.degrees(result.bearing[i]):8.2f}"
-            f" {np.degrees(result.bearing_fov[i]):8.2f}"
+            f" {result.true_range[i]:7.2f} {result.range[i]:7.2f} {range_error[i]:+6.2f}"
+            f" {true_bearing:8.2f} {pinhole:8.2f} {fov:8.2f}"
         )
     lines.append("-" * len(head))
+    pinhole_error, fov_error = np.mean(np.abs(bearings_deg[1:] - bearings_deg[0]), axis=1)
     lines.append(
-        f"mean |range error| {np.mean(np.abs(result.range - result.true_range)):.3f} m;"
-        f" mean |bearing error| pinhole {np.degrees(np.mean(np.abs(result.bearing - result.true_bearing))):.3f} deg,"
-        f" linear FOV {np.degrees(np.mean(np.abs(result.bearing_fov - result.true_bearing))):.3f} deg"
+        f"mean |range error| {np.mean(np.abs(range_error)):.3f} m;"
+        f" mean |bearing error| pinhole {pinhole_error:.3f} deg, linear FOV {fov_error:.3f} deg"
     )
     return "\n".join(lines)
 
@@ -140,8 +142,9 @@ def write_bev_png(result: DemoResult, path: str) -> None:
     fig, ax = plt.subplots(figsize=(6, 7))
     reach = 1.1 * float(np.max(result.true_range))
     half_fov = np.radians(HFOV_DEG) / 2
-    ax.plot([-reach * np.sin(half_fov), 0, reach * np.sin(half_fov)],
-            [reach * np.cos(half_fov), 0, reach * np.cos(half_fov)], color="0.6", lw=1, label="field of view")  # fmt: skip
+    wedge_x = reach * np.sin(half_fov) * np.array([-1, 0, 1])
+    wedge_y = reach * np.cos(half_fov) * np.array([1, 0, 1])
+    ax.plot(wedge_x, wedge_y, color="0.6", lw=1, label="field of view")
     ax.scatter(-result.true_xy[:, 1], result.true_xy[:, 0], marker="o", s=60, facecolors="none",
                edgecolors="tab:green", label="truth")  # fmt: skip
     ax.scatter(-result.xy[:, 1], result.xy[:, 0], marker="x", color="tab:red", label="estimate")

@@ -30,8 +30,7 @@ TEST_CASE("inverse pixel projection: FPV-to-BEV paper eqs. 1-4 worked check", "[
   CHECK(std::isnan(ipp.value.diagonal(Box<double>{0, 10, 5, 10})));
   CHECK(std::isnan(ipp.value.forward(Box<double>{0, 10, 5, 4})));
   CHECK(std::isnan(ipp.value.bearing(Box<double>{0, 10, 5, 4})));
-  CHECK(rangefuse::InversePixelProjection<double>::create(800.0, 0.0, 1300.0).status ==
-        rangefuse::Status::invalid_k2);
+  CHECK(rangefuse::InversePixelProjection<double>::create(800.0, 0.0, 1300.0).status == rangefuse::Status::invalid_k2);
 }
 
 TEST_CASE("stereo and Monodepth2 depth", "[ranging]") {

@@ -36,8 +36,8 @@ template Point2<float> bev_from_camera<float>(float, float) noexcept;
 }  // namespace rangefuse
 
 // A firmware-style frame step: fixed storage, statuses instead of exceptions.
-extern "C" float rangefuse_firmware_frame(const float* ranges, unsigned count, float box_x1, float box_y1,
-                                          float box_x2, float box_y2) {
+extern "C" float rangefuse_firmware_frame(const float* ranges, unsigned count, float box_x1, float box_y1, float box_x2,
+                                          float box_y2) {
   using namespace rangefuse;
   const auto camera = PinholeCamera<float>::from_fov(640.0f, 480.0f, deg_to_rad(60.0f));
   const auto scan = LaserScan<float>::hokuyo_utm30lx(ranges, count);

@@ -63,9 +63,7 @@ def test_scale_clip_shrink():
         rf.scale_boxes(boxes, (1280, 720), (640, 480)), boxes * [0.5, 480 / 720, 0.5, 480 / 720], rtol=1e-15
     )
     wild = boxes * 2 - 300
-    np.testing.assert_array_equal(
-        rf.clip_boxes(wild, 1280, 720), np.clip(wild, 0, [1280, 720, 1280, 720])
-    )
+    np.testing.assert_array_equal(rf.clip_boxes(wild, 1280, 720), np.clip(wild, 0, [1280, 720, 1280, 720]))
     shrunk = rf.shrink_boxes(boxes, 0.3)
     centre = (boxes[:, :2] + boxes[:, 2:]) / 2
     size = boxes[:, 2:] - boxes[:, :2]
@@ -81,5 +79,7 @@ def test_box_inputs_of_any_layout():
     as_float32 = boxes.astype(np.float32)
     for variant in (fortran, strided):
         np.testing.assert_array_equal(rf.shrink_boxes(variant, 0.5), rf.shrink_boxes(boxes, 0.5))
-    np.testing.assert_allclose(rf.shrink_boxes(as_float32, 0.5), rf.shrink_boxes(as_float32.astype(float), 0.5))
+    np.testing.assert_allclose(
+        rf.shrink_boxes(as_float32, 0.5), rf.shrink_boxes(as_float32.astype(float), 0.5)
+    )
     assert rf.shrink_boxes(np.empty((0, 4)), 0.5).shape == (0, 4)

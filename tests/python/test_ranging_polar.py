@@ -13,7 +13,10 @@ finite = st.floats(-1e6, 1e6, allow_nan=False)
 
 @settings(max_examples=300, deadline=None)
 @given(
-    x1=st.floats(-2000, 4000), width=st.floats(0, 2000), y1=st.floats(-2000, 4000), height=st.floats(0.01, 3000)
+    x1=st.floats(-2000, 4000),
+    width=st.floats(0, 2000),
+    y1=st.floats(-2000, 4000),
+    height=st.floats(0.01, 3000),
 )
 def test_ipp_diagonal_is_hypot_of_forward_and_lateral(x1, width, y1, height):
     ipp = rf.InversePixelProjection()

@@ -1,0 +1,129 @@
+"""Geometry throughput against the numpy code users write, measured in the same run.
+
+Workloads: bearings and ground positions of 1e6 boxes (pinhole camera,
+triangle-similarity depth, REP-103 x/y), a 1000 x 1000 IoU matrix, and 2D LIDAR
+work on 1080-beam scans (projection to points, 100 nearest-in-sector queries).
+Prints the best of several repeats and the ratio numpy time / rangefuse time.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+import rangefuse as rf
+
+RNG = np.random.default_rng(0)
+
+
+def best_time(fn, repeats=7):
+    best = float("inf")
+    for _ in range(repeats):
+        start = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - start)
+    return best
+
+
+def report(name, rangefuse_fn, numpy_fn, check):
+    ours, theirs = rangefuse_fn(), numpy_fn()
+    check(ours, theirs)
+    t_rf, t_np = best_time(rangefuse_fn), best_time(numpy_fn)
+    print(
+        f"{name:<38} rangefuse {t_rf * 1e3:9.3f} ms   numpy {t_np * 1e3:9.3f} ms   ratio {t_np / t_rf:6.2f}x"
+    )
+
+
+def allclose(a, b):
+    for x, y in zip(a, b):
+        np.testing.assert_allclose(x, y, rtol=1e-12, equal_nan=True)
+
+
+def bench_boxes_to_ground(n=1_000_000):
+    camera = rf.PinholeCamera.from_fov(1920, 1080, 70)
+    x1 = RNG.uniform(0, 1800, n)
+    y1 = RNG.uniform(0, 700, n)
+    boxes = np.column_stack([x1, y1, x1 + RNG.uniform(10, 120, n), y1 + RNG.uniform(40, 380, n)])
+    fx, fy, cx = camera.fx, camera.fy, camera.cx
+
+    def with_rangefuse():
+        depth = rf.distance_from_size(fy, 1.7, boxes[:, 3] - boxes[:, 1])
+        bearing = camera.box_bearing(boxes)
+        return rf.bev_from_camera(depth / np.cos(bearing), bearing)
+
+    def with_numpy():
+        depth = fy * 1.7 / (boxes[:, 3] - boxes[:, 1])
+        bearing = np.arctan(((boxes[:, 0] + boxes[:, 2]) / 2 - cx) / fx)
+        slant = depth / np.cos(bearing)
+        return slant * np.cos(bearing), -slant * np.sin(bearing)
+
+    report(f"boxes -> ground x, y ({n:.0e} boxes)", with_rangefuse, with_numpy, allclose)
+
+
+def bench_iou(n=1000):
+    def boxes():
+        lo = RNG.uniform(0, 1000, (n, 2))
+        return np.hstack([lo, lo + RNG.uniform(5, 200, (n, 2))])
+
+    a, b = boxes(), boxes()
+
+    def with_numpy():
+        area_a = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1])
+        area_b = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
+        wh = np.clip(
+            np.minimum(a[:, None, 2:], b[None, :, 2:]) - np.maximum(a[:, None, :2], b[None, :, :2]), 0, None
+        )
+        inter = wh[..., 0] * wh[..., 1]
+        return inter / (area_a[:, None] + area_b[None, :] - inter)
+
+    report(f"iou matrix ({n} x {n})", lambda: rf.iou(a, b), with_numpy, lambda x, y: allclose([x], [y]))
+
+
+def bench_scan(scans=200, sectors=100):
+    ranges = RNG.uniform(0.05, 40, (scans, 1080))
+    ranges[RNG.random(ranges.shape) < 0.05] = np.nan
+    angle_min, inc = np.radians(-134.75), np.radians(0.25)
+    angles = angle_min + np.arange(1080) * inc
+
+    def project_rangefuse():
+        return [rf.LaserScan(r, angle_min, inc, 0.1, 30.0).to_cartesian()[0] for r in ranges]
+
+    def project_numpy():
+        out = []
+        for r in ranges:
+            valid = np.isfinite(r) & (r >= 0.1) & (r <= 30.0)
+            pts = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
+            pts[~valid] = np.nan
+            out.append(pts)
+        return out
+
+    report(f"scan -> points ({scans} x 1080 beams)", project_rangefuse, project_numpy, allclose)
+
+    lo = RNG.uniform(-2.3, 2.0, sectors)
+    hi = lo + RNG.uniform(0.02, 0.3, sectors)
+    scan = rf.LaserScan(ranges[0], angle_min, inc, 0.1, 30.0)
+    r0 = ranges[0]
+    valid0 = np.isfinite(r0) & (r0 >= 0.1) & (r0 <= 30.0)
+
+    def sector_numpy():
+        out = np.full(sectors, np.nan)
+        for i in range(sectors):
+            inside = valid0 & (angles >= lo[i]) & (angles <= hi[i])
+            if inside.any():
+                out[i] = r0[inside].min()
+        return out
+
+    report(
+        f"nearest_in_sector ({sectors} sectors)",
+        lambda: scan.nearest_in_sector(lo, hi)[0],
+        sector_numpy,
+        lambda x, y: allclose([x], [y]),
+    )
+
+
+if __name__ == "__main__":
+    print(f"rangefuse {rf.__version__}, numpy {np.__version__}")
+    bench_boxes_to_ground()
+    bench_iou()
+    bench_scan()

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Installs rangefuse and runs every benchmark; each prints its numpy baseline and the ratio.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PYTHON=${PYTHON:-python3}
+bash scripts/bootstrap.sh plot
+for bench in benchmarks/bench_*.py; do
+  "$PYTHON" "$bench"
+done

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Installs what rangefuse needs on a Debian 12 or 13 machine, then the package.
+#   scripts/bootstrap.sh plot   the demo: Eigen from Debian, then pip install '.[plot]'
+#   scripts/bootstrap.sh dev    the tests: also Catch2, the Cortex-M4 toolchain, '.[dev]'
+# Debian packages are installed only when missing; PYTHON picks the interpreter.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PYTHON=${PYTHON:-python3}
+extras=${1:-plot}
+
+debs=(libeigen3-dev g++)
+if [[ $extras == *dev* ]]; then
+  debs+=(catch2 gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib make)
+fi
+
+missing=()
+for deb in "${debs[@]}"; do
+  dpkg-query -W -f='${Status}' "$deb" 2>/dev/null | grep -q "install ok installed" || missing+=("$deb")
+done
+if ((${#missing[@]})); then
+  sudo=()
+  [[ $(id -u) -eq 0 ]] || sudo=(sudo)
+  echo "bootstrap: installing Debian packages: ${missing[*]}"
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+echo "bootstrap: pip install '.[$extras]' with $("$PYTHON" --version)"
+"$PYTHON" -m pip install --quiet --disable-pip-version-check ".[$extras]"

@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# Installs rangefuse with matplotlib and runs the built-in demo into ./demo-out.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PYTHON=${PYTHON:-python3}
+bash scripts/bootstrap.sh plot
+"$PYTHON" -m rangefuse demo --out demo-out

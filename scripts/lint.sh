@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# clang-format and ruff, with the versions pinned in the 'dev' extra.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PYTHON=${PYTHON:-python3}
+# Tools pip installed (cmake, ninja, clang-format) live beside the interpreter.
+PATH="$("$PYTHON" -c 'import sysconfig; print(sysconfig.get_path("scripts"))'):$PATH"
+mapfile -t cxx < <(git ls-files '*.cpp' '*.hpp')
+if [[ ${1:-} == --fix ]]; then
+  clang-format -i "${cxx[@]}"
+  "$PYTHON" -m ruff check --fix python tests benchmarks examples
+  "$PYTHON" -m ruff format python tests benchmarks examples
+  exit 0
+fi
+clang-format --dry-run -Werror "${cxx[@]}"
+"$PYTHON" -m ruff check python tests benchmarks examples
+"$PYTHON" -m ruff format --check python tests benchmarks examples
+echo "lint.sh: clang-format and ruff clean"
