@@ -2,7 +2,7 @@
 # Installs rangefuse and runs every benchmark; each prints its numpy baseline and the ratio.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PYTHON=${PYTHON:-python3}
+source scripts/python.sh
 bash scripts/bootstrap.sh plot
 for bench in benchmarks/bench_*.py; do
   "$PYTHON" "$bench"

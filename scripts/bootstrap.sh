@@ -5,7 +5,7 @@
 # Debian packages are installed only when missing; PYTHON picks the interpreter.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PYTHON=${PYTHON:-python3}
+source scripts/python.sh
 extras=${1:-plot}
 
 debs=(libeigen3-dev g++)

@@ -2,9 +2,7 @@
 # clang-format and ruff, with the versions pinned in the 'dev' extra.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PYTHON=${PYTHON:-python3}
-# Tools pip installed (cmake, ninja, clang-format) live beside the interpreter.
-PATH="$("$PYTHON" -c 'import sysconfig; print(sysconfig.get_path("scripts"))'):$PATH"
+source scripts/python.sh
 mapfile -t cxx < <(git ls-files '*.cpp' '*.hpp')
 if [[ ${1:-} == --fix ]]; then
   clang-format -i "${cxx[@]}"

@@ -3,9 +3,7 @@
 # find_package consumer, examples) under ASan/UBSan, then pytest, then lint.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-PYTHON=${PYTHON:-python3}
-# Tools pip installed (cmake, ninja, clang-format) live beside the interpreter.
-PATH="$("$PYTHON" -c 'import sysconfig; print(sysconfig.get_path("scripts"))'):$PATH"
+source scripts/python.sh
 start=$SECONDS
 
 bash scripts/bootstrap.sh dev

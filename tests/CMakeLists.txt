@@ -1,6 +1,7 @@
 # C++ tests: Catch2 (v2 on Debian 12, v3 on Debian 13), strict header checks,
 # the Cortex-M4 cross-compile and a find_package consumer of an install.
 find_package(Catch2 REQUIRED)
+list(APPEND CMAKE_MODULE_PATH "${Catch2_DIR}")  # Catch.cmake sits beside the v2 and v3 configs
 include(CTest)
 
 set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshadow)
