@@ -217,5 +217,6 @@ void bind_camera(py::module_& m);
 void bind_ranging(py::module_& m);
 void bind_polar(py::module_& m);
 void bind_scan(py::module_& m);
+void bind_box_depth(py::module_& m);
 
 }  // namespace rangefuse::bindings

@@ -3,11 +3,12 @@
 #include "rangefuse/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar and LIDAR scans.";
+  m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans and box depth.";
   m.attr("__version__") = RANGEFUSE_VERSION_STRING;
   rangefuse::bindings::bind_box(m);
   rangefuse::bindings::bind_camera(m);
   rangefuse::bindings::bind_ranging(m);
   rangefuse::bindings::bind_polar(m);
   rangefuse::bindings::bind_scan(m);
+  rangefuse::bindings::bind_box_depth(m);
 }

@@ -51,6 +51,19 @@ enum class Status : std::uint8_t {
   inverted_range_limits,
   invalid_beam_count,
   inverted_sector,
+  invalid_image,
+  invalid_q,
+  invalid_trim,
+  invalid_bin_width,
+  missing_bin_width,
+  invalid_shrink,
+  invalid_weights,
+  invalid_valid_limits,
+  inverted_valid_limits,
+  invalid_scale,
+  invalid_boxes_size,
+  invalid_statistic,
+  scratch_too_small,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -113,6 +126,33 @@ constexpr const char* status_message(Status status) noexcept {
       return "ranges has the wrong number of beams for this scan layout";
     case Status::inverted_sector:
       return "angle_lo must be <= angle_hi (both in radians, scan frame)";
+    case Status::invalid_image:
+      return "depth must be a 2D image with rows, cols >= 0 and a data pointer when it holds pixels";
+    case Status::invalid_q:
+      return "q must be a percentile in [0, 100]; it is required for stat='percentile'";
+    case Status::invalid_trim:
+      return "q must be the percent cut from each end, in [0, 50]; it is required for stat='trimmed_mean'";
+    case Status::invalid_bin_width:
+      return "bin_width must be finite and > 0, in the depth map's units";
+    case Status::missing_bin_width:
+      return "bin_width is required for stat='mode' on a float depth map (bin k is [k*bin_width, (k+1)*bin_width))";
+    case Status::invalid_shrink:
+      return "shrink must be in (0, 1] (side ratio of the inner box); it is required for stat='weighted'";
+    case Status::invalid_weights:
+      return "inner_weight and outer_weight must be finite, >= 0 and not both 0";
+    case Status::invalid_valid_limits:
+      return "valid_min and valid_max must not be NaN (use None for no limit)";
+    case Status::inverted_valid_limits:
+      return "valid_min must be <= valid_max";
+    case Status::invalid_scale:
+      return "scale must be finite and > 0 (e.g. 0.001 for a map in millimetres)";
+    case Status::invalid_boxes_size:
+      return "boxes_size must be (width, height) of the boxes' image, finite and > 0";
+    case Status::invalid_statistic:
+      return "stat must be one of 'mean', 'median', 'mode', 'center', 'percentile', 'min', 'trimmed_mean', "
+             "'weighted'";
+    case Status::scratch_too_small:
+      return "the scratch buffer is smaller than box_depth_scratch_size() asks for";
   }
   return "unknown status";
 }

@@ -136,3 +136,19 @@ def disp_to_depth(sigmoid: ArrayLike, min_depth: float = 0.1, max_depth: float =
 def polar_to_cartesian(r: ArrayLike, angle: ArrayLike) -> tuple[FloatOrArray, FloatOrArray]: ...
 def cartesian_to_polar(x: ArrayLike, y: ArrayLike) -> tuple[FloatOrArray, FloatOrArray]: ...
 def bev_from_camera(range: ArrayLike, bearing: ArrayLike) -> tuple[FloatOrArray, FloatOrArray]: ...
+def box_depth(
+    depth: NDArray[np.uint8] | NDArray[np.uint16] | NDArray[np.float32] | NDArray[np.float64],
+    boxes: ArrayLike,
+    stat: str = "median",
+    *,
+    q: float | None = None,
+    shrink: float | None = None,
+    inner_weight: float | None = None,
+    outer_weight: float | None = None,
+    bin_width: float | None = None,
+    valid_min: float | None = None,
+    valid_max: float | None = None,
+    scale: float = 1.0,
+    boxes_size: tuple[float, float] | None = None,
+    return_counts: bool = False,
+) -> FloatOrArray | tuple[FloatOrArray, NDArray[np.int64] | int]: ...

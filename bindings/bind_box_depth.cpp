@@ -1,0 +1,252 @@
+// box_depth: one statistic of the valid depth inside each box (box_depth.hpp).
+#include <algorithm>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common.hpp"
+#include "rangefuse/box_depth.hpp"
+
+namespace rangefuse::bindings {
+namespace {
+
+struct StatName {
+  const char* name;
+  Statistic stat;
+};
+
+constexpr StatName stat_names[] = {
+    {"mean", Statistic::mean},         {"median", Statistic::median},
+    {"mode", Statistic::mode},         {"center", Statistic::center},
+    {"percentile", Statistic::percentile}, {"min", Statistic::min},
+    {"trimmed_mean", Statistic::trimmed_mean}, {"weighted", Statistic::weighted},
+};
+
+Statistic parse_stat(py::handle stat) {
+  if (!py::isinstance<py::str>(stat)) throw py::type_error("stat must be a str, got " + describe(stat));
+  const std::string name = py::cast<std::string>(stat);
+  for (const StatName& entry : stat_names) {
+    if (name == entry.name) return entry.stat;
+  }
+  throw py::value_error(std::string(status_message(Status::invalid_statistic)) + "; got '" + name + "'");
+}
+
+// Options that mean nothing for the chosen statistic are refused, not ignored.
+void refuse(py::handle value, const char* name, bool applies, const char* where) {
+  if (!value.is_none() && !applies) {
+    throw py::value_error(std::string(name) + " applies only to " + where + "; remove it or change stat");
+  }
+}
+
+BoxDepthOptions parse_options(Statistic stat, const py::dict& kw) {
+  const bool q_applies = stat == Statistic::percentile || stat == Statistic::trimmed_mean;
+  const bool weighted = stat == Statistic::weighted;
+  refuse(kw["q"], "q", q_applies, "stat='percentile' and stat='trimmed_mean'");
+  refuse(kw["bin_width"], "bin_width", stat == Statistic::mode, "stat='mode'");
+  refuse(kw["shrink"], "shrink", weighted, "stat='weighted'");
+  refuse(kw["inner_weight"], "inner_weight", weighted, "stat='weighted'");
+  refuse(kw["outer_weight"], "outer_weight", weighted, "stat='weighted'");
+  BoxDepthOptions o;
+  o.stat = stat;
+  o.q = as_optional_real(kw["q"], "q");
+  o.bin_width = as_optional_real(kw["bin_width"], "bin_width");
+  o.shrink = as_optional_real(kw["shrink"], "shrink");
+  if (!kw["inner_weight"].is_none()) o.inner_weight = as_real(kw["inner_weight"], "inner_weight");
+  if (!kw["outer_weight"].is_none()) o.outer_weight = as_real(kw["outer_weight"], "outer_weight");
+  if (!kw["valid_min"].is_none()) o.valid_min = as_real(kw["valid_min"], "valid_min");
+  if (!kw["valid_max"].is_none()) o.valid_max = as_real(kw["valid_max"], "valid_max");
+  o.scale = as_real(kw["scale"], "scale");
+  if (!kw["boxes_size"].is_none()) {
+    const Rows size(kw["boxes_size"], "boxes_size", 2, "(width, height)");
+    if (!size.single()) throw py::value_error("boxes_size must be one (width, height) pair");
+    o.boxes_width = size.at(0, 0);
+    o.boxes_height = size.at(0, 1);
+    if (check_image_size(o.boxes_width, o.boxes_height) != Status::ok) raise_if_failed(Status::invalid_boxes_size);
+  }
+  return o;
+}
+
+template <class T>
+ImageView<T> as_view(const py::array& depth) {
+  const auto item = static_cast<py::ssize_t>(sizeof(T));
+  if (depth.strides(0) % item != 0 || depth.strides(1) % item != 0) {
+    throw py::value_error("depth has strides that are not whole elements; pass np.ascontiguousarray(depth)");
+  }
+  return unwrap(ImageView<T>::create(static_cast<const T*>(depth.data()), depth.shape(0), depth.shape(1),
+                                     depth.strides(0) / item, depth.strides(1) / item));
+}
+
+// Contiguous runs of boxes with about equal pixel counts, one per worker;
+// workers only pay off past a quarter megapixel of work each.
+std::vector<std::size_t> split_work(const std::vector<std::size_t>& pixels) {
+  std::size_t total = 0;
+  for (const std::size_t p : pixels) total += p;
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t workers = std::max<std::size_t>(1, std::min({cores, pixels.size(), total / (1u << 18)}));
+  std::vector<std::size_t> bounds{0};
+  std::size_t done = 0;
+  for (std::size_t i = 0; i < pixels.size() && bounds.size() < workers; ++i) {
+    done += pixels[i];
+    if (done * workers >= total * bounds.size()) bounds.push_back(i + 1);
+  }
+  bounds.push_back(pixels.size());
+  return bounds;
+}
+
+template <class T>
+void run(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o, double* values,
+         std::int64_t* counts) {
+  const ImageView<T> image = as_view<T>(depth);
+  raise_if_failed(check_box_depth_options<T>(o));
+  std::vector<std::size_t> pixels(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
+  const std::vector<std::size_t> bounds = split_work(pixels);
+  std::vector<DepthValue> out(boxes.size());
+  std::vector<Status> status(bounds.size() - 1, Status::ok);
+  {
+    py::gil_scoped_release release;
+    auto work = [&](std::size_t w) {
+      const std::size_t begin = bounds[w], end = bounds[w + 1];
+      const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
+      const ScratchSize need = box_depth_scratch_size<T>(most, o);
+      std::vector<T> scratch_values(need.values);
+      std::vector<std::uint32_t> scratch_counts(need.counts);
+      const BoxDepthScratch<T> scratch{scratch_values.data(), scratch_values.size(), scratch_counts.data(),
+                                       scratch_counts.size()};
+      status[w] = box_depth(image, boxes.data() + begin, end - begin, o, scratch, out.data() + begin);
+    };
+    std::vector<std::thread> threads;
+    for (std::size_t w = 1; w + 1 < bounds.size(); ++w) threads.emplace_back(work, w);
+    if (bounds.size() > 1 && bounds[0] < bounds[1]) work(0);
+    for (std::thread& t : threads) t.join();
+  }
+  for (const Status st : status) raise_if_failed(st);
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    values[i] = out[i].value;
+    counts[i] = static_cast<std::int64_t>(out[i].count);
+  }
+}
+
+template <class T>
+bool dispatch_if(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o,
+                 double* values, std::int64_t* counts) {
+  if (!py::isinstance<py::array_t<T>>(depth)) return false;
+  run<T>(depth, boxes, o, values, counts);
+  return true;
+}
+
+py::array as_depth_map(py::handle obj) {
+  if (!py::isinstance<py::array>(obj)) {
+    throw py::type_error("depth must be a numpy array (uint8, uint16, float32 or float64), got " + describe(obj));
+  }
+  py::array depth = py::reinterpret_borrow<py::array>(obj);
+  if (depth.ndim() != 2) {
+    throw py::value_error("depth must be a 2D map of shape (rows, cols), got shape " + shape_text(depth) +
+                          (depth.ndim() == 3 ? "; take one channel, e.g. depth[..., 0]" : ""));
+  }
+  return depth;
+}
+
+struct Keywords {
+  py::handle q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size;
+};
+
+py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle stat, const Keywords& kw,
+                        bool return_counts) {
+  const py::array depth = as_depth_map(depth_obj);
+  const Rows rows = as_boxes(boxes_obj, "boxes");
+  py::dict options;
+  options["q"] = kw.q, options["shrink"] = kw.shrink, options["inner_weight"] = kw.inner_weight;
+  options["outer_weight"] = kw.outer_weight, options["bin_width"] = kw.bin_width;
+  options["valid_min"] = kw.valid_min, options["valid_max"] = kw.valid_max, options["scale"] = kw.scale;
+  options["boxes_size"] = kw.boxes_size;
+  const BoxDepthOptions o = parse_options(parse_stat(stat), options);
+  std::vector<Box<double>> boxes(static_cast<std::size_t>(rows.size()));
+  for (py::ssize_t i = 0; i < rows.size(); ++i) boxes[static_cast<std::size_t>(i)] = rows.box(i);
+  py::array_t<double> values(rows.size());
+  py::array_t<std::int64_t> counts(rows.size());
+  double* v = values.mutable_data();
+  std::int64_t* c = counts.mutable_data();
+  const bool done = dispatch_if<std::uint8_t>(depth, boxes, o, v, c) ||
+                    dispatch_if<std::uint16_t>(depth, boxes, o, v, c) || dispatch_if<float>(depth, boxes, o, v, c) ||
+                    dispatch_if<double>(depth, boxes, o, v, c);
+  if (!done) {
+    throw py::type_error("depth must have dtype uint8, uint16, float32 or float64 in native byte order, got " +
+                         std::string(py::str(depth.dtype())) + "; convert with depth.astype(np.float32)");
+  }
+  if (rows.single()) {
+    py::object value = py::float_(v[0]);
+    return return_counts ? py::object(py::make_tuple(value, py::int_(c[0]))) : value;
+  }
+  return return_counts ? py::object(py::make_tuple(values, counts)) : py::object(values);
+}
+
+const char* const box_depth_doc = R"doc(The depth of the object inside each box: one statistic of its valid pixels.
+
+A box [x1, y1, x2, y2] holds the pixels whose centres lie in [x1, x2) x [y1, y2),
+clipped to the map, so the integer box [10, 20, 30, 40] is depth[20:40, 10:30].
+A pixel is valid when it is finite, > 0 and inside [valid_min, valid_max]; zero
+means "no data". The map is read in place, whatever its strides.
+
+Parameters
+----------
+depth : ndarray, shape (rows, cols), dtype uint8, uint16, float32 or float64
+    Depth (or disparity, or grayscale) map, any strides.
+boxes : array_like, shape (N, 4) or (4,)
+    xyxy boxes in pixels of the map, or of an image of `boxes_size`.
+stat : str
+    'mean' (UGV thesis 3.3.4), 'median' (mean of the middle two for even
+    counts, as numpy), 'mode' (FPV-to-BEV paper, Algorithm 2: the most frequent
+    value for integer maps, ties to the smallest; for floats the centre of the
+    fullest bin [k*bin_width, (k+1)*bin_width), ties to the lower bin),
+    'center' (Trajectories paper, Algorithm 2: the pixel under the box centre),
+    'percentile' (numpy's linear method), 'min', 'trimmed_mean'
+    (scipy.stats.trim_mean(valid, q/100)) or 'weighted' (Monodepth thesis
+    eqs. 3.8-3.10 as the weighted mean of the ShrinkBox and the outer ring).
+q : float, optional
+    Percentile in [0, 100] for 'percentile'; percent cut from each end, in
+    [0, 50], for 'trimmed_mean'.
+shrink : float, optional
+    'weighted': side ratio in (0, 1] of the inner box (`shrink_boxes`).
+inner_weight, outer_weight : float, optional
+    'weighted': weights of inner-box and outer-ring pixels (defaults 1 and 0).
+bin_width : float, optional
+    'mode': bin width in map units; required for float maps, optional for
+    integer maps (which then bin too).
+valid_min, valid_max : float, optional
+    Inclusive validity limits in map units (before `scale`).
+scale : float
+    Multiplies every result, e.g. 0.001 for a map in millimetres. > 0.
+boxes_size : (width, height), optional
+    Size of the image the boxes refer to; they are rescaled onto the map
+    (UGV thesis 3.3.4: boxes from the camera image on a 1/4-resolution map).
+return_counts : bool
+    Also return the number of valid pixels per box.
+
+Returns
+-------
+values : ndarray of float64, shape (N,)
+    NaN where a box has no valid pixel (NaN, inverted, empty or off-map boxes).
+counts : ndarray of int64, shape (N,)
+    Only with return_counts.
+)doc";
+
+}  // namespace
+
+void bind_box_depth(py::module_& m) {
+  m.def(
+      "box_depth",
+      [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
+         py::handle outer_weight, py::handle bin_width, py::handle valid_min, py::handle valid_max, py::handle scale,
+         py::handle boxes_size, bool return_counts) {
+        return box_depth_py(depth, boxes, stat,
+                            {q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size},
+                            return_counts);
+      },
+      py::arg("depth"), py::arg("boxes"), py::arg("stat") = "median", py::kw_only(), py::arg("q") = py::none(),
+      py::arg("shrink") = py::none(), py::arg("inner_weight") = py::none(), py::arg("outer_weight") = py::none(),
+      py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
+      py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false, box_depth_doc);
+}
+
+}  // namespace rangefuse::bindings

@@ -1,0 +1,681 @@
+// The depth of an object inside its box (API.md, "Depth inside boxes").
+//
+// Which pixels: the pixel-centre rule of box.hpp, clipped to the image.
+// Which values: a pixel is valid when it is finite, > 0 and inside
+// [valid_min, valid_max] (map units). Zero means "no data" (RealSense, Middlebury).
+// A box with no valid pixel gives NaN and a count of 0; the value is then
+// multiplied by `scale`.
+//
+// Statistics and their papers:
+//   mean          UGV thesis 3.3.4
+//   median        Monodepth thesis (median depth inside a box); numpy's even-count rule
+//   mode          FPV-to-BEV paper, Algorithm 2; integers exact, floats binned by bin_width
+//   center        Trajectories paper, Algorithm 2: the pixel under the box centre
+//   percentile    numpy's 'linear' method
+//   min           nearest surface
+//   trimmed_mean  scipy.stats.trim_mean(valid, q / 100)
+//   weighted      Monodepth thesis eqs. 3.8-3.10, read as the weighted mean
+//                 (outer_weight * sum_outer + inner_weight * sum_inner) /
+//                 (outer_weight * n_outer + inner_weight * n_inner)
+//
+// No heap: the caller passes a scratch buffer sized by box_depth_scratch_size().
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "rangefuse/box.hpp"
+#include "rangefuse/image_view.hpp"
+#include "rangefuse/status.hpp"
+
+namespace rangefuse {
+
+enum class Statistic : std::uint8_t { mean, median, mode, center, percentile, min, trimmed_mean, weighted };
+
+struct BoxDepthOptions {
+  Statistic stat{Statistic::median};
+  double q{nan_v<double>};          // percentile in [0, 100]; trimmed_mean: percent cut per end, [0, 50]
+  double bin_width{nan_v<double>};  // mode: bin width in map units (required for float maps)
+  double shrink{nan_v<double>};     // weighted: side ratio of the inner box, (0, 1]
+  double inner_weight{1.0};         // weighted: weight of pixels in the inner box
+  double outer_weight{0.0};         // weighted: weight of pixels in the outer ring
+  double valid_min{-std::numeric_limits<double>::infinity()};
+  double valid_max{std::numeric_limits<double>::infinity()};
+  double scale{1.0};
+  // Size of the image the boxes refer to; NaN means the depth map itself.
+  double boxes_width{nan_v<double>}, boxes_height{nan_v<double>};
+};
+
+// One box's result: the statistic times scale (NaN when count == 0) and the
+// number of valid pixels in the box (0 or 1 for center).
+struct DepthValue {
+  double value;
+  std::size_t count;
+};
+
+template <class T>
+struct BoxDepthScratch {
+  T* values{nullptr};
+  std::size_t value_capacity{0};
+  std::uint32_t* counts{nullptr};
+  std::size_t count_capacity{0};
+};
+
+struct ScratchSize {
+  std::size_t values;  // elements of T
+  std::size_t counts;  // std::uint32_t histogram bins
+};
+
+namespace detail {
+
+template <class T>
+constexpr bool is_depth_type_v = std::is_same<T, std::uint8_t>::value || std::is_same<T, std::uint16_t>::value ||
+                                 std::is_same<T, float>::value || std::is_same<T, double>::value;
+
+// Values sampled to bracket an order statistic (Floyd-Rivest selection).
+constexpr std::size_t selection_sample = 4096;
+
+inline bool is_percent(double q, double hi) noexcept { return q >= 0.0 && q <= hi; }
+
+template <class T>
+Status check_stat_options(const BoxDepthOptions& o) noexcept {
+  switch (o.stat) {
+    case Statistic::percentile: return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
+    case Statistic::trimmed_mean: return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
+    case Statistic::mode:
+      if (std::isnan(o.bin_width)) return std::is_floating_point<T>::value ? Status::missing_bin_width : Status::ok;
+      return is_positive_finite(o.bin_width) ? Status::ok : Status::invalid_bin_width;
+    case Statistic::weighted: {
+      if (!(o.shrink > 0.0 && o.shrink <= 1.0)) return Status::invalid_shrink;
+      const bool finite = std::isfinite(o.inner_weight) && std::isfinite(o.outer_weight);
+      const bool ok = finite && o.inner_weight >= 0.0 && o.outer_weight >= 0.0 && o.inner_weight + o.outer_weight > 0.0;
+      return ok ? Status::ok : Status::invalid_weights;
+    }
+    case Statistic::mean:
+    case Statistic::median:
+    case Statistic::center:
+    case Statistic::min: return Status::ok;
+  }
+  return Status::invalid_statistic;
+}
+
+}  // namespace detail
+
+template <class T>
+Status check_box_depth_options(const BoxDepthOptions& o) noexcept {
+  static_assert(detail::is_depth_type_v<T>, "depth maps are uint8, uint16, float or double");
+  const Status stat = detail::check_stat_options<T>(o);
+  if (stat != Status::ok) return stat;
+  if (std::isnan(o.valid_min) || std::isnan(o.valid_max)) return Status::invalid_valid_limits;
+  if (!(o.valid_min <= o.valid_max)) return Status::inverted_valid_limits;
+  if (!is_positive_finite(o.scale)) return Status::invalid_scale;
+  const bool no_size = std::isnan(o.boxes_width) && std::isnan(o.boxes_height);
+  if (!no_size && check_image_size(o.boxes_width, o.boxes_height) != Status::ok) return Status::invalid_boxes_size;
+  return Status::ok;
+}
+
+namespace detail {
+
+// Quiet (non-signalling) comparisons: NaN compares false, and the compiler may
+// evaluate both sides without branches, so the pixel loops vectorise.
+template <class T>
+bool at_least(T v, T bound) noexcept {
+  if constexpr (std::is_floating_point<T>::value) return std::isgreaterequal(v, bound);
+  return v >= bound;
+}
+
+template <class T>
+bool at_most(T v, T bound) noexcept {
+  if constexpr (std::is_floating_point<T>::value) return std::islessequal(v, bound);
+  return v <= bound;
+}
+
+template <class T>
+bool below(T v, T bound) noexcept {
+  if constexpr (std::is_floating_point<T>::value) return std::isless(v, bound);
+  return v < bound;
+}
+
+// valid <=> lo <= v <= hi, with NaN failing both comparisons.
+template <class T>
+struct ValidRange {
+  T lo, hi;
+  bool contains(T v) const noexcept { return at_least(v, lo) & at_most(v, hi); }
+};
+
+// The smallest float f with double(f) >= x (or the largest with <= x when up is false).
+template <class T>
+T round_limit(double x, bool up) noexcept {
+  const double top = static_cast<double>(std::numeric_limits<T>::max());
+  if (x > top) return up ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::max();
+  if (x < -top) return up ? -std::numeric_limits<T>::max() : -std::numeric_limits<T>::infinity();
+  T f = static_cast<T>(x);
+  if (up && static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<T>::infinity());
+  if (!up && static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<T>::infinity());
+  return f;
+}
+
+template <class T>
+ValidRange<T> valid_range(const BoxDepthOptions& o) noexcept {
+  if constexpr (std::is_floating_point<T>::value) {
+    const T lo = std::max(std::numeric_limits<T>::denorm_min(), round_limit<T>(o.valid_min, true));
+    const T hi = std::min(std::numeric_limits<T>::max(), round_limit<T>(o.valid_max, false));
+    return {lo, hi};
+  } else {
+    const double top = static_cast<double>(std::numeric_limits<T>::max());
+    const double lo = std::max(1.0, std::ceil(o.valid_min));
+    const double hi = std::min(top, std::floor(o.valid_max));
+    if (!(lo <= hi)) return {T(1), T(0)};  // empty
+    return {static_cast<T>(lo), static_cast<T>(hi)};
+  }
+}
+
+// Calls row_fn(pointer to the first pixel, count, column stride) for each row of r.
+template <class T, class RowFn>
+void for_each_row(const ImageView<T>& image, const PixelRange& r, RowFn&& row_fn) noexcept {
+  if (r.empty()) return;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    row_fn(image.row(row) + r.col_begin * image.col_stride, r.col_end - r.col_begin, image.col_stride);
+  }
+}
+
+template <class T>
+using Sum = typename std::conditional<std::is_floating_point<T>::value, double, std::uint64_t>::type;
+
+template <class T>
+struct SumCount {
+  Sum<T> sum{};
+  std::size_t count{0};
+};
+
+// Pixels summed per block: the block's partial sums stay exact for integers
+// (256 * 65535 < 2^32) and within 8 rounding steps for floats.
+constexpr std::ptrdiff_t sum_block = 256;
+template <class T>
+using BlockSum = typename std::conditional<std::is_floating_point<T>::value, T, std::uint32_t>::type;
+
+// Sum of up to sum_block contiguous pixels by pairwise halving: every step is
+// elementwise, so it vectorises without reassociating a reduction.
+template <class T>
+SumCount<T> sum_block_valid(const T* p, std::ptrdiff_t length, const ValidRange<T>& valid) noexcept {
+  BlockSum<T> lanes[sum_block];
+  // A count as wide as the lanes keeps the comparison masks one vector type.
+  typename std::conditional<sizeof(BlockSum<T>) == 8, std::uint64_t, std::uint32_t>::type count = 0;
+  for (std::ptrdiff_t j = 0; j < length; ++j) {
+    const bool ok = valid.contains(p[j]);
+    lanes[j] = ok ? static_cast<BlockSum<T>>(p[j]) : BlockSum<T>(0);
+    count += ok;
+  }
+  std::fill(lanes + length, lanes + sum_block, BlockSum<T>(0));
+  for (std::ptrdiff_t width = sum_block / 2; width >= 8; width /= 2) {
+    for (std::ptrdiff_t j = 0; j < width; ++j) lanes[j] += lanes[j + width];
+  }
+  BlockSum<T> total = 0;
+  for (std::ptrdiff_t j = 0; j < 8; ++j) total += lanes[j];
+  return {static_cast<Sum<T>>(total), count};
+}
+
+template <class T>
+SumCount<T> sum_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
+  SumCount<T> total;
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t n, std::ptrdiff_t step) {
+    std::ptrdiff_t c = 0;
+    if (step == 1) {
+      for (; c < n; c += sum_block) {
+        const SumCount<T> block = sum_block_valid(p + c, std::min(sum_block, n - c), valid);
+        total.sum += block.sum;
+        total.count += block.count;
+      }
+    }
+    for (; c < n; ++c) {
+      const T v = p[c * step];
+      const bool ok = valid.contains(v);
+      total.sum += ok ? static_cast<Sum<T>>(v) : Sum<T>(0);
+      total.count += ok;
+    }
+  });
+  return total;
+}
+
+// Copies the valid pixels to out (capacity >= r.count()); returns how many.
+template <class T>
+std::size_t collect_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T* out) noexcept {
+  std::size_t n = 0;
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const T v = p[c * step];
+      out[n] = v;
+      n += valid.contains(v);
+    }
+  });
+  return n;
+}
+
+// uint8 maps histogram into four interleaved copies, so runs of equal pixels
+// do not serialise on one counter; the copies are folded into the first.
+template <class T>
+constexpr std::size_t histogram_copies = sizeof(T) == 1 ? 4 : 1;
+
+// Histogram of the valid pixels of an integer map into counts[0, bins) (the
+// buffer holds histogram_copies<T> * bins and is zeroed here).
+template <class T>
+std::size_t histogram_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                            std::uint32_t* counts, std::size_t bins) noexcept {
+  constexpr std::size_t copies = histogram_copies<T>;
+  std::fill(counts, counts + copies * bins, 0u);
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const T v = p[c * step];
+      counts[static_cast<std::size_t>(c % copies) * bins + v] += valid.contains(v);
+    }
+  });
+  for (std::size_t copy = 1; copy < copies; ++copy) {
+    for (std::size_t b = 0; b < bins; ++b) counts[b] += counts[copy * bins + b];
+  }
+  std::size_t n = 0;
+  for (std::size_t b = 0; b < bins; ++b) n += counts[b];
+  return n;
+}
+
+// The k-th and (k+1)-th smallest values (0-based) of a histogram.
+inline void histogram_order_pair(const std::uint32_t* counts, std::size_t bins, std::size_t k, double* kth,
+                                 double* next) noexcept {
+  std::size_t seen = 0, b = 0;
+  for (; b < bins; ++b) {
+    seen += counts[b];
+    if (seen > k) break;
+  }
+  *kth = static_cast<double>(b);
+  if (seen > k + 1) {
+    *next = *kth;
+    return;
+  }
+  std::size_t n = b + 1;
+  while (n < bins && counts[n] == 0) ++n;
+  *next = n < bins ? static_cast<double>(n) : *kth;
+}
+
+template <class T>
+struct OrderPair {
+  T kth, next;  // next is the (k+1)-th smallest, or kth when k is the last index
+};
+
+template <class T>
+OrderPair<T> introselect_pair(T* values, std::size_t n, std::size_t k) noexcept {
+  std::nth_element(values, values + k, values + n);
+  const T kth = values[k];
+  const T next = k + 1 < n ? *std::min_element(values + k + 1, values + n) : kth;
+  return {kth, next};
+}
+
+// A bracket [lo, hi] around the order statistic being sought, and what one pass
+// over the box found: how many valid values fall below, inside and above it.
+template <class T>
+struct Bracket {
+  T lo, hi;
+  std::size_t below{0}, inside{0}, above{0};
+};
+
+// Valid pixels on a regular grid over the box, at most `capacity` of them.
+template <class T>
+std::size_t grid_sample(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T* sample,
+                        std::size_t capacity) noexcept {
+  const double cells = static_cast<double>(r.count()) / static_cast<double>(capacity / 2);
+  const std::ptrdiff_t step = std::max<std::ptrdiff_t>(1, static_cast<std::ptrdiff_t>(std::ceil(std::sqrt(cells))));
+  std::size_t n = 0;
+  for (std::ptrdiff_t row = r.row_begin + step / 2; row < r.row_end; row += step) {
+    for (std::ptrdiff_t col = r.col_begin + step / 2; col < r.col_end && n < capacity; col += step) {
+      const T v = image(row, col);
+      sample[n] = v;
+      n += valid.contains(v);
+    }
+  }
+  return n;
+}
+
+// Floyd-Rivest: sample order statistics a few standard deviations either side of
+// quantile p bound the wanted value with near certainty.
+template <class T>
+Bracket<T> bracket_from_sample(T* sample, std::size_t n, double p) noexcept {
+  const double position = p * static_cast<double>(n - 1);
+  const double margin = 3.5 * std::sqrt(static_cast<double>(n) * std::max(p * (1.0 - p), 0.01)) + 2.0;
+  const std::size_t lo = static_cast<std::size_t>(std::max(0.0, position - margin));
+  const std::size_t hi = static_cast<std::size_t>(std::min(static_cast<double>(n - 1), position + margin));
+  std::nth_element(sample, sample + lo, sample + n);
+  const T lo_value = sample[lo];
+  std::nth_element(sample + lo, sample + hi, sample + n);
+  return {lo_value, sample[hi]};
+}
+
+// Counts below and above the bracket, and copies the values inside it, for
+// `count` contiguous pixels. The flags and counts vectorise; only the copy is
+// serial. Locals carry the loop: `inside` could alias the bracket's fields.
+constexpr std::ptrdiff_t partition_block = 64;
+
+template <class T>
+void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>& valid, Bracket<T>& b,
+                          T* inside) noexcept {
+  const T lo = b.lo, hi = b.hi, valid_lo = valid.lo, valid_hi = valid.hi;
+  unsigned char in[partition_block];
+  std::uint32_t n_below = 0, n_above = 0;
+  unsigned any = 0;
+  for (std::ptrdiff_t j = 0; j < count; ++j) {
+    const T v = p[j];
+    in[j] = at_least(v, lo) & at_most(v, hi);
+    any |= in[j];
+    n_below += at_least(v, valid_lo) & below(v, lo);
+    n_above += below(hi, v) & at_most(v, valid_hi);
+  }
+  std::size_t n_inside = b.inside;
+  if (any) {
+    for (std::ptrdiff_t j = 0; j < count; ++j) {
+      inside[n_inside] = p[j];
+      n_inside += in[j];
+    }
+  }
+  b.below += n_below, b.above += n_above, b.inside = n_inside;
+}
+
+// One pass over the box: counts the valid values below and above the bracket
+// and copies those inside it to `inside` (capacity >= r.count()).
+template <class T>
+void partition_pass(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, Bracket<T>& b,
+                    T* inside) noexcept {
+  T buffer[partition_block];
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; c += partition_block) {
+      const std::ptrdiff_t n = std::min(partition_block, count - c);
+      if (step == 1) {
+        partition_block_pass(p + c, n, valid, b, inside);
+        continue;
+      }
+      for (std::ptrdiff_t j = 0; j < n; ++j) buffer[j] = p[(c + j) * step];
+      partition_block_pass(buffer, n, valid, b, inside);
+    }
+  });
+}
+
+// The smallest valid value above `bound`; only needed when the (k+1)-th value
+// falls just outside the bracket.
+template <class T>
+T min_valid_above(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T bound) noexcept {
+  T best = std::numeric_limits<T>::max();
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const T v = p[c * step];
+      best = (valid.contains(v) & below(bound, v) & below(v, best)) ? v : best;
+    }
+  });
+  return best;
+}
+
+struct Rank {
+  std::size_t k;
+  double t;  // weight of the (k+1)-th value
+};
+
+// Boxes with fewer pixels are selected directly; the sample costs more than it saves.
+constexpr std::ptrdiff_t sampled_min_pixels = 16384;
+
+// The k-th and (k+1)-th valid values, where k = rank_of(n).k for the valid count
+// n. Returns false when the box is small or the bracket missed; the caller then
+// selects directly.
+template <class T, class RankOf>
+bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, double p,
+                        RankOf&& rank_of, T* scratch, std::size_t* n_out, Rank* rank, OrderPair<T>* out) noexcept {
+  if (r.count() < sampled_min_pixels) return false;
+  T* sample = scratch + r.count();
+  const std::size_t samples = grid_sample(image, r, valid, sample, selection_sample);
+  if (samples < 64) return false;
+  Bracket<T> b = bracket_from_sample(sample, samples, p);
+  partition_pass(image, r, valid, b, scratch);
+  const std::size_t n = b.below + b.inside + b.above;
+  *n_out = n;
+  *rank = rank_of(n);
+  const std::size_t k = rank->k;
+  if (k < b.below || k >= b.below + b.inside) return false;
+  *out = introselect_pair(scratch, b.inside, k - b.below);
+  if (k - b.below + 1 == b.inside && k + 1 < n) out->next = min_valid_above(image, r, valid, b.hi);
+  return true;
+}
+
+// numpy's 'linear' interpolation between neighbours a <= b at fraction t.
+inline double numpy_lerp(double a, double b, double t) noexcept {
+  const double diff = b - a;
+  return t >= 0.5 ? b - diff * (1.0 - t) : a + diff * t;
+}
+
+// numpy.percentile(..., method='linear'): virtual index (n - 1) * q / 100.
+inline Rank percentile_rank(std::size_t n, double q) noexcept {
+  const double index = static_cast<double>(n - 1) * (q / 100.0);
+  const double k = std::floor(index);
+  return {static_cast<std::size_t>(k), index - k};
+}
+
+// The median as numpy defines it: the mean of the two middle values for even n.
+inline Rank median_rank(std::size_t n) noexcept { return n % 2 ? Rank{n / 2, 0.0} : Rank{n / 2 - 1, 0.5}; }
+
+inline double interpolate(double kth, double next, const Rank& rank, bool median) noexcept {
+  if (median) return rank.t == 0.0 ? kth : (kth + next) / 2.0;
+  return rank.t == 0.0 ? kth : numpy_lerp(kth, next, rank.t);
+}
+
+constexpr double nan_result = std::numeric_limits<double>::quiet_NaN();
+
+template <class T>
+DepthValue order_statistic(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                           const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+  const bool median = o.stat == Statistic::median;
+  if constexpr (std::is_same<T, std::uint8_t>::value) {
+    const std::size_t n = histogram_valid(image, r, valid, s.counts, 256);
+    if (n == 0) return {nan_result, 0};
+    const Rank rank = median ? median_rank(n) : percentile_rank(n, o.q);
+    double kth = 0, next = 0;
+    histogram_order_pair(s.counts, 256, rank.k, &kth, &next);
+    return {interpolate(kth, next, rank, median), n};
+  } else {
+    const auto rank_of = [&](std::size_t n) { return median ? median_rank(n) : percentile_rank(n, o.q); };
+    std::size_t n = 0;
+    Rank rank{};
+    OrderPair<T> pair{};
+    const double p = median ? 0.5 : o.q / 100.0;
+    if (!sampled_order_pair(image, r, valid, p, rank_of, s.values, &n, &rank, &pair)) {
+      n = collect_valid(image, r, valid, s.values);
+      if (n == 0) return {nan_result, 0};
+      rank = rank_of(n);
+      pair = introselect_pair(s.values, n, rank.k);
+    }
+    return {interpolate(static_cast<double>(pair.kth), static_cast<double>(pair.next), rank, median), n};
+  }
+}
+
+// scipy.stats.trim_mean: cut int(q/100 * n) values from each end, mean the rest.
+template <class T>
+DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                        const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+  const std::size_t n = collect_valid(image, r, valid, s.values);
+  if (n == 0) return {nan_result, 0};
+  const std::size_t cut = static_cast<std::size_t>(o.q / 100.0 * static_cast<double>(n));
+  const std::size_t end = n - cut;
+  if (cut >= end) return {nan_result, n};
+  T* v = s.values;
+  if (cut > 0) std::nth_element(v, v + cut, v + n);
+  if (end < n) std::nth_element(v + cut, v + end, v + n);
+  Sum<T> sum{};
+  for (std::size_t i = cut; i < end; ++i) sum += static_cast<Sum<T>>(v[i]);
+  return {static_cast<double>(sum) / static_cast<double>(end - cut), n};
+}
+
+// The most frequent value of an integer map; ties go to the smallest value.
+template <class T>
+DepthValue integer_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                        BoxDepthScratch<T> s) noexcept {
+  constexpr std::size_t bins = std::size_t{1} << (8 * sizeof(T));
+  const std::size_t n = histogram_valid(image, r, valid, s.counts, bins);
+  if (n == 0) return {nan_result, 0};
+  const std::uint32_t* best = std::max_element(s.counts, s.counts + bins);  // first maximum
+  return {static_cast<double>(best - s.counts), n};
+}
+
+// The centre of the fullest bin [k w, (k+1) w); ties go to the lower bin.
+template <class T>
+DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, double width,
+                       BoxDepthScratch<T> s) noexcept {
+  const std::size_t n = collect_valid(image, r, valid, s.values);
+  if (n == 0) return {nan_result, 0};
+  std::sort(s.values, s.values + n);  // floor(v / w) is non-decreasing in v
+  double best_bin = 0, run_bin = std::floor(static_cast<double>(s.values[0]) / width);
+  std::size_t best_run = 0, run = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double bin = std::floor(static_cast<double>(s.values[i]) / width);
+    run = bin == run_bin ? run + 1 : 1;
+    run_bin = bin;
+    if (run > best_run) best_run = run, best_bin = bin;
+  }
+  return {(best_bin + 0.5) * width, n};
+}
+
+template <class T>
+DepthValue minimum(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
+  T best = std::numeric_limits<T>::max();
+  std::size_t n = 0;
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const T v = p[c * step];
+      const bool ok = valid.contains(v);
+      n += ok;
+      best = (ok & below(v, best)) ? v : best;
+    }
+  });
+  return {n ? static_cast<double>(best) : nan_result, n};
+}
+
+template <class T>
+DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
+  const SumCount<T> sc = sum_valid(image, r, valid);
+  return {sc.count ? static_cast<double>(sc.sum) / static_cast<double>(sc.count) : nan_result, sc.count};
+}
+
+// Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx)).
+template <class T>
+DepthValue center(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid) noexcept {
+  if (!box.well_formed()) return {nan_result, 0};
+  const double cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
+  if (!(cx >= 0.0 && cy >= 0.0 && cx < static_cast<double>(image.cols) && cy < static_cast<double>(image.rows))) {
+    return {nan_result, 0};
+  }
+  const T v = image(static_cast<std::ptrdiff_t>(cy), static_cast<std::ptrdiff_t>(cx));
+  return valid.contains(v) ? DepthValue{static_cast<double>(v), 1} : DepthValue{nan_result, 0};
+}
+
+// Monodepth thesis eqs. 3.8-3.10 as a weighted mean over the valid pixels.
+template <class T>
+DepthValue weighted(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid,
+                    const BoxDepthOptions& o) noexcept {
+  const PixelRange all = pixel_range(box, image.cols, image.rows);
+  // Clamped into `all`, so rounding in shrink_box can never add a pixel.
+  PixelRange inner = pixel_range(shrink_box(box, o.shrink), image.cols, image.rows);
+  inner = {std::max(inner.col_begin, all.col_begin), std::min(inner.col_end, all.col_end),
+           std::max(inner.row_begin, all.row_begin), std::min(inner.row_end, all.row_end)};
+  const SumCount<T> a = sum_valid(image, all, valid);
+  const SumCount<T> in = sum_valid(image, inner, valid);
+  if (a.count == 0) return {nan_result, 0};
+  const double sum_in = static_cast<double>(in.sum), sum_out = static_cast<double>(a.sum - in.sum);
+  const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(a.count - in.count);
+  const double denominator = o.outer_weight * n_out + o.inner_weight * n_in;
+  if (!(denominator > 0.0)) return {nan_result, a.count};
+  return {(o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator, a.count};
+}
+
+template <class T>
+Box<double> box_on_map(const ImageView<T>& image, const Box<double>& box, const BoxDepthOptions& o) noexcept {
+  if (std::isnan(o.boxes_width)) return box;
+  return scale_box(box, o.boxes_width, o.boxes_height, static_cast<double>(image.cols),
+                   static_cast<double>(image.rows));
+}
+
+template <class T>
+bool uses_histogram(const BoxDepthOptions& o) noexcept {
+  if (!std::is_integral<T>::value) return false;
+  if (o.stat == Statistic::mode) return std::isnan(o.bin_width);
+  const bool order = o.stat == Statistic::median || o.stat == Statistic::percentile;
+  return order && std::is_same<T, std::uint8_t>::value;
+}
+
+}  // namespace detail
+
+// The statistic of one box (already on the map's pixel grid). Preconditions:
+// check_box_depth_options<T>(o) == ok and s is at least box_depth_scratch_size().
+template <class T>
+DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, const BoxDepthOptions& o,
+                         BoxDepthScratch<T> s) noexcept {
+  const detail::ValidRange<T> valid = detail::valid_range<T>(o);
+  const PixelRange r = pixel_range(box, image.cols, image.rows);
+  DepthValue result{detail::nan_result, 0};
+  switch (o.stat) {
+    case Statistic::mean: result = detail::mean(image, r, valid); break;
+    case Statistic::min: result = detail::minimum(image, r, valid); break;
+    case Statistic::center: result = detail::center(image, box, valid); break;
+    case Statistic::weighted: result = detail::weighted(image, box, valid, o); break;
+    case Statistic::trimmed_mean: result = detail::trimmed_mean(image, r, valid, o, s); break;
+    case Statistic::median:
+    case Statistic::percentile: result = detail::order_statistic(image, r, valid, o, s); break;
+    case Statistic::mode:
+      if constexpr (std::is_integral<T>::value) {
+        if (std::isnan(o.bin_width)) {
+          result = detail::integer_mode(image, r, valid, s);
+          break;
+        }
+      }
+      result = detail::binned_mode(image, r, valid, o.bin_width, s);
+      break;
+  }
+  if (result.count == 0) return {detail::nan_result, 0};
+  return {result.value * o.scale, result.count};
+}
+
+// The largest number of pixels any of the boxes holds on the map.
+template <class T>
+std::size_t max_box_pixels(const ImageView<T>& image, const Box<double>* boxes, std::size_t count,
+                           const BoxDepthOptions& o) noexcept {
+  std::size_t most = 0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const PixelRange r = pixel_range(detail::box_on_map(image, boxes[i], o), image.cols, image.rows);
+    most = std::max(most, static_cast<std::size_t>(r.count()));
+  }
+  return most;
+}
+
+// Scratch that box_depth needs for boxes of at most max_pixels pixels.
+template <class T>
+ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+  if constexpr (std::is_integral<T>::value) {
+    const std::size_t bins = std::size_t{1} << (8 * sizeof(T));
+    if (detail::uses_histogram<T>(o)) return {0, detail::histogram_copies<T> * bins};
+  }
+  switch (o.stat) {
+    case Statistic::median:
+    case Statistic::percentile: return {max_pixels + detail::selection_sample, 0};
+    case Statistic::mode:
+    case Statistic::trimmed_mean: return {max_pixels, 0};
+    default: return {0, 0};
+  }
+}
+
+// The statistic of every box. Boxes are xyxy in the map's pixels, or in an
+// image of boxes_width x boxes_height when those are set.
+template <class T>
+Status box_depth(const ImageView<T>& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
+                 BoxDepthScratch<T> s, DepthValue* out) noexcept {
+  const Status status = check_box_depth_options<T>(o);
+  if (status != Status::ok) return status;
+  const ScratchSize need = box_depth_scratch_size<T>(max_box_pixels(image, boxes, count, o), o);
+  if (s.value_capacity < need.values || s.count_capacity < need.counts) return Status::scratch_too_small;
+  for (std::size_t i = 0; i < count; ++i) out[i] = box_depth_one(image, detail::box_on_map(image, boxes[i], o), o, s);
+  return Status::ok;
+}
+
+}  // namespace rangefuse

@@ -1,0 +1,220 @@
+"""rf.box_depth against the numpy reference on seeded random maps of every dtype and layout."""
+
+import itertools
+
+import box_depth_reference as ref
+import numpy as np
+import pytest
+
+import rangefuse as rf
+
+DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
+TOLERANCE = {np.uint8: 0.0, np.uint16: 0.0, np.float32: 1e-5, np.float64: 1e-12}
+OPTIONS = {
+    "mean": {},
+    "median": {},
+    "mode": {},
+    "center": {},
+    "percentile": {"q": 37.5},
+    "min": {},
+    "trimmed_mean": {"q": 10.0},
+    "weighted": {"shrink": 0.5, "inner_weight": 3.0, "outer_weight": 1.0},
+}
+
+
+def random_map(rng, dtype, shape):
+    if dtype == np.uint8:
+        d = rng.integers(0, 256, shape).astype(np.uint8)
+    elif dtype == np.uint16:
+        d = rng.integers(0, 12000, shape).astype(np.uint16)
+    else:
+        d = rng.gamma(4.0, 2.0, shape).astype(dtype)
+        holes = rng.random(shape)
+        d[holes < 0.03] = np.nan
+        d[(holes >= 0.03) & (holes < 0.05)] = np.inf
+        d[(holes >= 0.05) & (holes < 0.07)] = -1.0
+    d[rng.random(shape) < 0.05] = 0
+    return d
+
+
+def random_boxes(rng, shape, n):
+    rows, cols = shape
+    x = rng.uniform(-0.3 * cols, 1.2 * cols, (n, 2))
+    y = rng.uniform(-0.3 * rows, 1.2 * rows, (n, 2))
+    boxes = np.column_stack([x.min(1), y.min(1), x.max(1), y.max(1)])
+    boxes[: n // 4] = np.round(boxes[: n // 4])  # integer boxes are numpy slices
+    special = np.array(
+        [
+            [np.nan, 0, 5, 5],  # NaN
+            [10, 10, 2, 2],  # inverted
+            [3.2, 3.2, 3.4, 3.4],  # holds no pixel centre
+            [cols + 5, rows + 5, cols + 9, rows + 9],  # off the map
+            [-100, -100, 10 * cols, 10 * rows],  # the whole map and more
+            [0, 0, cols, rows],  # exactly the whole map
+        ]
+    )
+    return np.vstack([boxes, special])
+
+
+def layouts(d):
+    """C order, Fortran order, a step-strided view and a reversed view of the same map."""
+    big = np.zeros((d.shape[0] * 2, d.shape[1] * 3), d.dtype)
+    big[::2, ::3] = d
+    yield "C", d
+    yield "F", np.asfortranarray(d)
+    yield "strided", big[::2, ::3]
+    yield "reversed", d[::-1, ::-1].copy()[::-1, ::-1]
+
+
+def check(got, expected, dtype):
+    values, counts = got
+    ref_values, ref_counts = expected
+    np.testing.assert_array_equal(counts, ref_counts)
+    np.testing.assert_array_equal(np.isnan(values), np.isnan(ref_values))
+    tol = TOLERANCE[dtype]
+    if tol == 0:
+        np.testing.assert_array_equal(values, ref_values)
+    else:
+        np.testing.assert_allclose(values, ref_values, rtol=tol, atol=0)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
+@pytest.mark.parametrize("stat", list(OPTIONS))
+def test_matches_reference_on_every_layout(dtype, stat):
+    rng = np.random.default_rng(hash((np.dtype(dtype).name, stat)) % 2**32)
+    d = random_map(rng, dtype, (41, 57))
+    boxes = random_boxes(rng, d.shape, 40)
+    kw = dict(OPTIONS[stat])
+    if stat == "mode" and dtype in (np.float32, np.float64):
+        kw["bin_width"] = 0.25
+    expected = ref.box_depth(d, boxes, stat, **kw)
+    for name, view in layouts(d):
+        got = rf.box_depth(view, boxes, stat, return_counts=True, **kw)
+        check(got, expected, dtype)
+
+
+@pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
+@pytest.mark.parametrize("stat", ["median", "percentile", "trimmed_mean", "mode"])
+def test_large_boxes_use_sampled_selection(dtype, stat):
+    """Boxes of > 4096 pixels take the Floyd-Rivest path; it must stay exact."""
+    rng = np.random.default_rng(5)
+    d = random_map(rng, dtype, (240, 320))
+    boxes = np.array([[0, 0, 320, 240], [10.5, 20.25, 200.7, 230.1], [100, 0, 320, 120], [0, 0, 64, 64]])
+    for q in (0.0, 0.5, 50.0, 99.9, 100.0):
+        kw = {"q": min(q, 50.0) if stat == "trimmed_mean" else q} if stat in ("percentile", "trimmed_mean") else {}
+        if stat == "mode" and dtype in (np.float32, np.float64):
+            kw["bin_width"] = 0.1
+        check(rf.box_depth(d, boxes, stat, return_counts=True, **kw), ref.box_depth(d, boxes, stat, **kw), dtype)
+
+
+@pytest.mark.parametrize("dtype", [np.uint16, np.float32, np.float64], ids=lambda t: np.dtype(t).name)
+def test_sampled_selection_survives_an_adversarial_sample(dtype):
+    """Every sampled position holds a huge value, so the bracket misses and the fallback runs."""
+    rng = np.random.default_rng(9)
+    d = rng.uniform(1, 100, (100, 100)).astype(dtype)
+    flat = d.reshape(-1)
+    flat[:: 10000 // 1024] = 5000
+    boxes = [[0, 0, 100, 100]]
+    for stat, kw in (("median", {}), ("percentile", {"q": 25.0}), ("percentile", {"q": 75.0})):
+        check(rf.box_depth(d, boxes, stat, return_counts=True, **kw), ref.box_depth(d, boxes, stat, **kw), dtype)
+
+
+@pytest.mark.parametrize("stat", ["mean", "median", "percentile", "trimmed_mean"])
+def test_valid_limits_and_scale(stat):
+    rng = np.random.default_rng(13)
+    d = rng.integers(0, 9000, (60, 80)).astype(np.uint16)  # millimetres, RealSense-style
+    boxes = random_boxes(rng, d.shape, 30)
+    kw = {"q": 20.0} if stat in ("percentile", "trimmed_mean") else {}
+    limits = {"valid_min": 300.5, "valid_max": 6000.0, "scale": 0.001}
+    got = rf.box_depth(d, boxes, stat, return_counts=True, **limits, **kw)
+    check(got, ref.box_depth(d, boxes, stat, **limits, **kw), np.float64)
+
+
+def test_float_limits_are_exact_at_float32_boundaries():
+    d = np.array([[0.1, 0.2, 0.3, 0.4]], dtype=np.float32)
+    got = rf.box_depth(d, [0, 0, 4, 1], "min", valid_min=0.2, return_counts=True)
+    # float32(0.2) = 0.200000003 > 0.2, so it is valid; float32(0.1) is not.
+    assert got == (float(np.float32(0.2)), 3)
+    got = rf.box_depth(d, [0, 0, 4, 1], "mean", valid_max=0.3, return_counts=True)
+    expected = ref.box_depth(d, [[0, 0, 4, 1]], "mean", valid_max=0.3)
+    assert got[1] == expected[1][0]
+    assert got[0] == pytest.approx(expected[0][0], rel=1e-6)  # float32 maps sum in float32 blocks
+
+
+def test_boxes_size_rescales_onto_a_quarter_resolution_map():
+    """UGV thesis 3.3.4: boxes from the 1280x720 image on a 320x180 depth map."""
+    rng = np.random.default_rng(17)
+    d = rng.uniform(0.5, 40, (180, 320)).astype(np.float32)
+    boxes = random_boxes(rng, (720, 1280), 25)
+    for stat in ("mean", "median"):
+        got = rf.box_depth(d, boxes, stat, boxes_size=(1280, 720), return_counts=True)
+        check(got, ref.box_depth(d, boxes, stat, boxes_size=(1280, 720)), np.float32)
+        scaled = rf.scale_boxes(boxes, (1280, 720), (320, 180))
+        np.testing.assert_array_equal(got[0], rf.box_depth(d, scaled, stat))
+
+
+def test_integer_box_is_the_numpy_slice():
+    rng = np.random.default_rng(19)
+    d = rng.uniform(1, 10, (50, 60))
+    for x1, y1, x2, y2 in itertools.product([0, 7], [3, 11], [30, 60], [20, 50]):
+        s = d[y1:y2, x1:x2]
+        assert rf.box_depth(d, [x1, y1, x2, y2], "mean") == pytest.approx(s.mean(), rel=1e-12)
+        assert rf.box_depth(d, [x1, y1, x2, y2], "median") == np.median(s)
+
+
+def test_even_count_median_is_the_mean_of_the_middle_two():
+    d = np.array([[1, 2, 3, 10]], dtype=np.uint16)
+    assert rf.box_depth(d, [0, 0, 4, 1], "median") == 2.5
+
+
+def test_integer_mode_ties_go_to_the_smallest_value():
+    """FPV-to-BEV paper, Algorithm 2: the most frequent grayscale value; ties as numpy/scipy."""
+    d = np.array([[7, 7, 3, 3, 9, 0, 0, 0]], dtype=np.uint8)  # zeros are 'no data'
+    assert rf.box_depth(d, [0, 0, 8, 1], "mode") == 3.0
+
+
+def test_float_mode_ties_go_to_the_lower_bin():
+    d = np.array([[1.01, 1.02, 2.01, 2.02, 3.5]], dtype=np.float64)
+    assert rf.box_depth(d, [0, 0, 5, 1], "mode", bin_width=1.0) == 1.5
+
+
+def test_center_is_the_pixel_under_the_box_centre():
+    """Trajectories paper, Algorithm 2: the depth at the centre pixel."""
+    d = np.arange(1, 101, dtype=np.float32).reshape(10, 10)
+    # Centre (4.75, 6.25) lies on pixel (row 6, column 4).
+    assert rf.box_depth(d, [3.5, 5.0, 6.0, 7.5], "center") == d[6, 4]
+    d[6, 4] = 0
+    assert rf.box_depth(d, [3.5, 5.0, 6.0, 7.5], "center", return_counts=True)[1] == 0
+
+
+def test_weighted_with_equal_weights_is_the_mean():
+    rng = np.random.default_rng(23)
+    d = rng.uniform(1, 5, (30, 30))
+    box = [2.5, 3.5, 27.5, 26.0]
+    a = rf.box_depth(d, box, "weighted", shrink=0.4, inner_weight=2.0, outer_weight=2.0)
+    assert a == pytest.approx(rf.box_depth(d, box, "mean"), rel=1e-12)
+    inner = rf.shrink_boxes(box, 0.4)
+    b = rf.box_depth(d, box, "weighted", shrink=0.4)  # outer weight 0: the ShrinkBox mean
+    assert b == pytest.approx(rf.box_depth(d, inner, "mean"), rel=1e-12)
+
+
+def test_monodepth_style_zero_outer_ring_and_empty_boxes():
+    d = np.zeros((20, 20), np.float32)
+    values, counts = rf.box_depth(d, [[0, 0, 20, 20], [5, 5, 5, 5]], "mean", return_counts=True)
+    assert np.isnan(values).all() and (counts == 0).all()
+
+
+def test_single_box_returns_scalars_and_empty_batches_work():
+    d = np.ones((5, 5), np.float32)
+    assert rf.box_depth(d, [0, 0, 5, 5]) == 1.0
+    assert rf.box_depth(d, [0, 0, 5, 5], return_counts=True) == (1.0, 25)
+    values, counts = rf.box_depth(d, np.empty((0, 4)), return_counts=True)
+    assert values.shape == (0,) and counts.dtype == np.int64
+
+
+def test_map_is_not_copied_or_modified():
+    d = np.random.default_rng(1).uniform(1, 3, (64, 64)).astype(np.float32)
+    before = d.copy()
+    d.setflags(write=False)  # a read-only map is fine
+    rf.box_depth(d, [[0, 0, 64, 64]], "median")
+    np.testing.assert_array_equal(d, before)
