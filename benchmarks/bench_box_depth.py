@@ -31,7 +31,7 @@ def workload():
     return depth, gray, boxes
 
 
-def best_time(fn, repeats=5):
+def best_time(fn, repeats=15):
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
@@ -75,14 +75,16 @@ def cv2_mean(depth, boxes):
 
 def row(name, pixels, t_rf, t_base, baseline):
     rate = pixels / t_rf / 1e6
-    print(f"{name:<12} rangefuse {t_rf * 1e3:8.2f} ms {rate:8.0f} Mpx/s | {baseline:<22} {t_base * 1e3:8.2f} ms"
-          f"  ratio {t_base / t_rf:6.1f}x")  # fmt: skip
+    ours = f"rangefuse {t_rf * 1e3:8.2f} ms {rate:8.0f} Mpx/s"
+    print(f"{name:<12} {ours} | {baseline:<22} {t_base * 1e3:8.2f} ms  ratio {t_base / t_rf:6.1f}x")
 
 
 def main():
     depth, gray, boxes = workload()
     pixels = float(((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])).sum())
-    print(f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx per call")
+    print(
+        f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx/call"
+    )
     cases = [
         ("median", {}, np.median),
         ("percentile", {"q": 90.0}, lambda v: np.percentile(v, 90.0)),

@@ -66,16 +66,16 @@ def layouts(d):
     yield "reversed", d[::-1, ::-1].copy()[::-1, ::-1]
 
 
-def check(got, expected, dtype):
+def check(got, expected, dtype, where=""):
     values, counts = got
     ref_values, ref_counts = expected
-    np.testing.assert_array_equal(counts, ref_counts)
-    np.testing.assert_array_equal(np.isnan(values), np.isnan(ref_values))
+    np.testing.assert_array_equal(counts, ref_counts, err_msg=where)
+    np.testing.assert_array_equal(np.isnan(values), np.isnan(ref_values), err_msg=where)
     tol = TOLERANCE[dtype]
     if tol == 0:
-        np.testing.assert_array_equal(values, ref_values)
+        np.testing.assert_array_equal(values, ref_values, err_msg=where)
     else:
-        np.testing.assert_allclose(values, ref_values, rtol=tol, atol=0)
+        np.testing.assert_allclose(values, ref_values, rtol=tol, atol=0, err_msg=where)
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
@@ -90,7 +90,7 @@ def test_matches_reference_on_every_layout(dtype, stat):
     expected = ref.box_depth(d, boxes, stat, **kw)
     for name, view in layouts(d):
         got = rf.box_depth(view, boxes, stat, return_counts=True, **kw)
-        check(got, expected, dtype)
+        check(got, expected, dtype, where=f"{name} layout")
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
@@ -101,10 +101,13 @@ def test_large_boxes_use_sampled_selection(dtype, stat):
     d = random_map(rng, dtype, (240, 320))
     boxes = np.array([[0, 0, 320, 240], [10.5, 20.25, 200.7, 230.1], [100, 0, 320, 120], [0, 0, 64, 64]])
     for q in (0.0, 0.5, 50.0, 99.9, 100.0):
-        kw = {"q": min(q, 50.0) if stat == "trimmed_mean" else q} if stat in ("percentile", "trimmed_mean") else {}
+        kw = {}
+        if stat in ("percentile", "trimmed_mean"):
+            kw["q"] = min(q, 50.0) if stat == "trimmed_mean" else q
         if stat == "mode" and dtype in (np.float32, np.float64):
             kw["bin_width"] = 0.1
-        check(rf.box_depth(d, boxes, stat, return_counts=True, **kw), ref.box_depth(d, boxes, stat, **kw), dtype)
+        got = rf.box_depth(d, boxes, stat, return_counts=True, **kw)
+        check(got, ref.box_depth(d, boxes, stat, **kw), dtype, where=f"q={q}")
 
 
 @pytest.mark.parametrize("dtype", [np.uint16, np.float32, np.float64], ids=lambda t: np.dtype(t).name)
@@ -116,7 +119,8 @@ def test_sampled_selection_survives_an_adversarial_sample(dtype):
     flat[:: 10000 // 1024] = 5000
     boxes = [[0, 0, 100, 100]]
     for stat, kw in (("median", {}), ("percentile", {"q": 25.0}), ("percentile", {"q": 75.0})):
-        check(rf.box_depth(d, boxes, stat, return_counts=True, **kw), ref.box_depth(d, boxes, stat, **kw), dtype)
+        got = rf.box_depth(d, boxes, stat, return_counts=True, **kw)
+        check(got, ref.box_depth(d, boxes, stat, **kw), dtype, where=stat)
 
 
 @pytest.mark.parametrize("stat", ["mean", "median", "percentile", "trimmed_mean"])
