@@ -16,10 +16,14 @@ struct StatName {
 };
 
 constexpr StatName stat_names[] = {
-    {"mean", Statistic::mean},         {"median", Statistic::median},
-    {"mode", Statistic::mode},         {"center", Statistic::center},
-    {"percentile", Statistic::percentile}, {"min", Statistic::min},
-    {"trimmed_mean", Statistic::trimmed_mean}, {"weighted", Statistic::weighted},
+    {"mean", Statistic::mean},
+    {"median", Statistic::median},
+    {"mode", Statistic::mode},
+    {"center", Statistic::center},
+    {"percentile", Statistic::percentile},
+    {"min", Statistic::min},
+    {"trimmed_mean", Statistic::trimmed_mean},
+    {"weighted", Statistic::weighted},
 };
 
 Statistic parse_stat(py::handle stat) {

@@ -83,8 +83,10 @@ inline bool is_percent(double q, double hi) noexcept { return q >= 0.0 && q <= h
 template <class T>
 Status check_stat_options(const BoxDepthOptions& o) noexcept {
   switch (o.stat) {
-    case Statistic::percentile: return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
-    case Statistic::trimmed_mean: return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
+    case Statistic::percentile:
+      return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
+    case Statistic::trimmed_mean:
+      return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
     case Statistic::mode:
       if (std::isnan(o.bin_width)) return std::is_floating_point<T>::value ? Status::missing_bin_width : Status::ok;
       return is_positive_finite(o.bin_width) ? Status::ok : Status::invalid_bin_width;
@@ -97,7 +99,8 @@ Status check_stat_options(const BoxDepthOptions& o) noexcept {
     case Statistic::mean:
     case Statistic::median:
     case Statistic::center:
-    case Statistic::min: return Status::ok;
+    case Statistic::min:
+      return Status::ok;
   }
   return Status::invalid_statistic;
 }
@@ -616,13 +619,25 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
   const PixelRange r = pixel_range(box, image.cols, image.rows);
   DepthValue result{detail::nan_result, 0};
   switch (o.stat) {
-    case Statistic::mean: result = detail::mean(image, r, valid); break;
-    case Statistic::min: result = detail::minimum(image, r, valid); break;
-    case Statistic::center: result = detail::center(image, box, valid); break;
-    case Statistic::weighted: result = detail::weighted(image, box, valid, o); break;
-    case Statistic::trimmed_mean: result = detail::trimmed_mean(image, r, valid, o, s); break;
+    case Statistic::mean:
+      result = detail::mean(image, r, valid);
+      break;
+    case Statistic::min:
+      result = detail::minimum(image, r, valid);
+      break;
+    case Statistic::center:
+      result = detail::center(image, box, valid);
+      break;
+    case Statistic::weighted:
+      result = detail::weighted(image, box, valid, o);
+      break;
+    case Statistic::trimmed_mean:
+      result = detail::trimmed_mean(image, r, valid, o, s);
+      break;
     case Statistic::median:
-    case Statistic::percentile: result = detail::order_statistic(image, r, valid, o, s); break;
+    case Statistic::percentile:
+      result = detail::order_statistic(image, r, valid, o, s);
+      break;
     case Statistic::mode:
       if constexpr (std::is_integral<T>::value) {
         if (std::isnan(o.bin_width)) {
@@ -658,10 +673,13 @@ ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BoxDepthOptions
   }
   switch (o.stat) {
     case Statistic::median:
-    case Statistic::percentile: return {max_pixels + detail::selection_sample, 0};
+    case Statistic::percentile:
+      return {max_pixels + detail::selection_sample, 0};
     case Statistic::mode:
-    case Statistic::trimmed_mean: return {max_pixels, 0};
-    default: return {0, 0};
+    case Statistic::trimmed_mean:
+      return {max_pixels, 0};
+    default:
+      return {0, 0};
   }
 }
 

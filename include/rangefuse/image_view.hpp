@@ -27,7 +27,9 @@ struct ImageView {
   }
 
   const T* row(std::ptrdiff_t r) const noexcept { return data + r * row_stride; }
-  const T& operator()(std::ptrdiff_t r, std::ptrdiff_t c) const noexcept { return data[r * row_stride + c * col_stride]; }
+  const T& operator()(std::ptrdiff_t r, std::ptrdiff_t c) const noexcept {
+    return data[r * row_stride + c * col_stride];
+  }
 };
 
 }  // namespace rangefuse
