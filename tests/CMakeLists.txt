@@ -6,7 +6,7 @@ include(CTest)
 
 set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshadow)
 
-add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp)
+add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp cpp/test_box_depth.cpp)
 target_link_libraries(rangefuse_tests PRIVATE rangefuse::rangefuse Catch2::Catch2WithMain)
 target_compile_options(rangefuse_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
 option(RANGEFUSE_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -19,7 +19,7 @@ include(Catch)
 catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.
-set(_rf_core_headers status box camera ranging polar scan version rangefuse)
+set(_rf_core_headers status box camera ranging polar scan image_view box_depth version rangefuse)
 foreach(header IN LISTS _rf_core_headers)
   set(_tu "${CMAKE_CURRENT_BINARY_DIR}/header_check/${header}.cpp")
   file(WRITE "${_tu}.in" "#include \"rangefuse/${header}.hpp\"\n#include \"rangefuse/${header}.hpp\"\n")
@@ -37,3 +37,18 @@ add_test(NAME consumer_find_package
                  -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work -DCMAKE_GENERATOR=${CMAKE_GENERATOR}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
+
+# libFuzzer needs clang; the harness runs for RANGEFUSE_FUZZ_SECONDS in ctest.
+set(RANGEFUSE_FUZZ_SECONDS 30 CACHE STRING "Seconds the box_depth fuzzer runs under ctest")
+find_program(RANGEFUSE_CLANGXX NAMES clang++ clang++-19 clang++-16 clang++-14)
+if(RANGEFUSE_CLANGXX)
+  add_test(NAME fuzz_box_depth
+           COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_box_depth.cpp
+                   -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz
+                   -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+  set_tests_properties(fuzz_box_depth PROPERTIES TIMEOUT 600)
+elseif(RANGEFUSE_REQUIRE_FIRMWARE)
+  message(FATAL_ERROR "clang++ not found for the libFuzzer harness: apt-get install clang libclang-rt-dev")
+else()
+  message(WARNING "clang++ not found: the box_depth fuzzer is not registered")
+endif()

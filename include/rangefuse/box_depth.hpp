@@ -462,7 +462,11 @@ inline Rank percentile_rank(std::size_t n, double q) noexcept {
 inline Rank median_rank(std::size_t n) noexcept { return n % 2 ? Rank{n / 2, 0.0} : Rank{n / 2 - 1, 0.5}; }
 
 inline double interpolate(double kth, double next, const Rank& rank, bool median) noexcept {
-  if (median) return rank.t == 0.0 ? kth : (kth + next) / 2.0;
+  if (median) {
+    if (rank.t == 0.0) return kth;
+    const double sum = kth + next;
+    return std::isfinite(sum) ? sum / 2.0 : kth / 2.0 + next / 2.0;  // values near the largest double
+  }
   return rank.t == 0.0 ? kth : numpy_lerp(kth, next, rank.t);
 }
 
@@ -509,7 +513,11 @@ DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const Va
   if (end < n) std::nth_element(v + cut, v + end, v + n);
   Sum<T> sum{};
   for (std::size_t i = cut; i < end; ++i) sum += static_cast<Sum<T>>(v[i]);
-  return {static_cast<double>(sum) / static_cast<double>(end - cut), n};
+  const double count = static_cast<double>(end - cut);
+  if (std::isfinite(static_cast<double>(sum))) return {static_cast<double>(sum) / count, n};
+  double scaled = 0;  // the sum overflowed: add v / count instead, bounded by the largest value
+  for (std::size_t i = cut; i < end; ++i) scaled += static_cast<double>(v[i]) / count;
+  return {scaled, n};
 }
 
 // The most frequent value of an integer map; ties go to the smallest value.
@@ -538,7 +546,8 @@ DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const Val
     run_bin = bin;
     if (run > best_run) best_run = run, best_bin = bin;
   }
-  return {(best_bin + 0.5) * width, n};
+  const double centre = (best_bin + 0.5) * width;
+  return {std::isfinite(centre) ? centre : std::numeric_limits<double>::max(), n};
 }
 
 template <class T>
@@ -556,10 +565,35 @@ DepthValue minimum(const ImageView<T>& image, const PixelRange& r, const ValidRa
   return {n ? static_cast<double>(best) : nan_result, n};
 }
 
+// The weighted mean sum(v * w) / sum(w) with each pixel's weight scaled by
+// 1 / sum(w) first, so no partial sum exceeds the largest value. Only used when
+// the plain sums overflowed (values or weights near the largest double).
+template <class T>
+double rescaled_weighted_mean(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
+                              const ValidRange<T>& valid, double outer_weight, double inner_weight, double n_out,
+                              double n_in) noexcept {
+  const double largest = std::max(outer_weight, inner_weight);
+  const double a = outer_weight / largest, b = inner_weight / largest, total = a * n_out + b * n_in;
+  const double w_out = a / total, w_in = b / total;
+  double sum = 0;
+  for (std::ptrdiff_t row = all.row_begin; row < all.row_end; ++row) {
+    const bool inner_row = row >= inner.row_begin && row < inner.row_end;
+    for (std::ptrdiff_t col = all.col_begin; col < all.col_end; ++col) {
+      const T v = image(row, col);
+      const bool in = inner_row && col >= inner.col_begin && col < inner.col_end;
+      if (valid.contains(v)) sum += static_cast<double>(v) * (in ? w_in : w_out);
+    }
+  }
+  return sum;
+}
+
 template <class T>
 DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
   const SumCount<T> sc = sum_valid(image, r, valid);
-  return {sc.count ? static_cast<double>(sc.sum) / static_cast<double>(sc.count) : nan_result, sc.count};
+  if (sc.count == 0) return {nan_result, 0};
+  const double n = static_cast<double>(sc.count), value = static_cast<double>(sc.sum) / n;
+  if (std::isfinite(value)) return {value, sc.count};
+  return {rescaled_weighted_mean(image, r, PixelRange{0, 0, 0, 0}, valid, 1.0, 1.0, n, 0.0), sc.count};
 }
 
 // Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx)).
@@ -590,7 +624,9 @@ DepthValue weighted(const ImageView<T>& image, const Box<double>& box, const Val
   const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(a.count - in.count);
   const double denominator = o.outer_weight * n_out + o.inner_weight * n_in;
   if (!(denominator > 0.0)) return {nan_result, a.count};
-  return {(o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator, a.count};
+  const double value = (o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator;
+  if (std::isfinite(value) && std::isfinite(denominator)) return {value, a.count};
+  return {rescaled_weighted_mean(image, all, inner, valid, o.outer_weight, o.inner_weight, n_out, n_in), a.count};
 }
 
 template <class T>

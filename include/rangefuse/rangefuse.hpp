@@ -11,7 +11,9 @@
 #pragma once
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/box_depth.hpp"
 #include "rangefuse/camera.hpp"
+#include "rangefuse/image_view.hpp"
 #include "rangefuse/polar.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"

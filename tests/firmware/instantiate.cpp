@@ -33,6 +33,16 @@ template Point2<float> polar_to_cartesian<float>(float, float) noexcept;
 template Polar<float> cartesian_to_polar<float>(float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
 
+template struct ImageView<float>;
+template struct ImageView<std::uint8_t>;
+template struct ImageView<std::uint16_t>;
+template Status box_depth<float>(const ImageView<float>&, const Box<double>*, std::size_t, const BoxDepthOptions&,
+                                 BoxDepthScratch<float>, DepthValue*) noexcept;
+template Status box_depth<std::uint8_t>(const ImageView<std::uint8_t>&, const Box<double>*, std::size_t,
+                                        const BoxDepthOptions&, BoxDepthScratch<std::uint8_t>, DepthValue*) noexcept;
+template Status box_depth<std::uint16_t>(const ImageView<std::uint16_t>&, const Box<double>*, std::size_t,
+                                         const BoxDepthOptions&, BoxDepthScratch<std::uint16_t>, DepthValue*) noexcept;
+
 }  // namespace rangefuse
 
 // A firmware-style frame step: fixed storage, statuses instead of exceptions.
@@ -49,4 +59,21 @@ extern "C" float rangefuse_firmware_frame(const float* ranges, unsigned count, f
       scan.value.nearest_in_sector(-camera.value.bearing(box.x2), -camera.value.bearing(box.x1));
   const Point2<float> ground = bev_from_camera(hit.range, bearing);
   return ground.x + ground.y;
+}
+
+// The median depth of one box from a 16-bit depth camera, in metres, with
+// statically allocated scratch for boxes of up to 64 x 48 pixels.
+extern "C" float rangefuse_firmware_box_median(const std::uint16_t* depth_mm, int rows, int cols, float x1, float y1,
+                                               float x2, float y2) {
+  using namespace rangefuse;
+  static std::uint16_t values[64 * 48 + detail::selection_sample];
+  const auto image = ImageView<std::uint16_t>::contiguous(depth_mm, rows, cols);
+  if (!image.ok()) return nan_v<float>;
+  BoxDepthOptions options;
+  options.scale = 0.001;
+  const Box<double> box{x1, y1, x2, y2};
+  DepthValue out{};
+  const BoxDepthScratch<std::uint16_t> scratch{values, sizeof(values) / sizeof(values[0]), nullptr, 0};
+  if (box_depth(image.value, &box, 1, options, scratch, &out) != Status::ok) return nan_v<float>;
+  return static_cast<float>(out.value);
 }

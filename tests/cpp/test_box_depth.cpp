@@ -1,0 +1,168 @@
+#include <algorithm>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "catch_compat.hpp"
+#include "rangefuse/box_depth.hpp"
+
+using rangefuse::Box;
+using rangefuse::BoxDepthOptions;
+using rangefuse::BoxDepthScratch;
+using rangefuse::DepthValue;
+using rangefuse::ImageView;
+using rangefuse::Statistic;
+using rangefuse::Status;
+
+namespace {
+
+// Brute force from API.md: the pixel-centre rule, the validity rule, then the
+// statistic of the sorted valid values.
+template <class T>
+std::vector<double> sorted_valid(const std::vector<T>& map, int rows, int cols, const Box<double>& b) {
+  std::vector<double> v;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const double x = c + 0.5, y = r + 0.5, d = static_cast<double>(map[r * cols + c]);
+      if (x >= b.x1 && x < b.x2 && y >= b.y1 && y < b.y2 && std::isfinite(d) && d > 0) v.push_back(d);
+    }
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+double numpy_percentile(const std::vector<double>& s, double q) {
+  const double index = (s.size() - 1) * (q / 100.0);
+  const std::size_t k = static_cast<std::size_t>(std::floor(index));
+  const double t = index - k;
+  if (t == 0.0) return s[k];
+  const double a = s[k], b = s[k + 1];
+  return t >= 0.5 ? b - (b - a) * (1 - t) : a + (b - a) * t;
+}
+
+double median(const std::vector<double>& s) {
+  const std::size_t n = s.size();
+  return n % 2 ? s[n / 2] : (s[n / 2 - 1] + s[n / 2]) / 2;
+}
+
+template <class T>
+DepthValue run(const std::vector<T>& map, int rows, int cols, const Box<double>& box, const BoxDepthOptions& o) {
+  const auto image = ImageView<T>::contiguous(map.data(), rows, cols);
+  REQUIRE(image.ok());
+  const auto need = rangefuse::box_depth_scratch_size<T>(rangefuse::max_box_pixels(image.value, &box, 1, o), o);
+  std::vector<T> values(need.values);
+  std::vector<std::uint32_t> counts(need.counts);
+  DepthValue out{};
+  const BoxDepthScratch<T> scratch{values.data(), values.size(), counts.data(), counts.size()};
+  REQUIRE(rangefuse::box_depth(image.value, &box, 1, o, scratch, &out) == Status::ok);
+  return out;
+}
+
+template <class T>
+std::vector<T> random_map(std::mt19937& rng, int rows, int cols) {
+  std::vector<T> map(static_cast<std::size_t>(rows * cols));
+  std::uniform_real_distribution<double> u(0, 1);
+  for (T& v : map) {
+    const double draw = u(rng);
+    if (std::is_floating_point<T>::value) {
+      v = draw < 0.05 ? T(0) : (draw < 0.08 ? std::numeric_limits<T>::quiet_NaN() : static_cast<T>(1 + 50 * u(rng)));
+    } else {
+      v = draw < 0.05 ? T(0) : static_cast<T>(1 + std::floor(200 * u(rng)));
+    }
+  }
+  return map;
+}
+
+template <class T>
+void check_order_statistics(int rows, int cols, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  const std::vector<T> map = random_map<T>(rng, rows, cols);
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  for (int trial = 0; trial < 20; ++trial) {
+    double xs[2] = {u(rng) * cols, u(rng) * cols}, ys[2] = {u(rng) * rows, u(rng) * rows};
+    const Box<double> box{std::min(xs[0], xs[1]), std::min(ys[0], ys[1]), std::max(xs[0], xs[1]),
+                          std::max(ys[0], ys[1])};
+    const std::vector<double> s = sorted_valid(map, rows, cols, box);
+    BoxDepthOptions o;
+    o.stat = Statistic::median;
+    const DepthValue med = run(map, rows, cols, box, o);
+    CHECK(med.count == s.size());
+    if (s.empty()) {
+      CHECK(std::isnan(med.value));
+      continue;
+    }
+    CHECK(med.value == median(s));
+    o.stat = Statistic::percentile;
+    for (double q : {0.0, 12.5, 90.0, 100.0}) {
+      o.q = q;
+      CHECK(run(map, rows, cols, box, o).value == numpy_percentile(s, q));
+    }
+    o.stat = Statistic::min;
+    CHECK(run(map, rows, cols, box, o).value == s.front());
+  }
+}
+
+}  // namespace
+
+TEST_CASE("order statistics match brute force on small boxes", "[box_depth]") {
+  check_order_statistics<std::uint8_t>(30, 40, 1);
+  check_order_statistics<std::uint16_t>(30, 40, 2);
+  check_order_statistics<float>(30, 40, 3);
+  check_order_statistics<double>(30, 40, 4);
+}
+
+TEST_CASE("order statistics match brute force on boxes large enough to be sampled", "[box_depth]") {
+  check_order_statistics<std::uint16_t>(240, 320, 5);
+  check_order_statistics<float>(240, 320, 6);
+}
+
+TEST_CASE("mean and weighted mean", "[box_depth]") {
+  const std::vector<float> map = {1, 2, 3, 4,  //
+                                  5, 0, 7, 8,  //
+                                  9, 10, 11, 12};
+  BoxDepthOptions o;
+  o.stat = Statistic::mean;
+  const DepthValue all = run(map, 3, 4, Box<double>{0, 0, 4, 3}, o);
+  CHECK(all.count == 11);
+  CHECK(rangefuse::test::close(all.value, 72.0 / 11.0));
+  // Monodepth thesis eqs. 3.8-3.10 as a weighted mean: the ShrinkBox of [0,0,4,3]
+  // at 0.5 is [1,0.75,3,2.25], holding pixels (1,1)=0 (invalid) and (1,2)=7.
+  o.stat = Statistic::weighted;
+  o.shrink = 0.5;
+  o.inner_weight = 3.0;
+  o.outer_weight = 1.0;
+  const DepthValue w = run(map, 3, 4, Box<double>{0, 0, 4, 3}, o);
+  CHECK(rangefuse::test::close(w.value, (1.0 * (72.0 - 7.0) + 3.0 * 7.0) / (1.0 * 10 + 3.0 * 1)));
+}
+
+TEST_CASE("mode, center, scale and options", "[box_depth]") {
+  const std::vector<std::uint8_t> gray = {5, 5, 9, 9, 0, 0, 0, 2};
+  BoxDepthOptions o;
+  o.stat = Statistic::mode;
+  CHECK(run(gray, 1, 8, Box<double>{0, 0, 8, 1}, o).value == 5.0);  // tie 5/9 -> smallest
+  o.stat = Statistic::center;
+  o.scale = 0.5;
+  CHECK(run(gray, 1, 8, Box<double>{1, 0, 5, 1}, o).value == 4.5);  // pixel (0, 3) = 9, times 0.5
+  CHECK(rangefuse::check_box_depth_options<float>(BoxDepthOptions{Statistic::mode}) == Status::missing_bin_width);
+  BoxDepthOptions bad;
+  bad.stat = Statistic::percentile;
+  bad.q = 101;
+  CHECK(rangefuse::check_box_depth_options<float>(bad) == Status::invalid_q);
+  bad = BoxDepthOptions{};
+  bad.valid_min = 5, bad.valid_max = 1;
+  CHECK(rangefuse::check_box_depth_options<float>(bad) == Status::inverted_valid_limits);
+  bad = BoxDepthOptions{};
+  bad.stat = Statistic::weighted;
+  bad.shrink = 1.5;
+  CHECK(rangefuse::check_box_depth_options<double>(bad) == Status::invalid_shrink);
+}
+
+TEST_CASE("box_depth refuses a scratch buffer that is too small", "[box_depth]") {
+  const std::vector<float> map(100, 1.0f);
+  const auto image = ImageView<float>::contiguous(map.data(), 10, 10).value;
+  const Box<double> box{0, 0, 10, 10};
+  float values[10];
+  DepthValue out{};
+  CHECK(rangefuse::box_depth(image, &box, 1, BoxDepthOptions{}, BoxDepthScratch<float>{values, 10, nullptr, 0}, &out) ==
+        Status::scratch_too_small);
+}

@@ -1,0 +1,102 @@
+// libFuzzer harness for box_depth: random maps of every dtype and layout,
+// random boxes and options (NaN and inf included). Checks, beyond ASan and
+// UBSan: counts never exceed the box's pixels, a NaN value means count 0 (or an
+// empty trimmed set), and order statistics lie between the valid min and max.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "rangefuse/box_depth.hpp"
+
+namespace {
+
+struct Reader {
+  const std::uint8_t* data;
+  std::size_t size;
+
+  template <class V>
+  V take() {
+    V value{};
+    const std::size_t n = size < sizeof(V) ? size : sizeof(V);
+    std::memcpy(&value, data, n);
+    data += n, size -= n;
+    return value;
+  }
+};
+
+void require(bool condition) {
+  if (!condition) __builtin_trap();
+}
+
+template <class T>
+void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<double>& box,
+                  const rangefuse::BoxDepthOptions& o, const rangefuse::DepthValue& out) {
+  const rangefuse::PixelRange r = rangefuse::pixel_range(rangefuse::detail::box_on_map(image, box, o), image.cols,
+                                                         image.rows);
+  if (o.stat != rangefuse::Statistic::center) require(static_cast<std::ptrdiff_t>(out.count) <= r.count());
+  if (std::isnan(out.value)) {
+    const bool empty_ok = o.stat == rangefuse::Statistic::trimmed_mean || o.stat == rangefuse::Statistic::weighted;
+    require(out.count == 0 || empty_ok);
+    return;
+  }
+  require(out.count > 0 && !std::isinf(out.value));
+  const bool ordered = o.stat == rangefuse::Statistic::median || o.stat == rangefuse::Statistic::percentile ||
+                       o.stat == rangefuse::Statistic::min || o.stat == rangefuse::Statistic::mean;
+  if (!ordered) return;
+  const auto valid = rangefuse::detail::valid_range<T>(o);
+  double lo = INFINITY, hi = -INFINITY;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
+      const T v = image(row, col);
+      if (valid.contains(v)) lo = std::fmin(lo, static_cast<double>(v)), hi = std::fmax(hi, static_cast<double>(v));
+    }
+  }
+  const double value = out.value / o.scale, slack = 1e-6 * std::fmax(1.0, std::fabs(hi));
+  require(value >= lo - slack && value <= hi + slack);
+}
+
+template <class T>
+void run(Reader& in) {
+  const int rows = 1 + in.take<std::uint8_t>() % 150, cols = 1 + in.take<std::uint8_t>() % 150;
+  const int col_step = 1 + in.take<std::uint8_t>() % 3;
+  const bool flip = in.take<std::uint8_t>() & 1;
+  std::vector<T> storage(static_cast<std::size_t>(rows * cols * col_step));
+  for (T& v : storage) v = in.take<T>();
+  const std::ptrdiff_t row_stride = flip ? -cols * col_step : cols * col_step;
+  const T* origin = flip ? storage.data() + (rows - 1) * cols * col_step : storage.data();
+  const auto image = rangefuse::ImageView<T>::create(origin, rows, cols, row_stride, col_step);
+  require(image.ok());
+  rangefuse::BoxDepthOptions o;
+  o.stat = static_cast<rangefuse::Statistic>(in.take<std::uint8_t>() % 8);
+  o.q = in.take<double>(), o.bin_width = in.take<double>(), o.shrink = in.take<double>();
+  o.inner_weight = in.take<double>(), o.outer_weight = in.take<double>();
+  if (in.take<std::uint8_t>() & 1) o.valid_min = in.take<double>(), o.valid_max = in.take<double>();
+  if (in.take<std::uint8_t>() & 1) o.boxes_width = in.take<double>(), o.boxes_height = in.take<double>();
+  if (rangefuse::check_box_depth_options<T>(o) != rangefuse::Status::ok) return;
+  std::vector<rangefuse::Box<double>> boxes(in.take<std::uint8_t>() % 8);
+  for (auto& b : boxes) b = {in.take<double>(), in.take<double>(), in.take<double>(), in.take<double>()};
+  const auto need = rangefuse::box_depth_scratch_size<T>(
+      rangefuse::max_box_pixels(image.value, boxes.data(), boxes.size(), o), o);
+  std::vector<T> values(need.values);
+  std::vector<std::uint32_t> counts(need.counts);
+  std::vector<rangefuse::DepthValue> out(boxes.size());
+  const rangefuse::BoxDepthScratch<T> scratch{values.data(), values.size(), counts.data(), counts.size()};
+  require(rangefuse::box_depth(image.value, boxes.data(), boxes.size(), o, scratch, out.data()) ==
+          rangefuse::Status::ok);
+  for (std::size_t i = 0; i < boxes.size(); ++i) check_bounds(image.value, boxes[i], o, out[i]);
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  Reader in{data, size};
+  switch (in.take<std::uint8_t>() % 4) {
+    case 0: run<std::uint8_t>(in); break;
+    case 1: run<std::uint16_t>(in); break;
+    case 2: run<float>(in); break;
+    default: run<double>(in); break;
+  }
+  return 0;
+}

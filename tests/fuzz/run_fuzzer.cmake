@@ -1,0 +1,18 @@
+# cmake -DCLANGXX=... -DSOURCE=... -DINCLUDE_DIR=... -DWORK_DIR=... -DSECONDS=... -P run_fuzzer.cmake
+# Builds the libFuzzer harness with ASan and UBSan and runs it for a fixed time
+# from a fixed seed; any crash, sanitizer report or trap fails the test.
+file(MAKE_DIRECTORY "${WORK_DIR}/corpus")
+execute_process(COMMAND ${CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+                        -I${INCLUDE_DIR} ${SOURCE} -o ${WORK_DIR}/fuzz_box_depth
+                RESULT_VARIABLE rc ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "building the fuzzer failed (apt-get install clang libclang-rt-dev):\n${err}")
+endif()
+execute_process(COMMAND ${WORK_DIR}/fuzz_box_depth -seed=1 -max_total_time=${SECONDS} -max_len=4096
+                        -print_final_stats=1 ${WORK_DIR}/corpus
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+string(REGEX MATCH "stat::number_of_executed_units: *[0-9]+" runs "${err}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "the fuzzer found a failure:\n${err}")
+endif()
+message(STATUS "fuzz_box_depth clean for ${SECONDS} s: ${runs}")
