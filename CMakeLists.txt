@@ -30,7 +30,7 @@ option(RANGEFUSE_BUILD_TESTS "Build the C++ tests (Catch2) and the firmware chec
 option(RANGEFUSE_BUILD_PYTHON "Build the Python extension rangefuse._core (pybind11)" ${_rf_python_default})
 option(RANGEFUSE_BUILD_EXAMPLES "Build the C++ examples" ${_rf_dev_default})
 option(RANGEFUSE_BUILD_BENCHMARKS "Build the C++ benchmarks" ${_rf_dev_default})
-option(RANGEFUSE_REQUIRE_FIRMWARE "Fail configuration when arm-none-eabi-g++ is missing" OFF)
+option(RANGEFUSE_REQUIRE_ALL_TESTS "Fail configuration when a tool an optional test needs (ARM toolchain, clang, OpenCV) is missing" OFF)
 option(RANGEFUSE_INSTALL "Install the headers and the CMake package" ${_rf_top_level})
 
 if(NOT TARGET Eigen3::Eigen)

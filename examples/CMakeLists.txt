@@ -4,3 +4,18 @@ target_compile_options(locate_people PRIVATE -fno-exceptions -fno-rtti $<$<CXX_C
 if(RANGEFUSE_BUILD_TESTS)
   add_test(NAME example_locate_people COMMAND locate_people)
 endif()
+
+# The OpenCV adapter example, built when Debian's libopencv-dev is installed.
+find_package(OpenCV QUIET COMPONENTS core imgcodecs)
+if(OpenCV_FOUND)
+  add_executable(opencv_box_depth opencv_box_depth.cpp)
+  target_link_libraries(opencv_box_depth PRIVATE rangefuse::rangefuse ${OpenCV_LIBS})
+  target_include_directories(opencv_box_depth SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  target_compile_options(opencv_box_depth PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic -Werror>)
+  set(_rf_aloe_gt /usr/share/doc/opencv-doc/examples/data/aloeGT.png)
+  if(RANGEFUSE_BUILD_TESTS AND EXISTS ${_rf_aloe_gt})
+    add_test(NAME example_opencv_box_depth COMMAND opencv_box_depth ${_rf_aloe_gt})
+  endif()
+elseif(RANGEFUSE_REQUIRE_ALL_TESTS)
+  message(FATAL_ERROR "OpenCV not found for examples/opencv_box_depth.cpp: apt-get install libopencv-dev")
+endif()

@@ -9,7 +9,7 @@ start=$SECONDS
 bash scripts/bootstrap.sh dev
 
 build=build/cpp-tests
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRANGEFUSE_REQUIRE_FIRMWARE=ON -DRANGEFUSE_SANITIZE=ON
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Debug -DRANGEFUSE_REQUIRE_ALL_TESTS=ON -DRANGEFUSE_SANITIZE=ON
 cmake --build "$build" --parallel 2
 ctest --test-dir "$build" --output-on-failure --parallel 2
 

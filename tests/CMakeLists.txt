@@ -47,7 +47,7 @@ if(RANGEFUSE_CLANGXX)
                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz
                    -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
   set_tests_properties(fuzz_box_depth PROPERTIES TIMEOUT 600)
-elseif(RANGEFUSE_REQUIRE_FIRMWARE)
+elseif(RANGEFUSE_REQUIRE_ALL_TESTS)
   message(FATAL_ERROR "clang++ not found for the libFuzzer harness: apt-get install clang libclang-rt-dev")
 else()
   message(WARNING "clang++ not found: the box_depth fuzzer is not registered")

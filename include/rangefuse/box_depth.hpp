@@ -597,9 +597,11 @@ DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange
 }
 
 // Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx)).
+// A box that holds no pixel has no centre pixel either.
 template <class T>
-DepthValue center(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid) noexcept {
-  if (!box.well_formed()) return {nan_result, 0};
+DepthValue center(const ImageView<T>& image, const Box<double>& box, const PixelRange& r,
+                  const ValidRange<T>& valid) noexcept {
+  if (r.empty()) return {nan_result, 0};
   const double cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
   if (!(cx >= 0.0 && cy >= 0.0 && cx < static_cast<double>(image.cols) && cy < static_cast<double>(image.rows))) {
     return {nan_result, 0};
@@ -662,7 +664,7 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
       result = detail::minimum(image, r, valid);
       break;
     case Statistic::center:
-      result = detail::center(image, box, valid);
+      result = detail::center(image, box, r, valid);
       break;
     case Statistic::weighted:
       result = detail::weighted(image, box, valid, o);

@@ -6,6 +6,7 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
+from . import datasets
 from ._core import (
     FovCamera,
     InversePixelProjection,
@@ -35,6 +36,7 @@ __all__ = [
     "LaserScan",
     "PinholeCamera",
     "__version__",
+    "datasets",
     "bev_from_camera",
     "box_depth",
     "cartesian_to_polar",

@@ -117,8 +117,8 @@ TEST_CASE("order statistics match brute force on boxes large enough to be sample
 }
 
 TEST_CASE("mean and weighted mean", "[box_depth]") {
-  const std::vector<float> map = {1, 2, 3, 4,  //
-                                  5, 0, 7, 8,  //
+  const std::vector<float> map = {1, 2,  3,  4,  //
+                                  5, 0,  7,  8,  //
                                   9, 10, 11, 12};
   BoxDepthOptions o;
   o.stat = Statistic::mean;

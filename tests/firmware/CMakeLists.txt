@@ -3,7 +3,7 @@
 find_program(RANGEFUSE_ARM_CXX arm-none-eabi-g++)
 find_program(RANGEFUSE_ARM_NM arm-none-eabi-nm)
 if(NOT RANGEFUSE_ARM_CXX OR NOT RANGEFUSE_ARM_NM)
-  if(RANGEFUSE_REQUIRE_FIRMWARE)
+  if(RANGEFUSE_REQUIRE_ALL_TESTS)
     message(FATAL_ERROR "arm-none-eabi-g++ not found: apt-get install gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib")
   endif()
   message(WARNING "arm-none-eabi-g++ not found: the firmware cross-compile test is not registered")

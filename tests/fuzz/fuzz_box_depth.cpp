@@ -33,8 +33,8 @@ void require(bool condition) {
 template <class T>
 void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<double>& box,
                   const rangefuse::BoxDepthOptions& o, const rangefuse::DepthValue& out) {
-  const rangefuse::PixelRange r = rangefuse::pixel_range(rangefuse::detail::box_on_map(image, box, o), image.cols,
-                                                         image.rows);
+  const rangefuse::PixelRange r =
+      rangefuse::pixel_range(rangefuse::detail::box_on_map(image, box, o), image.cols, image.rows);
   if (o.stat != rangefuse::Statistic::center) require(static_cast<std::ptrdiff_t>(out.count) <= r.count());
   if (std::isnan(out.value)) {
     const bool empty_ok = o.stat == rangefuse::Statistic::trimmed_mean || o.stat == rangefuse::Statistic::weighted;
@@ -77,8 +77,8 @@ void run(Reader& in) {
   if (rangefuse::check_box_depth_options<T>(o) != rangefuse::Status::ok) return;
   std::vector<rangefuse::Box<double>> boxes(in.take<std::uint8_t>() % 8);
   for (auto& b : boxes) b = {in.take<double>(), in.take<double>(), in.take<double>(), in.take<double>()};
-  const auto need = rangefuse::box_depth_scratch_size<T>(
-      rangefuse::max_box_pixels(image.value, boxes.data(), boxes.size(), o), o);
+  const auto need =
+      rangefuse::box_depth_scratch_size<T>(rangefuse::max_box_pixels(image.value, boxes.data(), boxes.size(), o), o);
   std::vector<T> values(need.values);
   std::vector<std::uint32_t> counts(need.counts);
   std::vector<rangefuse::DepthValue> out(boxes.size());
@@ -93,10 +93,18 @@ void run(Reader& in) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Reader in{data, size};
   switch (in.take<std::uint8_t>() % 4) {
-    case 0: run<std::uint8_t>(in); break;
-    case 1: run<std::uint16_t>(in); break;
-    case 2: run<float>(in); break;
-    default: run<double>(in); break;
+    case 0:
+      run<std::uint8_t>(in);
+      break;
+    case 1:
+      run<std::uint16_t>(in);
+      break;
+    case 2:
+      run<float>(in);
+      break;
+    default:
+      run<double>(in);
+      break;
   }
   return 0;
 }

@@ -174,3 +174,74 @@ def test_empty_inputs():
     assert camera.box_bearing(np.empty((0, 4))).shape == (0,)
     assert rf.iou(np.empty((0, 4)), np.empty((3, 4))).shape == (0, 3)
     assert rf.PinholeCamera(1, 1, 0, 0).project(np.empty((0, 3))).shape == (0, 2)
+
+
+DEPTH = np.ones((10, 12), np.float32)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"stat": "average"}, "stat must be one of"),
+        ({"stat": "percentile"}, "q must be a percentile"),
+        ({"stat": "percentile", "q": 101.0}, "q must be a percentile"),
+        ({"stat": "percentile", "q": -1.0}, "q must be a percentile"),
+        ({"stat": "percentile", "q": NAN}, "q must be a percentile"),
+        ({"stat": "trimmed_mean", "q": 60.0}, "percent cut from each end"),
+        ({"stat": "mode"}, "bin_width is required"),
+        ({"stat": "mode", "bin_width": 0.0}, "bin_width must be"),
+        ({"stat": "mode", "bin_width": -1.0}, "bin_width must be"),
+        ({"stat": "weighted"}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 0.0}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 1.5}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 0.5, "inner_weight": -1.0}, "inner_weight"),
+        ({"stat": "weighted", "shrink": 0.5, "inner_weight": 0.0, "outer_weight": 0.0}, "not both 0"),
+        ({"stat": "median", "q": 50.0}, "q applies only to"),
+        ({"stat": "mean", "shrink": 0.5}, "shrink applies only to"),
+        ({"stat": "median", "bin_width": 1.0}, "bin_width applies only to"),
+        ({"valid_min": 5.0, "valid_max": 1.0}, "valid_min must be <= valid_max"),
+        ({"valid_min": NAN}, "valid_min and valid_max must not be NaN"),
+        ({"scale": 0.0}, "scale must be"),
+        ({"scale": INF}, "scale must be"),
+        ({"boxes_size": (0, 10)}, "boxes_size"),
+        ({"boxes_size": (10, 10, 3)}, "boxes_size"),
+    ],
+)
+def test_box_depth_bad_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        rf.box_depth(DEPTH, [0, 0, 5, 5], **kwargs)
+
+
+@pytest.mark.parametrize("dtype", [np.int32, np.int16, np.float16, np.bool_, np.complex64, np.int64])
+def test_box_depth_unsupported_dtypes(dtype):
+    with pytest.raises(TypeError, match="depth must have dtype uint8, uint16, float32 or float64"):
+        rf.box_depth(np.ones((4, 4), dtype), [0, 0, 2, 2])
+
+
+def test_box_depth_bad_maps_and_boxes():
+    with pytest.raises(ValueError, match=r"depth must be a 2D map"):
+        rf.box_depth(np.ones((4, 4, 3), np.float32), [0, 0, 2, 2])
+    with pytest.raises(ValueError, match=r"depth must be a 2D map"):
+        rf.box_depth(np.ones(16, np.float32), [0, 0, 2, 2])
+    with pytest.raises(TypeError, match="depth must be a numpy array"):
+        rf.box_depth([[1.0, 2.0]], [0, 0, 2, 2])
+    with pytest.raises(ValueError, match=r"boxes must have shape \(N, 4\)"):
+        rf.box_depth(DEPTH, np.zeros((3, 5)))
+    with pytest.raises(TypeError, match="stat must be a str"):
+        rf.box_depth(DEPTH, [0, 0, 2, 2], 3)
+    big_endian = np.ones((4, 4), ">f4")
+    with pytest.raises(TypeError, match="native byte order"):
+        rf.box_depth(big_endian, [0, 0, 2, 2])
+
+
+def test_box_depth_bad_boxes_give_nan_and_zero_counts():
+    boxes = [[NAN, 0, 5, 5], [8, 8, 2, 2], [3.2, 3.2, 3.3, 3.3], [50, 50, 60, 60], [-INF, 0, 5, 5]]
+    for stat in ("mean", "median", "center", "min"):
+        values, counts = rf.box_depth(DEPTH, boxes, stat, return_counts=True)
+        assert np.isnan(values).all(), stat
+        assert (counts == 0).all(), stat
+
+
+def test_box_depth_empty_and_zero_size_maps():
+    values, counts = rf.box_depth(np.zeros((0, 0), np.float32), [[0, 0, 5, 5]], return_counts=True)
+    assert np.isnan(values).all() and counts[0] == 0

@@ -1,0 +1,34 @@
+"""Every notebook in examples/ runs from top to bottom (its own cells assert its claims)."""
+
+import os
+import pathlib
+
+import pytest
+from conftest import require_or_skip
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+NOTEBOOKS = sorted(EXAMPLES.glob("*.ipynb"))
+
+
+def test_there_are_notebooks():
+    assert NOTEBOOKS, f"no notebooks in {EXAMPLES}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_executes(path, tmp_path):
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    try:
+        import rangefuse as rf
+
+        rf.datasets.opencv_sample("aloeL.jpg")
+        import cv2  # noqa: F401
+    except (ImportError, FileNotFoundError) as error:
+        require_or_skip(False, f"notebook data or OpenCV missing: {error}")
+    notebook = nbformat.read(path, as_version=4)
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    resources = {"metadata": {"path": str(tmp_path)}}
+    client = nbclient.NotebookClient(notebook, timeout=600, kernel_name="python3", resources=resources)
+    client.execute()
+    errors = [o for c in notebook.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
