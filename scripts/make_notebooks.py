@@ -97,7 +97,7 @@ print(f"{len(boxes)} objects, true depth {truth.min():.2f} to {truth.max():.2f} 
     "weighted (0.5, 3:1)": ("weighted", {"shrink": 0.5, "inner_weight": 3.0, "outer_weight": 1.0}),
 }
 
-estimates = {label: rf.box_depth(depth, boxes, stat, **options) for label, (stat, options) in STATISTICS.items()}
+estimates = {label: rf.box_depth(depth, boxes, stat, **kw) for label, (stat, kw) in STATISTICS.items()}
 centre, median = estimates["center pixel"], estimates["median"]
 estimates["center, else median"] = np.where(np.isfinite(centre), centre, median)
 
@@ -119,7 +119,8 @@ for label, r in sorted(results.items(), key=lambda item: item[1]["median_error"]
     ),
     (
         "code",
-        """fig, (ax_img, ax_err) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw={"width_ratios": [1.1, 1]})
+        """ratios = {"width_ratios": [1.1, 1]}
+fig, (ax_img, ax_err) = plt.subplots(1, 2, figsize=(13, 4.8), gridspec_kw=ratios)
 ax_img.imshow(left, cmap="gray")
 for x1, y1, x2, y2 in boxes:
     ax_img.add_patch(plt.Rectangle((x1, y1), x2 - x1, y2 - y1, fill=False, color="tab:orange", lw=1))

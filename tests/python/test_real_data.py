@@ -55,7 +55,8 @@ def test_every_statistic_on_the_ground_truth_disparity(aloe, stat):
     gt, _ = aloe
     boxes = boxes_for(gt.shape)
     kw = OPTIONS[stat]
-    check(rf.box_depth(gt, boxes, stat, return_counts=True, **kw), ref.box_depth(gt, boxes, stat, **kw), np.uint8)
+    got = rf.box_depth(gt, boxes, stat, return_counts=True, **kw)
+    check(got, ref.box_depth(gt, boxes, stat, **kw), np.uint8)
 
 
 @pytest.mark.parametrize("stat", list(OPTIONS))
