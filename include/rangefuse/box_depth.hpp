@@ -263,23 +263,30 @@ template <class T>
 constexpr std::size_t histogram_copies = sizeof(T) == 1 ? 4 : 1;
 
 // Histogram of the valid pixels of an integer map into counts[0, bins) (the
-// buffer holds histogram_copies<T> * bins and is zeroed here).
+// buffer holds histogram_copies<T> * bins and is zeroed here). Every pixel is
+// counted; the bins outside the valid range are cleared afterwards.
 template <class T>
 std::size_t histogram_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
                             std::uint32_t* counts, std::size_t bins) noexcept {
   constexpr std::size_t copies = histogram_copies<T>;
   std::fill(counts, counts + copies * bins, 0u);
   for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const T v = p[c * step];
-      counts[static_cast<std::size_t>(c % copies) * bins + v] += valid.contains(v);
+    std::ptrdiff_t c = 0;
+    if (step == 1) {
+      for (; c + static_cast<std::ptrdiff_t>(copies) <= count; c += copies) {
+        for (std::size_t k = 0; k < copies; ++k) ++counts[k * bins + p[c + static_cast<std::ptrdiff_t>(k)]];
+      }
     }
+    for (; c < count; ++c) ++counts[p[c * step]];
   });
   for (std::size_t copy = 1; copy < copies; ++copy) {
     for (std::size_t b = 0; b < bins; ++b) counts[b] += counts[copy * bins + b];
   }
   std::size_t n = 0;
-  for (std::size_t b = 0; b < bins; ++b) n += counts[b];
+  for (std::size_t b = 0; b < bins; ++b) {
+    if (!valid.contains(static_cast<T>(b))) counts[b] = 0;
+    n += counts[b];
+  }
   return n;
 }
 
