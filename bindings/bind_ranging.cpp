@@ -1,4 +1,6 @@
 // Triangle similarity, inverse pixel projection, stereo and Monodepth2 (ranging.hpp).
+#include <vector>
+
 #include "common.hpp"
 #include "rangefuse/ranging.hpp"
 
@@ -14,6 +16,26 @@ py::object per_box(const Ipp& model, py::handle boxes) {
 
 py::tuple locate(const Ipp& model, py::handle boxes) {
   return py::make_tuple(per_box<&Ipp::forward>(model, boxes), per_box<&Ipp::lateral>(model, boxes));
+}
+
+Ipp fit_ipp(py::handle boxes_obj, py::handle distances_obj, py::handle lateral_obj, py::handle k1, py::handle k3) {
+  const Rows rows = as_boxes(boxes_obj, "boxes");
+  const auto distances = py::array_t < double,
+             py::array::c_style |
+                 py::array::forcecast > ::ensure(as_float64_array(distances_obj, "distances").attr("reshape")(-1));
+  if (distances.size() != rows.size()) throw py::value_error("distances must have one value per box");
+  py::array_t<double, py::array::c_style | py::array::forcecast> lateral;
+  if (!lateral_obj.is_none()) {
+    lateral = py::array_t < double,
+    py::array::c_style | py::array::forcecast > ::ensure(as_float64_array(lateral_obj, "lateral").attr("reshape")(-1));
+    if (lateral.size() != rows.size()) throw py::value_error("lateral must have one value per box");
+  }
+  std::vector<Box<double>> boxes(static_cast<std::size_t>(rows.size()));
+  for (py::ssize_t i = 0; i < rows.size(); ++i) boxes[static_cast<std::size_t>(i)] = rows.box(i);
+  const auto result = fit_inverse_pixel_projection<double>(boxes.data(), distances.data(),
+                                                           lateral_obj.is_none() ? nullptr : lateral.data(),
+                                                           boxes.size(), as_real(k1, "k1"), as_real(k3, "k3"));
+  return unwrap(result);
 }
 
 void bind_inverse_pixel_projection(py::module_& m) {
@@ -51,6 +73,23 @@ k3 : float
            "Lateral distance per box, positive right (eq. 4 read as forward * x / k3).")
       .def("bearing", &per_box<&Ipp::bearing>, py::arg("boxes"), "Bearing atan(x / k3) in radians, positive right.")
       .def("locate", &locate, py::arg("boxes"), "(forward, lateral) per box, as two arrays.")
+      .def_static("fit", &fit_ipp, py::arg("boxes"), py::arg("distances"), py::arg("lateral") = py::none(),
+                  py::arg("k1") = 800.0, py::arg("k3") = 1300.0,
+                  R"doc(Least-squares calibration of the constants from measured boxes.
+
+The FPV-to-BEV paper's "statistical estimation of the homogeneity matrix
+constants": k2 minimises sum (d - k2/h)^2 over the boxes; with lateral truths,
+tan(bearing) = lateral / forward = (cx - k1) / k3 is fitted as a line in the box
+centre cx for k1 and k3. Without them k1 and k3 keep the given values.
+
+Parameters
+----------
+boxes : array_like, shape (N, 4)
+distances : array_like, shape (N,)
+    Measured straight-line (diagonal) distances.
+lateral : array_like, shape (N,), optional
+    Measured lateral offsets, positive right, same unit.
+)doc")
       .def("__repr__",
            [](const Ipp& p) {
              return std::string(py::str("InversePixelProjection(k1={!r}, k2={!r}, k3={!r})").format(p.k1, p.k2, p.k3));

@@ -218,5 +218,8 @@ void bind_ranging(py::module_& m);
 void bind_polar(py::module_& m);
 void bind_scan(py::module_& m);
 void bind_box_depth(py::module_& m);
+void bind_fit(py::module_& m);
+void bind_trajectory(py::module_& m);
+void bind_metrics(py::module_& m);
 
 }  // namespace rangefuse::bindings

@@ -3,7 +3,7 @@
 #include "rangefuse/version.hpp"
 
 PYBIND11_MODULE(_core, m) {
-  m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans and box depth.";
+  m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans, box depth, fits and metrics.";
   m.attr("__version__") = RANGEFUSE_VERSION_STRING;
   rangefuse::bindings::bind_box(m);
   rangefuse::bindings::bind_camera(m);
@@ -11,4 +11,7 @@ PYBIND11_MODULE(_core, m) {
   rangefuse::bindings::bind_polar(m);
   rangefuse::bindings::bind_scan(m);
   rangefuse::bindings::bind_box_depth(m);
+  rangefuse::bindings::bind_fit(m);
+  rangefuse::bindings::bind_trajectory(m);
+  rangefuse::bindings::bind_metrics(m);
 }

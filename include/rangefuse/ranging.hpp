@@ -69,6 +69,37 @@ struct InversePixelProjection {
   }
 };
 
+// Least-squares calibration of the constants from measured boxes (FPV-to-BEV
+// paper, "statistical estimation of the homogeneity matrix constants").
+// k2 minimises sum (d_i - k2 / h_i)^2, so k2 = sum(d_i / h_i) / sum(1 / h_i^2).
+// With lateral truths, tan(bearing_i) = lateral_i / forward_i = (cx_i - k1) / k3
+// is a line in the box centre cx_i; its least-squares slope a and intercept b
+// give k3 = 1 / a and k1 = -b / a. Without them k1 and k3 are kept as given.
+// Pairs with a NaN, a box height <= 0 or |lateral| >= diagonal are skipped.
+template <class T>
+Result<InversePixelProjection<T>> fit_inverse_pixel_projection(const Box<T>* boxes, const T* diagonal, const T* lateral,
+                                                               std::size_t n, T k1, T k3) noexcept {
+  T s_dh = 0, s_hh = 0, s_c = 0, s_t = 0, s_cc = 0, s_ct = 0, m = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const T h = boxes[i].height(), d = diagonal[i];
+    if (!(h > T(0)) || !std::isfinite(h) || !is_positive_finite(d) || !std::isfinite(boxes[i].center_x())) continue;
+    s_dh += d / h, s_hh += T(1) / (h * h);
+    if (lateral == nullptr || !std::isfinite(lateral[i]) || !(std::fabs(lateral[i]) < d)) continue;
+    const T cx = boxes[i].center_x(), tangent = lateral[i] / std::sqrt(d * d - lateral[i] * lateral[i]);
+    s_c += cx, s_t += tangent, s_cc += cx * cx, s_ct += cx * tangent, m += T(1);
+  }
+  if (!(s_hh > T(0))) return {{}, Status::too_few_points};
+  const T k2 = s_dh / s_hh;
+  if (lateral != nullptr) {
+    if (m < T(2)) return {{}, Status::too_few_points};
+    const T var = s_cc - s_c * s_c / m, cov = s_ct - s_c * s_t / m;
+    if (!(var > T(0)) || !(cov != T(0))) return {{}, Status::singular_fit};
+    const T slope = cov / var, intercept = (s_t - slope * s_c) / m;
+    k3 = T(1) / slope, k1 = -intercept / slope;
+  }
+  return InversePixelProjection<T>::create(k1, k2, k3);
+}
+
 template <class T>
 Status check_stereo(T focal_px, T baseline) noexcept {
   if (!is_positive_finite(focal_px)) return Status::invalid_focal;

@@ -64,6 +64,10 @@ enum class Status : std::uint8_t {
   invalid_boxes_size,
   invalid_statistic,
   scratch_too_small,
+  invalid_window,
+  singular_fit,
+  too_few_points,
+  length_mismatch,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -151,6 +155,14 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_statistic:
       return "stat must be one of 'mean', 'median', 'mode', 'center', 'percentile', 'min', 'trimmed_mean', "
              "'weighted'";
+    case Status::invalid_window:
+      return "the x window must be finite with x_min < x_max";
+    case Status::singular_fit:
+      return "the fit is singular: add points spread over the window (at least degree + 1 distinct x values)";
+    case Status::too_few_points:
+      return "too few valid points: NaN and excluded pairs do not count";
+    case Status::length_mismatch:
+      return "the inputs must have the same length";
     case Status::scratch_too_small:
       return "the scratch buffer is smaller than box_depth_scratch_size() asks for";
   }

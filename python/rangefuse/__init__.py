@@ -6,12 +6,15 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
-from . import datasets
+from . import datasets, metrics, presets
 from ._core import (
     FovCamera,
     InversePixelProjection,
     LaserScan,
+    LinearModel,
     PinholeCamera,
+    Polynomial,
+    Trajectory,
     __version__,
     bev_from_camera,
     box_depth,
@@ -21,12 +24,17 @@ from ._core import (
     depth_from_disparity,
     disp_to_depth,
     distance_from_size,
+    fit_linear,
+    fit_polynomial,
+    fit_scale_shift,
     focal_from_reference,
     iou,
     normalized_to_pixels,
     polar_to_cartesian,
     scale_boxes,
+    select_degree,
     shrink_boxes,
+    smooth_trajectory,
     xywh_to_xyxy,
 )
 
@@ -34,9 +42,14 @@ __all__ = [
     "FovCamera",
     "InversePixelProjection",
     "LaserScan",
+    "LinearModel",
     "PinholeCamera",
+    "Polynomial",
+    "Trajectory",
     "__version__",
     "datasets",
+    "metrics",
+    "presets",
     "bev_from_camera",
     "box_depth",
     "cartesian_to_polar",
@@ -45,11 +58,16 @@ __all__ = [
     "depth_from_disparity",
     "disp_to_depth",
     "distance_from_size",
+    "fit_linear",
+    "fit_polynomial",
+    "fit_scale_shift",
     "focal_from_reference",
     "iou",
     "normalized_to_pixels",
     "polar_to_cartesian",
     "scale_boxes",
+    "select_degree",
     "shrink_boxes",
+    "smooth_trajectory",
     "xywh_to_xyxy",
 ]

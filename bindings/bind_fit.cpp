@@ -1,0 +1,288 @@
+// Polynomial fits, degree selection, linear models, scale-and-shift alignment
+// and trajectory smoothing (fit.hpp, trajectory.hpp).
+#include <pybind11/stl.h>
+
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "rangefuse/fit.hpp"
+#include "rangefuse/trajectory.hpp"
+
+namespace rangefuse::bindings {
+namespace {
+
+using Poly = Polynomial<double>;
+using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1>;
+
+void raise_if_failed(FitStatus status) {
+  if (status != FitStatus::ok) throw py::value_error(fit_status_message(status));
+}
+
+// A C-contiguous float64 copy-or-view of a 1D array (scalars become length 1).
+py::array_t<double> as_series(py::handle obj, const char* name) {
+  py::array array = as_float64_array(obj, name);
+  if (array.ndim() > 1) throw py::value_error(std::string(name) + " must be one-dimensional, got shape " + shape_text(array));
+  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array.attr("reshape")(-1));
+}
+
+void require_same_length(const py::array& a, const char* a_name, const py::array& b, const char* b_name) {
+  if (a.size() != b.size()) {
+    throw py::value_error(std::string(a_name) + " and " + b_name + " must have the same length, got " +
+                          std::to_string(a.size()) + " and " + std::to_string(b.size()));
+  }
+}
+
+py::array_t<double> to_numpy(const Vector& v) {
+  py::array_t<double> out(v.size());
+  std::copy(v.data(), v.data() + v.size(), out.mutable_data());
+  return out;
+}
+
+Vector to_vector(const py::array_t<double>& a) {
+  return Eigen::Map<const Vector>(a.data(), static_cast<Eigen::Index>(a.size()));
+}
+
+DegreeMethod parse_method(const std::string& method) {
+  if (method == "cv") return DegreeMethod::cv;
+  if (method == "aic") return DegreeMethod::aic;
+  if (method == "bic") return DegreeMethod::bic;
+  throw py::value_error("method must be 'cv', 'aic' or 'bic', got '" + method + "'");
+}
+
+int as_degree(py::handle degree) {
+  if (py::isinstance<py::bool_>(degree) || !py::isinstance<py::int_>(degree)) {
+    throw py::type_error("degree must be an int, got " + describe(degree));
+  }
+  return degree.cast<int>();
+}
+
+Poly fit_polynomial_py(py::handle x_obj, py::handle y_obj, py::handle degree, py::handle weights) {
+  const auto x = as_series(x_obj, "x"), y = as_series(y_obj, "y");
+  require_same_length(x, "x", y, "y");
+  py::array_t<double> w;
+  if (!weights.is_none()) {
+    w = as_series(weights, "weights");
+    require_same_length(x, "x", w, "weights");
+  }
+  const int d = as_degree(degree);
+  Poly p;
+  FitStatus status;
+  {
+    py::gil_scoped_release release;
+    status = fit_polynomial<double>(x.data(), y.data(), weights.is_none() ? nullptr : w.data(),
+                                    static_cast<std::size_t>(x.size()), d, &p);
+  }
+  raise_if_failed(status);
+  return p;
+}
+
+int select_degree_py(py::handle x_obj, py::handle y_obj, py::handle max_degree, const std::string& method, int folds) {
+  const auto x = as_series(x_obj, "x"), y = as_series(y_obj, "y");
+  require_same_length(x, "x", y, "y");
+  if (folds < 2) throw py::value_error("folds must be >= 2");
+  const DegreeMethod m = parse_method(method);
+  const int max_d = as_degree(max_degree);
+  int best = -1;
+  FitStatus status;
+  {
+    py::gil_scoped_release release;
+    status = select_degree<double>(x.data(), y.data(), static_cast<std::size_t>(x.size()), max_d, m, folds, &best);
+  }
+  raise_if_failed(status);
+  return best;
+}
+
+void bind_polynomial(py::module_& m) {
+  py::class_<Poly>(m, "Polynomial", R"doc(A polynomial, fitted by `fit_polynomial` or built from coefficients.
+
+Evaluation works in the scaled variable u = (x - mid) * 2 / (hi - lo) of the
+fit's `domain` (numpy's Polynomial.fit convention), which keeps high degrees on
+large x (timestamps) exact.
+
+Parameters
+----------
+coef : array_like
+    Ascending coefficients in powers of x: coef[0] + coef[1] x + ...
+)doc")
+      .def(py::init([](py::handle coef) { return Poly::from_coef(to_vector(as_series(coef, "coef"))); }),
+           py::arg("coef"))
+      .def("__call__",
+           [](const Poly& p, py::handle x) {
+             return map_values<1>({x}, {"x"}, [&p](const std::array<double, 1>& a) { return p(a[0]); });
+           },
+           py::arg("x"), "Evaluate at x (scalar or array, broadcast).")
+      .def_property_readonly("coef", [](const Poly& p) { return to_numpy(p.coef()); },
+                             "Ascending coefficients in powers of the original x (ill-conditioned far from 0).")
+      .def_property_readonly("window_coef", [](const Poly& p) { return to_numpy(p.window_coef); },
+                             "Ascending coefficients in the scaled variable u of `domain` (numpy's .coef).")
+      .def_property_readonly("degree", &Poly::degree)
+      .def_property_readonly("domain", [](const Poly& p) { return py::make_tuple(p.lo, p.hi); },
+                             "(lo, hi): the x interval mapped onto u in [-1, 1].")
+      .def_readonly("rmse", &Poly::rmse, "Root mean squared residual of the fit (unweighted); NaN if not fitted.")
+      .def_readonly("r2", &Poly::r2, "Coefficient of determination of the fit; NaN if not fitted.")
+      .def_readonly("count", &Poly::count, "Number of points the fit used.")
+      .def("derivative", &Poly::derivative, "d/dx of the polynomial, e.g. velocity along a track.")
+      .def("__repr__",
+           [](const Poly& p) {
+             return std::string(py::str("Polynomial(degree={}, domain=({!r}, {!r}), rmse={!r}, r2={!r})")
+                                    .format(p.degree(), p.lo, p.hi, p.rmse, p.r2));
+           })
+      .def(py::pickle(
+          [](const Poly& p) { return py::make_tuple(to_numpy(p.window_coef), p.lo, p.hi, p.rmse, p.r2, p.count); },
+          [](const py::tuple& t) {
+            Poly p;
+            p.window_coef = to_vector(as_series(t[0], "coef"));
+            p.lo = t[1].cast<double>(), p.hi = t[2].cast<double>();
+            p.rmse = t[3].cast<double>(), p.r2 = t[4].cast<double>(), p.count = t[5].cast<std::size_t>();
+            return p;
+          }));
+}
+
+void bind_polynomial_fits(py::module_& m) {
+  m.def("fit_polynomial", &fit_polynomial_py, py::arg("x"), py::arg("y"), py::arg("degree"),
+        py::arg("weights") = py::none(),
+        R"doc(Least-squares polynomial of `degree` through (x, y), domain-scaled and solved by QR.
+
+Parameters
+----------
+x, y : array_like, shape (N,)
+    Points; pairs with a NaN are skipped.
+degree : int
+    >= 0 and smaller than the number of distinct finite x.
+weights : array_like, shape (N,), optional
+    Non-negative weights on the unsquared residuals, as numpy's `w` (1/sigma).
+
+Returns
+-------
+Polynomial
+    With `rmse`, `r2` and `count` of the fit.
+)doc");
+  m.def("select_degree", &select_degree_py, py::arg("x"), py::arg("y"), py::arg("max_degree") = 10,
+        py::arg("method") = "cv", py::arg("folds") = 5,
+        R"doc(The polynomial degree in [0, max_degree] that best explains (x, y).
+
+method 'cv' minimises the k-fold cross-validated MSE (fold of the j-th point is
+j % folds, deterministic); 'aic' and 'bic' minimise n ln(RSS/n) + 2(d+1) and
+n ln(RSS/n) + (d+1) ln n. Ties go to the lower degree; degrees the points cannot
+support are skipped.
+)doc");
+}
+
+using Linear = LinearModel<double>;
+
+void bind_linear(py::module_& m) {
+  py::class_<Linear>(m, "LinearModel", R"doc(y = intercept + X @ coef (Monodepth thesis eq. 3.11).
+
+Parameters
+----------
+coef : array_like, shape (P,)
+intercept : float
+)doc")
+      .def(py::init([](py::handle coef, py::handle intercept) {
+             Linear model;
+             model.coef = to_vector(as_series(coef, "coef"));
+             model.intercept = as_real(intercept, "intercept");
+             return model;
+           }),
+           py::arg("coef"), py::arg("intercept"))
+      .def_property_readonly("coef", [](const Linear& l) { return to_numpy(l.coef); })
+      .def_readonly("intercept", &Linear::intercept)
+      .def(
+          "__call__",
+          [](const Linear& l, py::handle X_obj) {
+            const Rows X(X_obj, "X", l.coef.size(), "of features");
+            auto out = X.make_output<double>(0);
+            double* o = out.mutable_data();
+            for (py::ssize_t i = 0; i < X.size(); ++i) {
+              double v = l.intercept;
+              for (Eigen::Index j = 0; j < l.coef.size(); ++j) v += l.coef(j) * X.at(i, j);
+              o[i] = v;
+            }
+            if (X.single()) return py::object(py::float_(o[0]));
+            return py::object(out);
+          },
+          py::arg("X"), "Predictions for X of shape (N, P) or (P,).")
+      .def("__repr__", [](const Linear& l) {
+        return std::string(py::str("LinearModel(coef={!r}, intercept={!r})").format(to_numpy(l.coef), l.intercept));
+      });
+  m.def(
+      "fit_linear",
+      [](py::handle X_obj, py::handle y_obj) {
+        const py::array X = as_float64_array(X_obj, "X");
+        if (X.ndim() != 2) throw py::value_error("X must have shape (N, P), got " + shape_text(X));
+        const auto Xc = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(X);
+        const auto y = as_series(y_obj, "y");
+        if (y.size() != X.shape(0)) throw py::value_error("y must have one value per row of X");
+        Linear model;
+        raise_if_failed(fit_linear<double>(Xc.data(), y.data(), static_cast<std::size_t>(X.shape(0)),
+                                           static_cast<std::size_t>(X.shape(1)), &model));
+        return model;
+      },
+      py::arg("X"), py::arg("y"),
+      R"doc(Least-squares linear model with intercept (Monodepth thesis eq. 3.11: median RGB to distance).
+
+Rows with a NaN are skipped; more rows than features are needed.
+)doc");
+}
+
+py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::handle mask_obj, const std::string& space,
+                             bool robust) {
+  const py::array rel = as_float64_array(rel_obj, "relative"), met = as_float64_array(metric_obj, "metric");
+  if (!rel.attr("shape").equal(met.attr("shape"))) {
+    throw py::value_error("relative and metric must have the same shape, got " + shape_text(rel) + " and " +
+                          shape_text(met));
+  }
+  const auto r = as_series(rel.attr("reshape")(-1), "relative"), g = as_series(met.attr("reshape")(-1), "metric");
+  py::array_t<bool, py::array::c_style | py::array::forcecast> mask;
+  if (!mask_obj.is_none()) {
+    const py::array m = py::array::ensure(mask_obj);
+    if (!m || m.dtype().kind() != 'b' || !m.attr("shape").equal(rel.attr("shape"))) {
+      throw py::value_error("mask must be a boolean array of the same shape as relative");
+    }
+    mask = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(m.attr("reshape")(-1));
+  }
+  if (space != "inverse" && space != "depth") throw py::value_error("space must be 'inverse' or 'depth', got '" + space + "'");
+  double s = 0, t = 0;
+  FitStatus status;
+  {
+    py::gil_scoped_release release;
+    status = fit_scale_shift<double>(r.data(), g.data(), mask_obj.is_none() ? nullptr : mask.data(),
+                                     static_cast<std::size_t>(r.size()),
+                                     space == "inverse" ? DepthSpace::inverse : DepthSpace::depth, robust, &s, &t);
+  }
+  if (status == FitStatus::too_few_points) {
+    throw py::value_error("fit_scale_shift needs at least 2 points where relative and metric are finite, metric > 0 "
+                          "and mask is set");
+  }
+  if (status == FitStatus::degenerate) throw py::value_error("relative is constant over the usable points");
+  return py::make_tuple(s, t);
+}
+
+}  // namespace
+
+void bind_fit(py::module_& m) {
+  bind_polynomial(m);
+  bind_polynomial_fits(m);
+  bind_linear(m);
+  m.def("fit_scale_shift", &fit_scale_shift_py, py::arg("relative"), py::arg("metric"), py::arg("mask") = py::none(),
+        py::arg("space") = "inverse", py::arg("robust") = false,
+        R"doc(Align a relative depth map (MiDaS, Depth Anything) to metric points: (scale, shift).
+
+In space='inverse', 1/metric ~ scale * relative + shift (relative is an inverse
+depth, as those networks output); in space='depth', metric ~ scale * relative +
+shift. Least squares over the points where both are finite, metric > 0 and mask
+is set (e.g. LIDAR returns projected into the image, NaN elsewhere).
+
+Parameters
+----------
+relative, metric : array_like, same shape
+mask : array of bool, optional
+space : {'inverse', 'depth'}
+robust : bool
+    Huber IRLS (k = 1.345 robust sigmas) after the least-squares start, for
+    anchors with outliers.
+)doc");
+}
+
+}  // namespace rangefuse::bindings

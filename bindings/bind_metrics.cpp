@@ -1,0 +1,161 @@
+// rf.metrics: scores of estimates against truth (metrics.hpp).
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "common.hpp"
+#include "rangefuse/metrics.hpp"
+
+namespace rangefuse::bindings {
+namespace {
+
+using Flat = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+struct Pair {
+  Flat truth, estimate;
+  std::size_t size() const { return static_cast<std::size_t>(truth.size()); }
+};
+
+Pair as_pair(py::handle truth, py::handle estimate) {
+  const py::array g = as_float64_array(truth, "truth"), e = as_float64_array(estimate, "estimate");
+  if (!g.attr("shape").equal(e.attr("shape"))) {
+    throw py::value_error("truth and estimate must have the same shape, got " + shape_text(g) + " and " + shape_text(e));
+  }
+  return {Flat::ensure(g.attr("reshape")(-1)), Flat::ensure(e.attr("reshape")(-1))};
+}
+
+py::object with_count(const MetricValue& m, bool return_count) {
+  if (return_count) return py::make_tuple(m.value, m.count);
+  return py::float_(m.value);
+}
+
+template <MetricValue (*Metric)(const double*, const double*, std::size_t) noexcept>
+void def_simple(py::module_& m, const char* name, const char* doc) {
+  m.def(
+      name,
+      [](py::handle truth, py::handle estimate, bool return_count) {
+        const Pair p = as_pair(truth, estimate);
+        return with_count(Metric(p.truth.data(), p.estimate.data(), p.size()), return_count);
+      },
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_count") = false, doc);
+}
+
+std::vector<double> spearman_buffers(std::size_t n, SpearmanScratch* s, std::vector<std::uint64_t>* keys,
+                                     std::vector<std::uint32_t>* order, std::vector<std::uint32_t>* counts) {
+  std::vector<double> a(4 * n);
+  keys->resize(2 * n), order->resize(2 * n), counts->resize(65536);
+  *s = {a.data(), keys->data(), order->data(), counts->data()};
+  return a;
+}
+
+void def_thresholds(py::module_& m) {
+  m.def(
+      "delta_abs",
+      [](py::handle truth, py::handle estimate, double threshold, bool return_count) {
+        if (!(threshold >= 0) || !std::isfinite(threshold)) throw py::value_error("threshold must be finite and >= 0");
+        const Pair p = as_pair(truth, estimate);
+        return with_count(delta_abs(p.truth.data(), p.estimate.data(), p.size(), threshold), return_count);
+      },
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("threshold"), py::arg("return_count") = false,
+      "Share of pairs with |estimate - truth| <= threshold (UGV thesis 4.1, an absolute delta).");
+  m.def(
+      "delta_ratio",
+      [](py::handle truth, py::handle estimate, double k, bool return_count) {
+        if (!std::isfinite(k) || !(k > 0)) throw py::value_error("k must be finite and > 0");
+        const Pair p = as_pair(truth, estimate);
+        return with_count(delta_ratio(p.truth.data(), p.estimate.data(), p.size(), k), return_count);
+      },
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("k") = 1.0, py::arg("return_count") = false,
+      "Share of pairs with max(estimate/truth, truth/estimate) < 1.25**k (the depth-benchmark delta).");
+}
+
+void def_covariance(py::module_& m) {
+  m.def(
+      "covariance",
+      [](py::handle truth, py::handle estimate) {
+        const Pair p = as_pair(truth, estimate);
+        const Covariance c = covariance(p.truth.data(), p.estimate.data(), p.size());
+        py::array_t<double> out({2, 2});
+        double* o = out.mutable_data();
+        o[0] = c.xx, o[1] = c.xy, o[2] = c.xy, o[3] = c.yy;
+        return out;
+      },
+      py::arg("truth"), py::arg("estimate"),
+      "The 2x2 sample covariance (ddof = 1, as np.cov) of truth and estimate; NaN with fewer than 2 pairs.");
+  m.def(
+      "covariance_ellipse",
+      [](py::handle x, py::handle y, double n_std) {
+        if (!(n_std > 0) || !std::isfinite(n_std)) throw py::value_error("n_std must be finite and > 0");
+        const Pair p = as_pair(x, y);
+        const Ellipse e = covariance_ellipse(p.truth.data(), p.estimate.data(), p.size(), n_std);
+        return py::make_tuple(e.cx, e.cy, e.width, e.height, e.angle);
+      },
+      py::arg("x"), py::arg("y"), py::arg("n_std") = 2.0,
+      R"doc(The covariance ellipse of (x, y) (FPV-to-BEV paper, Fig. 9): (cx, cy, width, height, angle).
+
+width and height are the full major and minor axis lengths 2 n_std sqrt(eigenvalue);
+angle is the major axis's direction in radians from +x (matplotlib's Ellipse
+takes degrees: np.degrees(angle)).
+)doc");
+}
+
+}  // namespace
+
+void bind_metrics(py::module_& parent) {
+  py::module_ m = parent.def_submodule("metrics", "Scores of estimates against truth; NaN pairs are excluded.");
+  def_simple<&mae<double>>(m, "mae", "Mean absolute error.");
+  def_simple<&rmse<double>>(m, "rmse", "Root mean squared error.");
+  def_simple<&mre<double>>(m, "mre", "Mean relative error |e - g| / g in percent (pairs with truth <= 0 excluded).");
+  def_simple<&accuracy<double>>(m, "accuracy",
+                                "FPV-to-BEV paper: mean of 1 - |e - g| / g in percent (truth <= 0 excluded).");
+  def_simple<&r2<double>>(m, "r2", "1 - SS_res / SS_tot of the estimate as a prediction of the truth.");
+  def_thresholds(m);
+  def_covariance(m);
+  m.def(
+      "derr",
+      [](py::handle truth, py::handle estimate) {
+        return map_values<2>({truth, estimate}, {"truth", "estimate"},
+                             [](const std::array<double, 2>& a) { return derr(a[0], a[1]); });
+      },
+      py::arg("truth"), py::arg("estimate"),
+      "Trajectories paper eq. 10: DERR = |Z - Z'| / Z per pair (a fraction; x100 for Table 1's percent).");
+  m.def(
+      "spearman",
+      [](py::handle truth, py::handle estimate, bool return_count) {
+        const Pair p = as_pair(truth, estimate);
+        if (p.size() >= std::numeric_limits<std::uint32_t>::max()) throw py::value_error("too many pairs for spearman");
+        SpearmanScratch s{};
+        std::vector<std::uint64_t> keys;
+        std::vector<std::uint32_t> order, counts;
+        const std::vector<double> buffer = spearman_buffers(p.size(), &s, &keys, &order, &counts);
+        MetricValue value{};
+        {
+          py::gil_scoped_release release;
+          value = spearman(p.truth.data(), p.estimate.data(), p.size(), s);
+        }
+        return with_count(value, return_count);
+      },
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_count") = false,
+      "Spearman rank correlation, ties given their average rank (as scipy.stats.spearmanr).");
+  m.def(
+      "binned_mae",
+      [](py::handle truth, py::handle estimate, py::handle edges_obj) {
+        const Pair p = as_pair(truth, estimate);
+        const Flat edges = Flat::ensure(as_float64_array(edges_obj, "edges").attr("reshape")(-1));
+        if (edges.size() < 2) throw py::value_error("edges must hold at least 2 band limits");
+        for (py::ssize_t i = 1; i < edges.size(); ++i) {
+          if (!(edges.data()[i] > edges.data()[i - 1])) throw py::value_error("edges must be increasing");
+        }
+        std::vector<MetricValue> bands(static_cast<std::size_t>(edges.size() - 1));
+        binned_mae(p.truth.data(), p.estimate.data(), p.size(), edges.data(), static_cast<std::size_t>(edges.size()),
+                   bands.data());
+        py::array_t<double> out(static_cast<py::ssize_t>(bands.size()));
+        for (std::size_t b = 0; b < bands.size(); ++b) out.mutable_data()[b] = bands[b].value;
+        return out;
+      },
+      py::arg("truth"), py::arg("estimate"),
+      py::arg("edges") = py::make_tuple(0.0, 10.0, 25.0, std::numeric_limits<double>::infinity()),
+      "MAE per truth band [edges[i], edges[i+1]) (Monodepth thesis Table 4.1); NaN for an empty band.");
+}
+
+}  // namespace rangefuse::bindings

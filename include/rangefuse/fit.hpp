@@ -1,0 +1,374 @@
+// Least-squares fits (Eigen layer; API.md, "Fits, calibration and trajectories").
+//
+// fit_polynomial maps x onto u = (x - mid) * scale in [-1, 1] (numpy's
+// Polynomial.fit domain scaling; subtracting mid first keeps u exact for
+// timestamps near 1.7e9) and solves the weighted Vandermonde system by
+// Householder QR, streamed over blocks of rows (TSQR), so degree 10 on such
+// timestamps keeps full precision where raw powers (numpy.polyfit) cannot.
+// Weights multiply the unsquared residuals, as numpy's `w` does.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <vector>
+
+#include "rangefuse/status.hpp"
+
+namespace rangefuse {
+
+enum class FitStatus : std::uint8_t {
+  ok = 0,
+  negative_degree,
+  degree_too_high,
+  negative_weight,
+  too_few_points,
+  degenerate,
+};
+
+constexpr const char* fit_status_message(FitStatus status) noexcept {
+  switch (status) {
+    case FitStatus::ok: return "ok";
+    case FitStatus::negative_degree: return "degree must be >= 0";
+    case FitStatus::degree_too_high:
+      return "degree must be smaller than the number of distinct finite x values; lower the degree or add points";
+    case FitStatus::negative_weight: return "weights must be finite and >= 0";
+    case FitStatus::too_few_points: return "too few finite points to fit; every x, y (and weight) that is NaN is skipped";
+    case FitStatus::degenerate: return "the points are degenerate for this fit (e.g. every x equal)";
+  }
+  return "unknown fit status";
+}
+
+// p(x) = sum_k c_k u^k with u = (x - mid) * scale; the fit's domain [lo, hi]
+// maps onto u in [-1, 1].
+template <class T = double>
+struct Polynomial {
+  using Vector = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  Vector window_coef = Vector::Zero(1);
+  T lo{-1}, hi{1};
+  T rmse{nan_v<T>}, r2{nan_v<T>};
+  std::size_t count{0};
+
+  // From ascending coefficients in powers of x itself (domain [-1, 1], u = x).
+  static Polynomial from_coef(const Vector& coef) {
+    Polynomial p;
+    p.window_coef = coef.size() ? coef : Vector::Zero(1);
+    return p;
+  }
+
+  int degree() const noexcept { return static_cast<int>(window_coef.size()) - 1; }
+  T mid() const noexcept { return lo / T(2) + hi / T(2); }
+  T scale() const noexcept { return hi > lo ? T(2) / (hi - lo) : T(1); }
+
+  T operator()(T x) const noexcept {
+    const T u = (x - mid()) * scale();
+    T value = T(0);
+    for (Eigen::Index k = window_coef.size(); k-- > 0;) value = value * u + window_coef(k);
+    return value;
+  }
+
+  // d/dx p: the window derivative times du/dx = scale.
+  Polynomial derivative() const {
+    Polynomial d = *this;
+    d.rmse = d.r2 = nan_v<T>;
+    if (degree() == 0) {
+      d.window_coef = Vector::Zero(1);
+      return d;
+    }
+    d.window_coef.resize(degree());
+    for (int k = 1; k <= degree(); ++k) d.window_coef(k - 1) = window_coef(k) * T(k) * scale();
+    return d;
+  }
+
+  // Ascending coefficients in powers of x: p(x) = sum_k a_k x^k. Ill-conditioned
+  // far from 0 (as numpy's convert().coef is); evaluate with operator() instead.
+  Vector coef() const {
+    // Horner in polynomial arithmetic: q <- q * (scale x - scale mid) + c_k.
+    Vector q = Vector::Zero(window_coef.size());
+    const T a = scale(), b = -mid() * scale();
+    for (Eigen::Index k = window_coef.size(); k-- > 0;) {
+      Vector next = Vector::Zero(q.size());
+      for (Eigen::Index j = 0; j + 1 < q.size(); ++j) {
+        next(j + 1) += q(j) * a;
+        next(j) += q(j) * b;
+      }
+      next(0) += window_coef(k);
+      q = next;
+    }
+    return q;
+  }
+};
+
+namespace detail {
+
+// Rows of the augmented least-squares problem [w * V(u) | w * y], reduced to
+// the (degree + 2) x (degree + 2) triangle R of its QR factorisation, block by block.
+template <class T>
+class StreamingQR {
+ public:
+  explicit StreamingQR(int columns, Eigen::Index block = 1024)
+      : columns_(columns), block_(block), r_(Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Zero(columns, columns)),
+        stack_(block + columns, columns) {}
+
+  // Appends one row; the last entry is the right-hand side.
+  template <class RowFn>
+  void add_row(RowFn&& fill) {
+    fill(stack_.row(columns_ + pending_));
+    if (++pending_ == block_) flush();
+  }
+
+  const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& triangle() {
+    flush();
+    return r_;
+  }
+
+ private:
+  void flush() {
+    if (pending_ == 0) return;
+    stack_.topRows(columns_) = r_;
+    Eigen::HouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>> qr(stack_.topRows(columns_ + pending_));
+    const auto& packed = qr.matrixQR();
+    r_.setZero();
+    const Eigen::Index rows = std::min<Eigen::Index>(columns_, columns_ + pending_);
+    r_.topRows(rows) = packed.topRows(rows).template triangularView<Eigen::Upper>();
+    pending_ = 0;
+  }
+
+  int columns_;
+  Eigen::Index block_, pending_{0};
+  Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> r_, stack_;
+};
+
+template <class T>
+bool usable(T x, T y, T w) noexcept {
+  return std::isfinite(x) && std::isfinite(y) && std::isfinite(w) && w > T(0);
+}
+
+// Number of distinct values among the usable x (sorted copy).
+template <class T>
+std::size_t distinct_x(const T* x, const T* y, const T* w, std::size_t n) {
+  std::vector<T> values;
+  values.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (usable(x[i], y[i], w ? w[i] : T(1))) values.push_back(x[i]);
+  }
+  std::sort(values.begin(), values.end());
+  return static_cast<std::size_t>(std::unique(values.begin(), values.end()) - values.begin());
+}
+
+template <class T, class Row>
+void fill_row(Row&& row, T u, T weight, T y, int degree) {
+  T power = weight;
+  for (int k = 0; k <= degree; ++k, power *= u) row(k) = power;
+  row(degree + 1) = weight * y;
+}
+
+// Unweighted RMSE and R^2 of p over the usable points.
+template <class T>
+void score_fit(Polynomial<T>& p, const T* x, const T* y, const T* w, std::size_t n) {
+  T sum = 0, count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (usable(x[i], y[i], w ? w[i] : T(1))) sum += y[i], count += 1;
+  }
+  const T mean = sum / count;
+  T ssr = 0, sst = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!usable(x[i], y[i], w ? w[i] : T(1))) continue;
+    const T r = y[i] - p(x[i]), d = y[i] - mean;
+    ssr += r * r, sst += d * d;
+  }
+  p.rmse = std::sqrt(ssr / count);
+  p.r2 = sst > T(0) ? T(1) - ssr / sst : (ssr == T(0) ? T(1) : nan_v<T>);
+  p.count = static_cast<std::size_t>(count);
+}
+
+}  // namespace detail
+
+// Weighted least-squares polynomial of `degree` (weights may be null). Points
+// whose x, y or weight is NaN, or whose weight is 0, are skipped.
+template <class T>
+FitStatus fit_polynomial(const T* x, const T* y, const T* w, std::size_t n, int degree, Polynomial<T>* out) {
+  if (degree < 0) return FitStatus::negative_degree;
+  for (std::size_t i = 0; w && i < n; ++i) {
+    if (w[i] < T(0) || std::isinf(w[i])) return FitStatus::negative_weight;
+  }
+  const std::size_t distinct = detail::distinct_x(x, y, w, n);
+  if (distinct == 0) return FitStatus::too_few_points;
+  if (distinct <= static_cast<std::size_t>(degree)) return FitStatus::degree_too_high;
+  Polynomial<T> p;
+  p.lo = std::numeric_limits<T>::infinity(), p.hi = -std::numeric_limits<T>::infinity();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (detail::usable(x[i], y[i], w ? w[i] : T(1))) p.lo = std::min(p.lo, x[i]), p.hi = std::max(p.hi, x[i]);
+  }
+  const T mid = p.mid(), scale = p.scale();
+  detail::StreamingQR<T> qr(degree + 2);
+  for (std::size_t i = 0; i < n; ++i) {
+    const T weight = w ? w[i] : T(1);
+    if (!detail::usable(x[i], y[i], weight)) continue;
+    qr.add_row([&](auto row) { detail::fill_row<T>(row, (x[i] - mid) * scale, weight, y[i], degree); });
+  }
+  const auto& r = qr.triangle();
+  const auto upper = r.topLeftCorner(degree + 1, degree + 1);
+  for (int k = 0; k <= degree; ++k) {
+    if (!(std::fabs(upper(k, k)) > T(0))) return FitStatus::degenerate;
+  }
+  p.window_coef = upper.template triangularView<Eigen::Upper>().solve(r.col(degree + 1).head(degree + 1));
+  detail::score_fit(p, x, y, w, n);
+  *out = p;
+  return FitStatus::ok;
+}
+
+enum class DegreeMethod : std::uint8_t { cv, aic, bic };
+
+namespace detail {
+
+template <class T>
+T residual_sum(const Polynomial<T>& p, const T* x, const T* y, const std::vector<std::size_t>& idx) {
+  T ssr = 0;
+  for (const std::size_t i : idx) {
+    const T r = y[i] - p(x[i]);
+    ssr += r * r;
+  }
+  return ssr;
+}
+
+// k-fold cross-validated mean squared error; fold of the j-th usable point is
+// j % folds, so every fold spans the whole x range. NaN if a fold cannot fit.
+template <class T>
+T cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>& idx, int degree, int folds) {
+  T total = 0;
+  for (int f = 0; f < folds; ++f) {
+    std::vector<T> tx, ty;
+    std::vector<std::size_t> held;
+    for (std::size_t j = 0; j < idx.size(); ++j) {
+      if (static_cast<int>(j % static_cast<std::size_t>(folds)) == f) {
+        held.push_back(idx[j]);
+      } else {
+        tx.push_back(x[idx[j]]), ty.push_back(y[idx[j]]);
+      }
+    }
+    Polynomial<T> p;
+    if (fit_polynomial<T>(tx.data(), ty.data(), nullptr, tx.size(), degree, &p) != FitStatus::ok) return nan_v<T>;
+    total += residual_sum(p, x, y, held);
+  }
+  return total / static_cast<T>(idx.size());
+}
+
+}  // namespace detail
+
+// The degree in [0, max_degree] that minimises the criterion: k-fold
+// cross-validated MSE ("cv"), or AIC = n ln(RSS/n) + 2(d+1), or BIC = n ln(RSS/n)
+// + (d+1) ln n. Ties go to the lower degree. Degrees the points cannot support
+// are not considered.
+template <class T>
+FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, DegreeMethod method, int folds,
+                        int* best) {
+  if (max_degree < 0) return FitStatus::negative_degree;
+  std::vector<std::size_t> idx;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (detail::usable(x[i], y[i], T(1))) idx.push_back(i);
+  }
+  const std::size_t distinct = detail::distinct_x<T>(x, y, nullptr, n);
+  if (distinct == 0) return FitStatus::too_few_points;
+  const T count = static_cast<T>(idx.size());
+  T best_score = std::numeric_limits<T>::infinity();
+  *best = -1;
+  for (int d = 0; d <= max_degree && static_cast<std::size_t>(d) < distinct; ++d) {
+    T score;
+    if (method == DegreeMethod::cv) {
+      score = detail::cross_validated_mse(x, y, idx, d, folds);
+    } else {
+      Polynomial<T> p;
+      if (fit_polynomial<T>(x, y, nullptr, n, d, &p) != FitStatus::ok) continue;
+      const T rss = std::max(detail::residual_sum(p, x, y, idx), std::numeric_limits<T>::min());
+      const T penalty = method == DegreeMethod::aic ? T(2) : std::log(count);
+      score = count * std::log(rss / count) + penalty * T(d + 1);
+    }
+    if (score < best_score) best_score = score, *best = d;
+  }
+  return *best < 0 ? FitStatus::too_few_points : FitStatus::ok;
+}
+
+// y = intercept + X coef by least squares (Monodepth thesis eq. 3.11). X is
+// row-major n x p; rows with any NaN are skipped.
+template <class T>
+struct LinearModel {
+  Eigen::Matrix<T, Eigen::Dynamic, 1> coef;
+  T intercept{0};
+};
+
+template <class T>
+FitStatus fit_linear(const T* X, const T* y, std::size_t n, std::size_t p, LinearModel<T>* out) {
+  std::vector<std::size_t> rows;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool ok = std::isfinite(y[i]);
+    for (std::size_t j = 0; j < p; ++j) ok = ok && std::isfinite(X[i * p + j]);
+    if (ok) rows.push_back(i);
+  }
+  if (rows.size() < p + 1) return FitStatus::too_few_points;
+  const auto cols = static_cast<Eigen::Index>(p + 1);
+  Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> A(static_cast<Eigen::Index>(rows.size()), cols);
+  Eigen::Matrix<T, Eigen::Dynamic, 1> b(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const auto row = static_cast<Eigen::Index>(r);
+    A(row, 0) = T(1);
+    for (std::size_t j = 0; j < p; ++j) A(row, static_cast<Eigen::Index>(j + 1)) = X[rows[r] * p + j];
+    b(row) = y[rows[r]];
+  }
+  const Eigen::ColPivHouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>> qr(A);
+  if (qr.rank() < cols) return FitStatus::degenerate;
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> solution = qr.solve(b);
+  out->intercept = solution(0);
+  out->coef = solution.tail(cols - 1);
+  return FitStatus::ok;
+}
+
+enum class DepthSpace : std::uint8_t { inverse, depth };
+
+// Aligns relative depth to metric points: in inverse space 1/metric ~ scale *
+// relative + shift, in depth space metric ~ scale * relative + shift. Points are
+// used where relative and metric are finite, metric > 0 and mask (if given) is
+// set. With `robust`, Huber IRLS (k = 1.345 MAD-scaled residuals) follows the
+// least-squares start.
+template <class T>
+FitStatus fit_scale_shift(const T* relative, const T* metric, const bool* mask, std::size_t n, DepthSpace space,
+                          bool robust, T* scale, T* shift) {
+  std::vector<T> u, v;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((mask && !mask[i]) || !std::isfinite(relative[i]) || !std::isfinite(metric[i]) || !(metric[i] > T(0))) {
+      continue;
+    }
+    u.push_back(relative[i]);
+    v.push_back(space == DepthSpace::inverse ? T(1) / metric[i] : metric[i]);
+  }
+  if (u.size() < 2) return FitStatus::too_few_points;
+  std::vector<T> weights(u.size(), T(1));
+  const int iterations = robust ? 50 : 1;
+  for (int it = 0; it < iterations; ++it) {
+    T sw = 0, su = 0, sv = 0;
+    for (std::size_t i = 0; i < u.size(); ++i) sw += weights[i], su += weights[i] * u[i], sv += weights[i] * v[i];
+    const T mu = su / sw, mv = sv / sw;
+    T suu = 0, suv = 0;
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      suu += weights[i] * (u[i] - mu) * (u[i] - mu), suv += weights[i] * (u[i] - mu) * (v[i] - mv);
+    }
+    if (!(suu > T(0))) return FitStatus::degenerate;
+    *scale = suv / suu;
+    *shift = mv - *scale * mu;
+    if (!robust) break;
+    std::vector<T> residual(u.size());
+    for (std::size_t i = 0; i < u.size(); ++i) residual[i] = std::fabs(v[i] - (*scale * u[i] + *shift));
+    std::vector<T> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+    const T sigma = sorted[sorted.size() / 2] / T(0.6744897501960817);
+    if (!(sigma > T(0))) break;  // more than half the points fit exactly
+    const T k = T(1.345) * sigma;
+    for (std::size_t i = 0; i < u.size(); ++i) weights[i] = residual[i] <= k ? T(1) : k / residual[i];
+  }
+  return FitStatus::ok;
+}
+
+}  // namespace rangefuse

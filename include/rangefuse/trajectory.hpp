@@ -1,0 +1,57 @@
+// Trajectory smoothing by polynomial regression (Trajectories paper, section 6.3,
+// Tables 3-5). Samples with a NaN time or coordinate (missed detections) are
+// skipped, not propagated.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "rangefuse/fit.hpp"
+
+namespace rangefuse {
+
+enum class TrajectoryMode : std::uint8_t {
+  parametric,  // x(t) and y(t)
+  y_of_x,      // y(x), as the Trajectories paper fits its tracks
+};
+
+template <class T>
+struct TrajectoryFit {
+  TrajectoryMode mode{TrajectoryMode::parametric};
+  Polynomial<T> first;   // x(t), or y(x) in y_of_x mode
+  Polynomial<T> second;  // y(t); unused in y_of_x mode
+};
+
+namespace detail {
+
+template <class T>
+FitStatus fit_axis(const std::vector<T>& a, const std::vector<T>& b, int degree, int max_degree, DegreeMethod method,
+                   Polynomial<T>* out) {
+  if (degree < 0) {
+    const FitStatus s = select_degree<T>(a.data(), b.data(), a.size(), max_degree, method, 5, &degree);
+    if (s != FitStatus::ok) return s;
+  }
+  return fit_polynomial<T>(a.data(), b.data(), nullptr, a.size(), degree, out);
+}
+
+}  // namespace detail
+
+// degree < 0 selects each axis's degree with select_degree(max_degree, method).
+template <class T>
+FitStatus fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int degree, TrajectoryMode mode,
+                         int max_degree, DegreeMethod method, TrajectoryFit<T>* out) {
+  std::vector<T> tt, xx, yy;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool seen = std::isfinite(x[i]) && std::isfinite(y[i]) && (mode == TrajectoryMode::y_of_x || std::isfinite(t[i]));
+    if (seen) tt.push_back(t ? t[i] : T(0)), xx.push_back(x[i]), yy.push_back(y[i]);
+  }
+  if (xx.empty()) return FitStatus::too_few_points;
+  out->mode = mode;
+  if (mode == TrajectoryMode::y_of_x) return detail::fit_axis(xx, yy, degree, max_degree, method, &out->first);
+  const FitStatus s = detail::fit_axis(tt, xx, degree, max_degree, method, &out->first);
+  if (s != FitStatus::ok) return s;
+  return detail::fit_axis(tt, yy, degree, max_degree, method, &out->second);
+}
+
+}  // namespace rangefuse
