@@ -22,8 +22,9 @@ void raise_if_failed(FitStatus status) {
 // A C-contiguous float64 copy-or-view of a 1D array (scalars become length 1).
 py::array_t<double> as_series(py::handle obj, const char* name) {
   py::array array = as_float64_array(obj, name);
-  if (array.ndim() > 1) throw py::value_error(std::string(name) + " must be one-dimensional, got shape " + shape_text(array));
-  return py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(array.attr("reshape")(-1));
+  if (array.ndim() > 1)
+    throw py::value_error(std::string(name) + " must be one-dimensional, got shape " + shape_text(array));
+  return py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(array.attr("reshape")(-1));
 }
 
 void require_same_length(const py::array& a, const char* a_name, const py::array& b, const char* b_name) {
@@ -107,18 +108,22 @@ coef : array_like
 )doc")
       .def(py::init([](py::handle coef) { return Poly::from_coef(to_vector(as_series(coef, "coef"))); }),
            py::arg("coef"))
-      .def("__call__",
-           [](const Poly& p, py::handle x) {
-             return map_values<1>({x}, {"x"}, [&p](const std::array<double, 1>& a) { return p(a[0]); });
-           },
-           py::arg("x"), "Evaluate at x (scalar or array, broadcast).")
-      .def_property_readonly("coef", [](const Poly& p) { return to_numpy(p.coef()); },
-                             "Ascending coefficients in powers of the original x (ill-conditioned far from 0).")
-      .def_property_readonly("window_coef", [](const Poly& p) { return to_numpy(p.window_coef); },
-                             "Ascending coefficients in the scaled variable u of `domain` (numpy's .coef).")
+      .def(
+          "__call__",
+          [](const Poly& p, py::handle x) {
+            return map_values<1>({x}, {"x"}, [&p](const std::array<double, 1>& a) { return p(a[0]); });
+          },
+          py::arg("x"), "Evaluate at x (scalar or array, broadcast).")
+      .def_property_readonly(
+          "coef", [](const Poly& p) { return to_numpy(p.coef()); },
+          "Ascending coefficients in powers of the original x (ill-conditioned far from 0).")
+      .def_property_readonly(
+          "window_coef", [](const Poly& p) { return to_numpy(p.window_coef); },
+          "Ascending coefficients in the scaled variable u of `domain` (numpy's .coef).")
       .def_property_readonly("degree", &Poly::degree)
-      .def_property_readonly("domain", [](const Poly& p) { return py::make_tuple(p.lo, p.hi); },
-                             "(lo, hi): the x interval mapped onto u in [-1, 1].")
+      .def_property_readonly(
+          "domain", [](const Poly& p) { return py::make_tuple(p.lo, p.hi); },
+          "(lo, hi): the x interval mapped onto u in [-1, 1].")
       .def_readonly("rmse", &Poly::rmse, "Root mean squared residual of the fit (unweighted); NaN if not fitted.")
       .def_readonly("r2", &Poly::r2, "Coefficient of determination of the fit; NaN if not fitted.")
       .def_readonly("count", &Poly::count, "Number of points the fit used.")
@@ -211,7 +216,7 @@ intercept : float
       [](py::handle X_obj, py::handle y_obj) {
         const py::array X = as_float64_array(X_obj, "X");
         if (X.ndim() != 2) throw py::value_error("X must have shape (N, P), got " + shape_text(X));
-        const auto Xc = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(X);
+        const auto Xc = py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(X);
         const auto y = as_series(y_obj, "y");
         if (y.size() != X.shape(0)) throw py::value_error("y must have one value per row of X");
         Linear model;
@@ -240,9 +245,10 @@ py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::hand
     if (!m || m.dtype().kind() != 'b' || !m.attr("shape").equal(rel.attr("shape"))) {
       throw py::value_error("mask must be a boolean array of the same shape as relative");
     }
-    mask = py::array_t<bool, py::array::c_style | py::array::forcecast>::ensure(m.attr("reshape")(-1));
+    mask = py::array_t < bool, py::array::c_style | py::array::forcecast > ::ensure(m.attr("reshape")(-1));
   }
-  if (space != "inverse" && space != "depth") throw py::value_error("space must be 'inverse' or 'depth', got '" + space + "'");
+  if (space != "inverse" && space != "depth")
+    throw py::value_error("space must be 'inverse' or 'depth', got '" + space + "'");
   double s = 0, t = 0;
   FitStatus status;
   {
@@ -252,8 +258,9 @@ py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::hand
                                      space == "inverse" ? DepthSpace::inverse : DepthSpace::depth, robust, &s, &t);
   }
   if (status == FitStatus::too_few_points) {
-    throw py::value_error("fit_scale_shift needs at least 2 points where relative and metric are finite, metric > 0 "
-                          "and mask is set");
+    throw py::value_error(
+        "fit_scale_shift needs at least 2 points where relative and metric are finite, metric > 0 "
+        "and mask is set");
   }
   if (status == FitStatus::degenerate) throw py::value_error("relative is constant over the usable points");
   return py::make_tuple(s, t);

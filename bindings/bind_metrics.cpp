@@ -19,7 +19,8 @@ struct Pair {
 Pair as_pair(py::handle truth, py::handle estimate) {
   const py::array g = as_float64_array(truth, "truth"), e = as_float64_array(estimate, "estimate");
   if (!g.attr("shape").equal(e.attr("shape"))) {
-    throw py::value_error("truth and estimate must have the same shape, got " + shape_text(g) + " and " + shape_text(e));
+    throw py::value_error("truth and estimate must have the same shape, got " + shape_text(g) + " and " +
+                          shape_text(e));
   }
   return {Flat::ensure(g.attr("reshape")(-1)), Flat::ensure(e.attr("reshape")(-1))};
 }

@@ -45,9 +45,11 @@ Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const 
                   const std::string& method) {
   const Rows rows(xy_obj, "xy", 2, "[x, y]");
   py::array_t<double, py::array::c_style> xy({rows.size(), py::ssize_t{2}});
-  for (py::ssize_t i = 0; i < rows.size(); ++i) xy.mutable_at(i, 0) = rows.at(i, 0), xy.mutable_at(i, 1) = rows.at(i, 1);
-  py::array_t<double> t = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(
-      as_float64_array(t_obj, "t").attr("reshape")(-1));
+  for (py::ssize_t i = 0; i < rows.size(); ++i)
+    xy.mutable_at(i, 0) = rows.at(i, 0), xy.mutable_at(i, 1) = rows.at(i, 1);
+  py::array_t<double> t = py::array_t < double,
+                      py::array::c_style |
+                          py::array::forcecast > ::ensure(as_float64_array(t_obj, "t").attr("reshape")(-1));
   if (t.size() != xy.shape(0)) throw py::value_error("t must have one time per row of xy");
   if (mode != "parametric" && mode != "y_of_x") throw py::value_error("mode must be 'parametric' or 'y_of_x'");
   int d = -1;
@@ -60,14 +62,17 @@ Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const 
     throw py::type_error("degree must be an int or 'auto', got " + describe(degree));
   }
   DegreeMethod m = DegreeMethod::cv;
-  if (method == "aic") m = DegreeMethod::aic;
-  else if (method == "bic") m = DegreeMethod::bic;
-  else if (method != "cv") throw py::value_error("method must be 'cv', 'aic' or 'bic'");
+  if (method == "aic")
+    m = DegreeMethod::aic;
+  else if (method == "bic")
+    m = DegreeMethod::bic;
+  else if (method != "cv")
+    throw py::value_error("method must be 'cv', 'aic' or 'bic'");
   const auto x = column(xy, 0), y = column(xy, 1);
   TrajectoryFit<double> fit;
   const TrajectoryMode tm = mode == "parametric" ? TrajectoryMode::parametric : TrajectoryMode::y_of_x;
-  const FitStatus status =
-      fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d, tm, max_degree, m, &fit);
+  const FitStatus status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d,
+                                                  tm, max_degree, m, &fit);
   if (status != FitStatus::ok) throw py::value_error(fit_status_message(status));
   Trajectory tr{t, xy, {}, mode, {fit.first}};
   if (tm == TrajectoryMode::parametric) tr.fits.push_back(fit.second);
@@ -83,23 +88,27 @@ void bind_trajectory(py::module_& m) {
       .def_readonly("raw", &Trajectory::raw, "Observed points, shape (N, 2); NaN rows are missed detections.")
       .def_readonly("xy", &Trajectory::xy, "Smoothed points, shape (N, 2); gaps in t are filled in parametric mode.")
       .def_readonly("mode", &Trajectory::mode)
-      .def_property_readonly("fits", [](const Trajectory& tr) { return py::tuple(py::cast(tr.fits)); },
-                             "(x(t), y(t)) in parametric mode, (y(x),) in y_of_x mode.")
-      .def_property_readonly("degree", [](const Trajectory& tr) {
-        py::list out;
-        for (const Poly& p : tr.fits) out.append(p.degree());
-        return py::tuple(out);
-      })
-      .def_property_readonly("rmse", [](const Trajectory& tr) {
-        py::list out;
-        for (const Poly& p : tr.fits) out.append(p.rmse);
-        return py::tuple(out);
-      })
-      .def_property_readonly("r2", [](const Trajectory& tr) {
-        py::list out;
-        for (const Poly& p : tr.fits) out.append(p.r2);
-        return py::tuple(out);
-      })
+      .def_property_readonly(
+          "fits", [](const Trajectory& tr) { return py::tuple(py::cast(tr.fits)); },
+          "(x(t), y(t)) in parametric mode, (y(x),) in y_of_x mode.")
+      .def_property_readonly("degree",
+                             [](const Trajectory& tr) {
+                               py::list out;
+                               for (const Poly& p : tr.fits) out.append(p.degree());
+                               return py::tuple(out);
+                             })
+      .def_property_readonly("rmse",
+                             [](const Trajectory& tr) {
+                               py::list out;
+                               for (const Poly& p : tr.fits) out.append(p.rmse);
+                               return py::tuple(out);
+                             })
+      .def_property_readonly("r2",
+                             [](const Trajectory& tr) {
+                               py::list out;
+                               for (const Poly& p : tr.fits) out.append(p.r2);
+                               return py::tuple(out);
+                             })
       .def(
           "velocity",
           [](const Trajectory& tr) {

@@ -31,13 +31,18 @@ enum class FitStatus : std::uint8_t {
 
 constexpr const char* fit_status_message(FitStatus status) noexcept {
   switch (status) {
-    case FitStatus::ok: return "ok";
-    case FitStatus::negative_degree: return "degree must be >= 0";
+    case FitStatus::ok:
+      return "ok";
+    case FitStatus::negative_degree:
+      return "degree must be >= 0";
     case FitStatus::degree_too_high:
       return "degree must be smaller than the number of distinct finite x values; lower the degree or add points";
-    case FitStatus::negative_weight: return "weights must be finite and >= 0";
-    case FitStatus::too_few_points: return "too few finite points to fit; every x, y (and weight) that is NaN is skipped";
-    case FitStatus::degenerate: return "the points are degenerate for this fit (e.g. every x equal)";
+    case FitStatus::negative_weight:
+      return "weights must be finite and >= 0";
+    case FitStatus::too_few_points:
+      return "too few finite points to fit; every x, y (and weight) that is NaN is skipped";
+    case FitStatus::degenerate:
+      return "the points are degenerate for this fit (e.g. every x equal)";
   }
   return "unknown fit status";
 }
@@ -110,7 +115,9 @@ template <class T>
 class StreamingQR {
  public:
   explicit StreamingQR(int columns, Eigen::Index block = 1024)
-      : columns_(columns), block_(block), r_(Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Zero(columns, columns)),
+      : columns_(columns),
+        block_(block),
+        r_(Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Zero(columns, columns)),
         stack_(block + columns, columns) {}
 
   // Appends one row; the last entry is the right-hand side.
@@ -147,16 +154,17 @@ bool usable(T x, T y, T w) noexcept {
   return std::isfinite(x) && std::isfinite(y) && std::isfinite(w) && w > T(0);
 }
 
-// Number of distinct values among the usable x (sorted copy).
+// The number of distinct usable x values, counted up to `limit` (the fits only
+// need to know whether there are more than the degree).
 template <class T>
-std::size_t distinct_x(const T* x, const T* y, const T* w, std::size_t n) {
-  std::vector<T> values;
-  values.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (usable(x[i], y[i], w ? w[i] : T(1))) values.push_back(x[i]);
+std::size_t distinct_x(const T* x, const T* y, const T* w, std::size_t n, std::size_t limit) {
+  std::vector<T> seen;
+  for (std::size_t i = 0; i < n && seen.size() < limit; ++i) {
+    if (usable(x[i], y[i], w ? w[i] : T(1)) && std::find(seen.begin(), seen.end(), x[i]) == seen.end()) {
+      seen.push_back(x[i]);
+    }
   }
-  std::sort(values.begin(), values.end());
-  return static_cast<std::size_t>(std::unique(values.begin(), values.end()) - values.begin());
+  return seen.size();
 }
 
 template <class T, class Row>
@@ -195,7 +203,7 @@ FitStatus fit_polynomial(const T* x, const T* y, const T* w, std::size_t n, int 
   for (std::size_t i = 0; w && i < n; ++i) {
     if (w[i] < T(0) || std::isinf(w[i])) return FitStatus::negative_weight;
   }
-  const std::size_t distinct = detail::distinct_x(x, y, w, n);
+  const std::size_t distinct = detail::distinct_x(x, y, w, n, static_cast<std::size_t>(degree) + 1);
   if (distinct == 0) return FitStatus::too_few_points;
   if (distinct <= static_cast<std::size_t>(degree)) return FitStatus::degree_too_high;
   Polynomial<T> p;
@@ -235,11 +243,13 @@ T residual_sum(const Polynomial<T>& p, const T* x, const T* y, const std::vector
   return ssr;
 }
 
-// k-fold cross-validated mean squared error; fold of the j-th usable point is
-// j % folds, so every fold spans the whole x range. NaN if a fold cannot fit.
+// k-fold cross-validated mean squared error and its standard error over the
+// folds; fold of the j-th usable point is j % folds, so every fold spans the
+// whole x range. NaN if a fold cannot be fitted.
 template <class T>
-T cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>& idx, int degree, int folds) {
-  T total = 0;
+void cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>& idx, int degree, int folds, T* mean,
+                         T* standard_error) {
+  T total = 0, fold_sum = 0, fold_sq = 0;
   for (int f = 0; f < folds; ++f) {
     std::vector<T> tx, ty;
     std::vector<std::size_t> held;
@@ -251,18 +261,25 @@ T cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>& id
       }
     }
     Polynomial<T> p;
-    if (fit_polynomial<T>(tx.data(), ty.data(), nullptr, tx.size(), degree, &p) != FitStatus::ok) return nan_v<T>;
-    total += residual_sum(p, x, y, held);
+    if (held.empty() || fit_polynomial<T>(tx.data(), ty.data(), nullptr, tx.size(), degree, &p) != FitStatus::ok) {
+      *mean = *standard_error = nan_v<T>;
+      return;
+    }
+    const T sse = residual_sum(p, x, y, held), mse = sse / static_cast<T>(held.size());
+    total += sse, fold_sum += mse, fold_sq += mse * mse;
   }
-  return total / static_cast<T>(idx.size());
+  const T k = static_cast<T>(folds), fold_mean = fold_sum / k;
+  *mean = total / static_cast<T>(idx.size());
+  *standard_error = std::sqrt(std::max(fold_sq / k - fold_mean * fold_mean, T(0)) / (k - T(1)));
 }
 
 }  // namespace detail
 
-// The degree in [0, max_degree] that minimises the criterion: k-fold
-// cross-validated MSE ("cv"), or AIC = n ln(RSS/n) + 2(d+1), or BIC = n ln(RSS/n)
-// + (d+1) ln n. Ties go to the lower degree. Degrees the points cannot support
-// are not considered.
+// The degree in [0, max_degree] chosen by the criterion: for "cv", the lowest
+// degree whose k-fold cross-validated MSE is within one standard error of the
+// best (the one-standard-error rule, which resists over-fitting); for "aic" and
+// "bic", the minimum of n ln(RSS/n) + 2(d+1) or n ln(RSS/n) + (d+1) ln n, ties
+// to the lower degree. Degrees the points cannot support are not considered.
 template <class T>
 FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, DegreeMethod method, int folds,
                         int* best) {
@@ -271,25 +288,38 @@ FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, D
   for (std::size_t i = 0; i < n; ++i) {
     if (detail::usable(x[i], y[i], T(1))) idx.push_back(i);
   }
-  const std::size_t distinct = detail::distinct_x<T>(x, y, nullptr, n);
+  const std::size_t distinct = detail::distinct_x<T>(x, y, nullptr, n, static_cast<std::size_t>(max_degree) + 1);
   if (distinct == 0) return FitStatus::too_few_points;
   const T count = static_cast<T>(idx.size());
-  T best_score = std::numeric_limits<T>::infinity();
-  *best = -1;
+  std::vector<T> score, error;
   for (int d = 0; d <= max_degree && static_cast<std::size_t>(d) < distinct; ++d) {
-    T score;
+    T value = nan_v<T>, se = T(0);
     if (method == DegreeMethod::cv) {
-      score = detail::cross_validated_mse(x, y, idx, d, folds);
+      detail::cross_validated_mse(x, y, idx, d, folds, &value, &se);
     } else {
       Polynomial<T> p;
-      if (fit_polynomial<T>(x, y, nullptr, n, d, &p) != FitStatus::ok) continue;
-      const T rss = std::max(detail::residual_sum(p, x, y, idx), std::numeric_limits<T>::min());
-      const T penalty = method == DegreeMethod::aic ? T(2) : std::log(count);
-      score = count * std::log(rss / count) + penalty * T(d + 1);
+      if (fit_polynomial<T>(x, y, nullptr, n, d, &p) == FitStatus::ok) {
+        const T rss = std::max(detail::residual_sum(p, x, y, idx), std::numeric_limits<T>::min());
+        const T penalty = method == DegreeMethod::aic ? T(2) : std::log(count);
+        value = count * std::log(rss / count) + penalty * T(d + 1);
+      }
     }
-    if (score < best_score) best_score = score, *best = d;
+    score.push_back(value), error.push_back(se);
   }
-  return *best < 0 ? FitStatus::too_few_points : FitStatus::ok;
+  int argmin = -1;
+  for (int d = 0; d < static_cast<int>(score.size()); ++d) {
+    if (!std::isnan(score[d]) && (argmin < 0 || score[d] < score[argmin])) argmin = d;
+  }
+  if (argmin < 0) return FitStatus::too_few_points;
+  const T bound = score[argmin] + error[argmin];
+  *best = argmin;
+  for (int d = 0; d < argmin; ++d) {
+    if (score[d] <= bound) {
+      *best = d;
+      break;
+    }
+  }
+  return FitStatus::ok;
 }
 
 // y = intercept + X coef by least squares (Monodepth thesis eq. 3.11). X is

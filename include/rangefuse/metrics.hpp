@@ -50,13 +50,14 @@ inline double derr(double truth, double estimate) noexcept {
 
 template <class T>
 MetricValue mae(const T* truth, const T* estimate, std::size_t n) noexcept {
-  return detail::mean_over(truth, estimate, n, detail::finite_pair, [](double g, double e) { return std::fabs(e - g); });
+  return detail::mean_over(truth, estimate, n, detail::finite_pair,
+                           [](double g, double e) { return std::fabs(e - g); });
 }
 
 template <class T>
 MetricValue rmse(const T* truth, const T* estimate, std::size_t n) noexcept {
-  MetricValue m = detail::mean_over(truth, estimate, n, detail::finite_pair,
-                                    [](double g, double e) { return (e - g) * (e - g); });
+  MetricValue m =
+      detail::mean_over(truth, estimate, n, detail::finite_pair, [](double g, double e) { return (e - g) * (e - g); });
   m.value = std::sqrt(m.value);
   return m;
 }
@@ -159,7 +160,8 @@ Ellipse covariance_ellipse(const T* x, const T* y, std::size_t n, double n_std) 
   const Covariance c = covariance(x, y, n);
   double sx = 0, sy = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    if (detail::finite_pair(static_cast<double>(x[i]), static_cast<double>(y[i]))) sx += x[i], sy += y[i];
+    if (detail::finite_pair(static_cast<double>(x[i]), static_cast<double>(y[i])))
+      sx += static_cast<double>(x[i]), sy += static_cast<double>(y[i]);
   }
   const double count = static_cast<double>(c.count);
   if (c.count < 2) return {nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, c.count};
@@ -182,8 +184,8 @@ inline std::uint64_t sort_key(double v) noexcept {
 
 // LSD radix argsort, 16 bits a pass; stable. keys/order are the input (order
 // 0..n-1 on entry); the *_tmp buffers hold n each. counts holds 65536.
-inline void radix_argsort(std::uint64_t* keys, std::uint32_t* order, std::uint64_t* keys_tmp,
-                          std::uint32_t* order_tmp, std::size_t n, std::uint32_t* counts) noexcept {
+inline void radix_argsort(std::uint64_t* keys, std::uint32_t* order, std::uint64_t* keys_tmp, std::uint32_t* order_tmp,
+                          std::size_t n, std::uint32_t* counts) noexcept {
   for (int shift = 0; shift < 64; shift += 16) {
     std::fill(counts, counts + 65536, 0u);
     for (std::size_t i = 0; i < n; ++i) ++counts[(keys[i] >> shift) & 0xFFFF];
@@ -218,31 +220,43 @@ inline void average_ranks(const double* values, std::size_t n, std::uint64_t* ke
   }
 }
 
-inline double pearson(const double* a, const double* b, std::size_t n) noexcept {
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
-  ma /= static_cast<double>(n), mb /= static_cast<double>(n);
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    sab += (a[i] - ma) * (b[i] - mb), saa += (a[i] - ma) * (a[i] - ma), sbb += (b[i] - mb) * (b[i] - mb);
+// Neumaier's compensated sum: the rounding error of each addition is carried,
+// so a million terms add up to about one rounding.
+struct CompensatedSum {
+  double sum{0}, carry{0};
+  void add(double v) noexcept {
+    const double t = sum + v;
+    carry += std::fabs(sum) >= std::fabs(v) ? (sum - t) + v : (v - t) + sum;
+    sum = t;
   }
-  return sab / std::sqrt(saa * sbb);
+  double value() const noexcept { return sum + carry; }
+};
+
+// Pearson correlation of two rank vectors; ranks 1..n (ties averaged) always
+// have the mean (n + 1) / 2.
+inline double rank_pearson(const double* a, const double* b, std::size_t n) noexcept {
+  const double mean = (static_cast<double>(n) + 1.0) / 2.0;
+  CompensatedSum sab, saa, sbb;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double da = a[i] - mean, db = b[i] - mean;
+    sab.add(da * db), saa.add(da * da), sbb.add(db * db);
+  }
+  return sab.value() / std::sqrt(saa.value() * sbb.value());
 }
 
 }  // namespace detail
 
 // Scratch for spearman over n pairs: buffers of n doubles and keys and indices.
 struct SpearmanScratch {
-  double* a;  // 4 * n
-  std::uint64_t* keys;  // 2 * n
-  std::uint32_t* order;  // 2 * n
+  double* a;              // 4 * n
+  std::uint64_t* keys;    // 2 * n
+  std::uint32_t* order;   // 2 * n
   std::uint32_t* counts;  // 65536
 };
 
 // Spearman rank correlation with ties given their average rank, as
 // scipy.stats.spearmanr; NaN for fewer than 2 pairs or a constant side.
-inline MetricValue spearman(const double* truth, const double* estimate, std::size_t n,
-                            SpearmanScratch s) noexcept {
+inline MetricValue spearman(const double* truth, const double* estimate, std::size_t n, SpearmanScratch s) noexcept {
   double* g = s.a;
   double* e = s.a + n;
   std::size_t count = 0;
@@ -255,7 +269,7 @@ inline MetricValue spearman(const double* truth, const double* estimate, std::si
   double* rank_e = s.a + 3 * n;
   detail::average_ranks(g, count, s.keys, s.order, s.keys + n, s.order + n, s.counts, rank_g);
   detail::average_ranks(e, count, s.keys, s.order, s.keys + n, s.order + n, s.counts, rank_e);
-  return {detail::pearson(rank_g, rank_e, count), count};
+  return {detail::rank_pearson(rank_g, rank_e, count), count};
 }
 
 }  // namespace rangefuse

@@ -5,16 +5,20 @@
 //                             (NDEBUG does the same).
 //   RANGEFUSE_ASSERT(cond)    replace the precondition check (default: assert).
 //
-// Every header here is header-only C++17 in namespace rangefuse, templated on
-// the scalar type, and free of exceptions, RTTI, heap use and iostream, so it
-// builds for microcontrollers with -fno-exceptions -fno-rtti.
+// Every header included here is header-only C++17 in namespace rangefuse,
+// templated on the scalar type, and free of exceptions, RTTI, heap use and
+// iostream, so it builds for microcontrollers with -fno-exceptions -fno-rtti.
+// The Eigen layer (fit.hpp, trajectory.hpp) and the OpenCV adapter
+// (opencv.hpp) are included separately.
 #pragma once
 
 #include "rangefuse/box.hpp"
 #include "rangefuse/box_depth.hpp"
 #include "rangefuse/camera.hpp"
 #include "rangefuse/image_view.hpp"
+#include "rangefuse/metrics.hpp"
 #include "rangefuse/polar.hpp"
+#include "rangefuse/poly_accumulator.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/status.hpp"

@@ -43,7 +43,8 @@ FitStatus fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int 
                          int max_degree, DegreeMethod method, TrajectoryFit<T>* out) {
   std::vector<T> tt, xx, yy;
   for (std::size_t i = 0; i < n; ++i) {
-    const bool seen = std::isfinite(x[i]) && std::isfinite(y[i]) && (mode == TrajectoryMode::y_of_x || std::isfinite(t[i]));
+    const bool seen =
+        std::isfinite(x[i]) && std::isfinite(y[i]) && (mode == TrajectoryMode::y_of_x || std::isfinite(t[i]));
     if (seen) tt.push_back(t ? t[i] : T(0)), xx.push_back(x[i]), yy.push_back(y[i]);
   }
   if (xx.empty()) return FitStatus::too_few_points;

@@ -1,6 +1,8 @@
 // Instantiates every template of the dependency-free core with float, the
 // scalar of a Cortex-M4F, so that the cross-compile sees all of their code.
 // Also built on the host with -Wall -Wextra -Wpedantic -Werror -fno-exceptions -fno-rtti.
+#include "rangefuse/metrics.hpp"
+#include "rangefuse/poly_accumulator.hpp"
 #include "rangefuse/rangefuse.hpp"
 
 namespace rangefuse {
@@ -32,6 +34,18 @@ template float disp_to_depth<float>(float, float, float) noexcept;
 template Point2<float> polar_to_cartesian<float>(float, float) noexcept;
 template Polar<float> cartesian_to_polar<float>(float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
+
+template class PolyFitAccumulator<3, float>;
+template MetricValue mae<float>(const float*, const float*, std::size_t) noexcept;
+template MetricValue rmse<float>(const float*, const float*, std::size_t) noexcept;
+template MetricValue mre<float>(const float*, const float*, std::size_t) noexcept;
+template MetricValue accuracy<float>(const float*, const float*, std::size_t) noexcept;
+template MetricValue r2<float>(const float*, const float*, std::size_t) noexcept;
+template Covariance covariance<float>(const float*, const float*, std::size_t) noexcept;
+template Ellipse covariance_ellipse<float>(const float*, const float*, std::size_t, double) noexcept;
+template Result<InversePixelProjection<float>> fit_inverse_pixel_projection<float>(const Box<float>*, const float*,
+                                                                                   const float*, std::size_t, float,
+                                                                                   float) noexcept;
 
 template struct ImageView<float>;
 template struct ImageView<std::uint8_t>;
@@ -76,4 +90,15 @@ extern "C" float rangefuse_firmware_box_median(const std::uint16_t* depth_mm, in
   const BoxDepthScratch<std::uint16_t> scratch{values, sizeof(values) / sizeof(values[0]), nullptr, 0};
   if (box_depth(image.value, &box, 1, options, scratch, &out) != Status::ok) return nan_v<float>;
   return static_cast<float>(out.value);
+}
+
+// A track smoothed on the device: 3rd-degree fit over a 10 s window, then the
+// position and velocity at the newest sample.
+extern "C" float rangefuse_firmware_track(const float* t, const float* x, unsigned n, float* velocity) {
+  auto fit = rangefuse::PolyFitAccumulator<3, float>::create(t[0], t[n - 1]);
+  if (!fit.ok()) return rangefuse::nan_v<float>;
+  for (unsigned i = 0; i < n; ++i) fit.value.add(t[i], x[i]);
+  if (fit.value.solve() != rangefuse::Status::ok) return rangefuse::nan_v<float>;
+  *velocity = fit.value.derivative(t[n - 1]);
+  return fit.value(t[n - 1]);
 }

@@ -100,3 +100,13 @@ def test_no_arg0_signatures():
 
 def test_py_typed_is_shipped():
     assert STUB.with_name("py.typed").exists()
+
+
+def test_metrics_stub_matches_the_metrics_module():
+    tree = ast.parse(STUB.with_name("metrics.pyi").read_text())
+    stubbed = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
+    runtime = public(n for n in dir(_core.metrics) if callable(getattr(_core.metrics, n)))
+    assert runtime == public(stubbed)
+    assert set(rangefuse.metrics.__all__) == runtime
+    for name, node in stubbed.items():
+        assert [stub_params(node)] == runtime_params(getattr(_core.metrics, name))[:1], name
