@@ -53,7 +53,8 @@ def bench_spearman(n=1_000_000):
     assert abs(ours - theirs) < 1e-12, (ours, theirs)
     t_rf = best_time(lambda: rf.metrics.spearman(a, b))
     t_sp = best_time(lambda: scipy.stats.spearmanr(a, b), repeats=3)
-    print(f"spearman ({n:.0e} pairs): rangefuse {t_rf * 1e3:7.1f} ms | scipy.stats.spearmanr {t_sp * 1e3:7.1f} ms "
+    print(f"spearman ({n:.0e} pairs): rangefuse {t_rf * 1e3:7.1f} ms | "
+          f"scipy.stats.spearmanr {t_sp * 1e3:7.1f} ms "
           f"ratio {t_sp / t_rf:5.1f}x")  # fmt: skip
 
 

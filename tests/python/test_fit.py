@@ -141,7 +141,8 @@ def test_fit_scale_shift_robust_ignores_outliers():
     assert abs(robust[0] - 3.0) < 0.05 < abs(plain[0] - 3.0)
     mask = np.ones(300, bool)
     mask[:30] = False
-    np.testing.assert_allclose(rf.fit_scale_shift(relative, metric, mask=mask, space="depth"), (3.0, 0.5), rtol=1e-9)
+    masked = rf.fit_scale_shift(relative, metric, mask=mask, space="depth")
+    np.testing.assert_allclose(masked, (3.0, 0.5), rtol=1e-9)
 
 
 def test_ipp_fit_recovers_the_constants_from_synthetic_boxes():

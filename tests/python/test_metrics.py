@@ -40,7 +40,8 @@ def test_errors_against_numpy_with_nan_pairs():
     g[::17] = np.nan
     e[::23] = np.inf
     ok = np.isfinite(g) & np.isfinite(e)
-    assert M.mae(g, e, return_count=True) == (pytest.approx(np.mean(np.abs(e[ok] - g[ok])), rel=1e-12), ok.sum())
+    expected = pytest.approx(np.mean(np.abs(e[ok] - g[ok])), rel=1e-12)
+    assert M.mae(g, e, return_count=True) == (expected, ok.sum())
     assert M.rmse(g, e) == pytest.approx(np.sqrt(np.mean((e[ok] - g[ok]) ** 2)), rel=1e-12)
     assert M.mre(g, e) == pytest.approx(100 * np.mean(np.abs(e[ok] - g[ok]) / g[ok]), rel=1e-12)
     ss_res, ss_tot = np.sum((g[ok] - e[ok]) ** 2), np.sum((g[ok] - g[ok].mean()) ** 2)
@@ -57,7 +58,7 @@ def test_spearman_matches_scipy_with_ties():
     b = a + RNG.integers(-3, 4, 1000)
     assert M.spearman(a, b) == pytest.approx(scipy.stats.spearmanr(a, b).statistic, rel=1e-12)
     c = RNG.normal(size=5000)
-    d = -c**3 + RNG.normal(size=5000)
+    d = -(c**3) + RNG.normal(size=5000)
     c[[3, 5]] = -0.0, 0.0
     assert M.spearman(c, d) == pytest.approx(scipy.stats.spearmanr(c, d).statistic, rel=1e-12)
     with_nan = c.copy()

@@ -16,7 +16,7 @@ def test_fpv_to_bev_projection_constants():
 
 
 def test_grayscale_quadratic_eq_5():
-    """Translating Pedestrian Indoor Images Into Maps, eq. 5 read as x^2: 63.013 at g = 100, 125.673 at g = 50."""
+    """Translating Pedestrian Indoor Images Into Maps, eq. 5 read as x^2: 63.013 at 100, 125.673 at 50."""
     q = rf.presets.grayscale_to_distance()
     assert q(100.0) == pytest.approx(63.013, abs=5e-4)
     assert q(50.0) == pytest.approx(125.673, abs=5e-4)
