@@ -37,8 +37,24 @@ from ._core import (
     smooth_trajectory,
     xywh_to_xyxy,
 )
+from .detections import Detections
+from .pipeline import Observations, Pipeline
+from .rangers import DepthMap, LaserSector, SizePrior
+from .ros import camera_from_camera_info, scan_from_ros
+from .tracker import Tracker
+
+# ROS adapters as the API names them (duck-typed; no ROS dependency).
+PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
+LaserScan.from_ros = staticmethod(scan_from_ros)
 
 __all__ = [
+    "DepthMap",
+    "Detections",
+    "LaserSector",
+    "Observations",
+    "Pipeline",
+    "SizePrior",
+    "Tracker",
     "FovCamera",
     "InversePixelProjection",
     "LaserScan",

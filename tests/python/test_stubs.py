@@ -1,6 +1,7 @@
 """The shipped .pyi stubs stay in step with the compiled module."""
 
 import ast
+import inspect
 import pathlib
 import re
 
@@ -22,6 +23,8 @@ def stub_params(node):
 
 def runtime_params(obj):
     """Parameter names from pybind11's signature line(s), one list per overload."""
+    if inspect.isfunction(obj):  # a Python-level addition such as from_camera_info
+        return [[name for name in inspect.signature(obj).parameters if name != "self"]]
     doc = obj.__doc__ or ""
     name = obj.__name__
     signatures = re.findall(rf"^(?:\d+\. )?{re.escape(name)}\((.*)\) ->", doc, flags=re.M)

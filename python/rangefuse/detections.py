@@ -1,0 +1,97 @@
+"""Detections from any detector, duck-typed: rangefuse depends on none of them."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ._core import cxcywh_to_xyxy, normalized_to_pixels, xywh_to_xyxy
+
+
+def to_numpy(values: Any) -> np.ndarray:
+    """A numpy array from a numpy array, a list, or a torch / TF tensor (on any device)."""
+    for step in ("detach", "cpu", "numpy"):
+        if hasattr(values, step) and not isinstance(values, np.ndarray):
+            values = getattr(values, step)()
+    return np.asarray(values)
+
+
+class Detections:
+    """Boxes (xyxy pixels, continuous coordinates) with optional scores and class ids.
+
+    Parameters
+    ----------
+    xyxy : array_like, shape (N, 4)
+    scores : array_like, shape (N,), optional
+        Confidences; NaN when not given.
+    class_ids : array_like, shape (N,), optional
+        Integer classes; -1 when not given.
+    """
+
+    def __init__(self, xyxy, scores=None, class_ids=None):
+        boxes = to_numpy(xyxy).astype(np.float64, copy=False).reshape(-1, 4) if np.size(xyxy) else np.empty((0, 4))
+        n = len(boxes)
+        self.xyxy = np.ascontiguousarray(boxes)
+        self.scores = np.full(n, np.nan) if scores is None else to_numpy(scores).astype(np.float64).reshape(n)
+        self.class_ids = np.full(n, -1, np.int64) if class_ids is None else to_numpy(class_ids).astype(np.int64).reshape(n)
+
+    def __len__(self) -> int:
+        return len(self.xyxy)
+
+    def __getitem__(self, index) -> Detections:
+        return Detections(self.xyxy[index], self.scores[index], self.class_ids[index])
+
+    def __repr__(self) -> str:
+        return f"Detections({len(self)} boxes)"
+
+    @classmethod
+    def from_ultralytics(cls, result) -> Detections:
+        """From an ultralytics ``Results``: ``result.boxes.xyxy``, ``.conf`` and ``.cls`` (tensors or arrays)."""
+        boxes = result.boxes
+        return cls(boxes.xyxy, getattr(boxes, "conf", None), getattr(boxes, "cls", None))
+
+    @classmethod
+    def from_supervision(cls, detections) -> Detections:
+        """From ``supervision.Detections``: ``.xyxy``, ``.confidence`` and ``.class_id``."""
+        return cls(detections.xyxy, getattr(detections, "confidence", None), getattr(detections, "class_id", None))
+
+    @classmethod
+    def from_xywh(cls, boxes, scores=None, class_ids=None, *, center=False, image_size=None) -> Detections:
+        """From [x, y, w, h] boxes, or [cx, cy, w, h] with ``center=True`` (YOLO).
+
+        With ``image_size=(width, height)`` the boxes are normalised to [0, 1] and scaled to pixels.
+        """
+        boxes = to_numpy(boxes).astype(np.float64).reshape(-1, 4)
+        xyxy = cxcywh_to_xyxy(boxes) if center else xywh_to_xyxy(boxes)
+        if image_size is not None:
+            xyxy = normalized_to_pixels(xyxy, *image_size)
+        return cls(xyxy, scores, class_ids)
+
+    @classmethod
+    def coerce(cls, value) -> Detections:
+        """Detections from whatever a detector returned.
+
+        Accepts Detections, an ultralytics result (or a one-element list of them),
+        supervision Detections, or an array of shape (N, 4), (N, 5) [+ score] or
+        (N, 6) [+ score, class].
+        """
+        if isinstance(value, Detections):
+            return value
+        if isinstance(value, (list, tuple)) and len(value) == 1 and hasattr(value[0], "boxes"):
+            value = value[0]
+        if hasattr(value, "boxes") and hasattr(value.boxes, "xyxy"):
+            return cls.from_ultralytics(value)
+        if hasattr(value, "xyxy"):
+            return cls.from_supervision(value)
+        array = to_numpy(value).astype(np.float64)
+        if array.size == 0:
+            return cls(np.empty((0, 4)))
+        if array.ndim != 2 or array.shape[1] not in (4, 5, 6):
+            raise ValueError(
+                f"detections must be Detections, an ultralytics or supervision result, or an (N, 4|5|6) array; "
+                f"got shape {array.shape}"
+            )
+        scores = array[:, 4] if array.shape[1] >= 5 else None
+        classes = array[:, 5] if array.shape[1] == 6 else None
+        return cls(array[:, :4], scores, classes)
