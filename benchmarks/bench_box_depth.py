@@ -82,9 +82,7 @@ def row(name, pixels, t_rf, t_base, baseline):
 def main():
     depth, gray, boxes = workload()
     pixels = float(((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])).sum())
-    print(
-        f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx/call"
-    )
+    print(f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx/call")
     cases = [
         ("median", {}, np.median),
         ("percentile", {"q": 90.0}, lambda v: np.percentile(v, 90.0)),

@@ -30,9 +30,7 @@ def report(name, rangefuse_fn, numpy_fn, check):
     ours, theirs = rangefuse_fn(), numpy_fn()
     check(ours, theirs)
     t_rf, t_np = best_time(rangefuse_fn), best_time(numpy_fn)
-    print(
-        f"{name:<38} rangefuse {t_rf * 1e3:9.3f} ms   numpy {t_np * 1e3:9.3f} ms   ratio {t_np / t_rf:6.2f}x"
-    )
+    print(f"{name:<38} rangefuse {t_rf * 1e3:9.3f} ms   numpy {t_np * 1e3:9.3f} ms   ratio {t_np / t_rf:6.2f}x")
 
 
 def allclose(a, b):
@@ -71,9 +69,7 @@ def bench_iou(n=1000):
     def with_numpy():
         area_a = (a[:, 2] - a[:, 0]) * (a[:, 3] - a[:, 1])
         area_b = (b[:, 2] - b[:, 0]) * (b[:, 3] - b[:, 1])
-        wh = np.clip(
-            np.minimum(a[:, None, 2:], b[None, :, 2:]) - np.maximum(a[:, None, :2], b[None, :, :2]), 0, None
-        )
+        wh = np.clip(np.minimum(a[:, None, 2:], b[None, :, 2:]) - np.maximum(a[:, None, :2], b[None, :, :2]), 0, None)
         inter = wh[..., 0] * wh[..., 1]
         return inter / (area_a[:, None] + area_b[None, :] - inter)
 

@@ -26,9 +26,7 @@ PERSON_HEIGHT_M = 1.7
 PERSON_WIDTH_M = 0.5
 
 # Ground truth, metres, REP-103 (x forward, y left).
-TRUE_GROUND_XY = np.array(
-    [[4.0, 1.0], [6.5, -1.5], [9.0, 2.5], [12.0, -3.0], [15.0, 0.5], [7.5, 3.2], [20.0, -6.0]]
-)
+TRUE_GROUND_XY = np.array([[4.0, 1.0], [6.5, -1.5], [9.0, 2.5], [12.0, -3.0], [15.0, 0.5], [7.5, 3.2], [20.0, -6.0]])
 
 
 @dataclass
@@ -54,9 +52,7 @@ def render_boxes(camera: PinholeCamera, ground_xy: np.ndarray) -> np.ndarray:
     top_left = np.column_stack(
         [lateral_right - PERSON_WIDTH_M / 2, np.full_like(depth, CAMERA_HEIGHT_M - PERSON_HEIGHT_M), depth]
     )
-    bottom_right = np.column_stack(
-        [lateral_right + PERSON_WIDTH_M / 2, np.full_like(depth, CAMERA_HEIGHT_M), depth]
-    )
+    bottom_right = np.column_stack([lateral_right + PERSON_WIDTH_M / 2, np.full_like(depth, CAMERA_HEIGHT_M), depth])
     boxes = np.hstack([camera.project(top_left), camera.project(bottom_right)])
     return np.round(boxes)
 

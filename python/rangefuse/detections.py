@@ -34,7 +34,10 @@ class Detections:
         n = len(boxes)
         self.xyxy = np.ascontiguousarray(boxes)
         self.scores = np.full(n, np.nan) if scores is None else to_numpy(scores).astype(np.float64).reshape(n)
-        self.class_ids = np.full(n, -1, np.int64) if class_ids is None else to_numpy(class_ids).astype(np.int64).reshape(n)
+        if class_ids is None:
+            self.class_ids = np.full(n, -1, np.int64)
+        else:
+            self.class_ids = to_numpy(class_ids).astype(np.int64).reshape(n)
 
     def __len__(self) -> int:
         return len(self.xyxy)

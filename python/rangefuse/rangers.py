@@ -118,7 +118,8 @@ def measure(ranger, camera, detections, depth=None, scan=None):
     """
     if isinstance(ranger, InversePixelProjection):
         boxes = detections.xyxy
-        return np.asarray(ranger.forward(boxes)).reshape(len(boxes)), np.asarray(ranger.bearing(boxes)).reshape(len(boxes))
+        n = len(boxes)
+        return np.asarray(ranger.forward(boxes)).reshape(n), np.asarray(ranger.bearing(boxes)).reshape(n)
     return ranger.measure(camera, detections, depth=depth, scan=scan)
 
 

@@ -79,7 +79,5 @@ def test_box_inputs_of_any_layout():
     as_float32 = boxes.astype(np.float32)
     for variant in (fortran, strided):
         np.testing.assert_array_equal(rf.shrink_boxes(variant, 0.5), rf.shrink_boxes(boxes, 0.5))
-    np.testing.assert_allclose(
-        rf.shrink_boxes(as_float32, 0.5), rf.shrink_boxes(as_float32.astype(float), 0.5)
-    )
+    np.testing.assert_allclose(rf.shrink_boxes(as_float32, 0.5), rf.shrink_boxes(as_float32.astype(float), 0.5))
     assert rf.shrink_boxes(np.empty((0, 4)), 0.5).shape == (0, 4)

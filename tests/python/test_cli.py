@@ -39,9 +39,7 @@ def test_demo_boxes_are_the_pinhole_projection():
 
 
 def run_cli(*args):
-    return subprocess.run(
-        [sys.executable, "-m", "rangefuse", *args], capture_output=True, text=True, timeout=120
-    )
+    return subprocess.run([sys.executable, "-m", "rangefuse", *args], capture_output=True, text=True, timeout=120)
 
 
 def test_cli_demo_writes_outputs(tmp_path):

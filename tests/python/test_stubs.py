@@ -93,9 +93,7 @@ def test_no_arg0_signatures():
         obj = getattr(_core, name)
         docs = [getattr(obj, "__doc__", "") or ""]
         if isinstance(obj, type):
-            docs += [
-                getattr(getattr(obj, m), "__doc__", "") or "" for m in dir(obj) if not m.startswith("__")
-            ]
+            docs += [getattr(getattr(obj, m), "__doc__", "") or "" for m in dir(obj) if not m.startswith("__")]
             docs.append(obj.__init__.__doc__ or "")
         for doc in docs:
             assert "arg0" not in doc, name
