@@ -26,13 +26,63 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _video(args: argparse.Namespace) -> int:
+    from . import video
+
+    try:
+        result = video.run(args.path, frames=args.frames, hfov_deg=args.hfov_deg, person_height=args.person_height,
+                           detector=args.detector, progress=not args.quiet)  # fmt: skip
+        written = video.write_outputs(result, args.out)
+    except (FileNotFoundError, ValueError, RuntimeError, ImportError) as error:
+        print(f"rangefuse video: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"rangefuse video: {error.strerror or error}", file=sys.stderr)
+        return 2
+    print(video.summary(result))
+    for path in written:
+        print(f"wrote {path}")
+    return 0
+
+
+def _positive(kind, upper=None):
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not value > 0 or (upper is not None and not value < upper):
+            bound = f" and < {upper}" if upper is not None else ""
+            raise argparse.ArgumentTypeError(f"must be > 0{bound}, got {text}")
+        return value
+
+    return parse
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Bad arguments get one line on stderr and exit status 2, not the usage text."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: {message} (see --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rangefuse", description=__doc__)
+    parser = OneLineParser(prog="rangefuse", description=__doc__)
     parser.add_argument("--version", action="version", version=f"rangefuse {__version__}")
     commands = parser.add_subparsers(dest="command", required=True)
     demo = commands.add_parser("demo", help="range and locate people in a built-in synthetic scene")
     demo.add_argument("--out", default="rangefuse-demo", help="output folder (default: %(default)s)")
     demo.set_defaults(run=_demo)
+    video = commands.add_parser("video", help="range, track and smooth the people in a video (OpenCV's HOG detector)")
+    video.add_argument("path", help="video file, e.g. OpenCV's vtest.avi (apt-get install opencv-doc)")
+    video.add_argument("--frames", type=_positive(int), default=None, help="process only the first N frames")
+    video.add_argument("--hfov-deg", type=_positive(float, 180.0), default=60.0,
+                       help="horizontal field of view in degrees (default: %(default)s)")  # fmt: skip
+    video.add_argument("--person-height", type=_positive(float), default=1.7, help="metres (default: %(default)s)")
+    video.add_argument("--detector", default="hog", help="'hog' (default) or module:factory")
+    video.add_argument("--out", default="rangefuse-video", help="output folder (default: %(default)s)")
+    video.add_argument("--quiet", action="store_true", help="no progress bar")
+    video.set_defaults(run=_video)
     return parser
 
 

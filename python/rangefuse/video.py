@@ -1,0 +1,154 @@
+"""``rangefuse video``: people on a real video, ranged by their height, tracked and smoothed."""
+
+from __future__ import annotations
+
+import csv
+import importlib
+import math
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import plot
+from ._core import FovCamera, PinholeCamera, smooth_trajectory
+from .detections import Detections
+from .pipeline import Pipeline
+from .rangers import SizePrior
+from .tracker import Tracker
+
+# OpenCV's default people detector scores 64x128 windows whose person is about
+# 96 px tall: the person fills ~3/4 of a HOG box's height.
+HOG_PERSON_FRACTION = 0.75
+
+
+class HogPeopleDetector:
+    """OpenCV's built-in HOG + linear SVM people detector (no download needed)."""
+
+    def __init__(self, scale: float = 1.05, min_score: float = 0.3):
+        import cv2
+
+        if not hasattr(cv2, "HOGDescriptor"):
+            raise RuntimeError("this OpenCV has no HOGDescriptor; pip install 'opencv-python-headless<5'")
+        self.hog = cv2.HOGDescriptor()
+        self.hog.setSVMDetector(cv2.HOGDescriptor_getDefaultPeopleDetector())
+        self.scale, self.min_score = scale, min_score
+
+    def __call__(self, frame) -> Detections:
+        rects, weights = self.hog.detectMultiScale(frame, winStride=(8, 8), padding=(8, 8), scale=self.scale)
+        scores = np.asarray(weights, dtype=float).reshape(-1)
+        keep = scores >= self.min_score
+        boxes = np.asarray(rects, dtype=float).reshape(-1, 4)[keep]
+        return Detections.from_xywh(boxes, scores[keep], np.zeros(keep.sum(), np.int64))
+
+
+def load_detector(name: str):
+    """'hog' or 'package.module:callable' (a factory returning frame -> detections)."""
+    if name == "hog":
+        return HogPeopleDetector()
+    module, _, attribute = name.partition(":")
+    if not attribute:
+        raise ValueError(f"--detector must be 'hog' or 'module:callable', got {name!r}")
+    return getattr(importlib.import_module(module), attribute)()
+
+
+@dataclass
+class VideoResult:
+    frames: int
+    fps: float
+    camera: PinholeCamera
+    rows: list = field(default_factory=list)  # (frame, t, track_id, bearing, range, x, y)
+    tracker: Tracker | None = None
+    smoothed: dict = field(default_factory=dict)
+
+
+def open_video(path: str):
+    import cv2
+
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"no such file: {path}")
+    capture = cv2.VideoCapture(path)
+    if not capture.isOpened():
+        raise OSError(f"cannot open {path} as a video")
+    return capture
+
+
+def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True) -> VideoResult:
+    import cv2
+
+    FovCamera(1, 1, hfov_deg)  # validates hfov_deg with a clear message
+    capture = open_video(path)
+    width, height = int(capture.get(cv2.CAP_PROP_FRAME_WIDTH)), int(capture.get(cv2.CAP_PROP_FRAME_HEIGHT))
+    fps = capture.get(cv2.CAP_PROP_FPS) or 25.0
+    total = int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) or None
+    count = min(frames, total) if frames and total else (frames or total)
+    camera = PinholeCamera.from_fov(width, height, hfov_deg)
+    pipeline = Pipeline(camera, SizePrior(person_height / HOG_PERSON_FRACTION), detector=load_detector(detector))
+    tracker = Tracker(max_distance=1.5, max_missed=5)
+    result = VideoResult(frames=0, fps=fps, camera=camera, tracker=tracker)
+    indices = range(count) if count else iter(int, 1)
+    if progress:
+        from tqdm import tqdm
+
+        indices = tqdm(indices, total=count, unit="frame", desc="rangefuse video")
+    for index in indices:
+        ok, frame = capture.read()
+        if not ok:
+            break
+        t = index / fps
+        observations = pipeline.process(frame, t=t)
+        ids = tracker.update(observations, t)
+        for i in np.flatnonzero(observations.valid):
+            result.rows.append((index, t, int(ids[i]), observations.bearing[i], observations.range[i],
+                                observations.x[i], observations.y[i]))  # fmt: skip
+        result.frames = index + 1
+    capture.release()
+    for track_id, (t, xy) in tracker.trajectories(min_length=4).items():
+        # Short tracks get a line; longer ones a cross-validated degree of at most 3.
+        degree = "auto" if len(t) >= 10 else 1
+        result.smoothed[track_id] = smooth_trajectory(t, xy, degree=degree, max_degree=3).xy
+    return result
+
+
+def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
+    os.makedirs(out_dir, exist_ok=True)
+    observations = os.path.join(out_dir, "observations.csv")
+    with open(observations, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["frame", "t", "track_id", "bearing", "range", "x", "y"])
+        writer.writerows(result.rows)
+    trajectories = os.path.join(out_dir, "trajectories.csv")
+    with open(trajectories, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["track_id", "t", "x_raw", "y_raw", "x_smooth", "y_smooth"])
+        for track_id, (t, xy) in result.tracker.trajectories().items():
+            smooth = result.smoothed.get(track_id, np.full_like(xy, np.nan))
+            for k in range(len(t)):
+                writer.writerow([track_id, t[k], xy[k, 0], xy[k, 1], smooth[k, 0], smooth[k, 1]])
+    written = [observations, trajectories]
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return written
+    fig, ax = plt.subplots(figsize=(7, 7))
+    tracks = result.tracker.trajectories(min_length=4)
+    plot.trajectories(tracks, smoothed=result.smoothed, hfov=result.camera.hfov, ax=ax,
+                      title=f"{len(tracks)} tracks over {result.frames} frames (metres)")  # fmt: skip
+    bev = os.path.join(out_dir, "bev.png")
+    fig.tight_layout()
+    fig.savefig(bev, dpi=110)
+    plt.close(fig)
+    return written + [bev]
+
+
+def summary(result: VideoResult) -> str:
+    ranges = np.array([row[4] for row in result.rows])
+    tracks = result.tracker.trajectories(min_length=4)
+    text = f"{result.frames} frames at {result.fps:g} fps, {len(result.rows)} ranged detections, {len(tracks)} tracks"
+    if len(ranges):
+        text += f"; range {np.min(ranges):.1f} to {np.max(ranges):.1f} m (median {np.median(ranges):.1f} m)"
+    hfov = math.degrees(result.camera.hfov)
+    return text + f" assuming a {hfov:.0f} deg horizontal FOV"

@@ -1,0 +1,169 @@
+"""Detections adapters, rangers, the Pipeline, Observations and the Tracker."""
+
+import math
+import pickle
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import rangefuse as rf
+
+CAMERA = rf.PinholeCamera.from_fov(1280, 720, 70)
+RNG = np.random.default_rng(12)
+
+
+def person_boxes(ground_xy, height=1.7, width=0.5, camera_height=1.4):
+    """Exact pinhole boxes of upright people at REP-103 ground positions."""
+    ground_xy = np.asarray(ground_xy, float)
+    z, right = ground_xy[:, 0], -ground_xy[:, 1]
+    top = np.column_stack([right - width / 2, np.full_like(z, camera_height - height), z])
+    bottom = np.column_stack([right + width / 2, np.full_like(z, camera_height), z])
+    return np.hstack([CAMERA.project(top), CAMERA.project(bottom)])
+
+
+class FakeTensor:
+    """What a torch tensor on a GPU offers: detach().cpu().numpy()."""
+
+    def __init__(self, values):
+        self.values = np.asarray(values)
+
+    def detach(self):
+        return self
+
+    def cpu(self):
+        return self
+
+    def numpy(self):
+        return self.values
+
+
+def test_detections_from_ultralytics_supervision_and_arrays():
+    boxes = np.array([[10, 20, 50, 120], [200, 40, 260, 200]], float)
+    ultra = SimpleNamespace(boxes=SimpleNamespace(xyxy=FakeTensor(boxes), conf=FakeTensor([0.9, 0.5]),
+                                                  cls=FakeTensor([0.0, 2.0])))  # fmt: skip
+    d = rf.Detections.from_ultralytics(ultra)
+    np.testing.assert_array_equal(d.xyxy, boxes)
+    np.testing.assert_array_equal(d.class_ids, [0, 2])
+    sv = SimpleNamespace(xyxy=boxes, confidence=np.array([0.9, 0.5]), class_id=np.array([0, 2]))
+    np.testing.assert_array_equal(rf.Detections.from_supervision(sv).scores, [0.9, 0.5])
+    np.testing.assert_array_equal(rf.Detections.coerce([ultra]).xyxy, boxes)
+    six = np.column_stack([boxes, [0.9, 0.5], [0, 2]])
+    np.testing.assert_array_equal(rf.Detections.coerce(six).class_ids, [0, 2])
+    yolo = rf.Detections.from_xywh([[0.5, 0.5, 0.1, 0.2]], center=True, image_size=(640, 480))
+    np.testing.assert_allclose(yolo.xyxy, [[288, 192, 352, 288]])
+    with pytest.raises(ValueError, match=r"\(N, 4\|5\|6\)"):
+        rf.Detections.coerce(np.zeros((3, 3)))
+
+
+def test_ros_messages_ros1_and_ros2():
+    k = [500.0, 0, 319.5, 0, 510.0, 239.5, 0, 0, 1]
+    ros1 = SimpleNamespace(K=k, width=640, height=480)
+    ros2 = SimpleNamespace(k=k, width=640, height=480)
+    for msg in (ros1, ros2):
+        camera = rf.PinholeCamera.from_camera_info(msg)
+        assert (camera.cx, camera.cy, camera.width) == (320.0, 240.0, 640)
+    scan_msg = SimpleNamespace(ranges=[1.0, 2.0, float("inf")], angle_min=-0.1, angle_increment=0.1,
+                               range_min=0.05, range_max=30.0)  # fmt: skip
+    scan = rf.LaserScan.from_ros(scan_msg)
+    assert len(scan) == 3 and scan.range_max == 30.0
+    assert scan.to_cartesian()[1].tolist() == [True, True, False]
+
+
+def test_size_prior_recovers_z_depth_and_ground_position():
+    truth = np.column_stack([RNG.uniform(3, 25, 20), RNG.uniform(-4, 4, 20)])
+    pipeline = rf.Pipeline(CAMERA, rf.SizePrior(1.7))
+    obs = pipeline.process(detections=person_boxes(truth), t=1.0)
+    np.testing.assert_allclose(obs.depth, truth[:, 0], rtol=1e-10)
+    np.testing.assert_allclose(obs.xy, truth, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(obs.range, np.hypot(truth[:, 0], truth[:, 1]), rtol=1e-9)
+    assert obs.valid.all()
+
+
+def test_depth_map_ranger_on_a_rendered_z_depth_map():
+    truth = np.array([[6.0, 1.0], [12.0, -2.0]])
+    boxes = person_boxes(truth)
+    depth = np.full((180, 320), 40.0, np.float32)  # a quarter-resolution map: boxes are rescaled
+    for (x, _), box in zip(truth, rf.scale_boxes(boxes, (1280, 720), (320, 180))):
+        x1, y1, x2, y2 = np.round(box).astype(int)
+        depth[y1:y2, x1:x2] = x
+    obs = rf.Pipeline(CAMERA, rf.DepthMap("median")).process(detections=boxes, depth=depth)
+    np.testing.assert_allclose(obs.depth, truth[:, 0], rtol=1e-6)
+    with pytest.raises(ValueError, match="needs a depth map"):
+        rf.Pipeline(CAMERA, rf.DepthMap()).process(detections=boxes)
+
+
+def test_laser_sector_finds_the_person_in_the_scan():
+    """Trajectories paper: the nearest LIDAR return over the box's bearing span."""
+    truth = np.array([[5.0, 1.0], [9.0, -2.0]])
+    angles = np.radians(-135 + np.arange(1080) * 0.25 + 0.25)
+    ranges = np.full(1080, 25.0)
+    for x, y in truth:  # a 0.4 m wide person seen from the scanner at the camera
+        r, a = math.hypot(x, y), math.atan2(y, x)
+        ranges[np.abs(angles - a) < 0.2 / r] = r
+    scan = rf.presets.hokuyo_utm30lx(ranges)
+    obs = rf.Pipeline(CAMERA, rf.LaserSector()).process(detections=person_boxes(truth), scan=scan)
+    expected = np.hypot(truth[:, 0], truth[:, 1]) * np.cos(np.arctan2(-truth[:, 1], truth[:, 0]))
+    np.testing.assert_allclose(obs.depth, expected, rtol=0.02)
+    yawed = rf.LaserSector(mount_yaw=math.radians(10))
+    rotated = rf.presets.hokuyo_utm30lx(np.roll(ranges, 40))  # scan turned 10 deg CCW: camera looks 10 deg left
+    np.testing.assert_allclose(yawed.measure(CAMERA, rf.Detections(person_boxes(truth)), scan=rotated)[0],
+                               obs.depth, rtol=0.02)  # fmt: skip
+
+
+def test_inverse_pixel_projection_as_a_ranger():
+    ipp = rf.presets.fpv_to_bev_projection()
+    obs = rf.Pipeline(CAMERA, ipp).process(detections=[[1100, 300, 1300, 982]])
+    assert obs.depth[0] == pytest.approx(10.51077, abs=5e-6)  # the paper's forward distance (feet)
+    assert obs.range[0] == pytest.approx(10.99707, abs=5e-6)
+
+
+def test_pipeline_with_detector_and_depth_callables_and_pickling():
+    boxes = person_boxes([[8.0, 0.0]])
+    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("mean"), detector=lambda image: boxes,
+                           depth=lambda image: np.full((720, 1280), 8.0, np.float32))  # fmt: skip
+    obs = pipeline.process(np.zeros((720, 1280, 3), np.uint8))
+    assert obs.depth[0] == pytest.approx(8.0)
+    clone = pickle.loads(pickle.dumps(obs))
+    np.testing.assert_array_equal(clone.xy, obs.xy)
+    plain = pickle.loads(pickle.dumps(rf.Pipeline(CAMERA, rf.SizePrior())))
+    assert plain.process(detections=boxes).depth[0] == pytest.approx(8.0, rel=1e-9)
+    records = obs.to_records()
+    assert records[0]["x"] == obs.x[0] and records[0]["track_id"] == -1
+    pandas = pytest.importorskip("pandas")
+    assert isinstance(obs.to_pandas(), pandas.DataFrame)
+    with pytest.raises(ValueError, match="detector"):
+        rf.Pipeline(CAMERA, rf.SizePrior()).process()
+
+
+def test_invalid_boxes_become_invalid_observations():
+    obs = rf.Pipeline(CAMERA, rf.SizePrior()).process(detections=[[10, 50, 20, 50], [np.nan, 0, 1, 1]])
+    assert not obs.valid.any()
+    assert np.isnan(obs.x).all() and np.isnan(obs.range).all()
+
+
+def test_tracker_follows_two_people_through_a_miss():
+    tracker = rf.Tracker(max_distance=1.0, max_missed=2)
+    pipeline = rf.Pipeline(CAMERA, rf.SizePrior())
+    for frame in range(12):
+        t = frame * 0.1
+        people = np.array([[6 + 0.5 * t, -1 + 1.0 * t], [10.0, 2 - 0.8 * t]])
+        if frame == 5:
+            people = people[:1]  # the second person is missed once
+        tracker.update(pipeline.process(detections=person_boxes(people), t=t), t)
+    tracks = tracker.trajectories()
+    assert sorted(len(t) for t, _ in tracks.values()) == [11, 12]
+    walker = next(track for track in tracker.tracks.values() if len(track.t) == 12)
+    np.testing.assert_allclose(walker.velocity, [0.5, 1.0], atol=0.05)
+    smoothed = rf.smooth_trajectory(*tracks[walker.id], degree=1)
+    np.testing.assert_allclose(smoothed.velocity()[-1], [0.5, 1.0], atol=0.05)
+
+
+def test_tracker_gates_far_jumps():
+    tracker = rf.Tracker(max_distance=0.5)
+    first = rf.Pipeline(CAMERA, rf.SizePrior()).process(detections=person_boxes([[8.0, 0.0]]), t=0.0)
+    second = rf.Pipeline(CAMERA, rf.SizePrior()).process(detections=person_boxes([[8.0, 3.0]]), t=0.1)
+    a, b = tracker.update(first), tracker.update(second)
+    assert a[0] != b[0]
+    with pytest.raises(ValueError, match="max_distance"):
+        rf.Tracker(max_distance=0)
