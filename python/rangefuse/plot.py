@@ -32,8 +32,8 @@ def _finish(ax, title):
 def fov_wedge(ax, hfov: float, reach: float, **style):
     """The camera at the origin and its horizontal field of view (radians) out to `reach`."""
     half = hfov / 2
-    ax.plot(reach * math.sin(half) * np.array([-1, 0, 1]), reach * math.cos(half) * np.array([1, 0, 1]),
-            color=style.pop("color", "0.6"), lw=style.pop("lw", 1), label=style.pop("label", "field of view"), **style)  # fmt: skip
+    style = {"color": "0.6", "lw": 1, "label": "field of view", **style}
+    ax.plot(reach * math.sin(half) * np.array([-1, 0, 1]), reach * math.cos(half) * np.array([1, 0, 1]), **style)
     ax.plot([0], [0], marker="^", color="black", ms=9, ls="none", label="camera")
 
 
