@@ -1,0 +1,93 @@
+"""Per-frame pipeline cost against a straightforward numpy + scipy pipeline, in the same run.
+
+Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
+with 5 % holes; median depth per box, bearings, ground positions and a tracker
+update. The baseline does the same with a per-box np.median loop, np.arctan and
+scipy's linear_sum_assignment. Also prints the Python-side overhead per frame:
+the rangefuse frame time minus its compiled box_depth call.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+import rangefuse as rf
+
+RNG = np.random.default_rng(3)
+WIDTH, HEIGHT, PEOPLE, FRAMES = 1920, 1080, 100, 20
+CAMERA = rf.PinholeCamera.from_fov(WIDTH, HEIGHT, 70)
+
+
+def scene(frame):
+    """100 people in a 10 x 10 grid of image cells, each box inside its cell, drifting a little per frame;
+    each box's z-depth painted into the map over a far background, with 5 % zero holes."""
+    cols, rows = np.meshgrid(np.arange(10), np.arange(10))
+    cell_w, cell_h = WIDTH / 10, HEIGHT / 10
+    z = 4 + (cols + 10 * rows).ravel() * 0.2 + 0.02 * frame
+    height = np.minimum(CAMERA.fy * 1.7 / z, 0.95 * cell_h)
+    width = 0.45 * height
+    cx = (cols.ravel() + 0.5) * cell_w + 5 * np.sin(frame / 5 + np.arange(PEOPLE))
+    cy = (rows.ravel() + 0.5) * cell_h
+    boxes = np.round(np.column_stack([cx - width / 2, cy - height / 2, cx + width / 2, cy + height / 2]))
+    depth = np.full((HEIGHT, WIDTH), 50.0, np.float32)
+    for k in range(PEOPLE):
+        x1, y1, x2, y2 = boxes[k].astype(int)
+        depth[y1:y2, x1:x2] = z[k]
+    depth[RNG.random(depth.shape) < 0.05] = 0
+    return boxes, depth
+
+
+def numpy_frame(boxes, depth, state):
+    values = np.empty(len(boxes))
+    for i, (x1, y1, x2, y2) in enumerate(boxes.astype(int)):
+        region = depth[y1:y2, x1:x2]
+        valid = region[np.isfinite(region) & (region > 0)]
+        values[i] = np.median(valid) if valid.size else np.nan
+    bearing = np.arctan(((boxes[:, 0] + boxes[:, 2]) / 2 - CAMERA.cx) / CAMERA.fx)
+    xy = np.column_stack([values, -values * np.tan(bearing)])
+    if state:
+        last = state["xy"]
+        cost = np.linalg.norm(xy[:, None] - last[None], axis=2)
+        rows, cols = linear_sum_assignment(np.where(cost < 0.5, cost, 1e12))
+        state["velocity"] = xy[rows] - last[cols]
+    state["xy"] = xy
+    return xy
+
+
+def main():
+    frames = [scene(f) for f in range(FRAMES)]
+    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median"))
+    tracker = rf.Tracker(max_distance=0.5)
+    ours = np.zeros(FRAMES)
+    core = np.zeros(FRAMES)
+    for f, (boxes, depth) in enumerate(frames):
+        start = time.perf_counter()
+        obs = pipeline.process(detections=boxes, depth=depth, t=f * 0.1)
+        tracker.update(obs)
+        ours[f] = time.perf_counter() - start
+        start = time.perf_counter()
+        rf.box_depth(depth, boxes, "median")
+        core[f] = time.perf_counter() - start
+    state: dict = {}
+    theirs = np.zeros(FRAMES)
+    for f, (boxes, depth) in enumerate(frames):
+        start = time.perf_counter()
+        xy = numpy_frame(boxes, depth, state)
+        theirs[f] = time.perf_counter() - start
+        np.testing.assert_allclose(pipeline.process(detections=boxes, depth=depth).xy, xy, rtol=1e-9)
+    pixels = float(np.mean([np.prod(b[:, 2:] - b[:, :2], axis=1).sum() for b, _ in frames]))
+    t_rf, t_np, t_core = np.median(ours), np.median(theirs), np.median(core)
+    print(f"rangefuse {rf.__version__}: {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, "
+          f"{pixels / 1e6:.1f} Mpx of boxes, median of {FRAMES} frames")  # fmt: skip
+    print(f"rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame | numpy + scipy {t_np * 1e3:7.2f} ms/frame | "
+          f"ratio {t_np / t_rf:5.1f}x")  # fmt: skip
+    print(f"of which compiled box_depth {t_core * 1e3:7.2f} ms; Python-side overhead (Detections, rangers, "
+          f"Observations, Tracker) {(t_rf - t_core) * 1e3:6.2f} ms/frame")  # fmt: skip
+    print(f"tracks: {len(tracker.trajectories(min_length=FRAMES))} of {PEOPLE} people followed through all frames")
+
+
+if __name__ == "__main__":
+    main()
