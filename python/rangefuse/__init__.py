@@ -6,7 +6,7 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
-from . import datasets, metrics, presets
+from . import datasets, metrics, plot, presets
 from ._core import (
     FovCamera,
     InversePixelProjection,
@@ -65,6 +65,7 @@ __all__ = [
     "__version__",
     "datasets",
     "metrics",
+    "plot",
     "presets",
     "bev_from_camera",
     "box_depth",

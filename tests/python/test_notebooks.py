@@ -1,6 +1,5 @@
 """Every notebook in examples/ runs from top to bottom (its own cells assert its claims)."""
 
-import os
 import pathlib
 
 import pytest
@@ -26,7 +25,6 @@ def test_notebook_executes(path, tmp_path):
     except (ImportError, FileNotFoundError) as error:
         require_or_skip(False, f"notebook data or OpenCV missing: {error}")
     notebook = nbformat.read(path, as_version=4)
-    os.environ.setdefault("MPLBACKEND", "Agg")
     resources = {"metadata": {"path": str(tmp_path)}}
     client = nbclient.NotebookClient(notebook, timeout=600, kernel_name="python3", resources=resources)
     client.execute()
