@@ -179,12 +179,17 @@ safer choice.""",
 ]
 
 QUICKSTART = [
-    ("markdown", """# rangefuse quickstart
+    (
+        "markdown",
+        """# rangefuse quickstart
 
 Boxes in, ranges and ground positions out. This notebook needs nothing but
 rangefuse: a pinhole camera, a few detector-style boxes of 1.7 m people, and the
-size prior that turns box height into depth."""),
-    ("code", """import matplotlib.pyplot as plt
+size prior that turns box height into depth.""",
+    ),
+    (
+        "code",
+        """import matplotlib.pyplot as plt
 import numpy as np
 
 import rangefuse as rf
@@ -200,16 +205,26 @@ pipeline = rf.Pipeline(camera, rf.SizePrior(real_height=1.7))
 obs = pipeline.process(detections=detections)
 for row in obs.to_records():
     print(f"depth {row['depth']:5.2f} m  range {row['range']:5.2f} m  bearing {np.degrees(row['bearing']):+6.2f} deg"
-          f"  ground x {row['x']:5.2f} m  y {row['y']:+5.2f} m")"""),
-    ("markdown", """`depth` is the forward z-depth (what a size prior or a depth map measures);
+          f"  ground x {row['x']:5.2f} m  y {row['y']:+5.2f} m")""",
+    ),
+    (
+        "markdown",
+        """`depth` is the forward z-depth (what a size prior or a depth map measures);
 `range` is along the ray; `x` forward and `y` left are ROS REP-103 ground
-coordinates. The map below is drawn forward-up, as the FPV-to-BEV paper draws it."""),
-    ("code", """ax = rf.plot.bev(obs, hfov=camera.hfov, labels=[f"{d:.1f} m" for d in obs.range], title="Quickstart: three people")
-assert np.allclose(obs.x, obs.depth) and np.all(obs.valid)"""),
+coordinates. The map below is drawn forward-up, as the FPV-to-BEV paper draws it.""",
+    ),
+    (
+        "code",
+        """labels = [f"{d:.1f} m" for d in obs.range]
+ax = rf.plot.bev(obs, hfov=camera.hfov, labels=labels, title="Quickstart: three people")
+assert np.allclose(obs.x, obs.depth) and np.all(obs.valid)""",
+    ),
 ]
 
 RANGING_METHODS = [
-    ("markdown", """# The papers' ranging methods side by side
+    (
+        "markdown",
+        """# The papers' ranging methods side by side
 
 A synthetic scene with known truth: seven 1.7 m people in front of a 1280x720
 camera with a 70 deg FOV, their whole-pixel boxes, a rendered z-depth map with
@@ -219,8 +234,11 @@ holes, and a 2D LIDAR scan. Each paper's method ranges the same boxes:
   calibrated on this camera by `InversePixelProjection.fit`;
 * **triangle similarity**, Trajectories paper eqs. 1-3 (`SizePrior`);
 * **depth-map statistics**, median (Monodepth thesis) and mean (UGV thesis);
-* **LIDAR sector**, Trajectories paper (`LaserSector`)."""),
-    ("code", """import matplotlib.pyplot as plt
+* **LIDAR sector**, Trajectories paper (`LaserSector`).""",
+    ),
+    (
+        "code",
+        """import matplotlib.pyplot as plt
 import numpy as np
 
 import rangefuse as rf
@@ -255,14 +273,22 @@ rangers = {
     "depth map, mean": rf.DepthMap("mean"),
     "LIDAR sector": rf.LaserSector(),
 }
-results = {name: rf.Pipeline(camera, r).process(detections=boxes, depth=depth, scan=scan) for name, r in rangers.items()}"""),
-    ("code", """print(f"{'method':<36}{'MAE m':>8}{'RMSE m':>8}{'MRE %':>8}{'accuracy %':>12}{'delta<=0.5m':>13}")
+results = {
+    name: rf.Pipeline(camera, r).process(detections=boxes, depth=depth, scan=scan) for name, r in rangers.items()
+}""",
+    ),
+    (
+        "code",
+        """print(f"{'method':<36}{'MAE m':>8}{'RMSE m':>8}{'MRE %':>8}{'accuracy %':>12}{'delta<=0.5m':>13}")
 for name, obs in results.items():
     m = rf.metrics
     print(f"{name:<36}{m.mae(true_range, obs.range):>8.3f}{m.rmse(true_range, obs.range):>8.3f}"
           f"{m.mre(true_range, obs.range):>8.2f}{m.accuracy(true_range, obs.range):>12.2f}"
-          f"{m.delta_abs(true_range, obs.range, threshold=0.5):>13.2f}")"""),
-    ("code", """fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
+          f"{m.delta_abs(true_range, obs.range, threshold=0.5):>13.2f}")""",
+    ),
+    (
+        "code",
+        """fig, axes = plt.subplots(1, 2, figsize=(12, 5.5))
 for name, obs in results.items():
     axes[0].scatter(-obs.y, obs.x, s=30, label=name)
 axes[0].scatter(-truth[:, 1], truth[:, 0], s=120, facecolors="none", edgecolors="black", label="truth")
@@ -272,35 +298,48 @@ axes[0].set_xlabel("right of camera (m)")
 axes[0].set_ylabel("forward (m)")
 axes[0].legend(fontsize=8, loc="lower right")
 axes[0].set_title("Ground positions from each method")
-rf.plot.covariance(true_range, results["depth map, mean"].range, ax=axes[1], title="Mean depth: estimate vs truth (Fig. 9 style)")
-fig.tight_layout()"""),
-    ("markdown", """What the table shows: the background inside each box pulls the **mean**
+mean_range = results["depth map, mean"].range
+rf.plot.covariance(true_range, mean_range, ax=axes[1], title="Mean depth: estimate vs truth (Fig. 9 style)")
+fig.tight_layout()""",
+    ),
+    (
+        "markdown",
+        """What the table shows: the background inside each box pulls the **mean**
 away while the **median** holds; **triangle similarity** is as good as the boxes'
 whole-pixel heights; the **fitted inverse pixel projection** inherits the
 paper's reading of K2/h as a slant distance. The **LIDAR sector** is exact for
 people it can see, but persons 2 and 3 stand behind persons 0 and 1 in bearing,
 and the nearest return over their boxes' span is the occluder: a limit of the
 nearest-in-sector rule that a real pipeline meets too. The depth-map statistics
-meet the same occlusion: most of those two boxes shows the nearer person."""),
-    ("code", """m = rf.metrics
+meet the same occlusion: most of those two boxes shows the nearer person.""",
+    ),
+    (
+        "code",
+        """m = rf.metrics
 assert m.mae(true_range, results["depth map, median"].range) < m.mae(true_range, results["depth map, mean"].range)
 assert m.mae(true_range, results["triangle similarity"].range) < 0.2
 lidar = results["LIDAR sector"].range
 occluded, occluders = np.array([2, 3]), np.array([0, 1])
 visible = np.setdiff1d(np.arange(len(truth)), occluded)
 assert np.allclose(lidar[visible], true_range[visible], rtol=0.02)
-assert np.all(np.abs(lidar[occluded] - true_range[occluders]) < 0.5)  # the occluders' ranges"""),
+assert np.all(np.abs(lidar[occluded] - true_range[occluders]) < 0.5)  # the occluders' ranges""",
+    ),
 ]
 
 LIDAR_FUSION = [
-    ("markdown", """# Camera + 2D LIDAR fusion on a simulated scan
+    (
+        "markdown",
+        """# Camera + 2D LIDAR fusion on a simulated scan
 
 The camera says *which* object and *where* in bearing; the scan says how far.
 `LaserSector` turns each box's bearing span into the scan's frame (with the
 camera's mounting yaw) and takes the nearest valid return (Trajectories paper).
 Here the camera is yawed 15 deg left of the scanner's forward axis and the scan
-has NaN and out-of-range beams, as real ones do."""),
-    ("code", """import matplotlib.pyplot as plt
+has NaN and out-of-range beams, as real ones do.""",
+    ),
+    (
+        "code",
+        """import matplotlib.pyplot as plt
 import numpy as np
 
 import rangefuse as rf
@@ -323,8 +362,11 @@ ranges[rng.random(1080) < 0.05] = np.nan
 scan = rf.presets.hokuyo_utm30lx(ranges, range_min=0.1, range_max=30.0)
 
 obs = rf.Pipeline(camera, rf.LaserSector(mount_yaw=yaw)).process(detections=boxes, scan=scan)
-print("z-depth from the scan:", np.round(obs.depth, 3), " truth:", truth_camera[:, 0])"""),
-    ("code", """points, valid = scan.to_cartesian()
+print("z-depth from the scan:", np.round(obs.depth, 3), " truth:", truth_camera[:, 0])""",
+    ),
+    (
+        "code",
+        """points, valid = scan.to_cartesian()
 fig, ax = plt.subplots(figsize=(7, 7))
 ax.scatter(-points[valid, 1], points[valid, 0], s=2, color="0.6", label="scan (scanner frame)")
 est_scan = obs.xy @ np.array([[c, s], [-s, c]])
@@ -335,18 +377,24 @@ ax.set_xlabel("right of scanner (m)")
 ax.set_ylabel("forward (m)")
 ax.legend(loc="lower right")
 ax.set_title("Camera boxes fused with a 2D LIDAR scan")
-assert np.allclose(obs.depth, truth_camera[:, 0], rtol=0.02)"""),
+assert np.allclose(obs.depth, truth_camera[:, 0], rtol=0.02)""",
+    ),
 ]
 
 TRAJECTORY_SMOOTHING = [
-    ("markdown", """# Trajectory smoothing with degree selection
+    (
+        "markdown",
+        """# Trajectory smoothing with degree selection
 
 The Trajectories paper smooths tracks by polynomial regression and reports
 degrees 10, 5, 4 and 3 (Table 3). Which degree? `select_degree` answers with
 cross-validation (one-standard-error rule), AIC or BIC. The track here has
 timestamps near 1.7e9 s (Unix time), where `numpy.polyfit` at high degree
-breaks down and `rf.fit_polynomial` does not."""),
-    ("code", """import warnings
+breaks down and `rf.fit_polynomial` does not.""",
+    ),
+    (
+        "code",
+        """import warnings
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -363,8 +411,11 @@ for method in ("cv", "aic", "bic"):
     degrees = [rf.select_degree(t, observed[:, k], max_degree=10, method=method) for k in range(2)]
     print(f"{method}: degree of x(t), y(t) = {degrees}")
 track = rf.smooth_trajectory(t, observed)
-print("chosen:", track.degree, "RMSE", np.round(track.rmse, 3), "R^2", np.round(track.r2, 4))"""),
-    ("code", """with warnings.catch_warnings():
+print("chosen:", track.degree, "RMSE", np.round(track.rmse, 3), "R^2", np.round(track.r2, 4))""",
+    ),
+    (
+        "code",
+        """with warnings.catch_warnings():
     warnings.simplefilter("ignore")
     ok = np.isfinite(observed[:, 0])
     raw10 = np.polyval(np.polyfit(t[ok], observed[ok, 0], 10), t)
@@ -382,18 +433,24 @@ ax_t.legend(fontsize=8)
 ax_t.set_title("Degree 10 on Unix timestamps")
 fig.tight_layout()
 assert np.nanmax(np.abs(track.xy - truth)) < 0.3
-assert rf.metrics.spearman(truth[:, 0], track.xy[:, 0]) > 0.99"""),
+assert rf.metrics.spearman(truth[:, 0], track.xy[:, 0]) > 0.99""",
+    ),
 ]
 
 VTEST = [
-    ("markdown", """# vtest.avi end to end
+    (
+        "markdown",
+        """# vtest.avi end to end
 
 OpenCV's pedestrian video (768x576, 10 fps; Debian `opencv-doc`), OpenCV's
 built-in HOG people detector, ranging by a 1.7 m person height, a tracker in
 the ground frame and smoothed trajectories: what `rangefuse video` does, step by
 step. The camera's field of view is not published; we assume 60 deg, so the
-distances are as good as that guess."""),
-    ("code", """import numpy as np
+distances are as good as that guess.""",
+    ),
+    (
+        "code",
+        """import numpy as np
 
 import rangefuse as rf
 from rangefuse import video
@@ -404,24 +461,33 @@ tracks = result.tracker.trajectories(min_length=4)
 for track_id, (t, xy) in list(tracks.items())[:5]:
     speed = np.linalg.norm(result.tracker.tracks[track_id].velocity)
     print(f"track {track_id}: {len(t)} frames, from ({xy[0, 0]:.1f}, {xy[0, 1]:+.1f}) m to "
-          f"({xy[-1, 0]:.1f}, {xy[-1, 1]:+.1f}) m, speed {speed:.2f} m/s")"""),
-    ("code", """import matplotlib.pyplot as plt
+          f"({xy[-1, 0]:.1f}, {xy[-1, 1]:+.1f}) m, speed {speed:.2f} m/s")""",
+    ),
+    (
+        "code",
+        """import matplotlib.pyplot as plt
 
 fig, ax = plt.subplots(figsize=(7, 7))
 rf.plot.trajectories(tracks, smoothed=result.smoothed, hfov=result.camera.hfov, ax=ax,
                      title="vtest.avi: tracks in the ground frame (metres)")
 ranges = np.array([row[4] for row in result.rows])
-assert len(tracks) >= 3 and np.all((ranges > 2) & (ranges < 25))"""),
+assert len(tracks) >= 3 and np.all((ranges > 2) & (ranges < 25))""",
+    ),
 ]
 
 STEREO = [
-    ("markdown", """# Stereo depth on the Middlebury Aloe pair
+    (
+        "markdown",
+        """# Stereo depth on the Middlebury Aloe pair
 
 StereoSGBM disparity to depth with `rf.depth_from_disparity`, compared with the
 ground-truth disparity through the same conversion (f = 3740 px, b = 160 mm, no
 disparity offset). `which_box_statistic.ipynb` continues from here to the
-choice of box statistic."""),
-    ("code", """import cv2
+choice of box statistic.""",
+    ),
+    (
+        "code",
+        """import cv2
 import matplotlib.pyplot as plt
 import numpy as np
 
@@ -438,8 +504,11 @@ gt_depth = rf.depth_from_disparity(gt.astype(np.float32), 3740.0, 0.160)
 both = np.isfinite(depth) & np.isfinite(gt_depth)
 error = np.abs(depth[both] - gt_depth[both]) / gt_depth[both]
 print(f"SGBM has depth on {np.isfinite(depth).mean():.0%} of pixels; median relative error {np.median(error):.2%}, "
-      f"{np.mean(error < 0.05):.0%} within 5 %")"""),
-    ("code", """fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+      f"{np.mean(error < 0.05):.0%} within 5 %")""",
+    ),
+    (
+        "code",
+        """fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
 axes[0].imshow(left, cmap="gray")
 axes[0].set_title("left view")
 for ax, image, title in ((axes[1], gt_depth, "ground-truth depth (m)"), (axes[2], depth, "SGBM depth (m)")):
@@ -449,7 +518,8 @@ for ax, image, title in ((axes[1], gt_depth, "ground-truth depth (m)"), (axes[2]
 for ax in axes:
     ax.axis("off")
 fig.tight_layout()
-assert np.median(error) < 0.02"""),
+assert np.median(error) < 0.02""",
+    ),
 ]
 
 
