@@ -428,7 +428,7 @@ struct Rank {
 };
 
 // Boxes with fewer pixels are selected directly; the sample costs more than it saves.
-constexpr std::ptrdiff_t sampled_min_pixels = 16384;
+constexpr std::ptrdiff_t sampled_min_pixels = 2048;
 
 // The k-th and (k+1)-th valid values, where k = rank_of(n).k for the valid count
 // n. Returns false when the box is small or the bracket missed; the caller then
@@ -438,7 +438,9 @@ bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const Va
                         RankOf&& rank_of, T* scratch, std::size_t* n_out, Rank* rank, OrderPair<T>* out) noexcept {
   if (r.count() < sampled_min_pixels) return false;
   T* sample = scratch + r.count();
-  const std::size_t samples = grid_sample(image, r, valid, sample, selection_sample);
+  // About one pixel in eight, between 256 and selection_sample values.
+  const std::size_t wanted = std::min<std::size_t>(selection_sample, std::max<std::size_t>(256, r.count() / 8));
+  const std::size_t samples = grid_sample(image, r, valid, sample, wanted);
   if (samples < 64) return false;
   Bracket<T> b = bracket_from_sample(sample, samples, p);
   partition_pass(image, r, valid, b, scratch);
@@ -447,7 +449,11 @@ bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const Va
   *rank = rank_of(n);
   const std::size_t k = rank->k;
   if (k < b.below || k >= b.below + b.inside) return false;
-  *out = introselect_pair(scratch, b.inside, k - b.below);
+  if (b.lo == b.hi) {
+    *out = {b.lo, b.lo};  // every value inside the bracket is lo (a flat region: common in depth maps)
+  } else {
+    *out = introselect_pair(scratch, b.inside, k - b.below);
+  }
   if (k - b.below + 1 == b.inside && k + 1 < n) out->next = min_valid_above(image, r, valid, b.hi);
   return true;
 }

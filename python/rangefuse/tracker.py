@@ -5,11 +5,16 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ._core import fit_polynomial
+VELOCITY_WINDOW = 10
 
 
 class Track:
-    """One object's history: times, ground positions and its current velocity."""
+    """One object's history: times, ground positions and its current velocity.
+
+    The velocity is the slope of a least-squares line through the last
+    VELOCITY_WINDOW samples of each axis: the fitted derivative, refreshed on
+    every update (for all updated tracks at once, see fitted_velocities).
+    """
 
     def __init__(self, track_id: int, t: float, xy):
         self.id = track_id
@@ -25,16 +30,21 @@ class Track:
         self.t.append(float(t))
         self.xy.append(np.asarray(xy, dtype=np.float64))
         self.missed = 0
-        self.velocity = self._fitted_velocity()
 
-    def _fitted_velocity(self, window: int = 10) -> np.ndarray:
-        """Derivative at the newest sample of a degree <= 2 fit over the last `window` samples."""
-        t = np.asarray(self.t[-window:])
-        xy = np.asarray(self.xy[-window:])
-        if len(t) < 2 or np.ptp(t) == 0:
-            return np.zeros(2)
-        degree = min(2, len(t) - 1)
-        return np.array([fit_polynomial(t, xy[:, k], degree).derivative()(t[-1]) for k in range(2)])
+
+def fitted_velocities(tracks: list[Track], window: int = VELOCITY_WINDOW) -> np.ndarray:
+    """(dx/dt, dy/dt) per track: least-squares slopes over the last `window` samples, all tracks in one pass."""
+    t = np.full((len(tracks), window), np.nan)
+    xy = np.full((len(tracks), window, 2), np.nan)
+    for k, track in enumerate(tracks):
+        n = min(window, len(track.t))
+        t[k, :n] = track.t[-n:]
+        xy[k, :n] = track.xy[-n:]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dt = t - np.nanmean(t, axis=1, keepdims=True)
+        dxy = xy - np.nanmean(xy, axis=1, keepdims=True)
+        slope = np.nansum(dt[..., None] * dxy, axis=1) / np.nansum(dt**2, axis=1)[:, None]
+    return np.where(np.isfinite(slope), slope, 0.0)
 
 
 class Tracker:
@@ -77,6 +87,10 @@ class Tracker:
                     tracks[c].add(t, points[r])
                     ids[rows[r]] = tracks[c].id
                     matched_tracks.add(tracks[c].id)
+        updated = [self.tracks[i] for i in matched_tracks]
+        if updated:
+            for track, velocity in zip(updated, fitted_velocities(updated)):
+                track.velocity = velocity
         for k, row in enumerate(rows):
             if ids[row] < 0:
                 self.tracks[self._next_id] = Track(self._next_id, t, points[k])

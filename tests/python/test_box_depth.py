@@ -222,3 +222,16 @@ def test_map_is_not_copied_or_modified():
     d.setflags(write=False)  # a read-only map is fine
     rf.box_depth(d, [[0, 0, 64, 64]], "median")
     np.testing.assert_array_equal(d, before)
+
+
+@pytest.mark.parametrize("dtype", [np.uint16, np.float32], ids=lambda t: np.dtype(t).name)
+def test_flat_regions_take_the_tied_bracket_shortcut(dtype):
+    """A person painted at one depth over a background: the sampled bracket collapses to one value."""
+    rng = np.random.default_rng(31)
+    d = np.full((200, 200), 50, dtype)
+    d[20:180, 60:140] = 7
+    d[rng.random(d.shape) < 0.05] = 0
+    boxes = np.array([[50, 10, 150, 190], [0, 0, 200, 200], [55, 15, 145, 60]])
+    for stat, kw in (("median", {}), ("percentile", {"q": 10.0}), ("percentile", {"q": 95.0})):
+        got = rf.box_depth(d, boxes, stat, return_counts=True, **kw)
+        check(got, ref.box_depth(d, boxes, stat, **kw), dtype, where=f"{stat} {kw}")
