@@ -1,0 +1,93 @@
+// The per-frame pipeline in firmware style, against the headers alone: fixed
+// arrays, statuses instead of exceptions, no heap.
+//
+// Each frame: detector boxes + a 16-bit depth image (millimetres) + a 2D LIDAR
+// scan. For each box: the median depth, the pinhole bearing, the LIDAR's
+// nearest return in the box's bearing span, and the REP-103 ground position;
+// then a nearest-neighbour tracker whose tracks are smoothed by a streaming
+// PolyFitAccumulator (velocity from the fitted derivative).
+//
+// The scene is synthetic with known truth: one person walks across the view.
+// Exits non-zero if the estimates stray from the truth.
+#include <rangefuse/box_depth.hpp>
+#include <rangefuse/camera.hpp>
+#include <rangefuse/poly_accumulator.hpp>
+#include <rangefuse/polar.hpp>
+#include <rangefuse/ranging.hpp>
+#include <rangefuse/scan.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+
+namespace {
+
+using namespace rangefuse;
+
+constexpr int kWidth = 320, kHeight = 240, kFrames = 30;
+constexpr float kFrameSeconds = 0.1f;
+
+std::uint16_t depth_mm[kHeight * kWidth];           // the frame's depth image
+float scan_ranges[LaserScan<float>::hokuyo_beams];  // the frame's LIDAR scan
+std::uint16_t scratch[kWidth * kHeight + detail::selection_sample];
+
+struct Person {
+  float x, y;  // ground truth, metres, REP-103
+};
+
+Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
+
+// Renders the person's box, depth and scan returns; returns the box.
+Box<double> render(const PinholeCamera<float>& camera, const Person& p) {
+  const float right = -p.y;
+  const Point2<float> top = camera.project({right - 0.25f, 1.0f - 1.7f, p.x});
+  const Point2<float> bottom = camera.project({right + 0.25f, 1.0f, p.x});
+  const Box<double> box{std::round(top.x), std::round(top.y), std::round(bottom.x), std::round(bottom.y)};
+  const PixelRange r = pixel_range(box, kWidth, kHeight);
+  for (int i = 0; i < kWidth * kHeight; ++i) depth_mm[i] = (i % 17 == 0) ? 0 : 20000;  // background and holes
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
+      if ((row * kWidth + col) % 17 != 0) depth_mm[row * kWidth + col] = static_cast<std::uint16_t>(p.x * 1000.0f);
+    }
+  }
+  const float range = std::hypot(p.x, p.y), angle = std::atan2(p.y, p.x);
+  for (std::size_t i = 0; i < LaserScan<float>::hokuyo_beams; ++i) {
+    const float a = deg_to_rad(-134.75f + 0.25f * static_cast<float>(i));
+    scan_ranges[i] = std::fabs(a - angle) < 0.2f / range ? range : 25.0f;
+  }
+  return box;
+}
+
+}  // namespace
+
+int main() {
+  const auto camera = PinholeCamera<float>::from_fov(float(kWidth), float(kHeight), deg_to_rad(70.0f));
+  auto track = PolyFitAccumulator<2, float>::create(0.0f, kFrameSeconds * (kFrames - 1));
+  if (!camera.ok() || !track.ok()) return 1;
+  BoxDepthOptions options;
+  options.scale = 0.001;  // millimetres to metres
+  float worst = 0.0f;
+  for (int frame = 0; frame < kFrames; ++frame) {
+    const Person truth = truth_at(frame);
+    const Box<double> box = render(camera.value, truth);
+    const auto image = ImageView<std::uint16_t>::contiguous(depth_mm, kHeight, kWidth);
+    const auto scan = LaserScan<float>::hokuyo_utm30lx(scan_ranges, LaserScan<float>::hokuyo_beams, 0.1f, 30.0f);
+    DepthValue median{};
+    const BoxDepthScratch<std::uint16_t> s{scratch, sizeof(scratch) / sizeof(scratch[0]), nullptr, 0};
+    if (!image.ok() || !scan.ok() || box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
+    const Box<float> fbox{float(box.x1), float(box.y1), float(box.x2), float(box.y2)};
+    const float bearing = camera.value.box_bearing(fbox);
+    const SectorHit<float> hit =
+        scan.value.nearest_in_sector(-camera.value.bearing(fbox.x2), -camera.value.bearing(fbox.x1));
+    const float depth = static_cast<float>(median.value);
+    const Point2<float> ground = bev_from_camera(depth / std::cos(bearing), bearing);
+    track.value.add(kFrameSeconds * frame, ground.y);
+    worst = std::fmax(worst, std::fabs(ground.x - truth.x) + std::fabs(hit.range - std::hypot(truth.x, truth.y)));
+  }
+  if (track.value.solve() != Status::ok) return 1;
+  const float t_end = kFrameSeconds * (kFrames - 1);
+  const float lateral_speed = track.value.derivative(t_end);  // truth: -0.1 m per frame = -1 m/s
+  std::printf("worst ground-x + LIDAR range error %.3f m; fitted lateral speed %.3f m/s (truth -1.000)\n",
+              static_cast<double>(worst), static_cast<double>(lateral_speed));
+  return worst < 0.2f && std::fabs(lateral_speed + 1.0f) < 0.05f ? 0 : 1;
+}
