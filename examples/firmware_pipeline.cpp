@@ -11,8 +11,8 @@
 // Exits non-zero if the estimates stray from the truth.
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
-#include <rangefuse/poly_accumulator.hpp>
 #include <rangefuse/polar.hpp>
+#include <rangefuse/poly_accumulator.hpp>
 #include <rangefuse/ranging.hpp>
 #include <rangefuse/scan.hpp>
 

@@ -249,21 +249,8 @@ truth = demo.TRUE_GROUND_XY
 boxes = demo.render_boxes(camera, truth)
 true_range = np.hypot(truth[:, 0], truth[:, 1])
 
-rng = np.random.default_rng(0)
-depth = np.full((720, 1280), 40.0, np.float32)
-for k in np.argsort(-truth[:, 0]):
-    x1, y1, x2, y2 = boxes[k].astype(int)
-    margin = int(0.15 * (x2 - x1))  # the person is narrower than the box: background at both sides
-    depth[y1:y2, x1 + margin : x2 - margin] = truth[k, 0]
-depth *= rng.normal(1.0, 0.02, depth.shape).astype(np.float32)
-depth[rng.random(depth.shape) < 0.1] = 0  # holes
-
-angles = np.radians(-134.75 + 0.25 * np.arange(1080))
-ranges = np.full(1080, 30.0)
-for x, y in truth:
-    r, a = np.hypot(x, y), np.arctan2(y, x)
-    ranges[np.abs(angles - a) < 0.2 / r] = r + rng.normal(0, 0.02)
-scan = rf.presets.hokuyo_utm30lx(ranges, range_min=0.1, range_max=30.0)
+depth = demo.synthetic_depth_map(camera, truth, boxes)  # people narrower than their boxes, noise, 10 % holes
+scan = rf.presets.hokuyo_utm30lx(demo.synthetic_scan_ranges(truth), range_min=0.1, range_max=30.0)
 
 ipp = rf.InversePixelProjection.fit(boxes, true_range, -truth[:, 1])
 rangers = {

@@ -13,9 +13,11 @@ def _demo(args: argparse.Namespace) -> int:
     from . import demo
 
     result = demo.run()
+    tour = demo.tour()
     print(demo.format_table(result))
+    print(demo.format_tour(tour))
     try:
-        written = demo.write_outputs(result, args.out)
+        written = demo.write_outputs(result, args.out, tour)
     except OSError as error:
         print(f"rangefuse demo: cannot write to --out {args.out!r}: {error.strerror}", file=sys.stderr)
         return 2

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import FovCamera, PinholeCamera, bev_from_camera, distance_from_size
+from ._core import FovCamera, InversePixelProjection, PinholeCamera, bev_from_camera, distance_from_size
 
 IMAGE_WIDTH = 1280
 IMAGE_HEIGHT = 720
@@ -128,7 +128,7 @@ def write_csv(result: DemoResult, path: str) -> None:
             )  # fmt: skip
 
 
-def write_bev_png(result: DemoResult, path: str) -> None:
+def write_bev_png(result: DemoResult, path: str, tour_result: dict | None = None) -> None:
     """The bird's-eye view, forward up and right to the right, camera at the origin."""
     import matplotlib
 
@@ -136,6 +136,10 @@ def write_bev_png(result: DemoResult, path: str) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(6, 7))
+    if tour_result is not None:
+        s = tour_result["smoothed"]
+        ax.plot(-s.raw[:, 1], s.raw[:, 0], ".", color="tab:purple", ms=4, label="walking person (raw)")
+        ax.plot(-s.xy[:, 1], s.xy[:, 0], "-", color="tab:purple", lw=2, label="walking person (smoothed)")
     reach = 1.1 * float(np.max(result.true_range))
     half_fov = np.radians(HFOV_DEG) / 2
     wedge_x = reach * np.sin(half_fov) * np.array([-1, 0, 1])
@@ -156,7 +160,7 @@ def write_bev_png(result: DemoResult, path: str) -> None:
     plt.close(fig)
 
 
-def write_outputs(result: DemoResult, out_dir: str) -> list[str]:
+def write_outputs(result: DemoResult, out_dir: str, tour_result: dict | None = None) -> list[str]:
     """Writes observations.csv, and bev.png when matplotlib is installed; returns the paths."""
     os.makedirs(out_dir, exist_ok=True)
     written = [os.path.join(out_dir, "observations.csv")]
@@ -166,5 +170,92 @@ def write_outputs(result: DemoResult, out_dir: str) -> list[str]:
     except ImportError:
         return written
     written.append(os.path.join(out_dir, "bev.png"))
-    write_bev_png(result, written[1])
+    write_bev_png(result, written[1], tour_result)
     return written
+
+
+def synthetic_depth_map(camera: PinholeCamera, ground_xy: np.ndarray, boxes: np.ndarray, seed: int = 0) -> np.ndarray:
+    """A float32 z-depth map of the scene: people (narrower than their boxes) over a 40 m background,
+    with 2 % multiplicative noise and 10 % zero holes."""
+    rng = np.random.default_rng(seed)
+    depth = np.full((int(camera.height), int(camera.width)), 40.0, np.float32)
+    for k in np.argsort(-np.asarray(ground_xy)[:, 0]):  # far first: near people occlude
+        x1, y1, x2, y2 = boxes[k].astype(int)
+        margin = int(0.15 * (x2 - x1))
+        depth[y1:y2, x1 + margin : x2 - margin] = ground_xy[k][0]
+    depth *= rng.normal(1.0, 0.02, depth.shape).astype(np.float32)
+    depth[rng.random(depth.shape) < 0.1] = 0
+    return depth
+
+
+def synthetic_scan_ranges(ground_xy: np.ndarray, seed: int = 0, background: float = 30.0) -> np.ndarray:
+    """1080 Hokuyo UTM-30LX ranges (Trajectories paper layout) seeing 0.4 m wide people from the camera."""
+    rng = np.random.default_rng(seed)
+    angles = np.radians(-134.75 + 0.25 * np.arange(1080))
+    ranges = np.full(1080, background)
+    for x, y in ground_xy:
+        r, a = np.hypot(x, y), np.arctan2(y, x)
+        ranges[np.abs(angles - a) < 0.2 / r] = r + rng.normal(0, 0.02)
+    return ranges
+
+
+def walking_person(frames: int = 40, dt: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
+    """(t, ground xy) of a person crossing the view from left to right while approaching."""
+    t = np.arange(frames) * dt
+    return t, np.column_stack([12.0 - 1.5 * t, 3.0 - 1.5 * t])  # 1.5 m/s closer and 1.5 m/s to the right
+
+
+def tour(seed: int = 0) -> dict:
+    """Every ranger on the synthetic scene, and a walking person tracked and smoothed.
+
+    Returns the per-ranger Observations with the truth, the tracker, and the
+    smoothed track.
+    """
+    from ._core import LaserScan, smooth_trajectory
+    from .pipeline import Pipeline
+    from .rangers import DepthMap, LaserSector, SizePrior
+    from .tracker import Tracker
+
+    camera = PinholeCamera.from_fov(IMAGE_WIDTH, IMAGE_HEIGHT, HFOV_DEG)
+    boxes = render_boxes(camera, TRUE_GROUND_XY)
+    true_range = np.hypot(TRUE_GROUND_XY[:, 0], TRUE_GROUND_XY[:, 1])
+    depth = synthetic_depth_map(camera, TRUE_GROUND_XY, boxes, seed)
+    scan = LaserScan.hokuyo_utm30lx(synthetic_scan_ranges(TRUE_GROUND_XY, seed), 0.1, 30.0)
+    rangers = {
+        "inverse pixel projection (fitted)": InversePixelProjection.fit(boxes, true_range, -TRUE_GROUND_XY[:, 1]),
+        "triangle similarity": SizePrior(PERSON_HEIGHT_M),
+        "depth map, median": DepthMap("median"),
+        "depth map, mean": DepthMap("mean"),
+        "LIDAR sector": LaserSector(),
+    }
+    results = {name: Pipeline(camera, r).process(detections=boxes, depth=depth, scan=scan) for name, r in rangers.items()}
+    t, walk = walking_person()
+    tracker = Tracker(max_distance=1.0)
+    pipeline = Pipeline(camera, SizePrior(PERSON_HEIGHT_M))
+    for k in range(len(t)):
+        tracker.update(pipeline.process(detections=render_boxes(camera, walk[k : k + 1]), t=t[k]), t[k])
+    tracks = tracker.trajectories(min_length=len(t))
+    track_id, (track_t, track_xy) = next(iter(tracks.items()))
+    smoothed = smooth_trajectory(track_t, track_xy, degree="auto", max_degree=3)
+    return {"camera": camera, "truth": TRUE_GROUND_XY, "true_range": true_range, "results": results,
+            "walk": walk, "tracker": tracker, "track_id": track_id, "smoothed": smoothed}  # fmt: skip
+
+
+def format_tour(tour_result: dict) -> str:
+    """MAE and accuracy of every ranger, then the walking person's track."""
+    from . import metrics
+
+    truth = tour_result["true_range"]
+    lines = ["", "every ranger on the same boxes (range in metres against truth):",
+             f"{'ranger':<36}{'MAE m':>8}{'accuracy %':>12}"]  # fmt: skip
+    for name, obs in tour_result["results"].items():
+        lines.append(f"{name:<36}{metrics.mae(truth, obs.range):>8.3f}{metrics.accuracy(truth, obs.range):>12.2f}")
+    lines.append("(persons 2 and 3 stand behind persons 0 and 1 in bearing: the depth map and the LIDAR see the"
+                 " nearer person there)")  # fmt: skip
+    s = tour_result["smoothed"]
+    velocity = s.velocity()[-1]
+    lines.append(
+        f"walking person: tracked over {len(s.t)} frames as track {tour_result['track_id']}, smoothed with degrees "
+        f"{s.degree}, R^2 {s.r2[0]:.3f}/{s.r2[1]:.3f}, final velocity ({velocity[0]:+.2f}, {velocity[1]:+.2f}) m/s"
+    )
+    return "\n".join(lines)

@@ -64,3 +64,23 @@ def test_cli_bad_arguments_exit_2(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr
     assert "--out" in proc.stderr
+
+
+def test_demo_tour_ranges_with_every_ranger_and_tracks_the_walker():
+    tour = demo.tour()
+    truth = tour["true_range"]
+    results = tour["results"]
+    assert set(results) == {"inverse pixel projection (fitted)", "triangle similarity", "depth map, median",
+                            "depth map, mean", "LIDAR sector"}  # fmt: skip
+    visible = np.array([0, 1, 4, 5, 6])  # persons 2 and 3 are behind 0 and 1 in bearing
+    for name in ("triangle similarity", "depth map, median", "LIDAR sector"):
+        np.testing.assert_allclose(results[name].range[visible], truth[visible], rtol=0.03, err_msg=name)
+    smoothed = tour["smoothed"]
+    np.testing.assert_allclose(smoothed.xy, tour["walk"], atol=0.15)
+    np.testing.assert_allclose(smoothed.velocity()[-1], [-1.5, -1.5], atol=0.05)
+
+
+def test_cli_demo_prints_the_tour(tmp_path):
+    proc = run_cli("demo", "--out", str(tmp_path))
+    assert proc.returncode == 0, proc.stderr
+    assert "LIDAR sector" in proc.stdout and "walking person" in proc.stdout
