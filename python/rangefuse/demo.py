@@ -228,7 +228,8 @@ def tour(seed: int = 0) -> dict:
         "depth map, mean": DepthMap("mean"),
         "LIDAR sector": LaserSector(),
     }
-    results = {name: Pipeline(camera, r).process(detections=boxes, depth=depth, scan=scan) for name, r in rangers.items()}
+    frame = {"detections": boxes, "depth": depth, "scan": scan}
+    results = {name: Pipeline(camera, r).process(**frame) for name, r in rangers.items()}
     t, walk = walking_person()
     tracker = Tracker(max_distance=1.0)
     pipeline = Pipeline(camera, SizePrior(PERSON_HEIGHT_M))
