@@ -9,9 +9,8 @@ installed. Prints Mpx/s and the ratio numpy time / rangefuse time.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
+from timing import best_time
 
 import rangefuse as rf
 
@@ -29,15 +28,6 @@ def workload():
     y1 = RNG.uniform(0, HEIGHT - h)
     boxes = np.round(np.column_stack([x1, y1, x1 + w, y1 + h]))
     return depth, gray, boxes
-
-
-def best_time(fn, repeats=15):
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def slices(boxes):

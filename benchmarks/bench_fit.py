@@ -8,24 +8,14 @@ scipy.stats.spearmanr. Prints the best of several repeats and the ratios.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import scipy.stats
 from numpy.polynomial import Polynomial
+from timing import best_time
 
 import rangefuse as rf
 
 RNG = np.random.default_rng(7)
-
-
-def best_time(fn, repeats=5):
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def bench_polyfit(n=1_000_000, degree=5):

@@ -8,22 +8,12 @@ Prints the best of several repeats and the ratio numpy time / rangefuse time.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
+from timing import best_time
 
 import rangefuse as rf
 
 RNG = np.random.default_rng(0)
-
-
-def best_time(fn, repeats=7):
-    best = float("inf")
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - start)
-    return best
 
 
 def report(name, rangefuse_fn, numpy_fn, check):
