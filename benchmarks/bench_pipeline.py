@@ -21,9 +21,8 @@ WIDTH, HEIGHT, PEOPLE, FRAMES = 1920, 1080, 100, 20
 CAMERA = rf.PinholeCamera.from_fov(WIDTH, HEIGHT, 70)
 
 
-def scene(frame):
-    """100 people in a 10 x 10 grid of image cells, each box inside its cell, drifting a little per frame;
-    each box's z-depth painted into the map over a far background, with 5 % zero holes."""
+def grid_scene(frame):
+    """100 small people in a 10 x 10 grid of image cells (z 4-24 m), drifting a little per frame."""
     cols, rows = np.meshgrid(np.arange(10), np.arange(10))
     cell_w, cell_h = WIDTH / 10, HEIGHT / 10
     z = 4 + (cols + 10 * rows).ravel() * 0.2 + 0.02 * frame
@@ -32,12 +31,30 @@ def scene(frame):
     cx = (cols.ravel() + 0.5) * cell_w + 5 * np.sin(frame / 5 + np.arange(PEOPLE))
     cy = (rows.ravel() + 0.5) * cell_h
     boxes = np.round(np.column_stack([cx - width / 2, cy - height / 2, cx + width / 2, cy + height / 2]))
+    return boxes, paint(boxes, z)
+
+
+SIZES = np.random.default_rng(11)
+BOX_W, BOX_H = SIZES.uniform(40, 400, PEOPLE), SIZES.uniform(80, 700, PEOPLE)
+BOX_X, BOX_Y = SIZES.uniform(0, WIDTH - BOX_W), SIZES.uniform(0, HEIGHT - BOX_H)
+
+
+def box_depth_scene(frame):
+    """Issue 3's box sizes: 100 boxes from 40x80 to 400x700 px (about 9 Mpx), drifting 2 px per frame."""
+    x1 = np.clip(BOX_X + 2 * frame, 0, WIDTH - BOX_W)
+    boxes = np.round(np.column_stack([x1, BOX_Y, x1 + BOX_W, BOX_Y + BOX_H]))
+    z = CAMERA.fy * 1.7 / BOX_H
+    return boxes, paint(boxes, z)
+
+
+def paint(boxes, z):
+    """The boxes' z-depth over a 50 m background, far first so near boxes occlude; 5 % zero holes."""
     depth = np.full((HEIGHT, WIDTH), 50.0, np.float32)
-    for k in range(PEOPLE):
+    for k in np.argsort(-z):
         x1, y1, x2, y2 = boxes[k].astype(int)
         depth[y1:y2, x1:x2] = z[k]
     depth[RNG.random(depth.shape) < 0.05] = 0
-    return boxes, depth
+    return depth
 
 
 def numpy_frame(boxes, depth, state):
@@ -57,22 +74,19 @@ def numpy_frame(boxes, depth, state):
     return xy
 
 
-def main():
+def measure(scene):
     frames = [scene(f) for f in range(FRAMES)]
     pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median"))
     tracker = rf.Tracker(max_distance=0.5)
-    ours = np.zeros(FRAMES)
-    core = np.zeros(FRAMES)
+    ours, core, theirs = np.zeros(FRAMES), np.zeros(FRAMES), np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
-        obs = pipeline.process(detections=boxes, depth=depth, t=f * 0.1)
-        tracker.update(obs)
+        tracker.update(pipeline.process(detections=boxes, depth=depth, t=f * 0.1))
         ours[f] = time.perf_counter() - start
         start = time.perf_counter()
         rf.box_depth(depth, boxes, "median")
         core[f] = time.perf_counter() - start
     state: dict = {}
-    theirs = np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
         xy = numpy_frame(boxes, depth, state)
@@ -80,13 +94,19 @@ def main():
         np.testing.assert_allclose(pipeline.process(detections=boxes, depth=depth).xy, xy, rtol=1e-9)
     pixels = float(np.mean([np.prod(b[:, 2:] - b[:, :2], axis=1).sum() for b, _ in frames]))
     t_rf, t_np, t_core = np.median(ours), np.median(theirs), np.median(core)
-    print(f"rangefuse {rf.__version__}: {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, "
-          f"{pixels / 1e6:.1f} Mpx of boxes, median of {FRAMES} frames")  # fmt: skip
-    print(f"rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame | numpy + scipy {t_np * 1e3:7.2f} ms/frame | "
+    print(f"{scene.__doc__.splitlines()[0]}")
+    print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
+          f"median of {FRAMES} frames")  # fmt: skip
+    print(f"  rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame | numpy + scipy {t_np * 1e3:7.2f} ms/frame | "
           f"ratio {t_np / t_rf:5.1f}x")  # fmt: skip
-    print(f"of which compiled box_depth {t_core * 1e3:7.2f} ms; Python-side overhead (Detections, rangers, "
-          f"Observations, Tracker) {(t_rf - t_core) * 1e3:6.2f} ms/frame")  # fmt: skip
-    print(f"tracks: {len(tracker.trajectories(min_length=FRAMES))} of {PEOPLE} people followed through all frames")
+    print(f"  of which compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead (Detections, rangers, "
+          f"Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
+
+
+def main():
+    print(f"rangefuse {rf.__version__}")
+    measure(box_depth_scene)
+    measure(grid_scene)
 
 
 if __name__ == "__main__":
