@@ -6,7 +6,7 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
-from . import datasets, metrics, plot, presets
+from . import datasets, depth_sources, metrics, plot, presets
 from ._core import (
     FovCamera,
     InversePixelProjection,
@@ -64,6 +64,7 @@ __all__ = [
     "Trajectory",
     "__version__",
     "datasets",
+    "depth_sources",
     "metrics",
     "plot",
     "presets",

@@ -1,0 +1,77 @@
+"""Depth sources: stereo, scaled raw depth, Monodepth2 and relative depth aligned to anchors."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import require_or_skip
+
+import rangefuse as rf
+from rangefuse import depth_sources as ds
+
+CAMERA = rf.PinholeCamera.from_fov(640, 480, 70)
+
+
+def test_scaled_depth_realsense():
+    raw = np.array([[0, 1500], [65535, 800]], np.uint16)
+    np.testing.assert_allclose(ds.scaled_depth(raw, 0.001), [[0, 1.5], [65.535, 0.8]], rtol=1e-6)
+    with pytest.raises(ValueError, match="depth_scale"):
+        ds.scaled_depth(raw, 0)
+
+
+def test_monodepth2_source():
+    source = ds.Monodepth2(lambda image: np.full((1, 4, 6), 0.5))
+    depth = source(None)
+    assert depth.shape == (4, 6)
+    np.testing.assert_allclose(depth, 0.1998, atol=5e-5)  # Monodepth thesis eq. 3.7 check
+
+
+def test_stereo_sgbm_source_on_aloe():
+    try:
+        import cv2
+
+        left = cv2.imread(rf.datasets.opencv_sample("aloeL.jpg"))
+        right = cv2.imread(rf.datasets.opencv_sample("aloeR.jpg"))
+    except (ImportError, FileNotFoundError) as error:
+        require_or_skip(False, str(error))
+    source = ds.StereoSGBM(3740.0, 0.160, num_disparities=224)
+    depth = source((left, right))
+    expected = rf.depth_from_disparity(source.disparity((left, right)), 3740.0, 0.160)
+    np.testing.assert_array_equal(np.isnan(depth), np.isnan(expected))
+    np.testing.assert_allclose(depth, expected, rtol=1e-6)
+    with pytest.raises(ValueError, match="multiple of 16"):
+        ds.StereoSGBM(3740.0, 0.160, num_disparities=100)
+
+
+def test_relative_depth_aligned_to_lidar_anchors():
+    """A MiDaS-like inverse depth of a slanted wall, aligned with a 2D LIDAR's returns, recovers metric depth."""
+    cols = np.arange(640) + 0.5
+    true_depth = np.tile(3.0 + 10.0 * cols / 640, (480, 1))  # the wall's z-depth by image column
+    relative = 0.4 / true_depth + 0.02  # a network's output: scale 0.4 and shift 0.02 in inverse space
+    angles = np.radians(-134.75 + 0.25 * np.arange(1080))
+    u = -CAMERA.fx * np.tan(angles) + CAMERA.cx  # the pixel column of each beam's ray
+    seen = (np.abs(angles) < np.radians(34)) & (u > 0) & (u < 640)
+    ranges = np.where(seen, (3.0 + 10.0 * u / 640) / np.cos(angles), np.nan)
+    scan = rf.LaserScan.hokuyo_utm30lx(ranges, 0.1, 30.0)
+    uv, z = ds.anchors_from_scan(CAMERA, scan, lidar_height=0.3)
+    assert len(uv) > 100
+    np.testing.assert_allclose(z, 3.0 + 10.0 * uv[:, 0] / 640, rtol=1e-9)  # on the wall
+    np.testing.assert_allclose(uv[:, 1], CAMERA.fy * 0.3 / z + CAMERA.cy, rtol=1e-9)  # 0.3 m below the camera
+    metric = ds.RelativeDepth(space="inverse").align(relative, uv, z)
+    np.testing.assert_allclose(metric, true_depth, rtol=2e-3)  # anchors snap to whole pixels
+
+
+def test_relative_depth_aligned_to_size_prior_anchors():
+    truth = np.array([[4.0, 1.0], [8.0, -1.0], [12.0, 2.0], [6.0, 0.0]])
+    from rangefuse import demo
+
+    boxes = demo.render_boxes(rf.PinholeCamera.from_fov(1280, 720, 70), truth)
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+    obs = rf.Pipeline(camera, rf.SizePrior(1.7)).process(detections=boxes)
+    uv, z = ds.anchors_from_sizes(obs)
+    relative = np.full((720, 1280), 0.5)
+    for (x1, y1, x2, y2), depth in zip(boxes.astype(int), truth[:, 0]):
+        relative[y1:y2, x1:x2] = 2.0 / depth + 0.1
+    metric = ds.RelativeDepth(space="inverse", robust=False).align(relative, uv, z)
+    for (x1, y1, x2, y2), depth in zip(boxes.astype(int), truth[:, 0]):
+        assert math.isclose(float(np.median(metric[y1:y2, x1:x2])), depth, rel_tol=0.03)
