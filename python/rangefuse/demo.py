@@ -135,26 +135,17 @@ def write_bev_png(result: DemoResult, path: str, tour_result: dict | None = None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from . import plot
+
     fig, ax = plt.subplots(figsize=(6, 7))
     if tour_result is not None:
         s = tour_result["smoothed"]
         ax.plot(-s.raw[:, 1], s.raw[:, 0], ".", color="tab:purple", ms=4, label="walking person (raw)")
         ax.plot(-s.xy[:, 1], s.xy[:, 0], "-", color="tab:purple", lw=2, label="walking person (smoothed)")
-    reach = 1.1 * float(np.max(result.true_range))
-    half_fov = np.radians(HFOV_DEG) / 2
-    wedge_x = reach * np.sin(half_fov) * np.array([-1, 0, 1])
-    wedge_y = reach * np.cos(half_fov) * np.array([1, 0, 1])
-    ax.plot(wedge_x, wedge_y, color="0.6", lw=1, label="field of view")
-    ax.scatter(-result.true_xy[:, 1], result.true_xy[:, 0], marker="o", s=60, facecolors="none",
-               edgecolors="tab:green", label="truth")  # fmt: skip
-    ax.scatter(-result.xy[:, 1], result.xy[:, 0], marker="x", color="tab:red", label="estimate")
-    ax.plot([0], [0], marker="^", color="black", ms=10, label="camera")
+    plot.bev(result.xy, truth=result.true_xy, hfov=np.radians(HFOV_DEG), ax=ax, title="rangefuse demo: bird's-eye view")
     ax.set_xlabel("right of camera (m)")
     ax.set_ylabel("forward (m)")
-    ax.set_aspect("equal")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="lower right")
-    ax.set_title("rangefuse demo: bird's-eye view")
+    ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
