@@ -15,10 +15,6 @@ namespace {
 using Poly = Polynomial<double>;
 using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1>;
 
-void raise_if_failed(FitStatus status) {
-  if (status != FitStatus::ok) throw py::value_error(fit_status_message(status));
-}
-
 // A C-contiguous float64 copy-or-view of a 1D array (scalars become length 1).
 py::array_t<double> as_series(py::handle obj, const char* name) {
   py::array array = as_float64_array(obj, name);
@@ -68,7 +64,7 @@ Poly fit_polynomial_py(py::handle x_obj, py::handle y_obj, py::handle degree, py
   }
   const int d = as_degree(degree);
   Poly p;
-  FitStatus status;
+  Status status;
   {
     py::gil_scoped_release release;
     status = fit_polynomial<double>(x.data(), y.data(), weights.is_none() ? nullptr : w.data(),
@@ -85,7 +81,7 @@ int select_degree_py(py::handle x_obj, py::handle y_obj, py::handle max_degree, 
   const DegreeMethod m = parse_method(method);
   const int max_d = as_degree(max_degree);
   int best = -1;
-  FitStatus status;
+  Status status;
   {
     py::gil_scoped_release release;
     status = select_degree<double>(x.data(), y.data(), static_cast<std::size_t>(x.size()), max_d, m, folds, &best);
@@ -250,19 +246,19 @@ py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::hand
   if (space != "inverse" && space != "depth")
     throw py::value_error("space must be 'inverse' or 'depth', got '" + space + "'");
   double s = 0, t = 0;
-  FitStatus status;
+  Status status;
   {
     py::gil_scoped_release release;
     status = fit_scale_shift<double>(r.data(), g.data(), mask_obj.is_none() ? nullptr : mask.data(),
                                      static_cast<std::size_t>(r.size()),
                                      space == "inverse" ? DepthSpace::inverse : DepthSpace::depth, robust, &s, &t);
   }
-  if (status == FitStatus::too_few_points) {
+  if (status == Status::too_few_points) {
     throw py::value_error(
         "fit_scale_shift needs at least 2 points where relative and metric are finite, metric > 0 "
         "and mask is set");
   }
-  if (status == FitStatus::degenerate) throw py::value_error("relative is constant over the usable points");
+  if (status == Status::degenerate_fit) throw py::value_error("relative is constant over the usable points");
   return py::make_tuple(s, t);
 }
 

@@ -71,9 +71,9 @@ Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const 
   const auto x = column(xy, 0), y = column(xy, 1);
   TrajectoryFit<double> fit;
   const TrajectoryMode tm = mode == "parametric" ? TrajectoryMode::parametric : TrajectoryMode::y_of_x;
-  const FitStatus status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d,
-                                                  tm, max_degree, m, &fit);
-  if (status != FitStatus::ok) throw py::value_error(fit_status_message(status));
+  const Status status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d, tm,
+                                               max_degree, m, &fit);
+  raise_if_failed(status);
   Trajectory tr{t, xy, {}, mode, {fit.first}};
   if (tm == TrajectoryMode::parametric) tr.fits.push_back(fit.second);
   tr.xy = smoothed(tr);

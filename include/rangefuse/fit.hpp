@@ -20,33 +20,6 @@
 
 namespace rangefuse {
 
-enum class FitStatus : std::uint8_t {
-  ok = 0,
-  negative_degree,
-  degree_too_high,
-  negative_weight,
-  too_few_points,
-  degenerate,
-};
-
-constexpr const char* fit_status_message(FitStatus status) noexcept {
-  switch (status) {
-    case FitStatus::ok:
-      return "ok";
-    case FitStatus::negative_degree:
-      return "degree must be >= 0";
-    case FitStatus::degree_too_high:
-      return "degree must be smaller than the number of distinct finite x values; lower the degree or add points";
-    case FitStatus::negative_weight:
-      return "weights must be finite and >= 0";
-    case FitStatus::too_few_points:
-      return "too few finite points to fit; every x, y (and weight) that is NaN is skipped";
-    case FitStatus::degenerate:
-      return "the points are degenerate for this fit (e.g. every x equal)";
-  }
-  return "unknown fit status";
-}
-
 // p(x) = sum_k c_k u^k with u = (x - mid) * scale; the fit's domain [lo, hi]
 // maps onto u in [-1, 1].
 template <class T = double>
@@ -198,14 +171,14 @@ void score_fit(Polynomial<T>& p, const T* x, const T* y, const T* w, std::size_t
 // Weighted least-squares polynomial of `degree` (weights may be null). Points
 // whose x, y or weight is NaN, or whose weight is 0, are skipped.
 template <class T>
-FitStatus fit_polynomial(const T* x, const T* y, const T* w, std::size_t n, int degree, Polynomial<T>* out) {
-  if (degree < 0) return FitStatus::negative_degree;
+Status fit_polynomial(const T* x, const T* y, const T* w, std::size_t n, int degree, Polynomial<T>* out) {
+  if (degree < 0) return Status::negative_degree;
   for (std::size_t i = 0; w && i < n; ++i) {
-    if (w[i] < T(0) || std::isinf(w[i])) return FitStatus::negative_weight;
+    if (w[i] < T(0) || std::isinf(w[i])) return Status::negative_weight;
   }
   const std::size_t distinct = detail::distinct_x(x, y, w, n, static_cast<std::size_t>(degree) + 1);
-  if (distinct == 0) return FitStatus::too_few_points;
-  if (distinct <= static_cast<std::size_t>(degree)) return FitStatus::degree_too_high;
+  if (distinct == 0) return Status::too_few_points;
+  if (distinct <= static_cast<std::size_t>(degree)) return Status::degree_too_high;
   Polynomial<T> p;
   p.lo = std::numeric_limits<T>::infinity(), p.hi = -std::numeric_limits<T>::infinity();
   for (std::size_t i = 0; i < n; ++i) {
@@ -221,12 +194,12 @@ FitStatus fit_polynomial(const T* x, const T* y, const T* w, std::size_t n, int 
   const auto& r = qr.triangle();
   const auto upper = r.topLeftCorner(degree + 1, degree + 1);
   for (int k = 0; k <= degree; ++k) {
-    if (!(std::fabs(upper(k, k)) > T(0))) return FitStatus::degenerate;
+    if (!(std::fabs(upper(k, k)) > T(0))) return Status::degenerate_fit;
   }
   p.window_coef = upper.template triangularView<Eigen::Upper>().solve(r.col(degree + 1).head(degree + 1));
   detail::score_fit(p, x, y, w, n);
   *out = p;
-  return FitStatus::ok;
+  return Status::ok;
 }
 
 enum class DegreeMethod : std::uint8_t { cv, aic, bic };
@@ -261,7 +234,7 @@ void cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>&
       }
     }
     Polynomial<T> p;
-    if (held.empty() || fit_polynomial<T>(tx.data(), ty.data(), nullptr, tx.size(), degree, &p) != FitStatus::ok) {
+    if (held.empty() || fit_polynomial<T>(tx.data(), ty.data(), nullptr, tx.size(), degree, &p) != Status::ok) {
       *mean = *standard_error = nan_v<T>;
       return;
     }
@@ -281,15 +254,14 @@ void cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>&
 // "bic", the minimum of n ln(RSS/n) + 2(d+1) or n ln(RSS/n) + (d+1) ln n, ties
 // to the lower degree. Degrees the points cannot support are not considered.
 template <class T>
-FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, DegreeMethod method, int folds,
-                        int* best) {
-  if (max_degree < 0) return FitStatus::negative_degree;
+Status select_degree(const T* x, const T* y, std::size_t n, int max_degree, DegreeMethod method, int folds, int* best) {
+  if (max_degree < 0) return Status::negative_degree;
   std::vector<std::size_t> idx;
   for (std::size_t i = 0; i < n; ++i) {
     if (detail::usable(x[i], y[i], T(1))) idx.push_back(i);
   }
   const std::size_t distinct = detail::distinct_x<T>(x, y, nullptr, n, static_cast<std::size_t>(max_degree) + 1);
-  if (distinct == 0) return FitStatus::too_few_points;
+  if (distinct == 0) return Status::too_few_points;
   const T count = static_cast<T>(idx.size());
   std::vector<T> score, error;
   for (int d = 0; d <= max_degree && static_cast<std::size_t>(d) < distinct; ++d) {
@@ -298,7 +270,7 @@ FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, D
       detail::cross_validated_mse(x, y, idx, d, folds, &value, &se);
     } else {
       Polynomial<T> p;
-      if (fit_polynomial<T>(x, y, nullptr, n, d, &p) == FitStatus::ok) {
+      if (fit_polynomial<T>(x, y, nullptr, n, d, &p) == Status::ok) {
         const T rss = std::max(detail::residual_sum(p, x, y, idx), std::numeric_limits<T>::min());
         const T penalty = method == DegreeMethod::aic ? T(2) : std::log(count);
         value = count * std::log(rss / count) + penalty * T(d + 1);
@@ -310,7 +282,7 @@ FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, D
   for (int d = 0; d < static_cast<int>(score.size()); ++d) {
     if (!std::isnan(score[d]) && (argmin < 0 || score[d] < score[argmin])) argmin = d;
   }
-  if (argmin < 0) return FitStatus::too_few_points;
+  if (argmin < 0) return Status::too_few_points;
   const T bound = score[argmin] + error[argmin];
   *best = argmin;
   for (int d = 0; d < argmin; ++d) {
@@ -319,7 +291,7 @@ FitStatus select_degree(const T* x, const T* y, std::size_t n, int max_degree, D
       break;
     }
   }
-  return FitStatus::ok;
+  return Status::ok;
 }
 
 // y = intercept + X coef by least squares (Monodepth thesis eq. 3.11). X is
@@ -331,14 +303,14 @@ struct LinearModel {
 };
 
 template <class T>
-FitStatus fit_linear(const T* X, const T* y, std::size_t n, std::size_t p, LinearModel<T>* out) {
+Status fit_linear(const T* X, const T* y, std::size_t n, std::size_t p, LinearModel<T>* out) {
   std::vector<std::size_t> rows;
   for (std::size_t i = 0; i < n; ++i) {
     bool ok = std::isfinite(y[i]);
     for (std::size_t j = 0; j < p; ++j) ok = ok && std::isfinite(X[i * p + j]);
     if (ok) rows.push_back(i);
   }
-  if (rows.size() < p + 1) return FitStatus::too_few_points;
+  if (rows.size() < p + 1) return Status::too_few_points;
   const auto cols = static_cast<Eigen::Index>(p + 1);
   Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> A(static_cast<Eigen::Index>(rows.size()), cols);
   Eigen::Matrix<T, Eigen::Dynamic, 1> b(static_cast<Eigen::Index>(rows.size()));
@@ -349,11 +321,11 @@ FitStatus fit_linear(const T* X, const T* y, std::size_t n, std::size_t p, Linea
     b(row) = y[rows[r]];
   }
   const Eigen::ColPivHouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>> qr(A);
-  if (qr.rank() < cols) return FitStatus::degenerate;
+  if (qr.rank() < cols) return Status::degenerate_fit;
   const Eigen::Matrix<T, Eigen::Dynamic, 1> solution = qr.solve(b);
   out->intercept = solution(0);
   out->coef = solution.tail(cols - 1);
-  return FitStatus::ok;
+  return Status::ok;
 }
 
 enum class DepthSpace : std::uint8_t { inverse, depth };
@@ -364,8 +336,8 @@ enum class DepthSpace : std::uint8_t { inverse, depth };
 // set. With `robust`, Huber IRLS (k = 1.345 MAD-scaled residuals) follows the
 // least-squares start.
 template <class T>
-FitStatus fit_scale_shift(const T* relative, const T* metric, const bool* mask, std::size_t n, DepthSpace space,
-                          bool robust, T* scale, T* shift) {
+Status fit_scale_shift(const T* relative, const T* metric, const bool* mask, std::size_t n, DepthSpace space,
+                       bool robust, T* scale, T* shift) {
   std::vector<T> u, v;
   for (std::size_t i = 0; i < n; ++i) {
     if ((mask && !mask[i]) || !std::isfinite(relative[i]) || !std::isfinite(metric[i]) || !(metric[i] > T(0))) {
@@ -374,7 +346,7 @@ FitStatus fit_scale_shift(const T* relative, const T* metric, const bool* mask, 
     u.push_back(relative[i]);
     v.push_back(space == DepthSpace::inverse ? T(1) / metric[i] : metric[i]);
   }
-  if (u.size() < 2) return FitStatus::too_few_points;
+  if (u.size() < 2) return Status::too_few_points;
   std::vector<T> weights(u.size(), T(1));
   const int iterations = robust ? 50 : 1;
   for (int it = 0; it < iterations; ++it) {
@@ -385,7 +357,7 @@ FitStatus fit_scale_shift(const T* relative, const T* metric, const bool* mask, 
     for (std::size_t i = 0; i < u.size(); ++i) {
       suu += weights[i] * (u[i] - mu) * (u[i] - mu), suv += weights[i] * (u[i] - mu) * (v[i] - mv);
     }
-    if (!(suu > T(0))) return FitStatus::degenerate;
+    if (!(suu > T(0))) return Status::degenerate_fit;
     *scale = suv / suu;
     *shift = mv - *scale * mu;
     if (!robust) break;
@@ -398,7 +370,7 @@ FitStatus fit_scale_shift(const T* relative, const T* metric, const bool* mask, 
     const T k = T(1.345) * sigma;
     for (std::size_t i = 0; i < u.size(); ++i) weights[i] = residual[i] <= k ? T(1) : k / residual[i];
   }
-  return FitStatus::ok;
+  return Status::ok;
 }
 
 }  // namespace rangefuse

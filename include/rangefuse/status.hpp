@@ -68,6 +68,10 @@ enum class Status : std::uint8_t {
   singular_fit,
   too_few_points,
   length_mismatch,
+  negative_degree,
+  degree_too_high,
+  negative_weight,
+  degenerate_fit,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -160,9 +164,17 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::singular_fit:
       return "the fit is singular: add points spread over the window (at least degree + 1 distinct x values)";
     case Status::too_few_points:
-      return "too few valid points: NaN and excluded pairs do not count";
+      return "too few valid points to fit: NaN and excluded pairs do not count";
     case Status::length_mismatch:
       return "the inputs must have the same length";
+    case Status::negative_degree:
+      return "degree must be >= 0";
+    case Status::degree_too_high:
+      return "degree must be smaller than the number of distinct finite x values; lower the degree or add points";
+    case Status::negative_weight:
+      return "weights must be finite and >= 0";
+    case Status::degenerate_fit:
+      return "the points are degenerate for this fit (e.g. every x equal)";
     case Status::scratch_too_small:
       return "the scratch buffer is smaller than box_depth_scratch_size() asks for";
   }

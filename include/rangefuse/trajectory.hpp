@@ -26,11 +26,11 @@ struct TrajectoryFit {
 namespace detail {
 
 template <class T>
-FitStatus fit_axis(const std::vector<T>& a, const std::vector<T>& b, int degree, int max_degree, DegreeMethod method,
-                   Polynomial<T>* out) {
+Status fit_axis(const std::vector<T>& a, const std::vector<T>& b, int degree, int max_degree, DegreeMethod method,
+                Polynomial<T>* out) {
   if (degree < 0) {
-    const FitStatus s = select_degree<T>(a.data(), b.data(), a.size(), max_degree, method, 5, &degree);
-    if (s != FitStatus::ok) return s;
+    const Status s = select_degree<T>(a.data(), b.data(), a.size(), max_degree, method, 5, &degree);
+    if (s != Status::ok) return s;
   }
   return fit_polynomial<T>(a.data(), b.data(), nullptr, a.size(), degree, out);
 }
@@ -39,19 +39,19 @@ FitStatus fit_axis(const std::vector<T>& a, const std::vector<T>& b, int degree,
 
 // degree < 0 selects each axis's degree with select_degree(max_degree, method).
 template <class T>
-FitStatus fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int degree, TrajectoryMode mode,
-                         int max_degree, DegreeMethod method, TrajectoryFit<T>* out) {
+Status fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int degree, TrajectoryMode mode,
+                      int max_degree, DegreeMethod method, TrajectoryFit<T>* out) {
   std::vector<T> tt, xx, yy;
   for (std::size_t i = 0; i < n; ++i) {
     const bool seen =
         std::isfinite(x[i]) && std::isfinite(y[i]) && (mode == TrajectoryMode::y_of_x || std::isfinite(t[i]));
     if (seen) tt.push_back(t ? t[i] : T(0)), xx.push_back(x[i]), yy.push_back(y[i]);
   }
-  if (xx.empty()) return FitStatus::too_few_points;
+  if (xx.empty()) return Status::too_few_points;
   out->mode = mode;
   if (mode == TrajectoryMode::y_of_x) return detail::fit_axis(xx, yy, degree, max_degree, method, &out->first);
-  const FitStatus s = detail::fit_axis(tt, xx, degree, max_degree, method, &out->first);
-  if (s != FitStatus::ok) return s;
+  const Status s = detail::fit_axis(tt, xx, degree, max_degree, method, &out->first);
+  if (s != Status::ok) return s;
   return detail::fit_axis(tt, yy, degree, max_degree, method, &out->second);
 }
 

@@ -7,8 +7,8 @@
 #include "rangefuse/poly_accumulator.hpp"
 #include "rangefuse/trajectory.hpp"
 
-using rangefuse::FitStatus;
 using rangefuse::Polynomial;
+using rangefuse::Status;
 using rangefuse::test::close;
 
 TEST_CASE("fit_polynomial recovers an exact cubic and its derivative", "[fit]") {
@@ -18,7 +18,7 @@ TEST_CASE("fit_polynomial recovers an exact cubic and its derivative", "[fit]") 
     x.push_back(xi), y.push_back(1.0 - 2.0 * xi + 0.5 * xi * xi * xi);
   }
   Polynomial<double> p;
-  REQUIRE(rangefuse::fit_polynomial<double>(x.data(), y.data(), nullptr, x.size(), 3, &p) == FitStatus::ok);
+  REQUIRE(rangefuse::fit_polynomial<double>(x.data(), y.data(), nullptr, x.size(), 3, &p) == Status::ok);
   const auto coef = p.coef();
   CHECK(close(coef(0), 1.0, 1e-10));
   CHECK(close(coef(1), -2.0, 1e-10));
@@ -26,7 +26,7 @@ TEST_CASE("fit_polynomial recovers an exact cubic and its derivative", "[fit]") 
   CHECK(close(coef(3), 0.5, 1e-10));
   CHECK(close(p.derivative()(1.0), -2.0 + 1.5, 1e-10));
   CHECK(p.r2 == Approx(1.0));
-  CHECK(rangefuse::fit_polynomial<double>(x.data(), y.data(), nullptr, 3, 3, &p) == FitStatus::degree_too_high);
+  CHECK(rangefuse::fit_polynomial<double>(x.data(), y.data(), nullptr, 3, 3, &p) == Status::degree_too_high);
 }
 
 TEST_CASE("PolyFitAccumulator agrees with fit_polynomial", "[fit]") {
@@ -43,7 +43,7 @@ TEST_CASE("PolyFitAccumulator agrees with fit_polynomial", "[fit]") {
   acc.value.add(std::nan(""), 1.0);  // a missed detection is skipped
   REQUIRE(acc.value.solve() == rangefuse::Status::ok);
   Polynomial<double> p;
-  REQUIRE(rangefuse::fit_polynomial<double>(t.data(), v.data(), nullptr, t.size(), 3, &p) == FitStatus::ok);
+  REQUIRE(rangefuse::fit_polynomial<double>(t.data(), v.data(), nullptr, t.size(), 3, &p) == Status::ok);
   for (double ti : {0.0, 2.5, 7.3, 10.0}) {
     CHECK(close(acc.value(ti), p(ti), 1e-9));
     CHECK(close(acc.value.derivative(ti), p.derivative()(ti), 1e-8));
@@ -89,7 +89,7 @@ TEST_CASE("fit_trajectory skips missed detections", "[fit]") {
   rangefuse::TrajectoryFit<double> fit;
   REQUIRE(rangefuse::fit_trajectory<double>(t.data(), x.data(), y.data(), t.size(), 1,
                                             rangefuse::TrajectoryMode::parametric, 10, rangefuse::DegreeMethod::cv,
-                                            &fit) == FitStatus::ok);
+                                            &fit) == Status::ok);
   CHECK(fit.first.count == 34);
   CHECK(close(fit.second(3.0), 2.0 - 0.3, 1e-10));  // the gap at t = 3 is filled
 }
