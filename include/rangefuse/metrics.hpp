@@ -124,6 +124,7 @@ void binned_mae(const T* truth, const T* estimate, std::size_t n, const double* 
 struct Covariance {
   double xx, xy, yy;
   std::size_t count;
+  double mean_x, mean_y;
 };
 
 // The 2x2 sample covariance of (x, y) with ddof = 1, as numpy.cov.
@@ -135,8 +136,9 @@ Covariance covariance(const T* x, const T* y, std::size_t n) noexcept {
     if (!detail::finite_pair(static_cast<double>(x[i]), static_cast<double>(y[i]))) continue;
     sx += static_cast<double>(x[i]), sy += static_cast<double>(y[i]), ++count;
   }
-  if (count < 2) return {nan_v<double>, nan_v<double>, nan_v<double>, count};
-  const double mx = sx / static_cast<double>(count), my = sy / static_cast<double>(count);
+  const double mx = count ? sx / static_cast<double>(count) : nan_v<double>;
+  const double my = count ? sy / static_cast<double>(count) : nan_v<double>;
+  if (count < 2) return {nan_v<double>, nan_v<double>, nan_v<double>, count, mx, my};
   double xx = 0, xy = 0, yy = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double a = static_cast<double>(x[i]), b = static_cast<double>(y[i]);
@@ -144,7 +146,7 @@ Covariance covariance(const T* x, const T* y, std::size_t n) noexcept {
     xx += (a - mx) * (a - mx), xy += (a - mx) * (b - my), yy += (b - my) * (b - my);
   }
   const double dof = static_cast<double>(count - 1);
-  return {xx / dof, xy / dof, yy / dof, count};
+  return {xx / dof, xy / dof, yy / dof, count, mx, my};
 }
 
 // FPV-to-BEV paper, Problem Statement: the covariance drawn as an ellipse.
@@ -158,18 +160,12 @@ struct Ellipse {
 template <class T>
 Ellipse covariance_ellipse(const T* x, const T* y, std::size_t n, double n_std) noexcept {
   const Covariance c = covariance(x, y, n);
-  double sx = 0, sy = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (detail::finite_pair(static_cast<double>(x[i]), static_cast<double>(y[i])))
-      sx += static_cast<double>(x[i]), sy += static_cast<double>(y[i]);
-  }
-  const double count = static_cast<double>(c.count);
   if (c.count < 2) return {nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, c.count};
   // Eigenvalues of [[a, b], [b, d]]: mean +- hypot((a - d) / 2, b).
   const double half_gap = std::hypot((c.xx - c.yy) / 2.0, c.xy), centre = (c.xx + c.yy) / 2.0;
   const double major = centre + half_gap, minor = std::max(centre - half_gap, 0.0);
   const double angle = 0.5 * std::atan2(2.0 * c.xy, c.xx - c.yy);
-  return {sx / count, sy / count, 2.0 * n_std * std::sqrt(major), 2.0 * n_std * std::sqrt(minor), angle, c.count};
+  return {c.mean_x, c.mean_y, 2.0 * n_std * std::sqrt(major), 2.0 * n_std * std::sqrt(minor), angle, c.count};
 }
 
 namespace detail {
