@@ -1,0 +1,26 @@
+"""rf.datasets.opencv_sample finds files the way cv2.samples.findFile does."""
+
+import pytest
+
+import rangefuse as rf
+
+
+def test_env_path_comes_first(tmp_path, monkeypatch):
+    (tmp_path / "vtest.avi").write_bytes(b"not really a video")
+    monkeypatch.setenv("OPENCV_SAMPLES_DATA_PATH", str(tmp_path))
+    assert rf.datasets.opencv_sample("vtest.avi") == str(tmp_path / "vtest.avi")
+
+
+def test_missing_sample_says_how_to_install(monkeypatch, tmp_path):
+    monkeypatch.setenv("OPENCV_SAMPLES_DATA_PATH", str(tmp_path))
+    with pytest.raises(FileNotFoundError, match="apt-get install opencv-doc"):
+        rf.datasets.opencv_sample("no_such_sample_file.png")
+
+
+def test_debian_location(monkeypatch):
+    monkeypatch.delenv("OPENCV_SAMPLES_DATA_PATH", raising=False)
+    try:
+        path = rf.datasets.opencv_sample("aloeGT.png")
+    except FileNotFoundError:
+        pytest.skip("opencv-doc is not installed")
+    assert path.endswith("aloeGT.png")
