@@ -1,6 +1,7 @@
 """rf.box_depth against the numpy reference on seeded random maps of every dtype and layout."""
 
 import itertools
+import zlib
 
 import box_depth_reference as ref
 import numpy as np
@@ -81,7 +82,7 @@ def check(got, expected, dtype, where=""):
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)
 @pytest.mark.parametrize("stat", list(OPTIONS))
 def test_matches_reference_on_every_layout(dtype, stat):
-    rng = np.random.default_rng(hash((np.dtype(dtype).name, stat)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(f"{np.dtype(dtype).name}-{stat}".encode()))  # str hash() is salted
     d = random_map(rng, dtype, (41, 57))
     boxes = random_boxes(rng, d.shape, 40)
     kw = dict(OPTIONS[stat])
