@@ -1,6 +1,11 @@
 import os
 
 import pytest
+from hypothesis import settings
+
+# Property tests draw the same examples on every run (DESIGN.md: seed all randomness).
+settings.register_profile("rangefuse", derandomize=True, deadline=None)
+settings.load_profile("rangefuse")
 
 
 def require_or_skip(condition, reason):
