@@ -27,7 +27,7 @@ foreach(header IN LISTS _rf_core_headers)
   configure_file("${_tu}.in" "${_tu}" COPYONLY)
   list(APPEND _rf_header_tus "${_tu}")
 endforeach()
-add_library(rangefuse_header_check OBJECT ${_rf_header_tus} firmware/instantiate.cpp)
+add_library(rangefuse_header_check OBJECT ${_rf_header_tus} firmware/instantiate.cpp strict/instantiate_eigen_layer.cpp)
 target_link_libraries(rangefuse_header_check PRIVATE rangefuse::rangefuse)
 target_compile_options(rangefuse_header_check PRIVATE ${RANGEFUSE_STRICT_FLAGS} -fno-exceptions -fno-rtti)
 
@@ -43,6 +43,15 @@ add_test(NAME consumer_find_package
 set(RANGEFUSE_FUZZ_SECONDS 30 CACHE STRING "Seconds the box_depth fuzzer runs under ctest")
 find_program(RANGEFUSE_CLANGXX NAMES clang++ clang++-19 clang++-16 clang++-14)
 if(RANGEFUSE_CLANGXX)
+  get_target_property(_rf_eigen_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  list(GET _rf_eigen_dirs 0 _rf_eigen_dir)
+  set(_rf_strict_sources ${_rf_header_tus} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/instantiate.cpp
+                         ${CMAKE_CURRENT_SOURCE_DIR}/strict/instantiate_eigen_layer.cpp)
+  string(REPLACE ";" "|" _rf_strict_list "${_rf_strict_sources}")  # clang_check.cmake splits on |
+  add_test(NAME strict_clang_headers
+           COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                   -DEIGEN_DIR=${_rf_eigen_dir} "-DSOURCES=${_rf_strict_list}"
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/clang_check.cmake)
   add_test(NAME fuzz_box_depth
            COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_box_depth.cpp
                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz

@@ -142,11 +142,14 @@ bool below(T v, T bound) noexcept {
   return v < bound;
 }
 
+// a && b without the branch: both sides are already evaluated.
+inline bool both(bool a, bool b) noexcept { return a & b; }
+
 // valid <=> lo <= v <= hi, with NaN failing both comparisons.
 template <class T>
 struct ValidRange {
   T lo, hi;
-  bool contains(T v) const noexcept { return at_least(v, lo) & at_most(v, hi); }
+  bool contains(T v) const noexcept { return both(at_least(v, lo), at_most(v, hi)); }
 };
 
 // The smallest float f with double(f) >= x (or the largest with <= x when up is false).
@@ -374,10 +377,10 @@ void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>&
   unsigned any = 0;
   for (std::ptrdiff_t j = 0; j < count; ++j) {
     const T v = p[j];
-    in[j] = at_least(v, lo) & at_most(v, hi);
+    in[j] = both(at_least(v, lo), at_most(v, hi));
     any |= in[j];
-    n_below += at_least(v, valid_lo) & below(v, lo);
-    n_above += below(hi, v) & at_most(v, valid_hi);
+    n_below += both(at_least(v, valid_lo), below(v, lo));
+    n_above += both(below(hi, v), at_most(v, valid_hi));
   }
   std::size_t n_inside = b.inside;
   if (any) {
@@ -416,7 +419,7 @@ T min_valid_above(const ImageView<T>& image, const PixelRange& r, const ValidRan
   for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
     for (std::ptrdiff_t c = 0; c < count; ++c) {
       const T v = p[c * step];
-      best = (valid.contains(v) & below(bound, v) & below(v, best)) ? v : best;
+      best = both(valid.contains(v), both(below(bound, v), below(v, best))) ? v : best;
     }
   });
   return best;
@@ -439,7 +442,8 @@ bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const Va
   if (r.count() < sampled_min_pixels) return false;
   T* sample = scratch + r.count();
   // About one pixel in eight, between 256 and selection_sample values.
-  const std::size_t wanted = std::min<std::size_t>(selection_sample, std::max<std::size_t>(256, r.count() / 8));
+  const auto pixels = static_cast<std::size_t>(r.count());
+  const std::size_t wanted = std::min<std::size_t>(selection_sample, std::max<std::size_t>(256, pixels / 8));
   const std::size_t samples = grid_sample(image, r, valid, sample, wanted);
   if (samples < 64) return false;
   Bracket<T> b = bracket_from_sample(sample, samples, p);
@@ -572,7 +576,7 @@ DepthValue minimum(const ImageView<T>& image, const PixelRange& r, const ValidRa
       const T v = p[c * step];
       const bool ok = valid.contains(v);
       n += ok;
-      best = (ok & below(v, best)) ? v : best;
+      best = both(ok, below(v, best)) ? v : best;
     }
   });
   return {n ? static_cast<double>(best) : nan_result, n};

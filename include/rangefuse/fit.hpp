@@ -278,19 +278,20 @@ Status select_degree(const T* x, const T* y, std::size_t n, int max_degree, Degr
     }
     score.push_back(value), error.push_back(se);
   }
-  int argmin = -1;
-  for (int d = 0; d < static_cast<int>(score.size()); ++d) {
-    if (!std::isnan(score[d]) && (argmin < 0 || score[d] < score[argmin])) argmin = d;
+  std::size_t argmin = score.size();
+  for (std::size_t d = 0; d < score.size(); ++d) {
+    if (!std::isnan(score[d]) && (argmin == score.size() || score[d] < score[argmin])) argmin = d;
   }
-  if (argmin < 0) return Status::too_few_points;
+  if (argmin == score.size()) return Status::too_few_points;
   const T bound = score[argmin] + error[argmin];
-  *best = argmin;
-  for (int d = 0; d < argmin; ++d) {
+  std::size_t chosen = argmin;
+  for (std::size_t d = 0; d < argmin; ++d) {
     if (score[d] <= bound) {
-      *best = d;
+      chosen = d;
       break;
     }
   }
+  *best = static_cast<int>(chosen);
   return Status::ok;
 }
 
