@@ -6,14 +6,6 @@ namespace {
 
 using BoxD = Box<double>;
 
-std::pair<double, double> as_size(py::handle obj, const char* name, Status error) {
-  const Rows size(obj, name, 2, "(width, height)");
-  if (!size.single()) throw py::value_error(std::string(name) + " must be one (width, height) pair");
-  const double w = size.at(0, 0), h = size.at(0, 1);
-  raise_if_failed(check_image_size(w, h) == Status::ok ? Status::ok : error);
-  return {w, h};
-}
-
 std::pair<double, double> as_image_size(py::handle width, py::handle height) {
   const double w = as_real(width, "width"), h = as_real(height, "height");
   raise_if_failed(check_image_size(w, h));

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "common.hpp"
@@ -61,11 +62,7 @@ BoxDepthOptions parse_options(Statistic stat, const py::dict& kw) {
   if (!kw["valid_max"].is_none()) o.valid_max = as_real(kw["valid_max"], "valid_max");
   o.scale = as_real(kw["scale"], "scale");
   if (!kw["boxes_size"].is_none()) {
-    const Rows size(kw["boxes_size"], "boxes_size", 2, "(width, height)");
-    if (!size.single()) throw py::value_error("boxes_size must be one (width, height) pair");
-    o.boxes_width = size.at(0, 0);
-    o.boxes_height = size.at(0, 1);
-    if (check_image_size(o.boxes_width, o.boxes_height) != Status::ok) raise_if_failed(Status::invalid_boxes_size);
+    std::tie(o.boxes_width, o.boxes_height) = as_size(kw["boxes_size"], "boxes_size", Status::invalid_boxes_size);
   }
   return o;
 }
@@ -165,8 +162,7 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
   options["valid_min"] = kw.valid_min, options["valid_max"] = kw.valid_max, options["scale"] = kw.scale;
   options["boxes_size"] = kw.boxes_size;
   const BoxDepthOptions o = parse_options(parse_stat(stat), options);
-  std::vector<Box<double>> boxes(static_cast<std::size_t>(rows.size()));
-  for (py::ssize_t i = 0; i < rows.size(); ++i) boxes[static_cast<std::size_t>(i)] = rows.box(i);
+  const std::vector<Box<double>> boxes = rows.boxes();
   py::array_t<double> values(rows.size());
   py::array_t<std::int64_t> counts(rows.size());
   double* v = values.mutable_data();

@@ -15,14 +15,6 @@ namespace {
 using Poly = Polynomial<double>;
 using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1>;
 
-// A C-contiguous float64 copy-or-view of a 1D array (scalars become length 1).
-py::array_t<double> as_series(py::handle obj, const char* name) {
-  py::array array = as_float64_array(obj, name);
-  if (array.ndim() > 1)
-    throw py::value_error(std::string(name) + " must be one-dimensional, got shape " + shape_text(array));
-  return py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(array.attr("reshape")(-1));
-}
-
 void require_same_length(const py::array& a, const char* a_name, const py::array& b, const char* b_name) {
   if (a.size() != b.size()) {
     throw py::value_error(std::string(a_name) + " and " + b_name + " must have the same length, got " +
@@ -229,19 +221,16 @@ Rows with a NaN are skipped; more rows than features are needed.
 
 py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::handle mask_obj, const std::string& space,
                              bool robust) {
-  const py::array rel = as_float64_array(rel_obj, "relative"), met = as_float64_array(metric_obj, "metric");
-  if (!rel.attr("shape").equal(met.attr("shape"))) {
-    throw py::value_error("relative and metric must have the same shape, got " + shape_text(rel) + " and " +
-                          shape_text(met));
-  }
-  const auto r = as_series(rel.attr("reshape")(-1), "relative"), g = as_series(met.attr("reshape")(-1), "metric");
-  py::array_t<bool, py::array::c_style | py::array::forcecast> mask;
+  const auto [r, g] = as_same_shape(rel_obj, "relative", metric_obj, "metric");
+  const py::array rel = as_float64_array(rel_obj, "relative");
+  using FlatMask = py::array_t<bool, py::array::c_style | py::array::forcecast>;
+  FlatMask mask;
   if (!mask_obj.is_none()) {
     const py::array m = py::array::ensure(mask_obj);
     if (!m || m.dtype().kind() != 'b' || !m.attr("shape").equal(rel.attr("shape"))) {
       throw py::value_error("mask must be a boolean array of the same shape as relative");
     }
-    mask = py::array_t < bool, py::array::c_style | py::array::forcecast > ::ensure(m.attr("reshape")(-1));
+    mask = FlatMask::ensure(m.attr("reshape")(-1));
   }
   if (space != "inverse" && space != "depth")
     throw py::value_error("space must be 'inverse' or 'depth', got '" + space + "'");

@@ -9,20 +9,14 @@
 namespace rangefuse::bindings {
 namespace {
 
-using Flat = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
 struct Pair {
-  Flat truth, estimate;
+  FlatArray truth, estimate;
   std::size_t size() const { return static_cast<std::size_t>(truth.size()); }
 };
 
 Pair as_pair(py::handle truth, py::handle estimate) {
-  const py::array g = as_float64_array(truth, "truth"), e = as_float64_array(estimate, "estimate");
-  if (!g.attr("shape").equal(e.attr("shape"))) {
-    throw py::value_error("truth and estimate must have the same shape, got " + shape_text(g) + " and " +
-                          shape_text(e));
-  }
-  return {Flat::ensure(g.attr("reshape")(-1)), Flat::ensure(e.attr("reshape")(-1))};
+  auto [g, e] = as_same_shape(truth, "truth", estimate, "estimate");
+  return {std::move(g), std::move(e)};
 }
 
 py::object with_count(const MetricValue& m, bool return_count) {
@@ -142,7 +136,7 @@ void bind_metrics(py::module_& parent) {
       "binned_mae",
       [](py::handle truth, py::handle estimate, py::handle edges_obj) {
         const Pair p = as_pair(truth, estimate);
-        const Flat edges = Flat::ensure(as_float64_array(edges_obj, "edges").attr("reshape")(-1));
+        const FlatArray edges = as_flat(edges_obj, "edges");
         if (edges.size() < 2) throw py::value_error("edges must hold at least 2 band limits");
         for (py::ssize_t i = 1; i < edges.size(); ++i) {
           if (!(edges.data()[i] > edges.data()[i - 1])) throw py::value_error("edges must be increasing");

@@ -20,18 +20,14 @@ py::tuple locate(const Ipp& model, py::handle boxes) {
 
 Ipp fit_ipp(py::handle boxes_obj, py::handle distances_obj, py::handle lateral_obj, py::handle k1, py::handle k3) {
   const Rows rows = as_boxes(boxes_obj, "boxes");
-  const auto distances = py::array_t < double,
-             py::array::c_style |
-                 py::array::forcecast > ::ensure(as_float64_array(distances_obj, "distances").attr("reshape")(-1));
+  const FlatArray distances = as_series(distances_obj, "distances");
   if (distances.size() != rows.size()) throw py::value_error("distances must have one value per box");
-  py::array_t<double, py::array::c_style | py::array::forcecast> lateral;
+  FlatArray lateral;
   if (!lateral_obj.is_none()) {
-    lateral = py::array_t < double,
-    py::array::c_style | py::array::forcecast > ::ensure(as_float64_array(lateral_obj, "lateral").attr("reshape")(-1));
+    lateral = as_series(lateral_obj, "lateral");
     if (lateral.size() != rows.size()) throw py::value_error("lateral must have one value per box");
   }
-  std::vector<Box<double>> boxes(static_cast<std::size_t>(rows.size()));
-  for (py::ssize_t i = 0; i < rows.size(); ++i) boxes[static_cast<std::size_t>(i)] = rows.box(i);
+  const std::vector<Box<double>> boxes = rows.boxes();
   const auto result = fit_inverse_pixel_projection<double>(boxes.data(), distances.data(),
                                                            lateral_obj.is_none() ? nullptr : lateral.data(),
                                                            boxes.size(), as_real(k1, "k1"), as_real(k3, "k3"));

@@ -47,9 +47,7 @@ Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const 
   py::array_t<double, py::array::c_style> xy({rows.size(), py::ssize_t{2}});
   for (py::ssize_t i = 0; i < rows.size(); ++i)
     xy.mutable_at(i, 0) = rows.at(i, 0), xy.mutable_at(i, 1) = rows.at(i, 1);
-  py::array_t<double> t = py::array_t < double,
-                      py::array::c_style |
-                          py::array::forcecast > ::ensure(as_float64_array(t_obj, "t").attr("reshape")(-1));
+  py::array_t<double> t = as_series(t_obj, "t");
   if (t.size() != xy.shape(0)) throw py::value_error("t must have one time per row of xy");
   if (mode != "parametric" && mode != "y_of_x") throw py::value_error("mode must be 'parametric' or 'y_of_x'");
   int d = -1;

@@ -19,6 +19,35 @@ Rows::Rows(py::handle obj, const char* name, py::ssize_t columns, const char* la
   column_stride_ = matrix ? keep_.strides(1) : keep_.strides(0);
 }
 
+FlatArray as_flat(py::handle obj, const char* name) {
+  return FlatArray::ensure(as_float64_array(obj, name).attr("reshape")(-1));
+}
+
+FlatArray as_series(py::handle obj, const char* name) {
+  const py::array array = as_float64_array(obj, name);
+  if (array.ndim() > 1) {
+    throw py::value_error(std::string(name) + " must be one-dimensional, got shape " + shape_text(array));
+  }
+  return FlatArray::ensure(array.attr("reshape")(-1));
+}
+
+std::pair<FlatArray, FlatArray> as_same_shape(py::handle a, const char* a_name, py::handle b, const char* b_name) {
+  const py::array x = as_float64_array(a, a_name), y = as_float64_array(b, b_name);
+  if (!x.attr("shape").equal(y.attr("shape"))) {
+    throw py::value_error(std::string(a_name) + " and " + b_name + " must have the same shape, got " + shape_text(x) +
+                          " and " + shape_text(y));
+  }
+  return {FlatArray::ensure(x.attr("reshape")(-1)), FlatArray::ensure(y.attr("reshape")(-1))};
+}
+
+std::pair<double, double> as_size(py::handle obj, const char* name, Status error) {
+  const Rows size(obj, name, 2, "(width, height)");
+  if (!size.single()) throw py::value_error(std::string(name) + " must be one (width, height) pair");
+  const double w = size.at(0, 0), h = size.at(0, 1);
+  if (check_image_size(w, h) != Status::ok) raise_if_failed(error);
+  return {w, h};
+}
+
 py::ssize_t Broadcast::size() const {
   py::ssize_t total = 1;
   for (const py::ssize_t extent : shape) total *= extent;

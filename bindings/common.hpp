@@ -76,6 +76,20 @@ inline py::object none_if_nan(double value) { return std::isnan(value) ? py::obj
 
 std::string shape_text(const py::array& array);
 
+using FlatArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// obj as a C-contiguous 1D float64 array: flattened from any shape (as_flat),
+// or required to be one-dimensional or a scalar (as_series). Copies only when
+// the layout or dtype demands it.
+FlatArray as_flat(py::handle obj, const char* name);
+FlatArray as_series(py::handle obj, const char* name);
+
+// Two arrays of one shape, both flattened; ValueError naming both otherwise.
+std::pair<FlatArray, FlatArray> as_same_shape(py::handle a, const char* a_name, py::handle b, const char* b_name);
+
+// One (width, height) pair of finite sizes > 0; `error` names the argument.
+std::pair<double, double> as_size(py::handle obj, const char* name, Status error);
+
 // A (N, columns) or (columns,) float64 array read through its strides.
 class Rows {
  public:
@@ -87,6 +101,11 @@ class Rows {
     return *reinterpret_cast<const double*>(data_ + row * row_stride_ + column * column_stride_);
   }
   Box<double> box(py::ssize_t row) const { return {at(row, 0), at(row, 1), at(row, 2), at(row, 3)}; }
+  std::vector<Box<double>> boxes() const {
+    std::vector<Box<double>> out(static_cast<std::size_t>(count_));
+    for (py::ssize_t i = 0; i < count_; ++i) out[static_cast<std::size_t>(i)] = box(i);
+    return out;
+  }
 
   // Output of `width` values per row, shaped like the input's leading axis.
   template <class V>

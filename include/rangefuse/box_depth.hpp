@@ -487,15 +487,13 @@ inline double interpolate(double kth, double next, const Rank& rank, bool median
   return rank.t == 0.0 ? kth : numpy_lerp(kth, next, rank.t);
 }
 
-constexpr double nan_result = std::numeric_limits<double>::quiet_NaN();
-
 template <class T>
 DepthValue order_statistic(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
                            const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
   const bool median = o.stat == Statistic::median;
   if constexpr (std::is_same<T, std::uint8_t>::value) {
     const std::size_t n = histogram_valid(image, r, valid, s.counts, 256);
-    if (n == 0) return {nan_result, 0};
+    if (n == 0) return {nan_v<double>, 0};
     const Rank rank = median ? median_rank(n) : percentile_rank(n, o.q);
     double kth = 0, next = 0;
     histogram_order_pair(s.counts, 256, rank.k, &kth, &next);
@@ -508,7 +506,7 @@ DepthValue order_statistic(const ImageView<T>& image, const PixelRange& r, const
     const double p = median ? 0.5 : o.q / 100.0;
     if (!sampled_order_pair(image, r, valid, p, rank_of, s.values, &n, &rank, &pair)) {
       n = collect_valid(image, r, valid, s.values);
-      if (n == 0) return {nan_result, 0};
+      if (n == 0) return {nan_v<double>, 0};
       rank = rank_of(n);
       pair = introselect_pair(s.values, n, rank.k);
     }
@@ -521,10 +519,10 @@ template <class T>
 DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
                         const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
   const std::size_t n = collect_valid(image, r, valid, s.values);
-  if (n == 0) return {nan_result, 0};
+  if (n == 0) return {nan_v<double>, 0};
   const std::size_t cut = static_cast<std::size_t>(o.q / 100.0 * static_cast<double>(n));
   const std::size_t end = n - cut;
-  if (cut >= end) return {nan_result, n};
+  if (cut >= end) return {nan_v<double>, n};
   T* v = s.values;
   if (cut > 0) std::nth_element(v, v + cut, v + n);
   if (end < n) std::nth_element(v + cut, v + end, v + n);
@@ -543,7 +541,7 @@ DepthValue integer_mode(const ImageView<T>& image, const PixelRange& r, const Va
                         BoxDepthScratch<T> s) noexcept {
   constexpr std::size_t bins = std::size_t{1} << (8 * sizeof(T));
   const std::size_t n = histogram_valid(image, r, valid, s.counts, bins);
-  if (n == 0) return {nan_result, 0};
+  if (n == 0) return {nan_v<double>, 0};
   const std::uint32_t* best = std::max_element(s.counts, s.counts + bins);  // first maximum
   return {static_cast<double>(best - s.counts), n};
 }
@@ -553,7 +551,7 @@ template <class T>
 DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, double width,
                        BoxDepthScratch<T> s) noexcept {
   const std::size_t n = collect_valid(image, r, valid, s.values);
-  if (n == 0) return {nan_result, 0};
+  if (n == 0) return {nan_v<double>, 0};
   std::sort(s.values, s.values + n);  // floor(v / w) is non-decreasing in v
   double best_bin = 0, run_bin = std::floor(static_cast<double>(s.values[0]) / width);
   std::size_t best_run = 0, run = 0;
@@ -579,7 +577,7 @@ DepthValue minimum(const ImageView<T>& image, const PixelRange& r, const ValidRa
       best = both(ok, below(v, best)) ? v : best;
     }
   });
-  return {n ? static_cast<double>(best) : nan_result, n};
+  return {n ? static_cast<double>(best) : nan_v<double>, n};
 }
 
 // The weighted mean sum(v * w) / sum(w) with each pixel's weight scaled by
@@ -607,7 +605,7 @@ double rescaled_weighted_mean(const ImageView<T>& image, const PixelRange& all, 
 template <class T>
 DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
   const SumCount<T> sc = sum_valid(image, r, valid);
-  if (sc.count == 0) return {nan_result, 0};
+  if (sc.count == 0) return {nan_v<double>, 0};
   const double n = static_cast<double>(sc.count), value = static_cast<double>(sc.sum) / n;
   if (std::isfinite(value)) return {value, sc.count};
   return {rescaled_weighted_mean(image, r, PixelRange{0, 0, 0, 0}, valid, 1.0, 1.0, n, 0.0), sc.count};
@@ -618,13 +616,13 @@ DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange
 template <class T>
 DepthValue center(const ImageView<T>& image, const Box<double>& box, const PixelRange& r,
                   const ValidRange<T>& valid) noexcept {
-  if (r.empty()) return {nan_result, 0};
+  if (r.empty()) return {nan_v<double>, 0};
   const double cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
   if (!(cx >= 0.0 && cy >= 0.0 && cx < static_cast<double>(image.cols) && cy < static_cast<double>(image.rows))) {
-    return {nan_result, 0};
+    return {nan_v<double>, 0};
   }
   const T v = image(static_cast<std::ptrdiff_t>(cy), static_cast<std::ptrdiff_t>(cx));
-  return valid.contains(v) ? DepthValue{static_cast<double>(v), 1} : DepthValue{nan_result, 0};
+  return valid.contains(v) ? DepthValue{static_cast<double>(v), 1} : DepthValue{nan_v<double>, 0};
 }
 
 // Monodepth thesis eqs. 3.8-3.10 as a weighted mean over the valid pixels.
@@ -638,11 +636,11 @@ DepthValue weighted(const ImageView<T>& image, const Box<double>& box, const Val
            std::max(inner.row_begin, all.row_begin), std::min(inner.row_end, all.row_end)};
   const SumCount<T> a = sum_valid(image, all, valid);
   const SumCount<T> in = sum_valid(image, inner, valid);
-  if (a.count == 0) return {nan_result, 0};
+  if (a.count == 0) return {nan_v<double>, 0};
   const double sum_in = static_cast<double>(in.sum), sum_out = static_cast<double>(a.sum - in.sum);
   const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(a.count - in.count);
   const double denominator = o.outer_weight * n_out + o.inner_weight * n_in;
-  if (!(denominator > 0.0)) return {nan_result, a.count};
+  if (!(denominator > 0.0)) return {nan_v<double>, a.count};
   const double value = (o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator;
   if (std::isfinite(value) && std::isfinite(denominator)) return {value, a.count};
   return {rescaled_weighted_mean(image, all, inner, valid, o.outer_weight, o.inner_weight, n_out, n_in), a.count};
@@ -672,7 +670,7 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
                          BoxDepthScratch<T> s) noexcept {
   const detail::ValidRange<T> valid = detail::valid_range<T>(o);
   const PixelRange r = pixel_range(box, image.cols, image.rows);
-  DepthValue result{detail::nan_result, 0};
+  DepthValue result{nan_v<double>, 0};
   switch (o.stat) {
     case Statistic::mean:
       result = detail::mean(image, r, valid);
@@ -703,7 +701,7 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
       result = detail::binned_mode(image, r, valid, o.bin_width, s);
       break;
   }
-  if (result.count == 0) return {detail::nan_result, 0};
+  if (result.count == 0) return {nan_v<double>, 0};
   return {result.value * o.scale, result.count};
 }
 
