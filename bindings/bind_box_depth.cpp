@@ -1,12 +1,13 @@
 // box_depth: one statistic of the valid depth inside each box (box_depth.hpp).
 #include <algorithm>
 #include <string>
-#include <thread>
 #include <tuple>
 #include <vector>
 
 #include "common.hpp"
 #include "rangefuse/box_depth.hpp"
+#include "rangefuse/detail/partition.hpp"
+#include "thread_pool.hpp"
 
 namespace rangefuse::bindings {
 namespace {
@@ -77,36 +78,25 @@ ImageView<T> as_view(const py::array& depth) {
                                      depth.strides(0) / item, depth.strides(1) / item));
 }
 
-// Contiguous runs of boxes with about equal pixel counts, one per worker;
-// workers only pay off past a quarter megapixel of work each.
-std::vector<std::size_t> split_work(const std::vector<std::size_t>& pixels) {
-  std::size_t total = 0;
-  for (const std::size_t p : pixels) total += p;
-  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-  const std::size_t workers = std::max<std::size_t>(1, std::min({cores, pixels.size(), total / (1u << 18)}));
-  std::vector<std::size_t> bounds{0};
-  std::size_t done = 0;
-  for (std::size_t i = 0; i < pixels.size() && bounds.size() < workers; ++i) {
-    done += pixels[i];
-    if (done * workers >= total * bounds.size()) bounds.push_back(i + 1);
-  }
-  bounds.push_back(pixels.size());
-  return bounds;
-}
+// Workers pay off only past a quarter megapixel of boxes each.
+constexpr std::size_t pixels_per_worker = std::size_t{1} << 18;
 
 template <class T>
-void run(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o, double* values,
-         std::int64_t* counts) {
+void run(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o, std::size_t threads,
+         double* values, std::int64_t* counts) {
   const ImageView<T> image = as_view<T>(depth);
   raise_if_failed(check_box_depth_options<T>(o));
   std::vector<std::size_t> pixels(boxes.size());
-  for (std::size_t i = 0; i < boxes.size(); ++i) pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
-  const std::vector<std::size_t> bounds = split_work(pixels);
+  std::size_t total = 0;
+  for (std::size_t i = 0; i < boxes.size(); ++i) total += pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
+  const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / pixels_per_worker));
+  std::vector<std::size_t> bounds(parts + 1);
+  const std::size_t ranges = detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
   std::vector<DepthValue> out(boxes.size());
-  std::vector<Status> status(bounds.size() - 1, Status::ok);
+  std::vector<Status> status(ranges, Status::ok);
   {
     py::gil_scoped_release release;
-    auto work = [&](std::size_t w) {
+    parallel_for(ranges, threads, [&](std::size_t w) {
       const std::size_t begin = bounds[w], end = bounds[w + 1];
       const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
       const ScratchSize need = box_depth_scratch_size<T>(most, o);
@@ -115,11 +105,7 @@ void run(const py::array& depth, const std::vector<Box<double>>& boxes, const Bo
       const BoxDepthScratch<T> scratch{scratch_values.data(), scratch_values.size(), scratch_counts.data(),
                                        scratch_counts.size()};
       status[w] = box_depth(image, boxes.data() + begin, end - begin, o, scratch, out.data() + begin);
-    };
-    std::vector<std::thread> threads;
-    for (std::size_t w = 1; w + 1 < bounds.size(); ++w) threads.emplace_back(work, w);
-    if (bounds.size() > 1 && bounds[0] < bounds[1]) work(0);
-    for (std::thread& t : threads) t.join();
+    });
   }
   for (const Status st : status) raise_if_failed(st);
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -130,9 +116,9 @@ void run(const py::array& depth, const std::vector<Box<double>>& boxes, const Bo
 
 template <class T>
 bool dispatch_if(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o,
-                 double* values, std::int64_t* counts) {
+                 std::size_t threads, double* values, std::int64_t* counts) {
   if (!py::isinstance<py::array_t<T>>(depth)) return false;
-  run<T>(depth, boxes, o, values, counts);
+  run<T>(depth, boxes, o, threads, values, counts);
   return true;
 }
 
@@ -140,7 +126,9 @@ py::array as_depth_map(py::handle obj) {
   if (!py::isinstance<py::array>(obj)) {
     throw py::type_error("depth must be a numpy array (uint8, uint16, float32 or float64), got " + describe(obj));
   }
-  py::array depth = py::reinterpret_borrow<py::array>(obj);
+  // Masked pixels are "no data", as zeros are.
+  py::array depth =
+      is_masked_array(obj) ? py::cast<py::array>(unmask(obj, 0.0)) : py::reinterpret_borrow<py::array>(obj);
   if (depth.ndim() != 2) {
     throw py::value_error("depth must be a 2D map of shape (rows, cols), got shape " + shape_text(depth) +
                           (depth.ndim() == 3 ? "; take one channel, e.g. depth[..., 0]" : ""));
@@ -153,7 +141,7 @@ struct Keywords {
 };
 
 py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle stat, const Keywords& kw,
-                        bool return_counts) {
+                        bool return_counts, py::handle threads) {
   const py::array depth = as_depth_map(depth_obj);
   const Rows rows = as_boxes(boxes_obj, "boxes");
   py::dict options;
@@ -167,9 +155,11 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
   py::array_t<std::int64_t> counts(rows.size());
   double* v = values.mutable_data();
   std::int64_t* c = counts.mutable_data();
-  const bool done = dispatch_if<std::uint8_t>(depth, boxes, o, v, c) ||
-                    dispatch_if<std::uint16_t>(depth, boxes, o, v, c) || dispatch_if<float>(depth, boxes, o, v, c) ||
-                    dispatch_if<double>(depth, boxes, o, v, c);
+  const std::size_t n_threads = as_threads(threads);
+  const bool done = dispatch_if<std::uint8_t>(depth, boxes, o, n_threads, v, c) ||
+                    dispatch_if<std::uint16_t>(depth, boxes, o, n_threads, v, c) ||
+                    dispatch_if<float>(depth, boxes, o, n_threads, v, c) ||
+                    dispatch_if<double>(depth, boxes, o, n_threads, v, c);
   if (!done) {
     throw py::type_error("depth must have dtype uint8, uint16, float32 or float64 in native byte order, got " +
                          std::string(py::str(depth.dtype())) + "; convert with depth.astype(np.float32)");
@@ -222,6 +212,11 @@ boxes_size : (width, height), optional
     (UGV thesis 3.3.4: boxes from the camera image on a 1/4-resolution map).
 return_counts : bool
     Also return the number of valid pixels per box.
+threads : int, optional
+    Worker threads for the batch (the calling thread included), from one
+    persistent pool. Default: the RANGEFUSE_NUM_THREADS environment variable,
+    else every core. Small batches (under a quarter megapixel of boxes per
+    worker) run on fewer threads.
 
 Returns
 -------
@@ -238,15 +233,16 @@ void bind_box_depth(py::module_& m) {
       "box_depth",
       [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
          py::handle outer_weight, py::handle bin_width, py::handle valid_min, py::handle valid_max, py::handle scale,
-         py::handle boxes_size, bool return_counts) {
+         py::handle boxes_size, bool return_counts, py::handle threads) {
         return box_depth_py(depth, boxes, stat,
                             {q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size},
-                            return_counts);
+                            return_counts, threads);
       },
       py::arg("depth"), py::arg("boxes"), py::arg("stat") = "median", py::kw_only(), py::arg("q") = py::none(),
       py::arg("shrink") = py::none(), py::arg("inner_weight") = py::none(), py::arg("outer_weight") = py::none(),
       py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
-      py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false, box_depth_doc);
+      py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false,
+      py::arg("threads") = py::none(), box_depth_doc);
 }
 
 }  // namespace rangefuse::bindings

@@ -156,9 +156,13 @@ Polynomial
         R"doc(The polynomial degree in [0, max_degree] that best explains (x, y).
 
 method 'cv' minimises the k-fold cross-validated MSE (fold of the j-th point is
-j % folds, deterministic); 'aic' and 'bic' minimise n ln(RSS/n) + 2(d+1) and
-n ln(RSS/n) + (d+1) ln n. Ties go to the lower degree; degrees the points cannot
-support are skipped.
+j % folds, deterministic) with the one-standard-error rule. 'aic' and 'bic'
+minimise, over k = d + 1 coefficients and n points,
+AICc = n ln(RSS/n) + 2k + 2k(k+1)/(n-k-1) (Hurvich and Tsai, 1989) and
+BIC = n ln(RSS/n) + k ln(n) + 2k(k+1)/(n-k-1) (with the same small-sample term),
+among the degrees that leave n - k - 1 >= 1: the interpolating polynomial is
+never a candidate, and 'aic'/'bic' need at least 3 points. Ties go to the lower
+degree; degrees the points cannot support are skipped.
 )doc");
 }
 

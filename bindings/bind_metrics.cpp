@@ -19,6 +19,13 @@ Pair as_pair(py::handle truth, py::handle estimate) {
   return {std::move(g), std::move(e)};
 }
 
+// Runs a metric over the pair with the GIL released.
+template <class F>
+MetricValue score(const Pair& p, F&& metric) {
+  py::gil_scoped_release release;
+  return metric(p.truth.data(), p.estimate.data(), p.size());
+}
+
 py::object with_count(const MetricValue& m, bool return_count) {
   if (return_count) return py::make_tuple(m.value, m.count);
   return py::float_(m.value);
@@ -30,7 +37,7 @@ void def_simple(py::module_& m, const char* name, const char* doc) {
       name,
       [](py::handle truth, py::handle estimate, bool return_count) {
         const Pair p = as_pair(truth, estimate);
-        return with_count(Metric(p.truth.data(), p.estimate.data(), p.size()), return_count);
+        return with_count(score(p, Metric), return_count);
       },
       py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_count") = false, doc);
 }
@@ -49,19 +56,26 @@ void def_thresholds(py::module_& m) {
       [](py::handle truth, py::handle estimate, double threshold, bool return_count) {
         if (!(threshold >= 0) || !std::isfinite(threshold)) throw py::value_error("threshold must be finite and >= 0");
         const Pair p = as_pair(truth, estimate);
-        return with_count(delta_abs(p.truth.data(), p.estimate.data(), p.size(), threshold), return_count);
+        const auto metric = [threshold](const double* g, const double* e, std::size_t n) {
+          return delta_abs(g, e, n, threshold);
+        };
+        return with_count(score(p, metric), return_count);
       },
       py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("threshold"), py::arg("return_count") = false,
-      "Share of pairs with |estimate - truth| <= threshold (UGV thesis 4.1, an absolute delta).");
+      "Share of pairs with |estimate - truth| <= threshold (UGV thesis 4.1, an absolute delta).\n\n"
+      "A NaN estimate (a missed detection) is skipped; an infinite one counts as a miss.");
   m.def(
       "delta_ratio",
       [](py::handle truth, py::handle estimate, double k, bool return_count) {
         if (!std::isfinite(k) || !(k > 0)) throw py::value_error("k must be finite and > 0");
         const Pair p = as_pair(truth, estimate);
-        return with_count(delta_ratio(p.truth.data(), p.estimate.data(), p.size(), k), return_count);
+        const auto metric = [k](const double* g, const double* e, std::size_t n) { return delta_ratio(g, e, n, k); };
+        return with_count(score(p, metric), return_count);
       },
       py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("k") = 1.0, py::arg("return_count") = false,
-      "Share of pairs with max(estimate/truth, truth/estimate) < 1.25**k (the depth-benchmark delta).");
+      "Share of pairs with max(estimate/truth, truth/estimate) < 1.25**k (the depth-benchmark delta).\n\n"
+      "A NaN estimate (a missed detection) is skipped; a non-positive or infinite estimate is an impossible\n"
+      "depth and counts as a miss, never as an exclusion. Pairs with truth <= 0 are excluded.");
 }
 
 void def_covariance(py::module_& m) {
@@ -69,7 +83,11 @@ void def_covariance(py::module_& m) {
       "covariance",
       [](py::handle truth, py::handle estimate) {
         const Pair p = as_pair(truth, estimate);
-        const Covariance c = covariance(p.truth.data(), p.estimate.data(), p.size());
+        Covariance c{};
+        {
+          py::gil_scoped_release release;
+          c = covariance(p.truth.data(), p.estimate.data(), p.size());
+        }
         py::array_t<double> out({2, 2});
         double* o = out.mutable_data();
         o[0] = c.xx, o[1] = c.xy, o[2] = c.xy, o[3] = c.yy;
@@ -82,7 +100,11 @@ void def_covariance(py::module_& m) {
       [](py::handle x, py::handle y, double n_std) {
         if (!(n_std > 0) || !std::isfinite(n_std)) throw py::value_error("n_std must be finite and > 0");
         const Pair p = as_pair(x, y);
-        const Ellipse e = covariance_ellipse(p.truth.data(), p.estimate.data(), p.size(), n_std);
+        Ellipse e{};
+        {
+          py::gil_scoped_release release;
+          e = covariance_ellipse(p.truth.data(), p.estimate.data(), p.size(), n_std);
+        }
         return py::make_tuple(e.cx, e.cy, e.width, e.height, e.angle);
       },
       py::arg("x"), py::arg("y"), py::arg("n_std") = 2.0,
@@ -142,8 +164,11 @@ void bind_metrics(py::module_& parent) {
           if (!(edges.data()[i] > edges.data()[i - 1])) throw py::value_error("edges must be increasing");
         }
         std::vector<MetricValue> bands(static_cast<std::size_t>(edges.size() - 1));
-        binned_mae(p.truth.data(), p.estimate.data(), p.size(), edges.data(), static_cast<std::size_t>(edges.size()),
-                   bands.data());
+        {
+          py::gil_scoped_release release;
+          binned_mae(p.truth.data(), p.estimate.data(), p.size(), edges.data(), static_cast<std::size_t>(edges.size()),
+                     bands.data());
+        }
         py::array_t<double> out(static_cast<py::ssize_t>(bands.size()));
         for (std::size_t b = 0; b < bands.size(); ++b) out.mutable_data()[b] = bands[b].value;
         return out;

@@ -74,15 +74,10 @@ py::object beam_indices(const PyLaserScan& s, py::handle angle) {
 }
 
 py::object nearest(const PyLaserScan& s, py::handle lo, py::handle hi) {
-  bool inverted = false;
-  py::object result = map_elementwise<double, 2, 2, false>(
-      {lo, hi}, {"angle_lo", "angle_hi"}, [&s, &inverted](const std::array<double, 2>& a) {
-        if (a[0] > a[1]) inverted = true;
-        const SectorHit<double> hit = s.view.nearest_in_sector(a[0], a[1]);
-        return std::array<double, 2>{hit.range, hit.angle};
-      });
-  if (inverted) raise_if_failed(Status::inverted_sector);
-  return result;
+  return map_elementwise<double, 2, 2, false>({lo, hi}, {"angle_lo", "angle_hi"}, [&s](const std::array<double, 2>& a) {
+    const SectorHit<double> hit = s.view.nearest_in_sector(a[0], a[1]);
+    return std::array<double, 2>{hit.range, hit.angle};
+  });
 }
 
 }  // namespace
@@ -91,9 +86,11 @@ void bind_scan(py::module_& m) {
   py::class_<PyLaserScan>(m, "LaserScan", R"doc(A 2D LIDAR scan with the meaning of ROS sensor_msgs/LaserScan.
 
 Beam i points at angle_min + i * angle_increment (radians, counter-clockwise,
-0 = forward). A beam is valid when its range is finite and
-range_min <= r <= range_max; NaN, inf, negative and out-of-limit ranges are
-invalid beams, not errors. The ranges are copied.
+0 = forward; a negative increment is a clockwise scan). A beam is valid when
+its range is finite and range_min <= r < range_max, as ROS laser_geometry's
+projectLaser keeps it (REP-117: r = range_max means "no return"); NaN, inf,
+negative and out-of-limit ranges are invalid beams, not errors. The ranges
+are copied.
 
 Parameters
 ----------
@@ -102,7 +99,7 @@ ranges : array_like, shape (N,)
 angle_min : float
     Angle of beam 0 in radians.
 angle_increment : float
-    Angle between beams in radians, > 0.
+    Angle between beams in radians, non-zero (< 0 for a clockwise scan).
 range_min, range_max : float
     Valid range limits, 0 <= range_min < range_max (range_max may be inf).
 )doc")
@@ -144,15 +141,19 @@ points : ndarray, shape (N, 2)
 valid : ndarray of bool, shape (N,)
 )doc")
       .def("beam_index", &beam_indices, py::arg("angle"),
-           "Index of the beam nearest to `angle` (radians); -1 outside the scan or for NaN.")
+           "Index of the beam nearest to `angle` (radians, modulo 2 pi); -1 outside the scan or for NaN.")
       .def("nearest_in_sector", &nearest, py::arg("angle_lo"), py::arg("angle_hi"),
-           R"doc(Minimum valid range over the beams whose angle is in [angle_lo, angle_hi].
+           R"doc(Minimum valid range over the sector swept counter-clockwise from angle_lo to angle_hi.
 
-Broadcasts over arrays of sectors. Ties keep the lower angle.
+Angles are taken modulo 2 pi, so a sector may cross the +-pi seam:
+(3.0, -3.0) is the 0.28 rad sector through pi (angle_lo > angle_hi always
+means such a wrap). Broadcasts over arrays of sectors; NaN bounds give NaN.
+Ties keep the beam nearest to angle_lo.
 
 Returns
 -------
-(range, angle) : NaN for both where the sector holds no valid beam.
+(range, angle) : NaN for both where the sector holds no valid beam; the angle
+    is the beam's own angle.
 )doc")
       .def("__repr__",
            [](const PyLaserScan& s) {

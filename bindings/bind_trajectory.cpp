@@ -69,8 +69,12 @@ Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const 
   const auto x = column(xy, 0), y = column(xy, 1);
   TrajectoryFit<double> fit;
   const TrajectoryMode tm = mode == "parametric" ? TrajectoryMode::parametric : TrajectoryMode::y_of_x;
-  const Status status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d, tm,
-                                               max_degree, m, &fit);
+  Status status;
+  {
+    py::gil_scoped_release release;
+    status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d, tm, max_degree,
+                                    m, &fit);
+  }
   raise_if_failed(status);
   Trajectory tr{t, xy, {}, mode, {fit.first}};
   if (tm == TrajectoryMode::parametric) tr.fits.push_back(fit.second);
@@ -131,7 +135,10 @@ t : array_like, shape (N,)
 xy : array_like, shape (N, 2)
     Ground positions; rows with a NaN (missed detections) are skipped.
 degree : int or 'auto'
-    'auto' picks each axis's degree with `select_degree(max_degree, method)`.
+    'auto' picks each axis's degree with `select_degree(max_degree, method)`,
+    with min(5, N) cross-validation folds, from 3 valid samples on. When that
+    cannot choose (fewer points than the method needs), a track with two or
+    more distinct times gets a line and a single sample a constant.
 mode : {'parametric', 'y_of_x'}
     Fit x(t) and y(t), or y(x) as the paper does.
 

@@ -1,5 +1,9 @@
 #include "common.hpp"
 
+#include <algorithm>
+
+#include "thread_pool.hpp"
+
 namespace rangefuse::bindings {
 
 std::string shape_text(const py::array& array) { return py::str(array.attr("shape")); }
@@ -77,6 +81,20 @@ Broadcast broadcast(const py::handle* inputs, const char* const* names, std::siz
   for (py::handle extent : shape) b.shape.push_back(extent.cast<py::ssize_t>());
   for (py::handle array : arrays) b.views.push_back(numpy().attr("broadcast_to")(array, shape));
   return b;
+}
+
+std::size_t as_threads(py::handle threads) {
+  if (threads.is_none()) return default_threads();
+  if (!py::isinstance<py::int_>(threads) || py::isinstance<py::bool_>(threads)) {
+    throw py::type_error("threads must be an int >= 1 or None (all cores, or RANGEFUSE_NUM_THREADS), got " +
+                         std::string(py::str(py::repr(threads))));
+  }
+  if (threads.attr("__lt__")(1).cast<bool>()) {
+    throw py::value_error("threads must be >= 1 (1 runs on the calling thread), got " + std::string(py::str(threads)));
+  }
+  constexpr long long most = 1024;  // more threads than this only costs memory
+  if (threads.attr("__gt__")(most).cast<bool>()) return most;
+  return static_cast<std::size_t>(threads.cast<long long>());
 }
 
 }  // namespace rangefuse::bindings

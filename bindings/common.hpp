@@ -38,11 +38,25 @@ inline std::string describe(py::handle obj) {
   return std::string(py::str(py::type::handle_of(obj).attr("__name__"))) + " " + text;
 }
 
+inline bool is_masked_array(py::handle obj) {
+  return py::isinstance(obj, py::module_::import("numpy.ma").attr("MaskedArray"));
+}
+
+// A masked array's data with masked entries replaced by `fill` (a copy; float64
+// unless fill is 0, which keeps the dtype).
+inline py::object unmask(py::handle masked, double fill) {
+  if (fill == 0.0) return masked.attr("filled")(0);
+  return masked.attr("astype")(numpy().attr("float64")).attr("filled")(fill);
+}
+
 // obj as a float64 ndarray of any strides; TypeError naming `name` unless it
 // holds real numbers (bool, int, uint, float).
+// A numpy masked array counts its masked entries as missing: they become NaN,
+// which every function reads as an invalid value.
 inline py::array as_float64_array(py::handle obj, const char* name) {
   py::object converted;
   try {
+    if (is_masked_array(obj)) return py::cast<py::array>(unmask(obj, nan_v<double>));
     converted = numpy().attr("asarray")(obj);
   } catch (py::error_already_set&) {
     throw py::type_error(std::string(name) + " must be a real number or an array of real numbers, got " +
@@ -86,6 +100,10 @@ FlatArray as_series(py::handle obj, const char* name);
 
 // Two arrays of one shape, both flattened; ValueError naming both otherwise.
 std::pair<FlatArray, FlatArray> as_same_shape(py::handle a, const char* a_name, py::handle b, const char* b_name);
+
+// `threads` keyword: None gives default_threads(); otherwise an int >= 1, or
+// a ValueError/TypeError naming the argument.
+std::size_t as_threads(py::handle threads);
 
 // One (width, height) pair of finite sizes > 0; `error` names the argument.
 std::pair<double, double> as_size(py::handle obj, const char* name, Status error);

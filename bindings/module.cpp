@@ -1,6 +1,7 @@
 // rangefuse._core: the compiled half of the rangefuse package.
 #include "common.hpp"
 #include "rangefuse/version.hpp"
+#include "thread_pool.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans, box depth, fits and metrics.";
@@ -14,4 +15,6 @@ PYBIND11_MODULE(_core, m) {
   rangefuse::bindings::bind_fit(m);
   rangefuse::bindings::bind_trajectory(m);
   rangefuse::bindings::bind_metrics(m);
+  m.def("default_threads", &rangefuse::bindings::default_threads,
+        "Threads a batch call uses when its threads= is None: RANGEFUSE_NUM_THREADS if set, else every core.");
 }

@@ -553,6 +553,9 @@ DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const Val
   const std::size_t n = collect_valid(image, r, valid, s.values);
   if (n == 0) return {nan_v<double>, 0};
   std::sort(s.values, s.values + n);  // floor(v / w) is non-decreasing in v
+  // A bin index past the largest double has no bin: the width is too small for
+  // these values, so the mode is undefined (NaN with the count), not a clamp.
+  if (!std::isfinite(static_cast<double>(s.values[n - 1]) / width)) return {nan_v<double>, n};
   double best_bin = 0, run_bin = std::floor(static_cast<double>(s.values[0]) / width);
   std::size_t best_run = 0, run = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -561,8 +564,8 @@ DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const Val
     run_bin = bin;
     if (run > best_run) best_run = run, best_bin = bin;
   }
-  const double centre = (best_bin + 0.5) * width;
-  return {std::isfinite(centre) ? centre : std::numeric_limits<double>::max(), n};
+  const double centre = (best_bin + 0.5) * width;  // <= largest value + width / 2
+  return {std::isfinite(centre) ? centre : nan_v<double>, n};
 }
 
 template <class T>
@@ -611,18 +614,39 @@ DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange
   return {rescaled_weighted_mean(image, r, PixelRange{0, 0, 0, 0}, valid, 1.0, 1.0, n, 0.0), sc.count};
 }
 
-// Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx)).
-// A box that holds no pixel has no centre pixel either.
+// Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx))
+// under the centre of a finite, non-inverted box, even one too small to hold a
+// pixel centre; NaN when that pixel is off the map or not valid.
 template <class T>
-DepthValue center(const ImageView<T>& image, const Box<double>& box, const PixelRange& r,
-                  const ValidRange<T>& valid) noexcept {
-  if (r.empty()) return {nan_v<double>, 0};
+DepthValue center(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid) noexcept {
+  const bool finite = std::isfinite(box.x1) && std::isfinite(box.y1) && std::isfinite(box.x2) && std::isfinite(box.y2);
+  if (!finite || box.x2 < box.x1 || box.y2 < box.y1) return {nan_v<double>, 0};
   const double cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
   if (!(cx >= 0.0 && cy >= 0.0 && cx < static_cast<double>(image.cols) && cy < static_cast<double>(image.rows))) {
     return {nan_v<double>, 0};
   }
   const T v = image(static_cast<std::ptrdiff_t>(cy), static_cast<std::ptrdiff_t>(cx));
   return valid.contains(v) ? DepthValue{static_cast<double>(v), 1} : DepthValue{nan_v<double>, 0};
+}
+
+// Sum over `all` minus `inner` (inner lies within all), summed directly as the
+// bands above and below inner and the strips left and right of it: never as a
+// difference of two sums, which cancels when the inner values dominate.
+template <class T>
+SumCount<T> ring_sum(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
+                     const ValidRange<T>& valid) noexcept {
+  if (inner.empty()) return sum_valid(image, all, valid);
+  const PixelRange parts[4] = {{all.col_begin, all.col_end, all.row_begin, inner.row_begin},
+                               {all.col_begin, all.col_end, inner.row_end, all.row_end},
+                               {all.col_begin, inner.col_begin, inner.row_begin, inner.row_end},
+                               {inner.col_end, all.col_end, inner.row_begin, inner.row_end}};
+  SumCount<T> total;
+  for (const PixelRange& part : parts) {
+    const SumCount<T> s = sum_valid(image, part, valid);
+    total.sum += s.sum;
+    total.count += s.count;
+  }
+  return total;
 }
 
 // Monodepth thesis eqs. 3.8-3.10 as a weighted mean over the valid pixels.
@@ -634,16 +658,17 @@ DepthValue weighted(const ImageView<T>& image, const Box<double>& box, const Val
   PixelRange inner = pixel_range(shrink_box(box, o.shrink), image.cols, image.rows);
   inner = {std::max(inner.col_begin, all.col_begin), std::min(inner.col_end, all.col_end),
            std::max(inner.row_begin, all.row_begin), std::min(inner.row_end, all.row_end)};
-  const SumCount<T> a = sum_valid(image, all, valid);
   const SumCount<T> in = sum_valid(image, inner, valid);
-  if (a.count == 0) return {nan_v<double>, 0};
-  const double sum_in = static_cast<double>(in.sum), sum_out = static_cast<double>(a.sum - in.sum);
-  const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(a.count - in.count);
+  const SumCount<T> out = ring_sum(image, all, inner, valid);
+  const std::size_t count = in.count + out.count;
+  if (count == 0) return {nan_v<double>, 0};
+  const double sum_in = static_cast<double>(in.sum), sum_out = static_cast<double>(out.sum);
+  const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(out.count);
   const double denominator = o.outer_weight * n_out + o.inner_weight * n_in;
-  if (!(denominator > 0.0)) return {nan_v<double>, a.count};
+  if (!(denominator > 0.0)) return {nan_v<double>, count};
   const double value = (o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator;
-  if (std::isfinite(value) && std::isfinite(denominator)) return {value, a.count};
-  return {rescaled_weighted_mean(image, all, inner, valid, o.outer_weight, o.inner_weight, n_out, n_in), a.count};
+  if (std::isfinite(value) && std::isfinite(denominator)) return {value, count};
+  return {rescaled_weighted_mean(image, all, inner, valid, o.outer_weight, o.inner_weight, n_out, n_in), count};
 }
 
 template <class T>
@@ -679,7 +704,7 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
       result = detail::minimum(image, r, valid);
       break;
     case Statistic::center:
-      result = detail::center(image, box, r, valid);
+      result = detail::center(image, box, valid);
       break;
     case Statistic::weighted:
       result = detail::weighted(image, box, valid, o);
@@ -702,7 +727,8 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
       break;
   }
   if (result.count == 0) return {nan_v<double>, 0};
-  return {result.value * o.scale, result.count};
+  const double scaled = result.value * o.scale;  // NaN, never inf, when the product overflows
+  return {std::isinf(scaled) ? nan_v<double> : scaled, result.count};
 }
 
 // The largest number of pixels any of the boxes holds on the map.

@@ -121,7 +121,9 @@ struct PinholeCamera {
     if (!(p.z > T(0)) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
       return {nan_v<T>, nan_v<T>};
     }
-    return {fx * p.x / p.z + cx, fy * p.y / p.z + cy};
+    const Point2<T> uv{fx * p.x / p.z + cx, fy * p.y / p.z + cy};  // overflows only as z -> 0
+    if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) return {nan_v<T>, nan_v<T>};
+    return uv;
   }
 
   // The camera-frame point at z-depth `depth` (not range) on the ray through
@@ -129,7 +131,7 @@ struct PinholeCamera {
   Point3<T> deproject(T u, T v, T depth) const noexcept {
     if (!is_positive_finite(depth)) return {nan_v<T>, nan_v<T>, nan_v<T>};
     const Point3<T> r = ray(u, v);
-    return {r.x * depth, r.y * depth, depth};
+    return {finite_or_nan(r.x * depth), finite_or_nan(r.y * depth), depth};
   }
 };
 

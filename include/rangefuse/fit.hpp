@@ -251,8 +251,13 @@ void cross_validated_mse(const T* x, const T* y, const std::vector<std::size_t>&
 // The degree in [0, max_degree] chosen by the criterion: for "cv", the lowest
 // degree whose k-fold cross-validated MSE is within one standard error of the
 // best (the one-standard-error rule, which resists over-fitting); for "aic" and
-// "bic", the minimum of n ln(RSS/n) + 2(d+1) or n ln(RSS/n) + (d+1) ln n, ties
-// to the lower degree. Degrees the points cannot support are not considered.
+// "bic", the minimum over k = d + 1 coefficients of
+//   AICc = n ln(RSS/n) + 2k + 2k(k+1)/(n-k-1)    (Hurvich and Tsai, 1989)
+//   BIC  = n ln(RSS/n) + k ln n + 2k(k+1)/(n-k-1)  (the same small-sample term),
+// ties to the lower degree, over the degrees that leave n - k - 1 >= 1 (so at
+// least two residual degrees of freedom: the interpolating polynomial, whose RSS
+// is only rounding, is never a candidate). Degrees the points cannot support are
+// not considered.
 template <class T>
 Status select_degree(const T* x, const T* y, std::size_t n, int max_degree, DegreeMethod method, int folds, int* best) {
   if (max_degree < 0) return Status::negative_degree;
@@ -265,6 +270,8 @@ Status select_degree(const T* x, const T* y, std::size_t n, int max_degree, Degr
   const T count = static_cast<T>(idx.size());
   std::vector<T> score, error;
   for (int d = 0; d <= max_degree && static_cast<std::size_t>(d) < distinct; ++d) {
+    const T k = T(d + 1), residual_dof = count - k - T(1);
+    if (method != DegreeMethod::cv && !(residual_dof >= T(1))) break;
     T value = nan_v<T>, se = T(0);
     if (method == DegreeMethod::cv) {
       detail::cross_validated_mse(x, y, idx, d, folds, &value, &se);
@@ -273,7 +280,7 @@ Status select_degree(const T* x, const T* y, std::size_t n, int max_degree, Degr
       if (fit_polynomial<T>(x, y, nullptr, n, d, &p) == Status::ok) {
         const T rss = std::max(detail::residual_sum(p, x, y, idx), std::numeric_limits<T>::min());
         const T penalty = method == DegreeMethod::aic ? T(2) : std::log(count);
-        value = count * std::log(rss / count) + penalty * T(d + 1);
+        value = count * std::log(rss / count) + penalty * k + T(2) * k * (k + T(1)) / residual_dof;
       }
     }
     score.push_back(value), error.push_back(se);

@@ -1,6 +1,8 @@
 // Scores of estimates against truth (API.md, "Metrics"). Every function takes
 // (truth, estimate, n); a pair with a NaN (or inf) on either side is excluded,
 // and so is a pair whose truth makes a relative metric undefined (truth <= 0).
+// The threshold metrics (delta_abs, delta_ratio) differ for the estimate: only
+// a NaN one is excluded; an impossible one (inf, or <= 0 for a ratio) is a miss.
 // Each returns the value with the number of pairs it used; with none, NaN.
 // No heap: spearman takes caller scratch.
 #pragma once
@@ -25,6 +27,8 @@ namespace detail {
 
 inline bool finite_pair(double g, double e) noexcept { return std::isfinite(g) && std::isfinite(e); }
 inline bool relative_pair(double g, double e) noexcept { return finite_pair(g, e) && g > 0.0; }
+// Threshold metrics score every estimate but a NaN one (a missed detection).
+inline bool scored_pair(double g, double e) noexcept { return std::isfinite(g) && !std::isnan(e); }
 
 // Mean of term(g, e) over the pairs accepted by keep(g, e).
 template <class T, class Keep, class Term>
@@ -77,19 +81,25 @@ MetricValue accuracy(const T* truth, const T* estimate, std::size_t n) noexcept 
 }
 
 // UGV thesis 4.1: the share of pairs with |e - g| <= threshold (absolute).
+// A NaN estimate (a missed detection) is skipped; an infinite one is a miss.
 template <class T>
 MetricValue delta_abs(const T* truth, const T* estimate, std::size_t n, double threshold) noexcept {
-  return detail::mean_over(truth, estimate, n, detail::finite_pair,
-                           [threshold](double g, double e) { return std::fabs(e - g) <= threshold ? 1.0 : 0.0; });
+  return detail::mean_over(truth, estimate, n, detail::scored_pair, [threshold](double g, double e) {
+    return std::isfinite(e) && std::fabs(e - g) <= threshold ? 1.0 : 0.0;
+  });
 }
 
-// The usual depth benchmark delta: the share with max(e/g, g/e) < 1.25^k.
+// The usual depth benchmark delta: the share with max(e/g, g/e) < 1.25^k. A
+// NaN estimate is skipped; a non-positive or infinite one is an impossible
+// depth and counts as a miss, never as an exclusion.
 template <class T>
 MetricValue delta_ratio(const T* truth, const T* estimate, std::size_t n, double k) noexcept {
   const double bound = std::pow(1.25, k);
   return detail::mean_over(
-      truth, estimate, n, [](double g, double e) { return detail::relative_pair(g, e) && e > 0.0; },
-      [bound](double g, double e) { return std::max(e / g, g / e) < bound ? 1.0 : 0.0; });
+      truth, estimate, n, [](double g, double e) { return detail::scored_pair(g, e) && g > 0.0; },
+      [bound](double g, double e) {
+        return e > 0.0 && std::isfinite(e) && std::max(e / g, g / e) < bound ? 1.0 : 0.0;
+      });
 }
 
 // Coefficient of determination of the estimate as a prediction of the truth:

@@ -14,7 +14,7 @@ T focal_from_reference(T distance, T real_size, T pixel_size) noexcept {
   if (!is_positive_finite(distance) || !is_positive_finite(real_size) || !is_positive_finite(pixel_size)) {
     return nan_v<T>;
   }
-  return distance * pixel_size / real_size;
+  return finite_or_nan(distance * pixel_size / real_size);
 }
 
 // Triangle similarity (Trajectories paper, eqs. 1 and 3): d = f * W / w. With an
@@ -25,7 +25,7 @@ T distance_from_size(T focal_px, T real_size, T pixel_size) noexcept {
   if (!is_positive_finite(focal_px) || !is_positive_finite(real_size) || !is_positive_finite(pixel_size)) {
     return nan_v<T>;
   }
-  return focal_px * real_size / pixel_size;
+  return finite_or_nan(focal_px * real_size / pixel_size);
 }
 
 // Inverse pixel projection (FPV-to-BEV paper, eqs. 1-4). Eq. 4 is read as
@@ -50,7 +50,7 @@ struct InversePixelProjection {
   T diagonal(const Box<T>& box) const noexcept {
     const T h = box.height();
     if (!(h > T(0)) || !std::isfinite(box.x1) || !std::isfinite(box.x2) || !std::isfinite(h)) return nan_v<T>;
-    return k2 / h;
+    return finite_or_nan(k2 / h);
   }
 
   // Eq. 3: forward = diagonal / sqrt(1 + (x / k3)^2).
@@ -60,7 +60,7 @@ struct InversePixelProjection {
   }
 
   // Eq. 4, corrected: lateral = forward * x / k3.
-  T lateral(const Box<T>& box) const noexcept { return forward(box) * offset(box) / k3; }
+  T lateral(const Box<T>& box) const noexcept { return finite_or_nan(forward(box) * offset(box) / k3); }
 
   // atan(x / k3), radians, positive right; NaN where the box has no distance.
   T bearing(const Box<T>& box) const noexcept {
@@ -113,7 +113,7 @@ template <class T>
 T depth_from_disparity(T disparity, T focal_px, T baseline) noexcept {
   RANGEFUSE_ASSERT(check_stereo(focal_px, baseline) == Status::ok);
   if (!is_positive_finite(disparity)) return nan_v<T>;
-  return focal_px * baseline / disparity;
+  return finite_or_nan(focal_px * baseline / disparity);
 }
 
 template <class T>

@@ -1,6 +1,8 @@
 // 2D LIDAR scans with the meaning of ROS sensor_msgs/LaserScan: beam i points at
-// angle_min + i * angle_increment (radians, counter-clockwise, 0 = forward) and is
-// valid when its range is finite and range_min <= r <= range_max.
+// angle_min + i * angle_increment (radians, counter-clockwise, 0 = forward; a
+// negative increment is a clockwise scan) and is valid when its range is finite
+// and range_min <= r < range_max, as ROS laser_geometry's projectLaser keeps
+// it (REP-117: r = range_max means "no return").
 #pragma once
 
 #include <cstddef>
@@ -27,7 +29,7 @@ struct LaserScan {
   static Result<LaserScan> create(const T* ranges, std::size_t count, T angle_min, T angle_increment,
                                   T range_min = T(0), T range_max = std::numeric_limits<T>::infinity()) noexcept {
     if (!std::isfinite(angle_min)) return {{}, Status::invalid_angle_min};
-    if (!is_positive_finite(angle_increment)) return {{}, Status::invalid_angle_increment};
+    if (!(std::isfinite(angle_increment) && angle_increment != T(0))) return {{}, Status::invalid_angle_increment};
     if (!(std::isfinite(range_min) && range_min >= T(0))) return {{}, Status::invalid_range_min};
     if (std::isnan(range_max) || !(range_max > T(0))) return {{}, Status::invalid_range_max};
     if (!(range_min < range_max)) return {{}, Status::inverted_range_limits};
@@ -50,7 +52,7 @@ struct LaserScan {
 
   bool is_valid(std::size_t i) const noexcept {
     const T r = ranges[i];
-    return std::isfinite(r) && r >= range_min && r <= range_max;
+    return std::isfinite(r) && r >= range_min && r < range_max;
   }
 
   // Beam i in the scan's own frame; NaN for an invalid beam.
@@ -59,35 +61,86 @@ struct LaserScan {
     return polar_to_cartesian(ranges[i], angle(i));
   }
 
-  // Index of the beam nearest to `angle_rad` (each beam covers +-increment/2);
-  // -1 outside the scan or for NaN.
+  // Index of the beam nearest to `angle_rad` (each beam covers +-increment/2),
+  // with angles equal modulo 2 pi treated as one; -1 outside the scan or for NaN.
   std::ptrdiff_t beam_index(T angle_rad) const noexcept {
-    const T position = std::floor((angle_rad - angle_min) / angle_increment + T(0.5));
+    if (!std::isfinite(angle_rad) || count == 0) return -1;
+    const T turn = T(2) * pi_v<T>;
+    const T centre = (angle_min + angle_max()) / T(2);
+    const T a = angle_rad - turn * std::round((angle_rad - centre) / turn);  // nearest to the scan's middle
+    const T position = std::floor((a - angle_min) / angle_increment + T(0.5));
     if (!(position >= T(0) && position < static_cast<T>(count))) return -1;
     return static_cast<std::ptrdiff_t>(position);
   }
 
-  // Minimum valid range over the beams whose angle lies in [angle_lo, angle_hi]
-  // (Trajectories paper: the nearest object at an angle). Ties keep the lower angle.
+  // Minimum valid range over the beams in the sector swept counter-clockwise
+  // from angle_lo to angle_hi (Trajectories paper: the nearest object at an
+  // angle). Angles are modulo 2 pi, so a sector may cross the +-pi seam: (3.0,
+  // -3.0) is the 0.28 rad sector through pi, and angle_lo > angle_hi always
+  // means such a wrap. Ties keep the beam nearest to angle_lo counter-clockwise.
+  // The hit's angle is the beam's own angle(i).
   SectorHit<T> nearest_in_sector(T angle_lo, T angle_hi) const noexcept {
-    SectorHit<T> best{nan_v<T>, nan_v<T>, -1};
-    if (!(angle_lo <= angle_hi) || count == 0) return best;
-    const std::size_t begin = first_beam_at_or_after(angle_lo);
-    for (std::size_t i = begin; i < count && angle(i) <= angle_hi; ++i) {
-      if (is_valid(i) && !(ranges[i] >= best.range)) best = {ranges[i], angle(i), static_cast<std::ptrdiff_t>(i)};
+    Nearest best;
+    if (!(std::isfinite(angle_lo) && std::isfinite(angle_hi)) || count == 0) return best.hit;
+    const T turn = T(2) * pi_v<T>;
+    T width = angle_hi - angle_lo;
+    if (width < T(0)) width = std::fmod(width, turn) + turn;  // in (0, 2 pi]
+    width = std::min(width, turn);
+    const T low = std::min(angle_min, angle_max()), high = std::max(angle_min, angle_max());
+    // The copies of the sector shifted by whole turns that can overlap the scan;
+    // m = 0 compares against angle_lo and angle_hi themselves, exactly.
+    const T first = std::ceil((low - angle_lo - width) / turn), last = std::floor((high - angle_lo) / turn);
+    for (T m = first; m <= last; m += T(1)) {
+      const T a = m == T(0) ? angle_lo : angle_lo + m * turn;
+      const T b = m == T(0) && angle_hi >= angle_lo ? angle_hi : a + width;
+      visit_between(a, b, best);
     }
-    return best;
+    return best.hit;
   }
 
  private:
-  // Smallest i with angle(i) >= a, or count; exact with respect to angle(i).
-  std::size_t first_beam_at_or_after(T a) const noexcept {
+  struct Nearest {
+    SectorHit<T> hit{nan_v<T>, nan_v<T>, -1};
+    T offset{0};  // of the hit from the sector's start
+  };
+
+  // Beams with a <= angle(i) <= b improve `best`.
+  void visit_between(T a, T b, Nearest& best) const noexcept {
+    if (angle_increment > T(0)) {
+      for (std::size_t i = first_index_at_or_above(a); i < count && angle(i) <= b; ++i) consider(i, a, best);
+    } else {
+      for (std::size_t i = first_index_at_or_below(b); i < count && angle(i) >= a; ++i) consider(i, a, best);
+    }
+  }
+
+  void consider(std::size_t i, T start, Nearest& best) const noexcept {
+    if (!is_valid(i)) return;
+    const T r = ranges[i], offset = angle(i) - start;
+    if (best.hit.index >= 0 && (r > best.hit.range || (r == best.hit.range && offset >= best.offset))) return;
+    best.hit = {r, angle(i), static_cast<std::ptrdiff_t>(i)};
+    best.offset = offset;
+  }
+
+  // Counter-clockwise scans: the smallest i with angle(i) >= a, or count;
+  // exact with respect to angle(i).
+  std::size_t first_index_at_or_above(T a) const noexcept {
     const T guess = std::ceil((a - angle_min) / angle_increment);
     if (!(guess > T(0))) return 0;
     if (guess >= static_cast<T>(count)) return count;
     std::size_t i = static_cast<std::size_t>(guess);
     while (i > 0 && angle(i - 1) >= a) --i;
     while (i < count && angle(i) < a) ++i;
+    return i;
+  }
+
+  // Clockwise scans: the smallest i with angle(i) <= b, or count.
+  std::size_t first_index_at_or_below(T b) const noexcept {
+    const T guess = std::ceil((b - angle_min) / angle_increment);
+    if (!(guess > T(0))) return 0;
+    if (guess >= static_cast<T>(count)) return count;
+    std::size_t i = static_cast<std::size_t>(guess);
+    while (i > 0 && angle(i - 1) <= b) --i;
+    while (i < count && angle(i) > b) ++i;
     return i;
   }
 };

@@ -123,7 +123,7 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_angle_min:
       return "angle_min must be a finite angle in radians";
     case Status::invalid_angle_increment:
-      return "angle_increment must be finite and > 0 radians (beams ordered counter-clockwise)";
+      return "angle_increment must be finite and non-zero radians (> 0 counter-clockwise, < 0 clockwise)";
     case Status::invalid_range_min:
       return "range_min must be finite and >= 0";
     case Status::invalid_range_max:
@@ -209,6 +209,12 @@ constexpr T rad_to_deg(T radians) noexcept {
 template <class T>
 inline bool is_positive_finite(T value) noexcept {
   return std::isfinite(value) && value > T(0);
+}
+
+// A result that overflowed is not representable: NaN, never inf.
+template <class T>
+inline T finite_or_nan(T value) noexcept {
+  return std::isinf(value) ? nan_v<T> : value;
 }
 
 }  // namespace rangefuse

@@ -3,6 +3,7 @@
 // skipped, not propagated.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -25,19 +26,36 @@ struct TrajectoryFit {
 
 namespace detail {
 
+// Cross-validation folds for automatic degrees (fewer on short tracks, so no
+// fold is empty).
+constexpr std::size_t trajectory_folds = 5;
+
+// The automatic degree of a short or awkward track: select_degree with
+// min(5, n) folds from 3 points on; when that cannot choose (too few points for
+// the method), a line through 2 or more distinct samples, else a constant.
+template <class T>
+int auto_degree(const std::vector<T>& a, const std::vector<T>& b, int max_degree, DegreeMethod method) {
+  const std::size_t n = a.size();
+  int degree = -1;
+  if (n >= 3) {
+    const int folds = static_cast<int>(std::min(trajectory_folds, n));
+    if (select_degree<T>(a.data(), b.data(), n, max_degree, method, folds, &degree) == Status::ok) return degree;
+  }
+  const std::size_t distinct = distinct_x<T>(a.data(), b.data(), nullptr, n, 2);
+  return std::min(max_degree, distinct >= 2 ? 1 : 0);
+}
+
 template <class T>
 Status fit_axis(const std::vector<T>& a, const std::vector<T>& b, int degree, int max_degree, DegreeMethod method,
                 Polynomial<T>* out) {
-  if (degree < 0) {
-    const Status s = select_degree<T>(a.data(), b.data(), a.size(), max_degree, method, 5, &degree);
-    if (s != Status::ok) return s;
-  }
+  if (degree < 0) degree = auto_degree(a, b, std::max(max_degree, 0), method);
   return fit_polynomial<T>(a.data(), b.data(), nullptr, a.size(), degree, out);
 }
 
 }  // namespace detail
 
-// degree < 0 selects each axis's degree with select_degree(max_degree, method).
+// degree < 0 selects each axis's degree with select_degree(max_degree, method),
+// falling back on short tracks as auto_degree says.
 template <class T>
 Status fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int degree, TrajectoryMode mode,
                       int max_degree, DegreeMethod method, TrajectoryFit<T>* out) {

@@ -151,7 +151,9 @@ def box_depth(
     scale: float = 1.0,
     boxes_size: tuple[float, float] | None = None,
     return_counts: bool = False,
+    threads: int | None = None,
 ) -> FloatOrArray | tuple[FloatOrArray, NDArray[np.int64] | int]: ...
+def default_threads() -> int: ...
 
 class Polynomial:
     def __init__(self, coef: ArrayLike) -> None: ...

@@ -17,27 +17,67 @@ def to_numpy(values: Any) -> np.ndarray:
     return np.asarray(values)
 
 
+def _boxes(xyxy) -> np.ndarray:
+    """(N, 4) float64 boxes from (N, 4) or (4,) input; anything else is refused, never reshaped."""
+    array = to_numpy(xyxy)
+    if array.size == 0:
+        return np.empty((0, 4))
+    if array.dtype.kind not in "biuf":
+        raise TypeError(f"xyxy must hold real numbers, got dtype {array.dtype}")
+    if array.shape == (4,):
+        array = array.reshape(1, 4)
+    if array.ndim != 2 or array.shape[1] != 4:
+        hint = (
+            "; for a detector array with score and class columns use rf.Detections.coerce(array)"
+            if array.ndim == 2 and array.shape[1] in (5, 6)
+            else ""
+        )
+        shape = array.shape
+        raise ValueError(f"xyxy must have shape (N, 4) or (4,), one [x1, y1, x2, y2] box per row; got {shape}{hint}")
+    return array.astype(np.float64, copy=False)
+
+
+def _column(values, n: int, name: str) -> np.ndarray:
+    array = to_numpy(values)
+    if array.size != n:
+        raise ValueError(f"{name} must hold one value per box ({n}), got shape {array.shape}")
+    return array.reshape(n)
+
+
+def _class_ids(values, n: int) -> np.ndarray:
+    """int64 class ids; NaN or inf (a detector's unknown class) becomes -1, as "not given"."""
+    array = _column(values, n, "class_ids")
+    if array.dtype.kind in "iub":
+        return array.astype(np.int64)
+    array = array.astype(np.float64)
+    finite = np.isfinite(array)
+    if np.any(array[finite] != np.round(array[finite])):
+        raise ValueError("class_ids must be whole numbers (NaN for an unknown class)")
+    out = np.full(n, -1, np.int64)
+    out[finite] = array[finite].astype(np.int64)
+    return out
+
+
 class Detections:
     """Boxes (xyxy pixels, continuous coordinates) with optional scores and class ids.
 
     Parameters
     ----------
-    xyxy : array_like, shape (N, 4)
+    xyxy : array_like, shape (N, 4) or (4,)
+        Boxes only; an (N, 5) or (N, 6) detector array (with score and class
+        columns) goes through `Detections.coerce`.
     scores : array_like, shape (N,), optional
         Confidences; NaN when not given.
     class_ids : array_like, shape (N,), optional
-        Integer classes; -1 when not given.
+        Integer classes; -1 when not given or not finite (NaN: an unknown class).
     """
 
     def __init__(self, xyxy, scores=None, class_ids=None):
-        boxes = to_numpy(xyxy).astype(np.float64, copy=False).reshape(-1, 4) if np.size(xyxy) else np.empty((0, 4))
+        boxes = _boxes(xyxy)
         n = len(boxes)
         self.xyxy = np.ascontiguousarray(boxes)
-        self.scores = np.full(n, np.nan) if scores is None else to_numpy(scores).astype(np.float64).reshape(n)
-        if class_ids is None:
-            self.class_ids = np.full(n, -1, np.int64)
-        else:
-            self.class_ids = to_numpy(class_ids).astype(np.int64).reshape(n)
+        self.scores = np.full(n, np.nan) if scores is None else _column(scores, n, "scores").astype(np.float64)
+        self.class_ids = np.full(n, -1, np.int64) if class_ids is None else _class_ids(class_ids, n)
 
     def __len__(self) -> int:
         return len(self.xyxy)
@@ -77,7 +117,7 @@ class Detections:
 
         Accepts Detections, an ultralytics result (or a one-element list of them),
         supervision Detections, or an array of shape (N, 4), (N, 5) [+ score] or
-        (N, 6) [+ score, class].
+        (N, 6) [+ score, class] (one such row alone is one detection).
         """
         if isinstance(value, Detections):
             return value
@@ -90,6 +130,8 @@ class Detections:
         array = to_numpy(value).astype(np.float64)
         if array.size == 0:
             return cls(np.empty((0, 4)))
+        if array.ndim == 1 and array.shape[0] in (4, 5, 6):
+            array = array.reshape(1, -1)  # one detection, as Detections([x1, y1, x2, y2]) takes it
         if array.ndim != 2 or array.shape[1] not in (4, 5, 6):
             raise ValueError(
                 f"detections must be Detections, an ultralytics or supervision result, or an (N, 4|5|6) array; "

@@ -55,8 +55,9 @@ class DepthMap:
     scale : float
         Multiplies the map's values (0.001 for millimetres).
     **options
-        Other `box_depth` keywords (q, valid_min, valid_max, shrink, ...). When the
-        map's size differs from the camera image, boxes are rescaled onto it.
+        Other `box_depth` keywords (q, valid_min, valid_max, shrink, threads, ...).
+        When the map's size differs from the camera image, boxes are rescaled onto
+        it; so the camera must know its image size (or pass boxes_size=).
     """
 
     needs = ("depth",)
@@ -67,14 +68,30 @@ class DepthMap:
     def measure(self, camera, detections, depth=None, scan=None):
         if depth is None:
             raise ValueError("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline")
-        depth = np.asarray(depth) if not isinstance(depth, np.ndarray) else depth
-        size = (camera.width, camera.height)
-        boxes_size = None if size[0] is None or depth.shape == (size[1], size[0]) else size
-        z = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, boxes_size=boxes_size, **self.options)
+        depth = np.asanyarray(depth)  # a masked array keeps its mask: masked pixels are "no data"
+        options = dict(self.options)
+        if "boxes_size" not in options:
+            options["boxes_size"] = boxes_on(camera, depth)
+        z = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, **options)
         return np.asarray(z, dtype=np.float64).reshape(len(detections)), camera.box_bearing(detections.xyxy)
 
     def __repr__(self) -> str:
         return f"DepthMap(stat={self.stat!r}, scale={self.scale}, **{self.options})"
+
+
+def boxes_on(camera, depth) -> tuple[float, float] | None:
+    """The boxes' image size for box_depth when the map has another size; None when they match.
+
+    A camera without a size cannot say where its boxes fall on the map: that is an
+    error when the map's shape does not settle it, never a silent guess.
+    """
+    if camera.width is None or camera.height is None:
+        raise ValueError(
+            f"DepthMap cannot place the boxes on the {depth.shape[1]}x{depth.shape[0]} depth map: the camera has no "
+            "image size. Give the camera width and height (e.g. PinholeCamera(..., width=W, height=H))"
+        )
+    size = (camera.width, camera.height)
+    return None if depth.shape[:2] == (size[1], size[0]) else size
 
 
 class LaserSector:
@@ -96,9 +113,11 @@ class LaserSector:
         if scan is None:
             raise ValueError("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()")
         boxes = detections.xyxy
-        lo = self.mount_yaw - camera.bearing(boxes[:, 2])
-        hi = self.mount_yaw - camera.bearing(boxes[:, 0])
-        r, a = scan.nearest_in_sector(lo, hi)
+        lo = self.mount_yaw - np.asarray(camera.bearing(boxes[:, 2]), dtype=np.float64)
+        hi = self.mount_yaw - np.asarray(camera.bearing(boxes[:, 0]), dtype=np.float64)
+        # An inverted (or NaN) box has no bearing span: NaN, not a sector wrapping the whole turn.
+        lo[~(boxes[:, 0] <= boxes[:, 2])] = np.nan
+        r, a = scan.nearest_in_sector(lo, hi)  # sectors may cross the scan's +-pi seam
         px, py = r * np.cos(a), r * np.sin(a) - self.lateral_offset
         c, s = math.cos(self.mount_yaw), math.sin(self.mount_yaw)
         forward = c * px + s * py

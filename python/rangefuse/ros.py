@@ -8,10 +8,14 @@ from ._core import LaserScan, PinholeCamera
 
 
 def _field(msg, *names):
+    """The first of `names` that the message has, as an attribute or (ROS 2 messages as dicts) a key."""
     for name in names:
-        if hasattr(msg, name):
+        if isinstance(msg, dict):
+            if name in msg:
+                return msg[name]
+        elif hasattr(msg, name):
             return getattr(msg, name)
-    raise AttributeError(f"message has none of the fields {names}")
+    raise ValueError(f"the message has none of the fields {', '.join(names)}; pass a sensor_msgs message or a dict")
 
 
 def camera_from_camera_info(msg) -> PinholeCamera:

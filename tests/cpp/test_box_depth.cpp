@@ -166,3 +166,104 @@ TEST_CASE("box_depth refuses a scratch buffer that is too small", "[box_depth]")
   CHECK(rangefuse::box_depth(image, &box, 1, BoxDepthOptions{}, BoxDepthScratch<float>{values, 10, nullptr, 0}, &out) ==
         Status::scratch_too_small);
 }
+
+TEST_CASE("weighted mean does not depend on memory layout (no all - inner cancellation)", "[box_depth]") {
+  // Inner pixels 1e8, the outer ring 1: with outer_weight 1 and inner_weight 0
+  // the answer is the ring's mean, 1, exactly. Summing all pixels in float32
+  // blocks and subtracting the inner sum lost the ring entirely in one layout.
+  const int rows = 64, cols = 64;
+  std::vector<float> c_order(static_cast<std::size_t>(rows * cols)), f_order(c_order.size());
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < cols; ++c) {
+      const bool inner = r >= 16 && r < 48 && c >= 16 && c < 48;
+      c_order[static_cast<std::size_t>(r * cols + c)] = inner ? 1e8f : 1.0f;
+      f_order[static_cast<std::size_t>(c * rows + r)] = inner ? 1e8f : 1.0f;
+    }
+  }
+  BoxDepthOptions o;
+  o.stat = Statistic::weighted;
+  o.shrink = 0.5, o.inner_weight = 0.0, o.outer_weight = 1.0;
+  const Box<double> box{0, 0, 64, 64};
+  const auto c_view = ImageView<float>::create(c_order.data(), rows, cols, cols, 1);
+  const auto f_view = ImageView<float>::create(f_order.data(), rows, cols, 1, rows);
+  REQUIRE(c_view.ok());
+  REQUIRE(f_view.ok());
+  for (const ImageView<float>& image : {c_view.value, f_view.value}) {
+    DepthValue out{};
+    REQUIRE(rangefuse::box_depth(image, &box, 1, o, BoxDepthScratch<float>{}, &out) == Status::ok);
+    CHECK(out.value == 1.0);
+    CHECK(out.count == 64u * 64u);
+  }
+  o.inner_weight = 1.0, o.outer_weight = 0.0;  // and the inner mean alone
+  DepthValue out{};
+  REQUIRE(rangefuse::box_depth(f_view.value, &box, 1, o, BoxDepthScratch<float>{}, &out) == Status::ok);
+  CHECK(out.value == 1e8);
+}
+
+TEST_CASE("results are never inf: binned mode past the largest bin index, scale overflow", "[box_depth]") {
+  const std::vector<double> map(16, 1e300);
+  BoxDepthOptions o;
+  o.stat = Statistic::mode;
+  o.bin_width = 1e-10;  // 1e300 / 1e-10 overflows: no bin index exists
+  const DepthValue mode = run(map, 4, 4, Box<double>{0, 0, 4, 4}, o);
+  CHECK(std::isnan(mode.value));
+  CHECK(mode.count == 16);
+  o.bin_width = 1e290;  // representable: the bin [k w, (k + 1) w) holding 1e300
+  const DepthValue binned = run(map, 4, 4, Box<double>{0, 0, 4, 4}, o);
+  CHECK(binned.value == Approx(1e300).epsilon(1e-9));
+  BoxDepthOptions mean;
+  mean.stat = Statistic::mean;
+  mean.scale = 1e10;  // 1e300 * 1e10 is past the largest double
+  const DepthValue scaled = run(map, 4, 4, Box<double>{0, 0, 4, 4}, mean);
+  CHECK(std::isnan(scaled.value));
+  CHECK(scaled.count == 16);
+}
+
+TEST_CASE("center is the pixel under the box centre, even for a box holding no pixel centre", "[box_depth]") {
+  // API.md: center is the pixel (row floor(cy), column floor(cx)); a NaN or
+  // inverted box is invalid, and so is a centre off the map.
+  std::vector<float> map(100);
+  for (int i = 0; i < 100; ++i) map[static_cast<std::size_t>(i)] = static_cast<float>(i + 1);
+  BoxDepthOptions o;
+  o.stat = Statistic::center;
+  CHECK(run(map, 10, 10, Box<double>{3.2, 3.2, 3.4, 3.4}, o).value == 34.0);  // row 3, column 3
+  CHECK(run(map, 10, 10, Box<double>{6.0, 2.0, 6.0, 2.0}, o).value == 27.0);  // a zero-size box
+  CHECK(run(map, 10, 10, Box<double>{-4.0, 0.0, 6.0, 2.0}, o).value == 12.0);
+  CHECK(std::isnan(run(map, 10, 10, Box<double>{5.0, 5.0, 4.0, 6.0}, o).value));  // inverted
+  CHECK(std::isnan(run(map, 10, 10, Box<double>{std::nan(""), 5.0, 4.0, 6.0}, o).value));
+  CHECK(std::isnan(run(map, 10, 10, Box<double>{-20.0, 0.0, -2.0, 2.0}, o).value));  // centre off the map
+}
+
+TEST_CASE("sampled selection falls back when every sampled pixel is an outlier", "[box_depth]") {
+  // grid_sample reads a regular grid; values planted exactly there make the
+  // Floyd-Rivest bracket miss, which sampled_order_pair must report (false) so
+  // that the direct selection runs; the result still equals brute force.
+  const int rows = 100, cols = 100;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(1, 100);
+  std::vector<double> map(static_cast<std::size_t>(rows * cols));
+  for (double& v : map) v = u(rng);
+  const std::size_t wanted = 1250;  // the sample size box_depth asks for a 10^4-pixel box
+  const int step = static_cast<int>(std::ceil(std::sqrt(10000.0 / (wanted / 2))));
+  for (int r = step / 2; r < rows; r += step) {
+    for (int c = step / 2; c < cols; c += step) map[static_cast<std::size_t>(r * cols + c)] = 5000.0;
+  }
+  const auto image = ImageView<double>::contiguous(map.data(), rows, cols);
+  REQUIRE(image.ok());
+  const Box<double> box{0, 0, 100, 100};
+  const rangefuse::PixelRange range = rangefuse::pixel_range(box, cols, rows);
+  BoxDepthOptions o;
+  const auto valid = rangefuse::detail::valid_range<double>(o);
+  std::vector<double> scratch(10000 + rangefuse::detail::selection_sample);
+  std::size_t n = 0;
+  rangefuse::detail::Rank rank{};
+  rangefuse::detail::OrderPair<double> pair{};
+  const auto rank_of = [](std::size_t count) { return rangefuse::detail::median_rank(count); };
+  CHECK_FALSE(
+      rangefuse::detail::sampled_order_pair(image.value, range, valid, 0.5, rank_of, scratch.data(), &n, &rank, &pair));
+  const std::vector<double> s = sorted_valid(map, rows, cols, box);
+  CHECK(run(map, rows, cols, box, o).value == median(s));
+  o.stat = Statistic::percentile;
+  o.q = 25.0;
+  CHECK(run(map, rows, cols, box, o).value == numpy_percentile(s, 25.0));
+}

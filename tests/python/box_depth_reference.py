@@ -56,7 +56,10 @@ def mode(values, bin_width, integer):
 def one_box(depth, box, stat, q, shrink_factor, inner_weight, outer_weight, bin_width, ok):
     d = depth.astype(np.float64)
     if stat == "center":
-        if not region_mask(depth.shape, box).any():  # NaN, inverted, empty or off the map
+        # API.md: "the pixel under the box centre ((x1+x2)/2, (y1+y2)/2)", and "the
+        # pixel under (u, v) is (row floor(v), column floor(u))"; a NaN or inverted
+        # box is an invalid value. Nothing here asks whether the box holds a pixel centre.
+        if not well_formed(box):
             return math.nan, 0
         col, row = math.floor((box[0] + box[2]) / 2), math.floor((box[1] + box[3]) / 2)
         if not (0 <= row < depth.shape[0] and 0 <= col < depth.shape[1]) or not ok[row, col]:

@@ -115,7 +115,7 @@ def test_bad_depth_ranges():
         rf.disp_to_depth(0.5, min_depth=10.0, max_depth=1.0)
 
 
-@pytest.mark.parametrize("increment", [0.0, -0.01, NAN, INF])
+@pytest.mark.parametrize("increment", [0.0, NAN, INF, -INF])
 def test_bad_scan_increment(increment):
     with pytest.raises(ValueError, match="angle_increment"):
         rf.LaserScan([1.0, 2.0], 0.0, increment)
@@ -133,8 +133,8 @@ def test_bad_scan_limits_and_shapes():
     with pytest.raises(ValueError, match="1080"):
         rf.LaserScan.hokuyo_utm30lx(np.ones(1000))
     scan = rf.LaserScan([1.0, 2.0, 3.0], 0.0, 0.1)
-    with pytest.raises(ValueError, match="angle_lo"):
-        scan.nearest_in_sector(0.2, 0.1)
+    with pytest.raises(TypeError, match="angle_lo"):
+        scan.nearest_in_sector("a", 0.1)
 
 
 def test_nan_inf_negative_scan_ranges_are_invalid_beams():
@@ -238,8 +238,11 @@ def test_box_depth_bad_boxes_give_nan_and_zero_counts():
     boxes = [[NAN, 0, 5, 5], [8, 8, 2, 2], [3.2, 3.2, 3.3, 3.3], [50, 50, 60, 60], [-INF, 0, 5, 5]]
     for stat in ("mean", "median", "center", "min"):
         values, counts = rf.box_depth(DEPTH, boxes, stat, return_counts=True)
-        assert np.isnan(values).all(), stat
-        assert (counts == 0).all(), stat
+        bad = [0, 1, 3, 4] if stat == "center" else range(5)  # a box holding no pixel centre still has a centre
+        assert np.isnan(values[bad]).all(), stat
+        assert (counts[bad] == 0).all(), stat
+    # API.md: center is the pixel under the box centre, (row floor(3.25), column floor(3.25)).
+    assert rf.box_depth(DEPTH, boxes[2], "center") == DEPTH[3, 3]
 
 
 def test_box_depth_empty_and_zero_size_maps():

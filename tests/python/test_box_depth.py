@@ -113,11 +113,15 @@ def test_large_boxes_use_sampled_selection(dtype, stat):
 
 @pytest.mark.parametrize("dtype", [np.uint16, np.float32, np.float64], ids=lambda t: np.dtype(t).name)
 def test_sampled_selection_survives_an_adversarial_sample(dtype):
-    """Every sampled position holds a huge value, so the bracket misses and the fallback runs."""
+    """Every sampled position holds a huge value, so the bracket misses and the fallback runs.
+
+    box_depth samples a 10^4-pixel box on a regular grid of step ceil(sqrt(10^4 / 625)) = 4
+    from (2, 2). The C++ test "sampled selection falls back when every sampled pixel is an
+    outlier" proves on this same layout that the sampled path reports the miss.
+    """
     rng = np.random.default_rng(9)
     d = rng.uniform(1, 100, (100, 100)).astype(dtype)
-    flat = d.reshape(-1)
-    flat[:: 10000 // 1024] = 5000
+    d[2::4, 2::4] = 5000
     boxes = [[0, 0, 100, 100]]
     for stat, kw in (("median", {}), ("percentile", {"q": 25.0}), ("percentile", {"q": 75.0})):
         got = rf.box_depth(d, boxes, stat, return_counts=True, **kw)

@@ -1,5 +1,7 @@
 """rf.metrics against the papers' tables, numpy and scipy."""
 
+import math
+
 import numpy as np
 import pytest
 import scipy.stats
@@ -46,11 +48,35 @@ def test_errors_against_numpy_with_nan_pairs():
     assert M.mre(g, e) == pytest.approx(100 * np.mean(np.abs(e[ok] - g[ok]) / g[ok]), rel=1e-12)
     ss_res, ss_tot = np.sum((g[ok] - e[ok]) ** 2), np.sum((g[ok] - g[ok].mean()) ** 2)
     assert M.r2(g, e) == pytest.approx(1 - ss_res / ss_tot, rel=1e-12)
-    assert M.delta_abs(g, e, threshold=0.5) == pytest.approx(np.mean(np.abs(e[ok] - g[ok]) <= 0.5), rel=1e-12)
-    pos = ok & (e > 0)
-    ratio = np.maximum(e[pos] / g[pos], g[pos] / e[pos])
+
+
+
+def delta_reference(g, e, hit):
+    """API.md, Metrics: a NaN pair is skipped; an impossible estimate (inf, or <= 0 for a ratio) is a miss."""
+    scores = []
+    for gi, ei in zip(g, e):
+        if math.isnan(gi) or math.isnan(ei) or not math.isfinite(gi) or gi <= 0:
+            continue
+        scores.append(1.0 if math.isfinite(ei) and hit(gi, ei) else 0.0)
+    return sum(scores) / len(scores), len(scores)
+
+
+def test_threshold_metrics_count_impossible_estimates_as_misses():
+    g = RNG.uniform(0.5, 30, 500)
+    e = g * RNG.uniform(0.6, 1.6, 500)
+    g[::17] = np.nan
+    e[::23] = np.inf
+    e[::29] = -e[::29]  # impossible depths
+    e[::31] = 0.0
+    e[::37] = np.nan  # missed detections
     for k in (1, 2, 3):
-        assert M.delta_ratio(g, e, k=k) == pytest.approx(np.mean(ratio < 1.25**k), rel=1e-12)
+        expected, n = delta_reference(g, e, lambda a, b, k=k: b > 0 and max(b / a, a / b) < 1.25**k)
+        assert M.delta_ratio(g, e, k=k, return_count=True) == (pytest.approx(expected, rel=1e-12), n)
+    expected, n = delta_reference(g, e, lambda a, b: abs(b - a) <= 0.5)
+    assert M.delta_abs(g, e, threshold=0.5, return_count=True) == (pytest.approx(expected, rel=1e-12), n)
+    # The probe's case: one right, one impossible estimate is half right, not all right.
+    assert M.delta_ratio([1, 1], [1, -5]) == 0.5
+    assert M.delta_ratio([1, 1], [1, np.nan]) == 1.0
 
 
 def test_spearman_matches_scipy_with_ties():

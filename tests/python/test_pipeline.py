@@ -63,11 +63,12 @@ def test_ros_messages_ros1_and_ros2():
     for msg in (ros1, ros2):
         camera = rf.PinholeCamera.from_camera_info(msg)
         assert (camera.cx, camera.cy, camera.width) == (320.0, 240.0, 640)
-    scan_msg = SimpleNamespace(ranges=[1.0, 2.0, float("inf")], angle_min=-0.1, angle_increment=0.1,
+    # ROS keeps range_min <= r < range_max: 0.05 is a return, 30.0 (= range_max) is not.
+    scan_msg = SimpleNamespace(ranges=[1.0, 2.0, float("inf"), 0.05, 30.0], angle_min=-0.1, angle_increment=0.1,
                                range_min=0.05, range_max=30.0)  # fmt: skip
     scan = rf.LaserScan.from_ros(scan_msg)
-    assert len(scan) == 3 and scan.range_max == 30.0
-    assert scan.to_cartesian()[1].tolist() == [True, True, False]
+    assert len(scan) == 5 and scan.range_max == 30.0
+    assert scan.to_cartesian()[1].tolist() == [True, True, False, True, False]
 
 
 def test_size_prior_recovers_z_depth_and_ground_position():

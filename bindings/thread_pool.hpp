@@ -1,0 +1,23 @@
+// One persistent pool of worker threads for every batch binding, sized by the
+// `threads=` keyword, RANGEFUSE_NUM_THREADS, or the machine's cores. Plain C++
+// (no Python), so the C++ tests exercise it too.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+
+namespace rangefuse::bindings {
+
+// The default thread count: RANGEFUSE_NUM_THREADS when set to an integer >= 1,
+// otherwise std::thread::hardware_concurrency() (at least 1).
+std::size_t default_threads();
+
+// Runs task(0) ... task(count - 1) on at most `threads` threads, the caller's
+// included, and returns when all are done. Call it with the GIL released; the
+// tasks must not touch Python. The first exception a task throws (std::bad_alloc
+// included) is rethrown here after every task has finished, so the binding
+// turns it into a Python exception instead of std::terminate. A call made while the
+// pool is busy with another caller's batch runs its tasks on the calling thread.
+void parallel_for(std::size_t count, std::size_t threads, const std::function<void(std::size_t)>& task);
+
+}  // namespace rangefuse::bindings
