@@ -50,7 +50,6 @@ def test_errors_against_numpy_with_nan_pairs():
     assert M.r2(g, e) == pytest.approx(1 - ss_res / ss_tot, rel=1e-12)
 
 
-
 def delta_reference(g, e, hit):
     """API.md, Metrics: a NaN pair is skipped; an impossible estimate (inf, or <= 0 for a ratio) is a miss."""
     scores = []

@@ -324,6 +324,9 @@ def test_12_masked_arrays_honour_their_masks():
     assert rf.metrics.mae(truth, [1.5, 100.0, 3.5], return_count=True) == (0.5, 2)
     scan = rf.LaserScan(np.ma.masked_array([1.0, 2.0], mask=[True, False]), 0.0, 0.1)
     assert scan.to_cartesian()[1].tolist() == [False, True]
-    depth, _ = rf.DepthMap("min").measure(CAMERA, rf.Detections([[0, 0, 640, 480]]), depth=np.ma.masked_less(
-        np.linspace(1, 2, 640 * 480).reshape(480, 640), 1.5))
+    depth, _ = rf.DepthMap("min").measure(
+        CAMERA,
+        rf.Detections([[0, 0, 640, 480]]),
+        depth=np.ma.masked_less(np.linspace(1, 2, 640 * 480).reshape(480, 640), 1.5),
+    )
     assert depth[0] >= 1.5
