@@ -1,5 +1,5 @@
 # Short commands; each script installs what it needs (see scripts/).
-.PHONY: demo test bench lint format
+.PHONY: demo test bench lint format fuzz
 
 demo:
 	bash scripts/demo.sh
@@ -15,3 +15,7 @@ lint:
 
 format:
 	bash scripts/lint.sh --fix
+
+# A long fuzzing campaign (default an hour; make fuzz FUZZ_SECONDS=600 for less).
+fuzz:
+	bash scripts/fuzz.sh $(FUZZ_SECONDS)

@@ -4,13 +4,14 @@ Workload (issue 3): a 1920x1080 float32 depth map with 5 % zero holes and 100
 boxes from 40x80 to 400x700 px (about 9 Mpx in all), plus a uint8 grayscale map
 for the mode. Baselines: np.median / mean / percentile of d[y1:y2, x1:x2][valid]
 per box, np.bincount for the uint8 mode, and cv2.mean with a mask when OpenCV is
-installed. Prints Mpx/s and the ratio numpy time / rangefuse time.
+installed. Prints the ratio numpy time / rangefuse time on 1 thread and on all
+threads (the count is printed), and rangefuse's Mpx/s.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from timing import best_time
+from timing import best_time, compare, header
 
 import rangefuse as rf
 
@@ -63,44 +64,48 @@ def cv2_mean(depth, boxes):
     return out
 
 
-def row(name, pixels, t_rf, t_base, baseline):
-    rate = pixels / t_rf / 1e6
-    ours = f"rangefuse {t_rf * 1e3:8.2f} ms {rate:8.0f} Mpx/s"
-    print(f"{name:<12} {ours} | {baseline:<22} {t_base * 1e3:8.2f} ms  ratio {t_base / t_rf:6.1f}x")
+def row(name, pixels, ours, baseline, baseline_name):
+    times = compare(name, ours, baseline, baseline_name, width=12)
+    print(f"{'':<12} {pixels / times['one'] / 1e6:8.0f} Mpx/s on 1 thread, {pixels / times['all'] / 1e6:8.0f} on all")
 
 
 def main():
     depth, gray, boxes = workload()
     pixels = float(((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])).sum())
     print(f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx/call")
+    print(header())
     cases = [
         ("median", {}, np.median),
         ("percentile", {"q": 90.0}, lambda v: np.percentile(v, 90.0)),
         ("mean", {}, np.mean),
     ]
     for stat, kw, reduce in cases:
-        ours = rf.box_depth(depth, boxes, stat, **kw)
-        theirs = numpy_loop(depth, boxes, reduce)
-        np.testing.assert_allclose(ours, theirs, rtol=1e-5)
-        t_rf = best_time(lambda stat=stat, kw=kw: rf.box_depth(depth, boxes, stat, **kw))
-        t_np = best_time(lambda reduce=reduce: numpy_loop(depth, boxes, reduce))
-        row(stat, pixels, t_rf, t_np, f"numpy np.{stat}")
+        for threads in (1, 2):
+            ours = rf.box_depth(depth, boxes, stat, threads=threads, **kw)
+            np.testing.assert_allclose(ours, numpy_loop(depth, boxes, reduce), rtol=1e-5)
+        row(
+            stat,
+            pixels,
+            lambda threads, stat=stat, kw=kw: rf.box_depth(depth, boxes, stat, threads=threads, **kw),
+            lambda reduce=reduce: numpy_loop(depth, boxes, reduce),
+            f"numpy np.{stat} loop",
+        )
     try:
         import cv2  # noqa: F401
 
         np.testing.assert_allclose(rf.box_depth(depth, boxes, "mean"), cv2_mean(depth, boxes), rtol=1e-5)
-        row("mean", pixels, best_time(lambda: rf.box_depth(depth, boxes, "mean")),
-            best_time(lambda: cv2_mean(depth, boxes)), "cv2.mean(mask=)")  # fmt: skip
+        row("mean", pixels, lambda threads: rf.box_depth(depth, boxes, "mean", threads=threads),
+            lambda: cv2_mean(depth, boxes), "cv2.mean(mask=) loop")  # fmt: skip
     except ImportError:
         print("mean vs cv2.mean skipped: pip install opencv-python-headless")
-    flat = np.ascontiguousarray(depth.reshape(-1)[: int(pixels)])
+    flat = np.resize(depth.reshape(-1), int(pixels))  # contiguous, as many pixels as the boxes hold
     t_sum = best_time(lambda: flat.sum())
-    t_mean = best_time(lambda: rf.box_depth(depth, boxes, "mean"))
-    print(f"{'mean':<12} rangefuse {pixels / t_mean / 1e6:8.0f} Mpx/s vs numpy contiguous .sum() "
+    t_mean = best_time(lambda: rf.box_depth(depth, boxes, "mean", threads=1))
+    print(f"{'mean':<12} rangefuse 1 thread {pixels / t_mean / 1e6:8.0f} Mpx/s vs numpy contiguous .sum() "
           f"{pixels / t_sum / 1e6:8.0f} Mpx/s: {t_sum / t_mean:.2f} of its throughput")  # fmt: skip
     np.testing.assert_array_equal(rf.box_depth(gray, boxes, "mode"), numpy_mode(gray, boxes))
-    row("mode uint8", pixels, best_time(lambda: rf.box_depth(gray, boxes, "mode")),
-        best_time(lambda: numpy_mode(gray, boxes)), "np.bincount")  # fmt: skip
+    row("mode uint8", pixels, lambda threads: rf.box_depth(gray, boxes, "mode", threads=threads),
+        lambda: numpy_mode(gray, boxes), "np.bincount loop")  # fmt: skip
 
 
 if __name__ == "__main__":

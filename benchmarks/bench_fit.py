@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.stats
 from numpy.polynomial import Polynomial
-from timing import best_time
+from timing import best_time, header
 
 import rangefuse as rf
 
@@ -49,6 +49,7 @@ def bench_spearman(n=1_000_000):
 
 
 if __name__ == "__main__":
-    print(f"rangefuse {rf.__version__}, numpy {np.__version__}, scipy {scipy.__version__}")
+    print(f"rangefuse {rf.__version__}, numpy {np.__version__}, scipy {scipy.__version__}; {header()}")
+    print("fits and spearman run on the calling thread: their 1-thread and all-thread ratios are the same")
     bench_polyfit()
     bench_spearman()

@@ -3,13 +3,16 @@
 Workloads: bearings and ground positions of 1e6 boxes (pinhole camera,
 triangle-similarity depth, REP-103 x/y), a 1000 x 1000 IoU matrix, and 2D LIDAR
 work on 1080-beam scans (projection to points, 100 nearest-in-sector queries).
-Prints the best of several repeats and the ratio numpy time / rangefuse time.
+Baselines are the vectorised numpy a competent user writes (one array
+expression over all boxes, or over all scans at once). Prints the best of
+several repeats and the ratio numpy time / rangefuse time; these paths run on
+one thread, so the 1-thread and all-thread columns agree.
 """
 
 from __future__ import annotations
 
 import numpy as np
-from timing import best_time
+from timing import compare, header
 
 import rangefuse as rf
 
@@ -17,10 +20,8 @@ RNG = np.random.default_rng(0)
 
 
 def report(name, rangefuse_fn, numpy_fn, check):
-    ours, theirs = rangefuse_fn(), numpy_fn()
-    check(ours, theirs)
-    t_rf, t_np = best_time(rangefuse_fn), best_time(numpy_fn)
-    print(f"{name:<38} rangefuse {t_rf * 1e3:9.3f} ms   numpy {t_np * 1e3:9.3f} ms   ratio {t_np / t_rf:6.2f}x")
+    check(rangefuse_fn(), numpy_fn())
+    compare(name, lambda threads: rangefuse_fn(), numpy_fn, "numpy")
 
 
 def allclose(a, b):
@@ -75,14 +76,14 @@ def bench_scan(scans=200, sectors=100):
     def project_rangefuse():
         return [rf.LaserScan(r, angle_min, inc, 0.1, 30.0).to_cartesian()[0] for r in ranges]
 
+    cos, sin = np.cos(angles), np.sin(angles)
+
     def project_numpy():
-        out = []
-        for r in ranges:
-            valid = np.isfinite(r) & (r >= 0.1) & (r <= 30.0)
-            pts = np.column_stack([r * np.cos(angles), r * np.sin(angles)])
-            pts[~valid] = np.nan
-            out.append(pts)
-        return out
+        # Vectorised over all scans at once, with ROS's range_min <= r < range_max.
+        valid = np.isfinite(ranges) & (ranges >= 0.1) & (ranges < 30.0)
+        pts = np.stack([ranges * cos, ranges * sin], axis=-1)
+        pts[~valid] = np.nan
+        return list(pts)
 
     report(f"scan -> points ({scans} x 1080 beams)", project_rangefuse, project_numpy, allclose)
 
@@ -90,7 +91,7 @@ def bench_scan(scans=200, sectors=100):
     hi = lo + RNG.uniform(0.02, 0.3, sectors)
     scan = rf.LaserScan(ranges[0], angle_min, inc, 0.1, 30.0)
     r0 = ranges[0]
-    valid0 = np.isfinite(r0) & (r0 >= 0.1) & (r0 <= 30.0)
+    valid0 = np.isfinite(r0) & (r0 >= 0.1) & (r0 < 30.0)
 
     def sector_numpy():
         out = np.full(sectors, np.nan)
@@ -109,7 +110,7 @@ def bench_scan(scans=200, sectors=100):
 
 
 if __name__ == "__main__":
-    print(f"rangefuse {rf.__version__}, numpy {np.__version__}")
+    print(f"rangefuse {rf.__version__}, numpy {np.__version__}; {header()}")
     bench_boxes_to_ground()
     bench_iou()
     bench_scan()

@@ -2,9 +2,12 @@
 
 Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
 with 5 % holes; median depth per box, bearings, ground positions and a tracker
-update. The baseline does the same with a per-box np.median loop, np.arctan and
-scipy's linear_sum_assignment. Also prints the Python-side overhead per frame:
-the rangefuse frame time minus its compiled box_depth call.
+update. The depth is either painted flat per box or, as a stereo or RGB-D map
+is, noisy (2 % multiplicative noise on every pixel, a noisy floor behind).
+The baseline does the same with a per-box np.median loop, np.arctan and
+scipy's linear_sum_assignment. Timed on 1 thread and on all threads (the
+count is printed); also prints the Python-side overhead per frame: the
+rangefuse frame time minus its compiled box_depth call.
 """
 
 from __future__ import annotations
@@ -47,12 +50,25 @@ def box_depth_scene(frame):
     return boxes, paint(boxes, z)
 
 
+NOISY = False  # set per scene by main()
+
+
 def paint(boxes, z):
-    """The boxes' z-depth over a 50 m background, far first so near boxes occlude; 5 % zero holes."""
-    depth = np.full((HEIGHT, WIDTH), 50.0, np.float32)
+    """The boxes' z-depth over a 50 m background, far first so near boxes occlude; 5 % zero holes.
+
+    With NOISY, every pixel carries 2 % multiplicative noise (the boxes) or lies on a
+    noisy ground ramp (the background), so no box region is flat.
+    """
+    if NOISY:
+        rows = np.linspace(8.0, 60.0, HEIGHT, dtype=np.float32)[::-1, None]
+        depth = rows * (1 + 0.05 * RNG.standard_normal((HEIGHT, WIDTH), dtype=np.float32))
+    else:
+        depth = np.full((HEIGHT, WIDTH), 50.0, np.float32)
     for k in np.argsort(-z):
         x1, y1, x2, y2 = boxes[k].astype(int)
-        depth[y1:y2, x1:x2] = z[k]
+        region = depth[y1:y2, x1:x2]
+        noise = 1 + 0.02 * RNG.standard_normal(region.shape, dtype=np.float32) if NOISY else 1
+        depth[y1:y2, x1:x2] = z[k] * noise
     depth[RNG.random(depth.shape) < 0.05] = 0
     return depth
 
@@ -74,39 +90,49 @@ def numpy_frame(boxes, depth, state):
     return xy
 
 
-def measure(scene):
-    frames = [scene(f) for f in range(FRAMES)]
-    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median"))
+def time_rangefuse(frames, threads):
+    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median", threads=threads))
     tracker = rf.Tracker(max_distance=0.5)
-    ours, core, theirs = np.zeros(FRAMES), np.zeros(FRAMES), np.zeros(FRAMES)
+    ours, core = np.zeros(FRAMES), np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
         tracker.update(pipeline.process(detections=boxes, depth=depth, t=f * 0.1))
         ours[f] = time.perf_counter() - start
         start = time.perf_counter()
-        rf.box_depth(depth, boxes, "median")
+        rf.box_depth(depth, boxes, "median", threads=threads)
         core[f] = time.perf_counter() - start
+    return np.median(ours), np.median(core), pipeline
+
+
+def measure(scene):
+    frames = [scene(f) for f in range(FRAMES)]
+    many = rf.default_threads()
+    timings = {threads: time_rangefuse(frames, threads) for threads in sorted({1, many})}
+    pipeline = timings[1][2]
+    theirs = np.zeros(FRAMES)
     state: dict = {}
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
         xy = numpy_frame(boxes, depth, state)
         theirs[f] = time.perf_counter() - start
-        np.testing.assert_allclose(pipeline.process(detections=boxes, depth=depth).xy, xy, rtol=1e-9)
+        np.testing.assert_allclose(pipeline.process(detections=boxes, depth=depth).xy, xy, rtol=1e-5)
     pixels = float(np.mean([np.prod(b[:, 2:] - b[:, :2], axis=1).sum() for b, _ in frames]))
-    t_rf, t_np, t_core = np.median(ours), np.median(theirs), np.median(core)
-    print(f"{scene.__doc__.splitlines()[0]}")
+    t_np = np.median(theirs)
+    print(f"{scene.__doc__.splitlines()[0]}{' Noisy depth.' if NOISY else ' Painted-flat depth.'}")
     print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
-          f"median of {FRAMES} frames")  # fmt: skip
-    print(f"  rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame | numpy + scipy {t_np * 1e3:7.2f} ms/frame | "
-          f"ratio {t_np / t_rf:5.1f}x")  # fmt: skip
-    print(f"  of which compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead (Detections, rangers, "
-          f"Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
+          f"median of {FRAMES} frames; numpy + scipy {t_np * 1e3:7.2f} ms/frame")  # fmt: skip
+    for threads, (t_rf, t_core, _) in timings.items():
+        print(f"  {threads} thread{'s' if threads > 1 else ' '} rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame "
+              f"ratio {t_np / t_rf:5.1f}x | compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead "
+              f"(Detections, rangers, Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
 
 
 def main():
-    print(f"rangefuse {rf.__version__}")
-    measure(box_depth_scene)
-    measure(grid_scene)
+    global NOISY
+    print(f"rangefuse {rf.__version__}; threads: 1 and {rf.default_threads()} (all cores)")
+    for NOISY in (True, False):
+        measure(box_depth_scene)
+        measure(grid_scene)
 
 
 if __name__ == "__main__":

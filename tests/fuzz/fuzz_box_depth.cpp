@@ -1,7 +1,9 @@
 // libFuzzer harness for box_depth: random maps of every dtype and layout,
 // random boxes and options (NaN and inf included). Checks, beyond ASan and
 // UBSan: counts never exceed the box's pixels, a NaN value means count 0 (or an
-// empty trimmed set), and order statistics lie between the valid min and max.
+// empty trimmed set), order statistics lie between the valid min and max, and
+// the batch path (split_by_weight into 1-9 worker ranges, each with scratch
+// sized for its own boxes, as the Python binding runs it) equals one call.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "rangefuse/box_depth.hpp"
+#include "rangefuse/detail/partition.hpp"
 
 namespace {
 
@@ -36,15 +39,6 @@ void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<dou
   const rangefuse::PixelRange r =
       rangefuse::pixel_range(rangefuse::detail::box_on_map(image, box, o), image.cols, image.rows);
   if (o.stat != rangefuse::Statistic::center) require(static_cast<std::ptrdiff_t>(out.count) <= r.count());
-  if (std::isnan(out.value)) {
-    const bool empty_ok = o.stat == rangefuse::Statistic::trimmed_mean || o.stat == rangefuse::Statistic::weighted;
-    require(out.count == 0 || empty_ok);
-    return;
-  }
-  require(out.count > 0 && !std::isinf(out.value));
-  const bool ordered = o.stat == rangefuse::Statistic::median || o.stat == rangefuse::Statistic::percentile ||
-                       o.stat == rangefuse::Statistic::min || o.stat == rangefuse::Statistic::mean;
-  if (!ordered) return;
   const auto valid = rangefuse::detail::valid_range<T>(o);
   double lo = INFINITY, hi = -INFINITY;
   for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
@@ -53,8 +47,56 @@ void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<dou
       if (valid.contains(v)) lo = std::fmin(lo, static_cast<double>(v)), hi = std::fmax(hi, static_cast<double>(v));
     }
   }
+  require(!std::isinf(out.value));
+  if (std::isnan(out.value)) {
+    // NaN with a count: an empty trimmed set or zero weights, or a result past
+    // the largest double (times scale, or a bin index of hi / bin_width).
+    const bool empty_ok = o.stat == rangefuse::Statistic::trimmed_mean || o.stat == rangefuse::Statistic::weighted;
+    const bool binned = o.stat == rangefuse::Statistic::mode && !std::isnan(o.bin_width);
+    const bool overflow =
+        !std::isfinite((hi + (binned ? o.bin_width : 0.0)) * o.scale) || (binned && !std::isfinite(hi / o.bin_width));
+    require(out.count == 0 || empty_ok || overflow);
+    return;
+  }
+  require(out.count > 0);
+  const bool ordered = o.stat == rangefuse::Statistic::median || o.stat == rangefuse::Statistic::percentile ||
+                       o.stat == rangefuse::Statistic::min || o.stat == rangefuse::Statistic::mean;
+  if (!ordered) return;
   const double value = out.value / o.scale, slack = 1e-6 * std::fmax(1.0, std::fabs(hi));
   require(value >= lo - slack && value <= hi + slack);
+}
+
+bool same(const rangefuse::DepthValue& a, const rangefuse::DepthValue& b) {
+  const bool values = std::isnan(a.value) ? std::isnan(b.value) : a.value == b.value;
+  return values && a.count == b.count;
+}
+
+// The batch as the binding's workers run it: one range per worker from
+// split_by_weight over the boxes' pixel counts.
+template <class T>
+void check_batch(const rangefuse::ImageView<T>& image, const std::vector<rangefuse::Box<double>>& boxes,
+                 const rangefuse::BoxDepthOptions& o, std::size_t parts,
+                 const std::vector<rangefuse::DepthValue>& whole) {
+  std::vector<std::size_t> pixels(boxes.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) pixels[i] = rangefuse::max_box_pixels(image, &boxes[i], 1, o);
+  std::vector<std::size_t> bounds(parts + 1);
+  const std::size_t ranges = rangefuse::detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
+  require(ranges == (parts < boxes.size() ? parts : boxes.size()));
+  require(bounds[0] == 0 && bounds[ranges] == boxes.size());
+  std::vector<rangefuse::DepthValue> out(boxes.size());
+  for (std::size_t w = 0; w < ranges; ++w) {
+    const std::size_t begin = bounds[w], end = bounds[w + 1];
+    require(begin < end);
+    std::size_t most = 0;
+    for (std::size_t i = begin; i < end; ++i) most = pixels[i] > most ? pixels[i] : most;
+    const auto need = rangefuse::box_depth_scratch_size<T>(most, o);
+    std::vector<T> values(need.values);
+    std::vector<std::uint32_t> counts(need.counts);
+    const rangefuse::BoxDepthScratch<T> scratch{values.data(), values.size(), counts.data(), counts.size()};
+    require(rangefuse::box_depth(image, boxes.data() + begin, end - begin, o, scratch, out.data() + begin) ==
+            rangefuse::Status::ok);
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) require(same(out[i], whole[i]));
 }
 
 template <class T>
@@ -75,7 +117,8 @@ void run(Reader& in) {
   if (in.take<std::uint8_t>() & 1) o.valid_min = in.take<double>(), o.valid_max = in.take<double>();
   if (in.take<std::uint8_t>() & 1) o.boxes_width = in.take<double>(), o.boxes_height = in.take<double>();
   if (rangefuse::check_box_depth_options<T>(o) != rangefuse::Status::ok) return;
-  std::vector<rangefuse::Box<double>> boxes(in.take<std::uint8_t>() % 8);
+  const std::size_t parts = 1 + in.take<std::uint8_t>() % 9;
+  std::vector<rangefuse::Box<double>> boxes(in.take<std::uint8_t>() % 16);
   for (auto& b : boxes) b = {in.take<double>(), in.take<double>(), in.take<double>(), in.take<double>()};
   const auto need =
       rangefuse::box_depth_scratch_size<T>(rangefuse::max_box_pixels(image.value, boxes.data(), boxes.size(), o), o);
@@ -86,6 +129,7 @@ void run(Reader& in) {
   require(rangefuse::box_depth(image.value, boxes.data(), boxes.size(), o, scratch, out.data()) ==
           rangefuse::Status::ok);
   for (std::size_t i = 0; i < boxes.size(); ++i) check_bounds(image.value, boxes[i], o, out[i]);
+  check_batch(image.value, boxes, o, parts, out);
 }
 
 }  // namespace

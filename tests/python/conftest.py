@@ -1,3 +1,4 @@
+import importlib
 import os
 
 import pytest
@@ -15,3 +16,17 @@ def require_or_skip(condition, reason):
     if os.environ.get("CI"):
         pytest.fail(f"{reason} (CI installs it through scripts/bootstrap.sh dev)")
     pytest.skip(reason)
+
+
+def require_module(name):
+    """The optional dependency `name`: skipped without it on a developer machine, a failure in CI.
+
+    CI (CI=true) installs every extra through scripts/bootstrap.sh dev, so a missing
+    module there is a broken install, never a reason to skip silently.
+    """
+    if os.environ.get("CI"):
+        try:
+            return importlib.import_module(name)
+        except ImportError as error:
+            pytest.fail(f"{name} is missing in CI ({error}); scripts/bootstrap.sh dev installs it")
+    return pytest.importorskip(name)

@@ -6,7 +6,7 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
+from conftest import require_module
 
 import rangefuse as rf
 from rangefuse import demo
@@ -52,7 +52,7 @@ def test_cli_demo_writes_outputs(tmp_path):
     assert len(rows) == len(demo.TRUE_GROUND_XY)
     truth = np.array([[float(r["true_x"]), float(r["true_y"])] for r in rows])
     np.testing.assert_array_equal(truth, demo.TRUE_GROUND_XY)
-    pytest.importorskip("matplotlib")
+    require_module("matplotlib")
     assert (out / "bev.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 

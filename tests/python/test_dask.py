@@ -4,13 +4,13 @@ import pathlib
 import runpy
 
 import numpy as np
-import pytest
+from conftest import require_module
 
 EXAMPLE = pathlib.Path(__file__).resolve().parents[2] / "examples" / "dask_dataset.py"
 
 
 def test_local_cluster_matches_serial():
-    distributed_mod = pytest.importorskip("dask.distributed")
+    distributed_mod = require_module("dask.distributed")
     example = runpy.run_path(str(EXAMPLE))
     pipeline = example["rf"].Pipeline(example["CAMERA"], example["rf"].DepthMap("median"))
     cluster = distributed_mod.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)

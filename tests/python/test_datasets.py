@@ -1,6 +1,7 @@
 """rf.datasets.opencv_sample finds files the way cv2.samples.findFile does."""
 
 import pytest
+from conftest import require_or_skip
 
 import rangefuse as rf
 
@@ -22,5 +23,5 @@ def test_debian_location(monkeypatch):
     try:
         path = rf.datasets.opencv_sample("aloeGT.png")
     except FileNotFoundError:
-        pytest.skip("opencv-doc is not installed")
+        require_or_skip(False, "opencv-doc is not installed")
     assert path.endswith("aloeGT.png")

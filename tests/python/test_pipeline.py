@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import rangefuse as rf
 
@@ -131,7 +132,7 @@ def test_pipeline_with_detector_and_depth_callables_and_pickling():
     assert plain.process(detections=boxes).depth[0] == pytest.approx(8.0, rel=1e-9)
     records = obs.to_records()
     assert records[0]["x"] == obs.x[0] and records[0]["track_id"] == -1
-    pandas = pytest.importorskip("pandas")
+    pandas = require_module("pandas")
     assert isinstance(obs.to_pandas(), pandas.DataFrame)
     with pytest.raises(ValueError, match="detector"):
         rf.Pipeline(CAMERA, rf.SizePrior()).process()

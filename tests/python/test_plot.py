@@ -4,10 +4,11 @@ import math
 
 import numpy as np
 import pytest
+from conftest import require_module
 
 import rangefuse as rf
 
-matplotlib = pytest.importorskip("matplotlib")
+matplotlib = require_module("matplotlib")
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
