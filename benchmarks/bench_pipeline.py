@@ -122,7 +122,8 @@ def measure(scene):
     print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
           f"median of {FRAMES} frames; numpy + scipy {t_np * 1e3:7.2f} ms/frame")  # fmt: skip
     for threads, (t_rf, t_core, _) in timings.items():
-        print(f"  {threads} thread{'s' if threads > 1 else ' '} rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame "
+        label = f"{threads} thread{'s' if threads > 1 else ' '}"
+        print(f"  {label} rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame "
               f"ratio {t_np / t_rf:5.1f}x | compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead "
               f"(Detections, rangers, Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
 
@@ -130,7 +131,8 @@ def measure(scene):
 def main():
     global NOISY
     print(f"rangefuse {rf.__version__}; threads: 1 and {rf.default_threads()} (all cores)")
-    for NOISY in (True, False):
+    for noisy in (True, False):
+        NOISY = noisy
         measure(box_depth_scene)
         measure(grid_scene)
 
