@@ -1,7 +1,7 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
-pybind11_add_module(_core MODULE module.cpp common.cpp thread_pool.cpp bind_box.cpp bind_camera.cpp bind_ranging.cpp
+pybind11_add_module(_core MODULE module.cpp common.cpp thread_pool.cpp bind_box.cpp bind_frames.cpp bind_camera.cpp bind_ranging.cpp
                     bind_polar.cpp bind_scan.cpp bind_box_depth.cpp
                     bind_fit.cpp bind_trajectory.cpp bind_metrics.cpp)
 find_package(Threads REQUIRED)

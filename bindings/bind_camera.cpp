@@ -3,6 +3,7 @@
 
 #include "common.hpp"
 #include "rangefuse/camera.hpp"
+#include "rangefuse/frames.hpp"
 
 namespace rangefuse::bindings {
 namespace {
@@ -26,6 +27,115 @@ py::object box_bearings(const Camera& camera, py::handle boxes) {
                              [&camera](const Box<double>& b) { return camera.box_bearing(b); });
 }
 
+template <class Camera>
+Camera with_mount(Camera camera, py::handle mount) {
+  if (!mount.is_none()) camera.mount = py::cast<Mount<double>>(mount);
+  return camera;
+}
+
+// Base-frame points (..., 3) at z-depth `depth` through pixels (u, v).
+template <class Camera>
+py::object points_to_base(const Camera& c, py::handle u, py::handle v, py::handle depth) {
+  return map_elementwise<double, 3, 3, true>({u, v, depth}, {"u", "v", "depth"}, [&c](const std::array<double, 3>& in) {
+    if (!is_positive_finite(in[2])) return std::array<double, 3>{nan_v<double>, nan_v<double>, nan_v<double>};
+    const Point3<double> p = pixel_to_base(c, in[0], in[1], in[2]);
+    return std::array<double, 3>{p.x, p.y, p.z};
+  });
+}
+
+// Base-frame points (N, 3) at z-depth depth[i] through the centre of box i.
+template <class Camera>
+py::array_t<double> boxes_to_base(const Camera& c, py::handle boxes_obj, py::handle depth_obj) {
+  const Rows boxes = as_boxes(boxes_obj, "boxes");
+  const FlatArray depth = as_flat(depth_obj, "depth");
+  if (depth.size() != boxes.size() && depth.size() != 1) {
+    throw py::value_error("depth must hold one z-depth per box (" + std::to_string(boxes.size()) + "), got " +
+                          std::to_string(depth.size()));
+  }
+  auto out = boxes.make_output<double>(3);
+  double* o = out.mutable_data();
+  const double* d = depth.data();
+  py::gil_scoped_release release;
+  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+    const double z = d[depth.size() == 1 ? 0 : i];
+    const Point3<double> p = is_positive_finite(z) ? box_to_base(c, boxes.box(i), z)
+                                                   : Point3<double>{nan_v<double>, nan_v<double>, nan_v<double>};
+    o[3 * i] = p.x, o[3 * i + 1] = p.y, o[3 * i + 2] = p.z;
+  }
+  return out;
+}
+
+// Where rays through pixels (u, v) meet the base frame's ground plane z = 0.
+template <class Camera>
+py::object ground_points(const Camera& c, py::handle u, py::handle v, double min_depression) {
+  if (!(min_depression >= 0.0 && min_depression < pi_v<double> / 2)) {
+    throw py::value_error("min_depression must be in [0, pi/2) radians");
+  }
+  return map_elementwise<double, 2, 3, true>({u, v}, {"u", "v"}, [&](const std::array<double, 2>& in) {
+    const Point3<double> p = ground_point(c, in[0], in[1], min_depression);
+    return std::array<double, 3>{p.x, p.y, p.z};
+  });
+}
+
+template <class Camera>
+void bind_mount_methods(py::class_<Camera>& cls) {
+  cls.def_readonly("mount", &Camera::mount, "The camera body's pose in the base frame (rf.Mount).")
+      .def("with_mount", &with_mount<Camera>, py::arg("mount"),
+           "A copy of this camera with its body at `mount` (rf.Mount) in the base frame.")
+      .def("to_base", &points_to_base<Camera>, py::arg("u"), py::arg("v"), py::arg("depth"),
+           R"doc(Base-frame points (..., 3) at z-depth `depth` on the rays through pixels (u, v).
+
+Optical frame -> camera body (x forward, y left, z up) -> the mount's pose.
+NaN where depth is not finite and > 0.
+)doc")
+      .def("box_to_base", &boxes_to_base<Camera>, py::arg("boxes"), py::arg("depth"),
+           "Base-frame points (N, 3) at z-depth depth[i] on the ray through the centre of box i.")
+      .def("ground_points", &ground_points<Camera>, py::arg("u"), py::arg("v"), py::arg("min_depression") = 1e-3,
+           R"doc(Where the rays through pixels (u, v) meet the ground plane z = 0 of the base frame, (..., 3).
+
+NaN unless the camera is above the ground (mount.z > 0) and the ray points at
+least `min_depression` radians below the horizon: a ray at or above the
+horizon has no ground point.
+)doc");
+}
+
+const std::pair<const char*, DistortionModel> model_names[] = {
+    {"plumb_bob", DistortionModel::plumb_bob},
+    {"rational_polynomial", DistortionModel::rational_polynomial},
+    {"equidistant", DistortionModel::equidistant},
+    {"fisheye", DistortionModel::equidistant},  // OpenCV's name for the same model
+};
+
+DistortionModel as_model(py::handle model) {
+  if (!py::isinstance<py::str>(model)) throw py::type_error("model must be a str, got " + describe(model));
+  const std::string name = py::cast<std::string>(model);
+  for (const auto& entry : model_names) {
+    if (name == entry.first) return entry.second;
+  }
+  throw py::value_error("model must be 'plumb_bob', 'rational_polynomial' or 'equidistant' ('fisheye'), got '" + name +
+                        "'");
+}
+
+std::string model_name(DistortionModel model) {
+  for (const auto& entry : model_names) {
+    if (entry.second == model) return entry.first;
+  }
+  return "plumb_bob";
+}
+
+Distortion<double> as_distortion(py::handle dist, py::handle model) {
+  const DistortionModel m = as_model(model);
+  if (dist.is_none()) return unwrap(Distortion<double>::create(m, nullptr, 0));
+  const FlatArray d = as_flat(dist, "dist");
+  return unwrap(Distortion<double>::create(m, d.data(), static_cast<std::size_t>(d.size())));
+}
+
+py::array_t<double> coefficients(const Distortion<double>& d) {
+  py::array_t<double> out(d.count);
+  std::copy(d.k, d.k + d.count, out.mutable_data());
+  return out;
+}
+
 // A 3x3 intrinsic matrix as a row-major array; ValueError unless shape (3, 3).
 std::array<double, 9> as_matrix(py::handle k_obj) {
   const Rows k(k_obj, "K", 3, "of a 3x3 intrinsic matrix");
@@ -38,11 +148,13 @@ std::array<double, 9> as_matrix(py::handle k_obj) {
   return out;
 }
 
-Pinhole pinhole_from(const std::array<double, 9>& k, py::handle width, py::handle height, bool opencv) {
+Pinhole pinhole_from(const std::array<double, 9>& k, py::handle width, py::handle height, bool opencv,
+                     const Distortion<double>& dist, py::handle mount) {
   double raw[9];
   for (std::size_t i = 0; i < 9; ++i) raw[i] = k[i];
   const double w = as_optional_real(width, "width"), h = as_optional_real(height, "height");
-  return unwrap(opencv ? Pinhole::from_opencv(raw, w, h) : Pinhole::from_matrix(raw, w, h));
+  return with_mount(unwrap(opencv ? Pinhole::from_opencv(raw, w, h, dist) : Pinhole::from_matrix(raw, w, h, dist)),
+                    mount);
 }
 
 double known_fov(double fov, const char* what) {
@@ -52,8 +164,11 @@ double known_fov(double fov, const char* what) {
   return fov;
 }
 
+py::object fov_bearings(const Fov& camera, py::handle u, py::handle) { return bearings(camera, u); }
+py::object fov_elevations(const Fov& camera, py::handle v, py::handle) { return elevations(camera, v); }
+
 void bind_fov_camera(py::module_& m) {
-  py::class_<Fov>(m, "FovCamera", R"doc(The FPV-to-BEV paper's linear bearing model.
+  py::class_<Fov> cls(m, "FovCamera", R"doc(The FPV-to-BEV paper's linear bearing model.
 
 bearing(u) = hfov/2 * (u - width/2) / (width/2): linear in the pixel column,
 exact at the centre and the edges. A pinhole camera (`PinholeCamera`) gives
@@ -68,20 +183,26 @@ hfov_deg : float
 vfov_deg : float, optional
     Vertical field of view in degrees, in (0, 180). By default it is derived
     for square pixels: tan(vfov/2) = tan(hfov/2) * height / width.
-)doc")
-      .def(py::init([](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg) {
-             return unwrap(Fov::from_deg(as_real(width, "width"), as_real(height, "height"),
-                                         as_real(hfov_deg, "hfov_deg"), as_optional_real(vfov_deg, "vfov_deg")));
-           }),
-           py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none())
+mount : rf.Mount, optional
+    The camera body's pose in the base frame; observations are then reported
+    in the base frame.
+)doc");
+  cls.def(py::init([](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg, py::handle mount) {
+            return with_mount(
+                unwrap(Fov::from_deg(as_real(width, "width"), as_real(height, "height"), as_real(hfov_deg, "hfov_deg"),
+                                     as_optional_real(vfov_deg, "vfov_deg"))),
+                mount);
+          }),
+          py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none(), py::kw_only(),
+          py::arg("mount") = py::none())
       .def_readonly("width", &Fov::width, "Image width in pixels.")
       .def_readonly("height", &Fov::height, "Image height in pixels.")
       .def_readonly("hfov", &Fov::hfov, "Horizontal field of view in radians.")
       .def_readonly("vfov", &Fov::vfov, "Vertical field of view in radians.")
-      .def("bearing", &bearings<Fov>, py::arg("u"),
-           "Bearing in radians (positive right of centre) of pixel column(s) `u` (px, continuous).")
-      .def("elevation", &elevations<Fov>, py::arg("v"),
-           "Elevation in radians (positive below centre) of pixel row(s) `v` (px, continuous).")
+      .def("bearing", &fov_bearings, py::arg("u"), py::arg("v") = py::none(),
+           "Bearing in radians (positive right of centre) of pixel column(s) `u` (px, continuous); v is unused.")
+      .def("elevation", &fov_elevations, py::arg("v"), py::arg("u") = py::none(),
+           "Elevation in radians (positive below centre) of pixel row(s) `v` (px, continuous); u is unused.")
       .def("box_bearing", &box_bearings<Fov>, py::arg("boxes"),
            "Bearing in radians of each xyxy box centre; shape (N,) for (N, 4) boxes.")
       .def("__repr__",
@@ -91,18 +212,22 @@ vfov_deg : float, optional
                     ", hfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.hfov)))) +
                     ", vfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.vfov)))) + ")";
            })
-      .def(py::pickle([](const Fov& c) { return py::make_tuple(c.width, c.height, c.hfov, c.vfov); },
+      .def(py::pickle([](const Fov& c) { return py::make_tuple(c.width, c.height, c.hfov, c.vfov, c.mount); },
                       [](const py::tuple& t) {
-                        return unwrap(Fov::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
-                                                  t[3].cast<double>()));
+                        Fov c = unwrap(Fov::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
+                                                   t[3].cast<double>()));
+                        return with_mount(c, t[4]);
                       }));
+  bind_mount_methods(cls);
 }
 
-const char* const pinhole_doc = R"doc(Pinhole intrinsics in rangefuse pixel coordinates.
+const char* const pinhole_doc = R"doc(Pinhole intrinsics in rangefuse pixel coordinates, with optional lens distortion.
 
 Pixel centres sit at j + 0.5 (the image spans [0, width]); OpenCV and ROS put
 them at integers, so use `from_opencv` for their K. The camera frame is the
-optical frame: x right, y down, z forward.
+optical frame: x right, y down, z forward. With distortion, every method that
+takes pixels takes raw pixels (as a detector sees them) and undistorts first;
+`project` distorts.
 
 Parameters
 ----------
@@ -111,25 +236,40 @@ fx, fy : float
 cx, cy : float
     Principal point in rangefuse pixel coordinates.
 width, height : float, optional
-    Image size in pixels; needed only by `hfov` and `vfov`.
+    Image size in pixels; needed by `hfov`, `vfov` and rangers that rescale boxes.
+dist : array_like, optional
+    Distortion coefficients in OpenCV's order: plumb_bob (k1, k2, p1, p2[, k3]),
+    rational_polynomial (k1, k2, p1, p2, k3, k4, k5, k6), equidistant (k1..k4,
+    as cv2.fisheye). None or all zeros: an ideal pinhole.
+model : str
+    'plumb_bob' (default), 'rational_polynomial' or 'equidistant' ('fisheye').
+mount : rf.Mount, optional
+    The camera body's pose in the base frame; observations are then reported
+    in the base frame.
 )doc";
 
 void bind_pinhole_constructors(py::class_<Pinhole>& cls) {
-  cls.def(py::init([](py::handle fx, py::handle fy, py::handle cx, py::handle cy, py::handle width, py::handle height) {
-            return unwrap(Pinhole::create(as_real(fx, "fx"), as_real(fy, "fy"), as_real(cx, "cx"), as_real(cy, "cy"),
-                                          as_optional_real(width, "width"), as_optional_real(height, "height")));
+  cls.def(py::init([](py::handle fx, py::handle fy, py::handle cx, py::handle cy, py::handle width, py::handle height,
+                      py::handle dist, py::handle model, py::handle mount) {
+            return with_mount(unwrap(Pinhole::create(as_real(fx, "fx"), as_real(fy, "fy"), as_real(cx, "cx"),
+                                                     as_real(cy, "cy"), as_optional_real(width, "width"),
+                                                     as_optional_real(height, "height"), as_distortion(dist, model))),
+                              mount);
           }),
           py::arg("fx"), py::arg("fy"), py::arg("cx"), py::arg("cy"), py::arg("width") = py::none(),
-          py::arg("height") = py::none())
+          py::arg("height") = py::none(), py::arg("dist") = py::none(), py::arg("model") = "plumb_bob",
+          py::arg("mount") = py::none())
       .def_static(
           "from_fov",
-          [](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg) {
-            return unwrap(Pinhole::from_fov(as_real(width, "width"), as_real(height, "height"),
-                                            deg_to_rad(as_real(hfov_deg, "hfov_deg")),
-                                            deg_to_rad(as_optional_real(vfov_deg, "vfov_deg"))));
+          [](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg, py::handle mount) {
+            return with_mount(unwrap(Pinhole::from_fov(as_real(width, "width"), as_real(height, "height"),
+                                                       deg_to_rad(as_real(hfov_deg, "hfov_deg")),
+                                                       deg_to_rad(as_optional_real(vfov_deg, "vfov_deg")))),
+                              mount);
           },
-          py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none(),
-          R"doc(A centred pinhole camera with the given field of view.
+          py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none(), py::kw_only(),
+          py::arg("mount") = py::none(),
+          R"doc(A centred ideal pinhole camera with the given field of view.
 
 fx = (width/2) / tan(hfov/2), principal point (width/2, height/2). Without
 `vfov_deg` the pixels are square (fy = fx).
@@ -142,13 +282,16 @@ hfov_deg : float
     Horizontal field of view in degrees, in (0, 180).
 vfov_deg : float, optional
     Vertical field of view in degrees, in (0, 180).
+mount : rf.Mount, optional
+    The camera body's pose in the base frame.
 )doc")
       .def_static(
           "from_matrix",
-          [](py::handle k, py::handle width, py::handle height) {
-            return pinhole_from(as_matrix(k), width, height, false);
+          [](py::handle k, py::handle width, py::handle height, py::handle dist, py::handle model, py::handle mount) {
+            return pinhole_from(as_matrix(k), width, height, false, as_distortion(dist, model), mount);
           },
-          py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(),
+          py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("dist") = py::none(),
+          py::arg("model") = "plumb_bob", py::arg("mount") = py::none(),
           R"doc(From a 3x3 K = [[fx, 0, cx], [0, fy, cy], [0, 0, 1]] already in rangefuse coordinates.
 
 Parameters
@@ -157,14 +300,20 @@ K : array_like, shape (3, 3)
     Intrinsic matrix with zero skew.
 width, height : float, optional
     Image size in pixels.
+dist, model, mount
+    As for the constructor.
 )doc")
       .def_static(
           "from_opencv",
-          [](py::handle k, py::handle width, py::handle height) {
-            return pinhole_from(as_matrix(k), width, height, true);
+          [](py::handle k, py::handle width, py::handle height, py::handle dist, py::handle model, py::handle mount) {
+            return pinhole_from(as_matrix(k), width, height, true, as_distortion(dist, model), mount);
           },
-          py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(),
-          R"doc(From an OpenCV / ROS K, whose pixel centres sit at integers: cx and cy gain 0.5.
+          py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("dist") = py::none(),
+          py::arg("model") = "plumb_bob", py::arg("mount") = py::none(),
+          R"doc(From an OpenCV / ROS K and distortion, whose pixel centres sit at integers: cx and cy gain 0.5.
+
+The result matches cv2.projectPoints / cv2.undistortPoints(P=K) (and
+cv2.fisheye for model='equidistant') with every pixel 0.5 larger.
 
 Parameters
 ----------
@@ -172,7 +321,37 @@ K : array_like, shape (3, 3)
     OpenCV camera matrix (sensor_msgs/CameraInfo ``K`` reshaped to 3x3).
 width, height : float, optional
     Image size in pixels.
+dist : array_like, optional
+    cv2.calibrateCamera's distortion coefficients (or CameraInfo ``D``).
+model : str
+    'plumb_bob', 'rational_polynomial' or 'equidistant' ('fisheye').
+mount : rf.Mount, optional
+    The camera body's pose in the base frame.
 )doc");
+}
+
+py::object pinhole_bearings(const Pinhole& c, py::handle u, py::handle v) {
+  if (v.is_none()) return bearings(c, u);
+  return map_values<2>({u, v}, {"u", "v"}, [&c](const std::array<double, 2>& in) { return c.bearing(in[0], in[1]); });
+}
+
+py::object pinhole_elevations(const Pinhole& c, py::handle v, py::handle u) {
+  if (u.is_none()) return elevations(c, v);
+  return map_values<2>({v, u}, {"v", "u"}, [&c](const std::array<double, 2>& in) { return c.elevation(in[0], in[1]); });
+}
+
+// Pixels (..., 2) through `f` (undistort or distort), the same shape out.
+template <class F>
+py::array_t<double> map_pixels(py::handle uv_obj, F&& f) {
+  const Rows uv(uv_obj, "uv", 2, "[u, v] in pixels");
+  auto out = uv.make_output<double>(2);
+  double* o = out.mutable_data();
+  py::gil_scoped_release release;
+  for (py::ssize_t i = 0; i < uv.size(); ++i) {
+    const Point2<double> p = f(uv.at(i, 0), uv.at(i, 1));
+    o[2 * i] = p.x, o[2 * i + 1] = p.y;
+  }
+  return out;
 }
 
 py::object rays(const Pinhole& c, py::handle u, py::handle v, bool normalize) {
@@ -226,12 +405,70 @@ void bind_pinhole_methods(py::class_<Pinhole>& cls) {
       .def_property_readonly(
           "vfov", [](const Pinhole& c) { return known_fov(c.vfov(), "vfov"); },
           "Vertical field of view in radians over [0, height].")
-      .def("bearing", &bearings<Pinhole>, py::arg("u"),
-           "Bearing atan((u - cx) / fx) in radians, positive right, of pixel column(s) `u`.")
-      .def("elevation", &elevations<Pinhole>, py::arg("v"),
-           "Elevation atan((v - cy) / fy) in radians, positive down, of pixel row(s) `v`.")
+      .def_property_readonly(
+          "dist", [](const Pinhole& c) { return coefficients(c.distortion); },
+          "The distortion coefficients in OpenCV's order (empty for an ideal pinhole).")
+      .def_property_readonly(
+          "model", [](const Pinhole& c) { return model_name(c.distortion.model); },
+          "The distortion model: 'plumb_bob', 'rational_polynomial' or 'equidistant'.")
+      .def_property_readonly(
+          "has_distortion", [](const Pinhole& c) { return !c.distortion.is_identity(); },
+          "False for an ideal pinhole (no or all-zero coefficients).")
+      .def("bearing", &pinhole_bearings, py::arg("u"), py::arg("v") = py::none(),
+           R"doc(Bearing atan(X/Z) in radians, positive right, of raw pixel(s) (u, v).
+
+Without distortion it is atan((u - cx) / fx) for any v; with it the pixel is
+undistorted first, so the row matters: v defaults to the principal row cy.
+NaN outside the lens model's valid field.
+)doc")
+      .def("elevation", &pinhole_elevations, py::arg("v"), py::arg("u") = py::none(),
+           R"doc(Elevation atan(Y/Z) in radians, positive down, of raw pixel(s) (u, v); u defaults to cx.)doc")
       .def("box_bearing", &box_bearings<Pinhole>, py::arg("boxes"),
-           "Bearing in radians of each xyxy box centre; shape (N,) for (N, 4) boxes.")
+           "Bearing in radians of each raw xyxy box's centre (of the undistorted box); shape (N,) for (N, 4) boxes.")
+      .def(
+          "undistort_points",
+          [](const Pinhole& c, py::handle uv) {
+            return map_pixels(uv, [&c](double u, double v) { return c.undistort_pixel(u, v); });
+          },
+          py::arg("uv"),
+          R"doc(Raw pixels (N, 2) to ideal (undistorted) pixels of the same K.
+
+Matches cv2.undistortPoints(..., P=K) (cv2.fisheye.undistortPoints) iterated
+to convergence, in rangefuse coordinates. NaN where the pixel lies beyond the
+model's valid field (where the lens map folds over) or the iteration fails.
+)doc")
+      .def(
+          "distort_points",
+          [](const Pinhole& c, py::handle uv) {
+            return map_pixels(uv, [&c](double u, double v) { return c.distort_pixel(u, v); });
+          },
+          py::arg("uv"),
+          "Ideal pixels (N, 2) to the raw pixels the lens images them at; the inverse of undistort_points.")
+      .def(
+          "undistort_boxes",
+          [](const Pinhole& c, py::handle boxes) {
+            return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
+                                      [&c](const Box<double>& b) { return c.undistort_box(b); });
+          },
+          py::arg("boxes"),
+          R"doc(Raw xyxy boxes (N, 4) to ideal-pixel boxes: the axis-aligned hull of each box's undistorted edge points.
+
+Corners and 9 points per side are undistorted; NaN rows where any of them is
+outside the valid field. Triangle similarity uses this box's height.
+)doc")
+      .def(
+          "foot_points",
+          [](const Pinhole& c, py::handle boxes) {
+            const Rows rows = as_boxes(boxes, "boxes");
+            auto out = rows.make_output<double>(2);
+            double* o = out.mutable_data();
+            for (py::ssize_t i = 0; i < rows.size(); ++i) {
+              const Point2<double> p = c.foot_point(rows.box(i));
+              o[2 * i] = p.x, o[2 * i + 1] = p.y;
+            }
+            return out;
+          },
+          py::arg("boxes"), "Each raw box's bottom-centre pixel ((x1 + x2)/2, y2), undistorted on its own: (N, 2).")
       .def("ray", &rays, py::arg("u"), py::arg("v"), py::arg("normalize") = true,
            R"doc(Rays through pixels (u, v), shape (..., 3) in the camera frame.
 
@@ -240,7 +477,11 @@ image_geometry returns them; with normalize=False they have z = 1, as ROS C++'s
 projectPixelTo3dRay does.
 )doc")
       .def("project", &projections, py::arg("points"),
-           R"doc(Project camera-frame points, shape (N, 3), to pixels (N, 2); NaN where z <= 0.)doc")
+           R"doc(Project camera-frame points, shape (N, 3), to raw pixels (N, 2) through the lens.
+
+Matches cv2.projectPoints (cv2.fisheye.projectPoints) plus 0.5. NaN where
+z <= 0 or the point is outside the lens model's valid field.
+)doc")
       .def("deproject", &deprojections, py::arg("u"), py::arg("v"), py::arg("depth"),
            R"doc(Camera-frame points (..., 3) at z-depth `depth` (not range) through pixels (u, v).
 
@@ -248,14 +489,29 @@ NaN where depth is not finite and > 0.
 )doc")
       .def("__repr__",
            [](const Pinhole& c) {
-             return std::string(py::str("PinholeCamera(fx={!r}, fy={!r}, cx={!r}, cy={!r}, width={!r}, height={!r})")
-                                    .format(c.fx, c.fy, c.cx, c.cy, none_if_nan(c.width), none_if_nan(c.height)));
+             std::string text = py::str("PinholeCamera(fx={!r}, fy={!r}, cx={!r}, cy={!r}, width={!r}, height={!r}")
+                                    .format(c.fx, c.fy, c.cx, c.cy, none_if_nan(c.width), none_if_nan(c.height));
+             if (c.distortion.count > 0) {
+               text += py::str(", dist={!r}, model={!r}")
+                           .format(coefficients(c.distortion).attr("tolist")(), model_name(c.distortion.model))
+                           .cast<std::string>();
+             }
+             if (!c.mount.is_identity()) text += ", mount=" + std::string(py::str(py::repr(py::cast(c.mount))));
+             return text + ")";
            })
-      .def(py::pickle([](const Pinhole& c) { return py::make_tuple(c.fx, c.fy, c.cx, c.cy, c.width, c.height); },
-                      [](const py::tuple& t) {
-                        return unwrap(Pinhole::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
-                                                      t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>()));
-                      }));
+      .def(py::pickle(
+          [](const Pinhole& c) {
+            return py::make_tuple(c.fx, c.fy, c.cx, c.cy, c.width, c.height, coefficients(c.distortion),
+                                  model_name(c.distortion.model), c.mount);
+          },
+          [](const py::tuple& t) {
+            const py::object dist = py::len(t[6]) ? py::object(t[6]) : py::object(py::none());
+            return with_mount(unwrap(Pinhole::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
+                                                     t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>(),
+                                                     as_distortion(dist, t[7]))),
+                              t[8]);
+          }));
+  bind_mount_methods(cls);
 }
 
 }  // namespace

@@ -250,6 +250,7 @@ py::object map_values(const std::array<py::handle, NIn>& inputs, const std::arra
 }
 
 void bind_box(py::module_& m);
+void bind_frames(py::module_& m);
 void bind_camera(py::module_& m);
 void bind_ranging(py::module_& m);
 void bind_polar(py::module_& m);

@@ -7,6 +7,7 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans, box depth, fits and metrics.";
   m.attr("__version__") = RANGEFUSE_VERSION_STRING;
   rangefuse::bindings::bind_box(m);
+  rangefuse::bindings::bind_frames(m);
   rangefuse::bindings::bind_camera(m);
   rangefuse::bindings::bind_ranging(m);
   rangefuse::bindings::bind_polar(m);

@@ -1,23 +1,19 @@
-// Cameras: bearings, rays and projection (API.md, "Cameras and bearings").
+// Cameras: bearings, rays and projection (docs/conventions.md).
 // Pixel coordinates are continuous (centre of pixel j at j + 0.5). Bearing is
 // measured from the optical axis, positive to the right; elevation is positive
 // down. Camera frame: x right, y down, z forward (OpenCV / ROS optical frame).
+// A PinholeCamera may carry lens distortion (distortion.hpp): then every
+// method that takes pixels takes raw pixels, as a detector sees them, and
+// undistorts first; project() distorts.
 #pragma once
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/distortion.hpp"
+#include "rangefuse/frames.hpp"
+#include "rangefuse/point.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
-
-template <class T>
-struct Point2 {
-  T x, y;
-};
-
-template <class T>
-struct Point3 {
-  T x, y, z;
-};
 
 template <class T>
 Status check_fov(T fov, Status error) noexcept {
@@ -37,6 +33,7 @@ template <class T>
 struct FovCamera {
   T width{}, height{};
   T hfov{}, vfov{};  // radians
+  Mount<T> mount{};  // the camera body's pose in the base frame; identity: the camera's own frame
 
   // Angles in radians; a NaN vfov is derived from hfov and the aspect ratio.
   static Result<FovCamera> create(T width, T height, T hfov, T vfov = nan_v<T>) noexcept {
@@ -55,23 +52,36 @@ struct FovCamera {
   T bearing(T u) const noexcept { return hfov / T(2) * (u - width / T(2)) / (width / T(2)); }
   T elevation(T v) const noexcept { return vfov / T(2) * (v - height / T(2)) / (height / T(2)); }
   T box_bearing(const Box<T>& box) const noexcept { return bearing(box.center_x()); }
+
+  // The ray at the linear bearing and elevation of (u, v), with z = 1.
+  Point3<T> ray(T u, T v) const noexcept { return {std::tan(bearing(u)), std::tan(elevation(v)), T(1)}; }
+
+  // The ray through the box centre.
+  Point3<T> box_ray(const Box<T>& box) const noexcept { return ray(box.center_x(), box.center_y()); }
 };
 
-// Pinhole intrinsics in rangefuse pixel coordinates. width and height are
-// optional (NaN when unknown); only hfov() and vfov() need them.
+// Pinhole intrinsics in rangefuse pixel coordinates, with optional lens
+// distortion. width and height are optional (NaN when unknown); only hfov()
+// and vfov() need them.
 template <class T>
 struct PinholeCamera {
   T fx{}, fy{}, cx{}, cy{};
   T width{nan_v<T>}, height{nan_v<T>};
+  Distortion<T> distortion{};
+  Mount<T> mount{};  // the camera body's pose in the base frame; identity: the camera's own frame
 
-  static Result<PinholeCamera> create(T fx, T fy, T cx, T cy, T width = nan_v<T>, T height = nan_v<T>) noexcept {
+  // Raw box edges are sampled at this many points per side when a box is undistorted.
+  static constexpr int box_edge_samples = 9;
+
+  static Result<PinholeCamera> create(T fx, T fy, T cx, T cy, T width = nan_v<T>, T height = nan_v<T>,
+                                      const Distortion<T>& distortion = {}) noexcept {
     if (!is_positive_finite(fx)) return {{}, Status::invalid_fx};
     if (!is_positive_finite(fy)) return {{}, Status::invalid_fy};
     if (!std::isfinite(cx)) return {{}, Status::invalid_cx};
     if (!std::isfinite(cy)) return {{}, Status::invalid_cy};
     if (!std::isnan(width) && !is_positive_finite(width)) return {{}, Status::invalid_width};
     if (!std::isnan(height) && !is_positive_finite(height)) return {{}, Status::invalid_height};
-    return {{fx, fy, cx, cy, width, height}, Status::ok};
+    return {{fx, fy, cx, cy, width, height, distortion}, Status::ok};
   }
 
   // fx = (width/2) / tan(hfov/2), principal point at the image centre; without a
@@ -85,54 +95,164 @@ struct PinholeCamera {
   }
 
   // From a row-major 3x3 K already in rangefuse coordinates; skew must be 0.
-  static Result<PinholeCamera> from_matrix(const T (&k)[9], T width = nan_v<T>, T height = nan_v<T>) noexcept {
+  static Result<PinholeCamera> from_matrix(const T (&k)[9], T width = nan_v<T>, T height = nan_v<T>,
+                                           const Distortion<T>& distortion = {}) noexcept {
     const bool shape_ok = k[1] == T(0) && k[3] == T(0) && k[6] == T(0) && k[7] == T(0) && k[8] == T(1);
     if (!shape_ok) return {{}, Status::invalid_matrix};
-    return create(k[0], k[4], k[2], k[5], width, height);
+    return create(k[0], k[4], k[2], k[5], width, height, distortion);
   }
 
   // From OpenCV / ROS intrinsics, whose pixel centres sit at integers: the
-  // principal point moves by +0.5 into rangefuse coordinates.
-  static Result<PinholeCamera> from_opencv(const T (&k)[9], T width = nan_v<T>, T height = nan_v<T>) noexcept {
+  // principal point moves by +0.5 into rangefuse coordinates. Normalised
+  // coordinates, and so the distortion, are unchanged by the shift.
+  static Result<PinholeCamera> from_opencv(const T (&k)[9], T width = nan_v<T>, T height = nan_v<T>,
+                                           const Distortion<T>& distortion = {}) noexcept {
     const T shifted[9] = {k[0], k[1], k[2] + T(0.5), k[3], k[4], k[5] + T(0.5), k[6], k[7], k[8]};
-    return from_matrix(shifted, width, height);
+    return from_matrix(shifted, width, height, distortion);
   }
 
-  T bearing(T u) const noexcept { return std::atan((u - cx) / fx); }
-  T elevation(T v) const noexcept { return std::atan((v - cy) / fy); }
-  T box_bearing(const Box<T>& box) const noexcept { return bearing(box.center_x()); }
+  // Undistorted normalised coordinates (X/Z, Y/Z) of the ray through raw pixel
+  // (u, v); NaN outside the lens model's valid field.
+  Normalized<T> normalized(T u, T v) const noexcept {
+    const Normalized<T> raw{(u - cx) / fx, (v - cy) / fy};
+    return distortion.undistort(raw).point;
+  }
 
-  // Full field of view across [0, width], allowing an off-centre principal point.
+  // Raw pixel -> the ideal (undistorted) pixel of the same K.
+  Point2<T> undistort_pixel(T u, T v) const noexcept {
+    const Normalized<T> n = normalized(u, v);
+    return {fx * n.x + cx, fy * n.y + cy};
+  }
+
+  // Ideal pixel -> the raw pixel the lens images it at.
+  Point2<T> distort_pixel(T u, T v) const noexcept {
+    const Normalized<T> d = distortion.distort({(u - cx) / fx, (v - cy) / fy});
+    return {fx * d.x + cx, fy * d.y + cy};
+  }
+
+  // Bearing atan(X/Z) of raw pixel (u, v); without distortion it does not depend on v.
+  T bearing(T u, T v) const noexcept { return std::atan(normalized(u, v).x); }
+  T bearing(T u) const noexcept { return bearing(u, cy); }
+  T elevation(T v, T u) const noexcept { return std::atan(normalized(u, v).y); }
+  T elevation(T v) const noexcept { return elevation(v, cx); }
+
+  // The axis-aligned hull, in ideal pixels, of the undistorted edge points of a
+  // raw box (corners and box_edge_samples points per side); NaN if any of them
+  // is outside the valid field. Without distortion, the box itself.
+  Box<T> undistort_box(const Box<T>& box) const noexcept {
+    if (distortion.is_identity()) return box;
+    Box<T> hull{std::numeric_limits<T>::infinity(), std::numeric_limits<T>::infinity(),
+                -std::numeric_limits<T>::infinity(), -std::numeric_limits<T>::infinity()};
+    const T nan = nan_v<T>;
+    for (int i = 0; i < box_edge_samples; ++i) {
+      const T f = static_cast<T>(i) / static_cast<T>(box_edge_samples - 1);
+      const T u = box.x1 + f * (box.x2 - box.x1), v = box.y1 + f * (box.y2 - box.y1);
+      const Point2<T> edge[4] = {undistort_pixel(u, box.y1), undistort_pixel(u, box.y2), undistort_pixel(box.x1, v),
+                                 undistort_pixel(box.x2, v)};
+      for (const Point2<T>& p : edge) {
+        if (!std::isfinite(p.x) || !std::isfinite(p.y)) return {nan, nan, nan, nan};
+        hull = {std::fmin(hull.x1, p.x), std::fmin(hull.y1, p.y), std::fmax(hull.x2, p.x), std::fmax(hull.y2, p.y)};
+      }
+    }
+    if (!(box.x1 <= box.x2 && box.y1 <= box.y2)) return {nan, nan, nan, nan};
+    return hull;
+  }
+
+  // The raw bottom-centre pixel ((x1 + x2)/2, y2), where an upright object meets
+  // the ground, undistorted on its own (ideal pixels).
+  Point2<T> foot_point(const Box<T>& box) const noexcept { return undistort_pixel(box.center_x(), box.y2); }
+
+  // Bearing of the centre of the undistorted box.
+  T box_bearing(const Box<T>& box) const noexcept {
+    if (distortion.is_identity()) return bearing(box.center_x());
+    return std::atan((undistort_box(box).center_x() - cx) / fx);
+  }
+
+  // The ray (z = 1) through the centre of the undistorted box.
+  Point3<T> box_ray(const Box<T>& box) const noexcept {
+    if (distortion.is_identity()) return ray(box.center_x(), box.center_y());
+    const Box<T> ideal = undistort_box(box);
+    return {(ideal.center_x() - cx) / fx, (ideal.center_y() - cy) / fy, T(1)};
+  }
+
+  // Full field of view across [0, width] of ideal pixels, allowing an
+  // off-centre principal point.
   T hfov() const noexcept { return std::atan(cx / fx) + std::atan((width - cx) / fx); }
   T vfov() const noexcept { return std::atan(cy / fy) + std::atan((height - cy) / fy); }
 
-  // The ray through (u, v) with z = 1, as ROS C++ image_geometry returns it.
-  Point3<T> ray(T u, T v) const noexcept { return {(u - cx) / fx, (v - cy) / fy, T(1)}; }
+  // The ray through raw pixel (u, v) with z = 1, as ROS C++ image_geometry returns it.
+  Point3<T> ray(T u, T v) const noexcept {
+    const Normalized<T> n = normalized(u, v);
+    return {n.x, n.y, T(1)};
+  }
 
-  // The unit ray through (u, v), as ROS Python image_geometry returns it.
+  // The unit ray through raw pixel (u, v), as ROS Python image_geometry returns it.
   Point3<T> unit_ray(T u, T v) const noexcept {
     const Point3<T> r = ray(u, v);
     const T norm = std::sqrt(r.x * r.x + r.y * r.y + T(1));
     return {r.x / norm, r.y / norm, T(1) / norm};
   }
 
-  // Pixel of a camera-frame point; NaN unless z > 0 and the point is finite.
+  // Raw pixel of a camera-frame point (through the lens); NaN unless z > 0, the
+  // point is finite and, with distortion, inside the model's valid field.
   Point2<T> project(const Point3<T>& p) const noexcept {
     if (!(p.z > T(0)) || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
       return {nan_v<T>, nan_v<T>};
     }
-    const Point2<T> uv{fx * p.x / p.z + cx, fy * p.y / p.z + cy};  // overflows only as z -> 0
+    const Normalized<T> n{p.x / p.z, p.y / p.z};
+    if (!std::isfinite(n.x) || !std::isfinite(n.y) || !distortion.in_field(n)) return {nan_v<T>, nan_v<T>};
+    const Normalized<T> d = distortion.distort(n);
+    const Point2<T> uv{fx * d.x + cx, fy * d.y + cy};  // overflows only as z -> 0
     if (!std::isfinite(uv.x) || !std::isfinite(uv.y)) return {nan_v<T>, nan_v<T>};
     return uv;
   }
 
-  // The camera-frame point at z-depth `depth` (not range) on the ray through
-  // (u, v); NaN unless depth is finite and > 0.
+  // The camera-frame point at z-depth `depth` (not range) on the ray through raw
+  // pixel (u, v); NaN unless depth is finite and > 0.
   Point3<T> deproject(T u, T v, T depth) const noexcept {
     if (!is_positive_finite(depth)) return {nan_v<T>, nan_v<T>, nan_v<T>};
     const Point3<T> r = ray(u, v);
     return {finite_or_nan(r.x * depth), finite_or_nan(r.y * depth), depth};
   }
 };
+
+// The base-frame point at z-depth `depth` (optical frame) on the ray through
+// pixel (u, v) of either camera: optical -> body -> the mount's pose.
+template <class Camera, class T>
+Point3<T> pixel_to_base(const Camera& camera, T u, T v, T depth) noexcept {
+  const Point3<T> r = camera.ray(u, v);
+  return camera.mount.to_base(optical_to_body(Point3<T>{r.x * depth, r.y * depth, depth}));
+}
+
+// The base-frame point at z-depth `depth` on the ray through a box's centre
+// (the undistorted box's, for a camera with distortion).
+template <class Camera, class T>
+Point3<T> box_to_base(const Camera& camera, const Box<T>& box, T depth) noexcept {
+  const Point3<T> r = camera.box_ray(box);
+  return camera.mount.to_base(optical_to_body(Point3<T>{r.x * depth, r.y * depth, depth}));
+}
+
+// The base-frame direction of the ray through pixel (u, v) (not normalised).
+template <class Camera, class T>
+Point3<T> pixel_ray_in_base(const Camera& camera, T u, T v) noexcept {
+  return camera.mount.rotate(optical_to_body(camera.ray(u, v)));
+}
+
+// Where the ray through pixel (u, v) meets the ground plane z = 0 of the base
+// frame (the geometric form of the FPV-to-BEV paper's inverse pixel projection).
+// NaN unless the camera is above the ground and the ray points below the
+// horizon by at least `min_depression` (radians): a ray at or above the horizon
+// never gives a negative or an unbounded range.
+template <class Camera, class T>
+Point3<T> ground_point(const Camera& camera, T u, T v, T min_depression) noexcept {
+  const Point3<T> d = pixel_ray_in_base(camera, u, v);
+  const T length = std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z);
+  const T height = camera.mount.z;
+  if (!(height > T(0)) || !(-d.z >= length * std::sin(min_depression)) || !(d.z < T(0))) {
+    return {nan_v<T>, nan_v<T>, nan_v<T>};
+  }
+  const T s = height / -d.z;
+  return {camera.mount.x + s * d.x, camera.mount.y + s * d.y, T(0)};
+}
 
 }  // namespace rangefuse

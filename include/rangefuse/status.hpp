@@ -72,6 +72,9 @@ enum class Status : std::uint8_t {
   degree_too_high,
   negative_weight,
   degenerate_fit,
+  invalid_distortion,
+  invalid_distortion_count,
+  invalid_mount,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -88,6 +91,14 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_vfov:
       return "vfov_deg must be finite and strictly between 0 and 180 degrees (vfov in (0, pi) radians), "
              "or None to derive it from hfov and the aspect ratio";
+    case Status::invalid_distortion:
+      return "distortion coefficients must be finite, and given with a model (plumb_bob, rational_polynomial or "
+             "equidistant)";
+    case Status::invalid_distortion_count:
+      return "dist has the wrong number of coefficients for its model: plumb_bob takes 4 or 5 (k1, k2, p1, p2[, k3]), "
+             "rational_polynomial 8 (k1, k2, p1, p2, k3, k4, k5, k6), equidistant 4 (k1, k2, k3, k4)";
+    case Status::invalid_mount:
+      return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:
       return "fx (K[0, 0]) must be a finite focal length in pixels > 0";
     case Status::invalid_fy:

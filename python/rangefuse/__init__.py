@@ -12,6 +12,7 @@ from ._core import (
     InversePixelProjection,
     LaserScan,
     LinearModel,
+    Mount,
     PinholeCamera,
     Polynomial,
     Trajectory,
@@ -40,7 +41,7 @@ from ._core import (
 )
 from .detections import Detections
 from .pipeline import Observations, Pipeline
-from .rangers import DepthMap, LaserSector, SizePrior
+from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
 from .tracker import Tracker
 
@@ -51,7 +52,10 @@ LaserScan.from_ros = staticmethod(scan_from_ros)
 __all__ = [
     "DepthMap",
     "Detections",
+    "GroundPlane",
     "LaserSector",
+    "Measurement",
+    "Ranger",
     "Observations",
     "Pipeline",
     "SizePrior",
@@ -60,6 +64,7 @@ __all__ = [
     "InversePixelProjection",
     "LaserScan",
     "LinearModel",
+    "Mount",
     "PinholeCamera",
     "Polynomial",
     "Trajectory",

@@ -13,26 +13,32 @@ COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", 
 class Observations:
     """Per-detection results of one frame, as columns of equal length.
 
-    ``depth`` is the forward z-depth; ``range = depth / cos(bearing)`` is the
-    distance along the ray; ``x = depth`` and ``y = -depth * tan(bearing)`` are
-    the REP-103 ground position (x forward, y left) in the camera's frame.
+    ``depth`` is the forward z-depth in the camera's optical frame;
+    ``range = depth / cos(bearing)`` is the distance from the camera along the
+    ray's horizontal direction. ``x`` and ``y`` are the REP-103 ground position
+    (x forward, y left): in the base frame when the camera has a mount (and where
+    a ranger located the object itself, its own position), otherwise in the
+    camera's frame, where ``x = depth`` and ``y = -depth * tan(bearing)``.
     ``valid`` marks rows with a finite, positive depth. ``track_id`` is -1 until
     a Tracker assigns one.
     """
 
-    def __init__(self, depth, bearing, detections: Detections, t=None):
-        self.depth = np.asarray(depth, dtype=np.float64).reshape(len(detections))
-        self.bearing = np.asarray(bearing, dtype=np.float64).reshape(len(detections))
+    def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None):
+        n = len(detections)
+        self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
+        self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
         self.valid = np.isfinite(self.depth) & (self.depth > 0) & np.isfinite(self.bearing)
         with np.errstate(invalid="ignore"):
             self.range = np.where(self.valid, self.depth / np.cos(self.bearing), np.nan)
-            self.x = np.where(self.valid, self.depth, np.nan)
-            self.y = np.where(self.valid, -self.depth * np.tan(self.bearing), np.nan)
+        xy = ground_positions(self.depth, self.bearing, detections.xyxy, camera, ground)
+        self.valid &= np.isfinite(xy).all(axis=1)
+        self.x = np.where(self.valid, xy[:, 0], np.nan)
+        self.y = np.where(self.valid, xy[:, 1], np.nan)
         self.class_id = detections.class_ids
         self.score = detections.scores
         self.xyxy = detections.xyxy
         self.t = t
-        self.track_id = np.full(len(detections), -1, np.int64)
+        self.track_id = np.full(n, -1, np.int64)
 
     def __len__(self) -> int:
         return len(self.depth)
@@ -64,13 +70,25 @@ class Observations:
         return pd.DataFrame.from_records(self.to_records())
 
 
+def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
+    """(N, 2) ground positions: the ranger's own, or the box-centre ray at each z-depth through the camera's mount."""
+    if ground is not None:
+        return np.asarray(ground, dtype=np.float64).reshape(-1, 2)
+    if camera is not None and len(boxes) and not camera.mount.is_identity:
+        return np.asarray(camera.box_to_base(boxes, depth)).reshape(-1, 3)[:, :2]
+    with np.errstate(invalid="ignore"):
+        return np.column_stack([depth, -depth * np.tan(bearing)])
+
+
 class Pipeline:
     """camera + ranger (+ optional detector and depth source) -> Observations per frame.
 
     Parameters
     ----------
     camera : PinholeCamera or FovCamera
-    ranger : SizePrior, DepthMap, LaserSector or InversePixelProjection
+    ranger : any rangers.Ranger
+        SizePrior, DepthMap, LaserSector, GroundPlane, InversePixelProjection, or
+        your own object with ``needs`` and ``measure``.
     detector : callable, optional
         image -> anything Detections.coerce accepts (ultralytics, supervision,
         (N, 4|5|6) arrays), so any detector plugs in.
@@ -89,8 +107,8 @@ class Pipeline:
         detections = Detections.coerce(detections)
         if "depth" in rangers.needs(self.ranger) and depth is None and self.depth is not None:
             depth = self.depth(image)
-        z, bearing = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)
-        return Observations(z, bearing, detections, t=t)
+        m = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)
+        return Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground)
 
     def __repr__(self) -> str:
         return f"Pipeline(camera={self.camera!r}, ranger={self.ranger!r})"

@@ -1,18 +1,64 @@
 """Rangers: each turns detections plus a frame's data into z-depth and bearing per box.
 
-A ranger has ``needs`` (the frame data it reads: "depth", "scan") and
-``measure(camera, detections, depth=None, scan=None)`` returning
-``(depth, bearing)``: the forward z-depth (not the range along the ray) and the
-camera bearing in radians, positive right, one per box (NaN where it has none).
+Every ranger follows the `Ranger` protocol: ``needs`` (the frame data it reads:
+"depth", "scan") and ``measure(camera, detections, depth=None, scan=None)``,
+which returns a `Measurement`: the forward z-depth of each box in the camera's
+optical frame (not the range along the ray), the camera bearing in radians
+(positive right), and, for rangers that locate the object themselves (a LIDAR
+return, a ground-plane intersection), its base-frame ground position. Boxes are
+raw pixels; a camera with distortion undistorts them. A camera with a mount
+(rf.Mount) reports positions in the base frame.
 """
 
 from __future__ import annotations
 
 import math
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ._core import FovCamera, InversePixelProjection, box_depth, distance_from_size
+from ._core import FovCamera, InversePixelProjection, Mount, box_depth, distance_from_size
+
+
+class Measurement:
+    """One ranger's result for a frame: per-box z-depth, bearing and (optionally) ground position.
+
+    Unpacks (and indexes) as ``depth, bearing = measurement`` for code written
+    against the two-column form.
+
+    Attributes
+    ----------
+    depth : ndarray (N,)
+        Forward z-depth in the camera's optical frame; NaN where the ranger has none.
+    bearing : ndarray (N,)
+        Camera bearing in radians, positive right.
+    ground : ndarray (N, 2) or None
+        Base-frame (x, y) where the ranger located the object itself; None means
+        "on the ray through the box centre at z-depth `depth`".
+    """
+
+    def __init__(self, depth, bearing, ground=None):
+        self.depth = np.asarray(depth, dtype=np.float64).reshape(-1)
+        self.bearing = np.asarray(bearing, dtype=np.float64).reshape(self.depth.shape)
+        self.ground = None if ground is None else np.asarray(ground, dtype=np.float64).reshape(-1, 2)
+
+    def __iter__(self):
+        return iter((self.depth, self.bearing))
+
+    def __getitem__(self, index):
+        return (self.depth, self.bearing)[index]
+
+    def __len__(self) -> int:
+        return len(self.depth)
+
+
+@runtime_checkable
+class Ranger(Protocol):
+    """What a Pipeline needs of a ranger: the frame data it reads, and a measure method."""
+
+    needs: tuple[str, ...]
+
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement: ...
 
 
 def focal_y(camera) -> float:
@@ -22,11 +68,29 @@ def focal_y(camera) -> float:
     return camera.fy
 
 
+def ideal_boxes(camera, boxes: np.ndarray) -> np.ndarray:
+    """Raw boxes in ideal (undistorted) pixels; the boxes themselves for a camera without distortion."""
+    undistort = getattr(camera, "undistort_boxes", None)
+    if undistort is None or not camera.has_distortion:
+        return boxes
+    return np.asarray(undistort(boxes)).reshape(-1, 4)
+
+
+def bearings(camera, boxes: np.ndarray) -> np.ndarray:
+    return np.asarray(camera.box_bearing(boxes), dtype=np.float64).reshape(len(boxes))
+
+
+def optical_depth(camera, points: np.ndarray) -> np.ndarray:
+    """z-depth in the camera's optical frame of base-frame points (N, 3): the body frame's x."""
+    return camera.mount.from_base(points)[:, 0] if len(points) else np.empty(0)
+
+
 class SizePrior:
     """Triangle similarity on the box height (Trajectories paper, eqs. 1-3): Z = fy * H / h.
 
     An upright object of height H at z-depth Z spans fy * H / Z pixels wherever it is
-    in the image, so this gives z-depth, not slant range.
+    in the image, so this gives z-depth, not slant range. With lens distortion, h
+    is the height of the undistorted box.
     """
 
     needs: tuple[str, ...] = ()
@@ -36,10 +100,11 @@ class SizePrior:
             raise ValueError("real_height must be finite and > 0 (metres, or the unit you want out)")
         self.real_height = float(real_height)
 
-    def measure(self, camera, detections, depth=None, scan=None):
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         boxes = detections.xyxy
-        z = distance_from_size(focal_y(camera), self.real_height, boxes[:, 3] - boxes[:, 1])
-        return np.asarray(z, dtype=np.float64), np.asarray(camera.box_bearing(boxes), dtype=np.float64)
+        ideal = ideal_boxes(camera, boxes)
+        z = distance_from_size(focal_y(camera), self.real_height, ideal[:, 3] - ideal[:, 1])
+        return Measurement(z, bearings(camera, boxes))
 
     def __repr__(self) -> str:
         return f"SizePrior(real_height={self.real_height})"
@@ -57,7 +122,8 @@ class DepthMap:
     **options
         Other `box_depth` keywords (q, valid_min, valid_max, shrink, threads, ...).
         When the map's size differs from the camera image, boxes are rescaled onto
-        it; so the camera must know its image size (or pass boxes_size=).
+        it; so the camera must know its image size (or pass boxes_size=). The map
+        is indexed with the raw boxes (a depth map registered to the raw image).
     """
 
     needs = ("depth",)
@@ -65,7 +131,7 @@ class DepthMap:
     def __init__(self, stat: str = "median", scale: float = 1.0, **options):
         self.stat, self.scale, self.options = stat, scale, options
 
-    def measure(self, camera, detections, depth=None, scan=None):
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         if depth is None:
             raise ValueError("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline")
         depth = np.asanyarray(depth)  # a masked array keeps its mask: masked pixels are "no data"
@@ -73,7 +139,7 @@ class DepthMap:
         if "boxes_size" not in options:
             options["boxes_size"] = boxes_on(camera, depth)
         z = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, **options)
-        return np.asarray(z, dtype=np.float64).reshape(len(detections)), camera.box_bearing(detections.xyxy)
+        return Measurement(np.asarray(z, dtype=np.float64).reshape(len(detections)), bearings(camera, detections.xyxy))
 
     def __repr__(self) -> str:
         return f"DepthMap(stat={self.stat!r}, scale={self.scale}, **{self.options})"
@@ -94,53 +160,148 @@ def boxes_on(camera, depth) -> tuple[float, float] | None:
     return None if depth.shape[:2] == (size[1], size[0]) else size
 
 
+def legacy_scanner_mount(mount_yaw: float, lateral_offset: float) -> Mount:
+    """The scanner's Mount, in a base frame that is the camera's, from the old aliases.
+
+    mount_yaw is the camera's yaw in the scan frame (the camera looks along scan
+    angle mount_yaw) and lateral_offset the camera's position left of the scanner,
+    along the scanner's y: so the scanner sits at yaw -mount_yaw, lateral_offset
+    to the camera's right.
+    """
+    c, s = math.cos(-mount_yaw), math.sin(-mount_yaw)
+    return Mount(x=s * lateral_offset, y=-c * lateral_offset, yaw=-mount_yaw)
+
+
 class LaserSector:
     """The nearest 2D LIDAR return over each box's bearing span (Trajectories paper, camera + LIDAR).
 
-    The box edges' camera bearings (positive right) become scan angles
-    (counter-clockwise) with the camera's yaw in the scan frame, ``mount_yaw``
-    (radians, CCW). ``lateral_offset`` is the camera's position left of the
-    scanner (REP-103 y); the return is moved into the camera's frame, the sector
-    itself ignores that small parallax.
+    Parameters
+    ----------
+    mount : rf.Mount, optional
+        The scanner's pose in the base frame (the camera's mount gives the
+        camera's). Default: the scanner sits at the base frame's origin.
+    mount_yaw, lateral_offset : float, optional
+        Aliases from before mounts: the camera's yaw in the scan frame (radians,
+        CCW) and the camera's position left of the scanner. They describe the
+        scanner in the camera's frame and need a camera without a mount.
+
+    The rays through each box's left and right edges (at the box's centre row)
+    become scan angles in the scanner's frame; the sector between them may cross
+    the scan's +-pi seam. The sector ignores the small parallax between camera
+    and scanner; the nearest return's position is exact, in the base frame, and
+    its z-depth is measured in the camera's optical frame. An inverted or NaN box
+    has no sector: NaN.
     """
 
     needs = ("scan",)
 
-    def __init__(self, mount_yaw: float = 0.0, lateral_offset: float = 0.0):
-        self.mount_yaw, self.lateral_offset = float(mount_yaw), float(lateral_offset)
+    def __init__(
+        self, mount: Mount | None = None, *, mount_yaw: float | None = None, lateral_offset: float | None = None
+    ):
+        if mount is not None and (mount_yaw is not None or lateral_offset is not None):
+            raise ValueError("give the scanner's mount, or the old mount_yaw/lateral_offset aliases, not both")
+        self.legacy = mount is None and (mount_yaw is not None or lateral_offset is not None)
+        if self.legacy:
+            mount = legacy_scanner_mount(float(mount_yaw or 0.0), float(lateral_offset or 0.0))
+        self.mount = mount if mount is not None else Mount()
 
-    def measure(self, camera, detections, depth=None, scan=None):
+    def sector_angles(self, camera, boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Scan angles (lo, hi) of each box's right and left edge rays; NaN rows for bad boxes."""
+        centre_row = (boxes[:, 1] + boxes[:, 3]) / 2
+        angles = []
+        for u in (boxes[:, 2], boxes[:, 0]):
+            direction = camera.to_base(u, centre_row, 2.0) - camera.to_base(u, centre_row, 1.0)
+            in_scan = direction @ self.mount.rotation  # R.T d, row by row
+            angles.append(np.arctan2(in_scan[:, 1], in_scan[:, 0]))
+        lo, hi = angles
+        lo[~(boxes[:, 0] <= boxes[:, 2])] = np.nan  # an inverted box has no span, never a whole-turn sector
+        return lo, hi
+
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         if scan is None:
             raise ValueError("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()")
+        if self.legacy and not camera.mount.is_identity:
+            raise ValueError("mount_yaw/lateral_offset describe the scanner in the camera's frame; with a camera "
+                             "mount, give the scanner's rf.Mount instead")  # fmt: skip
         boxes = detections.xyxy
-        lo = self.mount_yaw - np.asarray(camera.bearing(boxes[:, 2]), dtype=np.float64)
-        hi = self.mount_yaw - np.asarray(camera.bearing(boxes[:, 0]), dtype=np.float64)
-        # An inverted (or NaN) box has no bearing span: NaN, not a sector wrapping the whole turn.
-        lo[~(boxes[:, 0] <= boxes[:, 2])] = np.nan
+        lo, hi = self.sector_angles(camera, boxes)
         r, a = scan.nearest_in_sector(lo, hi)  # sectors may cross the scan's +-pi seam
-        px, py = r * np.cos(a), r * np.sin(a) - self.lateral_offset
-        c, s = math.cos(self.mount_yaw), math.sin(self.mount_yaw)
-        forward = c * px + s * py
-        bearing = np.asarray(camera.box_bearing(boxes), dtype=np.float64)
-        return np.asarray(forward, dtype=np.float64).reshape(len(boxes)), bearing
+        r, a = np.asarray(r, dtype=np.float64).reshape(len(boxes)), np.asarray(a, dtype=np.float64).reshape(len(boxes))
+        points = self.mount.to_base(np.column_stack([r * np.cos(a), r * np.sin(a), np.zeros(len(boxes))]))
+        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2])
 
     def __repr__(self) -> str:
-        return f"LaserSector(mount_yaw={self.mount_yaw}, lateral_offset={self.lateral_offset})"
+        return f"LaserSector(mount={self.mount!r})"
 
 
-def measure(ranger, camera, detections, depth=None, scan=None):
-    """(depth, bearing) per box from any ranger, including an rf.InversePixelProjection.
+class GroundPlane:
+    """Where each box's foot ray meets the ground (the geometric FPV-to-BEV inverse pixel projection).
 
-    The FPV-to-BEV paper's inverse pixel projection brings its own bearing,
-    atan(x / K3), and reads K2 / h as the slant distance, so its z-depth is the
-    paper's forward distance.
+    The foot point is the raw bottom-centre pixel ((x1 + x2)/2, y2), undistorted on
+    its own; its ray, through the camera's mount, meets the base frame's plane
+    z = 0. This is what the FPV-to-BEV paper's fitted K1-K3 approximate, from the
+    camera's height and pitch instead of a fit.
+
+    Parameters
+    ----------
+    mount : rf.Mount, optional
+        The camera body's pose (height z > 0 above the ground, pitch > 0 looking
+        down). Default: the camera's own mount, which must then be above the ground.
+    min_depression : float
+        Radians: a foot ray less than this far below the horizon (or above it) gives
+        NaN, never a negative or unbounded range. Default 1e-3 (about 0.06 deg, a
+        range of 1000 camera heights).
     """
-    if isinstance(ranger, InversePixelProjection):
+
+    needs: tuple[str, ...] = ()
+
+    def __init__(self, mount: Mount | None = None, min_depression: float = 1e-3):
+        if mount is not None and not mount.z > 0:
+            raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
+        self.mount, self.min_depression = mount, float(min_depression)
+
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+        camera = camera.with_mount(self.mount) if self.mount is not None else camera
+        if not camera.mount.z > 0:
+            raise ValueError(
+                "GroundPlane needs the camera's height: give GroundPlane(mount=rf.Mount(z=..., pitch=...)) "
+                "or a camera with such a mount"
+            )
         boxes = detections.xyxy
-        n = len(boxes)
-        return np.asarray(ranger.forward(boxes)).reshape(n), np.asarray(ranger.bearing(boxes)).reshape(n)
-    return ranger.measure(camera, detections, depth=depth, scan=scan)
+        points = np.asarray(
+            camera.ground_points((boxes[:, 0] + boxes[:, 2]) / 2, boxes[:, 3], self.min_depression)
+        ).reshape(len(boxes), 3)
+        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2])
+
+    def __repr__(self) -> str:
+        return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression})"
+
+
+def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+    """The FPV-to-BEV paper's inverse pixel projection as a Ranger.
+
+    It brings its own bearing, atan(x / K3), and reads K2 / h as the slant distance,
+    so its z-depth is the paper's forward distance; the camera's geometry is unused.
+    """
+    boxes = detections.xyxy
+    n = len(boxes)
+    return Measurement(np.asarray(self.forward(boxes)).reshape(n), np.asarray(self.bearing(boxes)).reshape(n))
+
+
+# InversePixelProjection (compiled) joins the Ranger protocol.
+InversePixelProjection.needs = ()
+InversePixelProjection.measure = _pixel_projection_measure
+
+
+def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:
+    """A Measurement from any ranger (anything with ``measure``; kept for code that called this)."""
+    return as_measurement(ranger.measure(camera, detections, depth=depth, scan=scan))
+
+
+def as_measurement(result) -> Measurement:
+    """A plug-in ranger may return a Measurement or a (depth, bearing) pair."""
+    return result if isinstance(result, Measurement) else Measurement(*result)
 
 
 def needs(ranger) -> tuple[str, ...]:
-    return () if isinstance(ranger, InversePixelProjection) else tuple(getattr(ranger, "needs", ()))
+    return tuple(getattr(ranger, "needs", ()))

@@ -6,8 +6,11 @@ import numpy as np
 
 from ._core import LaserScan, PinholeCamera
 
+# sensor_msgs/distortion_models names and the coefficient counts image_geometry reads.
+DISTORTION_MODELS = ("plumb_bob", "rational_polynomial", "equidistant")
 
-def _field(msg, *names):
+
+def _field(msg, *names, default=None, required=True):
     """The first of `names` that the message has, as an attribute or (ROS 2 messages as dicts) a key."""
     for name in names:
         if isinstance(msg, dict):
@@ -15,26 +18,103 @@ def _field(msg, *names):
                 return msg[name]
         elif hasattr(msg, name):
             return getattr(msg, name)
-    raise ValueError(f"the message has none of the fields {', '.join(names)}; pass a sensor_msgs message or a dict")
+    if required:
+        raise ValueError(f"the message has none of the fields {', '.join(names)}; pass a sensor_msgs message or a dict")
+    return default
 
 
-def camera_from_camera_info(msg) -> PinholeCamera:
-    """A PinholeCamera from sensor_msgs/CameraInfo (``K`` in ROS 1, ``k`` in ROS 2).
+def _matrix(msg, names, shape, required=False):
+    values = _field(msg, *names, required=required)
+    if values is None or np.size(values) == 0:
+        return None
+    array = np.asarray(values, dtype=np.float64)
+    if array.size != shape[0] * shape[1]:
+        raise ValueError(f"CameraInfo {names[-1]} must hold {shape[0] * shape[1]} numbers, got {array.size}")
+    return array.reshape(shape)
 
-    ROS puts pixel centres at integers, so the principal point moves by +0.5
-    (as ``PinholeCamera.from_opencv``).
+
+def _binning_and_roi(msg):
+    """(binning_x, binning_y) (0 means 1, as image_geometry reads it) and the ROI (x, y, width, height)."""
+    bx = int(_field(msg, "binning_x", default=0, required=False) or 0) or 1
+    by = int(_field(msg, "binning_y", default=0, required=False) or 0) or 1
+    roi = _field(msg, "roi", default=None, required=False)
+    x, y, w, h = (0, 0, 0, 0)
+    if roi is not None:
+        names = ("x_offset", "y_offset", "width", "height")
+        x, y, w, h = (int(_field(roi, name, default=0, required=False)) for name in names)
+    return bx, by, (x, y, w, h)
+
+
+def _adjust(matrix, bx, by, roi):
+    """image_geometry's K / P for binning and ROI: shift the principal point by the ROI offset, then scale."""
+    m = matrix.copy()
+    m[0, 2] -= roi[0]
+    m[1, 2] -= roi[1]
+    m[0, 0] /= bx
+    m[0, 2] /= bx
+    m[1, 1] /= by
+    m[1, 2] /= by
+    if m.shape[1] == 4:
+        m[0, 3] /= bx
+        m[1, 3] /= by
+    return m
+
+
+def camera_from_camera_info(msg, rectified: bool = False) -> PinholeCamera:
+    """A PinholeCamera from sensor_msgs/CameraInfo, as ROS image_geometry's PinholeCameraModel reads it.
+
+    Reads ``K``, ``D``, ``distortion_model``, ``R``, ``P``, ``binning_x/y`` and ``roi``
+    (ROS 1 upper-case or ROS 2 lower-case names; a message object or a dict).
+
+    Parameters
+    ----------
+    msg : sensor_msgs/CameraInfo or dict
+    rectified : bool
+        False (default): the raw image's camera, K with the distortion D, so raw
+        detector boxes range correctly. True: image_geometry's rectified model,
+        P's 3x3 part and no distortion (fx = P[0], fy = P[5], cx = P[2],
+        cy = P[6]), for images that were rectified (image_proc's image_rect).
+
+    Binning and ROI rescale and shift the intrinsics as image_geometry's
+    fx()/cx() do, and the width and height are the binned ROI's. ROS puts pixel
+    centres at integers, so the principal point moves by +0.5 (as
+    ``PinholeCamera.from_opencv``). An all-zero K (an uncalibrated camera) is a
+    ValueError.
     """
-    k = np.asarray(_field(msg, "k", "K"), dtype=np.float64).reshape(3, 3)
+    k = _matrix(msg, ("k", "K"), (3, 3), required=True)
+    if k is None or not np.any(k):
+        raise ValueError("CameraInfo K is all zero: the camera is uncalibrated (calibrate it, e.g. camera_calibration)")
     width, height = int(_field(msg, "width")), int(_field(msg, "height"))
-    return PinholeCamera.from_opencv(k, width=width or None, height=height or None)
+    bx, by, roi = _binning_and_roi(msg)
+    size_w = (roi[2] or width) // bx or None
+    size_h = (roi[3] or height) // by or None
+    if rectified:
+        p = _matrix(msg, ("p", "P"), (3, 4))
+        if p is None or not np.any(p[:, :3]):
+            raise ValueError("CameraInfo P is all zero: there is no rectified model; use rectified=False")
+        if p[0, 3] != 0 or p[1, 3] != 0:
+            raise ValueError(
+                "CameraInfo P has a translation (Tx, Ty != 0: the second camera of a stereo pair), whose rays start "
+                "at the other camera's centre; use the first camera's CameraInfo or rectified=False"
+            )
+        return PinholeCamera.from_opencv(_adjust(p, bx, by, roi)[:, :3], width=size_w, height=size_h)
+    d = np.asarray(_field(msg, "d", "D", default=(), required=False), dtype=np.float64).reshape(-1)
+    model = str(_field(msg, "distortion_model", default="", required=False) or "")
+    dist = None
+    if d.size and np.any(d):
+        if model not in DISTORTION_MODELS:
+            raise ValueError(f"CameraInfo distortion_model {model!r} is not one of {', '.join(DISTORTION_MODELS)}")
+        dist = d[:8] if model == "rational_polynomial" and d.size > 8 and not np.any(d[8:]) else d
+    model = model if dist is not None else "plumb_bob"
+    return PinholeCamera.from_opencv(_adjust(k, bx, by, roi), width=size_w, height=size_h, dist=dist, model=model)
 
 
 def scan_from_ros(msg) -> LaserScan:
-    """A LaserScan from sensor_msgs/LaserScan (same field names in ROS 1 and ROS 2)."""
+    """A LaserScan from sensor_msgs/LaserScan (same field names in ROS 1 and ROS 2; an object or a dict)."""
     return LaserScan(
-        np.asarray(msg.ranges, dtype=np.float64),
-        float(msg.angle_min),
-        float(msg.angle_increment),
-        range_min=float(msg.range_min),
-        range_max=float(msg.range_max),
+        np.asarray(_field(msg, "ranges"), dtype=np.float64),
+        float(_field(msg, "angle_min")),
+        float(_field(msg, "angle_increment")),
+        range_min=float(_field(msg, "range_min")),
+        range_max=float(_field(msg, "range_max")),
     )
