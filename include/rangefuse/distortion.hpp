@@ -209,7 +209,8 @@ struct Distortion {
   Undistorted<T> finish(Normalized<T> p, Normalized<T> q) const noexcept {
     const Normalized<T> d = distort(p);
     const T error = std::fabs(d.x - q.x) + std::fabs(d.y - q.y);
-    const bool converged = error <= T(64) * std::numeric_limits<T>::epsilon() * (T(1) + std::fabs(q.x) + std::fabs(q.y));
+    const bool converged =
+        error <= T(64) * std::numeric_limits<T>::epsilon() * (T(1) + std::fabs(q.x) + std::fabs(q.y));
     if (!converged || !in_field(p)) return failed();
     return {p, true};
   }

@@ -35,9 +35,15 @@ struct Mount {
     m.x = x, m.y = y, m.z = z, m.roll = roll, m.pitch = pitch, m.yaw = yaw;
     const T cr = std::cos(roll), sr = std::sin(roll), cp = std::cos(pitch), sp = std::sin(pitch);
     const T cy = std::cos(yaw), sy = std::sin(yaw);
-    const T rotation[9] = {cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-                           sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-                           -sp,     cp * sr,                cp * cr};
+    const T rotation[9] = {cy * cp,
+                           cy * sp * sr - sy * cr,
+                           cy * sp * cr + sy * sr,
+                           sy * cp,
+                           sy * sp * sr + cy * cr,
+                           sy * sp * cr - cy * sr,
+                           -sp,
+                           cp * sr,
+                           cp * cr};
     for (int i = 0; i < 9; ++i) m.r[i] = rotation[i];
     return {m, Status::ok};
   }
