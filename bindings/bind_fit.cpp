@@ -7,6 +7,7 @@
 
 #include "common.hpp"
 #include "rangefuse/fit.hpp"
+#include "rangefuse/mount_fit.hpp"
 #include "rangefuse/trajectory.hpp"
 
 namespace rangefuse::bindings {
@@ -255,9 +256,72 @@ py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::hand
   return py::make_tuple(s, t);
 }
 
+py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const PinholeCamera<double>& camera,
+                        py::handle start_obj) {
+  const Rows boxes = as_boxes(boxes_obj, "boxes");
+  const Rows ground(ground_obj, "ground_xy", 2, "[x, y] in the base frame");
+  if (ground.size() != boxes.size()) {
+    throw py::value_error("boxes and ground_xy must have one row each per object, got " + std::to_string(boxes.size()) +
+                          " and " + std::to_string(ground.size()));
+  }
+  const Mount<double> start = start_obj.is_none() ? camera.mount : py::cast<Mount<double>>(start_obj);
+  std::vector<Point2<double>> foot(static_cast<std::size_t>(boxes.size())), xy(foot.size());
+  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+    const Box<double> b = boxes.box(i);
+    foot[static_cast<std::size_t>(i)] = {b.center_x(), b.y2};
+    xy[static_cast<std::size_t>(i)] = {ground.at(i, 0), ground.at(i, 1)};
+  }
+  MountFit<double> fit;
+  Status status;
+  {
+    py::gil_scoped_release release;
+    status = fit_mount(camera, foot.data(), xy.data(), foot.size(), start, &fit);
+  }
+  if (status == Status::too_few_points) {
+    throw py::value_error("fit_mount needs at least 3 boxes with finite ground points");
+  }
+  if (status == Status::degenerate_fit) {
+    throw py::value_error(
+        "fit_mount: the ground points lie on one line (or no start reaches them); survey points "
+        "spread across the ground, not along one line");
+  }
+  raise_if_failed(status);
+  py::dict result;
+  result["mount"] = fit.mount;
+  result["rms"] = fit.rms;
+  result["count"] = fit.count;
+  return py::module_::import("types").attr("SimpleNamespace")(**result);
+}
+
 }  // namespace
 
 void bind_fit(py::module_& m) {
+  m.def("fit_mount", &fit_mount_py, py::arg("boxes"), py::arg("ground_xy"), py::arg("camera"),
+        py::arg("start") = py::none(),
+        R"doc(Least-squares camera mount from boxes of objects at surveyed ground points.
+
+Fits the height z and roll, pitch, yaw (x and y stay the start's) so that each
+ground point (x, y, 0) of the base frame projects, through the mount and the
+lens, onto its box's raw foot pixel ((x1 + x2)/2, y2): the geometric
+counterpart of InversePixelProjection.fit. Levenberg-Marquardt from several
+starts.
+
+Parameters
+----------
+boxes : array_like, shape (N, 4)
+    Raw xyxy boxes, N >= 3.
+ground_xy : array_like, shape (N, 2)
+    Where each object stands, in the base frame; not all on one line.
+camera : PinholeCamera
+    Intrinsics and distortion (its mount is the default start).
+start : Mount, optional
+    Start and fixed x, y; default the camera's mount.
+
+Returns
+-------
+types.SimpleNamespace
+    ``mount`` (rf.Mount), ``rms`` (pixels) and ``count`` (points used).
+)doc");
   bind_polynomial(m);
   bind_polynomial_fits(m);
   bind_linear(m);

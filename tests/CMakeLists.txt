@@ -21,7 +21,7 @@ include(Catch)
 catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.
-set(_rf_core_headers status box camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
+set(_rf_core_headers status point box distortion frames camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
                       detail/partition
                       version rangefuse)
 foreach(header IN LISTS _rf_core_headers)

@@ -1,6 +1,6 @@
 """Type stubs for rangefuse._core; tests/python/test_stubs.py keeps them in step."""
 
-from typing import overload
+from typing import Any, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -216,6 +216,7 @@ def box_depth(
     threads: int | None = None,
 ) -> FloatOrArray | tuple[FloatOrArray, NDArray[np.int64] | int]: ...
 def default_threads() -> int: ...
+def fit_mount(boxes: ArrayLike, ground_xy: ArrayLike, camera: PinholeCamera, start: Mount | None = None) -> Any: ...
 
 class Polynomial:
     def __init__(self, coef: ArrayLike) -> None: ...

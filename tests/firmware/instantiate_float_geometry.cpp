@@ -1,0 +1,32 @@
+// The geometry core in float (cameras with lens distortion, mounts, ranging,
+// polar, scans): on a Cortex-M4F it must run on the single-precision FPU with
+// no soft-double helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
+#include "rangefuse/camera.hpp"
+#include "rangefuse/distortion.hpp"
+#include "rangefuse/frames.hpp"
+#include "rangefuse/polar.hpp"
+#include "rangefuse/ranging.hpp"
+#include "rangefuse/scan.hpp"
+
+namespace rangefuse {
+
+template struct Distortion<float>;
+template struct Mount<float>;
+template struct FovCamera<float>;
+template struct PinholeCamera<float>;
+template struct InversePixelProjection<float>;
+template struct LaserScan<float>;
+template Point3<float> optical_to_body<float>(const Point3<float>&) noexcept;
+template Point3<float> body_to_optical<float>(const Point3<float>&) noexcept;
+template Point3<float> pixel_to_base<PinholeCamera<float>, float>(const PinholeCamera<float>&, float, float,
+                                                                  float) noexcept;
+template Point3<float> box_to_base<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
+                                                                float) noexcept;
+template Point3<float> ground_point<PinholeCamera<float>, float>(const PinholeCamera<float>&, float, float,
+                                                                 float) noexcept;
+template Point3<float> ground_point<FovCamera<float>, float>(const FovCamera<float>&, float, float, float) noexcept;
+template float distance_from_size<float>(float, float, float) noexcept;
+template float depth_from_disparity<float>(float, float, float) noexcept;
+template Point2<float> bev_from_camera<float>(float, float) noexcept;
+
+}  // namespace rangefuse
