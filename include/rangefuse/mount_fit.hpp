@@ -86,9 +86,9 @@ T refine_mount(const PinholeCamera<T>& camera, const Mount<T>& start, const Poin
       const Eigen::Matrix<T, 4, 1> step = A.ldlt().solve(-g);
       const Eigen::Matrix<T, 4, 1> next = *q + step;
       Vector rn;
-      const T next_cost = next(0) > T(0) ? squared_norm_or_inf(
-                                              mount_residuals(camera, mount_of(next, start), foot, ground, n, &rn), rn)
-                                         : std::numeric_limits<T>::infinity();
+      const T next_cost =
+          next(0) > T(0) ? squared_norm_or_inf(mount_residuals(camera, mount_of(next, start), foot, ground, n, &rn), rn)
+                         : std::numeric_limits<T>::infinity();
       if (next_cost < cost) {
         const bool done = cost - next_cost <= T(1e-15) * (T(1) + cost) || step.norm() <= T(1e-13);
         *q = next, r = rn, cost = next_cost, lambda = std::max(lambda / T(10), T(1e-12)), improved = true;
