@@ -152,7 +152,8 @@ def chessboard_calibration():
         gray = cv2.imread(path, cv2.IMREAD_GRAYSCALE)
         found, c = cv2.findChessboardCorners(gray, pattern)
         if found:
-            c = cv2.cornerSubPix(gray, c, (11, 11), (-1, -1), (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 30, 1e-3))
+            stop = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_COUNT, 30, 1e-3)
+            c = cv2.cornerSubPix(gray, c, (11, 11), (-1, -1), stop)
             images.append(path)
             corners.append(c.reshape(-1, 2).astype(np.float64))
     size = gray.shape[::-1]
