@@ -21,8 +21,15 @@ MODELS = {
         [rng.uniform(-0.4, -0.1), rng.uniform(0.0, 0.2), *rng.uniform(-2e-3, 2e-3, 2), rng.uniform(-0.05, 0.05)]
     ),
     "rational_polynomial": lambda rng: np.array(
-        [rng.uniform(-0.3, 0.3), rng.uniform(-0.2, 0.2), *rng.uniform(-2e-3, 2e-3, 2), rng.uniform(-0.05, 0.05),
-         rng.uniform(0, 0.3), rng.uniform(-0.1, 0.1), rng.uniform(-0.05, 0.05)]
+        [
+            rng.uniform(-0.3, 0.3),
+            rng.uniform(-0.2, 0.2),
+            *rng.uniform(-2e-3, 2e-3, 2),
+            rng.uniform(-0.05, 0.05),
+            rng.uniform(0, 0.3),
+            rng.uniform(-0.1, 0.1),
+            rng.uniform(-0.05, 0.05),
+        ]
     ),  # fmt: skip
     "equidistant": lambda rng: rng.uniform(-0.05, 0.05, 4),
 }
