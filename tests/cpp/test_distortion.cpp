@@ -1,0 +1,126 @@
+// Lens models and mounts in the core, in double and in float: the closed-form
+// distortion inverted by undistort() (a brute-force round trip), the valid
+// field against a brute-force scan of the radial map, and Mount's rotation
+// against its definition R = Rz(yaw) Ry(pitch) Rx(roll) built from elementary
+// rotations here.
+#include <cmath>
+#include <random>
+
+#include "catch_compat.hpp"
+#include "rangefuse/camera.hpp"
+#include "rangefuse/distortion.hpp"
+#include "rangefuse/frames.hpp"
+
+using rangefuse::Distortion;
+using rangefuse::DistortionModel;
+using rangefuse::Mount;
+using rangefuse::Normalized;
+using rangefuse::Status;
+
+namespace {
+
+template <class T>
+void check_round_trip(DistortionModel model, const T* k, std::size_t count, T tolerance) {
+  const auto d = Distortion<T>::create(model, k, count);
+  REQUIRE(d.ok());
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.8, 0.8);
+  int checked = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Normalized<T> p{static_cast<T>(u(rng)), static_cast<T>(u(rng) * 0.6)};
+    if (!d.value.in_field(p)) continue;
+    const auto back = d.value.undistort(d.value.distort(p));
+    INFO("p = " << p.x << ", " << p.y);
+    REQUIRE(back.converged);
+    CHECK(std::fabs(back.point.x - p.x) <= tolerance);
+    CHECK(std::fabs(back.point.y - p.y) <= tolerance);
+    ++checked;
+  }
+  CHECK(checked > 1000);
+}
+
+}  // namespace
+
+TEST_CASE("distort then undistort returns the point, every model, double and float", "[distortion]") {
+  const double plumb[5] = {-0.3, 0.1, 1e-3, -2e-3, -0.02};
+  const double rational[8] = {0.2, -0.3, 1e-3, -2e-3, 0.05, 0.4, -0.2, 0.1};
+  const double fisheye[4] = {-0.05, 0.01, -2e-3, 5e-4};
+  check_round_trip<double>(DistortionModel::plumb_bob, plumb, 5, 1e-12);
+  check_round_trip<double>(DistortionModel::rational_polynomial, rational, 8, 1e-12);
+  check_round_trip<double>(DistortionModel::equidistant, fisheye, 4, 1e-12);
+  const float plumb_f[5] = {-0.3f, 0.1f, 1e-3f, -2e-3f, -0.02f};
+  const float fisheye_f[4] = {-0.05f, 0.01f, -2e-3f, 5e-4f};
+  check_round_trip<float>(DistortionModel::plumb_bob, plumb_f, 5, 2e-5f);
+  check_round_trip<float>(DistortionModel::equidistant, fisheye_f, 4, 2e-5f);
+}
+
+TEST_CASE("the valid field ends where the radial map folds, and undistort says so", "[distortion]") {
+  const double k[5] = {-0.5, 0, 0, 0, 0};  // r (1 - 0.5 r^2) peaks at r = 1/sqrt(1.5)
+  const auto d = Distortion<double>::create(DistortionModel::plumb_bob, k, 5);
+  REQUIRE(d.ok());
+  CHECK(d.value.limit == Approx(1.0 / 1.5).epsilon(1e-9));
+  const double peak = std::sqrt(d.value.limit) * (1 - 0.5 * d.value.limit);
+  const auto inside = d.value.undistort({0.999 * peak, 0.0});
+  CHECK(inside.converged);
+  CHECK(inside.point.x * inside.point.x < d.value.limit);
+  const auto beyond = d.value.undistort({1.001 * peak, 0.0});
+  CHECK_FALSE(beyond.converged);
+  CHECK(std::isnan(beyond.point.x));
+  const auto nan_in = d.value.undistort({std::nan(""), 0.0});
+  CHECK_FALSE(nan_in.converged);
+}
+
+TEST_CASE("distortion arguments are checked", "[distortion]") {
+  const double k[8] = {0.1, 0, 0, 0, 0, 0, 0, 0};
+  CHECK(Distortion<double>::create(DistortionModel::plumb_bob, k, 3).status == Status::invalid_distortion_count);
+  CHECK(Distortion<double>::create(DistortionModel::equidistant, k, 5).status == Status::invalid_distortion_count);
+  CHECK(Distortion<double>::create(DistortionModel::rational_polynomial, k, 8).ok());
+  const double bad[4] = {std::nan(""), 0, 0, 0};
+  CHECK(Distortion<double>::create(DistortionModel::plumb_bob, bad, 4).status == Status::invalid_distortion);
+  const double zeros[5] = {0, 0, 0, 0, 0};
+  const auto none = Distortion<double>::create(DistortionModel::plumb_bob, zeros, 5);
+  REQUIRE(none.ok());
+  CHECK(none.value.is_identity());
+}
+
+TEST_CASE("Mount is R = Rz(yaw) Ry(pitch) Rx(roll) plus the position", "[frames]") {
+  const double roll = 0.3, pitch = -0.2, yaw = 2.1;
+  const auto m = Mount<double>::create(1.0, -2.0, 0.5, roll, pitch, yaw);
+  REQUIRE(m.ok());
+  const double rx[9] = {1, 0, 0, 0, std::cos(roll), -std::sin(roll), 0, std::sin(roll), std::cos(roll)};
+  const double ry[9] = {std::cos(pitch), 0, std::sin(pitch), 0, 1, 0, -std::sin(pitch), 0, std::cos(pitch)};
+  const double rz[9] = {std::cos(yaw), -std::sin(yaw), 0, std::sin(yaw), std::cos(yaw), 0, 0, 0, 1};
+  double zy[9] = {}, r[9] = {};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) zy[3 * i + j] += rz[3 * i + k] * ry[3 * k + j];
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      for (int k = 0; k < 3; ++k) r[3 * i + j] += zy[3 * i + k] * rx[3 * k + j];
+    }
+  }
+  for (int i = 0; i < 9; ++i) CHECK(m.value.r[i] == Approx(r[i]).margin(1e-15));
+  const rangefuse::Point3<double> p{0.3, -0.7, 1.9};
+  const auto back = m.value.from_base(m.value.to_base(p));
+  CHECK(back.x == Approx(p.x).margin(1e-14));
+  CHECK(back.y == Approx(p.y).margin(1e-14));
+  CHECK(back.z == Approx(p.z).margin(1e-14));
+  CHECK(Mount<double>::create(0, 0, std::nan(""), 0, 0, 0).status == Status::invalid_mount);
+}
+
+TEST_CASE("ground_point: the principal ray of a camera 1.2 m up, 10 deg down, and the horizon", "[frames]") {
+  auto camera = rangefuse::PinholeCamera<double>::from_fov(1280, 720, rangefuse::deg_to_rad(70.0));
+  REQUIRE(camera.ok());
+  camera.value.mount = Mount<double>::create(0, 0, 1.2, 0, rangefuse::deg_to_rad(10.0), 0).value;
+  const auto g = rangefuse::ground_point(camera.value, camera.value.cx, camera.value.cy, 1e-3);
+  CHECK(g.x == Approx(1.2 / std::tan(rangefuse::deg_to_rad(10.0))).epsilon(1e-12));
+  CHECK(g.y == Approx(0.0).margin(1e-12));
+  CHECK(std::isnan(rangefuse::ground_point(camera.value, camera.value.cx, 0.0, 1e-3).x));
+  const auto fcam = rangefuse::PinholeCamera<float>::from_fov(1280.0f, 720.0f, rangefuse::deg_to_rad(70.0f));
+  REQUIRE(fcam.ok());
+  auto f = fcam.value;
+  f.mount = Mount<float>::create(0, 0, 1.2f, 0, rangefuse::deg_to_rad(10.0f), 0).value;
+  CHECK(rangefuse::ground_point(f, f.cx, f.cy, 1e-3f).x == Approx(6.8055f).epsilon(1e-4));
+}
