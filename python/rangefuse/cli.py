@@ -33,7 +33,8 @@ def _video(args: argparse.Namespace) -> int:
 
     try:
         result = video.run(args.path, frames=args.frames, hfov_deg=args.hfov_deg, person_height=args.person_height,
-                           detector=args.detector, progress=not args.quiet)  # fmt: skip
+                           detector=args.detector, progress=not args.quiet, camera_file=args.camera,
+                           mount_height=args.mount_height, pitch_deg=args.pitch_deg)  # fmt: skip
         written = video.write_outputs(result, args.out)
     except (FileNotFoundError, ValueError, RuntimeError, ImportError) as error:
         print(f"rangefuse video: {error}", file=sys.stderr)
@@ -61,6 +62,16 @@ def _positive(kind, upper=None):
     return parse
 
 
+def _degrees(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not -90 < value < 90:
+        raise argparse.ArgumentTypeError(f"must be between -90 and 90 degrees, got {text}")
+    return value
+
+
 class OneLineParser(argparse.ArgumentParser):
     """Bad arguments get one line on stderr and exit status 2, not the usage text."""
 
@@ -82,6 +93,18 @@ def build_parser() -> argparse.ArgumentParser:
                        help="horizontal field of view in degrees (default: %(default)s)")  # fmt: skip
     video.add_argument("--person-height", type=_positive(float), default=1.7, help="metres (default: %(default)s)")
     video.add_argument("--detector", default="hog", help="'hog' (default) or module:factory")
+    video.add_argument("--camera", default=None, metavar="FILE",
+                       help="calibration: an OpenCV FileStorage YAML/JSON (camera_matrix, distortion_coefficients) "
+                            "or a ROS camera_info YAML; default: an ideal pinhole of --hfov-deg")  # fmt: skip
+    video.add_argument(
+        "--mount-height",
+        type=_positive(float),
+        default=None,
+        metavar="M",
+        help="camera height above the ground in metres: range by the ground plane (GroundPlane)",
+    )
+    video.add_argument("--pitch-deg", type=_degrees, default=None, metavar="DEG",
+                       help="camera pitch in degrees, positive looking down (sets the mount)")  # fmt: skip
     video.add_argument("--out", default="rangefuse-video", help="output folder (default: %(default)s)")
     video.add_argument("--quiet", action="store_true", help="no progress bar")
     video.set_defaults(run=_video)

@@ -11,10 +11,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import plot
-from ._core import FovCamera, PinholeCamera, smooth_trajectory
+from ._core import FovCamera, Mount, PinholeCamera, smooth_trajectory
+from .camera_files import load_camera
 from .detections import Detections
 from .pipeline import Pipeline
-from .rangers import SizePrior
+from .rangers import GroundPlane, SizePrior
 from .tracker import Tracker
 
 # OpenCV's default people detector scores 64x128 windows whose person is about
@@ -60,6 +61,7 @@ class VideoResult:
     rows: list = field(default_factory=list)  # (frame, t, track_id, bearing, range, x, y)
     tracker: Tracker | None = None
     smoothed: dict = field(default_factory=dict)
+    assumptions: list = field(default_factory=list)  # what the run assumed for want of a flag
 
 
 def open_video(path: str):
@@ -73,7 +75,31 @@ def open_video(path: str):
     return capture
 
 
-def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True) -> VideoResult:
+def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height, pitch_deg):
+    """The camera (from --camera or the FOV), its mount and the ranger, and what was assumed."""
+    assumptions = []
+    if camera_file:
+        camera = load_camera(camera_file, width, height)
+    else:
+        camera = PinholeCamera.from_fov(width, height, hfov_deg)
+        assumptions.append(f"an ideal pinhole with a {hfov_deg:g} deg horizontal FOV (no --camera)")
+    pitch = math.radians(pitch_deg) if pitch_deg is not None else 0.0
+    if mount_height is not None:
+        camera = camera.with_mount(Mount(z=mount_height, pitch=pitch))
+        ranger = GroundPlane()
+        if pitch_deg is None:
+            assumptions.append("a level camera (no --pitch-deg)")
+        return camera, ranger, assumptions
+    if pitch_deg is not None:
+        camera = camera.with_mount(Mount(pitch=pitch))
+    else:
+        assumptions.append("a level camera (no --pitch-deg)")
+    assumptions.append(f"people {person_height:g} m tall, ranged by their box height (no --mount-height)")
+    return camera, SizePrior(person_height / HOG_PERSON_FRACTION), assumptions
+
+
+def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True, camera_file=None,
+        mount_height=None, pitch_deg=None) -> VideoResult:  # fmt: skip
     import cv2
 
     FovCamera(1, 1, hfov_deg)  # validates hfov_deg with a clear message
@@ -82,10 +108,11 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
     fps = capture.get(cv2.CAP_PROP_FPS) or 25.0
     total = int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) or None
     count = min(frames, total) if frames and total else (frames or total)
-    camera = PinholeCamera.from_fov(width, height, hfov_deg)
-    pipeline = Pipeline(camera, SizePrior(person_height / HOG_PERSON_FRACTION), detector=load_detector(detector))
+    camera, ranger, assumptions = camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height,
+                                                    pitch_deg)  # fmt: skip
+    pipeline = Pipeline(camera, ranger, detector=load_detector(detector))
     tracker = Tracker(max_distance=1.5, max_missed=5)
-    result = VideoResult(frames=0, fps=fps, camera=camera, tracker=tracker)
+    result = VideoResult(frames=0, fps=fps, camera=camera, tracker=tracker, assumptions=assumptions)
     indices = range(count) if count else iter(int, 1)
     if progress:
         from tqdm import tqdm
@@ -150,5 +177,6 @@ def summary(result: VideoResult) -> str:
     text = f"{result.frames} frames at {result.fps:g} fps, {len(result.rows)} ranged detections, {len(tracks)} tracks"
     if len(ranges):
         text += f"; range {np.min(ranges):.1f} to {np.max(ranges):.1f} m (median {np.median(ranges):.1f} m)"
-    hfov = math.degrees(result.camera.hfov)
-    return text + f" assuming a {hfov:.0f} deg horizontal FOV"
+    if result.assumptions:
+        text += "; assuming " + ", ".join(result.assumptions)
+    return text

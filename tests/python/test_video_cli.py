@@ -6,7 +6,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import require_or_skip
+from conftest import require_module, require_or_skip
 
 import rangefuse as rf
 
@@ -64,3 +64,58 @@ def test_video_bad_input_exits_2(tmp_path):
         assert proc.returncode == 2, args
         assert message in proc.stderr and "Traceback" not in proc.stderr
         assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_video_with_a_camera_file_and_a_mount(vtest, tmp_path):
+    """--camera reads a calibration; --mount-height ranges by the ground plane; the summary says what it assumed."""
+    ros_yaml = tmp_path / "camera.yaml"
+    ros_yaml.write_text(
+        "image_width: 768\nimage_height: 576\ncamera_name: vtest\n"
+        "camera_matrix: {rows: 3, cols: 3, data: [600.0, 0, 383.5, 0, 600.0, 287.5, 0, 0, 1]}\n"
+        "distortion_model: plumb_bob\ndistortion_coefficients: {rows: 1, cols: 5, data: [-0.05, 0.01, 0, 0, 0]}\n"
+    )
+    proc = run("video", vtest, "--frames", "10", "--camera", str(ros_yaml), "--mount-height", "6",
+               "--pitch-deg", "30", "--out", str(tmp_path / "out"), "--quiet")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert "assuming" not in proc.stdout  # every assumption was given
+    plain = run("video", vtest, "--frames", "3", "--out", str(tmp_path / "plain"), "--quiet")
+    assert "ideal pinhole with a 60 deg horizontal FOV (no --camera)" in plain.stdout
+    assert "a level camera (no --pitch-deg)" in plain.stdout
+    bad = run("video", vtest, "--camera", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "x"))
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "no such camera file" in bad.stderr
+    steep = run("video", vtest, "--pitch-deg", "95", "--out", str(tmp_path / "y"))
+    assert steep.returncode == 2 and "between -90 and 90" in steep.stderr
+
+
+def test_camera_files_opencv_and_ros(tmp_path):
+    """Debian's left_intrinsics.yml read by rangefuse equals cv2.FileStorage's values, +0.5; JSON and ROS YAML too."""
+    cv2 = require_module("cv2")
+    from rangefuse.camera_files import load_camera
+
+    try:
+        path = rf.datasets.opencv_sample("left_intrinsics.yml")
+    except FileNotFoundError as error:
+        require_or_skip(False, str(error))
+    storage = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
+    k, dist = storage.getNode("camera_matrix").mat(), storage.getNode("distortion_coefficients").mat().reshape(-1)
+    storage.release()
+    camera = load_camera(path)
+    assert (camera.fx, camera.cx - 0.5, camera.cy - 0.5) == (k[0, 0], k[0, 2], k[1, 2])
+    np.testing.assert_array_equal(camera.dist, dist)
+    assert (camera.width, camera.height) == (640, 480)
+    json_path = str(tmp_path / "camera.json")
+    out = cv2.FileStorage(json_path, cv2.FILE_STORAGE_WRITE)
+    out.write("camera_matrix", k)
+    out.write("distortion_coefficients", dist)
+    out.release()
+    assert load_camera(json_path, 640, 480).dist.tolist() == dist.tolist()
+    ros_yaml = tmp_path / "ros.yaml"
+    ros_yaml.write_text(
+        "image_width: 640\nimage_height: 480\ncamera_matrix: {rows: 3, cols: 3, data: [500, 0, 319.5, 0, 510, 239.5,"
+        " 0, 0, 1]}\ndistortion_model: equidistant\ndistortion_coefficients: {rows: 1, cols: 4, data: [0.1, 0, 0, 0]}\n"
+    )
+    ros = load_camera(str(ros_yaml))
+    assert (ros.fx, ros.fy, ros.cx, ros.cy, ros.model) == (500.0, 510.0, 320.0, 240.0, "equidistant")
+    (tmp_path / "junk.yaml").write_text("hello: world\n")
+    with pytest.raises(ValueError, match="no camera_matrix"):
+        load_camera(str(tmp_path / "junk.yaml"))

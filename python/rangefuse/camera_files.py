@@ -1,0 +1,90 @@
+"""Camera calibration files: OpenCV FileStorage (YAML or JSON) and ROS camera_info YAML."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from ._core import PinholeCamera
+from .ros import camera_from_camera_info
+
+
+def load_camera(path: str, width: float | None = None, height: float | None = None) -> PinholeCamera:
+    """A PinholeCamera (with its distortion) from a calibration file.
+
+    Reads an OpenCV FileStorage file (YAML or JSON, as cv2.calibrateCamera
+    samples write it: ``camera_matrix``, ``distortion_coefficients`` and
+    optionally ``image_width``, ``image_height``, ``distortion_model``), or a
+    ROS camera_info YAML (``camera_matrix: {data: [...]}``, ``distortion_model``,
+    ``distortion_coefficients``, ``rectification_matrix``, ``projection_matrix``),
+    read as image_geometry reads a CameraInfo. Pixel centres sit at integers in
+    both, so the principal point gains 0.5. ``width``/``height`` fill in a size
+    the file does not give.
+    """
+    if not os.path.isfile(path):
+        raise FileNotFoundError(f"no such camera file: {path}")
+    with open(path, encoding="utf-8", errors="replace") as handle:
+        text = handle.read()
+    if text.lstrip().startswith("%YAML") or "!!opencv-matrix" in text or path.endswith(".json"):
+        return _from_opencv_storage(path, width, height)
+    return _from_ros_yaml(path, text, width, height)
+
+
+def _from_opencv_storage(path, width, height) -> PinholeCamera:
+    try:
+        import cv2
+    except ImportError as error:
+        raise ImportError("reading an OpenCV calibration file needs OpenCV: pip install 'rangefuse[cv]'") from error
+    storage = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
+    if not storage.isOpened():
+        raise ValueError(f"cannot read {path} as an OpenCV FileStorage (YAML or JSON) file")
+    try:
+        k = storage.getNode("camera_matrix").mat()
+        if k is None:
+            raise ValueError(f"{path} has no camera_matrix")
+        dist = storage.getNode("distortion_coefficients").mat()
+        model_node = storage.getNode("distortion_model")
+        model = model_node.string() if not model_node.empty() else None
+        size = [storage.getNode(key).real() or None for key in ("image_width", "image_height")]
+    finally:
+        storage.release()
+    dist = None if dist is None else np.asarray(dist, dtype=np.float64).reshape(-1)
+    return _camera(k, dist, model, size[0] or width, size[1] or height)
+
+
+def _camera(k, dist, model, width, height) -> PinholeCamera:
+    if dist is not None and dist.size > 8 and not np.any(dist[8:]):
+        dist = dist[:8]  # OpenCV's 12- and 14-vectors with the thin-prism and tilt terms unused
+    if model is None:
+        model = "rational_polynomial" if dist is not None and dist.size == 8 else "plumb_bob"
+    return PinholeCamera.from_opencv(np.asarray(k, dtype=np.float64), width=width, height=height, dist=dist,
+                                     model=model)  # fmt: skip
+
+
+def _from_ros_yaml(path, text, width, height) -> PinholeCamera:
+    try:
+        import yaml
+    except ImportError as error:
+        raise ImportError("reading a ROS camera_info YAML needs PyYAML: pip install 'rangefuse[cv]'") from error
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ValueError(f"{path} is not YAML: {error}") from None
+    if not isinstance(data, dict) or "camera_matrix" not in data:
+        raise ValueError(f"{path} is neither an OpenCV calibration file nor a ROS camera_info YAML (no camera_matrix)")
+
+    def data_of(key, default=()):
+        node = data.get(key) or {}
+        return node.get("data", default) if isinstance(node, dict) else node
+
+    msg = {
+        "K": data_of("camera_matrix"),
+        "D": data_of("distortion_coefficients"),
+        "distortion_model": data.get("distortion_model", "plumb_bob"),
+        "R": data_of("rectification_matrix", [1, 0, 0, 0, 1, 0, 0, 0, 1]),
+        "P": data_of("projection_matrix", [0] * 12),
+        "width": data.get("image_width") or width or 0,
+        "height": data.get("image_height") or height or 0,
+    }
+    return camera_from_camera_info(msg)
