@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import FovCamera, InversePixelProjection, PinholeCamera, bev_from_camera, distance_from_size
+from ._core import FovCamera, InversePixelProjection, Mount, PinholeCamera, bev_from_camera, distance_from_size
 
 IMAGE_WIDTH = 1280
 IMAGE_HEIGHT = 720
@@ -230,7 +230,43 @@ def tour(seed: int = 0) -> dict:
     track_id, (track_t, track_xy) = next(iter(tracks.items()))
     smoothed = smooth_trajectory(track_t, track_xy, degree="auto", max_degree=3)
     return {"camera": camera, "truth": TRUE_GROUND_XY, "true_range": true_range, "results": results,
-            "walk": walk, "tracker": tracker, "track_id": track_id, "smoothed": smoothed}  # fmt: skip
+            "walk": walk, "tracker": tracker, "track_id": track_id, "smoothed": smoothed,
+            "pitched": pitched_scene()}  # fmt: skip
+
+
+PITCH_DEG = 8.0
+LENS = (-0.25, 0.08, 0.0, 0.0, 0.0)  # a mildly barrel-distorted lens (plumb_bob k1, k2, p1, p2, k3)
+
+
+def render_pitched_boxes(camera: PinholeCamera, ground_xy: np.ndarray) -> np.ndarray:
+    """Whole-pixel raw boxes of upright people seen through a mounted, distorted camera."""
+    feet = np.column_stack([ground_xy, np.zeros(len(ground_xy))])
+    corners = []
+    for dy in (-PERSON_WIDTH_M / 2, PERSON_WIDTH_M / 2):
+        for dz in (0.0, PERSON_HEIGHT_M):
+            body = camera.mount.from_base(feet + [0.0, dy, dz])
+            corners.append(camera.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])))
+    corners = np.stack(corners)  # (4, N, 2)
+    return np.round(np.column_stack([corners[..., 0].min(0), corners[..., 1].min(0), corners[..., 0].max(0),
+                                     corners[..., 1].max(0)]))  # fmt: skip
+
+
+def pitched_scene() -> dict:
+    """The same people seen by a camera 1.4 m up, pitched 8 deg down, through a distorting lens.
+
+    GroundPlane ranges each foot point by its ray's intersection with the ground;
+    SizePrior by the undistorted box height. Both report base-frame positions.
+    """
+    from .pipeline import Pipeline
+    from .rangers import GroundPlane, SizePrior
+
+    mount = Mount(z=CAMERA_HEIGHT_M, pitch=np.radians(PITCH_DEG))
+    ideal = PinholeCamera.from_fov(IMAGE_WIDTH, IMAGE_HEIGHT, HFOV_DEG)
+    camera = PinholeCamera(ideal.fx, ideal.fy, ideal.cx, ideal.cy, IMAGE_WIDTH, IMAGE_HEIGHT, dist=LENS, mount=mount)
+    boxes = render_pitched_boxes(camera, TRUE_GROUND_XY)
+    rangers = {"ground plane (mount)": GroundPlane(), "triangle similarity": SizePrior(PERSON_HEIGHT_M)}
+    results = {name: Pipeline(camera, r).process(detections=boxes) for name, r in rangers.items()}
+    return {"camera": camera, "boxes": boxes, "results": results}
 
 
 def format_tour(tour_result: dict) -> str:
@@ -244,6 +280,14 @@ def format_tour(tour_result: dict) -> str:
         lines.append(f"{name:<36}{metrics.mae(truth, obs.range):>8.3f}{metrics.accuracy(truth, obs.range):>12.2f}")
     lines.append("(persons 2 and 3 stand behind persons 0 and 1 in bearing: the depth map and the LIDAR see the"
                  " nearer person there)")  # fmt: skip
+    pitched = tour_result.get("pitched")
+    if pitched is not None:
+        lines.append(f"a camera {CAMERA_HEIGHT_M} m up, pitched {PITCH_DEG:g} deg down, through a lens with k1 = "
+                     f"{LENS[0]}: ground position error in metres (whole-pixel boxes)")  # fmt: skip
+        truth_xy = tour_result["truth"]
+        for name, obs in pitched["results"].items():
+            error = np.hypot(*(obs.xy - truth_xy).T)
+            lines.append(f"  {name:<34}{'mean':>6} {np.mean(error):6.3f}  max {np.max(error):6.3f}")
     s = tour_result["smoothed"]
     velocity = s.velocity()[-1]
     lines.append(

@@ -84,3 +84,16 @@ def test_cli_demo_prints_the_tour(tmp_path):
     proc = run_cli("demo", "--out", str(tmp_path))
     assert proc.returncode == 0, proc.stderr
     assert "LIDAR sector" in proc.stdout and "walking person" in proc.stdout
+
+
+def test_demo_pitched_camera_ground_plane_beside_size_prior():
+    """The pitched, distorted camera: GroundPlane recovers the truth up to whole-pixel rounding of the boxes."""
+    scene = demo.pitched_scene()
+    truth = demo.TRUE_GROUND_XY
+    plane = scene["results"]["ground plane (mount)"]
+    assert plane.valid.all()
+    # One pixel of foot rounding at range d and camera height h moves the ground point by about d^2 / (f h).
+    fy = scene["camera"].fy
+    bound = truth[:, 0] ** 2 / (fy * demo.CAMERA_HEIGHT_M) + 0.01
+    assert (np.hypot(*(plane.xy - truth).T) < bound).all()
+    assert "ground plane (mount)" in demo.format_tour(demo.tour())
