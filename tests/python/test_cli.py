@@ -92,8 +92,9 @@ def test_demo_pitched_camera_ground_plane_beside_size_prior():
     truth = demo.TRUE_GROUND_XY
     plane = scene["results"]["ground plane (mount)"]
     assert plane.valid.all()
-    # One pixel of foot rounding at range d and camera height h moves the ground point by about d^2 / (f h).
+    # One pixel of foot rounding at range d and camera height h moves the ground point by about d^2 / (f h)
+    # along the view and d / f across it; the boxes' bottom is their feet's corner, 2 cm from the middle.
     fy = scene["camera"].fy
-    bound = truth[:, 0] ** 2 / (fy * demo.CAMERA_HEIGHT_M) + 0.01
+    bound = truth[:, 0] ** 2 / (fy * demo.CAMERA_HEIGHT_M) + truth[:, 0] / fy + 0.02
     assert (np.hypot(*(plane.xy - truth).T) < bound).all()
     assert "ground plane (mount)" in demo.format_tour(demo.tour())
