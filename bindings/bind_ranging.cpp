@@ -39,7 +39,7 @@ void bind_inverse_pixel_projection(py::module_& m) {
 
 x = (x1 + x2)/2 - k1 (eq. 1); diagonal = k2 / (y2 - y1) (eq. 2);
 forward = diagonal / sqrt(1 + (x/k3)^2) (eq. 3); lateral = forward * x / k3
-(eq. 4, whose printed form is a typesetting error; see PAPERS.md). Hence
+(eq. 4, whose printed form is a typesetting error; see docs/methods.md). Hence
 diagonal^2 = forward^2 + lateral^2 and bearing = atan(x / k3).
 
 The defaults are the paper's Pixel 3a constants; with them distances are in

@@ -24,7 +24,7 @@ int main() {
     const Point2<float> ground = bev_from_camera(range, bearing);
     std::printf("depth %6.2f m  bearing %+6.2f deg  ground x %6.2f m  y %+6.2f m\n", static_cast<double>(depth),
                 static_cast<double>(rad_to_deg(bearing)), static_cast<double>(ground.x), static_cast<double>(ground.y));
-    // The ground x of an upright object equals its z-depth (API.md, "Depth versus range").
+    // The ground x of an upright object equals its z-depth (docs/conventions.md, "Depth, not range").
     if (std::fabs(ground.x - depth) > 1e-4f * depth) return 1;
   }
   return 0;

@@ -1,4 +1,4 @@
-// Boxes in continuous pixel coordinates (API.md, "Pixels").
+// Boxes in continuous pixel coordinates (docs/conventions.md, "Pixels").
 // Pixel (row i, column j) is the square [j, j+1) x [i, i+1); a box [x1, y1, x2, y2]
 // holds the pixels whose centres (j + 0.5, i + 0.5) lie in [x1, x2) x [y1, y2),
 // so the integer box [10, 20, 30, 40] is exactly depth[20:40, 10:30].

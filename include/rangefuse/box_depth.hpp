@@ -1,4 +1,4 @@
-// The depth of an object inside its box (API.md, "Depth inside boxes").
+// The depth of an object inside its box (docs/conventions.md, "Depth inside boxes").
 //
 // Which pixels: the pixel-centre rule of box.hpp, clipped to the image.
 // Which values: a pixel is valid when it is finite, > 0 and inside

@@ -1,5 +1,5 @@
 // Lens distortion with OpenCV's and ROS's models, coefficient order and meaning
-// (docs/conventions.md, "Real cameras"). Points are normalised image
+// (docs/conventions.md, "Real cameras: lens distortion"). Points are normalised image
 // coordinates (x, y) = (X/Z, Y/Z) of the optical frame.
 //
 //   plumb_bob            k1, k2, p1, p2[, k3]           (cv2.projectPoints, 4 or 5 coefficients)

@@ -1,4 +1,4 @@
-// Least-squares fits (Eigen layer; API.md, "Fits, calibration and trajectories").
+// Least-squares fits (Eigen layer; docs/conventions.md, "Fits and trajectories").
 //
 // fit_polynomial maps x onto u = (x - mid) * scale in [-1, 1] (numpy's
 // Polynomial.fit domain scaling; subtracting mid first keeps u exact for

@@ -1,4 +1,4 @@
-// Sensor mounts in the vehicle's base frame (docs/conventions.md, "Mounts").
+// Sensor mounts in the vehicle's base frame (docs/conventions.md, "Mounts and the base frame").
 //
 // Base frame: ROS REP-103 base_link, x forward, y left, z up. A Mount is a
 // sensor's pose there: its position (x, y, z) and its orientation as ROS's

@@ -1,4 +1,4 @@
-// A non-owning view of a 2D image (API.md, "Depth inside boxes").
+// A non-owning view of a 2D image (docs/conventions.md, "Depth inside boxes").
 // Element (row r, column c) is data[r * row_stride + c * col_stride]; strides are
 // in elements and may be negative or zero (numpy views of any layout).
 #pragma once

@@ -1,4 +1,4 @@
-// Scores of estimates against truth (API.md, "Metrics"). Every function takes
+// Scores of estimates against truth (docs/conventions.md, "Metrics"). Every function takes
 // (truth, estimate, n); a pair with a NaN (or inf) on either side is excluded,
 // and so is a pair whose truth makes a relative metric undefined (truth <= 0).
 // The threshold metrics (delta_abs, delta_ratio) differ for the estimate: only

@@ -29,7 +29,7 @@ T distance_from_size(T focal_px, T real_size, T pixel_size) noexcept {
 }
 
 // Inverse pixel projection (FPV-to-BEV paper, eqs. 1-4). Eq. 4 is read as
-// lateral = forward * x / k3 (see PAPERS.md), so diagonal^2 = forward^2 + lateral^2
+// lateral = forward * x / k3 (see docs/methods.md), so diagonal^2 = forward^2 + lateral^2
 // and bearing = atan(x / k3). Lateral is positive to the right, like bearing.
 // The published constants (Pixel 3a) give distances in feet.
 template <class T>

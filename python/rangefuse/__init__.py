@@ -1,6 +1,6 @@
 """rangefuse: range, bearing and bird's-eye-view positions from boxes, depth and 2D LIDAR.
 
-Conventions (see API.md): angles in radians unless a name ends in ``_deg``;
+Conventions (docs/conventions.md): angles in radians unless a name ends in ``_deg``;
 continuous pixel coordinates (pixel centre j + 0.5, boxes are xyxy and an
 integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.

@@ -24,7 +24,7 @@ def grayscale_to_distance() -> Polynomial:
     """distance = 4.7e-3 g^2 - 1.9582 g + 211.833 for a grayscale depth value g.
 
     Translating Pedestrian Indoor Images Into Maps, eq. 5, with its printed
-    "x^-2" read as x^2 (PAPERS.md). Distance in the paper's unit (cm); the curve
+    "x^-2" read as x^2 (docs/methods.md). Distance in the paper's unit (cm); the curve
     falls over the useful range (vertex near g = 208).
     """
     return Polynomial([211.833, -1.9582, 4.7e-3])

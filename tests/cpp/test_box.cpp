@@ -5,7 +5,7 @@ using rangefuse::Box;
 using rangefuse::test::close;
 
 namespace {
-// Brute force of the pixel-centre rule (API.md, "Pixels"): column j is inside
+// Brute force of the pixel-centre rule (docs/conventions.md, "Pixels"): column j is inside
 // when x1 <= j + 0.5 < x2.
 std::ptrdiff_t brute_count(double lo, double hi, std::ptrdiff_t limit, std::ptrdiff_t* first) {
   std::ptrdiff_t count = 0;

@@ -16,7 +16,7 @@ using rangefuse::Status;
 
 namespace {
 
-// Brute force from API.md: the pixel-centre rule, the validity rule, then the
+// Brute force from docs/conventions.md: the pixel-centre rule, the validity rule, then the
 // statistic of the sorted valid values.
 template <class T>
 std::vector<double> sorted_valid(const std::vector<T>& map, int rows, int cols, const Box<double>& b) {
@@ -220,7 +220,7 @@ TEST_CASE("results are never inf: binned mode past the largest bin index, scale 
 }
 
 TEST_CASE("center is the pixel under the box centre, even for a box holding no pixel centre", "[box_depth]") {
-  // API.md: center is the pixel (row floor(cy), column floor(cx)); a NaN or
+  // docs/conventions.md: center is the pixel (row floor(cy), column floor(cx)); a NaN or
   // inverted box is invalid, and so is a centre off the map.
   std::vector<float> map(100);
   for (int i = 0; i < 100; ++i) map[static_cast<std::size_t>(i)] = static_cast<float>(i + 1);

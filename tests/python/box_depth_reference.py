@@ -1,4 +1,4 @@
-"""A plain numpy reference for rf.box_depth, written from API.md "Depth inside boxes".
+"""A plain numpy reference for rf.box_depth, written from docs/conventions.md "Depth inside boxes".
 
 Pixels are chosen by brute force over pixel centres, so it shares no code or
 formula with the C++ pixel ranges.
@@ -56,7 +56,7 @@ def mode(values, bin_width, integer):
 def one_box(depth, box, stat, q, shrink_factor, inner_weight, outer_weight, bin_width, ok):
     d = depth.astype(np.float64)
     if stat == "center":
-        # API.md: "the pixel under the box centre ((x1+x2)/2, (y1+y2)/2)", and "the
+        # docs/conventions.md: "the pixel under the box centre ((x1+x2)/2, (y1+y2)/2)", and "the
         # pixel under (u, v) is (row floor(v), column floor(u))"; a NaN or inverted
         # box is an invalid value. Nothing here asks whether the box holds a pixel centre.
         if not well_formed(box):

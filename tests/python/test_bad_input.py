@@ -241,7 +241,7 @@ def test_box_depth_bad_boxes_give_nan_and_zero_counts():
         bad = [0, 1, 3, 4] if stat == "center" else range(5)  # a box holding no pixel centre still has a centre
         assert np.isnan(values[bad]).all(), stat
         assert (counts[bad] == 0).all(), stat
-    # API.md: center is the pixel under the box centre, (row floor(3.25), column floor(3.25)).
+    # docs/conventions.md: center is the pixel under the box centre, (row floor(3.25), column floor(3.25)).
     assert rf.box_depth(DEPTH, boxes[2], "center") == DEPTH[3, 3]
 
 

@@ -39,7 +39,7 @@ def test_from_opencv_matches_ros_image_geometry(trial):
     k = random_k()
     camera = rf.PinholeCamera.from_opencv(k)
     u_ros, v_ros = RNG.uniform(-100, 1500, (2, 200))
-    # ROS pixel u sits at rangefuse u + 0.5 (API.md: OpenCV pixel centres are integers).
+    # ROS pixel u sits at rangefuse u + 0.5 (docs/conventions.md: OpenCV pixel centres are integers).
     np.testing.assert_allclose(camera.ray(u_ros + 0.5, v_ros + 0.5), ros_pixel_to_ray(k, u_ros, v_ros), rtol=1e-12)
     points = np.column_stack([RNG.uniform(-5, 5, (200, 2)), RNG.uniform(0.5, 30, 200)])
     np.testing.assert_allclose(camera.project(points) - 0.5, ros_project(k, points), rtol=1e-12)

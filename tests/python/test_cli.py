@@ -26,7 +26,7 @@ def test_demo_recovers_truth_from_whole_pixel_boxes():
     # The linear FOV model is exact only at the centre and edges.
     assert np.abs(result.bearing_fov - result.true_bearing).max() > np.radians(0.5)
     np.testing.assert_allclose(result.xy, result.true_xy, rtol=0.02, atol=0.05)
-    # API.md, "Depth versus range": an upright object's ground x is its z-depth.
+    # docs/conventions.md, "Depth, not range": an upright object's ground x is its z-depth.
     np.testing.assert_allclose(result.xy[:, 0], result.depth, rtol=1e-12)
 
 

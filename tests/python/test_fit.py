@@ -97,7 +97,7 @@ def test_fit_linear_recovers_monodepth_eq_3_11():
     model = rf.fit_linear(rgb, y)
     np.testing.assert_allclose(model.coef, [-0.137, 0.073, -0.219], rtol=1e-10)
     assert model.intercept == pytest.approx(58.639, rel=1e-12)
-    assert model([100, 100, 100]) == pytest.approx(30.339, abs=1e-9)  # PAPERS.md check
+    assert model([100, 100, 100]) == pytest.approx(30.339, abs=1e-9)  # docs/methods.md check
     noisy = rf.fit_linear(rgb, y + RNG.normal(0, 0.5, 500))
     expected, *_ = np.linalg.lstsq(np.column_stack([np.ones(500), rgb]), y + 0, rcond=None)
     assert noisy.coef == pytest.approx(expected[1:], abs=0.01)

@@ -31,7 +31,7 @@ def test_trajectories_table_1_derr(truth, estimate, percent):
 
 
 def test_trajectories_table_1_misprinted_row():
-    """Table 1 prints 6.36 % for (5.50, 5.86); the formula gives 6.545 % (PAPERS.md)."""
+    """Table 1 prints 6.36 % for (5.50, 5.86); the formula gives 6.545 % (docs/methods.md)."""
     assert 100 * M.derr(5.50, 5.86) == pytest.approx(6.545, abs=5e-4)
     assert 100 * M.derr(5.50, 5.86) != pytest.approx(6.36, abs=0.05)
 
@@ -51,7 +51,7 @@ def test_errors_against_numpy_with_nan_pairs():
 
 
 def delta_reference(g, e, hit):
-    """API.md, Metrics: a NaN pair is skipped; an impossible estimate (inf, or <= 0 for a ratio) is a miss."""
+    """docs/conventions.md, Metrics: a NaN pair is skipped; an impossible estimate (inf, <= 0 for a ratio) is a miss."""
     scores = []
     for gi, ei in zip(g, e):
         if math.isnan(gi) or math.isnan(ei) or not math.isfinite(gi) or gi <= 0:

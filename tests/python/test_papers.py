@@ -1,7 +1,7 @@
-"""Every worked example of PAPERS.md for cameras, boxes, ranging, polar and scans.
+"""Every worked example of docs/methods.md for cameras, boxes, ranging, polar and scans.
 
 Each test names the paper and equation it reproduces. Expected values are the
-papers' printed digits (or PAPERS.md's resolution of a misprint), never values
+papers' printed digits (or docs/methods.md's resolution of a misprint), never values
 computed by rangefuse.
 """
 

@@ -83,7 +83,7 @@ def test_polar_against_numpy_and_broadcasting():
 
 
 def test_bev_from_camera_is_rep103():
-    """API.md: x = r cos b (forward), y = -r sin b (left); a bearing to the right means y < 0."""
+    """docs/conventions.md: x = r cos b (forward), y = -r sin b (left); a bearing to the right means y < 0."""
     r = RNG.uniform(0, 30, 50)
     b = RNG.uniform(-1, 1, 50)
     x, y = rf.bev_from_camera(r, b)

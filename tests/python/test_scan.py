@@ -55,7 +55,7 @@ def test_beam_index_nearest_beam():
 
 @pytest.mark.parametrize("clockwise", [False, True])
 def test_nearest_in_sector_against_brute_force(clockwise):
-    """Sectors swept counter-clockwise from angle_lo to angle_hi, modulo 2 pi (API.md: across the +-pi seam)."""
+    """Sectors swept counter-clockwise from angle_lo to angle_hi, modulo 2 pi, across the +-pi seam (conventions)."""
     ranges = RNG.uniform(0.5, 20, 360)
     ranges[RNG.random(360) < 0.1] = np.nan
     ranges[::37] = 15.0  # range_max itself is "no return"
