@@ -33,23 +33,42 @@ option(RANGEFUSE_BUILD_BENCHMARKS "Build the C++ benchmarks" ${_rf_dev_default})
 option(RANGEFUSE_REQUIRE_ALL_TESTS "Fail configuration when a tool an optional test needs (ARM toolchain, clang, OpenCV) is missing" OFF)
 option(RANGEFUSE_INSTALL "Install the headers and the CMake package" ${_rf_top_level})
 
-if(NOT TARGET Eigen3::Eigen)
-  find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-endif()
+option(RANGEFUSE_EIGEN "Provide rangefuse::rangefuse, the Eigen layer (fits, trajectories, fit_mount); needs Eigen 3.4"
+       ON)
 
-add_library(rangefuse INTERFACE)
-add_library(rangefuse::rangefuse ALIAS rangefuse)
-target_compile_features(rangefuse INTERFACE cxx_std_17)
-target_include_directories(rangefuse INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-                                               $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(rangefuse INTERFACE Eigen3::Eigen)
+# rangefuse::core: the dependency-free headers (C++17, no heap, no exceptions).
+add_library(rangefuse_core INTERFACE)
+add_library(rangefuse::core ALIAS rangefuse_core)
+set_target_properties(rangefuse_core PROPERTIES EXPORT_NAME core)
+target_compile_features(rangefuse_core INTERFACE cxx_std_17)
+target_include_directories(rangefuse_core INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                                    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# rangefuse::rangefuse: the core plus the Eigen layer.
+if(RANGEFUSE_EIGEN)
+  if(NOT TARGET Eigen3::Eigen)
+    find_package(Eigen3 3.4 QUIET NO_MODULE)
+    if(NOT Eigen3_FOUND)
+      message(FATAL_ERROR "Eigen 3.4 was not found. The Eigen layer (fits, trajectories, fit_mount) and the Python "
+                          "module need it: apt-get install libeigen3-dev (Debian, Ubuntu), or point Eigen3_DIR at "
+                          "an Eigen install; -DRANGEFUSE_EIGEN=OFF builds the dependency-free core alone.")
+    endif()
+  endif()
+  add_library(rangefuse INTERFACE)
+  add_library(rangefuse::rangefuse ALIAS rangefuse)
+  target_link_libraries(rangefuse INTERFACE rangefuse_core Eigen3::Eigen)
+endif()
 
 if(RANGEFUSE_INSTALL)
   include(CMakePackageConfigHelpers)
   set(_rf_cmake_dir "${CMAKE_INSTALL_DATADIR}/cmake/rangefuse")
-  install(TARGETS rangefuse EXPORT rangefuseTargets)
+  install(TARGETS rangefuse_core EXPORT rangefuseCoreTargets)
+  install(EXPORT rangefuseCoreTargets NAMESPACE rangefuse:: DESTINATION "${_rf_cmake_dir}")
+  if(RANGEFUSE_EIGEN)
+    install(TARGETS rangefuse EXPORT rangefuseTargets)
+    install(EXPORT rangefuseTargets NAMESPACE rangefuse:: DESTINATION "${_rf_cmake_dir}")
+  endif()
   install(DIRECTORY include/rangefuse DESTINATION "${CMAKE_INSTALL_INCLUDEDIR}")
-  install(EXPORT rangefuseTargets NAMESPACE rangefuse:: DESTINATION "${_rf_cmake_dir}")
   configure_package_config_file(cmake/rangefuseConfig.cmake.in "${PROJECT_BINARY_DIR}/rangefuseConfig.cmake"
                                 INSTALL_DESTINATION "${_rf_cmake_dir}")
   write_basic_package_version_file("${PROJECT_BINARY_DIR}/rangefuseConfigVersion.cmake"

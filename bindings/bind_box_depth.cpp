@@ -34,7 +34,7 @@ Statistic parse_stat(py::handle stat) {
   for (const StatName& entry : stat_names) {
     if (name == entry.name) return entry.stat;
   }
-  throw py::value_error(std::string(status_message(Status::invalid_statistic)) + "; got '" + name + "'");
+  throw py::value_error(python_message(Status::invalid_statistic) + "; got '" + name + "'");
 }
 
 // Options that mean nothing for the chosen statistic are refused, not ignored.

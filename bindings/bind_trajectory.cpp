@@ -123,7 +123,22 @@ void bind_trajectory(py::module_& m) {
             }
             return out;
           },
-          "(dx/dt, dy/dt) of the fitted track at each t, shape (N, 2).");
+          "(dx/dt, dy/dt) of the fitted track at each t, shape (N, 2).")
+      .def("__repr__",
+           [](const Trajectory& tr) {
+             py::list degrees;
+             for (const Poly& p : tr.fits) degrees.append(p.degree());
+             return std::string(py::str("Trajectory({} samples, mode={!r}, degree={})")
+                                    .format(tr.t.size(), tr.mode, py::tuple(degrees)));
+           })
+      .def(py::pickle(
+          [](const Trajectory& tr) { return py::make_tuple(tr.t, tr.raw, tr.xy, tr.mode, py::cast(tr.fits)); },
+          [](const py::tuple& state) {
+            Trajectory tr{state[0].cast<py::array_t<double>>(), state[1].cast<py::array_t<double>>(),
+                          state[2].cast<py::array_t<double>>(), state[3].cast<std::string>(),
+                          state[4].cast<std::vector<Poly>>()};
+            return tr;
+          }));
   m.def("smooth_trajectory", &smooth, py::arg("t"), py::arg("xy"), py::arg("degree") = "auto",
         py::arg("mode") = "parametric", py::arg("max_degree") = 10, py::arg("method") = "cv",
         R"doc(Smooth a track by polynomial regression (Trajectories paper, section 6.3, Table 3).

@@ -8,8 +8,24 @@ namespace rangefuse::bindings {
 
 std::string shape_text(const py::array& array) { return py::str(array.attr("shape")); }
 
+std::string python_message(Status status) {
+  std::string text = status_message(status);
+  const std::pair<const char*, const char*> wording[] = {
+      {"not given (NaN)", "None"},
+      {"leave a limit out, or +-inf, for none", "use None for no limit"},
+  };
+  for (const auto& [core, python] : wording) {
+    const std::size_t at = text.find(core);
+    if (at != std::string::npos) text.replace(at, std::string(core).size(), python);
+  }
+  return text;
+}
+
 Rows::Rows(py::handle obj, const char* name, py::ssize_t columns, const char* layout) {
   keep_ = as_float64_array(obj, name);
+  if (keep_.size() == 0 && keep_.ndim() == 1) {  // [] is no rows, as np.empty((0, columns)) is
+    keep_ = py::array_t<double>(std::vector<py::ssize_t>{0, columns});
+  }
   const bool matrix = keep_.ndim() == 2 && keep_.shape(1) == columns;
   const bool vector = keep_.ndim() == 1 && keep_.shape(0) == columns;
   if (!matrix && !vector) {

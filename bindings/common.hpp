@@ -20,8 +20,12 @@ namespace py = pybind11;
 
 namespace rangefuse::bindings {
 
+// The core's messages are language-neutral; this is the one place that says
+// them in Python's words (None for "not given").
+std::string python_message(Status status);
+
 inline void raise_if_failed(Status status) {
-  if (status != Status::ok) throw py::value_error(status_message(status));
+  if (status != Status::ok) throw py::value_error(python_message(status));
 }
 
 template <class V>

@@ -1,8 +1,8 @@
 add_executable(locate_people locate_people.cpp)
-target_link_libraries(locate_people PRIVATE rangefuse::rangefuse)
+target_link_libraries(locate_people PRIVATE rangefuse::core)
 target_compile_options(locate_people PRIVATE -fno-exceptions -fno-rtti $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 add_executable(firmware_pipeline firmware_pipeline.cpp)
-target_link_libraries(firmware_pipeline PRIVATE rangefuse::rangefuse)
+target_link_libraries(firmware_pipeline PRIVATE rangefuse::core)
 target_compile_options(firmware_pipeline PRIVATE -fno-exceptions -fno-rtti
                                                  $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Werror>)
 if(RANGEFUSE_BUILD_TESTS)

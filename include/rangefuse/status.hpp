@@ -90,7 +90,7 @@ constexpr const char* status_message(Status status) noexcept {
       return "hfov_deg must be finite and strictly between 0 and 180 degrees (hfov in (0, pi) radians)";
     case Status::invalid_vfov:
       return "vfov_deg must be finite and strictly between 0 and 180 degrees (vfov in (0, pi) radians), "
-             "or None to derive it from hfov and the aspect ratio";
+             "or not given (NaN) to derive it from hfov and the aspect ratio";
     case Status::invalid_distortion:
       return "distortion coefficients must be finite, and given with a model (plumb_bob, rational_polynomial or "
              "equidistant)";
@@ -160,7 +160,7 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_weights:
       return "inner_weight and outer_weight must be finite, >= 0 and not both 0";
     case Status::invalid_valid_limits:
-      return "valid_min and valid_max must not be NaN (use None for no limit)";
+      return "valid_min and valid_max must not be NaN (leave a limit out, or +-inf, for none)";
     case Status::inverted_valid_limits:
       return "valid_min must be <= valid_max";
     case Status::invalid_scale:

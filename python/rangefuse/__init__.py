@@ -40,6 +40,7 @@ from ._core import (
     smooth_trajectory,
     xywh_to_xyxy,
 )
+from ._paths import get_cmake_dir, get_include
 from .detections import Detections
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
@@ -86,6 +87,8 @@ __all__ = [
     "distance_from_size",
     "fit_linear",
     "fit_mount",
+    "get_cmake_dir",
+    "get_include",
     "fit_polynomial",
     "fit_scale_shift",
     "focal_from_reference",

@@ -82,6 +82,8 @@ class OneLineParser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(prog="rangefuse", description=__doc__)
     parser.add_argument("--version", action="version", version=f"rangefuse {__version__}")
+    parser.add_argument("--includes", action="store_true", help="print -I for the C++ headers (alone)")
+    parser.add_argument("--cmakedir", action="store_true", help="print the CMake package directory (alone)")
     commands = parser.add_subparsers(dest="command", required=True)
     demo = commands.add_parser("demo", help="range and locate people in a built-in synthetic scene")
     demo.add_argument("--out", default="rangefuse-demo", help="output folder (default: %(default)s)")
@@ -112,5 +114,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv in (["--includes"], ["--cmakedir"]):
+        from ._paths import get_cmake_dir, get_include
+
+        print(f"-I{get_include()}" if argv[0] == "--includes" else get_cmake_dir())
+        return 0
     args = build_parser().parse_args(argv)
     return args.run(args)

@@ -130,6 +130,12 @@ class DepthMap:
 
     def __init__(self, stat: str = "median", scale: float = 1.0, **options):
         self.stat, self.scale, self.options = stat, scale, options
+        # A wrong statistic or option fails here, not at the first frame: box_depth checks them on a 1-pixel map.
+        probe = {k: v for k, v in options.items() if k not in ("boxes_size", "threads")}
+        try:
+            box_depth(np.ones((1, 1), np.uint8), [0, 0, 1, 1], stat, scale=scale, **probe)
+        except (TypeError, ValueError) as error:
+            raise type(error)(f"DepthMap({stat!r}, ...): {error}") from None
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         if depth is None:
@@ -142,7 +148,8 @@ class DepthMap:
         return Measurement(np.asarray(z, dtype=np.float64).reshape(len(detections)), bearings(camera, detections.xyxy))
 
     def __repr__(self) -> str:
-        return f"DepthMap(stat={self.stat!r}, scale={self.scale}, **{self.options})"
+        options = "".join(f", {key}={value!r}" for key, value in self.options.items())
+        return f"DepthMap(stat={self.stat!r}, scale={self.scale}{options})"
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:

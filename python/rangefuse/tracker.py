@@ -23,6 +23,9 @@ class Track:
         self.missed = 0
         self.velocity = np.zeros(2)
 
+    def __repr__(self) -> str:
+        return f"Track(id={self.id}, {len(self.t)} samples, missed={self.missed})"
+
     def predict(self, t: float) -> np.ndarray:
         return self.xy[-1] + self.velocity * (t - self.t[-1])
 
@@ -64,6 +67,10 @@ class Tracker:
         self.tracks: dict[int, Track] = {}
         self._next_id = 0
         self._frame = 0
+
+    def __repr__(self) -> str:
+        return (f"Tracker(max_distance={self.max_distance}, max_missed={self.max_missed}; "
+                f"{len(self.active())} active of {len(self.tracks)} tracks)")  # fmt: skip
 
     def active(self) -> list[Track]:
         return [track for track in self.tracks.values() if track.missed <= self.max_missed]

@@ -18,3 +18,9 @@ run(${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WORK_DIR}/build" -G "${CM
 run(${CMAKE_COMMAND} --build "${WORK_DIR}/build")
 find_program(consumer NAMES consumer PATHS "${WORK_DIR}/build" NO_DEFAULT_PATH)
 run("${consumer}")
+# The core alone, with Eigen unfindable.
+run(${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}/../consumer_core" -B "${WORK_DIR}/build_core" -G "${CMAKE_GENERATOR}"
+    "-DCMAKE_PREFIX_PATH=${prefix}")
+run(${CMAKE_COMMAND} --build "${WORK_DIR}/build_core")
+find_program(core_consumer NAMES core_consumer PATHS "${WORK_DIR}/build_core" NO_DEFAULT_PATH)
+run("${core_consumer}")

@@ -330,3 +330,26 @@ def test_12_masked_arrays_honour_their_masks():
         depth=np.ma.masked_less(np.linspace(1, 2, 640 * 480).reshape(480, 640), 1.5),
     )
     assert depth[0] >= 1.5
+
+
+# Paper cuts found by a new user ---------------------------------------------------------
+
+
+def test_paper_cuts_empty_lists_pickles_reprs_and_early_errors():
+    import pickle
+
+    assert rf.box_depth(np.ones((4, 4), np.float32), []).shape == (0,)  # as an empty (0, 4) array
+    tr = rf.smooth_trajectory([0.0, 1.0, 2.0], [[0, 0], [1, 1], [2, 2.1]])
+    clone = pickle.loads(pickle.dumps(tr))
+    np.testing.assert_array_equal(clone.xy, tr.xy)
+    assert clone.degree == tr.degree and clone.mode == tr.mode
+    assert repr(tr).startswith("Trajectory(3 samples") and "object at 0x" not in repr(rf.Tracker())
+    with pytest.raises(ValueError, match="DepthMap\\('medain'"):
+        rf.DepthMap("medain")
+    with pytest.raises(ValueError, match="q"):
+        rf.DepthMap("percentile")  # q missing: said at construction, not at the first frame
+    assert repr(rf.DepthMap("percentile", q=10)) == "DepthMap(stat='percentile', scale=1.0, q=10)"
+    assert "**{}" not in repr(rf.DepthMap())
+    # The core's messages are neutral; the binding says "None" where Python users pass None.
+    with pytest.raises(ValueError, match="or None to derive it"):
+        rf.FovCamera(640, 480, 60, vfov_deg=200)
