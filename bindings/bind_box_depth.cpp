@@ -211,7 +211,8 @@ boxes_size : (width, height), optional
     Size of the image the boxes refer to; they are rescaled onto the map
     (UGV thesis 3.3.4: boxes from the camera image on a 1/4-resolution map).
 return_counts : bool
-    Also return the number of valid pixels per box.
+    Also return the number of valid pixels per box (``return_count``, the
+    metrics' old spelling, is an alias).
 threads : int, optional
     Worker threads for the batch (the calling thread included), from one
     persistent pool. Default: the RANGEFUSE_NUM_THREADS environment variable,
@@ -233,16 +234,17 @@ void bind_box_depth(py::module_& m) {
       "box_depth",
       [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
          py::handle outer_weight, py::handle bin_width, py::handle valid_min, py::handle valid_max, py::handle scale,
-         py::handle boxes_size, bool return_counts, py::handle threads) {
+         py::handle boxes_size, bool return_counts, py::handle threads, py::handle return_count) {
+        const bool counts = return_count.is_none() ? return_counts : py::cast<bool>(return_count);
         return box_depth_py(depth, boxes, stat,
                             {q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size},
-                            return_counts, threads);
+                            counts, threads);
       },
       py::arg("depth"), py::arg("boxes"), py::arg("stat") = "median", py::kw_only(), py::arg("q") = py::none(),
       py::arg("shrink") = py::none(), py::arg("inner_weight") = py::none(), py::arg("outer_weight") = py::none(),
       py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
       py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false,
-      py::arg("threads") = py::none(), box_depth_doc);
+      py::arg("threads") = py::none(), py::arg("return_count") = py::none(), box_depth_doc);
 }
 
 }  // namespace rangefuse::bindings

@@ -26,8 +26,14 @@ MetricValue score(const Pair& p, F&& metric) {
   return metric(p.truth.data(), p.estimate.data(), p.size());
 }
 
-py::object with_count(const MetricValue& m, bool return_count) {
-  if (return_count) return py::make_tuple(m.value, m.count);
+// return_counts is the flag's name (as box_depth's and np.unique's); return_count
+// is kept as an alias and wins when given.
+bool counts_flag(bool return_counts, py::handle return_count) {
+  return return_count.is_none() ? return_counts : py::cast<bool>(return_count);
+}
+
+py::object with_count(const MetricValue& m, bool return_counts, py::handle return_count) {
+  if (counts_flag(return_counts, return_count)) return py::make_tuple(m.value, m.count);
   return py::float_(m.value);
 }
 
@@ -35,11 +41,12 @@ template <MetricValue (*Metric)(const double*, const double*, std::size_t) noexc
 void def_simple(py::module_& m, const char* name, const char* doc) {
   m.def(
       name,
-      [](py::handle truth, py::handle estimate, bool return_count) {
+      [](py::handle truth, py::handle estimate, bool return_counts, py::handle return_count) {
         const Pair p = as_pair(truth, estimate);
-        return with_count(score(p, Metric), return_count);
+        return with_count(score(p, Metric), return_counts, return_count);
       },
-      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_count") = false, doc);
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_counts") = false,
+      py::arg("return_count") = py::none(), doc);
 }
 
 std::vector<double> spearman_buffers(std::size_t n, SpearmanScratch* s, std::vector<std::uint64_t>* keys,
@@ -53,26 +60,28 @@ std::vector<double> spearman_buffers(std::size_t n, SpearmanScratch* s, std::vec
 void def_thresholds(py::module_& m) {
   m.def(
       "delta_abs",
-      [](py::handle truth, py::handle estimate, double threshold, bool return_count) {
+      [](py::handle truth, py::handle estimate, double threshold, bool return_counts, py::handle return_count) {
         if (!(threshold >= 0) || !std::isfinite(threshold)) throw py::value_error("threshold must be finite and >= 0");
         const Pair p = as_pair(truth, estimate);
         const auto metric = [threshold](const double* g, const double* e, std::size_t n) {
           return delta_abs(g, e, n, threshold);
         };
-        return with_count(score(p, metric), return_count);
+        return with_count(score(p, metric), return_counts, return_count);
       },
-      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("threshold"), py::arg("return_count") = false,
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("threshold"), py::arg("return_counts") = false,
+      py::arg("return_count") = py::none(),
       "Share of pairs with |estimate - truth| <= threshold (UGV thesis 4.1, an absolute delta).\n\n"
       "A NaN estimate (a missed detection) is skipped; an infinite one counts as a miss.");
   m.def(
       "delta_ratio",
-      [](py::handle truth, py::handle estimate, double k, bool return_count) {
+      [](py::handle truth, py::handle estimate, double k, bool return_counts, py::handle return_count) {
         if (!std::isfinite(k) || !(k > 0)) throw py::value_error("k must be finite and > 0");
         const Pair p = as_pair(truth, estimate);
         const auto metric = [k](const double* g, const double* e, std::size_t n) { return delta_ratio(g, e, n, k); };
-        return with_count(score(p, metric), return_count);
+        return with_count(score(p, metric), return_counts, return_count);
       },
-      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("k") = 1.0, py::arg("return_count") = false,
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("k") = 1.0, py::arg("return_counts") = false,
+      py::arg("return_count") = py::none(),
       "Share of pairs with max(estimate/truth, truth/estimate) < 1.25**k (the depth-benchmark delta).\n\n"
       "A NaN estimate (a missed detection) is skipped; a non-positive or infinite estimate is an impossible\n"
       "depth and counts as a miss, never as an exclusion. Pairs with truth <= 0 are excluded.");
@@ -138,7 +147,7 @@ void bind_metrics(py::module_& parent) {
       "Trajectories paper eq. 10: DERR = |Z - Z'| / Z per pair (a fraction; x100 for Table 1's percent).");
   m.def(
       "spearman",
-      [](py::handle truth, py::handle estimate, bool return_count) {
+      [](py::handle truth, py::handle estimate, bool return_counts, py::handle return_count) {
         const Pair p = as_pair(truth, estimate);
         if (p.size() >= std::numeric_limits<std::uint32_t>::max()) throw py::value_error("too many pairs for spearman");
         SpearmanScratch s{};
@@ -150,9 +159,10 @@ void bind_metrics(py::module_& parent) {
           py::gil_scoped_release release;
           value = spearman(p.truth.data(), p.estimate.data(), p.size(), s);
         }
-        return with_count(value, return_count);
+        return with_count(value, return_counts, return_count);
       },
-      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_count") = false,
+      py::arg("truth"), py::arg("estimate"), py::kw_only(), py::arg("return_counts") = false,
+      py::arg("return_count") = py::none(),
       "Spearman rank correlation, ties given their average rank (as scipy.stats.spearmanr).");
   m.def(
       "binned_mae",

@@ -2,7 +2,7 @@
 
 Every metric takes ``(truth, estimate, ...)`` in that order, with options as
 keywords. A pair with a NaN on either side is excluded, and relative metrics
-also exclude pairs with truth <= 0; ``return_count=True`` gives the number of
+also exclude pairs with truth <= 0; ``return_counts=True`` (alias ``return_count``) gives the number of
 pairs used beside the value.
 """
 

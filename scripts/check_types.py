@@ -1,0 +1,57 @@
+"""mypy over the documented usage: the README's Python snippets, examples/*.py and tests/typing/.
+
+Each README snippet becomes a module; names a snippet uses without defining
+(its inputs: `depth`, `boxes`, a model...) are declared `Any` first, so mypy
+checks rangefuse's side of every call. Exits with mypy's status.
+"""
+
+from __future__ import annotations
+
+import ast
+import builtins
+import pathlib
+import re
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+
+def free_names(tree: ast.AST) -> list[str]:
+    bound, loaded = set(dir(builtins)), []
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            bound.update((a.asname or a.name).split(".")[0] for a in node.names)
+        elif isinstance(node, (ast.FunctionDef, ast.ClassDef)):
+            bound.add(node.name)
+        elif isinstance(node, ast.arg):
+            bound.add(node.arg)
+        elif isinstance(node, ast.Name):
+            (bound.add(node.id) if isinstance(node.ctx, ast.Store) else loaded.append(node.id))
+    return sorted({name for name in loaded if name not in bound})
+
+
+def readme_modules(out: pathlib.Path) -> list[pathlib.Path]:
+    text = (ROOT / "README.md").read_text()
+    paths = []
+    for k, block in enumerate(re.findall(r"```python\n(.*?)```", text, re.S)):
+        tree = ast.parse(block)
+        prelude = "from typing import Any\n" + "".join(f"{name}: Any = None\n" for name in free_names(tree))
+        path = out / f"readme_snippet_{k}.py"
+        path.write_text(prelude + block)
+        paths.append(path)
+    return paths
+
+
+def main() -> int:
+    with tempfile.TemporaryDirectory() as tmp:
+        files = readme_modules(pathlib.Path(tmp))
+        files += sorted((ROOT / "examples").glob("*.py")) + sorted((ROOT / "tests" / "typing").glob("*.py"))
+        command = [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental",
+                   "--check-untyped-defs", *map(str, files)]  # fmt: skip
+        return subprocess.run(command).returncode
+
+
+if __name__ == "__main__":
+    sys.exit(main())
