@@ -34,7 +34,8 @@ def _video(args: argparse.Namespace) -> int:
     try:
         result = video.run(args.path, frames=args.frames, hfov_deg=args.hfov_deg, person_height=args.person_height,
                            detector=args.detector, progress=not args.quiet, camera_file=args.camera,
-                           mount_height=args.mount_height, pitch_deg=args.pitch_deg)  # fmt: skip
+                           mount_height=args.mount_height, pitch_deg=args.pitch_deg,
+                           annotate=args.annotate)  # fmt: skip
         written = video.write_outputs(result, args.out)
     except (FileNotFoundError, ValueError, RuntimeError, ImportError) as error:
         print(f"rangefuse video: {error}", file=sys.stderr)
@@ -107,6 +108,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     video.add_argument("--pitch-deg", type=_degrees, default=None, metavar="DEG",
                        help="camera pitch in degrees, positive looking down (sets the mount)")  # fmt: skip
+    video.add_argument(
+        "--annotate",
+        default=None,
+        metavar="FILE",
+        help="also write the video with boxes, track ids and ranges drawn (.mp4 or .avi)",
+    )
     video.add_argument("--out", default="rangefuse-video", help="output folder (default: %(default)s)")
     video.add_argument("--quiet", action="store_true", help="no progress bar")
     video.set_defaults(run=_video)

@@ -20,9 +20,9 @@ def _axes(ax):
 
 
 def _finish(ax, title):
-    ax.set_xlabel("right of camera")
-    ax.set_ylabel("forward")
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("right of camera (m)")
+    ax.set_ylabel("forward (m)")
+    ax.set_aspect("equal", adjustable="box")
     ax.grid(True, alpha=0.3)
     if title:
         ax.set_title(title)
@@ -57,22 +57,63 @@ def bev(xy, *, truth=None, hfov=None, ax=None, labels=None, title="Bird's-eye vi
     return _finish(ax, title)
 
 
-def trajectories(tracks, *, smoothed=None, hfov=None, ax=None, title="Trajectories: raw and smoothed"):
-    """Raw tracks {id: (t, xy)} as dots and, when given, smoothed tracks {id: xy} as lines."""
+def track_colour(index: int):
+    """A qualitative colour per track: tab20's 20 hues, so tracks listed next to each other never share one."""
+    import matplotlib
+
+    return matplotlib.colormaps["tab20"](index % 20)
+
+
+def fit_axes(ax, points: list[np.ndarray], margin: float = 0.08):
+    """Axes around the data (drawn forward-up) and the camera at the origin, not around a wide FOV wedge."""
+    finite = [p[np.isfinite(p).all(axis=1)] for p in points if len(p)]
+    finite = [p for p in finite if len(p)]
+    if not finite:
+        return
+    xy = np.vstack(finite + [np.zeros((1, 2))])
+    right, forward = -xy[:, 1], xy[:, 0]
+    span = max(float(np.ptp(right)), float(np.ptp(forward)), 1.0)
+    ax.set_xlim(right.min() - margin * span, right.max() + margin * span)
+    ax.set_ylim(forward.min() - margin * span, forward.max() + margin * span)
+
+
+def trajectories(tracks, *, smoothed=None, hfov=None, ax=None, title="Trajectories: raw and smoothed", labels=True):
+    """Raw tracks {id: (t, xy)} as dots and, when given, smoothed tracks {id: xy} as lines.
+
+    Each track has its own colour and (with ``labels``) its id written at its last
+    sample; the legend explains the marks; the axes fit the tracks and the camera.
+    """
+    from matplotlib.lines import Line2D
+
     ax = _axes(ax)
-    reach = 1.0
-    for track_id, (_, xy) in tracks.items():
+    points = []
+    for k, (track_id, (_, xy)) in enumerate(tracks.items()):
         xy = np.asarray(xy, dtype=float)
-        reach = max(reach, float(np.nanmax(np.hypot(xy[:, 0], xy[:, 1]))))
-        line = ax.plot(-xy[:, 1], xy[:, 0], ".", ms=4, alpha=0.6, label=f"track {track_id} raw")[0]
+        colour = track_colour(k)
+        points.append(xy)
+        ax.plot(-xy[:, 1], xy[:, 0], ".", ms=4, alpha=0.6, color=colour, label=f"track {track_id} raw")
         if smoothed is not None and track_id in smoothed:
             s = np.asarray(smoothed[track_id], dtype=float)
-            ax.plot(-s[:, 1], s[:, 0], "-", color=line.get_color(), lw=2, label=f"track {track_id} smoothed")
+            ax.plot(-s[:, 1], s[:, 0], "-", color=colour, lw=2, label=f"track {track_id} smoothed")
+        last = xy[np.isfinite(xy).all(axis=1)]
+        if labels and len(last):
+            ax.annotate(str(track_id), (-last[-1, 1], last[-1, 0]), textcoords="offset points", xytext=(3, 3),
+                        fontsize=7, color=colour)  # fmt: skip
     if hfov is not None:
+        reach = max([1.0] + [float(np.nanmax(np.hypot(p[:, 0], p[:, 1]))) for p in points if np.isfinite(p).any()])
         fov_wedge(ax, hfov, 1.1 * reach)
-    if len(tracks) <= 8:
-        ax.legend(loc="lower right", fontsize=8)
-    return _finish(ax, title)
+    handles = [Line2D([], [], ls="none", marker=".", color="0.3", label="raw samples (one colour per track)")]
+    if smoothed:
+        handles.append(Line2D([], [], color="0.3", lw=2, label="smoothed"))
+    if labels:
+        handles.append(Line2D([], [], ls="none", marker="$7$", color="0.3", label="track id at its last sample"))
+    if hfov is not None:
+        handles += [Line2D([], [], color="0.6", lw=1, label="field of view"),
+                    Line2D([], [], ls="none", marker="^", color="black", label="camera")]  # fmt: skip
+    ax.legend(handles=handles, loc="lower right", fontsize=8)
+    finished = _finish(ax, title)
+    fit_axes(ax, points)
+    return finished
 
 
 def covariance(truth, estimate, *, n_std=2.0, ax=None, title="Truth against estimate"):

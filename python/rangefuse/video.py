@@ -50,7 +50,28 @@ def load_detector(name: str):
     module, _, attribute = name.partition(":")
     if not attribute:
         raise ValueError(f"--detector must be 'hog' or 'module:callable', got {name!r}")
-    return getattr(importlib.import_module(module), attribute)()
+    try:
+        factory = getattr(importlib.import_module(module), attribute)
+    except (ImportError, AttributeError) as error:
+        raise ValueError(f"--detector {name!r}: {error}") from None
+    if not callable(factory):
+        raise ValueError(f"--detector {name!r}: {module}.{attribute} is a {type(factory).__name__}, not a factory")
+    try:
+        detector = factory()
+    except Exception as error:  # a plug-in's own failure: one line, not a traceback
+        raise ValueError(f"--detector {name!r}: {module}.{attribute}() failed: {error}") from None
+    if not callable(detector):
+        raise ValueError(f"--detector {name!r}: {module}.{attribute}() returned a {type(detector).__name__}, "
+                         "not a callable frame -> detections")  # fmt: skip
+    return detector
+
+
+def require_cv2():
+    try:
+        import cv2
+    except ImportError:
+        raise ImportError("rangefuse video needs OpenCV: pip install 'rangefuse[cv]'") from None
+    return cv2
 
 
 @dataclass
@@ -62,11 +83,13 @@ class VideoResult:
     tracker: Tracker | None = None
     smoothed: dict = field(default_factory=dict)
     assumptions: list = field(default_factory=list)  # what the run assumed for want of a flag
+    annotated: str | None = None  # the --annotate video, when written
 
 
 def open_video(path: str):
-    import cv2
-
+    cv2 = require_cv2()
+    if os.path.isdir(path):
+        raise FileNotFoundError(f"{path} is a directory, not a video file")
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no such file: {path}")
     capture = cv2.VideoCapture(path)
@@ -99,8 +122,8 @@ def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount
 
 
 def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True, camera_file=None,
-        mount_height=None, pitch_deg=None) -> VideoResult:  # fmt: skip
-    import cv2
+        mount_height=None, pitch_deg=None, annotate=None) -> VideoResult:  # fmt: skip
+    cv2 = require_cv2()
 
     FovCamera(1, 1, hfov_deg)  # validates hfov_deg with a clear message
     capture = open_video(path)
@@ -118,6 +141,7 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         from tqdm import tqdm
 
         indices = tqdm(indices, total=count, unit="frame", desc="rangefuse video")
+    writer = open_writer(annotate, fps, width, height)
     for index in indices:
         ok, frame = capture.read()
         if not ok:
@@ -125,16 +149,51 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         t = index / fps
         observations = pipeline.process(frame, t=t)
         ids = tracker.update(observations, t)
+        if writer is not None:
+            writer.write(annotate_frame(frame, observations, ids))
         for i in np.flatnonzero(observations.valid):
             result.rows.append((index, t, int(ids[i]), observations.bearing[i], observations.range[i],
                                 observations.x[i], observations.y[i]))  # fmt: skip
         result.frames = index + 1
     capture.release()
+    if writer is not None:
+        writer.release()
+        result.annotated = annotate
     for track_id, (t, xy) in tracker.trajectories(min_length=4).items():
         # Short tracks get a line; longer ones a cross-validated degree of at most 3.
         degree = "auto" if len(t) >= 10 else 1
         result.smoothed[track_id] = smooth_trajectory(t, xy, degree=degree, max_degree=3).xy
     return result
+
+
+def open_writer(path, fps, width, height):
+    """An OpenCV VideoWriter for --annotate: MJPG in .avi, mp4v in .mp4."""
+    if not path:
+        return None
+    cv2 = require_cv2()
+    codecs = {".avi": "MJPG", ".mp4": "mp4v"}
+    extension = os.path.splitext(path)[1].lower()
+    if extension not in codecs:
+        raise ValueError(f"--annotate must name an .mp4 or .avi file, got {path!r}")
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*codecs[extension]), fps, (width, height))
+    if not writer.isOpened():
+        raise OSError(f"cannot write the annotated video {path}")
+    return writer
+
+
+def annotate_frame(frame, observations, ids):
+    """The frame with each detection's box, track id and range drawn (a colour per track)."""
+    cv2 = require_cv2()
+    out = frame.copy()
+    for i, (x1, y1, x2, y2) in enumerate(observations.xyxy.round().astype(int)):
+        track = int(ids[i])
+        hue = (track * 47) % 180 if track >= 0 else 0
+        colour = cv2.cvtColor(np.uint8([[[hue, 200, 255 if track >= 0 else 0]]]), cv2.COLOR_HSV2BGR)[0, 0].tolist()
+        cv2.rectangle(out, (x1, y1), (x2, y2), colour, 2)
+        label = f"#{track} {observations.range[i]:.1f} m" if observations.valid[i] else "no range"
+        cv2.putText(out, label, (x1, max(12, y1 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
+    return out
 
 
 def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
@@ -152,7 +211,7 @@ def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
             smooth = result.smoothed.get(track_id, np.full_like(xy, np.nan))
             for k in range(len(t)):
                 writer.writerow([track_id, t[k], xy[k, 0], xy[k, 1], smooth[k, 0], smooth[k, 1]])
-    written = [observations, trajectories]
+    written = [observations, trajectories] + ([result.annotated] if result.annotated else [])
     try:
         import matplotlib
 
@@ -173,8 +232,10 @@ def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
 
 def summary(result: VideoResult) -> str:
     ranges = np.array([row[4] for row in result.rows])
-    tracks = result.tracker.trajectories(min_length=4)
-    text = f"{result.frames} frames at {result.fps:g} fps, {len(result.rows)} ranged detections, {len(tracks)} tracks"
+    every = result.tracker.trajectories()
+    long = result.tracker.trajectories(min_length=4)
+    text = (f"{result.frames} frames at {result.fps:g} fps, {len(result.rows)} ranged detections, {len(every)} tracks "
+            f"(all in trajectories.csv; the {len(long)} with 4 or more samples are smoothed and plotted)")  # fmt: skip
     if len(ranges):
         text += f"; range {np.min(ranges):.1f} to {np.max(ranges):.1f} m (median {np.median(ranges):.1f} m)"
     if result.assumptions:

@@ -41,3 +41,17 @@ def test_trajectories_and_covariance_plots():
     assert (ellipse.width, ellipse.height) == pytest.approx((width, height))
     assert ellipse.angle == pytest.approx(math.degrees(angle))
     plt.close("all")
+
+
+def test_trajectories_plot_is_readable_with_many_tracks():
+    """Neighbouring tracks get different colours, each is labelled by id, and the axes fit the data."""
+    t = np.linspace(0, 1, 6)
+    tracks = {k: (t, np.column_stack([10 + k + t, -2 + 0.3 * k + t])) for k in range(12)}
+    ax = rf.plot.trajectories(tracks, hfov=math.radians(60))
+    colours = [line.get_color() for line in ax.lines if line.get_label().endswith(" raw")]
+    assert len(colours) == 12 and all(a != b for a, b in zip(colours, colours[1:]))
+    assert {text.get_text() for text in ax.texts} == {str(k) for k in range(12)}
+    assert ax.get_legend() is not None
+    top = ax.get_ylim()[1]
+    assert 21 < top < 25  # the data reach 22 m forward; the axes are not stretched to the FOV wedge's reach
+    plt.close("all")

@@ -119,3 +119,32 @@ def test_camera_files_opencv_and_ros(tmp_path):
     (tmp_path / "junk.yaml").write_text("hello: world\n")
     with pytest.raises(ValueError, match="no camera_matrix"):
         load_camera(str(tmp_path / "junk.yaml"))
+
+
+def test_annotated_video_summary_counts_and_one_line_errors(vtest, tmp_path):
+    """--annotate writes a video a player can read; the summary's count is trajectories.csv's; bad input: one line."""
+    import cv2
+
+    out = tmp_path / "out"
+    proc = run("video", vtest, "--frames", "30", "--annotate", str(out / "annotated.avi"), "--out", str(out), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    capture = cv2.VideoCapture(str(out / "annotated.avi"))
+    assert int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) == 30
+    ok, frame = capture.read()
+    assert ok and frame.shape[:2] == (576, 768)
+    with open(out / "trajectories.csv") as handle:
+        ids = {row["track_id"] for row in csv.DictReader(handle)}
+    assert f", {len(ids)} tracks (all in trajectories.csv" in proc.stdout
+    for args, message in ((["--detector", "os:path"], "not a factory"), (["--detector", "no_such_mod:f"], "No module"),
+                          (["--annotate", str(tmp_path / "a.gif")], ".mp4 or .avi")):  # fmt: skip
+        bad = run("video", vtest, "--frames", "1", "--out", str(tmp_path / "bad"), "--quiet", *args)
+        assert bad.returncode == 2 and message in bad.stderr and bad.stderr.count("\n") == 1, bad.stderr
+    folder = run("video", str(tmp_path), "--out", str(tmp_path / "bad"))
+    assert folder.returncode == 2 and "is a directory, not a video file" in folder.stderr
+
+
+def test_missing_opencv_names_the_cv_extra(tmp_path):
+    code = ("import sys; sys.modules['cv2'] = None; from rangefuse.cli import main; "
+            f"sys.exit(main(['video', {str(tmp_path / 'x.avi')!r}]))")  # fmt: skip
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert proc.returncode == 2 and "pip install 'rangefuse[cv]'" in proc.stderr, proc.stderr
