@@ -6,7 +6,7 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
-from . import datasets, depth_sources, metrics, plot, presets
+from . import datasets, depth_sources, metrics, plot, presets, synthetic
 from ._core import (
     FovCamera,
     InversePixelProjection,
@@ -76,6 +76,7 @@ __all__ = [
     "metrics",
     "plot",
     "presets",
+    "synthetic",
     "bev_from_camera",
     "box_depth",
     "cartesian_to_polar",

@@ -17,16 +17,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._core import FovCamera, InversePixelProjection, Mount, PinholeCamera, bev_from_camera, distance_from_size
+from .synthetic import (
+    CAMERA_HEIGHT_M,
+    HFOV_DEG,
+    IMAGE_HEIGHT,
+    IMAGE_WIDTH,
+    PEOPLE_XY,
+    PERSON_HEIGHT_M,
+    PERSON_WIDTH_M,
+    depth_map,
+    people_boxes,
+    scan_ranges,
+    walking_person,
+)
 
-IMAGE_WIDTH = 1280
-IMAGE_HEIGHT = 720
-HFOV_DEG = 70.0
-CAMERA_HEIGHT_M = 1.4
-PERSON_HEIGHT_M = 1.7
-PERSON_WIDTH_M = 0.5
-
-# Ground truth, metres, REP-103 (x forward, y left).
-TRUE_GROUND_XY = np.array([[4.0, 1.0], [6.5, -1.5], [9.0, 2.5], [12.0, -3.0], [15.0, 0.5], [7.5, 3.2], [20.0, -6.0]])
+TRUE_GROUND_XY = PEOPLE_XY
+render_boxes = people_boxes
+synthetic_depth_map = depth_map
+synthetic_scan_ranges = scan_ranges
 
 
 @dataclass
@@ -42,19 +50,6 @@ class DemoResult:
     bearing_fov: np.ndarray  # FPV-to-BEV linear bearing of the box centre
     range: np.ndarray  # depth / cos(bearing)
     xy: np.ndarray  # estimated ground position
-
-
-def render_boxes(camera: PinholeCamera, ground_xy: np.ndarray) -> np.ndarray:
-    """Whole-pixel boxes of upright people standing at `ground_xy` (metres)."""
-    ground_xy = np.asarray(ground_xy, dtype=float)
-    lateral_right = -ground_xy[:, 1]
-    depth = ground_xy[:, 0]
-    top_left = np.column_stack(
-        [lateral_right - PERSON_WIDTH_M / 2, np.full_like(depth, CAMERA_HEIGHT_M - PERSON_HEIGHT_M), depth]
-    )
-    bottom_right = np.column_stack([lateral_right + PERSON_WIDTH_M / 2, np.full_like(depth, CAMERA_HEIGHT_M), depth])
-    boxes = np.hstack([camera.project(top_left), camera.project(bottom_right)])
-    return np.round(boxes)
 
 
 def run(ground_xy: np.ndarray = TRUE_GROUND_XY) -> DemoResult:
@@ -163,37 +158,6 @@ def write_outputs(result: DemoResult, out_dir: str, tour_result: dict | None = N
     written.append(os.path.join(out_dir, "bev.png"))
     write_bev_png(result, written[1], tour_result)
     return written
-
-
-def synthetic_depth_map(camera: PinholeCamera, ground_xy: np.ndarray, boxes: np.ndarray, seed: int = 0) -> np.ndarray:
-    """A float32 z-depth map of the scene: people (narrower than their boxes) over a 40 m background,
-    with 2 % multiplicative noise and 10 % zero holes."""
-    rng = np.random.default_rng(seed)
-    depth = np.full((int(camera.height), int(camera.width)), 40.0, np.float32)
-    for k in np.argsort(-np.asarray(ground_xy)[:, 0]):  # far first: near people occlude
-        x1, y1, x2, y2 = boxes[k].astype(int)
-        margin = int(0.15 * (x2 - x1))
-        depth[y1:y2, x1 + margin : x2 - margin] = ground_xy[k][0]
-    depth *= rng.normal(1.0, 0.02, depth.shape).astype(np.float32)
-    depth[rng.random(depth.shape) < 0.1] = 0
-    return depth
-
-
-def synthetic_scan_ranges(ground_xy: np.ndarray, seed: int = 0, background: float = 30.0) -> np.ndarray:
-    """1080 Hokuyo UTM-30LX ranges (Trajectories paper layout) seeing 0.4 m wide people from the camera."""
-    rng = np.random.default_rng(seed)
-    angles = np.radians(-134.75 + 0.25 * np.arange(1080))
-    ranges = np.full(1080, background)
-    for x, y in ground_xy:
-        r, a = np.hypot(x, y), np.arctan2(y, x)
-        ranges[np.abs(angles - a) < 0.2 / r] = r + rng.normal(0, 0.02)
-    return ranges
-
-
-def walking_person(frames: int = 40, dt: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
-    """(t, ground xy) of a person crossing the view from left to right while approaching."""
-    t = np.arange(frames) * dt
-    return t, np.column_stack([12.0 - 1.5 * t, 3.0 - 1.5 * t])  # 1.5 m/s closer and 1.5 m/s to the right
 
 
 def tour(seed: int = 0) -> dict:
