@@ -288,11 +288,18 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
     """The FPV-to-BEV paper's inverse pixel projection as a Ranger.
 
     It brings its own bearing, atan(x / K3), and reads K2 / h as the slant distance,
-    so its z-depth is the paper's forward distance; the camera's geometry is unused.
+    so its z-depth is the paper's forward distance and its ground position
+    (forward, -lateral) in the camera's level frame; a camera mount then places
+    that in the base frame (the camera's intrinsics are unused).
     """
     boxes = detections.xyxy
     n = len(boxes)
-    return Measurement(np.asarray(self.forward(boxes)).reshape(n), np.asarray(self.bearing(boxes)).reshape(n))
+    forward, lateral = (np.asarray(v, dtype=np.float64).reshape(n) for v in self.locate(boxes))
+    ground = None
+    mount = getattr(camera, "mount", None)
+    if mount is not None and not mount.is_identity and n:
+        ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
+    return Measurement(forward, np.asarray(self.bearing(boxes)).reshape(n), ground=ground)
 
 
 # InversePixelProjection (compiled) joins the Ranger protocol.

@@ -465,3 +465,17 @@ def test_rangers_follow_the_protocol():
     ipp = rf.InversePixelProjection()
     m = ipp.measure(None, rf.Detections([[600, 100, 700, 400]]))
     assert m.depth[0] == pytest.approx(ipp.forward([600, 100, 700, 400]))
+
+
+def test_inverse_pixel_projection_reports_through_the_mount():
+    """Without a mount its ground position is (forward, -lateral); with one, that point moved into the base frame."""
+    ipp = rf.InversePixelProjection()
+    boxes = np.array([[1100.0, 300.0, 1300.0, 982.0], [500.0, 200.0, 600.0, 500.0]])
+    forward, lateral = ipp.locate(boxes)
+    level = rf.Pipeline(rf.PinholeCamera.from_fov(1600, 1200, 70), ipp).process(detections=boxes)
+    np.testing.assert_allclose(level.xy, np.column_stack([forward, -lateral]), rtol=1e-12)
+    mount = rf.Mount(x=2.0, y=-1.0, z=1.5, yaw=0.5)
+    moved = rf.Pipeline(rf.PinholeCamera.from_fov(1600, 1200, 70, mount=mount), ipp).process(detections=boxes)
+    c, s = math.cos(0.5), math.sin(0.5)
+    expected = np.column_stack([2.0 + c * forward + s * lateral, -1.0 + s * forward - c * lateral])
+    np.testing.assert_allclose(moved.xy, expected, rtol=1e-12)
