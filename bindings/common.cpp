@@ -99,12 +99,15 @@ Broadcast broadcast(const py::handle* inputs, const char* const* names, std::siz
   return b;
 }
 
-std::size_t as_threads(py::handle threads) {
-  if (threads.is_none()) return default_threads();
-  if (!py::isinstance<py::int_>(threads) || py::isinstance<py::bool_>(threads)) {
+std::size_t as_threads(py::handle value) {
+  if (value.is_none()) return default_threads();
+  // Any integer (numpy's too, through __index__), but not a bool or a float.
+  if (py::isinstance<py::bool_>(value) || !PyIndex_Check(value.ptr())) {
     throw py::type_error("threads must be an int >= 1 or None (all cores, or RANGEFUSE_NUM_THREADS), got " +
-                         std::string(py::str(py::repr(threads))));
+                         std::string(py::str(py::repr(value))));
   }
+  const py::object threads = py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()));
+  if (!threads) throw py::error_already_set();
   if (threads.attr("__lt__")(1).cast<bool>()) {
     throw py::value_error("threads must be >= 1 (1 runs on the calling thread), got " + std::string(py::str(threads)));
   }

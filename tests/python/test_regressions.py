@@ -92,6 +92,7 @@ def test_1_threads_argument_and_environment():
     with pytest.raises(TypeError, match="threads must be an int"):
         rf.box_depth(depth, [0, 0, 2, 2], threads=True)
     assert rf.box_depth(depth, [0, 0, 2, 2], threads=10**30) == 1.0  # capped, not an overflow
+    assert rf.box_depth(depth, [0, 0, 2, 2], threads=np.int64(2)) == 1.0  # numpy integers are integers
     assert rf.default_threads() >= 1
     env = dict(os.environ, RANGEFUSE_NUM_THREADS="3")
     code = "import rangefuse as rf; print(rf.default_threads())"
