@@ -1,4 +1,8 @@
 // 2D LIDAR scans (scan.hpp).
+#include <memory>
+#include <mutex>
+#include <vector>
+
 #include "common.hpp"
 #include "rangefuse/scan.hpp"
 
@@ -16,9 +20,13 @@ struct PyLaserScan {
 py::array_t<double> copy_ranges(py::handle obj) {
   const py::array array = as_float64_array(obj, "ranges");
   if (array.ndim() != 1) throw py::value_error("ranges must be one-dimensional, got shape " + shape_text(array));
-  py::array_t<double> owned(array.shape(0));
-  owned.attr("__setitem__")(py::ellipsis(), array);
-  owned.attr("setflags")(py::arg("write") = false);
+  const py::ssize_t n = array.shape(0), stride = array.strides(0);
+  py::array_t<double> owned(n);
+  const char* from = static_cast<const char*>(array.data());
+  double* to = owned.mutable_data();
+  for (py::ssize_t i = 0; i < n; ++i) to[i] = *reinterpret_cast<const double*>(from + i * stride);
+  py::detail::array_proxy(owned.ptr())->flags &=
+      ~py::detail::npy_api::NPY_ARRAY_WRITEABLE_;  // read-only, as documented
   return owned;
 }
 
@@ -50,6 +58,35 @@ py::array_t<double> angles(const PyLaserScan& s) {
   return out;
 }
 
+// cos and sin of every beam angle(i), computed once per scan layout (angle_min,
+// angle_increment, beam count) and shared by every scan of that layout, as a
+// driver publishes them: the same numbers polar_to_cartesian would compute.
+struct AngleTable {
+  std::vector<double> cos, sin;
+};
+
+std::shared_ptr<const AngleTable> angle_table(const Scan& view) {
+  struct Entry {
+    double angle_min, increment;
+    std::size_t count;
+    std::shared_ptr<const AngleTable> table;
+  };
+  constexpr std::size_t layouts_kept = 8;
+  static std::mutex mutex;
+  static std::vector<Entry> recent;
+  const std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : recent) {
+    if (e.angle_min == view.angle_min && e.increment == view.angle_increment && e.count == view.count) return e.table;
+  }
+  auto table = std::make_shared<AngleTable>();
+  table->cos.resize(view.count), table->sin.resize(view.count);
+  for (std::size_t i = 0; i < view.count; ++i)
+    table->cos[i] = std::cos(view.angle(i)), table->sin[i] = std::sin(view.angle(i));
+  if (recent.size() == layouts_kept) recent.erase(recent.begin());
+  recent.push_back({view.angle_min, view.angle_increment, view.count, table});
+  return table;
+}
+
 py::tuple to_cartesian(const PyLaserScan& s) {
   const auto n = static_cast<py::ssize_t>(s.view.count);
   py::array_t<double> points({n, py::ssize_t{2}});
@@ -58,10 +95,14 @@ py::tuple to_cartesian(const PyLaserScan& s) {
   bool* v = valid.mutable_data();
   {
     py::gil_scoped_release release;
+    const std::shared_ptr<const AngleTable> table = angle_table(s.view);
+    const double* c = table->cos.data();
+    const double* sn = table->sin.data();
     for (std::size_t i = 0; i < s.view.count; ++i) {
-      const Point2<double> xy = s.view.point(i);
-      p[2 * i] = xy.x, p[2 * i + 1] = xy.y;
-      v[i] = s.view.is_valid(i);
+      const bool ok = s.view.is_valid(i);
+      const double r = s.view.ranges[i];
+      p[2 * i] = ok ? r * c[i] : nan_v<double>, p[2 * i + 1] = ok ? r * sn[i] : nan_v<double>;
+      v[i] = ok;
     }
   }
   return py::make_tuple(points, valid);

@@ -58,6 +58,11 @@ inline py::object unmask(py::handle masked, double fill) {
 // A numpy masked array counts its masked entries as missing: they become NaN,
 // which every function reads as an invalid value.
 inline py::array as_float64_array(py::handle obj, const char* name) {
+  // Fast path: a plain ndarray (not a subclass such as a masked array) of float64.
+  if (Py_TYPE(obj.ptr()) == py::detail::npy_api::get().PyArray_Type_) {
+    py::array array = py::reinterpret_borrow<py::array>(obj);
+    if (array.dtype().kind() == 'f' && array.itemsize() == sizeof(double)) return array;
+  }
   py::object converted;
   try {
     if (is_masked_array(obj)) return py::cast<py::array>(unmask(obj, nan_v<double>));
@@ -77,6 +82,12 @@ inline py::array as_float64_array(py::handle obj, const char* name) {
 }
 
 inline double as_real(py::handle obj, const char* name) {
+  if (PyFloat_CheckExact(obj.ptr())) return PyFloat_AS_DOUBLE(obj.ptr());  // the common case, without numpy
+  if (PyLong_CheckExact(obj.ptr())) {
+    const double value = PyLong_AsDouble(obj.ptr());
+    if (value != -1.0 || !PyErr_Occurred()) return value;
+    PyErr_Clear();  // too large for a double: numpy's message below
+  }
   const py::array array = as_float64_array(obj, name);
   if (array.size() != 1 || array.ndim() > 1) {
     throw py::type_error(std::string(name) + " must be a single real number, got an array of shape " +
