@@ -90,7 +90,11 @@ struct LaserScan {
     // The copies of the sector shifted by whole turns that can overlap the scan;
     // m = 0 compares against angle_lo and angle_hi themselves, exactly.
     const T first = std::ceil((low - angle_lo - width) / turn), last = std::floor((high - angle_lo) / turn);
-    for (T m = first; m <= last; m += T(1)) {
+    // A scan spans a few turns at most; the cap also ends the loop for angles so
+    // large that adding 1 no longer changes the copy index.
+    constexpr int max_copies = 8;
+    for (int k = 0; k < max_copies && first + T(k) <= last; ++k) {
+      const T m = first + T(k);
       const T a = m == T(0) ? angle_lo : angle_lo + m * turn;
       const T b = m == T(0) && angle_hi >= angle_lo ? angle_hi : a + width;
       visit_between(a, b, best);

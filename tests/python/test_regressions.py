@@ -354,3 +354,16 @@ def test_paper_cuts_empty_lists_pickles_reprs_and_early_errors():
     # The core's messages are neutral; the binding says "None" where Python users pass None.
     with pytest.raises(ValueError, match="or None to derive it"):
         rf.FovCamera(640, 480, 60, vfov_deg=200)
+
+
+def test_6_huge_sector_angles_return_at_once():
+    """Angles far beyond a turn (1e20 rad) must not hang: a bounded number of sector copies (a hang detector)."""
+    code = (
+        "import math, numpy as np, rangefuse as rf\n"
+        "scan = rf.LaserScan(np.full(360, 5.0), -math.pi, math.radians(1.0))\n"
+        "for lo in (1e20, -1e20, 1e300):\n"
+        "    scan.nearest_in_sector(lo, lo + 0.2)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    scan = rf.LaserScan(np.full(360, 5.0), -math.pi, math.radians(1.0))
+    assert scan.nearest_in_sector(7.0 * 2 * math.pi + 0.1, 7.0 * 2 * math.pi + 0.3)[0] == 5.0  # 7 turns on
