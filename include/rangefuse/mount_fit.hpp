@@ -11,6 +11,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <vector>
@@ -107,8 +108,8 @@ T refine_mount(const PinholeCamera<T>& camera, const Mount<T>& start, const Poin
 // Least-squares mount of `camera` from raw foot pixels foot[i] of objects
 // standing at base-frame ground points ground[i]. Refuses fewer than 3 points
 // (too_few_points) and ground points on one line (degenerate_fit: the camera
-// could turn about that line). The best of several starts (heights 1 and 3,
-// pitches -0.2 to 0.8 rad, and `start`'s own angles) is refined.
+// could turn about that line). Of several starts (heights 1 and 3, pitches -0.2
+// to 0.8 rad, and `start`'s own values) the three that fit best are refined.
 template <class T>
 Status fit_mount(const PinholeCamera<T>& camera, const Point2<T>* foot, const Point2<T>* ground, std::size_t n,
                  const Mount<T>& start, MountFit<T>* out) {
@@ -133,16 +134,26 @@ Status fit_mount(const PinholeCamera<T>& camera, const Point2<T>* foot, const Po
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<T, 2, 2>> eig(scatter);
   if (!(eig.eigenvalues()(0) > T(1e-10) * eig.eigenvalues()(1))) return Status::degenerate_fit;
-  T best_cost = std::numeric_limits<T>::infinity();
-  Eigen::Matrix<T, 4, 1> best;
+  // Every start is scored once; the three best are refined (the cost of a fit
+  // stays a few hundred residual passes however many starts there are).
   const T heights[] = {start.z > T(0) ? start.z : T(1.5), T(1), T(3)};
   const T pitches[] = {start.pitch, T(-0.2), T(0.1), T(0.4), T(0.8)};
+  std::vector<std::pair<T, Eigen::Matrix<T, 4, 1>>> starts;
   for (const T h : heights) {
     for (const T p : pitches) {
-      Eigen::Matrix<T, 4, 1> q(h, start.roll, p, start.yaw);
-      const T cost = detail::refine_mount(camera, start, f.data(), g.data(), f.size(), &q);
-      if (cost < best_cost) best_cost = cost, best = q;
+      const Eigen::Matrix<T, 4, 1> q(h, start.roll, p, start.yaw);
+      Eigen::Matrix<T, Eigen::Dynamic, 1> r;
+      const bool ok = detail::mount_residuals(camera, detail::mount_of(q, start), f.data(), g.data(), f.size(), &r);
+      starts.push_back({detail::squared_norm_or_inf(ok, r), q});
     }
+  }
+  std::sort(starts.begin(), starts.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  T best_cost = std::numeric_limits<T>::infinity();
+  Eigen::Matrix<T, 4, 1> best;
+  for (std::size_t k = 0; k < 3 && k < starts.size(); ++k) {
+    Eigen::Matrix<T, 4, 1> q = starts[k].second;
+    const T cost = detail::refine_mount(camera, start, f.data(), g.data(), f.size(), &q);
+    if (cost < best_cost) best_cost = cost, best = q;
   }
   if (!std::isfinite(best_cost)) return Status::degenerate_fit;
   for (int k = 1; k < 4; ++k) best(k) = std::remainder(best(k), T(2) * pi_v<T>);
