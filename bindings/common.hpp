@@ -274,5 +274,6 @@ void bind_box_depth(py::module_& m);
 void bind_fit(py::module_& m);
 void bind_trajectory(py::module_& m);
 void bind_metrics(py::module_& m);
+void bind_assignment(py::module_& m);
 
 }  // namespace rangefuse::bindings

@@ -75,6 +75,8 @@ enum class Status : std::uint8_t {
   invalid_distortion,
   invalid_distortion_count,
   invalid_mount,
+  invalid_cost,
+  infeasible_assignment,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -97,6 +99,10 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_distortion_count:
       return "dist has the wrong number of coefficients for its model: plumb_bob takes 4 or 5 (k1, k2, p1, p2[, k3]), "
              "rational_polynomial 8 (k1, k2, p1, p2, k3, k4, k5, k6), equidistant 4 (k1, k2, k3, k4)";
+    case Status::invalid_cost:
+      return "cost must not hold NaN, nor -inf (+inf when maximising): +inf forbids a pair";
+    case Status::infeasible_assignment:
+      return "cost is infeasible: the allowed (finite) pairs cannot pair every row of the shorter side";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

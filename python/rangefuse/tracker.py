@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+
+from ._core import linear_sum_assignment
 
 VELOCITY_WINDOW = 10
 
@@ -51,7 +52,7 @@ def fitted_velocities(tracks: list[Track], window: int = VELOCITY_WINDOW) -> np.
 
 
 class Tracker:
-    """Optimal assignment (scipy's linear_sum_assignment) of observations to tracks.
+    """Optimal assignment (rf.linear_sum_assignment, in C++) of observations to tracks.
 
     An observation joins the track whose constant-velocity prediction is nearest,
     if within ``max_distance`` (ground units); unmatched observations start new

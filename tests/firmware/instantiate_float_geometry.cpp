@@ -1,7 +1,8 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans): on a Cortex-M4F it must run on the single-precision FPU with
+// polar, scans, the tracker's assignment): on a Cortex-M4F it must run on the single-precision FPU with
 // no soft-double helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
 #include "rangefuse/camera.hpp"
+#include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/frames.hpp"
 #include "rangefuse/polar.hpp"
@@ -28,5 +29,8 @@ template Point3<float> ground_point<FovCamera<float>, float>(const FovCamera<flo
 template float distance_from_size<float>(float, float, float) noexcept;
 template float depth_from_disparity<float>(float, float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
+template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,
+                                                     std::ptrdiff_t, bool, detail::AssignmentWorkspace<float>,
+                                                     std::ptrdiff_t*) noexcept;
 
 }  // namespace rangefuse
