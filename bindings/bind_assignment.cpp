@@ -20,10 +20,9 @@ py::tuple linear_sum_assignment_py(py::handle cost_obj, bool maximize) {
   Status status;
   {
     py::gil_scoped_release release;
-    status = detail::linear_sum_assignment(static_cast<const double*>(cost.data()), nr, nc, cost.strides(0) / item,
-                                           cost.strides(1) / item, maximize,
-                                           {values.data(), values.size(), indices.data(), indices.size()},
-                                           col_for_row.data());
+    status = detail::linear_sum_assignment(
+        static_cast<const double*>(cost.data()), nr, nc, cost.strides(0) / item, cost.strides(1) / item, maximize,
+        {values.data(), values.size(), indices.data(), indices.size()}, col_for_row.data());
   }
   raise_if_failed(status);
   std::vector<std::int64_t> rows, cols;

@@ -108,7 +108,8 @@ Status linear_sum_assignment(const T* cost, std::size_t nr, std::size_t nc, std:
   for (std::size_t r = 0; r < nr; ++r) {
     for (std::size_t c = 0; c < nc; ++c) {
       const T x = cost[static_cast<std::ptrdiff_t>(r) * row_stride + static_cast<std::ptrdiff_t>(c) * col_stride];
-      if (std::isnan(x) || (maximize ? x == std::numeric_limits<T>::infinity() : x == -std::numeric_limits<T>::infinity())) {
+      if (std::isnan(x) ||
+          (maximize ? x == std::numeric_limits<T>::infinity() : x == -std::numeric_limits<T>::infinity())) {
         return Status::invalid_cost;
       }
     }
