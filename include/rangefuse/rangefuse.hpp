@@ -25,4 +25,5 @@
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/status.hpp"
+#include "rangefuse/tracker.hpp"
 #include "rangefuse/version.hpp"

@@ -77,6 +77,9 @@ enum class Status : std::uint8_t {
   invalid_mount,
   invalid_cost,
   infeasible_assignment,
+  invalid_tracker_options,
+  too_many_observations,
+  invalid_time,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -103,6 +106,13 @@ constexpr const char* status_message(Status status) noexcept {
       return "cost must not hold NaN, nor -inf (+inf when maximising): +inf forbids a pair";
     case Status::infeasible_assignment:
       return "cost is infeasible: the allowed (finite) pairs cannot pair every row of the shorter side";
+    case Status::invalid_tracker_options:
+      return "tracker options: accel_sigma and initial_speed_sigma finite and > 0, gate_probability in (0, 1), "
+             "max_distance > 0, n_init >= 1, max_missed >= 0";
+    case Status::too_many_observations:
+      return "more observations than the tracker's MaxObservations in one update";
+    case Status::invalid_time:
+      return "t must be finite and not earlier than the previous update's";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

@@ -1,5 +1,5 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans, the tracker's assignment): on a Cortex-M4F it must run on the single-precision FPU with
+// polar, scans, the Kalman tracker and its assignment): on a Cortex-M4F it must run on the single-precision FPU with
 // no soft-double helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
 #include "rangefuse/camera.hpp"
 #include "rangefuse/detail/assignment.hpp"
@@ -8,6 +8,7 @@
 #include "rangefuse/polar.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
+#include "rangefuse/tracker.hpp"
 
 namespace rangefuse {
 
@@ -29,6 +30,7 @@ template Point3<float> ground_point<FovCamera<float>, float>(const FovCamera<flo
 template float distance_from_size<float>(float, float, float) noexcept;
 template float depth_from_disparity<float>(float, float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
+template class KalmanTracker<16, 16, float>;
 template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,
                                                      std::ptrdiff_t, bool, detail::AssignmentWorkspace<float>,
                                                      std::ptrdiff_t*) noexcept;

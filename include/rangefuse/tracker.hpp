@@ -1,0 +1,271 @@
+// Multi-target tracking in the ground frame: a constant-velocity Kalman filter
+// per track, Mahalanobis gating and optimal assignment (detail/assignment.hpp).
+// Heap-free: at most Capacity live tracks and MaxObservations observations per
+// update, all storage inside the object; templated on the scalar (float on a
+// Cortex-M4F).
+//
+// State (x, y, vx, vy), ground units and seconds. Prediction over dt with white
+// acceleration noise of density accel_sigma^2 (the discrete white-noise
+// acceleration model): F = [[I, dt I], [0, I]],
+// Q = accel_sigma^2 [[dt^4/4 I, dt^3/2 I], [dt^3/2 I, dt^2 I]].
+// An observation is a position with its 2x2 covariance R (the ranger's).
+// Association cost: the squared Mahalanobis distance d^2 = r^T S^-1 r of the
+// innovation r with S = H P H^T + R; a pair is allowed when d^2 <= gate (the
+// chi-square quantile of the gate probability for 2 degrees of freedom,
+// -2 ln(1 - p)) and the Euclidean distance <= max_distance.
+// States as ZED's and DeepSORT's: tentative until n_init hits, confirmed while
+// matched, coasting while unmatched (predicted, covariance growing), deleted
+// after more than max_missed misses (or a tentative track's first miss).
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "rangefuse/detail/assignment.hpp"
+#include "rangefuse/status.hpp"
+
+namespace rangefuse {
+
+enum class TrackState : std::uint8_t { tentative, confirmed, coasting };
+
+template <class T>
+struct TrackerOptions {
+  T accel_sigma{T(1)};                                      // m/s^2, process noise
+  T gate_probability{T(0.997)};                             // chi-square gate, 2 dof
+  T max_distance{std::numeric_limits<T>::infinity()};       // extra Euclidean gate, ground units
+  int n_init{3};                                            // hits to confirm
+  int max_missed{5};                                        // misses a confirmed track survives
+  T initial_speed_sigma{T(2)};                              // m/s, prior velocity spread of a new track
+};
+
+// A position observation with its covariance [[xx, xy], [xy, yy]].
+template <class T>
+struct PositionObservation {
+  T x, y;
+  T xx, xy, yy;
+};
+
+template <class T>
+struct TrackView {
+  std::uint32_t id;
+  TrackState state;
+  T x, y, vx, vy;
+  T p[16];  // row-major 4x4 state covariance
+};
+
+template <std::size_t Capacity, std::size_t MaxObservations, class T>
+class KalmanTracker {
+ public:
+  static Result<KalmanTracker> create(const TrackerOptions<T>& o) noexcept {
+    const bool ok = is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
+                    !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
+                    is_positive_finite(o.initial_speed_sigma);
+    if (!ok) return {{}, Status::invalid_tracker_options};
+    KalmanTracker tracker;
+    tracker.options_ = o;
+    tracker.gate_ = -T(2) * std::log(T(1) - o.gate_probability);
+    return {tracker, Status::ok};
+  }
+
+  // Predicts every track to time t, assigns the observations, updates, starts
+  // tracks for unmatched observations (while capacity lasts) and ages the rest.
+  // ids[i] gets observation i's track id, or -1 (invalid observation, or no room).
+  Status update(const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
+    if (n > MaxObservations) return Status::too_many_observations;
+    if (!std::isfinite(t) || (started_ && t < time_)) return Status::invalid_time;
+    const T dt = started_ ? t - time_ : T(0);
+    time_ = t, started_ = true;
+    for (Slot& s : slots_) {
+      if (s.alive) predict(s, dt);
+    }
+    for (std::size_t i = 0; i < n; ++i) ids[i] = -1;
+    associate(z, n, ids);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ids[i] < 0 && usable(z[i])) ids[i] = start(z[i]);
+    }
+    age();
+    return Status::ok;
+  }
+
+  std::size_t size() const noexcept {
+    std::size_t live = 0;
+    for (const Slot& s : slots_) live += s.alive;
+    return live;
+  }
+
+  // Calls f(TrackView) for every live track.
+  template <class F>
+  void for_each(F&& f) const noexcept {
+    for (const Slot& s : slots_) {
+      if (!s.alive) continue;
+      TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}};
+      for (int k = 0; k < 16; ++k) v.p[k] = s.p[k];
+      f(v);
+    }
+  }
+
+  // The chi-square gate on d^2 (from gate_probability).
+  T gate() const noexcept { return gate_; }
+
+ private:
+  struct Slot {
+    bool alive{false}, matched{false};
+    std::uint32_t id{0};
+    TrackState state{TrackState::tentative};
+    int hits{0}, missed{0};
+    T x[4]{};
+    T p[16]{};
+  };
+
+  static bool usable(const PositionObservation<T>& z) noexcept {
+    const bool finite = std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.xx) && std::isfinite(z.xy) &&
+                        std::isfinite(z.yy);
+    return finite && z.xx > T(0) && z.yy > T(0) && z.xx * z.yy - z.xy * z.xy > T(0);
+  }
+
+  // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
+  void predict(Slot& s, T dt) const noexcept {
+    if (dt == T(0)) return;
+    s.x[0] += dt * s.x[2], s.x[1] += dt * s.x[3];
+    T fp[16];
+    for (int c = 0; c < 4; ++c) {
+      fp[0 * 4 + c] = s.p[0 * 4 + c] + dt * s.p[2 * 4 + c];
+      fp[1 * 4 + c] = s.p[1 * 4 + c] + dt * s.p[3 * 4 + c];
+      fp[2 * 4 + c] = s.p[2 * 4 + c];
+      fp[3 * 4 + c] = s.p[3 * 4 + c];
+    }
+    for (int r = 0; r < 4; ++r) {
+      s.p[r * 4 + 0] = fp[r * 4 + 0] + dt * fp[r * 4 + 2];
+      s.p[r * 4 + 1] = fp[r * 4 + 1] + dt * fp[r * 4 + 3];
+      s.p[r * 4 + 2] = fp[r * 4 + 2];
+      s.p[r * 4 + 3] = fp[r * 4 + 3];
+    }
+    const T q = options_.accel_sigma * options_.accel_sigma, dt2 = dt * dt;
+    const T qpp = q * dt2 * dt2 / T(4), qpv = q * dt2 * dt / T(2), qvv = q * dt2;
+    for (int a = 0; a < 2; ++a) {
+      s.p[a * 4 + a] += qpp, s.p[(a + 2) * 4 + (a + 2)] += qvv;
+      s.p[a * 4 + (a + 2)] += qpv, s.p[(a + 2) * 4 + a] += qpv;
+    }
+  }
+
+  // Innovation r = z - H x and S = H P H^T + R; false when S is not positive definite.
+  static bool innovation(const Slot& s, const PositionObservation<T>& z, T r[2], T s_inv[3], T* det) noexcept {
+    r[0] = z.x - s.x[0], r[1] = z.y - s.x[1];
+    const T sxx = s.p[0] + z.xx, sxy = s.p[1] + z.xy, syy = s.p[5] + z.yy;
+    *det = sxx * syy - sxy * sxy;
+    if (!(*det > T(0))) return false;
+    s_inv[0] = syy / *det, s_inv[1] = -sxy / *det, s_inv[2] = sxx / *det;
+    return true;
+  }
+
+  void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids) noexcept {
+    std::size_t rows = 0;
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      slots_[k].matched = false;
+      if (slots_[k].alive) live_[rows++] = k;
+    }
+    if (rows == 0 || n == 0) return;
+    // Gated-out pairs cost more than any allowed assignment: they are refused afterwards.
+    const T forbidden = gate_ * T(4) * static_cast<T>(rows + n) + T(1);
+    for (std::size_t r = 0; r < rows; ++r) {
+      const Slot& s = slots_[live_[r]];
+      for (std::size_t c = 0; c < n; ++c) {
+        T cost = forbidden;
+        T res[2], s_inv[3], det;
+        if (usable(z[c]) && innovation(s, z[c], res, s_inv, &det)) {
+          const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+          const bool near = std::hypot(res[0], res[1]) <= options_.max_distance;
+          if (d2 <= gate_ && near) cost = d2;
+        }
+        cost_[r * MaxObservations + c] = cost;
+      }
+    }
+    const Status status = detail::linear_sum_assignment<T>(
+        cost_.data(), rows, n, static_cast<std::ptrdiff_t>(MaxObservations), 1, false,
+        {values_.data(), values_.size(), indices_.data(), indices_.size()}, col_for_row_.data());
+    if (status != Status::ok) return;
+    for (std::size_t r = 0; r < rows; ++r) {
+      const std::ptrdiff_t c = col_for_row_[r];
+      if (c < 0 || !(cost_[r * MaxObservations + static_cast<std::size_t>(c)] < forbidden)) continue;
+      Slot& s = slots_[live_[r]];
+      correct(s, z[static_cast<std::size_t>(c)]);
+      s.matched = true;
+      ids[c] = s.id;
+    }
+  }
+
+  // The Kalman update with K = P H^T S^-1, in Joseph-free form P <- (I - K H) P.
+  static void correct(Slot& s, const PositionObservation<T>& z) noexcept {
+    T res[2], s_inv[3], det;
+    if (!innovation(s, z, res, s_inv, &det)) return;
+    T k[8];  // 4x2
+    for (int row = 0; row < 4; ++row) {
+      const T ph0 = s.p[row * 4 + 0], ph1 = s.p[row * 4 + 1];
+      k[row * 2 + 0] = ph0 * s_inv[0] + ph1 * s_inv[1];
+      k[row * 2 + 1] = ph0 * s_inv[1] + ph1 * s_inv[2];
+    }
+    for (int row = 0; row < 4; ++row) s.x[row] += k[row * 2] * res[0] + k[row * 2 + 1] * res[1];
+    T p[16];
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < 4; ++col) {
+        p[row * 4 + col] = s.p[row * 4 + col] - k[row * 2] * s.p[0 * 4 + col] - k[row * 2 + 1] * s.p[1 * 4 + col];
+      }
+    }
+    for (int i = 0; i < 16; ++i) s.p[i] = p[i];
+    for (int row = 0; row < 4; ++row) {  // keep P symmetric against rounding
+      for (int col = row + 1; col < 4; ++col) {
+        const T mean = (s.p[row * 4 + col] + s.p[col * 4 + row]) / T(2);
+        s.p[row * 4 + col] = s.p[col * 4 + row] = mean;
+      }
+    }
+    ++s.hits;
+    s.missed = 0;
+  }
+
+  std::int64_t start(const PositionObservation<T>& z) noexcept {
+    for (Slot& s : slots_) {
+      if (s.alive) continue;
+      s = Slot{};
+      s.alive = true, s.matched = true, s.id = next_id_++, s.hits = 1;
+      s.x[0] = z.x, s.x[1] = z.y;
+      const T v2 = options_.initial_speed_sigma * options_.initial_speed_sigma;
+      s.p[0] = z.xx, s.p[1] = s.p[4] = z.xy, s.p[5] = z.yy, s.p[10] = s.p[15] = v2;
+      s.state = options_.n_init <= 1 ? TrackState::confirmed : TrackState::tentative;
+      return s.id;
+    }
+    return -1;  // no room: Capacity tracks are live
+  }
+
+  void age() noexcept {
+    for (Slot& s : slots_) {
+      if (!s.alive) continue;
+      if (s.matched) {
+        if (s.hits >= options_.n_init) s.state = TrackState::confirmed;
+        continue;
+      }
+      ++s.missed;
+      if (s.state == TrackState::tentative || s.missed > options_.max_missed) {
+        s.alive = false;
+        continue;
+      }
+      s.state = TrackState::coasting;
+    }
+  }
+
+  TrackerOptions<T> options_{};
+  T gate_{0};
+  T time_{0};
+  bool started_{false};
+  std::uint32_t next_id_{0};
+  std::array<Slot, Capacity> slots_{};
+  std::array<std::size_t, Capacity> live_{};
+  std::array<T, Capacity * MaxObservations> cost_{};
+  std::array<T, detail::assignment_workspace_size(Capacity, MaxObservations).values> values_{};
+  std::array<std::ptrdiff_t, detail::assignment_workspace_size(Capacity, MaxObservations).indices> indices_{};
+  std::array<std::ptrdiff_t, Capacity> col_for_row_{};
+};
+
+}  // namespace rangefuse

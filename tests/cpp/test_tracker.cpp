@@ -1,0 +1,163 @@
+// KalmanTracker: one filter step against the textbook equations computed here
+// with plain 4x4 matrices, convergence on a constant-velocity target, crossing
+// targets keeping their identities, track states and capacity.
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "catch_compat.hpp"
+#include "rangefuse/tracker.hpp"
+
+using rangefuse::KalmanTracker;
+using rangefuse::PositionObservation;
+using rangefuse::Status;
+using rangefuse::TrackerOptions;
+using rangefuse::TrackState;
+using rangefuse::TrackView;
+
+namespace {
+
+using M4 = std::array<double, 16>;
+
+M4 mul(const M4& a, const M4& b) {
+  M4 c{};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) c[i * 4 + j] += a[i * 4 + k] * b[k * 4 + j];
+  return c;
+}
+
+M4 transpose(const M4& a) {
+  M4 t{};
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j) t[i * 4 + j] = a[j * 4 + i];
+  return t;
+}
+
+template <class Tracker>
+std::vector<TrackView<double>> tracks_of(const Tracker& tracker) {
+  std::vector<TrackView<double>> out;
+  tracker.for_each([&](const TrackView<double>& v) { out.push_back(v); });
+  return out;
+}
+
+PositionObservation<double> at(double x, double y, double sigma = 0.1) { return {x, y, sigma * sigma, 0.0, sigma * sigma}; }
+
+}  // namespace
+
+TEST_CASE("one predict and update step equals the textbook Kalman equations", "[tracker]") {
+  TrackerOptions<double> o;
+  o.accel_sigma = 0.7, o.initial_speed_sigma = 2.0;
+  auto made = KalmanTracker<4, 4, double>::create(o);
+  REQUIRE(made.ok());
+  auto tracker = made.value;
+  const PositionObservation<double> z0{1.0, 2.0, 0.04, 0.01, 0.09}, z1{1.3, 1.8, 0.05, -0.02, 0.08};
+  std::int64_t id = -2;
+  REQUIRE(tracker.update(&z0, 1, 0.0, &id) == Status::ok);
+  CHECK(id == 0);
+  REQUIRE(tracker.update(&z1, 1, 0.5, &id) == Status::ok);
+  CHECK(id == 0);
+  // Reference: x0 = (z0, 0, 0), P0 = diag-blocks(R0, 4 I); F, Q for dt = 0.5; H = [I 0].
+  const double dt = 0.5, q = 0.49;
+  M4 p0{0.04, 0.01, 0, 0, 0.01, 0.09, 0, 0, 0, 0, 4, 0, 0, 0, 0, 4};
+  M4 f{1, 0, dt, 0, 0, 1, 0, dt, 0, 0, 1, 0, 0, 0, 0, 1};
+  M4 p = mul(mul(f, p0), transpose(f));
+  const double qpp = q * std::pow(dt, 4) / 4, qpv = q * std::pow(dt, 3) / 2, qvv = q * dt * dt;
+  p[0] += qpp, p[5] += qpp, p[10] += qvv, p[15] += qvv, p[2] += qpv, p[8] += qpv, p[7] += qpv, p[13] += qpv;
+  const double x[4] = {1.0, 2.0, 0.0, 0.0};
+  const double sxx = p[0] + 0.05, sxy = p[1] - 0.02, syy = p[5] + 0.08, det = sxx * syy - sxy * sxy;
+  const double si[4] = {syy / det, -sxy / det, -sxy / det, sxx / det};
+  double k[8];
+  for (int r = 0; r < 4; ++r) {
+    k[r * 2] = p[r * 4] * si[0] + p[r * 4 + 1] * si[2];
+    k[r * 2 + 1] = p[r * 4] * si[1] + p[r * 4 + 1] * si[3];
+  }
+  const double res[2] = {1.3 - x[0], 1.8 - x[1]};
+  const auto tracks = tracks_of(tracker);
+  REQUIRE(tracks.size() == 1);
+  const double got[4] = {tracks[0].x, tracks[0].y, tracks[0].vx, tracks[0].vy};
+  for (int r = 0; r < 4; ++r) CHECK(got[r] == Approx(x[r] + k[r * 2] * res[0] + k[r * 2 + 1] * res[1]).margin(1e-12));
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      const double expected = p[r * 4 + c] - k[r * 2] * p[c] - k[r * 2 + 1] * p[4 + c];
+      CHECK(tracks[0].p[r * 4 + c] == Approx(expected).margin(1e-12));
+    }
+  }
+}
+
+TEST_CASE("a constant-velocity target: the velocity converges and the track confirms", "[tracker]") {
+  TrackerOptions<double> o;
+  o.n_init = 3;
+  auto tracker = KalmanTracker<8, 8, double>::create(o).value;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::int64_t id = -1;
+  for (int k = 0; k < 60; ++k) {
+    const double t = 0.1 * k;
+    const PositionObservation<double> z = at(2.0 + 1.5 * t + noise(rng), -1.0 - 0.5 * t + noise(rng), 0.05);
+    REQUIRE(tracker.update(&z, 1, t, &id) == Status::ok);
+    CHECK(id == 0);
+    const auto tracks = tracks_of(tracker);
+    REQUIRE(tracks.size() == 1);
+    CHECK(tracks[0].state == (k < 2 ? TrackState::tentative : TrackState::confirmed));
+  }
+  const auto v = tracks_of(tracker)[0];
+  CHECK(v.vx == Approx(1.5).margin(0.1));
+  CHECK(v.vy == Approx(-0.5).margin(0.1));
+}
+
+TEST_CASE("two crossing targets keep their identities", "[tracker]") {
+  auto tracker = KalmanTracker<8, 8, double>::create(TrackerOptions<double>{}).value;
+  std::int64_t ids[2];
+  std::int64_t first[2] = {-1, -1};
+  for (int k = 0; k <= 40; ++k) {
+    const double t = 0.1 * k;
+    const PositionObservation<double> z[2] = {at(10.0, -2.0 + t, 0.05), at(10.0, 2.0 - t, 0.05)};  // cross at t = 2
+    REQUIRE(tracker.update(z, 2, t, ids) == Status::ok);
+    if (k == 0) first[0] = ids[0], first[1] = ids[1];
+    CHECK(ids[0] == first[0]);
+    CHECK(ids[1] == first[1]);
+  }
+}
+
+TEST_CASE("states: coasting while missed, deleted after max_missed; tentative tracks die on a miss", "[tracker]") {
+  TrackerOptions<double> o;
+  o.n_init = 2, o.max_missed = 2;
+  auto tracker = KalmanTracker<4, 4, double>::create(o).value;
+  std::int64_t id;
+  const PositionObservation<double> z = at(5.0, 0.0);
+  tracker.update(&z, 1, 0.0, &id);
+  tracker.update(&z, 1, 0.1, &id);
+  CHECK(tracks_of(tracker)[0].state == TrackState::confirmed);
+  tracker.update(nullptr, 0, 0.2, &id);
+  CHECK(tracks_of(tracker)[0].state == TrackState::coasting);
+  tracker.update(nullptr, 0, 0.3, &id);
+  CHECK(tracker.size() == 1);
+  tracker.update(nullptr, 0, 0.4, &id);
+  CHECK(tracker.size() == 0);  // 3 misses > max_missed
+  tracker.update(&z, 1, 0.5, &id);
+  CHECK(tracks_of(tracker)[0].state == TrackState::tentative);
+  tracker.update(nullptr, 0, 0.6, &id);
+  CHECK(tracker.size() == 0);
+}
+
+TEST_CASE("capacity, bad observations and bad arguments", "[tracker]") {
+  auto tracker = KalmanTracker<2, 4, double>::create(TrackerOptions<double>{}).value;
+  const PositionObservation<double> z[4] = {at(1, 0), at(5, 0), at(9, 0), {std::nan(""), 0, 1, 0, 1}};
+  std::int64_t ids[4];
+  REQUIRE(tracker.update(z, 4, 0.0, ids) == Status::ok);
+  CHECK(ids[0] == 0);
+  CHECK(ids[1] == 1);
+  CHECK(ids[2] == -1);  // no room
+  CHECK(ids[3] == -1);  // NaN observation
+  CHECK(tracker.update(z, 4, -1.0, ids) == Status::invalid_time);
+  PositionObservation<double> many[5];
+  std::int64_t many_ids[5];
+  CHECK(tracker.update(many, 5, 1.0, many_ids) == Status::too_many_observations);
+  TrackerOptions<double> bad;
+  bad.gate_probability = 1.0;
+  CHECK(KalmanTracker<2, 2, double>::create(bad).status == Status::invalid_tracker_options);
+  CHECK(KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value.gate() ==
+        Approx(-2 * std::log(1 - 0.997)));
+}
