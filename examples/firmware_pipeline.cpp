@@ -29,7 +29,9 @@ constexpr float kFrameSeconds = 0.1f;
 
 std::uint16_t depth_mm[kHeight * kWidth];           // the frame's depth image
 float scan_ranges[LaserScan<float>::hokuyo_beams];  // the frame's LIDAR scan
-std::uint16_t scratch[kWidth * kHeight + detail::selection_sample];
+// A uint16 median selects by radix over 256-bin histograms: 3 KB of counters,
+// not a copy of the box (box_depth_scratch_size says so at run time below).
+std::uint32_t scratch_counts[detail::radix_counters];
 
 struct Person {
   float x, y;  // ground truth, metres, REP-103
@@ -73,8 +75,12 @@ int main() {
     const auto image = ImageView<std::uint16_t>::contiguous(depth_mm, kHeight, kWidth);
     const auto scan = LaserScan<float>::hokuyo_utm30lx(scan_ranges, LaserScan<float>::hokuyo_beams, 0.1f, 30.0f);
     DepthValue median{};
-    const BoxDepthScratch<std::uint16_t> s{scratch, sizeof(scratch) / sizeof(scratch[0]), nullptr, 0};
-    if (!image.ok() || !scan.ok() || box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
+    if (!image.ok() || !scan.ok()) return 1;
+    const ScratchSize need =
+        box_depth_scratch_size<std::uint16_t>(max_box_pixels(image.value, &box, 1, options), options);
+    if (need.values != 0 || need.counts > sizeof(scratch_counts) / sizeof(scratch_counts[0])) return 1;
+    const BoxDepthScratch<std::uint16_t> s{nullptr, 0, scratch_counts, need.counts};
+    if (box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
     const Box<float> fbox{float(box.x1), float(box.y1), float(box.x2), float(box.y2)};
     const float bearing = camera.value.box_bearing(fbox);
     const SectorHit<float> hit =

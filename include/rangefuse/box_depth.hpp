@@ -487,11 +487,73 @@ inline double interpolate(double kth, double next, const Rank& rank, bool median
   return rank.t == 0.0 ? kth : numpy_lerp(kth, next, rank.t);
 }
 
+// Counters a uint16 order statistic needs: the high-byte histogram and the
+// low-byte histograms of the bucket holding rank k and of the next bucket.
+constexpr std::size_t radix_counters = 3 * 256;
+
+// The k-th and (k+1)-th valid values of a uint16 box by a two-pass radix
+// select: a 256-bin histogram of the high bytes finds the bucket of rank k, a
+// second pass histograms the low bytes of that bucket and the next non-empty
+// one. Exact, with radix_counters counters and no copy of the box. n gets the
+// valid count; k is taken from rank_of(n).
+template <class RankOf>
+OrderPair<std::uint16_t> radix_order_pair(const ImageView<std::uint16_t>& image, const PixelRange& r,
+                                          const ValidRange<std::uint16_t>& valid, RankOf&& rank_of,
+                                          std::uint32_t* counts, std::size_t* n_out, Rank* rank) noexcept {
+  std::uint32_t* high = counts;
+  std::uint32_t* low = counts + 256;       // the bucket of rank k
+  std::uint32_t* low_next = counts + 512;  // the next non-empty bucket
+  std::fill(counts, counts + radix_counters, 0u);
+  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const std::uint16_t v = p[c * step];
+      high[v >> 8] += valid.contains(v);
+    }
+  });
+  std::size_t n = 0;
+  for (std::size_t b = 0; b < 256; ++b) n += high[b];
+  *n_out = n;
+  if (n == 0) return {0, 0};
+  *rank = rank_of(n);
+  const std::size_t k = rank->k;
+  std::size_t bucket = 0, before = 0;
+  while (before + high[bucket] <= k) before += high[bucket++];
+  std::size_t next_bucket = bucket + 1;
+  while (next_bucket < 256 && high[next_bucket] == 0) ++next_bucket;
+  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const std::uint16_t v = p[c * step];
+      if (!valid.contains(v)) continue;
+      const std::size_t hi = v >> 8;
+      if (hi == bucket) ++low[v & 0xff];
+      if (hi == next_bucket) ++low_next[v & 0xff];
+    }
+  });
+  const std::size_t within = k - before;
+  double kth_low = 0, next_low = 0;
+  histogram_order_pair(low, 256, within, &kth_low, &next_low);
+  const auto kth = static_cast<std::uint16_t>((bucket << 8) | static_cast<std::size_t>(kth_low));
+  if (k + 1 >= n) return {kth, kth};
+  if (within + 1 < high[bucket]) {
+    return {kth, static_cast<std::uint16_t>((bucket << 8) | static_cast<std::size_t>(next_low))};
+  }
+  std::size_t first = 0;
+  while (low_next[first] == 0) ++first;  // next_bucket is non-empty: k + 1 < n
+  return {kth, static_cast<std::uint16_t>((next_bucket << 8) | first)};
+}
+
 template <class T>
 DepthValue order_statistic(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
                            const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
   const bool median = o.stat == Statistic::median;
-  if constexpr (std::is_same<T, std::uint8_t>::value) {
+  if constexpr (std::is_same<T, std::uint16_t>::value) {
+    const auto rank_of = [&](std::size_t n) { return median ? median_rank(n) : percentile_rank(n, o.q); };
+    std::size_t n = 0;
+    Rank rank{};
+    const OrderPair<std::uint16_t> pair = radix_order_pair(image, r, valid, rank_of, s.counts, &n, &rank);
+    if (n == 0) return {nan_v<double>, 0};
+    return {interpolate(static_cast<double>(pair.kth), static_cast<double>(pair.next), rank, median), n};
+  } else if constexpr (std::is_same<T, std::uint8_t>::value) {
     const std::size_t n = histogram_valid(image, r, valid, s.counts, 256);
     if (n == 0) return {nan_v<double>, 0};
     const Rank rank = median ? median_rank(n) : percentile_rank(n, o.q);
@@ -678,12 +740,18 @@ Box<double> box_on_map(const ImageView<T>& image, const Box<double>& box, const 
                    static_cast<double>(image.rows));
 }
 
+// Histogram counters the statistic needs on an integer map (0: none, it copies
+// values instead): uint8 order statistics and modes count in histogram_copies
+// 256-bin copies, uint16 order statistics select by radix (O(1) scratch), and a
+// uint16 mode counts every value.
 template <class T>
-bool uses_histogram(const BoxDepthOptions& o) noexcept {
-  if (!std::is_integral<T>::value) return false;
-  if (o.stat == Statistic::mode) return std::isnan(o.bin_width);
+std::size_t histogram_counters(const BoxDepthOptions& o) noexcept {
+  if (!std::is_integral<T>::value) return 0;
   const bool order = o.stat == Statistic::median || o.stat == Statistic::percentile;
-  return order && std::is_same<T, std::uint8_t>::value;
+  const bool exact_mode = o.stat == Statistic::mode && std::isnan(o.bin_width);
+  if (sizeof(T) == 1) return order || exact_mode ? histogram_copies<T> * 256 : 0;
+  if (order) return radix_counters;
+  return exact_mode ? std::size_t{1} << 16 : 0;
 }
 
 }  // namespace detail
@@ -746,10 +814,8 @@ std::size_t max_box_pixels(const ImageView<T>& image, const Box<double>* boxes, 
 // Scratch that box_depth needs for boxes of at most max_pixels pixels.
 template <class T>
 ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
-  if constexpr (std::is_integral<T>::value) {
-    const std::size_t bins = std::size_t{1} << (8 * sizeof(T));
-    if (detail::uses_histogram<T>(o)) return {0, detail::histogram_copies<T> * bins};
-  }
+  const std::size_t counters = detail::histogram_counters<T>(o);
+  if (counters > 0) return {0, counters};
   switch (o.stat) {
     case Statistic::median:
     case Statistic::percentile:

@@ -33,12 +33,12 @@ enum class TrackState : std::uint8_t { tentative, confirmed, coasting };
 
 template <class T>
 struct TrackerOptions {
-  T accel_sigma{T(1)};                                      // m/s^2, process noise
-  T gate_probability{T(0.997)};                             // chi-square gate, 2 dof
-  T max_distance{std::numeric_limits<T>::infinity()};       // extra Euclidean gate, ground units
-  int n_init{3};                                            // hits to confirm
-  int max_missed{5};                                        // misses a confirmed track survives
-  T initial_speed_sigma{T(2)};                              // m/s, prior velocity spread of a new track
+  T accel_sigma{T(1)};                                 // m/s^2, process noise
+  T gate_probability{T(0.997)};                        // chi-square gate, 2 dof
+  T max_distance{std::numeric_limits<T>::infinity()};  // extra Euclidean gate, ground units
+  int n_init{3};                                       // hits to confirm
+  int max_missed{5};                                   // misses a confirmed track survives
+  T initial_speed_sigma{T(2)};                         // m/s, prior velocity spread of a new track
 };
 
 // A position observation with its covariance [[xx, xy], [xy, yy]].
@@ -121,8 +121,8 @@ class KalmanTracker {
   };
 
   static bool usable(const PositionObservation<T>& z) noexcept {
-    const bool finite = std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.xx) && std::isfinite(z.xy) &&
-                        std::isfinite(z.yy);
+    const bool finite =
+        std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.xx) && std::isfinite(z.xy) && std::isfinite(z.yy);
     return finite && z.xx > T(0) && z.yy > T(0) && z.xx * z.yy - z.xy * z.xy > T(0);
   }
 
@@ -176,7 +176,8 @@ class KalmanTracker {
         T cost = forbidden;
         T res[2], s_inv[3], det;
         if (usable(z[c]) && innovation(s, z[c], res, s_inv, &det)) {
-          const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+          const T d2 =
+              res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
           const bool near = std::hypot(res[0], res[1]) <= options_.max_distance;
           if (d2 <= gate_ && near) cost = d2;
         }

@@ -42,7 +42,9 @@ std::vector<TrackView<double>> tracks_of(const Tracker& tracker) {
   return out;
 }
 
-PositionObservation<double> at(double x, double y, double sigma = 0.1) { return {x, y, sigma * sigma, 0.0, sigma * sigma}; }
+PositionObservation<double> at(double x, double y, double sigma = 0.1) {
+  return {x, y, sigma * sigma, 0.0, sigma * sigma};
+}
 
 }  // namespace
 
@@ -158,6 +160,5 @@ TEST_CASE("capacity, bad observations and bad arguments", "[tracker]") {
   TrackerOptions<double> bad;
   bad.gate_probability = 1.0;
   CHECK(KalmanTracker<2, 2, double>::create(bad).status == Status::invalid_tracker_options);
-  CHECK(KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value.gate() ==
-        Approx(-2 * std::log(1 - 0.997)));
+  CHECK(KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value.gate() == Approx(-2 * std::log(1 - 0.997)));
 }

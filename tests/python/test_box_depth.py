@@ -240,3 +240,20 @@ def test_flat_regions_take_the_tied_bracket_shortcut(dtype):
     for stat, kw in (("median", {}), ("percentile", {"q": 10.0}), ("percentile", {"q": 95.0})):
         got = rf.box_depth(d, boxes, stat, return_counts=True, **kw)
         check(got, ref.box_depth(d, boxes, stat, **kw), dtype, where=f"{stat} {kw}")
+
+
+@pytest.mark.parametrize("stat", ["median", "percentile"])
+def test_uint16_order_statistics_select_by_radix_exactly(stat):
+    """uint16 median/percentile use two 256-bin histogram passes (O(1) scratch): still numpy's exact answer,
+    across bucket edges (values near multiples of 256), ties, valid limits and the k+1-th value in another bucket."""
+    rng = np.random.default_rng(17)
+    d = (rng.integers(0, 40, (90, 130)) * 256 + rng.choice([0, 1, 255], (90, 130))).astype(np.uint16)
+    d[rng.random(d.shape) < 0.05] = 0
+    boxes = random_boxes(rng, d.shape, 60)
+    for q in (0.0, 12.5, 50.0, 87.5, 100.0):
+        kw = {"q": q} if stat == "percentile" else {}
+        limits = {"valid_min": 300, "valid_max": 9000} if q == 50.0 else {}
+        got = rf.box_depth(d, boxes, stat, return_counts=True, **kw, **limits)
+        check(got, ref.box_depth(d, boxes, stat, **kw, **limits), np.uint16, where=f"q={q}")
+    scratch = rf.box_depth(d, [[0, 0, 130, 90]], stat, **({"q": 40.0} if stat == "percentile" else {}))
+    assert np.isfinite(scratch).all()
