@@ -12,46 +12,39 @@
 namespace rangefuse::bindings {
 namespace {
 
-struct StatName {
-  const char* name;
-  Statistic stat;
-};
-
-constexpr StatName stat_names[] = {
-    {"mean", Statistic::mean},
-    {"median", Statistic::median},
-    {"mode", Statistic::mode},
-    {"center", Statistic::center},
-    {"percentile", Statistic::percentile},
-    {"min", Statistic::min},
-    {"trimmed_mean", Statistic::trimmed_mean},
-    {"weighted", Statistic::weighted},
-};
+// "'mean', 'median', ..." from statistic_names: the one list of statistics.
+std::string statistic_list() {
+  std::string text;
+  for (const StatisticName& entry : statistic_names) text += std::string(text.empty() ? "'" : ", '") + entry.name + "'";
+  return text;
+}
 
 Statistic parse_stat(py::handle stat) {
   if (!py::isinstance<py::str>(stat)) throw py::type_error("stat must be a str, got " + describe(stat));
   const std::string name = py::cast<std::string>(stat);
-  for (const StatName& entry : stat_names) {
+  for (const StatisticName& entry : statistic_names) {
     if (name == entry.name) return entry.stat;
   }
-  throw py::value_error(python_message(Status::invalid_statistic) + "; got '" + name + "'");
+  throw py::value_error("stat must be one of " + statistic_list() + "; got '" + name + "'");
 }
 
-// Options that mean nothing for the chosen statistic are refused, not ignored.
-void refuse(py::handle value, const char* name, bool applies, const char* where) {
-  if (!value.is_none() && !applies) {
-    throw py::value_error(std::string(name) + " applies only to " + where + "; remove it or change stat");
+// Options that mean nothing for the chosen statistic are refused, not ignored;
+// which statistics read an option comes from statistic_names.
+void refuse(py::handle value, const char* name, Statistic stat, StatisticOption option) {
+  if (value.is_none() || (statistic_names[static_cast<std::size_t>(stat)].options & option)) return;
+  std::string where;
+  for (const StatisticName& entry : statistic_names) {
+    if (entry.options & option) where += std::string(where.empty() ? "" : " and ") + "stat='" + entry.name + "'";
   }
+  throw py::value_error(std::string(name) + " applies only to " + where + "; remove it or change stat");
 }
 
 BoxDepthOptions parse_options(Statistic stat, const py::dict& kw) {
-  const bool q_applies = stat == Statistic::percentile || stat == Statistic::trimmed_mean;
-  const bool weighted = stat == Statistic::weighted;
-  refuse(kw["q"], "q", q_applies, "stat='percentile' and stat='trimmed_mean'");
-  refuse(kw["bin_width"], "bin_width", stat == Statistic::mode, "stat='mode'");
-  refuse(kw["shrink"], "shrink", weighted, "stat='weighted'");
-  refuse(kw["inner_weight"], "inner_weight", weighted, "stat='weighted'");
-  refuse(kw["outer_weight"], "outer_weight", weighted, "stat='weighted'");
+  refuse(kw["q"], "q", stat, option_q);
+  refuse(kw["bin_width"], "bin_width", stat, option_bin_width);
+  refuse(kw["shrink"], "shrink", stat, option_shrink_weights);
+  refuse(kw["inner_weight"], "inner_weight", stat, option_shrink_weights);
+  refuse(kw["outer_weight"], "outer_weight", stat, option_shrink_weights);
   BoxDepthOptions o;
   o.stat = stat;
   o.q = as_optional_real(kw["q"], "q");

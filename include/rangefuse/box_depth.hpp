@@ -35,6 +35,40 @@ namespace rangefuse {
 
 enum class Statistic : std::uint8_t { mean, median, mode, center, percentile, min, trimmed_mean, weighted };
 
+// The options a statistic reads (bit flags); the bindings refuse the others.
+enum StatisticOption : std::uint8_t { option_q = 1, option_bin_width = 2, option_shrink_weights = 4 };
+
+// One row per statistic, in Statistic's order: its name and the options it
+// reads. With detail::statistic_kernels below (its checks, scratch and
+// kernel), this is the single source every layer derives its list from.
+struct StatisticName {
+  Statistic stat;
+  const char* name;
+  std::uint8_t options;
+};
+
+constexpr StatisticName statistic_names[] = {
+    {Statistic::mean, "mean", 0},
+    {Statistic::median, "median", 0},
+    {Statistic::mode, "mode", option_bin_width},
+    {Statistic::center, "center", 0},
+    {Statistic::percentile, "percentile", option_q},
+    {Statistic::min, "min", 0},
+    {Statistic::trimmed_mean, "trimmed_mean", option_q},
+    {Statistic::weighted, "weighted", option_shrink_weights},
+};
+constexpr std::size_t statistic_count = sizeof(statistic_names) / sizeof(statistic_names[0]);
+
+constexpr bool statistic_names_in_order() noexcept {
+  for (std::size_t i = 0; i < statistic_count; ++i) {
+    if (static_cast<std::size_t>(statistic_names[i].stat) != i) return false;
+  }
+  return true;
+}
+static_assert(statistic_names_in_order(), "statistic_names must list the statistics in Statistic's order");
+
+constexpr bool is_statistic(Statistic stat) noexcept { return static_cast<std::size_t>(stat) < statistic_count; }
+
 struct BoxDepthOptions {
   Statistic stat{Statistic::median};
   double q{nan_v<double>};          // percentile in [0, 100]; trimmed_mean: percent cut per end, [0, 50]
@@ -80,30 +114,28 @@ constexpr std::size_t selection_sample = 4096;
 
 inline bool is_percent(double q, double hi) noexcept { return q >= 0.0 && q <= hi; }
 
-template <class T>
-Status check_stat_options(const BoxDepthOptions& o) noexcept {
-  switch (o.stat) {
-    case Statistic::percentile:
-      return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
-    case Statistic::trimmed_mean:
-      return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
-    case Statistic::mode:
-      if (std::isnan(o.bin_width)) return std::is_floating_point<T>::value ? Status::missing_bin_width : Status::ok;
-      return is_positive_finite(o.bin_width) ? Status::ok : Status::invalid_bin_width;
-    case Statistic::weighted: {
-      if (!(o.shrink > 0.0 && o.shrink <= 1.0)) return Status::invalid_shrink;
-      const bool finite = std::isfinite(o.inner_weight) && std::isfinite(o.outer_weight);
-      const bool ok = finite && o.inner_weight >= 0.0 && o.outer_weight >= 0.0 && o.inner_weight + o.outer_weight > 0.0;
-      return ok ? Status::ok : Status::invalid_weights;
-    }
-    case Statistic::mean:
-    case Statistic::median:
-    case Statistic::center:
-    case Statistic::min:
-      return Status::ok;
-  }
-  return Status::invalid_statistic;
+// The options each statistic reads, checked (the rows of statistic_kernels).
+inline Status check_nothing(const BoxDepthOptions&) noexcept { return Status::ok; }
+inline Status check_percentile(const BoxDepthOptions& o) noexcept {
+  return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
 }
+inline Status check_trim(const BoxDepthOptions& o) noexcept {
+  return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
+}
+template <class T>
+Status check_mode(const BoxDepthOptions& o) noexcept {
+  if (std::isnan(o.bin_width)) return std::is_floating_point<T>::value ? Status::missing_bin_width : Status::ok;
+  return is_positive_finite(o.bin_width) ? Status::ok : Status::invalid_bin_width;
+}
+inline Status check_weights(const BoxDepthOptions& o) noexcept {
+  if (!(o.shrink > 0.0 && o.shrink <= 1.0)) return Status::invalid_shrink;
+  const bool finite = std::isfinite(o.inner_weight) && std::isfinite(o.outer_weight);
+  const bool ok = finite && o.inner_weight >= 0.0 && o.outer_weight >= 0.0 && o.inner_weight + o.outer_weight > 0.0;
+  return ok ? Status::ok : Status::invalid_weights;
+}
+
+template <class T>
+Status check_stat_options(const BoxDepthOptions& o) noexcept;  // defined with statistic_kernels
 
 }  // namespace detail
 
@@ -754,6 +786,98 @@ std::size_t histogram_counters(const BoxDepthOptions& o) noexcept {
   return exact_mode ? std::size_t{1} << 16 : 0;
 }
 
+// Uniform kernel signatures over the statistics of this header.
+template <class T>
+using Kernel = DepthValue (*)(const ImageView<T>&, const Box<double>&, const PixelRange&, const ValidRange<T>&,
+                              const BoxDepthOptions&, BoxDepthScratch<T>) noexcept;
+
+template <class T>
+DepthValue run_mean(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                    const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
+  return mean(image, r, valid);
+}
+template <class T>
+DepthValue run_min(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                   const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
+  return minimum(image, r, valid);
+}
+template <class T>
+DepthValue run_center(const ImageView<T>& image, const Box<double>& box, const PixelRange&, const ValidRange<T>& valid,
+                      const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
+  return center(image, box, valid);
+}
+template <class T>
+DepthValue run_weighted(const ImageView<T>& image, const Box<double>& box, const PixelRange&,
+                        const ValidRange<T>& valid, const BoxDepthOptions& o, BoxDepthScratch<T>) noexcept {
+  return weighted(image, box, valid, o);
+}
+template <class T>
+DepthValue run_trimmed(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                       const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+  return trimmed_mean(image, r, valid, o, s);
+}
+template <class T>
+DepthValue run_order(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                     const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+  return order_statistic(image, r, valid, o, s);
+}
+template <class T>
+DepthValue run_mode(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                    const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+  if constexpr (std::is_integral<T>::value) {
+    if (std::isnan(o.bin_width)) return integer_mode(image, r, valid, s);
+  }
+  return binned_mode(image, r, valid, o.bin_width, s);
+}
+
+// Scratch of each statistic for boxes of at most max_pixels pixels.
+inline ScratchSize no_scratch(std::size_t, const BoxDepthOptions&) noexcept { return {0, 0}; }
+inline ScratchSize copy_scratch(std::size_t max_pixels, const BoxDepthOptions&) noexcept { return {max_pixels, 0}; }
+template <class T>
+ScratchSize order_scratch(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+  const std::size_t counters = histogram_counters<T>(o);
+  return counters > 0 ? ScratchSize{0, counters} : ScratchSize{max_pixels + selection_sample, 0};
+}
+template <class T>
+ScratchSize mode_scratch(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+  const std::size_t counters = histogram_counters<T>(o);
+  return counters > 0 ? ScratchSize{0, counters} : ScratchSize{max_pixels, 0};
+}
+
+// A statistic's option check, scratch and kernel: one row per statistic, in
+// statistic_names' order.
+template <class T>
+struct StatisticKernel {
+  Status (*check)(const BoxDepthOptions&) noexcept;
+  ScratchSize (*scratch)(std::size_t, const BoxDepthOptions&) noexcept;
+  Kernel<T> run;
+};
+
+template <class T>
+constexpr StatisticKernel<T> statistic_kernels[] = {
+    {check_nothing, no_scratch, run_mean<T>},            // mean
+    {check_nothing, order_scratch<T>, run_order<T>},     // median
+    {check_mode<T>, mode_scratch<T>, run_mode<T>},       // mode
+    {check_nothing, no_scratch, run_center<T>},          // center
+    {check_percentile, order_scratch<T>, run_order<T>},  // percentile
+    {check_nothing, no_scratch, run_min<T>},             // min
+    {check_trim, copy_scratch, run_trimmed<T>},          // trimmed_mean
+    {check_weights, no_scratch, run_weighted<T>},        // weighted
+};
+static_assert(sizeof(statistic_kernels<float>) / sizeof(statistic_kernels<float>[0]) == statistic_count,
+              "every statistic has a kernel row");
+
+// Precondition: is_statistic(stat).
+template <class T>
+const StatisticKernel<T>& kernel_of(Statistic stat) noexcept {
+  return statistic_kernels<T>[static_cast<std::size_t>(stat)];
+}
+
+template <class T>
+Status check_stat_options(const BoxDepthOptions& o) noexcept {
+  return is_statistic(o.stat) ? kernel_of<T>(o.stat).check(o) : Status::invalid_statistic;
+}
+
 }  // namespace detail
 
 // The statistic of one box (already on the map's pixel grid). Preconditions:
@@ -763,37 +887,7 @@ DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, cons
                          BoxDepthScratch<T> s) noexcept {
   const detail::ValidRange<T> valid = detail::valid_range<T>(o);
   const PixelRange r = pixel_range(box, image.cols, image.rows);
-  DepthValue result{nan_v<double>, 0};
-  switch (o.stat) {
-    case Statistic::mean:
-      result = detail::mean(image, r, valid);
-      break;
-    case Statistic::min:
-      result = detail::minimum(image, r, valid);
-      break;
-    case Statistic::center:
-      result = detail::center(image, box, valid);
-      break;
-    case Statistic::weighted:
-      result = detail::weighted(image, box, valid, o);
-      break;
-    case Statistic::trimmed_mean:
-      result = detail::trimmed_mean(image, r, valid, o, s);
-      break;
-    case Statistic::median:
-    case Statistic::percentile:
-      result = detail::order_statistic(image, r, valid, o, s);
-      break;
-    case Statistic::mode:
-      if constexpr (std::is_integral<T>::value) {
-        if (std::isnan(o.bin_width)) {
-          result = detail::integer_mode(image, r, valid, s);
-          break;
-        }
-      }
-      result = detail::binned_mode(image, r, valid, o.bin_width, s);
-      break;
-  }
+  const DepthValue result = detail::kernel_of<T>(o.stat).run(image, box, r, valid, o, s);
   if (result.count == 0) return {nan_v<double>, 0};
   const double scaled = result.value * o.scale;  // NaN, never inf, when the product overflows
   return {std::isinf(scaled) ? nan_v<double> : scaled, result.count};
@@ -814,18 +908,8 @@ std::size_t max_box_pixels(const ImageView<T>& image, const Box<double>* boxes, 
 // Scratch that box_depth needs for boxes of at most max_pixels pixels.
 template <class T>
 ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
-  const std::size_t counters = detail::histogram_counters<T>(o);
-  if (counters > 0) return {0, counters};
-  switch (o.stat) {
-    case Statistic::median:
-    case Statistic::percentile:
-      return {max_pixels + detail::selection_sample, 0};
-    case Statistic::mode:
-    case Statistic::trimmed_mean:
-      return {max_pixels, 0};
-    default:
-      return {0, 0};
-  }
+  if (!is_statistic(o.stat)) return {0, 0};
+  return detail::kernel_of<T>(o.stat).scratch(max_pixels, o);
 }
 
 // The statistic of every box. Boxes are xyxy in the map's pixels, or in an

@@ -184,8 +184,7 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_boxes_size:
       return "boxes_size must be (width, height) of the boxes' image, finite and > 0";
     case Status::invalid_statistic:
-      return "stat must be one of 'mean', 'median', 'mode', 'center', 'percentile', 'min', 'trimmed_mean', "
-             "'weighted'";
+      return "stat is not one of the box_depth statistics (rangefuse::statistic_names)";
     case Status::invalid_window:
       return "the x window must be finite with x_min < x_max";
     case Status::singular_fit:

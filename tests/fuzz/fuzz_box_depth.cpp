@@ -111,7 +111,7 @@ void run(Reader& in) {
   const auto image = rangefuse::ImageView<T>::create(origin, rows, cols, row_stride, col_step);
   require(image.ok());
   rangefuse::BoxDepthOptions o;
-  o.stat = static_cast<rangefuse::Statistic>(in.take<std::uint8_t>() % 8);
+  o.stat = static_cast<rangefuse::Statistic>(in.take<std::uint8_t>() % rangefuse::statistic_count);
   o.q = in.take<double>(), o.bin_width = in.take<double>(), o.shrink = in.take<double>();
   o.inner_weight = in.take<double>(), o.outer_weight = in.take<double>();
   if (in.take<std::uint8_t>() & 1) o.valid_min = in.take<double>(), o.valid_max = in.take<double>();
