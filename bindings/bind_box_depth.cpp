@@ -184,8 +184,10 @@ stat : str
     fullest bin [k*bin_width, (k+1)*bin_width), ties to the lower bin),
     'center' (Trajectories paper, Algorithm 2: the pixel under the box centre),
     'percentile' (numpy's linear method), 'min', 'trimmed_mean'
-    (scipy.stats.trim_mean(valid, q/100)) or 'weighted' (Monodepth thesis
-    eqs. 3.8-3.10 as the weighted mean of the ShrinkBox and the outer ring).
+    (scipy.stats.trim_mean(valid, q/100)), 'weighted' (Monodepth thesis
+    eqs. 3.8-3.10 as the weighted mean of the ShrinkBox and the outer ring) or
+    'mad' (scipy.stats.median_abs_deviation: median(|v - median(v)|), a robust
+    spread; x1.4826 estimates a normal sigma).
 q : float, optional
     Percentile in [0, 100] for 'percentile'; percent cut from each end, in
     [0, 50], for 'trimmed_mean'.

@@ -14,6 +14,7 @@
 //   percentile    numpy's 'linear' method
 //   min           nearest surface
 //   trimmed_mean  scipy.stats.trim_mean(valid, q / 100)
+//   mad           scipy.stats.median_abs_deviation: median(|v - median(v)|), a robust spread
 //   weighted      Monodepth thesis eqs. 3.8-3.10, read as the weighted mean
 //                 (outer_weight * sum_outer + inner_weight * sum_inner) /
 //                 (outer_weight * n_outer + inner_weight * n_inner)
@@ -33,7 +34,7 @@
 
 namespace rangefuse {
 
-enum class Statistic : std::uint8_t { mean, median, mode, center, percentile, min, trimmed_mean, weighted };
+enum class Statistic : std::uint8_t { mean, median, mode, center, percentile, min, trimmed_mean, weighted, mad };
 
 // The options a statistic reads (bit flags); the bindings refuse the others.
 enum StatisticOption : std::uint8_t { option_q = 1, option_bin_width = 2, option_shrink_weights = 4 };
@@ -56,6 +57,7 @@ constexpr StatisticName statistic_names[] = {
     {Statistic::min, "min", 0},
     {Statistic::trimmed_mean, "trimmed_mean", option_q},
     {Statistic::weighted, "weighted", option_shrink_weights},
+    {Statistic::mad, "mad", 0},
 };
 constexpr std::size_t statistic_count = sizeof(statistic_names) / sizeof(statistic_names[0]);
 
@@ -629,6 +631,27 @@ DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const Va
   return {scaled, n};
 }
 
+// The median absolute deviation median(|v - median(v)|) of the valid pixels, as
+// scipy.stats.median_abs_deviation (scale 1; x1.4826 estimates a normal
+// sigma): a robust spread, e.g. of the depth inside a box. The deviations are
+// ordered in place by a comparator, so integer maps need no wider scratch.
+template <class T>
+DepthValue median_abs_deviation(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                                BoxDepthScratch<T> s) noexcept {
+  const std::size_t n = collect_valid(image, r, valid, s.values);
+  if (n == 0) return {nan_v<double>, 0};
+  const Rank rank = median_rank(n);
+  const OrderPair<T> middle = introselect_pair(s.values, n, rank.k);
+  const double centre = interpolate(static_cast<double>(middle.kth), static_cast<double>(middle.next), rank, true);
+  const auto deviation = [centre](T v) { return std::fabs(static_cast<double>(v) - centre); };
+  const auto closer = [&](T a, T b) { return deviation(a) < deviation(b); };
+  T* v = s.values;
+  std::nth_element(v, v + rank.k, v + n, closer);
+  const double kth = deviation(v[rank.k]);
+  const double next = rank.k + 1 < n ? deviation(*std::min_element(v + rank.k + 1, v + n, closer)) : kth;
+  return {interpolate(kth, next, rank, true), n};
+}
+
 // The most frequent value of an integer map; ties go to the smallest value.
 template <class T>
 DepthValue integer_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
@@ -830,6 +853,12 @@ DepthValue run_mode(const ImageView<T>& image, const Box<double>&, const PixelRa
   return binned_mode(image, r, valid, o.bin_width, s);
 }
 
+template <class T>
+DepthValue run_mad(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
+                   const BoxDepthOptions&, BoxDepthScratch<T> s) noexcept {
+  return median_abs_deviation(image, r, valid, s);
+}
+
 // Scratch of each statistic for boxes of at most max_pixels pixels.
 inline ScratchSize no_scratch(std::size_t, const BoxDepthOptions&) noexcept { return {0, 0}; }
 inline ScratchSize copy_scratch(std::size_t max_pixels, const BoxDepthOptions&) noexcept { return {max_pixels, 0}; }
@@ -863,6 +892,7 @@ constexpr StatisticKernel<T> statistic_kernels[] = {
     {check_nothing, no_scratch, run_min<T>},             // min
     {check_trim, copy_scratch, run_trimmed<T>},          // trimmed_mean
     {check_weights, no_scratch, run_weighted<T>},        // weighted
+    {check_nothing, copy_scratch, run_mad<T>},           // mad
 };
 static_assert(sizeof(statistic_kernels<float>) / sizeof(statistic_kernels<float>[0]) == statistic_count,
               "every statistic has a kernel row");

@@ -267,3 +267,25 @@ TEST_CASE("sampled selection falls back when every sampled pixel is an outlier",
   o.q = 25.0;
   CHECK(run(map, rows, cols, box, o).value == numpy_percentile(s, 25.0));
 }
+
+TEST_CASE("mad is the median absolute deviation of the valid pixels (brute force)", "[box_depth]") {
+  std::mt19937 rng(31);
+  const int rows = 37, cols = 53;
+  const std::vector<std::uint16_t> map = random_map<std::uint16_t>(rng, rows, cols);
+  const std::vector<float> fmap = random_map<float>(rng, rows, cols);
+  BoxDepthOptions o;
+  o.stat = Statistic::mad;
+  for (const Box<double>& box :
+       {Box<double>{0, 0, 53, 37}, Box<double>{3.5, 2.2, 40.1, 30.7}, Box<double>{7, 7, 9, 8}}) {
+    for (int which = 0; which < 2; ++which) {
+      const std::vector<double> s = which ? sorted_valid(fmap, rows, cols, box) : sorted_valid(map, rows, cols, box);
+      const double centre = median(s);
+      std::vector<double> dev;
+      for (const double v : s) dev.push_back(std::fabs(v - centre));
+      std::sort(dev.begin(), dev.end());
+      const DepthValue got = which ? run(fmap, rows, cols, box, o) : run(map, rows, cols, box, o);
+      CHECK(got.count == s.size());
+      CHECK(got.value == Approx(median(dev)).epsilon(which ? 1e-6 : 1e-15));
+    }
+  }
+}

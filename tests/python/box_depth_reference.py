@@ -9,7 +9,7 @@ import math
 import numpy as np
 import scipy.stats
 
-STATS = ("mean", "median", "mode", "center", "percentile", "min", "trimmed_mean", "weighted")
+STATS = ("mean", "median", "mode", "center", "percentile", "min", "trimmed_mean", "weighted", "mad")
 
 
 def covered(lo, hi, size):
@@ -85,6 +85,8 @@ def one_box(depth, box, stat, q, shrink_factor, inner_weight, outer_weight, bin_
         return float(scipy.stats.trim_mean(values, q / 100)), n
     if stat == "mode":
         return mode(values, bin_width, np.issubdtype(depth.dtype, np.integer)), n
+    if stat == "mad":
+        return float(scipy.stats.median_abs_deviation(values)), n
     inner = region & region_mask(depth.shape, shrink(box, shrink_factor))
     outer = region & ~inner
     wi = 1.0 if inner_weight is None else inner_weight

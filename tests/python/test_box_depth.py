@@ -20,6 +20,7 @@ OPTIONS = {
     "min": {},
     "trimmed_mean": {"q": 10.0},
     "weighted": {"shrink": 0.5, "inner_weight": 3.0, "outer_weight": 1.0},
+    "mad": {},
 }
 
 

@@ -26,6 +26,7 @@ STATS = {
     "min": {},
     "trimmed_mean": {"q": 10.0},
     "weighted": {"shrink": 0.5, "inner_weight": 2.0, "outer_weight": 1.0},
+    "mad": {},
 }
 
 
