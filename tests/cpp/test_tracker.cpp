@@ -123,7 +123,7 @@ TEST_CASE("two crossing targets keep their identities", "[tracker]") {
   }
 }
 
-TEST_CASE("states: coasting while missed, deleted after max_missed; tentative tracks die on a miss", "[tracker]") {
+TEST_CASE("states: coasting while missed, deleted after max_missed, and tentative tracks die on a miss", "[tracker]") {
   TrackerOptions<double> o;
   o.n_init = 2, o.max_missed = 2;
   auto tracker = KalmanTracker<4, 4, double>::create(o).value;
