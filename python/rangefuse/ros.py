@@ -6,7 +6,7 @@ import numpy as np
 
 from ._core import LaserScan, PinholeCamera
 
-# sensor_msgs/distortion_models names and the coefficient counts image_geometry reads.
+# The sensor_msgs/distortion_models names rangefuse reads (as image_geometry does).
 DISTORTION_MODELS = ("plumb_bob", "rational_polynomial", "equidistant")
 
 
