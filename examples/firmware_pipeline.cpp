@@ -40,11 +40,11 @@ struct Person {
 Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
 
 // Renders the person's box, depth and scan returns; returns the box.
-Box<double> render(const PinholeCamera<float>& camera, const Person& p) {
+Box<float> render(const PinholeCamera<float>& camera, const Person& p) {
   const float right = -p.y;
   const Point2<float> top = camera.project({right - 0.25f, 1.0f - 1.7f, p.x});
   const Point2<float> bottom = camera.project({right + 0.25f, 1.0f, p.x});
-  const Box<double> box{std::round(top.x), std::round(top.y), std::round(bottom.x), std::round(bottom.y)};
+  const Box<float> box{std::round(top.x), std::round(top.y), std::round(bottom.x), std::round(bottom.y)};
   const PixelRange r = pixel_range(box, kWidth, kHeight);
   for (int i = 0; i < kWidth * kHeight; ++i) depth_mm[i] = (i % 17 == 0) ? 0 : 20000;  // background and holes
   for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
@@ -66,26 +66,25 @@ int main() {
   const auto camera = PinholeCamera<float>::from_fov(float(kWidth), float(kHeight), deg_to_rad(70.0f));
   auto track = PolyFitAccumulator<2, float>::create(0.0f, kFrameSeconds * (kFrames - 1));
   if (!camera.ok() || !track.ok()) return 1;
-  BoxDepthOptions options;
-  options.scale = 0.001;  // millimetres to metres
+  BasicBoxDepthOptions<float> options;  // boxes, options and results in float: no double arithmetic
+  options.scale = 0.001f;               // millimetres to metres
   float worst = 0.0f;
   for (int frame = 0; frame < kFrames; ++frame) {
     const Person truth = truth_at(frame);
-    const Box<double> box = render(camera.value, truth);
+    const Box<float> box = render(camera.value, truth);
     const auto image = ImageView<std::uint16_t>::contiguous(depth_mm, kHeight, kWidth);
     const auto scan = LaserScan<float>::hokuyo_utm30lx(scan_ranges, LaserScan<float>::hokuyo_beams, 0.1f, 30.0f);
-    DepthValue median{};
+    BasicDepthValue<float> median{};
     if (!image.ok() || !scan.ok()) return 1;
     const ScratchSize need =
         box_depth_scratch_size<std::uint16_t>(max_box_pixels(image.value, &box, 1, options), options);
     if (need.values != 0 || need.counts > sizeof(scratch_counts) / sizeof(scratch_counts[0])) return 1;
     const BoxDepthScratch<std::uint16_t> s{nullptr, 0, scratch_counts, need.counts};
     if (box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
-    const Box<float> fbox{float(box.x1), float(box.y1), float(box.x2), float(box.y2)};
-    const float bearing = camera.value.box_bearing(fbox);
+    const float bearing = camera.value.box_bearing(box);
     const SectorHit<float> hit =
-        scan.value.nearest_in_sector(-camera.value.bearing(fbox.x2), -camera.value.bearing(fbox.x1));
-    const float depth = static_cast<float>(median.value);
+        scan.value.nearest_in_sector(-camera.value.bearing(box.x2), -camera.value.bearing(box.x1));
+    const float depth = median.value;
     const Point2<float> ground = bev_from_camera(depth / std::cos(bearing), bearing);
     track.value.add(kFrameSeconds * frame, ground.y);
     worst = std::fmax(worst, std::fabs(ground.x - truth.x) + std::fabs(hit.range - std::hypot(truth.x, truth.y)));

@@ -10,9 +10,9 @@ extras=${1:-plot}
 
 debs=(libeigen3-dev g++)
 if [[ $extras == *dev* ]]; then
-  # Catch2, the Cortex-M4 toolchain, clang's libFuzzer, OpenCV for the C++
+  # Catch2, the Cortex-M4 toolchain and an emulated Cortex-M4 board (QEMU), clang's libFuzzer, OpenCV for the C++
   # adapter example, and OpenCV's sample data (Aloe, vtest.avi) for the tests.
-  debs+=(catch2 gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib make clang libclang-rt-dev libopencv-dev opencv-doc)
+  debs+=(catch2 gcc-arm-none-eabi libstdc++-arm-none-eabi-newlib libnewlib-arm-none-eabi qemu-system-arm make clang libclang-rt-dev libopencv-dev opencv-doc)
 fi
 
 missing=()

@@ -20,15 +20,29 @@
 //                 (outer_weight * n_outer + inner_weight * n_inner)
 //
 // No heap: the caller passes a scratch buffer sized by box_depth_scratch_size().
+//
+// Two template parameters: T, the map's pixel type (uint8, uint16, float,
+// double), and S, the scalar of boxes, options and results (deduced from the
+// boxes: double from Python, float on a Cortex-M4F, where box_depth<T, float>
+// runs on the single-precision FPU with no double arithmetic for integer and
+// float maps). BoxDepthOptions and DepthValue are the double ones.
+//
+// One place per statistic: its row in statistic_names (name, options read) and
+// in detail::statistic_kernels (option check, scratch size, kernel). The pixel
+// loops live in detail/pixel_loops.hpp, the selection algorithms in
+// detail/selection.hpp.
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/detail/pixel_loops.hpp"
+#include "rangefuse/detail/selection.hpp"
 #include "rangefuse/image_view.hpp"
 #include "rangefuse/status.hpp"
 
@@ -71,26 +85,31 @@ static_assert(statistic_names_in_order(), "statistic_names must list the statist
 
 constexpr bool is_statistic(Statistic stat) noexcept { return static_cast<std::size_t>(stat) < statistic_count; }
 
-struct BoxDepthOptions {
+template <class S>
+struct BasicBoxDepthOptions {
+  static_assert(std::is_floating_point<S>::value, "the options' scalar is float or double");
   Statistic stat{Statistic::median};
-  double q{nan_v<double>};          // percentile in [0, 100]; trimmed_mean: percent cut per end, [0, 50]
-  double bin_width{nan_v<double>};  // mode: bin width in map units (required for float maps)
-  double shrink{nan_v<double>};     // weighted: side ratio of the inner box, (0, 1]
-  double inner_weight{1.0};         // weighted: weight of pixels in the inner box
-  double outer_weight{0.0};         // weighted: weight of pixels in the outer ring
-  double valid_min{-std::numeric_limits<double>::infinity()};
-  double valid_max{std::numeric_limits<double>::infinity()};
-  double scale{1.0};
+  S q{nan_v<S>};          // percentile in [0, 100]; trimmed_mean: percent cut per end, [0, 50]
+  S bin_width{nan_v<S>};  // mode: bin width in map units (required for float maps)
+  S shrink{nan_v<S>};     // weighted: side ratio of the inner box, (0, 1]
+  S inner_weight{1};      // weighted: weight of pixels in the inner box
+  S outer_weight{0};      // weighted: weight of pixels in the outer ring
+  S valid_min{-std::numeric_limits<S>::infinity()};
+  S valid_max{std::numeric_limits<S>::infinity()};
+  S scale{1};
   // Size of the image the boxes refer to; NaN means the depth map itself.
-  double boxes_width{nan_v<double>}, boxes_height{nan_v<double>};
+  S boxes_width{nan_v<S>}, boxes_height{nan_v<S>};
 };
+using BoxDepthOptions = BasicBoxDepthOptions<double>;
 
 // One box's result: the statistic times scale (NaN when count == 0) and the
 // number of valid pixels in the box (0 or 1 for center).
-struct DepthValue {
-  double value;
+template <class S>
+struct BasicDepthValue {
+  S value;
   std::size_t count;
 };
+using DepthValue = BasicDepthValue<double>;
 
 template <class T>
 struct BoxDepthScratch {
@@ -107,42 +126,44 @@ struct ScratchSize {
 
 namespace detail {
 
-template <class T>
-constexpr bool is_depth_type_v = std::is_same<T, std::uint8_t>::value || std::is_same<T, std::uint16_t>::value ||
-                                 std::is_same<T, float>::value || std::is_same<T, double>::value;
-
-// Values sampled to bracket an order statistic (Floyd-Rivest selection).
-constexpr std::size_t selection_sample = 4096;
-
-inline bool is_percent(double q, double hi) noexcept { return q >= 0.0 && q <= hi; }
+template <class S>
+bool is_percent(S q, S hi) noexcept {
+  return q >= S(0) && q <= hi;
+}
 
 // The options each statistic reads, checked (the rows of statistic_kernels).
-inline Status check_nothing(const BoxDepthOptions&) noexcept { return Status::ok; }
-inline Status check_percentile(const BoxDepthOptions& o) noexcept {
-  return is_percent(o.q, 100.0) ? Status::ok : Status::invalid_q;
+template <class S>
+Status check_nothing(const BasicBoxDepthOptions<S>&) noexcept {
+  return Status::ok;
 }
-inline Status check_trim(const BoxDepthOptions& o) noexcept {
-  return is_percent(o.q, 50.0) ? Status::ok : Status::invalid_trim;
+template <class S>
+Status check_percentile(const BasicBoxDepthOptions<S>& o) noexcept {
+  return is_percent(o.q, S(100)) ? Status::ok : Status::invalid_q;
 }
-template <class T>
-Status check_mode(const BoxDepthOptions& o) noexcept {
+template <class S>
+Status check_trim(const BasicBoxDepthOptions<S>& o) noexcept {
+  return is_percent(o.q, S(50)) ? Status::ok : Status::invalid_trim;
+}
+template <class T, class S>
+Status check_mode(const BasicBoxDepthOptions<S>& o) noexcept {
   if (std::isnan(o.bin_width)) return std::is_floating_point<T>::value ? Status::missing_bin_width : Status::ok;
   return is_positive_finite(o.bin_width) ? Status::ok : Status::invalid_bin_width;
 }
-inline Status check_weights(const BoxDepthOptions& o) noexcept {
-  if (!(o.shrink > 0.0 && o.shrink <= 1.0)) return Status::invalid_shrink;
+template <class S>
+Status check_weights(const BasicBoxDepthOptions<S>& o) noexcept {
+  if (!(o.shrink > S(0) && o.shrink <= S(1))) return Status::invalid_shrink;
   const bool finite = std::isfinite(o.inner_weight) && std::isfinite(o.outer_weight);
-  const bool ok = finite && o.inner_weight >= 0.0 && o.outer_weight >= 0.0 && o.inner_weight + o.outer_weight > 0.0;
+  const bool ok = finite && o.inner_weight >= S(0) && o.outer_weight >= S(0) && o.inner_weight + o.outer_weight > S(0);
   return ok ? Status::ok : Status::invalid_weights;
 }
 
-template <class T>
-Status check_stat_options(const BoxDepthOptions& o) noexcept;  // defined with statistic_kernels
+template <class T, class S>
+Status check_stat_options(const BasicBoxDepthOptions<S>& o) noexcept;  // defined with statistic_kernels
 
 }  // namespace detail
 
-template <class T>
-Status check_box_depth_options(const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+Status check_box_depth_options(const BasicBoxDepthOptions<S>& o) noexcept {
   static_assert(detail::is_depth_type_v<T>, "depth maps are uint8, uint16, float or double");
   const Status stat = detail::check_stat_options<T>(o);
   if (stat != Status::ok) return stat;
@@ -156,478 +177,48 @@ Status check_box_depth_options(const BoxDepthOptions& o) noexcept {
 
 namespace detail {
 
-// Quiet (non-signalling) comparisons: NaN compares false, and the compiler may
-// evaluate both sides without branches, so the pixel loops vectorise.
-template <class T>
-bool at_least(T v, T bound) noexcept {
-  if constexpr (std::is_floating_point<T>::value) return std::isgreaterequal(v, bound);
-  return v >= bound;
+template <class T, class S>
+ValidRange<T> valid_range(const BasicBoxDepthOptions<S>& o) noexcept {
+  return valid_range_of<T>(o.valid_min, o.valid_max);
 }
 
-template <class T>
-bool at_most(T v, T bound) noexcept {
-  if constexpr (std::is_floating_point<T>::value) return std::islessequal(v, bound);
-  return v <= bound;
+template <class S>
+using Value = BasicDepthValue<S>;
+
+template <class S>
+Rank<S> rank_for(const BasicBoxDepthOptions<S>& o, std::size_t n) noexcept {
+  return o.stat == Statistic::median ? median_rank<S>(n) : percentile_rank<S>(n, o.q);
 }
 
-template <class T>
-bool below(T v, T bound) noexcept {
-  if constexpr (std::is_floating_point<T>::value) return std::isless(v, bound);
-  return v < bound;
-}
-
-// a && b without the branch: both sides are already evaluated.
-inline bool both(bool a, bool b) noexcept { return a & b; }
-
-// valid <=> lo <= v <= hi, with NaN failing both comparisons.
-template <class T>
-struct ValidRange {
-  T lo, hi;
-  bool contains(T v) const noexcept { return both(at_least(v, lo), at_most(v, hi)); }
-};
-
-// The smallest float f with double(f) >= x (or the largest with <= x when up is false).
-template <class T>
-T round_limit(double x, bool up) noexcept {
-  const double top = static_cast<double>(std::numeric_limits<T>::max());
-  if (x > top) return up ? std::numeric_limits<T>::infinity() : std::numeric_limits<T>::max();
-  if (x < -top) return up ? -std::numeric_limits<T>::max() : -std::numeric_limits<T>::infinity();
-  T f = static_cast<T>(x);
-  if (up && static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<T>::infinity());
-  if (!up && static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<T>::infinity());
-  return f;
-}
-
-template <class T>
-ValidRange<T> valid_range(const BoxDepthOptions& o) noexcept {
-  if constexpr (std::is_floating_point<T>::value) {
-    const T lo = std::max(std::numeric_limits<T>::denorm_min(), round_limit<T>(o.valid_min, true));
-    const T hi = std::min(std::numeric_limits<T>::max(), round_limit<T>(o.valid_max, false));
-    return {lo, hi};
-  } else {
-    const double top = static_cast<double>(std::numeric_limits<T>::max());
-    const double lo = std::max(1.0, std::ceil(o.valid_min));
-    const double hi = std::min(top, std::floor(o.valid_max));
-    if (!(lo <= hi)) return {T(1), T(0)};  // empty
-    return {static_cast<T>(lo), static_cast<T>(hi)};
-  }
-}
-
-// Calls row_fn(pointer to the first pixel, count, column stride) for each row of r.
-template <class T, class RowFn>
-void for_each_row(const ImageView<T>& image, const PixelRange& r, RowFn&& row_fn) noexcept {
-  if (r.empty()) return;
-  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
-    row_fn(image.row(row) + r.col_begin * image.col_stride, r.col_end - r.col_begin, image.col_stride);
-  }
-}
-
-template <class T>
-using Sum = typename std::conditional<std::is_floating_point<T>::value, double, std::uint64_t>::type;
-
-template <class T>
-struct SumCount {
-  Sum<T> sum{};
-  std::size_t count{0};
-};
-
-// Pixels summed per block: the block's partial sums stay exact for integers
-// (256 * 65535 < 2^32) and within 8 rounding steps for floats.
-constexpr std::ptrdiff_t sum_block = 256;
-template <class T>
-using BlockSum = typename std::conditional<std::is_floating_point<T>::value, T, std::uint32_t>::type;
-
-// Sum of up to sum_block contiguous pixels by pairwise halving: every step is
-// elementwise, so it vectorises without reassociating a reduction.
-template <class T>
-SumCount<T> sum_block_valid(const T* p, std::ptrdiff_t length, const ValidRange<T>& valid) noexcept {
-  BlockSum<T> lanes[sum_block];
-  // A count as wide as the lanes keeps the comparison masks one vector type.
-  typename std::conditional<sizeof(BlockSum<T>) == 8, std::uint64_t, std::uint32_t>::type count = 0;
-  for (std::ptrdiff_t j = 0; j < length; ++j) {
-    const bool ok = valid.contains(p[j]);
-    lanes[j] = ok ? static_cast<BlockSum<T>>(p[j]) : BlockSum<T>(0);
-    count += ok;
-  }
-  std::fill(lanes + length, lanes + sum_block, BlockSum<T>(0));
-  for (std::ptrdiff_t width = sum_block / 2; width >= 8; width /= 2) {
-    for (std::ptrdiff_t j = 0; j < width; ++j) lanes[j] += lanes[j + width];
-  }
-  BlockSum<T> total = 0;
-  for (std::ptrdiff_t j = 0; j < 8; ++j) total += lanes[j];
-  return {static_cast<Sum<T>>(total), count};
-}
-
-template <class T>
-SumCount<T> sum_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
-  SumCount<T> total;
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t n, std::ptrdiff_t step) {
-    std::ptrdiff_t c = 0;
-    if (step == 1) {
-      for (; c < n; c += sum_block) {
-        const SumCount<T> block = sum_block_valid(p + c, std::min(sum_block, n - c), valid);
-        total.sum += block.sum;
-        total.count += block.count;
-      }
-    }
-    for (; c < n; ++c) {
-      const T v = p[c * step];
-      const bool ok = valid.contains(v);
-      total.sum += ok ? static_cast<Sum<T>>(v) : Sum<T>(0);
-      total.count += ok;
-    }
-  });
-  return total;
-}
-
-// Copies the valid pixels to out (capacity >= r.count()); returns how many.
-template <class T>
-std::size_t collect_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T* out) noexcept {
-  std::size_t n = 0;
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const T v = p[c * step];
-      out[n] = v;
-      n += valid.contains(v);
-    }
-  });
-  return n;
-}
-
-// uint8 maps histogram into four interleaved copies, so runs of equal pixels
-// do not serialise on one counter; the copies are folded into the first.
-template <class T>
-constexpr std::size_t histogram_copies = sizeof(T) == 1 ? 4 : 1;
-
-// Histogram of the valid pixels of an integer map into counts[0, bins) (the
-// buffer holds histogram_copies<T> * bins and is zeroed here). Every pixel is
-// counted; the bins outside the valid range are cleared afterwards.
-template <class T>
-std::size_t histogram_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
-                            std::uint32_t* counts, std::size_t bins) noexcept {
-  constexpr std::size_t copies = histogram_copies<T>;
-  std::fill(counts, counts + copies * bins, 0u);
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    std::ptrdiff_t c = 0;
-    if (step == 1) {
-      for (; c + static_cast<std::ptrdiff_t>(copies) <= count; c += copies) {
-        for (std::size_t k = 0; k < copies; ++k) ++counts[k * bins + p[c + static_cast<std::ptrdiff_t>(k)]];
-      }
-    }
-    for (; c < count; ++c) ++counts[p[c * step]];
-  });
-  for (std::size_t copy = 1; copy < copies; ++copy) {
-    for (std::size_t b = 0; b < bins; ++b) counts[b] += counts[copy * bins + b];
-  }
-  std::size_t n = 0;
-  for (std::size_t b = 0; b < bins; ++b) {
-    if (!valid.contains(static_cast<T>(b))) counts[b] = 0;
-    n += counts[b];
-  }
-  return n;
-}
-
-// The k-th and (k+1)-th smallest values (0-based) of a histogram.
-inline void histogram_order_pair(const std::uint32_t* counts, std::size_t bins, std::size_t k, double* kth,
-                                 double* next) noexcept {
-  std::size_t seen = 0, b = 0;
-  for (; b < bins; ++b) {
-    seen += counts[b];
-    if (seen > k) break;
-  }
-  *kth = static_cast<double>(b);
-  if (seen > k + 1) {
-    *next = *kth;
-    return;
-  }
-  std::size_t n = b + 1;
-  while (n < bins && counts[n] == 0) ++n;
-  *next = n < bins ? static_cast<double>(n) : *kth;
-}
-
-template <class T>
-struct OrderPair {
-  T kth, next;  // next is the (k+1)-th smallest, or kth when k is the last index
-};
-
-template <class T>
-OrderPair<T> introselect_pair(T* values, std::size_t n, std::size_t k) noexcept {
-  std::nth_element(values, values + k, values + n);
-  const T kth = values[k];
-  const T next = k + 1 < n ? *std::min_element(values + k + 1, values + n) : kth;
-  return {kth, next};
-}
-
-// A bracket [lo, hi] around the order statistic being sought, and what one pass
-// over the box found: how many valid values fall below, inside and above it.
-template <class T>
-struct Bracket {
-  T lo, hi;
-  std::size_t below{0}, inside{0}, above{0};
-};
-
-// Valid pixels on a regular grid over the box, at most `capacity` of them.
-template <class T>
-std::size_t grid_sample(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T* sample,
-                        std::size_t capacity) noexcept {
-  const double cells = static_cast<double>(r.count()) / static_cast<double>(capacity / 2);
-  const std::ptrdiff_t step = std::max<std::ptrdiff_t>(1, static_cast<std::ptrdiff_t>(std::ceil(std::sqrt(cells))));
-  std::size_t n = 0;
-  for (std::ptrdiff_t row = r.row_begin + step / 2; row < r.row_end; row += step) {
-    for (std::ptrdiff_t col = r.col_begin + step / 2; col < r.col_end && n < capacity; col += step) {
-      const T v = image(row, col);
-      sample[n] = v;
-      n += valid.contains(v);
-    }
-  }
-  return n;
-}
-
-// Floyd-Rivest: sample order statistics a few standard deviations either side of
-// quantile p bound the wanted value with near certainty.
-template <class T>
-Bracket<T> bracket_from_sample(T* sample, std::size_t n, double p) noexcept {
-  const double position = p * static_cast<double>(n - 1);
-  const double margin = 3.5 * std::sqrt(static_cast<double>(n) * std::max(p * (1.0 - p), 0.01)) + 2.0;
-  const std::size_t lo = static_cast<std::size_t>(std::max(0.0, position - margin));
-  const std::size_t hi = static_cast<std::size_t>(std::min(static_cast<double>(n - 1), position + margin));
-  std::nth_element(sample, sample + lo, sample + n);
-  const T lo_value = sample[lo];
-  std::nth_element(sample + lo, sample + hi, sample + n);
-  return {lo_value, sample[hi]};
-}
-
-// Counts below and above the bracket, and copies the values inside it, for
-// `count` contiguous pixels. The flags and counts vectorise; only the copy is
-// serial. Locals carry the loop: `inside` could alias the bracket's fields.
-constexpr std::ptrdiff_t partition_block = 64;
-
-template <class T>
-void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>& valid, Bracket<T>& b,
-                          T* inside) noexcept {
-  const T lo = b.lo, hi = b.hi, valid_lo = valid.lo, valid_hi = valid.hi;
-  unsigned char in[partition_block];
-  std::uint32_t n_below = 0, n_above = 0;
-  unsigned any = 0;
-  for (std::ptrdiff_t j = 0; j < count; ++j) {
-    const T v = p[j];
-    in[j] = both(at_least(v, lo), at_most(v, hi));
-    any |= in[j];
-    n_below += both(at_least(v, valid_lo), below(v, lo));
-    n_above += both(below(hi, v), at_most(v, valid_hi));
-  }
-  std::size_t n_inside = b.inside;
-  if (any) {
-    for (std::ptrdiff_t j = 0; j < count; ++j) {
-      inside[n_inside] = p[j];
-      n_inside += in[j];
-    }
-  }
-  b.below += n_below, b.above += n_above, b.inside = n_inside;
-}
-
-// One pass over the box: counts the valid values below and above the bracket
-// and copies those inside it to `inside` (capacity >= r.count()).
-template <class T>
-void partition_pass(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, Bracket<T>& b,
-                    T* inside) noexcept {
-  T buffer[partition_block];
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; c += partition_block) {
-      const std::ptrdiff_t n = std::min(partition_block, count - c);
-      if (step == 1) {
-        partition_block_pass(p + c, n, valid, b, inside);
-        continue;
-      }
-      for (std::ptrdiff_t j = 0; j < n; ++j) buffer[j] = p[(c + j) * step];
-      partition_block_pass(buffer, n, valid, b, inside);
-    }
-  });
-}
-
-// The smallest valid value above `bound`; only needed when the (k+1)-th value
-// falls just outside the bracket.
-template <class T>
-T min_valid_above(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T bound) noexcept {
-  T best = std::numeric_limits<T>::max();
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const T v = p[c * step];
-      best = both(valid.contains(v), both(below(bound, v), below(v, best))) ? v : best;
-    }
-  });
-  return best;
-}
-
-struct Rank {
-  std::size_t k;
-  double t;  // weight of the (k+1)-th value
-};
-
-// Boxes with fewer pixels are selected directly; the sample costs more than it saves.
-constexpr std::ptrdiff_t sampled_min_pixels = 2048;
-
-// The k-th and (k+1)-th valid values, where k = rank_of(n).k for the valid count
-// n. Returns false when the box is small or the bracket missed; the caller then
-// selects directly.
-template <class T, class RankOf>
-bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, double p,
-                        RankOf&& rank_of, T* scratch, std::size_t* n_out, Rank* rank, OrderPair<T>* out) noexcept {
-  if (r.count() < sampled_min_pixels) return false;
-  T* sample = scratch + r.count();
-  // About one pixel in eight, between 256 and selection_sample values.
-  const auto pixels = static_cast<std::size_t>(r.count());
-  const std::size_t wanted = std::min<std::size_t>(selection_sample, std::max<std::size_t>(256, pixels / 8));
-  const std::size_t samples = grid_sample(image, r, valid, sample, wanted);
-  if (samples < 64) return false;
-  Bracket<T> b = bracket_from_sample(sample, samples, p);
-  partition_pass(image, r, valid, b, scratch);
-  const std::size_t n = b.below + b.inside + b.above;
-  *n_out = n;
-  *rank = rank_of(n);
-  const std::size_t k = rank->k;
-  if (k < b.below || k >= b.below + b.inside) return false;
-  if (b.lo == b.hi) {
-    *out = {b.lo, b.lo};  // every value inside the bracket is lo (a flat region: common in depth maps)
-  } else {
-    *out = introselect_pair(scratch, b.inside, k - b.below);
-  }
-  if (k - b.below + 1 == b.inside && k + 1 < n) out->next = min_valid_above(image, r, valid, b.hi);
-  return true;
-}
-
-// numpy's 'linear' interpolation between neighbours a <= b at fraction t.
-inline double numpy_lerp(double a, double b, double t) noexcept {
-  const double diff = b - a;
-  return t >= 0.5 ? b - diff * (1.0 - t) : a + diff * t;
-}
-
-// numpy.percentile(..., method='linear'): virtual index (n - 1) * q / 100.
-inline Rank percentile_rank(std::size_t n, double q) noexcept {
-  const double index = static_cast<double>(n - 1) * (q / 100.0);
-  const double k = std::floor(index);
-  return {static_cast<std::size_t>(k), index - k};
-}
-
-// The median as numpy defines it: the mean of the two middle values for even n.
-inline Rank median_rank(std::size_t n) noexcept { return n % 2 ? Rank{n / 2, 0.0} : Rank{n / 2 - 1, 0.5}; }
-
-inline double interpolate(double kth, double next, const Rank& rank, bool median) noexcept {
-  if (median) {
-    if (rank.t == 0.0) return kth;
-    const double sum = kth + next;
-    return std::isfinite(sum) ? sum / 2.0 : kth / 2.0 + next / 2.0;  // values near the largest double
-  }
-  return rank.t == 0.0 ? kth : numpy_lerp(kth, next, rank.t);
-}
-
-// Counters a uint16 order statistic needs: the high-byte histogram and the
-// low-byte histograms of the bucket holding rank k and of the next bucket.
-constexpr std::size_t radix_counters = 3 * 256;
-
-// The k-th and (k+1)-th valid values of a uint16 box by a two-pass radix
-// select: a 256-bin histogram of the high bytes finds the bucket of rank k, a
-// second pass histograms the low bytes of that bucket and the next non-empty
-// one. Exact, with radix_counters counters and no copy of the box. n gets the
-// valid count; k is taken from rank_of(n).
-template <class RankOf>
-OrderPair<std::uint16_t> radix_order_pair(const ImageView<std::uint16_t>& image, const PixelRange& r,
-                                          const ValidRange<std::uint16_t>& valid, RankOf&& rank_of,
-                                          std::uint32_t* counts, std::size_t* n_out, Rank* rank) noexcept {
-  std::uint32_t* high = counts;
-  std::uint32_t* low = counts + 256;       // the bucket of rank k
-  std::uint32_t* low_next = counts + 512;  // the next non-empty bucket
-  std::fill(counts, counts + radix_counters, 0u);
-  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const std::uint16_t v = p[c * step];
-      high[v >> 8] += valid.contains(v);
-    }
-  });
-  std::size_t n = 0;
-  for (std::size_t b = 0; b < 256; ++b) n += high[b];
-  *n_out = n;
-  if (n == 0) return {0, 0};
-  *rank = rank_of(n);
-  const std::size_t k = rank->k;
-  std::size_t bucket = 0, before = 0;
-  while (before + high[bucket] <= k) before += high[bucket++];
-  std::size_t next_bucket = bucket + 1;
-  while (next_bucket < 256 && high[next_bucket] == 0) ++next_bucket;
-  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const std::uint16_t v = p[c * step];
-      if (!valid.contains(v)) continue;
-      const std::size_t hi = v >> 8;
-      if (hi == bucket) ++low[v & 0xff];
-      if (hi == next_bucket) ++low_next[v & 0xff];
-    }
-  });
-  const std::size_t within = k - before;
-  double kth_low = 0, next_low = 0;
-  histogram_order_pair(low, 256, within, &kth_low, &next_low);
-  const auto kth = static_cast<std::uint16_t>((bucket << 8) | static_cast<std::size_t>(kth_low));
-  if (k + 1 >= n) return {kth, kth};
-  if (within + 1 < high[bucket]) {
-    return {kth, static_cast<std::uint16_t>((bucket << 8) | static_cast<std::size_t>(next_low))};
-  }
-  std::size_t first = 0;
-  while (low_next[first] == 0) ++first;  // next_bucket is non-empty: k + 1 < n
-  return {kth, static_cast<std::uint16_t>((next_bucket << 8) | first)};
-}
-
-template <class T>
-DepthValue order_statistic(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
-                           const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> order_statistic(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                         const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T> s) noexcept {
   const bool median = o.stat == Statistic::median;
-  if constexpr (std::is_same<T, std::uint16_t>::value) {
-    const auto rank_of = [&](std::size_t n) { return median ? median_rank(n) : percentile_rank(n, o.q); };
-    std::size_t n = 0;
-    Rank rank{};
-    const OrderPair<std::uint16_t> pair = radix_order_pair(image, r, valid, rank_of, s.counts, &n, &rank);
-    if (n == 0) return {nan_v<double>, 0};
-    return {interpolate(static_cast<double>(pair.kth), static_cast<double>(pair.next), rank, median), n};
-  } else if constexpr (std::is_same<T, std::uint8_t>::value) {
-    const std::size_t n = histogram_valid(image, r, valid, s.counts, 256);
-    if (n == 0) return {nan_v<double>, 0};
-    const Rank rank = median ? median_rank(n) : percentile_rank(n, o.q);
-    double kth = 0, next = 0;
-    histogram_order_pair(s.counts, 256, rank.k, &kth, &next);
-    return {interpolate(kth, next, rank, median), n};
-  } else {
-    const auto rank_of = [&](std::size_t n) { return median ? median_rank(n) : percentile_rank(n, o.q); };
-    std::size_t n = 0;
-    Rank rank{};
-    OrderPair<T> pair{};
-    const double p = median ? 0.5 : o.q / 100.0;
-    if (!sampled_order_pair(image, r, valid, p, rank_of, s.values, &n, &rank, &pair)) {
-      n = collect_valid(image, r, valid, s.values);
-      if (n == 0) return {nan_v<double>, 0};
-      rank = rank_of(n);
-      pair = introselect_pair(s.values, n, rank.k);
-    }
-    return {interpolate(static_cast<double>(pair.kth), static_cast<double>(pair.next), rank, median), n};
-  }
+  const S p = median ? S(0.5) : o.q / S(100);
+  const auto rank_of = [&](std::size_t n) { return rank_for(o, n); };
+  const Selection<T, S> found = select_order_pair(image, r, valid, p, rank_of, s.values, s.counts);
+  if (found.n == 0) return {nan_v<S>, 0};
+  return {interpolate(static_cast<S>(found.pair.kth), static_cast<S>(found.pair.next), found.rank, median), found.n};
 }
 
 // scipy.stats.trim_mean: cut int(q/100 * n) values from each end, mean the rest.
-template <class T>
-DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
-                        const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> trimmed_mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                      const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T> s) noexcept {
   const std::size_t n = collect_valid(image, r, valid, s.values);
-  if (n == 0) return {nan_v<double>, 0};
-  const std::size_t cut = static_cast<std::size_t>(o.q / 100.0 * static_cast<double>(n));
+  if (n == 0) return {nan_v<S>, 0};
+  const std::size_t cut = static_cast<std::size_t>(o.q / S(100) * static_cast<S>(n));
   const std::size_t end = n - cut;
-  if (cut >= end) return {nan_v<double>, n};
+  if (cut >= end) return {nan_v<S>, n};
   T* v = s.values;
   if (cut > 0) std::nth_element(v, v + cut, v + n);
   if (end < n) std::nth_element(v + cut, v + end, v + n);
-  Sum<T> sum{};
-  for (std::size_t i = cut; i < end; ++i) sum += static_cast<Sum<T>>(v[i]);
-  const double count = static_cast<double>(end - cut);
-  if (std::isfinite(static_cast<double>(sum))) return {static_cast<double>(sum) / count, n};
-  double scaled = 0;  // the sum overflowed: add v / count instead, bounded by the largest value
-  for (std::size_t i = cut; i < end; ++i) scaled += static_cast<double>(v[i]) / count;
+  Sum<T, S> sum{};
+  for (std::size_t i = cut; i < end; ++i) sum += static_cast<Sum<T, S>>(v[i]);
+  const S count = static_cast<S>(end - cut);
+  if (std::isfinite(static_cast<S>(sum))) return {static_cast<S>(sum) / count, n};
+  S scaled = 0;  // the sum overflowed: add v / count instead, bounded by the largest value
+  for (std::size_t i = cut; i < end; ++i) scaled += static_cast<S>(v[i]) / count;
   return {scaled, n};
 }
 
@@ -635,131 +226,122 @@ DepthValue trimmed_mean(const ImageView<T>& image, const PixelRange& r, const Va
 // scipy.stats.median_abs_deviation (scale 1; x1.4826 estimates a normal
 // sigma): a robust spread, e.g. of the depth inside a box. The deviations are
 // ordered in place by a comparator, so integer maps need no wider scratch.
-template <class T>
-DepthValue median_abs_deviation(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
-                                BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> median_abs_deviation(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                              BoxDepthScratch<T> s) noexcept {
   const std::size_t n = collect_valid(image, r, valid, s.values);
-  if (n == 0) return {nan_v<double>, 0};
-  const Rank rank = median_rank(n);
+  if (n == 0) return {nan_v<S>, 0};
+  const Rank<S> rank = median_rank<S>(n);
   const OrderPair<T> middle = introselect_pair(s.values, n, rank.k);
-  const double centre = interpolate(static_cast<double>(middle.kth), static_cast<double>(middle.next), rank, true);
-  const auto deviation = [centre](T v) { return std::fabs(static_cast<double>(v) - centre); };
+  const S centre = interpolate(static_cast<S>(middle.kth), static_cast<S>(middle.next), rank, true);
+  const auto deviation = [centre](T v) { return std::fabs(static_cast<S>(v) - centre); };
   const auto closer = [&](T a, T b) { return deviation(a) < deviation(b); };
   T* v = s.values;
   std::nth_element(v, v + rank.k, v + n, closer);
-  const double kth = deviation(v[rank.k]);
-  const double next = rank.k + 1 < n ? deviation(*std::min_element(v + rank.k + 1, v + n, closer)) : kth;
+  const S kth = deviation(v[rank.k]);
+  const S next = rank.k + 1 < n ? deviation(*std::min_element(v + rank.k + 1, v + n, closer)) : kth;
   return {interpolate(kth, next, rank, true), n};
 }
 
 // The most frequent value of an integer map; ties go to the smallest value.
-template <class T>
-DepthValue integer_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
-                        BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> integer_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
+                      BoxDepthScratch<T> s) noexcept {
   constexpr std::size_t bins = std::size_t{1} << (8 * sizeof(T));
   const std::size_t n = histogram_valid(image, r, valid, s.counts, bins);
-  if (n == 0) return {nan_v<double>, 0};
+  if (n == 0) return {nan_v<S>, 0};
   const std::uint32_t* best = std::max_element(s.counts, s.counts + bins);  // first maximum
-  return {static_cast<double>(best - s.counts), n};
+  return {static_cast<S>(best - s.counts), n};
 }
 
 // The centre of the fullest bin [k w, (k+1) w); ties go to the lower bin.
-template <class T>
-DepthValue binned_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, double width,
-                       BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> binned_mode(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, S width,
+                     BoxDepthScratch<T> s) noexcept {
   const std::size_t n = collect_valid(image, r, valid, s.values);
-  if (n == 0) return {nan_v<double>, 0};
+  if (n == 0) return {nan_v<S>, 0};
   std::sort(s.values, s.values + n);  // floor(v / w) is non-decreasing in v
-  // A bin index past the largest double has no bin: the width is too small for
+  // A bin index past the largest S has no bin: the width is too small for
   // these values, so the mode is undefined (NaN with the count), not a clamp.
-  if (!std::isfinite(static_cast<double>(s.values[n - 1]) / width)) return {nan_v<double>, n};
-  double best_bin = 0, run_bin = std::floor(static_cast<double>(s.values[0]) / width);
+  if (!std::isfinite(static_cast<S>(s.values[n - 1]) / width)) return {nan_v<S>, n};
+  S best_bin = 0, run_bin = std::floor(static_cast<S>(s.values[0]) / width);
   std::size_t best_run = 0, run = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const double bin = std::floor(static_cast<double>(s.values[i]) / width);
+    const S bin = std::floor(static_cast<S>(s.values[i]) / width);
     run = bin == run_bin ? run + 1 : 1;
     run_bin = bin;
     if (run > best_run) best_run = run, best_bin = bin;
   }
-  const double centre = (best_bin + 0.5) * width;  // <= largest value + width / 2
-  return {std::isfinite(centre) ? centre : nan_v<double>, n};
+  const S centre = (best_bin + S(0.5)) * width;  // <= largest value + width / 2
+  return {std::isfinite(centre) ? centre : nan_v<S>, n};
 }
 
-template <class T>
-DepthValue minimum(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
-  T best = std::numeric_limits<T>::max();
+template <class T, class S>
+Value<S> minimum(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
   std::size_t n = 0;
-  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const T v = p[c * step];
-      const bool ok = valid.contains(v);
-      n += ok;
-      best = both(ok, below(v, best)) ? v : best;
-    }
-  });
-  return {n ? static_cast<double>(best) : nan_v<double>, n};
+  const T best = min_valid(image, r, valid, &n);
+  return {n ? static_cast<S>(best) : nan_v<S>, n};
 }
 
 // The weighted mean sum(v * w) / sum(w) with each pixel's weight scaled by
 // 1 / sum(w) first, so no partial sum exceeds the largest value. Only used when
-// the plain sums overflowed (values or weights near the largest double).
-template <class T>
-double rescaled_weighted_mean(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
-                              const ValidRange<T>& valid, double outer_weight, double inner_weight, double n_out,
-                              double n_in) noexcept {
-  const double largest = std::max(outer_weight, inner_weight);
-  const double a = outer_weight / largest, b = inner_weight / largest, total = a * n_out + b * n_in;
-  const double w_out = a / total, w_in = b / total;
-  double sum = 0;
+// the plain sums overflowed (values or weights near the largest S).
+template <class T, class S>
+S rescaled_weighted_mean(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
+                         const ValidRange<T>& valid, S outer_weight, S inner_weight, S n_out, S n_in) noexcept {
+  const S largest = std::max(outer_weight, inner_weight);
+  const S a = outer_weight / largest, b = inner_weight / largest, total = a * n_out + b * n_in;
+  const S w_out = a / total, w_in = b / total;
+  S sum = 0;
   for (std::ptrdiff_t row = all.row_begin; row < all.row_end; ++row) {
     const bool inner_row = row >= inner.row_begin && row < inner.row_end;
     for (std::ptrdiff_t col = all.col_begin; col < all.col_end; ++col) {
       const T v = image(row, col);
       const bool in = inner_row && col >= inner.col_begin && col < inner.col_end;
-      if (valid.contains(v)) sum += static_cast<double>(v) * (in ? w_in : w_out);
+      if (valid.contains(v)) sum += static_cast<S>(v) * (in ? w_in : w_out);
     }
   }
   return sum;
 }
 
-template <class T>
-DepthValue mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
-  const SumCount<T> sc = sum_valid(image, r, valid);
-  if (sc.count == 0) return {nan_v<double>, 0};
-  const double n = static_cast<double>(sc.count), value = static_cast<double>(sc.sum) / n;
+template <class T, class S>
+Value<S> mean(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid) noexcept {
+  const SumCount<T, S> sc = sum_valid<S>(image, r, valid);
+  if (sc.count == 0) return {nan_v<S>, 0};
+  const S n = static_cast<S>(sc.count), value = static_cast<S>(sc.sum) / n;
   if (std::isfinite(value)) return {value, sc.count};
-  return {rescaled_weighted_mean(image, r, PixelRange{0, 0, 0, 0}, valid, 1.0, 1.0, n, 0.0), sc.count};
+  return {rescaled_weighted_mean(image, r, PixelRange{0, 0, 0, 0}, valid, S(1), S(1), n, S(0)), sc.count};
 }
 
 // Trajectories paper, Algorithm 2: the pixel (row floor(cy), column floor(cx))
 // under the centre of a finite, non-inverted box, even one too small to hold a
 // pixel centre; NaN when that pixel is off the map or not valid.
-template <class T>
-DepthValue center(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid) noexcept {
+template <class T, class S>
+Value<S> center(const ImageView<T>& image, const Box<S>& box, const ValidRange<T>& valid) noexcept {
   const bool finite = std::isfinite(box.x1) && std::isfinite(box.y1) && std::isfinite(box.x2) && std::isfinite(box.y2);
-  if (!finite || box.x2 < box.x1 || box.y2 < box.y1) return {nan_v<double>, 0};
-  const double cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
-  if (!(cx >= 0.0 && cy >= 0.0 && cx < static_cast<double>(image.cols) && cy < static_cast<double>(image.rows))) {
-    return {nan_v<double>, 0};
+  if (!finite || box.x2 < box.x1 || box.y2 < box.y1) return {nan_v<S>, 0};
+  const S cx = std::floor(box.center_x()), cy = std::floor(box.center_y());
+  if (!(cx >= S(0) && cy >= S(0) && cx < static_cast<S>(image.cols) && cy < static_cast<S>(image.rows))) {
+    return {nan_v<S>, 0};
   }
   const T v = image(static_cast<std::ptrdiff_t>(cy), static_cast<std::ptrdiff_t>(cx));
-  return valid.contains(v) ? DepthValue{static_cast<double>(v), 1} : DepthValue{nan_v<double>, 0};
+  return valid.contains(v) ? Value<S>{static_cast<S>(v), 1} : Value<S>{nan_v<S>, 0};
 }
 
 // Sum over `all` minus `inner` (inner lies within all), summed directly as the
 // bands above and below inner and the strips left and right of it: never as a
 // difference of two sums, which cancels when the inner values dominate.
-template <class T>
-SumCount<T> ring_sum(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
-                     const ValidRange<T>& valid) noexcept {
-  if (inner.empty()) return sum_valid(image, all, valid);
+template <class S, class T>
+SumCount<T, S> ring_sum(const ImageView<T>& image, const PixelRange& all, const PixelRange& inner,
+                        const ValidRange<T>& valid) noexcept {
+  if (inner.empty()) return sum_valid<S>(image, all, valid);
   const PixelRange parts[4] = {{all.col_begin, all.col_end, all.row_begin, inner.row_begin},
                                {all.col_begin, all.col_end, inner.row_end, all.row_end},
                                {all.col_begin, inner.col_begin, inner.row_begin, inner.row_end},
                                {inner.col_end, all.col_end, inner.row_begin, inner.row_end}};
-  SumCount<T> total;
+  SumCount<T, S> total;
   for (const PixelRange& part : parts) {
-    const SumCount<T> s = sum_valid(image, part, valid);
+    const SumCount<T, S> s = sum_valid<S>(image, part, valid);
     total.sum += s.sum;
     total.count += s.count;
   }
@@ -767,40 +349,39 @@ SumCount<T> ring_sum(const ImageView<T>& image, const PixelRange& all, const Pix
 }
 
 // Monodepth thesis eqs. 3.8-3.10 as a weighted mean over the valid pixels.
-template <class T>
-DepthValue weighted(const ImageView<T>& image, const Box<double>& box, const ValidRange<T>& valid,
-                    const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+Value<S> weighted(const ImageView<T>& image, const Box<S>& box, const ValidRange<T>& valid,
+                  const BasicBoxDepthOptions<S>& o) noexcept {
   const PixelRange all = pixel_range(box, image.cols, image.rows);
   // Clamped into `all`, so rounding in shrink_box can never add a pixel.
   PixelRange inner = pixel_range(shrink_box(box, o.shrink), image.cols, image.rows);
   inner = {std::max(inner.col_begin, all.col_begin), std::min(inner.col_end, all.col_end),
            std::max(inner.row_begin, all.row_begin), std::min(inner.row_end, all.row_end)};
-  const SumCount<T> in = sum_valid(image, inner, valid);
-  const SumCount<T> out = ring_sum(image, all, inner, valid);
+  const SumCount<T, S> in = sum_valid<S>(image, inner, valid);
+  const SumCount<T, S> out = ring_sum<S>(image, all, inner, valid);
   const std::size_t count = in.count + out.count;
-  if (count == 0) return {nan_v<double>, 0};
-  const double sum_in = static_cast<double>(in.sum), sum_out = static_cast<double>(out.sum);
-  const double n_in = static_cast<double>(in.count), n_out = static_cast<double>(out.count);
-  const double denominator = o.outer_weight * n_out + o.inner_weight * n_in;
-  if (!(denominator > 0.0)) return {nan_v<double>, count};
-  const double value = (o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator;
+  if (count == 0) return {nan_v<S>, 0};
+  const S sum_in = static_cast<S>(in.sum), sum_out = static_cast<S>(out.sum);
+  const S n_in = static_cast<S>(in.count), n_out = static_cast<S>(out.count);
+  const S denominator = o.outer_weight * n_out + o.inner_weight * n_in;
+  if (!(denominator > S(0))) return {nan_v<S>, count};
+  const S value = (o.outer_weight * sum_out + o.inner_weight * sum_in) / denominator;
   if (std::isfinite(value) && std::isfinite(denominator)) return {value, count};
   return {rescaled_weighted_mean(image, all, inner, valid, o.outer_weight, o.inner_weight, n_out, n_in), count};
 }
 
-template <class T>
-Box<double> box_on_map(const ImageView<T>& image, const Box<double>& box, const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+Box<S> box_on_map(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
   if (std::isnan(o.boxes_width)) return box;
-  return scale_box(box, o.boxes_width, o.boxes_height, static_cast<double>(image.cols),
-                   static_cast<double>(image.rows));
+  return scale_box(box, o.boxes_width, o.boxes_height, static_cast<S>(image.cols), static_cast<S>(image.rows));
 }
 
 // Histogram counters the statistic needs on an integer map (0: none, it copies
 // values instead): uint8 order statistics and modes count in histogram_copies
 // 256-bin copies, uint16 order statistics select by radix (O(1) scratch), and a
 // uint16 mode counts every value.
-template <class T>
-std::size_t histogram_counters(const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+std::size_t histogram_counters(const BasicBoxDepthOptions<S>& o) noexcept {
   if (!std::is_integral<T>::value) return 0;
   const bool order = o.stat == Statistic::median || o.stat == Statistic::percentile;
   const bool exact_mode = o.stat == Statistic::mode && std::isnan(o.bin_width);
@@ -810,123 +391,128 @@ std::size_t histogram_counters(const BoxDepthOptions& o) noexcept {
 }
 
 // Uniform kernel signatures over the statistics of this header.
-template <class T>
-using Kernel = DepthValue (*)(const ImageView<T>&, const Box<double>&, const PixelRange&, const ValidRange<T>&,
-                              const BoxDepthOptions&, BoxDepthScratch<T>) noexcept;
+template <class T, class S>
+using Kernel = Value<S> (*)(const ImageView<T>&, const Box<S>&, const PixelRange&, const ValidRange<T>&,
+                            const BasicBoxDepthOptions<S>&, BoxDepthScratch<T>) noexcept;
 
-template <class T>
-DepthValue run_mean(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                    const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
-  return mean(image, r, valid);
+template <class T, class S>
+Value<S> run_mean(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                  const BasicBoxDepthOptions<S>&, BoxDepthScratch<T>) noexcept {
+  return mean<T, S>(image, r, valid);
 }
-template <class T>
-DepthValue run_min(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                   const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
-  return minimum(image, r, valid);
+template <class T, class S>
+Value<S> run_min(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                 const BasicBoxDepthOptions<S>&, BoxDepthScratch<T>) noexcept {
+  return minimum<T, S>(image, r, valid);
 }
-template <class T>
-DepthValue run_center(const ImageView<T>& image, const Box<double>& box, const PixelRange&, const ValidRange<T>& valid,
-                      const BoxDepthOptions&, BoxDepthScratch<T>) noexcept {
+template <class T, class S>
+Value<S> run_center(const ImageView<T>& image, const Box<S>& box, const PixelRange&, const ValidRange<T>& valid,
+                    const BasicBoxDepthOptions<S>&, BoxDepthScratch<T>) noexcept {
   return center(image, box, valid);
 }
-template <class T>
-DepthValue run_weighted(const ImageView<T>& image, const Box<double>& box, const PixelRange&,
-                        const ValidRange<T>& valid, const BoxDepthOptions& o, BoxDepthScratch<T>) noexcept {
+template <class T, class S>
+Value<S> run_weighted(const ImageView<T>& image, const Box<S>& box, const PixelRange&, const ValidRange<T>& valid,
+                      const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T>) noexcept {
   return weighted(image, box, valid, o);
 }
-template <class T>
-DepthValue run_trimmed(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                       const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> run_trimmed(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                     const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T> s) noexcept {
   return trimmed_mean(image, r, valid, o, s);
 }
-template <class T>
-DepthValue run_order(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                     const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> run_order(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                   const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T> s) noexcept {
   return order_statistic(image, r, valid, o, s);
 }
-template <class T>
-DepthValue run_mode(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                    const BoxDepthOptions& o, BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+Value<S> run_mode(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                  const BasicBoxDepthOptions<S>& o, BoxDepthScratch<T> s) noexcept {
   if constexpr (std::is_integral<T>::value) {
-    if (std::isnan(o.bin_width)) return integer_mode(image, r, valid, s);
+    if (std::isnan(o.bin_width)) return integer_mode<T, S>(image, r, valid, s);
   }
   return binned_mode(image, r, valid, o.bin_width, s);
 }
-
-template <class T>
-DepthValue run_mad(const ImageView<T>& image, const Box<double>&, const PixelRange& r, const ValidRange<T>& valid,
-                   const BoxDepthOptions&, BoxDepthScratch<T> s) noexcept {
-  return median_abs_deviation(image, r, valid, s);
+template <class T, class S>
+Value<S> run_mad(const ImageView<T>& image, const Box<S>&, const PixelRange& r, const ValidRange<T>& valid,
+                 const BasicBoxDepthOptions<S>&, BoxDepthScratch<T> s) noexcept {
+  return median_abs_deviation<T, S>(image, r, valid, s);
 }
 
 // Scratch of each statistic for boxes of at most max_pixels pixels.
-inline ScratchSize no_scratch(std::size_t, const BoxDepthOptions&) noexcept { return {0, 0}; }
-inline ScratchSize copy_scratch(std::size_t max_pixels, const BoxDepthOptions&) noexcept { return {max_pixels, 0}; }
-template <class T>
-ScratchSize order_scratch(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+ScratchSize no_scratch(std::size_t, const BasicBoxDepthOptions<S>&) noexcept {
+  return {0, 0};
+}
+template <class T, class S>
+ScratchSize copy_scratch(std::size_t max_pixels, const BasicBoxDepthOptions<S>&) noexcept {
+  return {max_pixels, 0};
+}
+template <class T, class S>
+ScratchSize order_scratch(std::size_t max_pixels, const BasicBoxDepthOptions<S>& o) noexcept {
   const std::size_t counters = histogram_counters<T>(o);
   return counters > 0 ? ScratchSize{0, counters} : ScratchSize{max_pixels + selection_sample, 0};
 }
-template <class T>
-ScratchSize mode_scratch(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+ScratchSize mode_scratch(std::size_t max_pixels, const BasicBoxDepthOptions<S>& o) noexcept {
   const std::size_t counters = histogram_counters<T>(o);
   return counters > 0 ? ScratchSize{0, counters} : ScratchSize{max_pixels, 0};
 }
 
 // A statistic's option check, scratch and kernel: one row per statistic, in
 // statistic_names' order.
-template <class T>
+template <class T, class S>
 struct StatisticKernel {
-  Status (*check)(const BoxDepthOptions&) noexcept;
-  ScratchSize (*scratch)(std::size_t, const BoxDepthOptions&) noexcept;
-  Kernel<T> run;
+  Status (*check)(const BasicBoxDepthOptions<S>&) noexcept;
+  ScratchSize (*scratch)(std::size_t, const BasicBoxDepthOptions<S>&) noexcept;
+  Kernel<T, S> run;
 };
 
-template <class T>
-constexpr StatisticKernel<T> statistic_kernels[] = {
-    {check_nothing, no_scratch, run_mean<T>},            // mean
-    {check_nothing, order_scratch<T>, run_order<T>},     // median
-    {check_mode<T>, mode_scratch<T>, run_mode<T>},       // mode
-    {check_nothing, no_scratch, run_center<T>},          // center
-    {check_percentile, order_scratch<T>, run_order<T>},  // percentile
-    {check_nothing, no_scratch, run_min<T>},             // min
-    {check_trim, copy_scratch, run_trimmed<T>},          // trimmed_mean
-    {check_weights, no_scratch, run_weighted<T>},        // weighted
-    {check_nothing, copy_scratch, run_mad<T>},           // mad
+template <class T, class S>
+constexpr StatisticKernel<T, S> statistic_kernels[] = {
+    {check_nothing<S>, no_scratch<T, S>, run_mean<T, S>},         // mean
+    {check_nothing<S>, order_scratch<T, S>, run_order<T, S>},     // median
+    {check_mode<T, S>, mode_scratch<T, S>, run_mode<T, S>},       // mode
+    {check_nothing<S>, no_scratch<T, S>, run_center<T, S>},       // center
+    {check_percentile<S>, order_scratch<T, S>, run_order<T, S>},  // percentile
+    {check_nothing<S>, no_scratch<T, S>, run_min<T, S>},          // min
+    {check_trim<S>, copy_scratch<T, S>, run_trimmed<T, S>},       // trimmed_mean
+    {check_weights<S>, no_scratch<T, S>, run_weighted<T, S>},     // weighted
+    {check_nothing<S>, copy_scratch<T, S>, run_mad<T, S>},        // mad
 };
-static_assert(sizeof(statistic_kernels<float>) / sizeof(statistic_kernels<float>[0]) == statistic_count,
+static_assert(sizeof(statistic_kernels<float, double>) / sizeof(statistic_kernels<float, double>[0]) == statistic_count,
               "every statistic has a kernel row");
 
 // Precondition: is_statistic(stat).
-template <class T>
-const StatisticKernel<T>& kernel_of(Statistic stat) noexcept {
-  return statistic_kernels<T>[static_cast<std::size_t>(stat)];
+template <class T, class S>
+const StatisticKernel<T, S>& kernel_of(Statistic stat) noexcept {
+  return statistic_kernels<T, S>[static_cast<std::size_t>(stat)];
 }
 
-template <class T>
-Status check_stat_options(const BoxDepthOptions& o) noexcept {
-  return is_statistic(o.stat) ? kernel_of<T>(o.stat).check(o) : Status::invalid_statistic;
+template <class T, class S>
+Status check_stat_options(const BasicBoxDepthOptions<S>& o) noexcept {
+  return is_statistic(o.stat) ? kernel_of<T, S>(o.stat).check(o) : Status::invalid_statistic;
 }
 
 }  // namespace detail
 
 // The statistic of one box (already on the map's pixel grid). Preconditions:
 // check_box_depth_options<T>(o) == ok and s is at least box_depth_scratch_size().
-template <class T>
-DepthValue box_depth_one(const ImageView<T>& image, const Box<double>& box, const BoxDepthOptions& o,
-                         BoxDepthScratch<T> s) noexcept {
+template <class T, class S>
+BasicDepthValue<S> box_depth_one(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o,
+                                 BoxDepthScratch<T> s) noexcept {
   const detail::ValidRange<T> valid = detail::valid_range<T>(o);
   const PixelRange r = pixel_range(box, image.cols, image.rows);
-  const DepthValue result = detail::kernel_of<T>(o.stat).run(image, box, r, valid, o, s);
-  if (result.count == 0) return {nan_v<double>, 0};
-  const double scaled = result.value * o.scale;  // NaN, never inf, when the product overflows
-  return {std::isinf(scaled) ? nan_v<double> : scaled, result.count};
+  const BasicDepthValue<S> result = detail::kernel_of<T, S>(o.stat).run(image, box, r, valid, o, s);
+  if (result.count == 0) return {nan_v<S>, 0};
+  const S scaled = result.value * o.scale;  // NaN, never inf, when the product overflows
+  return {std::isinf(scaled) ? nan_v<S> : scaled, result.count};
 }
 
 // The largest number of pixels any of the boxes holds on the map.
-template <class T>
-std::size_t max_box_pixels(const ImageView<T>& image, const Box<double>* boxes, std::size_t count,
-                           const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+std::size_t max_box_pixels(const ImageView<T>& image, const Box<S>* boxes, std::size_t count,
+                           const BasicBoxDepthOptions<S>& o) noexcept {
   std::size_t most = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const PixelRange r = pixel_range(detail::box_on_map(image, boxes[i], o), image.cols, image.rows);
@@ -936,17 +522,17 @@ std::size_t max_box_pixels(const ImageView<T>& image, const Box<double>* boxes, 
 }
 
 // Scratch that box_depth needs for boxes of at most max_pixels pixels.
-template <class T>
-ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BoxDepthOptions& o) noexcept {
+template <class T, class S>
+ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BasicBoxDepthOptions<S>& o) noexcept {
   if (!is_statistic(o.stat)) return {0, 0};
-  return detail::kernel_of<T>(o.stat).scratch(max_pixels, o);
+  return detail::kernel_of<T, S>(o.stat).scratch(max_pixels, o);
 }
 
 // The statistic of every box. Boxes are xyxy in the map's pixels, or in an
 // image of boxes_width x boxes_height when those are set.
-template <class T>
-Status box_depth(const ImageView<T>& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-                 BoxDepthScratch<T> s, DepthValue* out) noexcept {
+template <class T, class S>
+Status box_depth(const ImageView<T>& image, const Box<S>* boxes, std::size_t count, const BasicBoxDepthOptions<S>& o,
+                 BoxDepthScratch<T> s, BasicDepthValue<S>* out) noexcept {
   const Status status = check_box_depth_options<T>(o);
   if (status != Status::ok) return status;
   const ScratchSize need = box_depth_scratch_size<T>(max_box_pixels(image, boxes, count, o), o);

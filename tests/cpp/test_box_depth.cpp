@@ -45,14 +45,15 @@ double median(const std::vector<double>& s) {
   return n % 2 ? s[n / 2] : (s[n / 2 - 1] + s[n / 2]) / 2;
 }
 
-template <class T>
-DepthValue run(const std::vector<T>& map, int rows, int cols, const Box<double>& box, const BoxDepthOptions& o) {
+template <class T, class S>
+rangefuse::BasicDepthValue<S> run(const std::vector<T>& map, int rows, int cols, const Box<S>& box,
+                                  const rangefuse::BasicBoxDepthOptions<S>& o) {
   const auto image = ImageView<T>::contiguous(map.data(), rows, cols);
   REQUIRE(image.ok());
   const auto need = rangefuse::box_depth_scratch_size<T>(rangefuse::max_box_pixels(image.value, &box, 1, o), o);
   std::vector<T> values(need.values);
   std::vector<std::uint32_t> counts(need.counts);
-  DepthValue out{};
+  rangefuse::BasicDepthValue<S> out{};
   const BoxDepthScratch<T> scratch{values.data(), values.size(), counts.data(), counts.size()};
   REQUIRE(rangefuse::box_depth(image.value, &box, 1, o, scratch, &out) == Status::ok);
   return out;
@@ -255,12 +256,9 @@ TEST_CASE("sampled selection falls back when every sampled pixel is an outlier",
   BoxDepthOptions o;
   const auto valid = rangefuse::detail::valid_range<double>(o);
   std::vector<double> scratch(10000 + rangefuse::detail::selection_sample);
-  std::size_t n = 0;
-  rangefuse::detail::Rank rank{};
-  rangefuse::detail::OrderPair<double> pair{};
-  const auto rank_of = [](std::size_t count) { return rangefuse::detail::median_rank(count); };
-  CHECK_FALSE(
-      rangefuse::detail::sampled_order_pair(image.value, range, valid, 0.5, rank_of, scratch.data(), &n, &rank, &pair));
+  rangefuse::detail::Selection<double, double> found;
+  const auto rank_of = [](std::size_t count) { return rangefuse::detail::median_rank<double>(count); };
+  CHECK_FALSE(rangefuse::detail::sampled_order_pair(image.value, range, valid, 0.5, rank_of, scratch.data(), &found));
   const std::vector<double> s = sorted_valid(map, rows, cols, box);
   CHECK(run(map, rows, cols, box, o).value == median(s));
   o.stat = Statistic::percentile;
@@ -288,4 +286,47 @@ TEST_CASE("mad is the median absolute deviation of the valid pixels (brute force
       CHECK(got.value == Approx(median(dev)).epsilon(which ? 1e-6 : 1e-15));
     }
   }
+}
+
+// The firmware path: boxes, options and results in float (box_depth<T, float>).
+// Reference: brute force in double over the same pixels. Integer maps' order
+// statistics, modes, minima and centres are small integers or halves, exact in
+// float; sums and spreads agree to float rounding.
+template <class T>
+void check_float_scalar(std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  const int rows = 61, cols = 83;
+  const std::vector<T> map = random_map<T>(rng, rows, cols);
+  const Box<double> box{2.5, 3.2, 77.9, 58.1};
+  const Box<float> fbox{2.5f, 3.2f, 77.9f, 58.1f};
+  const std::vector<double> s = sorted_valid(map, rows, cols, box);
+  rangefuse::BasicBoxDepthOptions<float> o;
+  double sum = 0;
+  for (const double v : s) sum += v;
+  const bool exact = std::is_integral<T>::value;
+  const auto check = [&](Statistic stat, double want) {
+    o.stat = stat;
+    const rangefuse::BasicDepthValue<float> got = run(map, rows, cols, fbox, o);
+    CHECK(got.count == (stat == Statistic::center ? std::size_t{1} : s.size()));
+    if (exact) {
+      CHECK(static_cast<double>(got.value) == want);
+    } else {
+      CHECK(static_cast<double>(got.value) == Approx(want).epsilon(1e-6));
+    }
+  };
+  check(Statistic::median, median(s));
+  check(Statistic::min, s.front());
+  o.q = 90.0f;
+  check(Statistic::percentile, numpy_percentile(s, 90.0));
+  o.stat = Statistic::mean;
+  const rangefuse::BasicDepthValue<float> mean = run(map, rows, cols, fbox, o);
+  CHECK(static_cast<double>(mean.value) == Approx(sum / static_cast<double>(s.size())).epsilon(1e-6));
+  const double centre = static_cast<double>(map[30 * cols + 40]);  // floor of the box centre (40.2, 30.65)
+  if (std::isfinite(centre) && centre > 0) check(Statistic::center, centre);
+}
+
+TEST_CASE("box_depth with a float scalar (the Cortex-M4F path) equals brute force in double", "[box_depth]") {
+  check_float_scalar<std::uint8_t>(41);
+  check_float_scalar<std::uint16_t>(42);
+  check_float_scalar<float>(43);
 }

@@ -37,3 +37,29 @@ add_test(NAME firmware_check_rejects_soft_double
                  -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/negative_double.o
                  -DFORBID_DOUBLE=ON -DMIN_FUNCTIONS=1 -P ${CMAKE_CURRENT_SOURCE_DIR}/check_firmware.cmake)
 set_tests_properties(firmware_check_rejects_soft_double PROPERTIES PASS_REGULAR_EXPRESSION "soft-double helpers")
+
+# The firmware example, built bare-metal and run on an emulated Cortex-M4 board
+# (QEMU's mps2-an386, semihosting for output and exit status), with a negative
+# control: a program that fails its own check must fail the test.
+find_program(RANGEFUSE_ARM_CC arm-none-eabi-gcc)
+find_program(RANGEFUSE_ARM_SIZE arm-none-eabi-size)
+find_program(RANGEFUSE_QEMU_ARM qemu-system-arm)
+set(_rf_newlib_specs /usr/lib/arm-none-eabi/lib/rdimon.specs)
+if(NOT RANGEFUSE_QEMU_ARM OR NOT RANGEFUSE_ARM_CC OR NOT RANGEFUSE_ARM_SIZE OR NOT EXISTS ${_rf_newlib_specs})
+  if(RANGEFUSE_REQUIRE_ALL_TESTS)
+    message(FATAL_ERROR "qemu-system-arm or newlib's semihosting specs not found: "
+                        "apt-get install qemu-system-arm libnewlib-arm-none-eabi")
+  endif()
+  message(WARNING "qemu-system-arm not found: the emulated Cortex-M4 run is not registered")
+  return()
+endif()
+foreach(_rf_program IN ITEMS examples/firmware_pipeline.cpp tests/firmware/mps2/fails_its_check.cpp)
+  get_filename_component(_rf_name ${_rf_program} NAME_WE)
+  add_test(NAME qemu_mps2_an386_${_rf_name}
+           COMMAND ${CMAKE_COMMAND} -DARM_CC=${RANGEFUSE_ARM_CC} -DARM_CXX=${RANGEFUSE_ARM_CXX}
+                   -DARM_SIZE=${RANGEFUSE_ARM_SIZE} -DQEMU=${RANGEFUSE_QEMU_ARM}
+                   -DSOURCE=${PROJECT_SOURCE_DIR}/${_rf_program} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mps2/${_rf_name} -DEXPECT_OUTPUT=fitted
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/mps2/run_on_mps2.cmake)
+endforeach()
+set_tests_properties(qemu_mps2_an386_fails_its_check PROPERTIES PASS_REGULAR_EXPRESSION "exited with status 1 on")

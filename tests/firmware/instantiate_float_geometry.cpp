@@ -1,6 +1,9 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans, the Kalman tracker and its assignment): on a Cortex-M4F it must run on the single-precision FPU with
-// no soft-double helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
+// polar, scans, the Kalman tracker and its assignment, box_depth with float
+// boxes, options and results on uint8, uint16 and float maps, every statistic):
+// on a Cortex-M4F it must run on the single-precision FPU with no soft-double
+// helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
+#include "rangefuse/box_depth.hpp"
 #include "rangefuse/camera.hpp"
 #include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/distortion.hpp"
@@ -31,6 +34,15 @@ template float distance_from_size<float>(float, float, float) noexcept;
 template float depth_from_disparity<float>(float, float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
 template class KalmanTracker<16, 16, float>;
+template Status box_depth<float, float>(const ImageView<float>&, const Box<float>*, std::size_t,
+                                        const BasicBoxDepthOptions<float>&, BoxDepthScratch<float>,
+                                        BasicDepthValue<float>*) noexcept;
+template Status box_depth<std::uint8_t, float>(const ImageView<std::uint8_t>&, const Box<float>*, std::size_t,
+                                               const BasicBoxDepthOptions<float>&, BoxDepthScratch<std::uint8_t>,
+                                               BasicDepthValue<float>*) noexcept;
+template Status box_depth<std::uint16_t, float>(const ImageView<std::uint16_t>&, const Box<float>*, std::size_t,
+                                                const BasicBoxDepthOptions<float>&, BoxDepthScratch<std::uint16_t>,
+                                                BasicDepthValue<float>*) noexcept;
 template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,
                                                      std::ptrdiff_t, bool, detail::AssignmentWorkspace<float>,
                                                      std::ptrdiff_t*) noexcept;

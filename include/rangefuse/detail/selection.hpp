@@ -1,0 +1,338 @@
+// Order statistics of the valid pixels of a box: numpy's rank rules, and the
+// selection algorithms behind them (histograms for uint8, a two-pass radix for
+// uint16, Floyd-Rivest bracketing then introselect for floats). S is the scalar
+// of ranks and results.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "rangefuse/detail/pixel_loops.hpp"
+
+namespace rangefuse {
+namespace detail {
+
+template <class S>
+struct Rank {
+  std::size_t k;
+  S t;  // weight of the (k+1)-th value
+};
+
+// numpy.percentile(..., method='linear'): virtual index (n - 1) * q / 100.
+template <class S>
+Rank<S> percentile_rank(std::size_t n, S q) noexcept {
+  const S index = static_cast<S>(n - 1) * (q / S(100));
+  const S k = std::floor(index);
+  return {static_cast<std::size_t>(k), index - k};
+}
+
+// The median as numpy defines it: the mean of the two middle values for even n.
+template <class S>
+Rank<S> median_rank(std::size_t n) noexcept {
+  return n % 2 ? Rank<S>{n / 2, S(0)} : Rank<S>{n / 2 - 1, S(0.5)};
+}
+
+// numpy's 'linear' interpolation between neighbours a <= b at fraction t.
+template <class S>
+S numpy_lerp(S a, S b, S t) noexcept {
+  const S diff = b - a;
+  return t >= S(0.5) ? b - diff * (S(1) - t) : a + diff * t;
+}
+
+template <class S>
+S interpolate(S kth, S next, const Rank<S>& rank, bool median) noexcept {
+  if (median) {
+    if (rank.t == S(0)) return kth;
+    const S sum = kth + next;
+    return std::isfinite(sum) ? sum / S(2) : kth / S(2) + next / S(2);  // values near the largest S
+  }
+  return rank.t == S(0) ? kth : numpy_lerp(kth, next, rank.t);
+}
+
+// The k-th and (k+1)-th smallest bins (0-based) of a histogram.
+inline void histogram_order_pair(const std::uint32_t* counts, std::size_t bins, std::size_t k, std::size_t* kth,
+                                 std::size_t* next) noexcept {
+  std::size_t seen = 0, b = 0;
+  for (; b < bins; ++b) {
+    seen += counts[b];
+    if (seen > k) break;
+  }
+  *kth = b;
+  if (seen > k + 1) {
+    *next = b;
+    return;
+  }
+  std::size_t n = b + 1;
+  while (n < bins && counts[n] == 0) ++n;
+  *next = n < bins ? n : b;
+}
+
+template <class T>
+struct OrderPair {
+  T kth, next;  // next is the (k+1)-th smallest, or kth when k is the last index
+};
+
+template <class T>
+OrderPair<T> introselect_pair(T* values, std::size_t n, std::size_t k) noexcept {
+  std::nth_element(values, values + k, values + n);
+  const T kth = values[k];
+  const T next = k + 1 < n ? *std::min_element(values + k + 1, values + n) : kth;
+  return {kth, next};
+}
+
+// Values sampled to bracket an order statistic (Floyd-Rivest selection).
+constexpr std::size_t selection_sample = 4096;
+
+// A bracket [lo, hi] around the order statistic being sought, and what one pass
+// over the box found: how many valid values fall below, inside and above it.
+template <class T>
+struct Bracket {
+  T lo, hi;
+  std::size_t below{0}, inside{0}, above{0};
+};
+
+// Valid pixels on a regular grid over the box, at most `capacity` of them.
+template <class S, class T>
+std::size_t grid_sample(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T* sample,
+                        std::size_t capacity) noexcept {
+  const S cells = static_cast<S>(r.count()) / static_cast<S>(capacity / 2);
+  const std::ptrdiff_t step = std::max<std::ptrdiff_t>(1, static_cast<std::ptrdiff_t>(std::ceil(std::sqrt(cells))));
+  std::size_t n = 0;
+  for (std::ptrdiff_t row = r.row_begin + step / 2; row < r.row_end; row += step) {
+    for (std::ptrdiff_t col = r.col_begin + step / 2; col < r.col_end && n < capacity; col += step) {
+      const T v = image(row, col);
+      sample[n] = v;
+      n += valid.contains(v);
+    }
+  }
+  return n;
+}
+
+// Floyd-Rivest: sample order statistics a few standard deviations either side of
+// quantile p bound the wanted value with near certainty.
+template <class S, class T>
+Bracket<T> bracket_from_sample(T* sample, std::size_t n, S p) noexcept {
+  const S position = p * static_cast<S>(n - 1);
+  const S margin = S(3.5) * std::sqrt(static_cast<S>(n) * std::max(p * (S(1) - p), S(0.01))) + S(2);
+  const std::size_t lo = static_cast<std::size_t>(std::max(S(0), position - margin));
+  const std::size_t hi = static_cast<std::size_t>(std::min(static_cast<S>(n - 1), position + margin));
+  std::nth_element(sample, sample + lo, sample + n);
+  const T lo_value = sample[lo];
+  std::nth_element(sample + lo, sample + hi, sample + n);
+  return {lo_value, sample[hi]};
+}
+
+// Counts below and above the bracket, and copies the values inside it, for
+// `count` contiguous pixels. The flags and counts vectorise; only the copy is
+// serial. Locals carry the loop: `inside` could alias the bracket's fields.
+constexpr std::ptrdiff_t partition_block = 64;
+
+template <class T>
+void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>& valid, Bracket<T>& b,
+                          T* inside) noexcept {
+  const T lo = b.lo, hi = b.hi, valid_lo = valid.lo, valid_hi = valid.hi;
+  unsigned char in[partition_block];
+  std::uint32_t n_below = 0, n_above = 0;
+  unsigned any = 0;
+  for (std::ptrdiff_t j = 0; j < count; ++j) {
+    const T v = p[j];
+    in[j] = both(at_least(v, lo), at_most(v, hi));
+    any |= in[j];
+    n_below += both(at_least(v, valid_lo), below(v, lo));
+    n_above += both(below(hi, v), at_most(v, valid_hi));
+  }
+  std::size_t n_inside = b.inside;
+  if (any) {
+    for (std::ptrdiff_t j = 0; j < count; ++j) {
+      inside[n_inside] = p[j];
+      n_inside += in[j];
+    }
+  }
+  b.below += n_below, b.above += n_above, b.inside = n_inside;
+}
+
+// One pass over the box: counts the valid values below and above the bracket
+// and copies those inside it to `inside` (capacity >= r.count()).
+template <class T>
+void partition_pass(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, Bracket<T>& b,
+                    T* inside) noexcept {
+  T buffer[partition_block];
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; c += partition_block) {
+      const std::ptrdiff_t n = std::min(partition_block, count - c);
+      if (step == 1) {
+        partition_block_pass(p + c, n, valid, b, inside);
+        continue;
+      }
+      for (std::ptrdiff_t j = 0; j < n; ++j) buffer[j] = p[(c + j) * step];
+      partition_block_pass(buffer, n, valid, b, inside);
+    }
+  });
+}
+
+// The smallest valid value above `bound`; only needed when the (k+1)-th value
+// falls just outside the bracket.
+template <class T>
+T min_valid_above(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, T bound) noexcept {
+  T best = std::numeric_limits<T>::max();
+  for_each_row(image, r, [&](const T* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const T v = p[c * step];
+      best = both(valid.contains(v), both(below(bound, v), below(v, best))) ? v : best;
+    }
+  });
+  return best;
+}
+
+// Boxes with fewer pixels are selected directly; the sample costs more than it saves.
+constexpr std::ptrdiff_t sampled_min_pixels = 2048;
+
+// What a selection found: the valid count n, the rank rank_of(n) and the pair.
+template <class T, class S>
+struct Selection {
+  std::size_t n{0};
+  Rank<S> rank{0, S(0)};
+  OrderPair<T> pair{};
+};
+
+// The k-th and (k+1)-th valid values, where k = rank_of(n).k for the valid count
+// n, through a bracket from a grid sample and one partition pass. Returns false
+// when the box is small or the bracket missed; the caller then selects directly.
+template <class T, class S, class RankOf>
+bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, S p,
+                        RankOf&& rank_of, T* scratch, Selection<T, S>* out) noexcept {
+  if (r.count() < sampled_min_pixels) return false;
+  T* sample = scratch + r.count();
+  // About one pixel in eight, between 256 and selection_sample values.
+  const auto pixels = static_cast<std::size_t>(r.count());
+  const std::size_t wanted = std::min<std::size_t>(selection_sample, std::max<std::size_t>(256, pixels / 8));
+  const std::size_t samples = grid_sample<S>(image, r, valid, sample, wanted);
+  if (samples < 64) return false;
+  Bracket<T> b = bracket_from_sample(sample, samples, p);
+  partition_pass(image, r, valid, b, scratch);
+  const std::size_t n = b.below + b.inside + b.above;
+  out->n = n;
+  out->rank = rank_of(n);
+  const std::size_t k = out->rank.k;
+  if (k < b.below || k >= b.below + b.inside) return false;
+  if (b.lo == b.hi) {
+    out->pair = {b.lo, b.lo};  // every value inside the bracket is lo (a flat region: common in depth maps)
+  } else {
+    out->pair = introselect_pair(scratch, b.inside, k - b.below);
+  }
+  if (k - b.below + 1 == b.inside && k + 1 < n) out->pair.next = min_valid_above(image, r, valid, b.hi);
+  return true;
+}
+
+// The pair of a float map: sampled when that works, else a copy and introselect.
+template <class T, class S, class RankOf>
+Selection<T, S> float_order_pair(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, S p,
+                                 RankOf&& rank_of, T* scratch) noexcept {
+  Selection<T, S> s;
+  if (sampled_order_pair(image, r, valid, p, rank_of, scratch, &s)) return s;
+  s.n = collect_valid(image, r, valid, scratch);
+  if (s.n == 0) return s;
+  s.rank = rank_of(s.n);
+  s.pair = introselect_pair(scratch, s.n, s.rank.k);
+  return s;
+}
+
+// The pair of a uint8 map from its histogram (histogram_copies * 256 counters).
+template <class S, class RankOf>
+Selection<std::uint8_t, S> histogram_select(const ImageView<std::uint8_t>& image, const PixelRange& r,
+                                            const ValidRange<std::uint8_t>& valid, RankOf&& rank_of,
+                                            std::uint32_t* counts) noexcept {
+  Selection<std::uint8_t, S> s;
+  s.n = histogram_valid(image, r, valid, counts, 256);
+  if (s.n == 0) return s;
+  s.rank = rank_of(s.n);
+  std::size_t kth = 0, next = 0;
+  histogram_order_pair(counts, 256, s.rank.k, &kth, &next);
+  s.pair = {static_cast<std::uint8_t>(kth), static_cast<std::uint8_t>(next)};
+  return s;
+}
+
+// Counters a uint16 order statistic needs: the high-byte histogram and the
+// low-byte histograms of the bucket holding rank k and of the next bucket.
+constexpr std::size_t radix_counters = 3 * 256;
+
+// Histograms the high bytes of the valid pixels; returns the valid count.
+inline std::size_t high_byte_histogram(const ImageView<std::uint16_t>& image, const PixelRange& r,
+                                       const ValidRange<std::uint16_t>& valid, std::uint32_t* high) noexcept {
+  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const std::uint16_t v = p[c * step];
+      high[v >> 8] += valid.contains(v);
+    }
+  });
+  std::size_t n = 0;
+  for (std::size_t b = 0; b < 256; ++b) n += high[b];
+  return n;
+}
+
+// The k-th and (k+1)-th valid values of a uint16 box by a two-pass radix
+// select: a 256-bin histogram of the high bytes finds the bucket of rank k, a
+// second pass histograms the low bytes of that bucket and the next non-empty
+// one. Exact, with radix_counters counters and no copy of the box.
+template <class S, class RankOf>
+Selection<std::uint16_t, S> radix_select(const ImageView<std::uint16_t>& image, const PixelRange& r,
+                                         const ValidRange<std::uint16_t>& valid, RankOf&& rank_of,
+                                         std::uint32_t* counts) noexcept {
+  std::uint32_t* high = counts;
+  std::uint32_t* low = counts + 256;       // the bucket of rank k
+  std::uint32_t* low_next = counts + 512;  // the next non-empty bucket
+  std::fill(counts, counts + radix_counters, 0u);
+  Selection<std::uint16_t, S> s;
+  s.n = high_byte_histogram(image, r, valid, high);
+  if (s.n == 0) return s;
+  s.rank = rank_of(s.n);
+  const std::size_t k = s.rank.k;
+  std::size_t bucket = 0, before = 0;
+  while (before + high[bucket] <= k) before += high[bucket++];
+  std::size_t next_bucket = bucket + 1;
+  while (next_bucket < 256 && high[next_bucket] == 0) ++next_bucket;
+  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
+    for (std::ptrdiff_t c = 0; c < count; ++c) {
+      const std::uint16_t v = p[c * step];
+      if (!valid.contains(v)) continue;
+      const std::size_t hi = v >> 8;
+      if (hi == bucket) ++low[v & 0xff];
+      if (hi == next_bucket) ++low_next[v & 0xff];
+    }
+  });
+  const std::size_t within = k - before;
+  std::size_t kth_low = 0, next_low = 0;
+  histogram_order_pair(low, 256, within, &kth_low, &next_low);
+  const auto kth = static_cast<std::uint16_t>((bucket << 8) | kth_low);
+  s.pair = {kth, kth};
+  if (k + 1 >= s.n) return s;
+  if (within + 1 < high[bucket]) {
+    s.pair.next = static_cast<std::uint16_t>((bucket << 8) | next_low);
+    return s;
+  }
+  std::size_t first = 0;
+  while (low_next[first] == 0) ++first;  // next_bucket is non-empty: k + 1 < n
+  s.pair.next = static_cast<std::uint16_t>((next_bucket << 8) | first);
+  return s;
+}
+
+// The order pair of any depth map type, by its selection algorithm; p is the
+// quantile in [0, 1] the float sampler brackets.
+template <class T, class S, class RankOf>
+Selection<T, S> select_order_pair(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, S p,
+                                  RankOf&& rank_of, T* values, std::uint32_t* counts) noexcept {
+  if constexpr (std::is_same<T, std::uint16_t>::value) {
+    return radix_select<S>(image, r, valid, rank_of, counts);
+  } else if constexpr (std::is_same<T, std::uint8_t>::value) {
+    return histogram_select<S>(image, r, valid, rank_of, counts);
+  } else {
+    return float_order_pair(image, r, valid, p, rank_of, values);
+  }
+}
+
+}  // namespace detail
+}  // namespace rangefuse
