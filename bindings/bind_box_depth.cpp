@@ -2,8 +2,12 @@
 #include <algorithm>
 #include <string>
 #include <tuple>
+#include <type_traits>
 #include <vector>
 
+#include <pybind11/stl.h>
+
+#include "box_depth_kernels.hpp"
 #include "common.hpp"
 #include "rangefuse/box_depth.hpp"
 #include "rangefuse/detail/partition.hpp"
@@ -75,6 +79,16 @@ ImageView<T> as_view(const py::array& depth) {
 constexpr std::size_t pixels_per_worker = std::size_t{1} << 18;
 
 template <class T>
+constexpr kernels::Pixel pixel_of() {
+  if constexpr (std::is_same<T, std::uint8_t>::value) return kernels::Pixel::u8;
+  if constexpr (std::is_same<T, std::uint16_t>::value) return kernels::Pixel::u16;
+  if constexpr (std::is_same<T, float>::value) return kernels::Pixel::f32;
+  return kernels::Pixel::f64;
+}
+
+// The boxes split by pixel count over the pool's workers; each runs the
+// kernel build chosen by CPUID (box_depth_kernels.hpp) with its own scratch.
+template <class T>
 void run(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o, std::size_t threads,
          double* values, std::int64_t* counts) {
   const ImageView<T> image = as_view<T>(depth);
@@ -85,8 +99,8 @@ void run(const py::array& depth, const std::vector<Box<double>>& boxes, const Bo
   const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / pixels_per_worker));
   std::vector<std::size_t> bounds(parts + 1);
   const std::size_t ranges = detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
-  std::vector<DepthValue> out(boxes.size());
   std::vector<Status> status(ranges, Status::ok);
+  const kernels::BoxDepthKernel kernel = kernels::box_depth_kernel();
   {
     py::gil_scoped_release release;
     parallel_for(ranges, threads, [&](std::size_t w) {
@@ -95,16 +109,16 @@ void run(const py::array& depth, const std::vector<Box<double>>& boxes, const Bo
       const ScratchSize need = box_depth_scratch_size<T>(most, o);
       std::vector<T> scratch_values(need.values);
       std::vector<std::uint32_t> scratch_counts(need.counts);
-      const BoxDepthScratch<T> scratch{scratch_values.data(), scratch_values.size(), scratch_counts.data(),
-                                       scratch_counts.size()};
-      status[w] = box_depth(image, boxes.data() + begin, end - begin, o, scratch, out.data() + begin);
+      const kernels::BoxDepthJob job{pixel_of<T>(),         image.data,           image.rows,
+                                     image.cols,            image.row_stride,     image.col_stride,
+                                     boxes.data() + begin,  end - begin,          &o,
+                                     sizeof(o),             scratch_values.data(), scratch_values.size(),
+                                     scratch_counts.data(), scratch_counts.size(), values + begin,
+                                     counts + begin};
+      status[w] = static_cast<Status>(kernel(job));
     });
   }
   for (const Status st : status) raise_if_failed(st);
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    values[i] = out[i].value;
-    counts[i] = static_cast<std::int64_t>(out[i].count);
-  }
 }
 
 template <class T>
@@ -240,6 +254,14 @@ void bind_box_depth(py::module_& m) {
       py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
       py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false,
       py::arg("threads") = py::none(), py::arg("return_count") = py::none(), box_depth_doc);
+  m.def("isa", &kernels::current_isa,
+        "The instruction set of box_depth's pixel kernels in use: 'baseline' (portable), 'avx2' or 'avx512'. "
+        "At import it is the widest this CPU runs; RANGEFUSE_ISA or set_isa() chooses another.");
+  m.def("available_isas", &kernels::available_isas,
+        "The instruction sets of box_depth's kernels built into this module that this CPU runs, narrowest first.");
+  m.def("set_isa", &kernels::set_isa, py::arg("name"),
+        "Selects box_depth's kernels by instruction set (one of available_isas()). Results are the same for "
+        "every set; only the speed differs. ValueError when the name is unknown or this CPU lacks it.");
 }
 
 }  // namespace rangefuse::bindings

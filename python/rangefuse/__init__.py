@@ -6,6 +6,8 @@ integer box equals a numpy slice); camera bearing positive to the right; the
 ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 """
 
+import os as _os
+
 from . import datasets, depth_sources, metrics, plot, presets, synthetic
 from ._core import (
     FovCamera,
@@ -17,6 +19,7 @@ from ._core import (
     Polynomial,
     Trajectory,
     __version__,
+    available_isas,
     bev_from_camera,
     box_depth,
     cartesian_to_polar,
@@ -32,11 +35,13 @@ from ._core import (
     fit_scale_shift,
     focal_from_reference,
     iou,
+    isa,
     linear_sum_assignment,
     normalized_to_pixels,
     polar_to_cartesian,
     scale_boxes,
     select_degree,
+    set_isa,
     shrink_boxes,
     smooth_trajectory,
     xywh_to_xyxy,
@@ -51,6 +56,10 @@ from .tracker import Tracker
 # ROS adapters as the API names them (duck-typed; no ROS dependency).
 PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
 LaserScan.from_ros = staticmethod(scan_from_ros)
+
+# RANGEFUSE_ISA=baseline|avx2|avx512 pins box_depth's kernels (default: the widest this CPU runs).
+if _os.environ.get("RANGEFUSE_ISA"):
+    set_isa(_os.environ["RANGEFUSE_ISA"])
 
 __all__ = [
     "DepthMap",
@@ -78,6 +87,7 @@ __all__ = [
     "plot",
     "presets",
     "synthetic",
+    "available_isas",
     "bev_from_camera",
     "box_depth",
     "cartesian_to_polar",
@@ -95,11 +105,13 @@ __all__ = [
     "fit_scale_shift",
     "focal_from_reference",
     "iou",
+    "isa",
     "linear_sum_assignment",
     "normalized_to_pixels",
     "polar_to_cartesian",
     "scale_boxes",
     "select_degree",
+    "set_isa",
     "shrink_boxes",
     "smooth_trajectory",
     "xywh_to_xyxy",

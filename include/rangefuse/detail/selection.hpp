@@ -13,6 +13,14 @@
 
 #include "rangefuse/detail/pixel_loops.hpp"
 
+// x86 builds with AVX2 or AVX-512 enabled (-mavx2, -mavx512f; the Python
+// wheel builds both beside its portable kernels and picks one by CPUID) get
+// compress-store partition passes; every other build, the firmware's included,
+// uses the portable loop below.
+#if defined(__AVX2__) || defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+
 namespace rangefuse {
 namespace detail {
 
@@ -155,6 +163,113 @@ void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>&
   b.below += n_below, b.above += n_above, b.inside = n_inside;
 }
 
+#if defined(__AVX512F__)
+// Lanes past the end of the copy that a compress-store pass may write: the
+// caller's `inside` buffer has this much slack (the sample follows it).
+constexpr std::ptrdiff_t partition_slack = 16;
+
+// The block pass with AVX-512 masks: 16 floats (8 doubles) compared at once,
+// the counts by popcount and the bracketed values appended by a register
+// compress and a full-width store (its tail lanes land in the slack).
+inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
+                                 Bracket<float>& b, float* inside) noexcept {
+  const __m512 lo = _mm512_set1_ps(b.lo), hi = _mm512_set1_ps(b.hi);
+  const __m512 valid_lo = _mm512_set1_ps(valid.lo), valid_hi = _mm512_set1_ps(valid.hi);
+  std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
+  for (std::ptrdiff_t j = 0; j < count; j += 16) {
+    const __mmask16 lanes = static_cast<__mmask16>(count - j >= 16 ? 0xffff : (1u << (count - j)) - 1u);
+    const __m512 v = _mm512_maskz_loadu_ps(lanes, p + j);
+    const __mmask16 ok = _mm512_mask_cmp_ps_mask(lanes, v, valid_lo, _CMP_GE_OQ) &
+                         _mm512_mask_cmp_ps_mask(lanes, v, valid_hi, _CMP_LE_OQ);
+    const __mmask16 under = _mm512_mask_cmp_ps_mask(ok, v, lo, _CMP_LT_OQ);
+    const __mmask16 over = _mm512_mask_cmp_ps_mask(ok, v, hi, _CMP_GT_OQ);
+    const __mmask16 in = static_cast<__mmask16>(ok & ~under & ~over);
+    n_below += static_cast<std::size_t>(__builtin_popcount(under));
+    n_above += static_cast<std::size_t>(__builtin_popcount(over));
+    _mm512_storeu_ps(inside + n_inside, _mm512_maskz_compress_ps(in, v));
+    n_inside += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+  b.below += n_below, b.above += n_above, b.inside = n_inside;
+}
+
+inline void partition_block_pass(const double* p, std::ptrdiff_t count, const ValidRange<double>& valid,
+                                 Bracket<double>& b, double* inside) noexcept {
+  const __m512d lo = _mm512_set1_pd(b.lo), hi = _mm512_set1_pd(b.hi);
+  const __m512d valid_lo = _mm512_set1_pd(valid.lo), valid_hi = _mm512_set1_pd(valid.hi);
+  std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
+  for (std::ptrdiff_t j = 0; j < count; j += 8) {
+    const __mmask8 lanes = static_cast<__mmask8>(count - j >= 8 ? 0xff : (1u << (count - j)) - 1u);
+    const __m512d v = _mm512_maskz_loadu_pd(lanes, p + j);
+    const __mmask8 ok = _mm512_mask_cmp_pd_mask(lanes, v, valid_lo, _CMP_GE_OQ) &
+                        _mm512_mask_cmp_pd_mask(lanes, v, valid_hi, _CMP_LE_OQ);
+    const __mmask8 under = _mm512_mask_cmp_pd_mask(ok, v, lo, _CMP_LT_OQ);
+    const __mmask8 over = _mm512_mask_cmp_pd_mask(ok, v, hi, _CMP_GT_OQ);
+    const __mmask8 in = static_cast<__mmask8>(ok & ~under & ~over);
+    n_below += static_cast<std::size_t>(__builtin_popcount(under));
+    n_above += static_cast<std::size_t>(__builtin_popcount(over));
+    _mm512_storeu_pd(inside + n_inside, _mm512_maskz_compress_pd(in, v));
+    n_inside += static_cast<std::size_t>(__builtin_popcount(in));
+  }
+  b.below += n_below, b.above += n_above, b.inside = n_inside;
+}
+#elif defined(__AVX2__)
+constexpr std::ptrdiff_t partition_slack = 8;
+
+// Lane indices that gather the lanes set in an 8-bit mask to the front
+// (AVX2 has no compress instruction): entry m lists the set bits of m in order.
+struct CompressTable {
+  alignas(32) std::int32_t lanes[256][8];
+  constexpr CompressTable() noexcept : lanes{} {
+    for (int m = 0; m < 256; ++m) {
+      int n = 0;
+      for (int bit = 0; bit < 8; ++bit) {
+        if (m & (1 << bit)) lanes[m][n++] = bit;
+      }
+    }
+  }
+};
+inline constexpr CompressTable compress_table{};
+
+// The block pass with AVX2: 8 floats compared at once; the bracketed values
+// are appended by a lane permutation from compress_table and a full store.
+inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
+                                 Bracket<float>& b, float* inside) noexcept {
+  const __m256 lo = _mm256_set1_ps(b.lo), hi = _mm256_set1_ps(b.hi);
+  const __m256 valid_lo = _mm256_set1_ps(valid.lo), valid_hi = _mm256_set1_ps(valid.hi);
+  std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
+  std::ptrdiff_t j = 0;
+  for (; j + 8 <= count; j += 8) {
+    const __m256 v = _mm256_loadu_ps(p + j);
+    const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(v, valid_lo, _CMP_GE_OQ), _mm256_cmp_ps(v, valid_hi, _CMP_LE_OQ));
+    const __m256 under = _mm256_and_ps(ok, _mm256_cmp_ps(v, lo, _CMP_LT_OQ));
+    const __m256 over = _mm256_and_ps(ok, _mm256_cmp_ps(v, hi, _CMP_GT_OQ));
+    const __m256 in = _mm256_andnot_ps(_mm256_or_ps(under, over), ok);
+    n_below += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(under))));
+    n_above += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(over))));
+    const unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(in));
+    const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(compress_table.lanes[mask]));
+    _mm256_storeu_ps(inside + n_inside, _mm256_permutevar8x32_ps(v, order));
+    n_inside += static_cast<std::size_t>(__builtin_popcount(mask));
+  }
+  b.below += n_below, b.above += n_above, b.inside = n_inside;
+  for (; j < count; ++j) {
+    const float v = p[j];
+    if (!valid.contains(v)) continue;
+    if (below(v, b.lo)) {
+      ++b.below;
+    } else if (below(b.hi, v)) {
+      ++b.above;
+    } else {
+      inside[b.inside++] = v;
+    }
+  }
+}
+#else
+constexpr std::ptrdiff_t partition_slack = 0;
+#endif
+static_assert(static_cast<std::ptrdiff_t>(selection_sample) >= partition_slack && selection_sample >= 512,
+              "the sample region after the copied values absorbs a compress store's tail");
+
 // One pass over the box: counts the valid values below and above the bracket
 // and copies those inside it to `inside` (capacity >= r.count()).
 template <class T>
@@ -191,6 +306,30 @@ T min_valid_above(const ImageView<T>& image, const PixelRange& r, const ValidRan
 // Boxes with fewer pixels are selected directly; the sample costs more than it saves.
 constexpr std::ptrdiff_t sampled_min_pixels = 2048;
 
+// Copied values past which the bracket is narrowed again before introselect.
+constexpr std::size_t refine_min_values = 2048;
+constexpr std::size_t refine_sample = 512;
+
+// Narrows a bracket that holds rank k within its copied values (values[0,
+// b.inside), contiguous, all valid): a strided sample of them brackets k again,
+// and one partition pass keeps the values inside the new bracket, in place
+// (the pass never writes past what it has read). Returns false when the new
+// bracket misses k; the values are then lost and the caller selects directly.
+template <class S, class T>
+bool refine_bracket(T* values, T* sample, std::size_t k, Bracket<T>& b) noexcept {
+  const std::size_t n = b.inside, local = k - b.below;
+  for (std::size_t i = 0; i < refine_sample; ++i) sample[i] = values[i * n / refine_sample];
+  Bracket<T> narrow = bracket_from_sample(sample, refine_sample, static_cast<S>(local) / static_cast<S>(n - 1));
+  const ValidRange<T> all{b.lo, b.hi};
+  for (std::size_t c = 0; c < n; c += static_cast<std::size_t>(partition_block)) {
+    const auto count = static_cast<std::ptrdiff_t>(std::min<std::size_t>(partition_block, n - c));
+    partition_block_pass(values + c, count, all, narrow, values);
+  }
+  if (local < narrow.below || local >= narrow.below + narrow.inside) return false;
+  b = {narrow.lo, narrow.hi, b.below + narrow.below, narrow.inside, b.above + narrow.above};
+  return true;
+}
+
 // What a selection found: the valid count n, the rank rank_of(n) and the pair.
 template <class T, class S>
 struct Selection {
@@ -219,6 +358,9 @@ bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const Va
   out->rank = rank_of(n);
   const std::size_t k = out->rank.k;
   if (k < b.below || k >= b.below + b.inside) return false;
+  while (b.inside > refine_min_values && b.lo != b.hi) {
+    if (!refine_bracket<S>(scratch, sample, k, b)) return false;
+  }
   if (b.lo == b.hi) {
     out->pair = {b.lo, b.lo};  // every value inside the bracket is lo (a flat region: common in depth maps)
   } else {
