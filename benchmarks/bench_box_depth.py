@@ -5,7 +5,9 @@ boxes from 40x80 to 400x700 px (about 9 Mpx in all), plus a uint8 grayscale map
 for the mode. Baselines: np.median / mean / percentile of d[y1:y2, x1:x2][valid]
 per box, np.bincount for the uint8 mode, and cv2.mean with a mask when OpenCV is
 installed. Prints the ratio numpy time / rangefuse time on 1 thread and on all
-threads (the count is printed), and rangefuse's Mpx/s.
+threads (the count is printed), rangefuse's Mpx/s, the instruction set of its
+kernels (rf.isa(); RANGEFUSE_ISA pins one) and this machine's read bandwidth,
+measured here, as the physical limit of a pass over float32 pixels.
 """
 
 from __future__ import annotations
@@ -64,16 +66,33 @@ def cv2_mean(depth, boxes):
     return out
 
 
-def row(name, pixels, ours, baseline, baseline_name):
+def read_bandwidth() -> float:
+    """Bytes per second one core reads: numpy's SIMD sum over 512 MB, far beyond every cache."""
+    big = np.ones(1 << 27, np.float32)
+    return big.nbytes / best_time(lambda: big.sum(), repeats=5)
+
+
+def row(name, pixels, ours, baseline, baseline_name, limit=None):
     times = compare(name, ours, baseline, baseline_name, width=12)
-    print(f"{'':<12} {pixels / times['one'] / 1e6:8.0f} Mpx/s on 1 thread, {pixels / times['all'] / 1e6:8.0f} on all")
+    text = f"{'':<12} {pixels / times['one'] / 1e6:8.0f} Mpx/s on 1 thread, {pixels / times['all'] / 1e6:8.0f} on all"
+    if limit:
+        text += f"; the read bandwidth allows {limit / 1e6:.0f} Mpx/s per pass on 1 core"
+    print(text)
 
 
 def main():
     depth, gray, boxes = workload()
     pixels = float(((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])).sum())
     print(f"rangefuse {rf.__version__}, numpy {np.__version__}: {len(boxes)} boxes, {pixels / 1e6:.2f} Mpx/call")
+    print(f"kernels: {rf.isa()} (this CPU runs {', '.join(rf.available_isas())})")
+    bandwidth = read_bandwidth()
+    limit = bandwidth / 4  # float32 pixels per second
+    print(f"read bandwidth, 1 core: {bandwidth / 1e9:.1f} GB/s = {limit / 1e6:.0f} Mpx/s of float32")
     print(header())
+    exact = depth.astype(np.float64)  # numpy's float32 median rounds the middle pair's mean; in float64 it is exact
+    for stat, reduce in (("median", np.median), ("percentile", lambda v: np.percentile(v, 90.0))):
+        kw = {"q": 90.0} if stat == "percentile" else {}
+        np.testing.assert_array_equal(rf.box_depth(depth, boxes, stat, **kw), numpy_loop(exact, boxes, reduce))
     cases = [
         ("median", {}, np.median),
         ("percentile", {"q": 90.0}, lambda v: np.percentile(v, 90.0)),
@@ -89,6 +108,7 @@ def main():
             lambda threads, stat=stat, kw=kw: rf.box_depth(depth, boxes, stat, threads=threads, **kw),
             lambda reduce=reduce: numpy_loop(depth, boxes, reduce),
             f"numpy np.{stat} loop",
+            limit,
         )
     try:
         import cv2  # noqa: F401

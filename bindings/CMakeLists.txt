@@ -13,7 +13,8 @@ target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextr
 # box_depth's kernels, once per instruction set (box_depth_kernels.hpp): the
 # portable build everywhere; on x86-64 also AVX2 and AVX-512 builds, of which
 # box_depth_isa.cpp picks the widest the CPU runs. The module itself stays
-# portable: only these objects carry the wider instructions.
+# portable: only these objects carry the wider instructions. No FMA contraction:
+# every build rounds as the portable one does (numpy's percentile formula, sums).
 set(_rf_isas baseline)
 set(_rf_isa_flags_baseline "")
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -28,7 +29,7 @@ foreach(_rf_isa IN LISTS _rf_isas)
   set_target_properties(_rf_box_depth_${_rf_isa} PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden)
   target_compile_definitions(_rf_box_depth_${_rf_isa} PRIVATE RANGEFUSE_KERNEL_ISA=${_rf_isa})
   target_compile_options(_rf_box_depth_${_rf_isa} PRIVATE ${_rf_isa_flags_${_rf_isa}}
-                         $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math -Wall -Wextra>)
+                         $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math -ffp-contract=off -Wall -Wextra>)
   target_sources(_core PRIVATE $<TARGET_OBJECTS:_rf_box_depth_${_rf_isa}>)
 endforeach()
 

@@ -109,11 +109,21 @@ void run(const py::array& depth, const std::vector<Box<double>>& boxes, const Bo
       const ScratchSize need = box_depth_scratch_size<T>(most, o);
       std::vector<T> scratch_values(need.values);
       std::vector<std::uint32_t> scratch_counts(need.counts);
-      const kernels::BoxDepthJob job{pixel_of<T>(),         image.data,           image.rows,
-                                     image.cols,            image.row_stride,     image.col_stride,
-                                     boxes.data() + begin,  end - begin,          &o,
-                                     sizeof(o),             scratch_values.data(), scratch_values.size(),
-                                     scratch_counts.data(), scratch_counts.size(), values + begin,
+      const kernels::BoxDepthJob job{pixel_of<T>(),
+                                     image.data,
+                                     image.rows,
+                                     image.cols,
+                                     image.row_stride,
+                                     image.col_stride,
+                                     boxes.data() + begin,
+                                     end - begin,
+                                     &o,
+                                     sizeof(o),
+                                     scratch_values.data(),
+                                     scratch_values.size(),
+                                     scratch_counts.data(),
+                                     scratch_counts.size(),
+                                     values + begin,
                                      counts + begin};
       status[w] = static_cast<Status>(kernel(job));
     });

@@ -75,7 +75,8 @@ void set_isa(const std::string& name) {
     known += std::string(known.empty() ? "'" : ", '") + isa.name + "'";
     if (name != isa.name) continue;
     if (!isa.runs_here()) {
-      throw std::invalid_argument("isa '" + name + "' is built in but this CPU does not run it; rf.available_isas() lists those it does");
+      throw std::invalid_argument(
+          "isa '" + name + "' is built in but this CPU does not run it; rf.available_isas() lists those it does");
     }
     current().store(&isa);
     return;

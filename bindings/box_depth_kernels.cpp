@@ -35,8 +35,8 @@ namespace core = ::RANGEFUSE_ISA_NAMESPACE::rangefuse;
 
 template <class T>
 int run(const BoxDepthJob& job) noexcept {
-  const auto image = core::ImageView<T>::create(static_cast<const T*>(job.data), job.rows, job.cols, job.row_stride,
-                                                job.col_stride);
+  const auto image =
+      core::ImageView<T>::create(static_cast<const T*>(job.data), job.rows, job.cols, job.row_stride, job.col_stride);
   if (image.status != core::Status::ok) return static_cast<int>(image.status);
   core::BoxDepthOptions o;
   static_assert(std::is_trivially_copyable<core::BoxDepthOptions>::value, "options are copied bytewise");
@@ -62,10 +62,14 @@ int run(const BoxDepthJob& job) noexcept {
 
 int RANGEFUSE_KERNEL_FUNCTION(const BoxDepthJob& job) noexcept {
   switch (job.pixel) {
-    case Pixel::u8: return run<std::uint8_t>(job);
-    case Pixel::u16: return run<std::uint16_t>(job);
-    case Pixel::f32: return run<float>(job);
-    case Pixel::f64: return run<double>(job);
+    case Pixel::u8:
+      return run<std::uint8_t>(job);
+    case Pixel::u16:
+      return run<std::uint16_t>(job);
+    case Pixel::f32:
+      return run<float>(job);
+    case Pixel::f64:
+      return run<double>(job);
   }
   return static_cast<int>(core::Status::invalid_image);
 }

@@ -60,6 +60,28 @@ if(RANGEFUSE_CLANGXX)
                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz
                    -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
   set_tests_properties(fuzz_box_depth PROPERTIES TIMEOUT 600)
+  # The AVX2 and AVX-512 kernels (compress-store partitions) where this CPU runs them.
+  if(EXISTS /proc/cpuinfo AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+    file(READ /proc/cpuinfo _rf_cpuinfo)
+    set(_rf_fuzz_isas "")
+    if(_rf_cpuinfo MATCHES " avx2 " AND _rf_cpuinfo MATCHES " fma " AND _rf_cpuinfo MATCHES " bmi2 ")
+      list(APPEND _rf_fuzz_isas avx2)
+    endif()
+    if(_rf_cpuinfo MATCHES " avx512f " AND _rf_cpuinfo MATCHES " avx512bw " AND _rf_cpuinfo MATCHES " avx512vl "
+       AND _rf_cpuinfo MATCHES " avx512dq ")
+      list(APPEND _rf_fuzz_isas avx512)
+    endif()
+    set(_rf_fuzz_flags_avx2 "-mavx2|-mfma|-mbmi|-mbmi2|-mpopcnt")
+    set(_rf_fuzz_flags_avx512 "${_rf_fuzz_flags_avx2}|-mavx512f|-mavx512bw|-mavx512vl|-mavx512dq")
+    foreach(_rf_isa IN LISTS _rf_fuzz_isas)
+      add_test(NAME fuzz_box_depth_${_rf_isa}
+               COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX}
+                       -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_box_depth.cpp -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                       -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz_${_rf_isa} -DSECONDS=${RANGEFUSE_FUZZ_SECONDS}
+                       "-DISA_FLAGS=${_rf_fuzz_flags_${_rf_isa}}" -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+      set_tests_properties(fuzz_box_depth_${_rf_isa} PROPERTIES TIMEOUT 600)
+    endforeach()
+  endif()
 elseif(RANGEFUSE_REQUIRE_ALL_TESTS)
   message(FATAL_ERROR "clang++ not found for the libFuzzer harness: apt-get install clang libclang-rt-dev")
 else()

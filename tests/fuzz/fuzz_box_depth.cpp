@@ -4,10 +4,13 @@
 // empty trimmed set), order statistics lie between the valid min and max, and
 // the batch path (split_by_weight into 1-9 worker ranges, each with scratch
 // sized for its own boxes, as the Python binding runs it) equals one call.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "rangefuse/box_depth.hpp"
@@ -31,6 +34,35 @@ struct Reader {
 
 void require(bool condition) {
   if (!condition) __builtin_trap();
+}
+
+// Median and percentile against brute force: sort the valid pixels, then
+// numpy's rules (the mean of the middle pair; 'linear' interpolation), exactly.
+template <class T>
+void check_order_statistic(const rangefuse::ImageView<T>& image, const rangefuse::PixelRange& r,
+                           const rangefuse::detail::ValidRange<T>& valid, const rangefuse::BoxDepthOptions& o,
+                           const rangefuse::DepthValue& out) {
+  const bool median = o.stat == rangefuse::Statistic::median;
+  if (!median && o.stat != rangefuse::Statistic::percentile) return;
+  std::vector<double> v;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
+      if (valid.contains(image(row, col))) v.push_back(static_cast<double>(image(row, col)));
+    }
+  }
+  require(v.size() == out.count);
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  double want = 0;
+  if (median) {
+    const double sum = v[(n - 1) / 2] + v[n / 2];
+    want = n % 2 ? v[n / 2] : (std::isfinite(sum) ? sum / 2 : v[(n - 1) / 2] / 2 + v[n / 2] / 2);
+  } else {
+    const double index = static_cast<double>(n - 1) * (o.q / 100.0), k = std::floor(index), t = index - k;
+    const double a = v[static_cast<std::size_t>(k)], b = t > 0 ? v[static_cast<std::size_t>(k) + 1] : a;
+    want = t == 0 ? a : (t >= 0.5 ? b - (b - a) * (1 - t) : a + (b - a) * t);
+  }
+  require(out.value == want * o.scale);
 }
 
 template <class T>
@@ -59,6 +91,7 @@ void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<dou
     return;
   }
   require(out.count > 0);
+  check_order_statistic(image, r, valid, o, out);
   const bool ordered = o.stat == rangefuse::Statistic::median || o.stat == rangefuse::Statistic::percentile ||
                        o.stat == rangefuse::Statistic::min || o.stat == rangefuse::Statistic::mean;
   if (!ordered) return;
@@ -99,13 +132,52 @@ void check_batch(const rangefuse::ImageView<T>& image, const std::vector<rangefu
   for (std::size_t i = 0; i < boxes.size(); ++i) require(same(out[i], whole[i]));
 }
 
+// Depth-like noise: a base level plus xorshift noise of `spread` levels, with
+// holes (0) and, for floats, NaN.
+template <class T>
+void fill_noisy(std::vector<T>& storage, std::uint32_t state, std::uint8_t spread) {
+  const double width = 1.0 + spread;
+  for (T& v : storage) {
+    state ^= state << 13, state ^= state >> 17, state ^= state << 5;
+    const double u = static_cast<double>(state) / 4294967296.0;
+    if (u < 0.04) {
+      v = T(0);
+    } else if (u < 0.05 && std::is_floating_point<T>::value) {
+      v = static_cast<T>(NAN);
+    } else {
+      const double level =
+          std::min(20.0 + width * (u - 0.05) / 0.95, static_cast<double>(std::numeric_limits<T>::max()));
+      v = static_cast<T>(std::is_floating_point<T>::value ? level : std::floor(level));
+    }
+  }
+}
+
+template <class T>
+void run_on(Reader& in, const std::vector<T>& storage, int rows, int cols, int col_step, bool flip);
+
 template <class T>
 void run(Reader& in) {
   const int rows = 1 + in.take<std::uint8_t>() % 150, cols = 1 + in.take<std::uint8_t>() % 150;
   const int col_step = 1 + in.take<std::uint8_t>() % 3;
   const bool flip = in.take<std::uint8_t>() & 1;
-  std::vector<T> storage(static_cast<std::size_t>(rows * cols * col_step));
-  for (T& v : storage) v = in.take<T>();
+  // Pixels from the input, or (for large noisy maps, where the sampled
+  // selection and its refinement run) from a generator seeded by it.
+  const std::uint8_t source = in.take<std::uint8_t>();
+  // Noisy maps hold 4.5e4 to 2e5 pixels: past the sampled selection's threshold
+  // and, for boxes over most of the map, its refinement's.
+  const bool noisy = source & 1;
+  const int big_rows = noisy ? 150 + 2 * rows : rows, big_cols = noisy ? 150 + 2 * cols : cols;
+  std::vector<T> storage(static_cast<std::size_t>(big_rows * big_cols * col_step));
+  if (noisy) {
+    fill_noisy(storage, in.take<std::uint32_t>() | 1u, in.take<std::uint8_t>());
+  } else {
+    for (T& v : storage) v = in.take<T>();
+  }
+  return run_on(in, storage, big_rows, big_cols, col_step, flip);
+}
+
+template <class T>
+void run_on(Reader& in, const std::vector<T>& storage, int rows, int cols, int col_step, bool flip) {
   const std::ptrdiff_t row_stride = flip ? -cols * col_step : cols * col_step;
   const T* origin = flip ? storage.data() + (rows - 1) * cols * col_step : storage.data();
   const auto image = rangefuse::ImageView<T>::create(origin, rows, cols, row_stride, col_step);

@@ -1,9 +1,11 @@
-# cmake -DCLANGXX=... -DSOURCE=... -DINCLUDE_DIR=... -DWORK_DIR=... -DSECONDS=... -P run_fuzzer.cmake
-# Builds the libFuzzer harness with ASan and UBSan and runs it for a fixed time
-# from a fixed seed; any crash, sanitizer report or trap fails the test.
+# cmake -DCLANGXX=... -DSOURCE=... -DINCLUDE_DIR=... -DWORK_DIR=... -DSECONDS=... [-DISA_FLAGS=a|b] -P run_fuzzer.cmake
+# Builds the libFuzzer harness with ASan and UBSan (and ISA_FLAGS, e.g. the
+# AVX-512 kernels' -m flags) and runs it for a fixed time from a fixed seed;
+# any crash, sanitizer report or trap fails the test.
 file(MAKE_DIRECTORY "${WORK_DIR}/corpus")
+string(REPLACE "|" ";" isa_flags "${ISA_FLAGS}")
 execute_process(COMMAND ${CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
-                        -I${INCLUDE_DIR} ${SOURCE} -o ${WORK_DIR}/fuzz_box_depth
+                        ${isa_flags} -I${INCLUDE_DIR} ${SOURCE} -o ${WORK_DIR}/fuzz_box_depth
                 RESULT_VARIABLE rc ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "building the fuzzer failed (apt-get install clang libclang-rt-dev):\n${err}")

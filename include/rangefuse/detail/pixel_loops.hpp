@@ -183,10 +183,10 @@ T min_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>&
   return best;
 }
 
-// uint8 maps histogram into four interleaved copies, so runs of equal pixels
+// uint8 maps histogram into eight interleaved copies, so runs of equal pixels
 // do not serialise on one counter; the copies are folded into the first.
 template <class T>
-constexpr std::size_t histogram_copies = sizeof(T) == 1 ? 4 : 1;
+constexpr std::size_t histogram_copies = sizeof(T) == 1 ? 8 : 1;
 
 // Histogram of the valid pixels of an integer map into counts[0, bins) (the
 // buffer holds histogram_copies<T> * bins and is zeroed here). Every pixel is
