@@ -37,17 +37,33 @@ def bench_boxes_to_ground(n=1_000_000):
     fx, fy, cx = camera.fx, camera.fy, camera.cx
 
     def with_rangefuse():
+        # the library's path: size-prior z-depth, then the box centre's ray at that
+        # depth in the REP-103 base frame (camera.mount), x forward and y left
+        depth = rf.distance_from_size(fy, 1.7, boxes[:, 3] - boxes[:, 1])
+        ground = camera.box_to_base(boxes, depth)
+        return ground[:, 0], ground[:, 1]
+
+    def with_polar_calls():
+        # the same through the polar helpers, one call per step (scalar libm atan, sin, cos)
         depth = rf.distance_from_size(fy, 1.7, boxes[:, 3] - boxes[:, 1])
         bearing = camera.box_bearing(boxes)
         return rf.bev_from_camera(depth / np.cos(bearing), bearing)
 
     def with_numpy():
+        # the paper's steps as vectorised numpy: bearing, slant range, polar -> REP-103
         depth = fy * 1.7 / (boxes[:, 3] - boxes[:, 1])
         bearing = np.arctan(((boxes[:, 0] + boxes[:, 2]) / 2 - cx) / fx)
         slant = depth / np.cos(bearing)
         return slant * np.cos(bearing), -slant * np.sin(bearing)
 
+    def with_numpy_without_trig():
+        # what a user who simplifies the trigonometry writes: x = Z, y = -Z (u - cx) / fx
+        depth = fy * 1.7 / (boxes[:, 3] - boxes[:, 1])
+        return depth, -depth * (((boxes[:, 0] + boxes[:, 2]) / 2 - cx) / fx)
+
     report(f"boxes -> ground x, y ({n:.0e} boxes)", with_rangefuse, with_numpy, allclose)
+    report("  the same vs numpy without trig", with_rangefuse, with_numpy_without_trig, allclose)
+    report("  via box_bearing + bev_from_camera", with_polar_calls, with_numpy, allclose)
 
 
 def bench_iou(n=1000):

@@ -113,10 +113,10 @@ struct PinholeCamera {
 
   // Undistorted normalised coordinates (X/Z, Y/Z) of the ray through raw pixel
   // (u, v); NaN outside the lens model's valid field.
-  Normalized<T> normalized(T u, T v) const noexcept {
-    const Normalized<T> raw{(u - cx) / fx, (v - cy) / fy};
-    return distortion.undistort(raw).point;
-  }
+  Normalized<T> normalized(T u, T v) const noexcept { return distortion.undistort(ideal_normalized(u, v)).point; }
+
+  // Normalised coordinates of ideal (undistorted) pixel (u, v): K^-1.
+  Normalized<T> ideal_normalized(T u, T v) const noexcept { return {(u - cx) / fx, (v - cy) / fy}; }
 
   // Raw pixel -> the ideal (undistorted) pixel of the same K.
   Point2<T> undistort_pixel(T u, T v) const noexcept {
@@ -172,7 +172,8 @@ struct PinholeCamera {
   Point3<T> box_ray(const Box<T>& box) const noexcept {
     if (distortion.is_identity()) return ray(box.center_x(), box.center_y());
     const Box<T> ideal = undistort_box(box);
-    return {(ideal.center_x() - cx) / fx, (ideal.center_y() - cy) / fy, T(1)};
+    const Normalized<T> n = ideal_normalized(ideal.center_x(), ideal.center_y());
+    return {n.x, n.y, T(1)};
   }
 
   // Full field of view across [0, width] of ideal pixels, allowing an
