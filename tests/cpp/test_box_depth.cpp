@@ -330,3 +330,22 @@ TEST_CASE("box_depth with a float scalar (the Cortex-M4F path) equals brute forc
   check_float_scalar<std::uint16_t>(42);
   check_float_scalar<float>(43);
 }
+
+TEST_CASE("selection terminates and is exact on maps of few distinct values", "[box_depth]") {
+  // Flat regions (a person at one depth, a wall) make the inside of the
+  // Floyd-Rivest bracket all but constant: refining it cannot narrow it. The
+  // pairs {3, 5} and {3, 4, 5} with the median between or on them.
+  const int rows = 300, cols = 300;
+  for (int distinct = 2; distinct <= 3; ++distinct) {
+    std::vector<float> map(static_cast<std::size_t>(rows * cols));
+    for (std::size_t i = 0; i < map.size(); ++i)
+      map[i] = static_cast<float>(3 + (i * 7919 % distinct) * (distinct == 2 ? 2 : 1));
+    const Box<double> box{0, 0, cols, rows};
+    const std::vector<double> s = sorted_valid(map, rows, cols, box);
+    BoxDepthOptions o;
+    CHECK(run(map, rows, cols, box, o).value == median(s));
+    o.stat = Statistic::percentile;
+    o.q = 50.0 + 1.0 / 3.0;
+    CHECK(run(map, rows, cols, box, o).value == numpy_percentile(s, o.q));
+  }
+}

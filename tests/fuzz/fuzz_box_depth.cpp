@@ -132,8 +132,8 @@ void check_batch(const rangefuse::ImageView<T>& image, const std::vector<rangefu
   for (std::size_t i = 0; i < boxes.size(); ++i) require(same(out[i], whole[i]));
 }
 
-// Depth-like noise: a base level plus xorshift noise of `spread` levels, with
-// holes (0) and, for floats, NaN.
+// Depth-like noise: a base level plus xorshift noise over `spread` + 1 units,
+// with holes (0) and, for floats, NaN.
 template <class T>
 void fill_noisy(std::vector<T>& storage, std::uint32_t state, std::uint8_t spread) {
   const double width = 1.0 + spread;
@@ -147,7 +147,9 @@ void fill_noisy(std::vector<T>& storage, std::uint32_t state, std::uint8_t sprea
     } else {
       const double level =
           std::min(20.0 + width * (u - 0.05) / 0.95, static_cast<double>(std::numeric_limits<T>::max()));
-      v = static_cast<T>(std::is_floating_point<T>::value ? level : std::floor(level));
+      // Integer levels for integer maps, and for float maps of small spread: few
+      // distinct values, as in flat regions, where a bracket cannot narrow.
+      v = static_cast<T>(std::is_floating_point<T>::value && spread >= 16 ? level : std::floor(level));
     }
   }
 }

@@ -1,7 +1,7 @@
 # cmake -DCLANGXX=... -DSOURCE=... -DINCLUDE_DIR=... -DWORK_DIR=... -DSECONDS=... [-DISA_FLAGS=a|b] -P run_fuzzer.cmake
 # Builds the libFuzzer harness with ASan and UBSan (and ISA_FLAGS, e.g. the
 # AVX-512 kernels' -m flags) and runs it for a fixed time from a fixed seed;
-# any crash, sanitizer report or trap fails the test.
+# any crash, sanitizer report, trap or input that runs over 20 s (a hang) fails the test.
 file(MAKE_DIRECTORY "${WORK_DIR}/corpus")
 string(REPLACE "|" ";" isa_flags "${ISA_FLAGS}")
 execute_process(COMMAND ${CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
@@ -10,7 +10,7 @@ execute_process(COMMAND ${CLANGXX} -std=c++17 -O1 -g -fsanitize=fuzzer,address,u
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "building the fuzzer failed (apt-get install clang libclang-rt-dev):\n${err}")
 endif()
-execute_process(COMMAND ${WORK_DIR}/fuzz_box_depth -seed=1 -max_total_time=${SECONDS} -max_len=4096
+execute_process(COMMAND ${WORK_DIR}/fuzz_box_depth -seed=1 -max_total_time=${SECONDS} -max_len=4096 -timeout=20
                         -print_final_stats=1 ${WORK_DIR}/corpus
                 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(REGEX MATCH "stat::number_of_executed_units: *[0-9]+" runs "${err}")

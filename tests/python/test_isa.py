@@ -133,3 +133,17 @@ def test_rangefuse_isa_pins_the_kernels_at_import():
     env["RANGEFUSE_ISA"] = "vax"
     bad = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert bad.returncode != 0 and "isa must be one of" in bad.stderr
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_maps_of_few_distinct_values_select_exactly_in_every_build(dtype):
+    # A flat scene (a wall, a person at one depth): the bracket around the median
+    # holds two values and cannot narrow; the selection must still end, exactly.
+    rng = np.random.default_rng(3)
+    for levels in ([3.0, 5.0], [3.0, 4.0, 5.0]):
+        depth = rng.choice(np.array(levels, dtype=dtype), size=(400, 500))
+        boxes = np.array([[0, 0, 500, 400], [10, 20, 300, 390]], float)
+        want = numpy_order(depth, boxes, np.median)
+        for isa in rf.available_isas():
+            rf.set_isa(isa)
+            np.testing.assert_array_equal(rf.box_depth(depth, boxes, "median"), want, err_msg=isa)

@@ -359,7 +359,9 @@ bool sampled_order_pair(const ImageView<T>& image, const PixelRange& r, const Va
   const std::size_t k = out->rank.k;
   if (k < b.below || k >= b.below + b.inside) return false;
   while (b.inside > refine_min_values && b.lo != b.hi) {
+    const std::size_t before = b.inside;
     if (!refine_bracket<S>(scratch, sample, k, b)) return false;
+    if (b.inside > before / 2) break;  // few distinct values: the bracket no longer narrows
   }
   if (b.lo == b.hi) {
     out->pair = {b.lo, b.lo};  // every value inside the bracket is lo (a flat region: common in depth maps)
