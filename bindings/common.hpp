@@ -275,5 +275,6 @@ void bind_fit(py::module_& m);
 void bind_trajectory(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_assignment(py::module_& m);
+void bind_tracker(py::module_& m);
 
 }  // namespace rangefuse::bindings

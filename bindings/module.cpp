@@ -17,6 +17,7 @@ PYBIND11_MODULE(_core, m) {
   rangefuse::bindings::bind_trajectory(m);
   rangefuse::bindings::bind_metrics(m);
   rangefuse::bindings::bind_assignment(m);
+  rangefuse::bindings::bind_tracker(m);
   m.def("default_threads", &rangefuse::bindings::default_threads,
         "Threads a batch call uses when its threads= is None: RANGEFUSE_NUM_THREADS if set, else every core.");
 }

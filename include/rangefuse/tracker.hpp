@@ -59,15 +59,29 @@ struct TrackView {
 template <std::size_t Capacity, std::size_t MaxObservations, class T>
 class KalmanTracker {
  public:
-  static Result<KalmanTracker> create(const TrackerOptions<T>& o) noexcept {
+  static Status check_options(const TrackerOptions<T>& o) noexcept {
     const bool ok = is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
                     !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
                     is_positive_finite(o.initial_speed_sigma);
-    if (!ok) return {{}, Status::invalid_tracker_options};
+    return ok ? Status::ok : Status::invalid_tracker_options;
+  }
+
+  static Result<KalmanTracker> create(const TrackerOptions<T>& o) noexcept {
     KalmanTracker tracker;
-    tracker.options_ = o;
-    tracker.gate_ = -T(2) * std::log(T(1) - o.gate_probability);
-    return {tracker, Status::ok};
+    const Status status = tracker.reset(o);
+    return {tracker, status};
+  }
+
+  // Sets the options and drops every track, in place: for a tracker too large
+  // for the stack (its cost matrix is Capacity x MaxObservations).
+  Status reset(const TrackerOptions<T>& o) noexcept {
+    const Status status = check_options(o);
+    if (status != Status::ok) return status;
+    options_ = o;
+    gate_ = -T(2) * std::log(T(1) - o.gate_probability);
+    time_ = T(0), started_ = false, next_id_ = 0;
+    for (Slot& slot : slots_) slot = Slot{};
+    return Status::ok;
   }
 
   // Predicts every track to time t, assigns the observations, updates, starts

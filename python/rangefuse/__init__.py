@@ -51,7 +51,7 @@ from .detections import Detections
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
-from .tracker import Tracker
+from .tracker import FinishedTrack, NearestNeighbourTracker, Tracker, TrackEstimate
 
 # ROS adapters as the API names them (duck-typed; no ROS dependency).
 PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
@@ -72,6 +72,9 @@ __all__ = [
     "Pipeline",
     "SizePrior",
     "Tracker",
+    "TrackEstimate",
+    "FinishedTrack",
+    "NearestNeighbourTracker",
     "FovCamera",
     "InversePixelProjection",
     "LaserScan",

@@ -358,3 +358,23 @@ def smooth_trajectory(
     max_degree: int = 10,
     method: str = "cv",
 ) -> Trajectory: ...
+
+class _KalmanTracker:
+    def __init__(
+        self,
+        accel_sigma: float,
+        gate: float,
+        max_distance: float,
+        n_init: int,
+        max_missed: int,
+        initial_speed_sigma: float,
+        capacity: int,
+    ) -> None: ...
+    def update(self, xy: ArrayLike, cov: ArrayLike, t: float) -> NDArray[np.int64]: ...
+    def tracks(
+        self,
+    ) -> tuple[NDArray[np.int64], NDArray[np.uint8], NDArray[np.float64], NDArray[np.float64]]: ...
+    @property
+    def gate_d2(self) -> float: ...
+    @property
+    def capacity(self) -> int: ...

@@ -1,10 +1,23 @@
-"""Association of observations over frames in the ground frame."""
+"""Tracking observations over frames in the ground frame.
+
+``Tracker`` is a constant-velocity Kalman filter per track with Mahalanobis
+gating, optimal assignment and track states, running in C++ (tracker.hpp);
+``NearestNeighbourTracker`` is the earlier nearest-prediction tracker, kept for
+comparison.
+"""
 
 from __future__ import annotations
 
+import math
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
 import numpy as np
 
-from ._core import linear_sum_assignment
+from ._core import _KalmanTracker, linear_sum_assignment
+
+STATES = ("tentative", "confirmed", "coasting")
 
 VELOCITY_WINDOW = 10
 
@@ -51,8 +64,8 @@ def fitted_velocities(tracks: list[Track], window: int = VELOCITY_WINDOW) -> np.
     return np.where(np.isfinite(slope), slope, 0.0)
 
 
-class Tracker:
-    """Optimal assignment (rf.linear_sum_assignment, in C++) of observations to tracks.
+class NearestNeighbourTracker:
+    """Optimal assignment (rf.linear_sum_assignment, in C++) of observations to nearest predictions.
 
     An observation joins the track whose constant-velocity prediction is nearest,
     if within ``max_distance`` (ground units); unmatched observations start new
@@ -70,7 +83,7 @@ class Tracker:
         self._frame = 0
 
     def __repr__(self) -> str:
-        return (f"Tracker(max_distance={self.max_distance}, max_missed={self.max_missed}; "
+        return (f"NearestNeighbourTracker(max_distance={self.max_distance}, max_missed={self.max_missed}; "
                 f"{len(self.active())} active of {len(self.tracks)} tracks)")  # fmt: skip
 
     def active(self) -> list[Track]:
@@ -81,7 +94,7 @@ class Tracker:
         if t is None:
             t = observations.t if observations.t is not None else float(self._frame)
         self._frame += 1
-        ids = np.full(len(observations), -1, np.int64)
+        ids = np.full(len(observations.valid), -1, np.int64)
         rows = np.flatnonzero(observations.valid)
         points = observations.xy[rows]
         tracks = self.active()
@@ -118,3 +131,207 @@ class Tracker:
             for track in self.tracks.values()
             if len(track.t) >= min_length
         }
+
+
+@dataclass
+class TrackEstimate:
+    """A live track of ``Tracker``: its state and filtered estimate, and its observed history.
+
+    ``position`` and ``velocity`` are ground-frame 2-vectors (units and units/s),
+    ``position_cov`` and ``velocity_cov`` their 2x2 covariances; ``t`` and ``xy``
+    hold the times and observed positions that were assigned to it.
+    """
+
+    id: int
+    state: str
+    position: np.ndarray
+    velocity: np.ndarray
+    position_cov: np.ndarray
+    velocity_cov: np.ndarray
+    t: list[float] = field(default_factory=list)
+    xy: list[np.ndarray] = field(default_factory=list)
+
+
+@dataclass
+class FinishedTrack:
+    """A deleted track's observed history and the state it ended in."""
+
+    id: int
+    last_state: str
+    t: np.ndarray
+    xy: np.ndarray
+
+
+class Tracker:
+    """Constant-velocity Kalman tracking in the ground frame (C++, tracker.hpp).
+
+    Each track's state is (x, y, vx, vy). Prediction over dt uses white
+    acceleration noise of density ``accel_sigma``**2 (m/s^2); each observation's
+    covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
+    ``measurement_sigma``**2 I) is its measurement noise. A track and an
+    observation may pair when the squared Mahalanobis distance of the
+    innovation is within the chi-square quantile of ``gate`` (2 degrees of
+    freedom) and the distance within ``max_distance``; pairs are chosen by
+    optimal assignment. States: ``tentative`` until ``n_init`` hits,
+    ``confirmed``, ``coasting`` while unmatched, deleted after more than
+    ``max_missed`` misses (a tentative track on its first). Deleted tracks
+    leave the live set, so memory and time per update stay flat; their
+    histories go to ``finished()`` (the last ``keep_finished``) and to
+    ``on_finished(track)``. ``capacity`` bounds the live tracks and the
+    observations per update (64, 256 or 1024 are built).
+    """
+
+    def __init__(
+        self,
+        accel_sigma: float = 1.0,
+        gate: float = 0.997,
+        max_distance: float = math.inf,
+        n_init: int = 3,
+        max_missed: int = 5,
+        *,
+        measurement_sigma: float = 0.5,
+        initial_speed_sigma: float = 2.0,
+        keep_finished: int = 1000,
+        on_finished: Callable[[FinishedTrack], None] | None = None,
+        capacity: int = 256,
+    ):
+        checks = {
+            "accel_sigma": (accel_sigma, math.isfinite(accel_sigma) and accel_sigma > 0, "a finite value > 0 (m/s^2)"),
+            "gate": (gate, 0 < gate < 1, "a probability in (0, 1), e.g. 0.997"),
+            "max_distance": (max_distance, max_distance > 0, "> 0 (ground units), or math.inf for none"),
+            "n_init": (n_init, n_init >= 1, "an integer >= 1"),
+            "max_missed": (max_missed, max_missed >= 0, "an integer >= 0"),
+            "measurement_sigma": (
+                measurement_sigma,
+                math.isfinite(measurement_sigma) and measurement_sigma > 0,
+                "a finite value > 0 (ground units)",
+            ),  # fmt: skip
+            "initial_speed_sigma": (
+                initial_speed_sigma,
+                math.isfinite(initial_speed_sigma) and initial_speed_sigma > 0,
+                "a finite value > 0 (units/s)",
+            ),  # fmt: skip
+            "keep_finished": (keep_finished, keep_finished >= 0, "an integer >= 0"),
+        }
+        for name, (value, ok, rule) in checks.items():
+            if not ok:
+                raise ValueError(f"{name} must be {rule}, got {value!r}")
+        self.accel_sigma, self.gate, self.max_distance = float(accel_sigma), float(gate), float(max_distance)
+        self.n_init, self.max_missed = int(n_init), int(max_missed)
+        self.measurement_sigma = float(measurement_sigma)
+        self.on_finished = on_finished
+        self._core = _KalmanTracker(
+            self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
+            float(initial_speed_sigma), int(capacity),
+        )  # fmt: skip
+        self._history: dict[int, tuple[list[float], list[np.ndarray]]] = {}
+        self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
+        self._states: dict[int, str] = {}
+        self._frame = 0
+
+    def __repr__(self) -> str:
+        settings = f"accel_sigma={self.accel_sigma}, gate={self.gate}, n_init={self.n_init}"
+        settings += f", max_missed={self.max_missed}"
+        return f"Tracker({settings}; {len(self._history)} live, {len(self._finished)} finished kept)"
+
+    def update(self, observations, t: float | None = None) -> np.ndarray:
+        """Assigns track ids to `observations` (also stored in observations.track_id); -1 for rows not tracked."""
+        if t is None:
+            t = observations.t if observations.t is not None else float(self._frame)
+        self._frame += 1
+        xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
+        cov = getattr(observations, "cov", None)
+        if cov is None:
+            cov = np.broadcast_to(np.eye(2) * self.measurement_sigma**2, (len(xy), 2, 2))
+        ids = self._core.update(xy, cov, float(t))
+        for row in np.flatnonzero(ids >= 0):
+            times, points = self._history.setdefault(int(ids[row]), ([], []))
+            times.append(float(t))
+            points.append(xy[row].copy())
+        self._retire_deleted()
+        observations.track_id = ids
+        return ids
+
+    def _retire_deleted(self) -> None:
+        live_ids, states, _, _ = self._core.tracks()
+        live = {int(i): STATES[s] for i, s in zip(live_ids, states)}
+        for track_id in [i for i in self._history if i not in live]:
+            times, points = self._history.pop(track_id)
+            done = FinishedTrack(track_id, self._states.pop(track_id, "tentative"), np.asarray(times),
+                                 np.asarray(points).reshape(-1, 2))  # fmt: skip
+            if self._finished.maxlen:
+                self._finished.append(done)
+            if self.on_finished is not None:
+                self.on_finished(done)
+        self._states = live
+
+    def active(self) -> list[TrackEstimate]:
+        """The live tracks (tentative, confirmed and coasting), with their filtered estimates."""
+        ids, states, x, p = self._core.tracks()
+        out = []
+        for k, track_id in enumerate(ids.tolist()):
+            times, points = self._history.get(track_id, ([], []))
+            out.append(TrackEstimate(track_id, STATES[states[k]], x[k, :2].copy(), x[k, 2:].copy(),
+                                     p[k, :2, :2].copy(), p[k, 2:, 2:].copy(), list(times), list(points)))  # fmt: skip
+        return out
+
+    def finished(self) -> list[FinishedTrack]:
+        """The most recently deleted tracks (at most keep_finished), oldest first."""
+        return list(self._finished)
+
+    def trajectories(self, min_length: int = 1) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """{track id: (t, xy)} of observed positions, kept finished tracks and live ones, for smooth_trajectory."""
+        out = {f.id: (f.t, f.xy) for f in self._finished if len(f.t) >= min_length}
+        for track_id, (times, points) in self._history.items():
+            if len(times) >= min_length:
+                out[track_id] = (np.asarray(times), np.asarray(points).reshape(-1, 2))
+        return out
+
+    def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:
+        """The live tracks as dicts shaped like derived_object_msgs/ObjectWithCovariance.
+
+        Field names are the message's own (``pose.pose.position.x``,
+        ``pose.covariance`` as 36 row-major entries of (x, y, z, roll, pitch,
+        yaw), ``twist.twist.linear``, ``detection_level`` = OBJECT_TRACKED, ...),
+        ready for ``rosidl_runtime_py.set_message_fields``; no ROS import.
+        Only the (x, y) blocks of the covariances are estimated; the rows and
+        columns of z and the angles are zero. ``stamp`` is in seconds.
+        """
+        return [track_message(track, frame_id, stamp) for track in self.active()]
+
+
+def covariance_36(block: np.ndarray) -> list[float]:
+    """A 6x6 row-major covariance with the (x, y) block filled and the rest zero."""
+    full = np.zeros((6, 6))
+    full[:2, :2] = block
+    return full.reshape(-1).tolist()
+
+
+def ros_header(frame_id: str, stamp: float | None) -> dict:
+    seconds = 0.0 if stamp is None else float(stamp)
+    sec = math.floor(seconds)
+    return {"frame_id": frame_id, "stamp": {"sec": int(sec), "nanosec": int(round((seconds - sec) * 1e9)) % 10**9}}
+
+
+def track_message(track: TrackEstimate, frame_id: str, stamp: float | None) -> dict:
+    x, y = (float(v) for v in track.position)
+    vx, vy = (float(v) for v in track.velocity)
+    zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
+    return {
+        "header": ros_header(frame_id, stamp),
+        "id": int(track.id),
+        "detection_level": 1,  # OBJECT_TRACKED
+        "object_classified": False,
+        "pose": {
+            "pose": {"position": {"x": x, "y": y, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "covariance": covariance_36(track.position_cov),
+        },
+        "twist": {
+            "twist": {"linear": {"x": vx, "y": vy, "z": 0.0}, "angular": dict(zero3)},
+            "covariance": covariance_36(track.velocity_cov),
+        },
+        "accel": {"accel": {"linear": dict(zero3), "angular": dict(zero3)}, "covariance": [0.0] * 36},
+        "classification": 0,  # CLASSIFICATION_UNKNOWN
+        "classification_certainty": 0,
+        "classification_age": 0,
+    }

@@ -155,8 +155,13 @@ def test_tracker_follows_two_people_through_a_miss():
         tracker.update(pipeline.process(detections=person_boxes(people), t=t), t)
     tracks = tracker.trajectories()
     assert sorted(len(t) for t, _ in tracks.values()) == [11, 12]
-    walker = next(track for track in tracker.tracks.values() if len(track.t) == 12)
-    np.testing.assert_allclose(walker.velocity, [0.5, 1.0], atol=0.05)
+    live = tracker.active()
+    assert [track.state for track in live] == ["confirmed", "confirmed"]
+    walker = next(track for track in live if len(track.t) == 12)
+    # truth at t = 1.1 s: (6.55, 0.1) moving at (0.5, 1.0) m/s
+    np.testing.assert_allclose(walker.position, [6.55, 0.1], atol=0.05)
+    np.testing.assert_allclose(walker.velocity, [0.5, 1.0], atol=0.15)
+    assert walker.position_cov.shape == (2, 2) and np.all(np.linalg.eigvalsh(walker.velocity_cov) > 0)
     smoothed = rf.smooth_trajectory(*tracks[walker.id], degree=1)
     np.testing.assert_allclose(smoothed.velocity()[-1], [0.5, 1.0], atol=0.05)
 

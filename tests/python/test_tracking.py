@@ -1,0 +1,312 @@
+"""rf.Tracker, the C++ Kalman tracker, against references that do not come from it.
+
+- The filter: a textbook constant-velocity Kalman filter written here in numpy.
+- Consistency: the NEES of confirmed tracks on scenes whose noise is white and
+  follows the models, inside its 95 % chi-square bounds (independent runs).
+- Tracking quality: py-motmetrics (MOTA, IDF1, ID switches) on seeded crossing
+  pedestrians with missed detections and the size prior's height spread,
+  against the nearest-neighbour tracker at its defaults and at its best gate.
+- Endless streams: 10^5 updates with people coming and going, flat memory
+  (tracemalloc) and flat time per update.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import tracemalloc
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from conftest import require_module
+
+import rangefuse as rf
+
+DT = 0.1
+# A track matches a person within this ground distance: the size prior's range
+# spread at 6-14 m (7 % of the range, 1 sigma) is up to a metre.
+MATCH_METRES = 2.0
+
+
+def frame(xy, cov=None, t=None):
+    """The parts of Observations a tracker reads."""
+    xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+    return SimpleNamespace(xy=xy, valid=np.isfinite(xy).all(axis=1), cov=cov, t=t, track_id=None)
+
+
+# --- the filter against numpy ------------------------------------------------
+
+
+def reference_filter(zs, rs, accel_sigma, speed_sigma):
+    """Constant velocity, discrete white-noise acceleration, the first measurement as the initial state."""
+    x = np.array([*zs[0], 0.0, 0.0])
+    p = np.zeros((4, 4))
+    p[:2, :2] = rs[0]
+    p[2:, 2:] = np.eye(2) * speed_sigma**2
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = DT
+    g = np.array([[DT**2 / 2, 0], [0, DT**2 / 2], [DT, 0], [0, DT]])
+    q = accel_sigma**2 * g @ g.T
+    h = np.eye(2, 4)
+    out = [(x.copy(), p.copy())]
+    for z, r in zip(zs[1:], rs[1:]):
+        x, p = f @ x, f @ p @ f.T + q
+        s = h @ p @ h.T + r
+        k = p @ h.T @ np.linalg.inv(s)
+        x = x + k @ (z - h @ x)
+        p = (np.eye(4) - k @ h) @ p
+        out.append((x.copy(), p.copy()))
+    return out
+
+
+def test_one_track_follows_the_textbook_kalman_filter():
+    rng = np.random.default_rng(5)
+    n = 40
+    truth = np.column_stack([3 + 0.8 * DT * np.arange(n), -2 + 0.3 * DT * np.arange(n)])
+    rs = []
+    for _ in range(n):
+        a = rng.normal(size=(2, 2)) * 0.2
+        rs.append(a @ a.T + np.eye(2) * 0.01)
+    zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
+    tracker = rf.Tracker(accel_sigma=0.7, n_init=1, initial_speed_sigma=1.5)
+    for k, (z, r) in enumerate(zip(zs, rs)):
+        tracker.update(frame(z, cov=r[None]), t=k * DT)
+        (track,) = tracker.active()
+        x, p = reference_filter(zs[: k + 1], rs[: k + 1], 0.7, 1.5)[-1]
+        np.testing.assert_allclose(track.position, x[:2], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(track.velocity, x[2:], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(track.position_cov, p[:2, :2], rtol=1e-9, atol=1e-14)
+        np.testing.assert_allclose(track.velocity_cov, p[2:, 2:], rtol=1e-9, atol=1e-14)
+
+
+def test_states_follow_n_init_and_max_missed():
+    finished = []
+    tracker = rf.Tracker(n_init=3, max_missed=2, on_finished=finished.append, keep_finished=1)
+    states = []
+    for k in range(8):
+        seen = k < 4  # four hits, then misses
+        tracker.update(frame([[5.0 + 0.1 * k, 1.0]] if seen else np.empty((0, 2))), t=k * DT)
+        states.append([track.state for track in tracker.active()])
+    assert states == [["tentative"], ["tentative"], ["confirmed"], ["confirmed"], ["coasting"], ["coasting"], [], []]
+    assert [(f.id, f.last_state, len(f.t)) for f in finished] == [(0, "coasting", 4)]
+    tracker.update(frame([[20.0, 0.0]]), t=1.0)  # a tentative track that dies on its first miss
+    tracker.update(frame(np.empty((0, 2))), t=1.1)
+    assert [f.last_state for f in finished] == ["coasting", "tentative"]
+    assert [f.id for f in tracker.finished()] == [1]  # keep_finished=1 keeps the last only
+
+
+def test_bad_arguments_are_refused_with_their_names():
+    bad = {"gate": 1.0, "accel_sigma": 0, "n_init": 0, "max_missed": -1, "measurement_sigma": math.nan}
+    for name, value in bad.items():
+        with pytest.raises(ValueError, match=name):
+            rf.Tracker(**{name: value})
+    tracker = rf.Tracker(capacity=64)
+    with pytest.raises(ValueError, match="capacity"):
+        tracker.update(frame(np.ones((65, 2))), t=0.0)
+    tracker.update(frame([[1.0, 1.0]]), t=1.0)
+    with pytest.raises(ValueError, match="earlier"):
+        tracker.update(frame([[1.0, 1.0]]), t=0.5)
+    with pytest.raises(ValueError, match="capacity must be at most 1024"):
+        rf.Tracker(capacity=5000)
+    ids = rf.Tracker().update(frame([[np.nan, 1.0], [2.0, 2.0]]), t=0.0)  # an invalid row is not tracked
+    assert ids.tolist() == [-1, 0]
+
+
+def test_to_ros_is_shaped_like_object_with_covariance():
+    tracker = rf.Tracker(n_init=1)
+    tracker.update(frame([[4.0, 1.0]], cov=np.array([[[0.2, 0.05], [0.05, 0.1]]])), t=12.25)
+    (message,) = tracker.to_ros(frame_id="odom", stamp=12.25)
+    assert message["header"] == {"frame_id": "odom", "stamp": {"sec": 12, "nanosec": 250_000_000}}
+    assert message["detection_level"] == 1 and message["id"] == 0
+    assert message["pose"]["pose"]["position"] == {"x": 4.0, "y": 1.0, "z": 0.0}
+    cov = np.array(message["pose"]["covariance"]).reshape(6, 6)
+    np.testing.assert_allclose(cov[:2, :2], [[0.2, 0.05], [0.05, 0.1]])
+    assert len(message["twist"]["covariance"]) == 36 and np.count_nonzero(cov[2:]) == 0
+    assert set(message) >= {"header", "id", "detection_level", "object_classified", "pose", "twist", "accel",
+                            "classification", "classification_certainty", "classification_age"}  # fmt: skip
+
+
+# --- consistency ---------------------------------------------------------------
+
+
+def white_noise_run(rng, accel_sigma, frames, targets):
+    """Truth by the tracker's own motion model, measurements with white noise of known covariance."""
+    g = np.array([[DT**2 / 2, 0], [0, DT**2 / 2], [DT, 0], [0, DT]])
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = DT
+    states = [np.array([10.0 * i, 20.0 * (i % 2), rng.normal(0, 1), rng.normal(0, 1)]) for i in range(targets)]
+    tracker = rf.Tracker(accel_sigma=accel_sigma, n_init=3, max_distance=5.0)
+    errors = []
+    for k in range(frames):
+        rs, zs = [], []
+        for i in range(targets):
+            states[i] = f @ states[i] + g @ rng.normal(0, accel_sigma, 2)
+            a = rng.normal(size=(2, 2)) * 0.3
+            r = a @ a.T + np.eye(2) * 0.02
+            rs.append(r)
+            zs.append(states[i][:2] + rng.multivariate_normal([0, 0], r))
+        ids = tracker.update(frame(zs, cov=np.array(rs)), t=k * DT)
+        if k == frames - 1:
+            by_id = {track.id: track for track in tracker.active() if track.state == "confirmed"}
+            for i, track_id in enumerate(ids):
+                track = by_id[int(track_id)]
+                e = track.position - states[i][:2]
+                errors.append(e @ np.linalg.solve(track.position_cov, e))
+    return errors
+
+
+def test_confirmed_tracks_are_consistent_nees_within_chi2_bounds():
+    stats = require_module("scipy.stats")
+    rng = np.random.default_rng(2024)
+    nees = []
+    for _ in range(60):
+        nees += white_noise_run(rng, accel_sigma=0.5, frames=40, targets=4)
+    m = len(nees)
+    lo, hi = stats.chi2.ppf([0.025, 0.975], 2 * m) / m
+    assert lo <= np.mean(nees) <= hi, (np.mean(nees), lo, hi)
+
+
+# --- tracking quality with py-motmetrics ------------------------------------------
+
+
+def crossing_scene(seed, frames=150, p_detect=0.9, height_sigma=0.07, jitter=0.04, pixel_sigma=2.0, focal=1000.0):
+    """Pairs of pedestrians crossing at 6-14 m, seen through a size prior.
+
+    Each person's real height differs from the prior by a factor N(1, height_sigma)
+    that stays with them (the size prior's height spread: a range bias per person),
+    and each frame the detector's box height jitters by `jitter` (relative, 1 sigma);
+    bearings get `pixel_sigma` of noise on the box centre. Detections are missed
+    with probability 1 - p_detect. Returns per frame: truth ids and positions,
+    measured positions and their covariances.
+    """
+    rng = np.random.default_rng(seed)
+    people = []
+    for pair in range(4):
+        start, depth = pair * 30, rng.uniform(6.0, 14.0)
+        for side in (-1, 1):
+            # walking across the view in opposite directions, passing 0.6 m apart in depth
+            velocity = np.array([rng.normal(0, 0.1), -side * rng.uniform(1.1, 1.5)])
+            p0 = np.array([depth + 0.3 * side, 0.0]) - velocity * 4.0  # level with each other after 4 s
+            people.append((len(people), start, start + 80, p0, velocity, rng.normal(1.0, height_sigma)))
+    scene = []
+    for k in range(frames):
+        truth_ids, truth_xy, zs, rs = [], [], [], []
+        for pid, begin, end, p0, v, height_factor in people:
+            if not begin <= k < end:
+                continue
+            xy = p0 + v * (k - begin) * DT
+            truth_ids.append(pid)
+            truth_xy.append(xy)
+            if rng.random() > p_detect:
+                continue
+            z_true, bearing = xy[0], -np.arctan2(xy[1], xy[0])
+            h_px = focal * 1.7 * height_factor / z_true * (1 + rng.normal(0, jitter))
+            depth = focal * 1.7 / h_px
+            sb = pixel_sigma / focal  # radians, near the optical axis
+            b = bearing + rng.normal(0, sb)
+            zs.append([depth, -depth * np.tan(b)])
+            sz = depth * math.hypot(height_sigma, jitter)
+            j = np.array([[1.0, 0.0], [-np.tan(b), -depth / np.cos(b) ** 2]])
+            rs.append(j @ np.diag([sz**2, sb**2]) @ j.T)
+        scene.append((truth_ids, np.array(truth_xy).reshape(-1, 2), np.array(zs).reshape(-1, 2), np.array(rs)))
+    return scene
+
+
+def mot_scores(mm, scene, run_frame):
+    acc = mm.MOTAccumulator(auto_id=True)
+    for k, (truth_ids, truth_xy, zs, rs) in enumerate(scene):
+        hyp_ids, hyp_xy = run_frame(k, zs, rs)
+        d = mm.distances.norm2squared_matrix(truth_xy, hyp_xy, max_d2=MATCH_METRES**2)
+        acc.update(truth_ids, hyp_ids, d)
+    summary = mm.metrics.create().compute(acc, metrics=["mota", "idf1", "num_switches"], name="run")
+    return {name: float(summary[name].iloc[0]) for name in ("mota", "idf1", "num_switches")}
+
+
+def run_kalman(scene):
+    tracker = rf.Tracker()
+
+    def run_frame(k, zs, rs):
+        tracker.update(frame(zs, cov=rs.reshape(-1, 2, 2)), t=k * DT)
+        shown = [track for track in tracker.active() if track.state != "tentative"]
+        return [track.id for track in shown], np.array([track.position for track in shown]).reshape(-1, 2)
+
+    return run_frame
+
+
+def run_nearest(scene, max_distance):
+    tracker = rf.NearestNeighbourTracker(max_distance=max_distance)
+
+    def run_frame(k, zs, rs):
+        ids = tracker.update(frame(zs), t=k * DT)
+        return ids.tolist(), zs
+
+    return run_frame
+
+
+def test_kalman_defaults_beat_nearest_neighbour_on_crossing_pedestrians():
+    mm = require_module("motmetrics")
+    seeds = range(6)
+    scenes = [crossing_scene(seed) for seed in seeds]
+
+    def mean_scores(make):
+        runs = [mot_scores(mm, scene, make(scene)) for scene in scenes]
+        return {key: float(np.mean([r[key] for r in runs])) for key in runs[0]}
+
+    kalman = mean_scores(run_kalman)
+    nn_default = mean_scores(lambda scene: run_nearest(scene, 1.0))
+    gates = (0.5, 0.75, 1.0, 1.5, 2.0, 3.0, 4.0, 5.0)
+    nn_by_gate = {g: mean_scores(lambda scene, g=g: run_nearest(scene, g)) for g in gates}
+    best_gate = max(gates, key=lambda g: nn_by_gate[g]["idf1"])
+    nn_best = nn_by_gate[best_gate]
+    table = "\n".join(
+        f"{name:<28} MOTA {s['mota']:.3f}  IDF1 {s['idf1']:.3f}  ID switches {s['num_switches']:.1f}"
+        for name, s in [
+            ("Kalman (defaults)", kalman),
+            ("nearest, max_distance=1.0", nn_default),
+            (f"nearest, best gate {best_gate}", nn_best),
+        ]  # fmt: skip
+    )
+    print("\n" + table)
+    assert kalman["idf1"] >= nn_best["idf1"] + 0.05, table
+    assert kalman["mota"] >= nn_best["mota"], table
+    assert kalman["num_switches"] <= 0.5 * nn_default["num_switches"], table
+
+
+# --- endless streams ----------------------------------------------------------------
+
+
+def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
+    rng = np.random.default_rng(11)
+    tracker = rf.Tracker(keep_finished=200)
+    slots = 12  # people in view at most; each walks for 2-20 s, then leaves
+    position, velocity = np.zeros((slots, 2)), np.zeros((slots, 2))
+    frames_left = np.zeros(slots, np.int64)
+    spawn = rng.random(100_000) < 0.1
+    noise = rng.normal(0, 0.1, (4096, slots, 2))
+    tracemalloc.start()
+    chunk, seconds, memory = 10_000, [], {}
+    start = time.perf_counter()
+    for k in range(100_000):
+        if spawn[k] and (frames_left <= 0).any():
+            i = int(np.argmin(frames_left))
+            position[i], velocity[i] = rng.uniform(-10, 10, 2), rng.normal(0, 1, 2)
+            frames_left[i] = rng.integers(20, 200)
+        position += velocity * DT
+        frames_left -= 1
+        seen = frames_left > 0
+        tracker.update(frame((position + noise[k % 4096])[seen]), t=k * DT)
+        if (k + 1) % chunk == 0:
+            now = time.perf_counter()
+            seconds.append(now - start)
+            start = now
+            memory[k + 1] = tracemalloc.get_traced_memory()[0]
+    tracemalloc.stop()
+    growth = memory[100_000] - memory[20_000]
+    early, late = seconds[1] / chunk, seconds[-1] / chunk
+    kb = {k: round(v / 1e3) for k, v in memory.items()}
+    print(f"\nsoak: traced memory {kb[20_000]} kB after 2e4 updates, {kb[100_000]} kB after 1e5; "
+          f"{early * 1e6:.1f} us per update at 1-2e4, {late * 1e6:.1f} at 9e4-1e5 (under tracemalloc)")  # fmt: skip
+    assert growth < 50_000, memory
+    assert late < 1.5 * early, seconds
+    assert len(tracker.finished()) == 200 and len(tracker.active()) <= 3 * slots
