@@ -65,8 +65,7 @@ class PyTracker {
     if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
     const py::ssize_t n = xy.shape(0);
     if (cov.ndim() != 3 || cov.shape(0) != n || cov.shape(1) != 2 || cov.shape(2) != 2) {
-      throw py::value_error("cov must have shape (N, 2, 2) with N = " + std::to_string(n) + ", got " +
-                            shape_text(cov));
+      throw py::value_error("cov must have shape (N, 2, 2) with N = " + std::to_string(n) + ", got " + shape_text(cov));
     }
     if (static_cast<std::size_t>(n) > core_->capacity()) {
       throw py::value_error(std::to_string(n) + " observations exceed the tracker's capacity of " +

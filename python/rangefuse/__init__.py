@@ -8,7 +8,7 @@ ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 
 import os as _os
 
-from . import datasets, depth_sources, metrics, plot, presets, synthetic
+from . import datasets, depth_sources, metrics, plot, presets, synthetic, uncertainty
 from ._core import (
     FovCamera,
     InversePixelProjection,
@@ -48,6 +48,7 @@ from ._core import (
 )
 from ._paths import get_cmake_dir, get_include
 from .detections import Detections
+from .fusion import Fusion
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
@@ -64,6 +65,7 @@ if _os.environ.get("RANGEFUSE_ISA"):
 __all__ = [
     "DepthMap",
     "Detections",
+    "Fusion",
     "GroundPlane",
     "LaserSector",
     "Measurement",
@@ -90,6 +92,7 @@ __all__ = [
     "plot",
     "presets",
     "synthetic",
+    "uncertainty",
     "available_isas",
     "bev_from_camera",
     "box_depth",

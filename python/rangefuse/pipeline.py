@@ -20,10 +20,14 @@ class Observations:
     a ranger located the object itself, its own position), otherwise in the
     camera's frame, where ``x = depth`` and ``y = -depth * tan(bearing)``.
     ``valid`` marks rows with a finite, positive depth. ``track_id`` is -1 until
-    a Tracker assigns one.
+    a Tracker assigns one. ``cov`` is the (N, 2, 2) covariance of (x, y) from the
+    ranger's noise model (None when it has none), ``depth_sigma`` and
+    ``bearing_sigma`` the standard deviations it gave; ``sources`` says which
+    rangers contributed (a bit per ranger of a Fusion, named in ``source_names``).
     """
 
-    def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None):
+    def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None, cov=None,
+                 depth_sigma=None, bearing_sigma=None, sources=None, source_names=None):  # fmt: skip
         n = len(detections)
         self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
@@ -39,6 +43,13 @@ class Observations:
         self.xyxy = detections.xyxy
         self.t = t
         self.track_id = np.full(n, -1, np.int64)
+        if cov is not None:
+            cov = np.where(self.valid[:, None, None], np.asarray(cov, dtype=np.float64), np.nan)
+        self.cov = cov
+        self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
+        self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
+        self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
+        self.source_names = source_names
 
     def __len__(self) -> int:
         return len(self.depth)
@@ -108,7 +119,10 @@ class Pipeline:
         if "depth" in rangers.needs(self.ranger) and depth is None and self.depth is not None:
             depth = self.depth(image)
         m = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)
-        return Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground)
+        return Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground,
+                            cov=m.cov(self.camera, detections.xyxy), depth_sigma=m.depth_sigma,
+                            bearing_sigma=m.bearing_sigma, sources=getattr(m, "sources", None),
+                            source_names=getattr(m, "source_names", None))  # fmt: skip
 
     def __repr__(self) -> str:
         return f"Pipeline(camera={self.camera!r}, ranger={self.ranger!r})"

@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from . import uncertainty
 from ._core import FovCamera, InversePixelProjection, Mount, box_depth, distance_from_size
 
 
@@ -35,12 +36,30 @@ class Measurement:
     ground : ndarray (N, 2) or None
         Base-frame (x, y) where the ranger located the object itself; None means
         "on the ray through the box centre at z-depth `depth`".
+    depth_sigma, bearing_sigma : ndarray (N,) or None
+        Standard deviations of depth and bearing from the ranger's noise model
+        (None: the ranger has none).
+    ground_cov : ndarray (N, 2, 2) or None
+        Covariance of `ground`, for rangers that locate the object themselves.
     """
 
-    def __init__(self, depth, bearing, ground=None):
+    def __init__(self, depth, bearing, ground=None, *, depth_sigma=None, bearing_sigma=None, ground_cov=None):
         self.depth = np.asarray(depth, dtype=np.float64).reshape(-1)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(self.depth.shape)
         self.ground = None if ground is None else np.asarray(ground, dtype=np.float64).reshape(-1, 2)
+        n = len(self.depth)
+        self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
+        self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
+        self.ground_cov = None if ground_cov is None else np.asarray(ground_cov, dtype=np.float64).reshape(n, 2, 2)
+
+    def cov(self, camera, boxes) -> np.ndarray | None:
+        """(N, 2, 2) covariance of the ground position (None when the ranger has no noise model)."""
+        if self.ground_cov is not None:
+            return self.ground_cov
+        if self.depth_sigma is None or self.bearing_sigma is None:
+            return None
+        return uncertainty.depth_bearing_cov(self.depth, self.bearing, self.depth_sigma, self.bearing_sigma,
+                                             camera, boxes)  # fmt: skip
 
     def __iter__(self):
         return iter((self.depth, self.bearing))
@@ -91,23 +110,36 @@ class SizePrior:
     An upright object of height H at z-depth Z spans fy * H / Z pixels wherever it is
     in the image, so this gives z-depth, not slant range. With lens distortion, h
     is the height of the undistorted box.
+
+    Noise model: the class's heights spread by ``height_sigma`` = sigma_H / H
+    (0.07 for adults: a standard deviation of about 12 cm on 1.7 m) and the box
+    height by ``pixel_sigma`` pixels, so sigma_Z / Z = sqrt((sigma_H / H)^2 +
+    (sigma_h / h)^2) (first-order propagation of Z = fy H / h); the bearing gets
+    pixel_sigma / sqrt(2) on the box centre through the camera model.
     """
 
     needs: tuple[str, ...] = ()
 
-    def __init__(self, real_height: float = 1.7):
+    def __init__(self, real_height: float = 1.7, *, height_sigma: float = 0.07, pixel_sigma: float = 1.0):
         if not (math.isfinite(real_height) and real_height > 0):
             raise ValueError("real_height must be finite and > 0 (metres, or the unit you want out)")
         self.real_height = float(real_height)
+        self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
+        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         boxes = detections.xyxy
         ideal = ideal_boxes(camera, boxes)
-        z = distance_from_size(focal_y(camera), self.real_height, ideal[:, 3] - ideal[:, 1])
-        return Measurement(z, bearings(camera, boxes))
+        h = ideal[:, 3] - ideal[:, 1]
+        z = np.asarray(distance_from_size(focal_y(camera), self.real_height, h), dtype=np.float64).reshape(len(boxes))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            depth_sigma = z * np.hypot(self.height_sigma, self.pixel_sigma / h)
+        return Measurement(z, bearings(camera, boxes), depth_sigma=depth_sigma,
+                           bearing_sigma=uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma))  # fmt: skip
 
     def __repr__(self) -> str:
-        return f"SizePrior(real_height={self.real_height})"
+        noise = f"height_sigma={self.height_sigma}, pixel_sigma={self.pixel_sigma}"
+        return f"SizePrior(real_height={self.real_height}, {noise})"
 
 
 class DepthMap:
@@ -124,12 +156,28 @@ class DepthMap:
         When the map's size differs from the camera image, boxes are rescaled onto
         it; so the camera must know its image size (or pass boxes_size=). The map
         is indexed with the raw boxes (a depth map registered to the raw image).
+    sensor : callable, optional
+        The sensor's depth noise, z-depth -> sigma_Z: ``rf.uncertainty.stereo(f,
+        b, disparity_sigma)`` (sigma_Z = Z^2 sigma_d / (f b)) or
+        ``rf.uncertainty.proportional(k)`` (sigma_Z = k Z^2).
+    pixel_sigma : float
+        Box-edge noise in pixels, for the bearing (sigma / sqrt(2) on the centre).
+
+    Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
+    sigma, from box_depth(stat='mad')), over sqrt(n) for n valid pixels and times
+    the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
+    means; 'center' reads one pixel, n = 1), combined in quadrature with the
+    sensor's sigma_Z. The first term treats pixels as independent samples; the
+    sensor term carries the error they share.
     """
 
     needs = ("depth",)
 
-    def __init__(self, stat: str = "median", scale: float = 1.0, **options):
+    def __init__(self, stat: str = "median", scale: float = 1.0, *, sensor: uncertainty.SensorModel | None = None,
+                 pixel_sigma: float = 1.0, **options):  # fmt: skip
         self.stat, self.scale, self.options = stat, scale, options
+        self.sensor = sensor
+        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
         # A wrong statistic or option fails here, not at the first frame: box_depth checks them on a 1-pixel map.
         probe = {k: v for k, v in options.items() if k not in ("boxes_size", "threads")}
         try:
@@ -144,8 +192,23 @@ class DepthMap:
         options = dict(self.options)
         if "boxes_size" not in options:
             options["boxes_size"] = boxes_on(camera, depth)
-        z = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, **options)
-        return Measurement(np.asarray(z, dtype=np.float64).reshape(len(detections)), bearings(camera, detections.xyxy))
+        z = np.asarray(box_depth(depth, detections.xyxy, self.stat, scale=self.scale, **options), dtype=np.float64)
+        z = z.reshape(len(detections))
+        bearing_sigma = uncertainty.bearing_sigma(camera, detections.xyxy, self.pixel_sigma)
+        depth_sigma = self.depth_sigma(depth, detections, z, options)
+        return Measurement(z, bearings(camera, detections.xyxy), depth_sigma=depth_sigma, bearing_sigma=bearing_sigma)
+
+    def depth_sigma(self, depth, detections, z, options) -> np.ndarray:
+        """sigma_Z per box: the pixels' robust spread over sqrt(n), and the sensor model, in quadrature."""
+        spread_options = {k: v for k, v in options.items() if k in ("valid_min", "valid_max", "boxes_size", "threads")}
+        mad, n = box_depth(depth, detections.xyxy, "mad", scale=self.scale, return_counts=True, **spread_options)
+        mad, n = np.asarray(mad, dtype=np.float64).reshape(len(z)), np.asarray(n).reshape(len(z))
+        samples = np.ones(len(z)) if self.stat == "center" else np.maximum(n, 1)
+        inefficiency = math.sqrt(math.pi / 2) if self.stat in ("median", "percentile") else 1.0
+        sigma = inefficiency * uncertainty.MAD_TO_SIGMA * mad / np.sqrt(samples)
+        if self.sensor is not None:
+            sigma = np.hypot(sigma, self.sensor(z))
+        return np.where(np.isfinite(z), sigma, np.nan)
 
     def __repr__(self) -> str:
         options = "".join(f", {key}={value!r}" for key, value in self.options.items())
@@ -198,13 +261,24 @@ class LaserSector:
     and scanner; the nearest return's position is exact, in the base frame, and
     its z-depth is measured in the camera's optical frame. An inverted or NaN box
     has no sector: NaN.
+
+    Noise model: ``range_sigma`` on the return's range (the UTM-30LX's datasheet
+    gives +-30 mm up to 10 m) and the beam's angular quantisation,
+    angle_increment / sqrt(12), propagated through (r cos a, r sin a) and the
+    scanner's mount to the ground covariance.
     """
 
     needs = ("scan",)
 
     def __init__(
-        self, mount: Mount | None = None, *, mount_yaw: float | None = None, lateral_offset: float | None = None
+        self,
+        mount: Mount | None = None,
+        *,
+        mount_yaw: float | None = None,
+        lateral_offset: float | None = None,
+        range_sigma: float = 0.03,
     ):
+        self.range_sigma = uncertainty.check_sigma("range_sigma", range_sigma)
         if mount is not None and (mount_yaw is not None or lateral_offset is not None):
             raise ValueError("give the scanner's mount, or the old mount_yaw/lateral_offset aliases, not both")
         self.legacy = mount is None and (mount_yaw is not None or lateral_offset is not None)
@@ -235,7 +309,10 @@ class LaserSector:
         r, a = scan.nearest_in_sector(lo, hi)  # sectors may cross the scan's +-pi seam
         r, a = np.asarray(r, dtype=np.float64).reshape(len(boxes)), np.asarray(a, dtype=np.float64).reshape(len(boxes))
         points = self.mount.to_base(np.column_stack([r * np.cos(a), r * np.sin(a), np.zeros(len(boxes))]))
-        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2])
+        in_scan = uncertainty.polar_cov(r, a, self.range_sigma, scan.angle_increment / math.sqrt(12))
+        turn = self.mount.rotation[:2, :2]
+        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
+                           ground_cov=turn @ in_scan @ turn.T)  # fmt: skip
 
     def __repr__(self) -> str:
         return f"LaserSector(mount={self.mount!r})"
@@ -258,14 +335,32 @@ class GroundPlane:
         Radians: a foot ray less than this far below the horizon (or above it) gives
         NaN, never a negative or unbounded range. Default 1e-3 (about 0.06 deg, a
         range of 1000 camera heights).
+    pitch_sigma, height_sigma, pixel_sigma : float
+        Noise model: the mount's pitch (radians, default 0.5 deg) and height
+        (default 2 cm) and the box edges (pixels). A foot ray at depression theta
+        meets the ground at horizontal distance d = h / tan(theta), so sigma_d^2 =
+        (d sigma_h / h)^2 + ((d^2 + h^2) / h)^2 sigma_theta^2 with sigma_theta^2 =
+        pitch_sigma^2 + (pixel_sigma / fy)^2; across the line of sight, d times
+        the bearing's sigma.
     """
 
     needs: tuple[str, ...] = ()
 
-    def __init__(self, mount: Mount | None = None, min_depression: float = 1e-3):
+    def __init__(
+        self,
+        mount: Mount | None = None,
+        min_depression: float = 1e-3,
+        *,
+        pitch_sigma: float = math.radians(0.5),
+        height_sigma: float = 0.02,
+        pixel_sigma: float = 1.0,
+    ):
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
         self.mount, self.min_depression = mount, float(min_depression)
+        self.pitch_sigma = uncertainty.check_sigma("pitch_sigma", pitch_sigma)
+        self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
+        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         camera = camera.with_mount(self.mount) if self.mount is not None else camera
@@ -278,7 +373,17 @@ class GroundPlane:
         points = np.asarray(
             camera.ground_points((boxes[:, 0] + boxes[:, 2]) / 2, boxes[:, 3], self.min_depression)
         ).reshape(len(boxes), 3)
-        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2])
+        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
+                           ground_cov=self.ground_cov(camera, boxes, points))  # fmt: skip
+
+    def ground_cov(self, camera, boxes, points) -> np.ndarray:
+        m = camera.mount
+        h = m.z
+        d = np.hypot(points[:, 0] - m.x, points[:, 1] - m.y)
+        theta_var = self.pitch_sigma**2 + (self.pixel_sigma / focal_y(camera)) ** 2
+        along = np.hypot(d * self.height_sigma / h, (d**2 + h**2) / h * math.sqrt(theta_var))
+        across = d * uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma)
+        return uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
 
     def __repr__(self) -> str:
         return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression})"
@@ -297,10 +402,26 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
     forward, lateral = (np.asarray(v, dtype=np.float64).reshape(n) for v in self.locate(boxes))
     ground = None
     mount = getattr(camera, "mount", None)
+    bearing = np.asarray(self.bearing(boxes), dtype=np.float64).reshape(n)
+    # Noise model: like the size prior's (K2 / h is a size prior), on the box height h.
+    with np.errstate(invalid="ignore", divide="ignore"):
+        height_px = boxes[:, 3] - boxes[:, 1]
+        depth_sigma = forward * np.hypot(PIXEL_PROJECTION_HEIGHT_SIGMA, PIXEL_PROJECTION_PIXEL_SIGMA / height_px)
+    step = np.array([0.5, 0.0, 0.5, 0.0])
+    bearing_sigma = (np.abs(np.asarray(self.bearing(boxes + step)) - np.asarray(self.bearing(boxes - step))).reshape(n)
+                     * PIXEL_PROJECTION_PIXEL_SIGMA / math.sqrt(2))  # fmt: skip
+    cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
     if mount is not None and not mount.is_identity and n:
         ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
-    return Measurement(forward, np.asarray(self.bearing(boxes)).reshape(n), ground=ground)
+        turn = mount.rotation[:2, :2]
+        cov = turn @ cov @ turn.T
+    return Measurement(forward, bearing, ground=ground, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma,
+                       ground_cov=cov)  # fmt: skip
 
+
+# The inverse pixel projection's distance is a size prior (K2 / h): the same noise model and defaults.
+PIXEL_PROJECTION_HEIGHT_SIGMA = 0.07
+PIXEL_PROJECTION_PIXEL_SIGMA = 1.0
 
 # InversePixelProjection (compiled) joins the Ranger protocol.
 InversePixelProjection.needs = ()

@@ -1,0 +1,115 @@
+"""Measurement uncertainty: the noise models of the rangers and their propagation to the ground.
+
+Every ranger reports, per box, the standard deviations of its z-depth and bearing
+(or, when it locates the object itself, the covariance of its ground position).
+This module holds the shared pieces:
+
+- bearing noise: ``pixel_sigma`` on each vertical box edge, so sigma / sqrt(2) on
+  the box centre, through the camera model (the bearing's derivative in u);
+- depth-map sensor models: ``stereo(focal_px, baseline, disparity_sigma)`` with
+  sigma_Z = Z^2 sigma_d / (f b) (a disparity error at depth Z = f b / d), and
+  ``proportional(k)`` with sigma_Z = k Z^2 (structured-light and time-of-flight
+  RGB-D cameras, e.g. k of about 0.0012 to 0.004 per metre);
+- the ground covariance: (sigma_Z, sigma_b) through the Jacobian of the map from
+  (z-depth, bearing) to the REP-103 ground position, and through the camera's mount.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+SensorModel = Callable[[np.ndarray], np.ndarray]
+MAD_TO_SIGMA = 1.4826  # 1 / Phi^-1(3/4): a normal sigma from its median absolute deviation
+
+
+def stereo(focal_px: float, baseline: float, disparity_sigma: float = 0.25) -> SensorModel:
+    """sigma_Z = Z^2 sigma_d / (f b): a stereo rig's depth noise from its disparity noise (pixels)."""
+    for name, value in (("focal_px", focal_px), ("baseline", baseline), ("disparity_sigma", disparity_sigma)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"stereo(): {name} must be finite and > 0, got {value!r}")
+
+    def sigma(z):
+        return np.asarray(z, dtype=np.float64) ** 2 * disparity_sigma / (focal_px * baseline)
+
+    sigma.__doc__ = f"stereo(focal_px={focal_px}, baseline={baseline}, disparity_sigma={disparity_sigma})"
+    return sigma
+
+
+def proportional(k: float) -> SensorModel:
+    """sigma_Z = k Z^2 (units^-1): the depth noise of structured-light and time-of-flight cameras."""
+    if not (math.isfinite(k) and k > 0):
+        raise ValueError(f"proportional(): k must be finite and > 0, got {k!r}")
+
+    def sigma(z):
+        return k * np.asarray(z, dtype=np.float64) ** 2
+
+    sigma.__doc__ = f"proportional(k={k})"
+    return sigma
+
+
+def check_sigma(name: str, value: float) -> float:
+    if not (math.isfinite(value) and value >= 0):
+        raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
+    return float(value)
+
+
+def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float) -> np.ndarray:
+    """sigma of each box's bearing (radians) for pixel_sigma on each vertical edge: |d bearing / du| sigma / sqrt(2)."""
+    boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    if not len(boxes) or pixel_sigma == 0:
+        return np.zeros(len(boxes))
+    step = np.array([0.5, 0.0, 0.5, 0.0])
+    plus = np.asarray(camera.box_bearing(boxes + step), dtype=np.float64).reshape(-1)
+    minus = np.asarray(camera.box_bearing(boxes - step), dtype=np.float64).reshape(-1)
+    return np.abs(plus - minus) * pixel_sigma / math.sqrt(2)
+
+
+def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, boxes=None) -> np.ndarray:
+    """(N, 2, 2) covariance of the ground position on the ray at z-depth Z and bearing b.
+
+    In the camera's level frame x = Z and y = -Z tan b, so the Jacobian with
+    respect to (Z, b) is [[1, 0], [-tan b, -Z / cos^2 b]]. With a camera mount the
+    body-frame derivatives are rotated into the base frame (the ray's vertical
+    slope comes from the box centre), and the (x, y) block is kept.
+    """
+    z, b = np.asarray(depth, dtype=np.float64), np.asarray(bearing, dtype=np.float64)
+    sz, sb = np.asarray(depth_sigma, dtype=np.float64), np.asarray(bearing_sigma, dtype=np.float64)
+    n = len(z)
+    d_depth = np.column_stack([np.ones(n), -np.tan(b), np.zeros(n)])  # body frame, per unit z-depth
+    d_bearing = np.column_stack([np.zeros(n), -z / np.cos(b) ** 2, np.zeros(n)])
+    mount = getattr(camera, "mount", None)
+    if mount is not None and not mount.is_identity and n:
+        boxes = np.asarray(boxes, dtype=np.float64).reshape(n, 4)
+        origin = np.array([mount.x, mount.y, mount.z])
+        d_depth = np.asarray(camera.box_to_base(boxes, np.ones(n))).reshape(n, 3) - origin
+        d_bearing = d_bearing @ mount.rotation.T
+    jac = np.stack([d_depth[:, :2], d_bearing[:, :2]], axis=2)  # (N, 2 ground, 2 measured)
+    noise = np.zeros((n, 2, 2))
+    noise[:, 0, 0], noise[:, 1, 1] = sz**2, sb**2
+    return jac @ noise @ jac.transpose(0, 2, 1)
+
+
+def polar_cov(r, a, range_sigma, angle_sigma) -> np.ndarray:
+    """(N, 2, 2) covariance of the point (r cos a, r sin a) for noise (range_sigma, angle_sigma) on (r, a)."""
+    r, a = np.asarray(r, dtype=np.float64), np.asarray(a, dtype=np.float64)
+    c, s = np.cos(a), np.sin(a)
+    jac = np.stack([np.stack([c, -r * s], axis=1), np.stack([s, r * c], axis=1)], axis=1)
+    noise = np.zeros((len(r), 2, 2))
+    noise[:, 0, 0], noise[:, 1, 1] = np.broadcast_to(range_sigma, r.shape) ** 2, angle_sigma**2
+    return jac @ noise @ jac.transpose(0, 2, 1)
+
+
+def along_across_cov(points_xy, origin_xy, along_sigma, across_sigma) -> np.ndarray:
+    """(N, 2, 2) covariance with sigma along the horizontal line from origin to each point, and across it."""
+    d = np.asarray(points_xy, dtype=np.float64) - np.asarray(origin_xy, dtype=np.float64)
+    norm = np.hypot(d[:, 0], d[:, 1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = d / norm[:, None]
+    normal = np.column_stack([-u[:, 1], u[:, 0]])
+    along, across = np.asarray(along_sigma, dtype=np.float64), np.asarray(across_sigma, dtype=np.float64)
+    return (along**2)[:, None, None] * np.einsum("ni,nj->nij", u, u) + (across**2)[:, None, None] * np.einsum(
+        "ni,nj->nij", normal, normal
+    )

@@ -1,0 +1,136 @@
+"""rf.Fusion: inverse-covariance weighting behind a chi-square gate, on scenes with known truth."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import require_module
+from test_uncertainty import CAMERA, noisy_boxes
+
+import rangefuse as rf
+
+
+def frame_of(rng, per_frame, occluded):
+    """One frame: people across the view (never overlapping), boxes, a depth map and who is occluded.
+
+    The size prior sees the class's height spread and box-edge noise; the depth
+    map has a proportional sensor (0.004 Z^2) and pixel noise. An occluded
+    person has someone nearer (at 0.6 of the depth) over 80 % of the box: the
+    median reads the occluder.
+    """
+    truth = np.column_stack([rng.uniform(4, 12, per_frame), np.linspace(-3, 3, per_frame)])
+    truth[:, 1] *= truth[:, 0] / 12
+    heights = 1.7 * (1 + rng.normal(0, 0.07, per_frame))
+    boxes = noisy_boxes(rng, truth, heights, 0.0)
+    boxes[:, 1] += rng.normal(0, 1.0, per_frame)
+    boxes[:, [0, 2]] += rng.normal(0, 1.0, (per_frame, 2))
+    depth = np.full((480, 640), 40.0)
+    hidden = rng.random(per_frame) < occluded
+    for i in range(per_frame):
+        x1, y1, x2, y2 = np.round(boxes[i]).astype(int)
+        rows, cols = slice(max(0, y1 - 3), max(0, y2 + 4)), slice(max(0, x1 - 3), max(0, x2 + 4))
+        z = truth[i, 0] + rng.normal(0, 0.004 * truth[i, 0] ** 2)
+        depth[rows, cols] = z + rng.normal(0, 0.05, depth[rows, cols].shape)
+        if hidden[i]:
+            cover = slice(max(0, x1 - 3), max(0, int(x1 + 0.8 * (x2 - x1))))
+            depth[rows, cover] = 0.6 * truth[i, 0]
+    return truth, boxes, depth, hidden
+
+
+def scene(rng, frames, occluded=0.0, per_frame=4):
+    return [frame_of(rng, per_frame, occluded) for _ in range(frames)]
+
+
+SIZE = rf.SizePrior(1.7)
+DEPTH = rf.DepthMap("median", sensor=rf.uncertainty.proportional(0.004))
+
+
+def observe(ranger, frames, scan_of=None):
+    out = []
+    for truth, boxes, depth, _ in frames:
+        scan = scan_of(truth) if scan_of else None
+        out.append(rf.Pipeline(CAMERA, ranger).process(detections=boxes, depth=depth, scan=scan))
+    cols = {name: np.concatenate([getattr(o, name) for o in out]) for name in ("x", "y", "cov", "depth", "valid")}
+    sources = [o.sources for o in out]
+    cols["sources"] = None if sources[0] is None else np.concatenate(sources)
+    cols["xy"] = np.column_stack([cols["x"], cols["y"]])
+    return cols, out
+
+
+def truth_of(frames):
+    return np.vstack([f[0] for f in frames]), np.concatenate([f[3] for f in frames])
+
+
+def test_one_ranger_alone_gives_exactly_that_ranger():
+    frames = scene(np.random.default_rng(7), 20)
+    for ranger in (SIZE, DEPTH):
+        (alone, _), (fused, raw) = observe(ranger, frames), observe(rf.Fusion([ranger]), frames)
+        for name in ("depth", "x", "y", "cov", "valid"):
+            np.testing.assert_array_equal(fused[name], alone[name], err_msg=name)
+        assert (fused["sources"] == 1).all() and raw[0].source_names == [type(ranger).__name__]
+
+
+def test_fusion_beats_the_better_ranger_and_shrinks_the_covariance():
+    frames = scene(np.random.default_rng(8), 400)
+    truth, _ = truth_of(frames)
+    (size, _), (dmap, _) = observe(SIZE, frames), observe(DEPTH, frames)
+    fused, _ = observe(rf.Fusion([SIZE, DEPTH]), frames)
+
+    def rms(obs):
+        return float(np.sqrt(np.mean(np.sum((obs["xy"] - truth) ** 2, axis=1))))
+
+    assert rms(fused) <= min(rms(size), rms(dmap)), (rms(fused), rms(size), rms(dmap))
+    both = fused["sources"] == 3
+    assert both.mean() > 0.95  # consistent estimates pass the gate
+    for single in (size, dmap):  # a smaller covariance (its lateral part grows with the fused depth)
+        assert (np.linalg.det(fused["cov"][both]) < np.linalg.det(single["cov"][both])).mean() > 0.99
+    stats = require_module("scipy.stats")
+    m = int(both.sum())
+    e = fused["xy"][both] - truth[both]
+    nees = np.mean(np.einsum("ni,nij,nj->n", e, np.linalg.inv(fused["cov"][both]), e))
+    lo, hi = stats.chi2.ppf([0.025, 0.975], 2 * m) / m
+    # First-order models: Z = fy H / h is skewed (a bias near sigma^2 Z), which the
+    # tighter fused covariance shows as a few per cent of excess NEES (2.11 here).
+    assert lo <= nees <= 1.1 * hi, (nees, lo, hi)
+
+
+def test_an_occluded_depth_map_box_follows_the_size_prior():
+    frames = scene(np.random.default_rng(9), 100, occluded=0.3)
+    truth, hidden = truth_of(frames)
+    (size, _), (fused, _) = observe(SIZE, frames), observe(rf.Fusion([SIZE, DEPTH]), frames)
+    # the median reads the nearer occluder: the gate drops the depth map, the size prior stays
+    alone = fused["sources"] == 1
+    assert alone[hidden].mean() > 0.95
+    np.testing.assert_array_equal(fused["x"][hidden & alone], size["x"][hidden & alone])
+    assert np.median(np.hypot(*(fused["xy"][hidden] - truth[hidden]).T)) < 1.0
+
+
+def laser_scan(rng):
+    def scan_of(truth):
+        ranges = np.full(1081, 25.0)
+        inc = math.radians(0.25)
+        for x, y in truth:
+            beam = int(round((math.atan2(y, x) - math.radians(-135)) / inc))
+            ranges[beam] = min(ranges[beam], math.hypot(x, y) + rng.normal(0, 0.03))
+        return rf.LaserScan(ranges, math.radians(-135), inc, 0.1, 30.0)
+
+    return scan_of
+
+
+def test_three_rangers_drop_the_inconsistent_one():
+    rng = np.random.default_rng(10)
+    frames = scene(rng, 50, occluded=1.0)  # every depth-map box reads the occluder
+    fusion = rf.Fusion([DEPTH, SIZE, rf.LaserSector()])  # the depth map listed first, and still dropped
+    fused, _ = observe(fusion, frames, scan_of=laser_scan(rng))
+    assert ((fused["sources"] & 1) == 0).mean() > 0.95, fused["sources"]
+    assert ((fused["sources"] & 6) == 6).mean() > 0.9  # the size prior and the scan agree
+
+
+def test_fusion_arguments():
+    with pytest.raises(ValueError, match="at least one"):
+        rf.Fusion([])
+    with pytest.raises(ValueError, match="gate"):
+        rf.Fusion([SIZE], gate=1.5)
+    assert rf.Fusion([SIZE, DEPTH, rf.LaserSector()]).needs == ("depth", "scan")

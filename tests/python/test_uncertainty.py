@@ -1,0 +1,146 @@
+"""The rangers' covariances are honest: NEES on simulated scenes whose noise follows each model.
+
+For each ranger, seeded scenes with known truth are rendered with exactly the
+noise its documented model describes; the normalized estimation error squared
+e^T cov^-1 e of the ground positions (2 degrees of freedom) is averaged over
+independent detections and must lie inside its two-sided 95 % chi-square
+bounds. A second check per ranger scales the covariance by 2 and expects the
+test to notice (the bounds are tight enough to catch a wrong model).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import require_module
+
+import rangefuse as rf
+
+CAMERA = rf.PinholeCamera.from_fov(640, 480, 70)
+
+
+def nees_bounds(samples: int) -> tuple[float, float]:
+    stats = require_module("scipy.stats")
+    lo, hi = stats.chi2.ppf([0.025, 0.975], 2 * samples) / samples
+    return float(lo), float(hi)
+
+
+def mean_nees(errors: np.ndarray, cov: np.ndarray) -> float:
+    return float(np.mean(np.einsum("ni,nij,nj->n", errors, np.linalg.inv(cov), errors)))
+
+
+def check_consistent(errors, cov):
+    lo, hi = nees_bounds(len(errors))
+    nees = mean_nees(errors, cov)
+    assert lo <= nees <= hi, (nees, lo, hi)
+    assert not lo <= mean_nees(errors, 2 * cov) <= hi  # a covariance twice too large is caught
+    return nees
+
+
+def people(rng, n, near=4.0, far=15.0):
+    """Ground truth: REP-103 positions in the camera's view."""
+    z = rng.uniform(near, far, n)
+    bearing = rng.uniform(-0.45, 0.45, n)
+    return np.column_stack([z, -z * np.tan(bearing)])
+
+
+def noisy_boxes(rng, ground, heights, pixel_sigma, camera=CAMERA, width=0.5, camera_height=1.4):
+    """Pinhole boxes of upright people, each edge moved by N(0, pixel_sigma) pixels."""
+    z, right = ground[:, 0], -ground[:, 1]
+    top = np.column_stack([right - width / 2, camera_height - heights, z])
+    bottom = np.column_stack([right + width / 2, np.full_like(z, camera_height), z])
+    boxes = np.hstack([camera.project(top), camera.project(bottom)])
+    return boxes + rng.normal(0, pixel_sigma, boxes.shape)
+
+
+def test_size_prior_covariance_is_consistent():
+    rng = np.random.default_rng(1)
+    n = 2000
+    truth = people(rng, n)
+    ranger = rf.SizePrior(1.7, height_sigma=0.07, pixel_sigma=1.0)
+    heights = 1.7 * (1 + rng.normal(0, 0.07, n))  # the class's height spread
+    # the model's pixel_sigma is on the box height: top edge only, the foot kept exact
+    boxes = noisy_boxes(rng, truth, heights, 0.0)
+    boxes[:, 1] += rng.normal(0, 1.0, n)
+    boxes[:, [0, 2]] += rng.normal(0, 1.0, (n, 2))
+    obs = rf.Pipeline(CAMERA, ranger).process(detections=boxes)
+    assert obs.cov.shape == (n, 2, 2) and obs.depth_sigma.shape == (n,)
+    check_consistent(obs.xy - truth, obs.cov)
+
+
+def test_depth_map_covariance_is_consistent_with_a_proportional_sensor():
+    rng = np.random.default_rng(2)
+    k, pixel_noise, frames, per_frame = 0.004, 0.05, 250, 4
+    ranger = rf.DepthMap("median", sensor=rf.uncertainty.proportional(k), pixel_sigma=1.0)
+    errors, covs = [], []
+    for _ in range(frames):
+        truth = np.column_stack([rng.uniform(4, 12, per_frame), np.linspace(-3, 3, per_frame)])
+        truth[:, 1] *= truth[:, 0] / 12  # spread across the view, never overlapping
+        boxes = noisy_boxes(rng, truth, np.full(per_frame, 1.7), 0.0)
+        depth = np.full((480, 640), 40.0, np.float32)
+        for (x1, y1, x2, y2), z in zip(boxes, truth[:, 0]):
+            rows = slice(max(0, int(y1) - 3), int(y2) + 4)
+            cols = slice(max(0, int(x1) - 3), int(x2) + 4)
+            common = rng.normal(0, k * z**2)  # the sensor's error, shared by the box
+            patch = depth[rows, cols]
+            depth[rows, cols] = z + common + rng.normal(0, pixel_noise, patch.shape)
+        edges = np.zeros((per_frame, 4))
+        edges[:, [0, 2]] = rng.normal(0, 1.0, (per_frame, 2))
+        detections = boxes + edges
+        obs = rf.Pipeline(CAMERA, ranger).process(detections=detections, depth=depth)
+        errors.append(obs.xy - truth)
+        covs.append(obs.cov)
+    check_consistent(np.vstack(errors), np.vstack(covs))
+
+
+def test_stereo_sensor_model_is_z_squared_over_f_b():
+    sigma = rf.uncertainty.stereo(focal_px=700.0, baseline=0.12, disparity_sigma=0.25)
+    z = np.array([1.0, 5.0, 20.0])
+    # a disparity d = f b / Z off by 0.25 px moves Z by about Z^2 * 0.25 / (f b)
+    exact = np.abs(700 * 0.12 / (700 * 0.12 / z - 0.25) - z)
+    np.testing.assert_allclose(sigma(z), z**2 * 0.25 / 84.0)
+    np.testing.assert_allclose(sigma(z)[:2], exact[:2], rtol=0.07)
+    with pytest.raises(ValueError, match="baseline"):
+        rf.uncertainty.stereo(700.0, 0.0)
+
+
+def test_laser_sector_covariance_is_consistent():
+    rng = np.random.default_rng(3)
+    n = 1500
+    ranger = rf.LaserSector(range_sigma=0.03)
+    errors, covs = [], []
+    increment = math.radians(0.25)
+    for _ in range(n):
+        truth = people(rng, 1, near=3.0, far=12.0)
+        r, a = math.hypot(*truth[0]), math.atan2(truth[0, 1], truth[0, 0])
+        ranges = np.full(1081, 25.0)
+        beam = int(round((a - math.radians(-135.0)) / increment))
+        ranges[beam] = r + rng.normal(0, 0.03)  # a thin object: one beam, at its quantised angle
+        scan = rf.LaserScan(ranges, math.radians(-135.0), increment, 0.1, 30.0)
+        obs = rf.Pipeline(CAMERA, ranger).process(detections=noisy_boxes(rng, truth, np.array([1.7]), 0.0), scan=scan)
+        errors.append(obs.xy - truth)
+        covs.append(obs.cov)
+    check_consistent(np.vstack(errors), np.vstack(covs))
+
+
+def test_ground_plane_covariance_is_consistent():
+    rng = np.random.default_rng(4)
+    n = 2000
+    nominal = rf.Mount(z=1.5, pitch=0.12)
+    ranger = rf.GroundPlane(nominal, pitch_sigma=math.radians(0.5), height_sigma=0.02, pixel_sigma=1.0)
+    truth = people(rng, n, near=4.0, far=14.0)
+    boxes = np.empty((n, 4))
+    for i in range(n):
+        # each frame's real mount differs from the nominal one by the model's sigmas
+        real = CAMERA.with_mount(rf.Mount(z=1.5 + rng.normal(0, 0.02), pitch=0.12 + rng.normal(0, math.radians(0.5))))
+        foot = real.mount.from_base(np.array([[truth[i, 0], truth[i, 1], 0.0]]))  # body frame
+        optical = np.column_stack([-foot[:, 1], -foot[:, 2], foot[:, 0]])
+        u, v = real.project(optical)[0]
+        w = 0.5 * CAMERA.fx / optical[0, 2]
+        boxes[i] = [u - w / 2, v - 100, u + w / 2, v]
+    boxes[:, 3] += rng.normal(0, 1.0, n)
+    boxes[:, [0, 2]] += rng.normal(0, 1.0, (n, 2))
+    obs = rf.Pipeline(CAMERA, ranger).process(detections=boxes)
+    check_consistent(obs.xy - truth, obs.cov)
