@@ -3,9 +3,11 @@
 //
 // Each frame: detector boxes + a 16-bit depth image (millimetres) + a 2D LIDAR
 // scan. For each box: the median depth, the pinhole bearing, the LIDAR's
-// nearest return in the box's bearing span, and the REP-103 ground position;
-// then a nearest-neighbour tracker whose tracks are smoothed by a streaming
-// PolyFitAccumulator (velocity from the fitted derivative).
+// nearest return in the box's bearing span, and the REP-103 ground position
+// with its covariance; then the Kalman tracker (tracker.hpp: constant velocity,
+// chi-square gate, optimal assignment, track states) and, beside it, a
+// streaming PolyFitAccumulator of the lateral position (velocity from the
+// fitted derivative). Everything runs in float, with no heap.
 //
 // The scene is synthetic with known truth: one person walks across the view.
 // Exits non-zero if the estimates stray from the truth.
@@ -15,6 +17,7 @@
 #include <rangefuse/poly_accumulator.hpp>
 #include <rangefuse/ranging.hpp>
 #include <rangefuse/scan.hpp>
+#include <rangefuse/tracker.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -65,7 +68,10 @@ Box<float> render(const PinholeCamera<float>& camera, const Person& p) {
 int main() {
   const auto camera = PinholeCamera<float>::from_fov(float(kWidth), float(kHeight), deg_to_rad(70.0f));
   auto track = PolyFitAccumulator<2, float>::create(0.0f, kFrameSeconds * (kFrames - 1));
-  if (!camera.ok() || !track.ok()) return 1;
+  TrackerOptions<float> tracking;
+  tracking.accel_sigma = 0.5f;
+  auto tracker = KalmanTracker<4, 4, float>::create(tracking);
+  if (!camera.ok() || !track.ok() || !tracker.ok()) return 1;
   BasicBoxDepthOptions<float> options;  // boxes, options and results in float: no double arithmetic
   options.scale = 0.001f;               // millimetres to metres
   float worst = 0.0f;
@@ -87,12 +93,24 @@ int main() {
     const float depth = median.value;
     const Point2<float> ground = bev_from_camera(depth / std::cos(bearing), bearing);
     track.value.add(kFrameSeconds * frame, ground.y);
+    // Measurement noise: 2 % of the depth along the line of sight, a pixel across it.
+    const float along = 0.02f * depth, across = depth / camera.value.fx;
+    const PositionObservation<float> seen{ground.x, ground.y, along * along, 0.0f, across * across};
+    std::int64_t id = -1;
+    if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
     worst = std::fmax(worst, std::fabs(ground.x - truth.x) + std::fabs(hit.range - std::hypot(truth.x, truth.y)));
   }
   if (track.value.solve() != Status::ok) return 1;
   const float t_end = kFrameSeconds * (kFrames - 1);
   const float lateral_speed = track.value.derivative(t_end);  // truth: -0.1 m per frame = -1 m/s
-  std::printf("worst ground-x + LIDAR range error %.3f m; fitted lateral speed %.3f m/s (truth -1.000)\n",
-              static_cast<double>(worst), static_cast<double>(lateral_speed));
-  return worst < 0.2f && std::fabs(lateral_speed + 1.0f) < 0.05f ? 0 : 1;
+  TrackView<float> person{};
+  tracker.value.for_each([&](const TrackView<float>& v) { person = v; });
+  const bool confirmed = tracker.value.size() == 1 && person.state == TrackState::confirmed;
+  std::printf(
+      "worst ground-x + LIDAR range error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
+      "Kalman track %s, velocity (%.3f, %.3f) m/s (truth (-0.500, -1.000))\n",
+      static_cast<double>(worst), static_cast<double>(lateral_speed), confirmed ? "confirmed" : "lost",
+      static_cast<double>(person.vx), static_cast<double>(person.vy));
+  const bool kalman_ok = confirmed && std::fabs(person.vx + 0.5f) < 0.1f && std::fabs(person.vy + 1.0f) < 0.1f;
+  return worst < 0.2f && std::fabs(lateral_speed + 1.0f) < 0.05f && kalman_ok ? 0 : 1;
 }

@@ -6,6 +6,7 @@ import numpy as np
 
 from . import rangers
 from .detections import Detections
+from .ros import OBJECT_DETECTED, object_message
 
 COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", "xyxy")
 
@@ -71,6 +72,28 @@ class Observations:
             row.update(t=self.t, track_id=int(self.track_id[i]))
             records.append(row)
         return records
+
+    def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:
+        """The valid detections as dicts shaped like derived_object_msgs/ObjectWithCovariance.
+
+        ``detection_level`` is OBJECT_DETECTED, ``id`` the track id where a
+        Tracker assigned one (else the row), ``pose.covariance`` the 36 row-major
+        entries with ``cov`` in the (x, y) block (zero without a noise model).
+        ``stamp`` defaults to the frame's time ``t``. No ROS import.
+        """
+        stamp = self.t if stamp is None else stamp
+        cov = np.zeros((len(self), 2, 2)) if self.cov is None else self.cov
+        return [
+            object_message(
+                self.track_id[i] if self.track_id[i] >= 0 else i,
+                OBJECT_DETECTED,
+                (self.x[i], self.y[i]),
+                cov[i],
+                frame_id,
+                stamp,
+            )  # fmt: skip
+            for i in np.flatnonzero(self.valid)
+        ]
 
     def to_pandas(self):
         """A pandas DataFrame of to_records() (pandas is optional)."""

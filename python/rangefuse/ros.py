@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ._core import LaserScan, PinholeCamera
@@ -118,3 +120,53 @@ def scan_from_ros(msg) -> LaserScan:
         range_min=float(_field(msg, "range_min")),
         range_max=float(_field(msg, "range_max")),
     )
+
+
+# derived_object_msgs/Object constants.
+OBJECT_DETECTED, OBJECT_TRACKED, CLASSIFICATION_UNKNOWN = 0, 1, 0
+
+
+def covariance_36(block) -> list[float]:
+    """A 6x6 row-major covariance over (x, y, z, roll, pitch, yaw) with the (x, y) block filled, the rest zero."""
+    full = np.zeros((6, 6))
+    full[:2, :2] = block
+    return full.reshape(-1).tolist()
+
+
+def ros_header(frame_id: str, stamp: float | None) -> dict:
+    """std_msgs/Header with the stamp (seconds) split into sec and nanosec."""
+    seconds = 0.0 if stamp is None else float(stamp)
+    sec = math.floor(seconds)
+    nanosec = min(int(round((seconds - sec) * 1e9)), 999_999_999)
+    return {"frame_id": frame_id, "stamp": {"sec": int(sec), "nanosec": nanosec}}
+
+
+def object_message(object_id, detection_level, position, position_cov, frame_id, stamp, *, velocity=None,
+                   velocity_cov=None) -> dict:  # fmt: skip
+    """A dict shaped like derived_object_msgs/ObjectWithCovariance (the message's own field names; no ROS import).
+
+    Only the ground (x, y) blocks are estimated: the covariances' rows and columns
+    of z and the angles are zero, as are the twist of an untracked detection and
+    the acceleration.
+    """
+    zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
+    x, y = (float(v) for v in position)
+    vx, vy = (0.0, 0.0) if velocity is None else (float(v) for v in velocity)
+    return {
+        "header": ros_header(frame_id, stamp),
+        "id": int(object_id),
+        "detection_level": int(detection_level),
+        "object_classified": False,
+        "pose": {
+            "pose": {"position": {"x": x, "y": y, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+            "covariance": covariance_36(position_cov),
+        },
+        "twist": {
+            "twist": {"linear": {"x": vx, "y": vy, "z": 0.0}, "angular": dict(zero3)},
+            "covariance": covariance_36(np.zeros((2, 2)) if velocity_cov is None else velocity_cov),
+        },
+        "accel": {"accel": {"linear": dict(zero3), "angular": dict(zero3)}, "covariance": [0.0] * 36},
+        "classification": CLASSIFICATION_UNKNOWN,
+        "classification_certainty": 0,
+        "classification_age": 0,
+    }

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ._core import _KalmanTracker, linear_sum_assignment
+from .ros import OBJECT_TRACKED, object_message
 
 STATES = ("tentative", "confirmed", "coasting")
 
@@ -297,41 +298,16 @@ class Tracker:
         Only the (x, y) blocks of the covariances are estimated; the rows and
         columns of z and the angles are zero. ``stamp`` is in seconds.
         """
-        return [track_message(track, frame_id, stamp) for track in self.active()]
-
-
-def covariance_36(block: np.ndarray) -> list[float]:
-    """A 6x6 row-major covariance with the (x, y) block filled and the rest zero."""
-    full = np.zeros((6, 6))
-    full[:2, :2] = block
-    return full.reshape(-1).tolist()
-
-
-def ros_header(frame_id: str, stamp: float | None) -> dict:
-    seconds = 0.0 if stamp is None else float(stamp)
-    sec = math.floor(seconds)
-    return {"frame_id": frame_id, "stamp": {"sec": int(sec), "nanosec": int(round((seconds - sec) * 1e9)) % 10**9}}
-
-
-def track_message(track: TrackEstimate, frame_id: str, stamp: float | None) -> dict:
-    x, y = (float(v) for v in track.position)
-    vx, vy = (float(v) for v in track.velocity)
-    zero3 = {"x": 0.0, "y": 0.0, "z": 0.0}
-    return {
-        "header": ros_header(frame_id, stamp),
-        "id": int(track.id),
-        "detection_level": 1,  # OBJECT_TRACKED
-        "object_classified": False,
-        "pose": {
-            "pose": {"position": {"x": x, "y": y, "z": 0.0}, "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
-            "covariance": covariance_36(track.position_cov),
-        },
-        "twist": {
-            "twist": {"linear": {"x": vx, "y": vy, "z": 0.0}, "angular": dict(zero3)},
-            "covariance": covariance_36(track.velocity_cov),
-        },
-        "accel": {"accel": {"linear": dict(zero3), "angular": dict(zero3)}, "covariance": [0.0] * 36},
-        "classification": 0,  # CLASSIFICATION_UNKNOWN
-        "classification_certainty": 0,
-        "classification_age": 0,
-    }
+        return [
+            object_message(
+                track.id,
+                OBJECT_TRACKED,
+                track.position,
+                track.position_cov,
+                frame_id,
+                stamp,
+                velocity=track.velocity,
+                velocity_cov=track.velocity_cov,
+            )  # fmt: skip
+            for track in self.active()
+        ]

@@ -310,3 +310,17 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
     assert growth < 50_000, memory
     assert late < 1.5 * early, seconds
     assert len(tracker.finished()) == 200 and len(tracker.active()) <= 3 * slots
+
+
+def test_observations_to_ros_carry_the_covariance():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    boxes = np.array([[300, 200, 340, 330], [np.nan, 0, 1, 1], [100, 150, 130, 250]], float)
+    obs = rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes, t=3.5)
+    messages = obs.to_ros(frame_id="camera_base")
+    assert [m["id"] for m in messages] == [0, 2]  # the invalid row has no message
+    for m, i in zip(messages, (0, 2)):
+        assert m["detection_level"] == 0 and m["header"]["stamp"] == {"sec": 3, "nanosec": 500_000_000}
+        assert (m["pose"]["pose"]["position"]["x"], m["pose"]["pose"]["position"]["y"]) == (obs.x[i], obs.y[i])
+        np.testing.assert_array_equal(np.reshape(m["pose"]["covariance"], (6, 6))[:2, :2], obs.cov[i])
+    rf.Tracker(n_init=1).update(obs)
+    assert [m["id"] for m in obs.to_ros()] == obs.track_id[[0, 2]].tolist()
