@@ -79,10 +79,11 @@ class VideoResult:
     frames: int
     fps: float
     camera: PinholeCamera
-    rows: list = field(default_factory=list)  # (frame, t, track_id, bearing, range, x, y)
+    rows: list = field(default_factory=list)  # (frame, t, track_id, state, bearing, range, x, y)
     tracker: Tracker | None = None
     smoothed: dict = field(default_factory=dict)
     assumptions: list = field(default_factory=list)  # what the run assumed for want of a flag
+    confirmed: set = field(default_factory=set)  # ids of the tracks that reached "confirmed"
     annotated: str | None = None  # the --annotate video, when written
 
 
@@ -149,11 +150,13 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         t = index / fps
         observations = pipeline.process(frame, t=t)
         ids = tracker.update(observations, t)
+        states = {track.id: track.state for track in tracker.active()}
+        result.confirmed.update(i for i, state in states.items() if state == "confirmed")
         if writer is not None:
             writer.write(annotate_frame(frame, observations, ids))
         for i in np.flatnonzero(observations.valid):
-            result.rows.append((index, t, int(ids[i]), observations.bearing[i], observations.range[i],
-                                observations.x[i], observations.y[i]))  # fmt: skip
+            result.rows.append((index, t, int(ids[i]), states.get(int(ids[i]), ""), observations.bearing[i],
+                                observations.range[i], observations.x[i], observations.y[i]))  # fmt: skip
         result.frames = index + 1
     capture.release()
     if writer is not None:
@@ -201,7 +204,7 @@ def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
     observations = os.path.join(out_dir, "observations.csv")
     with open(observations, "w", newline="") as handle:
         writer = csv.writer(handle)
-        writer.writerow(["frame", "t", "track_id", "bearing", "range", "x", "y"])
+        writer.writerow(["frame", "t", "track_id", "state", "bearing", "range", "x", "y"])
         writer.writerows(result.rows)
     trajectories = os.path.join(out_dir, "trajectories.csv")
     with open(trajectories, "w", newline="") as handle:
@@ -231,11 +234,12 @@ def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
 
 
 def summary(result: VideoResult) -> str:
-    ranges = np.array([row[4] for row in result.rows])
+    ranges = np.array([row[5] for row in result.rows])
     every = result.tracker.trajectories()
     long = result.tracker.trajectories(min_length=4)
     text = (f"{result.frames} frames at {result.fps:g} fps, {len(result.rows)} ranged detections, {len(every)} tracks "
-            f"(all in trajectories.csv; the {len(long)} with 4 or more samples are smoothed and plotted)")  # fmt: skip
+            f"(all in trajectories.csv; the {len(long)} with 4 or more samples are smoothed and plotted), "
+            f"{len(result.confirmed)} confirmed by the Kalman tracker")  # fmt: skip
     if len(ranges):
         text += f"; range {np.min(ranges):.1f} to {np.max(ranges):.1f} m (median {np.median(ranges):.1f} m)"
     if result.assumptions:

@@ -36,7 +36,9 @@ def test_video_on_vtest(vtest, tmp_path):
     assert proc.returncode == 0, proc.stderr
     with open(tmp_path / "observations.csv") as handle:
         rows = list(csv.DictReader(handle))
-    assert rows and set(rows[0]) == {"frame", "t", "track_id", "bearing", "range", "x", "y"}
+    assert rows and set(rows[0]) == {"frame", "t", "track_id", "state", "bearing", "range", "x", "y"}
+    states = {r["state"] for r in rows}
+    assert "confirmed" in states and states <= {"tentative", "confirmed", "coasting"}
     frames = {int(r["frame"]) for r in rows}
     assert frames <= set(range(40)) and len(frames) > 30
     ranges = np.array([float(r["range"]) for r in rows])
