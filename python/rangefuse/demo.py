@@ -138,12 +138,29 @@ def write_bev_png(result: DemoResult, path: str, tour_result: dict | None = None
         ax.plot(-s.raw[:, 1], s.raw[:, 0], ".", color="tab:purple", ms=4, label="walking person (raw)")
         ax.plot(-s.xy[:, 1], s.xy[:, 0], "-", color="tab:purple", lw=2, label="walking person (smoothed)")
     plot.bev(result.xy, truth=result.true_xy, hfov=np.radians(HFOV_DEG), ax=ax, title="rangefuse demo: bird's-eye view")
+    if tour_result is not None:
+        draw_rangers(ax, tour_result["results"])
     ax.set_xlabel("right of camera (m)")
     ax.set_ylabel("forward (m)")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+RANGER_MARKERS = "v^<>sP"
+
+
+def draw_rangers(ax, results: dict) -> None:
+    """Every ranger's estimates (small markers) and the fusion's, with its 2-sigma covariance ellipses."""
+    from . import plot
+
+    for k, (name, obs) in enumerate(item for item in results.items() if not item[0].startswith("fusion")):
+        ax.plot(-obs.y, obs.x, RANGER_MARKERS[k % len(RANGER_MARKERS)], ms=4, alpha=0.6, label=name)
+    fused = results.get(FUSION_NAME)
+    if fused is not None:
+        ax.plot(-fused.y, fused.x, "o", color="tab:blue", ms=5, label="fusion (2-sigma ellipses)")
+        plot.covariance_ellipses(ax, fused.xy, fused.cov)
 
 
 def write_outputs(result: DemoResult, out_dir: str, tour_result: dict | None = None) -> list[str]:
@@ -160,6 +177,9 @@ def write_outputs(result: DemoResult, out_dir: str, tour_result: dict | None = N
     return written
 
 
+FUSION_NAME = "fusion: size prior + depth median + LIDAR"
+
+
 def tour(seed: int = 0) -> dict:
     """Every ranger on the synthetic scene, and a walking person tracked and smoothed.
 
@@ -167,6 +187,7 @@ def tour(seed: int = 0) -> dict:
     smoothed track.
     """
     from ._core import LaserScan, smooth_trajectory
+    from .fusion import Fusion
     from .pipeline import Pipeline
     from .rangers import DepthMap, LaserSector, SizePrior
     from .tracker import Tracker
@@ -183,6 +204,7 @@ def tour(seed: int = 0) -> dict:
         "depth map, mean": DepthMap("mean"),
         "LIDAR sector": LaserSector(),
     }
+    rangers[FUSION_NAME] = Fusion([SizePrior(PERSON_HEIGHT_M), DepthMap("median"), LaserSector()])
     frame = {"detections": boxes, "depth": depth, "scan": scan}
     results = {name: Pipeline(camera, r).process(**frame) for name, r in rangers.items()}
     t, walk = walking_person()
@@ -244,6 +266,13 @@ def format_tour(tour_result: dict) -> str:
         lines.append(f"{name:<36}{metrics.mae(truth, obs.range):>8.3f}{metrics.accuracy(truth, obs.range):>12.2f}")
     lines.append("(persons 2 and 3 stand behind persons 0 and 1 in bearing: the depth map and the LIDAR see the"
                  " nearer person there)")  # fmt: skip
+    fused = tour_result["results"].get(FUSION_NAME)
+    if fused is not None:
+        names = fused.source_names
+        used = ["+".join(n for b, n in enumerate(names) if s >> b & 1) or "none" for s in fused.sources]
+        sigma = np.sqrt(np.trace(fused.cov, axis1=1, axis2=2))
+        per_person = [f"{i}: {u} (sigma {100 * s:.0f} cm)" for i, (u, s) in enumerate(zip(used, sigma))]
+        lines.append("fusion sources per person: " + ", ".join(per_person))
     pitched = tour_result.get("pitched")
     if pitched is not None:
         lines.append(f"a camera {CAMERA_HEIGHT_M} m up, pitched {PITCH_DEG:g} deg down, through a lens with k1 = "

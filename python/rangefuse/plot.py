@@ -57,6 +57,24 @@ def bev(xy, *, truth=None, hfov=None, ax=None, labels=None, title="Bird's-eye vi
     return _finish(ax, title)
 
 
+def covariance_ellipses(ax, xy, cov, n_sigma: float = 2.0, **style):
+    """n_sigma ellipses of ground covariances (N, 2, 2) around positions (N, 2), drawn forward-up."""
+    from matplotlib.patches import Ellipse
+
+    xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+    cov = np.asarray(cov, dtype=float).reshape(-1, 2, 2)
+    flip = np.array([[0.0, -1.0], [1.0, 0.0]])  # (x forward, y left) -> (right, forward) on the page
+    style = {"fill": False, "color": "tab:blue", "lw": 1.2, **style}
+    for p, c in zip(xy, cov):
+        if not (np.isfinite(p).all() and np.isfinite(c).all()):
+            continue
+        values, vectors = np.linalg.eigh(flip @ c @ flip.T)
+        angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
+        width, height = 2 * n_sigma * np.sqrt(np.maximum(values[::-1], 0))
+        ax.add_patch(Ellipse((-p[1], p[0]), width, height, angle=angle, **style))
+    return ax
+
+
 def track_colour(index: int):
     """A qualitative colour per track: tab20's 20 hues, so tracks listed next to each other never share one."""
     import matplotlib
