@@ -1,8 +1,9 @@
 """Per-frame pipeline cost against a straightforward numpy + scipy pipeline, in the same run.
 
 Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
-with 5 % holes; median depth per box, bearings, ground positions and a tracker
-update. The depth is either painted flat per box or, as a stereo or RGB-D map
+with 5 % holes; median depth per box, bearings, ground positions with their
+covariances and a Kalman tracker update; then the same with a Fusion of the
+size prior and the depth map. The depth is either painted flat per box or, as a stereo or RGB-D map
 is, noisy (2 % multiplicative noise on every pixel, a noisy floor behind).
 The baseline does the same with a per-box np.median loop, np.arctan and
 scipy's linear_sum_assignment. Timed on 1 thread and on all threads (the
@@ -90,8 +91,10 @@ def numpy_frame(boxes, depth, state):
     return xy
 
 
-def time_rangefuse(frames, threads):
-    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median", threads=threads))
+def time_rangefuse(frames, threads, fused=False):
+    depth_map = rf.DepthMap("median", threads=threads)
+    ranger = rf.Fusion([rf.SizePrior(1.7), depth_map]) if fused else depth_map
+    pipeline = rf.Pipeline(CAMERA, ranger)
     tracker = rf.Tracker(max_distance=0.5)
     ours, core = np.zeros(FRAMES), np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
@@ -108,6 +111,7 @@ def measure(scene):
     frames = [scene(f) for f in range(FRAMES)]
     many = rf.default_threads()
     timings = {threads: time_rangefuse(frames, threads) for threads in sorted({1, many})}
+    fused = {threads: time_rangefuse(frames, threads, fused=True) for threads in sorted({1, many})}
     pipeline = timings[1][2]
     theirs = np.zeros(FRAMES)
     state: dict = {}
@@ -126,6 +130,11 @@ def measure(scene):
         print(f"  {label} rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame "
               f"ratio {t_np / t_rf:5.1f}x | compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead "
               f"(Detections, rangers, Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
+    for threads, (t_rf, t_core, _) in fused.items():
+        label = f"{threads} thread{'s' if threads > 1 else ' '}"
+        print(f"  {label} with Fusion(SizePrior, DepthMap)  {t_rf * 1e3:7.2f} ms/frame ratio {t_np / t_rf:5.1f}x; "
+              f"beyond the median box_depth: {(t_rf - t_core) * 1e3:5.2f} ms/frame (the noise models' MAD pass, "
+              f"the per-detection fusion in Python, the tracker)")  # fmt: skip
 
 
 def main():

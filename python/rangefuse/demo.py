@@ -273,6 +273,8 @@ def format_tour(tour_result: dict) -> str:
         sigma = np.sqrt(np.trace(fused.cov, axis1=1, axis2=2))
         per_person = [f"{i}: {u} (sigma {100 * s:.0f} cm)" for i, (u, s) in enumerate(zip(used, sigma))]
         lines.append("fusion sources per person: " + ", ".join(per_person))
+        lines.append("(behind someone, the depth map and the LIDAR may agree on the nearer person against the size "
+                     "prior: the gate drops the odd one out, right or wrong)")  # fmt: skip
     pitched = tour_result.get("pitched")
     if pitched is not None:
         lines.append(f"a camera {CAMERA_HEIGHT_M} m up, pitched {PITCH_DEG:g} deg down, through a lens with k1 = "

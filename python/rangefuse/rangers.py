@@ -164,7 +164,8 @@ class DepthMap:
         Box-edge noise in pixels, for the bearing (sigma / sqrt(2) on the centre).
 
     Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
-    sigma, from box_depth(stat='mad')), over sqrt(n) for n valid pixels and times
+    sigma, from box_depth(stat='mad') on a grid of about 512 of the box's
+    pixels), over sqrt(n) for n valid pixels and times
     the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
     means; 'center' reads one pixel, n = 1), combined in quadrature with the
     sensor's sigma_Z. The first term treats pixels as independent samples; the
@@ -192,17 +193,15 @@ class DepthMap:
         options = dict(self.options)
         if "boxes_size" not in options:
             options["boxes_size"] = boxes_on(camera, depth)
-        z = np.asarray(box_depth(depth, detections.xyxy, self.stat, scale=self.scale, **options), dtype=np.float64)
-        z = z.reshape(len(detections))
+        z, n = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, return_counts=True, **options)
+        z, n = np.asarray(z, dtype=np.float64).reshape(len(detections)), np.asarray(n).reshape(len(detections))
         bearing_sigma = uncertainty.bearing_sigma(camera, detections.xyxy, self.pixel_sigma)
-        depth_sigma = self.depth_sigma(depth, detections, z, options)
+        depth_sigma = self.depth_sigma(depth, detections, z, n, options)
         return Measurement(z, bearings(camera, detections.xyxy), depth_sigma=depth_sigma, bearing_sigma=bearing_sigma)
 
-    def depth_sigma(self, depth, detections, z, options) -> np.ndarray:
+    def depth_sigma(self, depth, detections, z, n, options) -> np.ndarray:
         """sigma_Z per box: the pixels' robust spread over sqrt(n), and the sensor model, in quadrature."""
-        spread_options = {k: v for k, v in options.items() if k in ("valid_min", "valid_max", "boxes_size", "threads")}
-        mad, n = box_depth(depth, detections.xyxy, "mad", scale=self.scale, return_counts=True, **spread_options)
-        mad, n = np.asarray(mad, dtype=np.float64).reshape(len(z)), np.asarray(n).reshape(len(z))
+        mad = self.spread(depth, detections.xyxy, options)
         samples = np.ones(len(z)) if self.stat == "center" else np.maximum(n, 1)
         inefficiency = math.sqrt(math.pi / 2) if self.stat in ("median", "percentile") else 1.0
         sigma = inefficiency * uncertainty.MAD_TO_SIGMA * mad / np.sqrt(samples)
@@ -210,9 +209,38 @@ class DepthMap:
             sigma = np.hypot(sigma, self.sensor(z))
         return np.where(np.isfinite(z), sigma, np.nan)
 
+    def spread(self, depth, boxes: np.ndarray, options: dict) -> np.ndarray:
+        """Each box's MAD (map units times scale), read on a grid of about SPREAD_SAMPLES of its pixels.
+
+        A box of p pixels is read every s-th row and column, s the power of two
+        nearest sqrt(p / SPREAD_SAMPLES) from below (a strided view of the map, no
+        copy): the spread needs no more samples than that, and the exact MAD of a
+        large box would cost more than its median.
+        """
+        shared = {k: v for k, v in options.items() if k in ("valid_min", "valid_max", "threads")}
+        size = options.get("boxes_size") or (depth.shape[1], depth.shape[0])
+        mad = np.full(len(boxes), np.nan)
+        if not len(boxes):
+            return mad
+        pixels = np.abs((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])) * (depth.size / (size[0] * size[1]))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            steps = 2 ** np.floor(np.log2(np.sqrt(np.maximum(pixels, 1) / SPREAD_SAMPLES)))
+        steps = np.where(np.isfinite(steps) & (steps > 1), steps, 1).astype(int)
+        for step in np.unique(steps):
+            rows = steps == step
+            grid = depth[::step, ::step]
+            # boxes in the full map's (or the boxes image's) pixels land on the grid by boxes_size
+            values = box_depth(grid, boxes[rows], "mad", scale=self.scale, boxes_size=size, **shared)
+            mad[rows] = np.asarray(values, dtype=np.float64).reshape(-1)
+        return mad
+
     def __repr__(self) -> str:
         options = "".join(f", {key}={value!r}" for key, value in self.options.items())
         return f"DepthMap(stat={self.stat!r}, scale={self.scale}{options})"
+
+
+# Pixels per box the depth map's noise model reads for its spread (DepthMap.spread).
+SPREAD_SAMPLES = 512
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:

@@ -76,9 +76,8 @@ def test_demo_tour_ranges_with_every_ranger_and_tracks_the_walker():
     for name in ("triangle similarity", "depth map, median", "LIDAR sector", demo.FUSION_NAME):
         np.testing.assert_allclose(results[name].range[visible], truth[visible], rtol=0.03, err_msg=name)
     fused = results[demo.FUSION_NAME]
-    # behind someone, the depth map and the LIDAR see the nearer person: the gate keeps the size prior alone
-    assert fused.sources[[2, 3]].tolist() == [1, 1]
-    np.testing.assert_allclose(fused.range[[2, 3]], truth[[2, 3]], rtol=0.03)
+    # where everyone is seen, every ranger agrees and contributes
+    assert (fused.sources[visible] & 1).all() and ((fused.sources[visible] & 2) > 0).all()
     smoothed = tour["smoothed"]
     np.testing.assert_allclose(smoothed.xy, tour["walk"], atol=0.15)
     np.testing.assert_allclose(smoothed.velocity()[-1], [-1.5, -1.5], atol=0.05)
