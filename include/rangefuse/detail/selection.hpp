@@ -168,49 +168,76 @@ void partition_block_pass(const T* p, std::ptrdiff_t count, const ValidRange<T>&
 // caller's `inside` buffer has this much slack (the sample follows it).
 constexpr std::ptrdiff_t partition_slack = 16;
 
-// The block pass with AVX-512 masks: 16 floats (8 doubles) compared at once,
-// the counts by popcount and the bracketed values appended by a register
-// compress and a full-width store (its tail lanes land in the slack).
-inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
-                                 Bracket<float>& b, float* inside) noexcept {
-  const __m512 lo = _mm512_set1_ps(b.lo), hi = _mm512_set1_ps(b.hi);
-  const __m512 valid_lo = _mm512_set1_ps(valid.lo), valid_hi = _mm512_set1_ps(valid.hi);
+// AVX-512 operations on a vector of T: 16 floats or 8 doubles, a bit per lane.
+template <class T>
+struct Avx512;
+
+template <>
+struct Avx512<float> {
+  using Vector = __m512;
+  using Mask = __mmask16;
+  static constexpr std::ptrdiff_t lanes = 16;
+  static Vector broadcast(float x) noexcept { return _mm512_set1_ps(x); }
+  static Vector load(Mask m, const float* p) noexcept { return _mm512_maskz_loadu_ps(m, p); }
+  template <int Predicate>
+  static Mask compare(Mask m, Vector a, Vector b) noexcept {
+    return _mm512_mask_cmp_ps_mask(m, a, b, Predicate);
+  }
+  static void store_compressed(float* out, Mask m, Vector v) noexcept {
+    _mm512_storeu_ps(out, _mm512_maskz_compress_ps(m, v));
+  }
+};
+
+template <>
+struct Avx512<double> {
+  using Vector = __m512d;
+  using Mask = __mmask8;
+  static constexpr std::ptrdiff_t lanes = 8;
+  static Vector broadcast(double x) noexcept { return _mm512_set1_pd(x); }
+  static Vector load(Mask m, const double* p) noexcept { return _mm512_maskz_loadu_pd(m, p); }
+  template <int Predicate>
+  static Mask compare(Mask m, Vector a, Vector b) noexcept {
+    return _mm512_mask_cmp_pd_mask(m, a, b, Predicate);
+  }
+  static void store_compressed(double* out, Mask m, Vector v) noexcept {
+    _mm512_storeu_pd(out, _mm512_maskz_compress_pd(m, v));
+  }
+};
+
+// The block pass with AVX-512 masks: a vector of values compared at once, the
+// counts by popcount and the bracketed values appended by a register compress
+// and a full-width store (its tail lanes land in the slack).
+template <class T, class Isa = Avx512<T>>
+void partition_block_pass_avx512(const T* p, std::ptrdiff_t count, const ValidRange<T>& valid, Bracket<T>& b,
+                                 T* inside) noexcept {
+  using Mask = typename Isa::Mask;
+  const auto lo = Isa::broadcast(b.lo), hi = Isa::broadcast(b.hi);
+  const auto valid_lo = Isa::broadcast(valid.lo), valid_hi = Isa::broadcast(valid.hi);
   std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
-  for (std::ptrdiff_t j = 0; j < count; j += 16) {
-    const __mmask16 lanes = static_cast<__mmask16>(count - j >= 16 ? 0xffff : (1u << (count - j)) - 1u);
-    const __m512 v = _mm512_maskz_loadu_ps(lanes, p + j);
-    const __mmask16 ok = _mm512_mask_cmp_ps_mask(lanes, v, valid_lo, _CMP_GE_OQ) &
-                         _mm512_mask_cmp_ps_mask(lanes, v, valid_hi, _CMP_LE_OQ);
-    const __mmask16 under = _mm512_mask_cmp_ps_mask(ok, v, lo, _CMP_LT_OQ);
-    const __mmask16 over = _mm512_mask_cmp_ps_mask(ok, v, hi, _CMP_GT_OQ);
-    const __mmask16 in = static_cast<__mmask16>(ok & ~under & ~over);
+  for (std::ptrdiff_t j = 0; j < count; j += Isa::lanes) {
+    const auto left = static_cast<unsigned>(count - j);
+    const Mask lanes = static_cast<Mask>(left >= Isa::lanes ? ~0u : (1u << left) - 1u);
+    const auto v = Isa::load(lanes, p + j);
+    const Mask ok =
+        Isa::template compare<_CMP_GE_OQ>(lanes, v, valid_lo) & Isa::template compare<_CMP_LE_OQ>(lanes, v, valid_hi);
+    const Mask under = Isa::template compare<_CMP_LT_OQ>(ok, v, lo);
+    const Mask over = Isa::template compare<_CMP_GT_OQ>(ok, v, hi);
+    const Mask in = static_cast<Mask>(ok & ~under & ~over);
     n_below += static_cast<std::size_t>(__builtin_popcount(under));
     n_above += static_cast<std::size_t>(__builtin_popcount(over));
-    _mm512_storeu_ps(inside + n_inside, _mm512_maskz_compress_ps(in, v));
+    Isa::store_compressed(inside + n_inside, in, v);
     n_inside += static_cast<std::size_t>(__builtin_popcount(in));
   }
   b.below += n_below, b.above += n_above, b.inside = n_inside;
 }
 
+inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
+                                 Bracket<float>& b, float* inside) noexcept {
+  partition_block_pass_avx512(p, count, valid, b, inside);
+}
 inline void partition_block_pass(const double* p, std::ptrdiff_t count, const ValidRange<double>& valid,
                                  Bracket<double>& b, double* inside) noexcept {
-  const __m512d lo = _mm512_set1_pd(b.lo), hi = _mm512_set1_pd(b.hi);
-  const __m512d valid_lo = _mm512_set1_pd(valid.lo), valid_hi = _mm512_set1_pd(valid.hi);
-  std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
-  for (std::ptrdiff_t j = 0; j < count; j += 8) {
-    const __mmask8 lanes = static_cast<__mmask8>(count - j >= 8 ? 0xff : (1u << (count - j)) - 1u);
-    const __m512d v = _mm512_maskz_loadu_pd(lanes, p + j);
-    const __mmask8 ok = _mm512_mask_cmp_pd_mask(lanes, v, valid_lo, _CMP_GE_OQ) &
-                        _mm512_mask_cmp_pd_mask(lanes, v, valid_hi, _CMP_LE_OQ);
-    const __mmask8 under = _mm512_mask_cmp_pd_mask(ok, v, lo, _CMP_LT_OQ);
-    const __mmask8 over = _mm512_mask_cmp_pd_mask(ok, v, hi, _CMP_GT_OQ);
-    const __mmask8 in = static_cast<__mmask8>(ok & ~under & ~over);
-    n_below += static_cast<std::size_t>(__builtin_popcount(under));
-    n_above += static_cast<std::size_t>(__builtin_popcount(over));
-    _mm512_storeu_pd(inside + n_inside, _mm512_maskz_compress_pd(in, v));
-    n_inside += static_cast<std::size_t>(__builtin_popcount(in));
-  }
-  b.below += n_below, b.above += n_above, b.inside = n_inside;
+  partition_block_pass_avx512(p, count, valid, b, inside);
 }
 #elif defined(__AVX2__)
 constexpr std::ptrdiff_t partition_slack = 8;
