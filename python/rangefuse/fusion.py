@@ -187,7 +187,8 @@ def estimate_of(k: int, m: Measurement, xy: np.ndarray, cov: np.ndarray, i: int)
     """Ranger k's estimate of detection i, or None when it is not usable."""
     if not is_usable(m.depth[i], xy[i], cov[i]):
         return None
-    on_ray = m.ground is None and m.depth_sigma is not None and m.bearing_sigma is not None
+    # on the camera ray: no position or covariance of its own, only depth and bearing sigmas
+    on_ray = m.ground is None and m.ground_cov is None and m.depth_sigma is not None and m.bearing_sigma is not None
     if on_ray and not (m.depth_sigma[i] > 0 and np.isfinite(m.bearing_sigma[i])):
         return None
     if not on_ray:

@@ -134,3 +134,14 @@ def test_fusion_arguments():
     with pytest.raises(ValueError, match="gate"):
         rf.Fusion([SIZE], gate=1.5)
     assert rf.Fusion([SIZE, DEPTH, rf.LaserSector()]).needs == ("depth", "scan")
+
+
+def test_the_gate_quantiles_are_scipys():
+    stats = require_module("scipy.stats")
+    from rangefuse.fusion import chi2_cdf, chi2_quantile
+
+    for dof in range(1, 9):
+        for p in (0.5, 0.95, 0.997):
+            assert chi2_quantile(p, dof) == pytest.approx(stats.chi2.ppf(p, dof), rel=1e-9)
+        for x in (0.1, 2.0, 11.0, 40.0):
+            assert chi2_cdf(x, dof) == pytest.approx(stats.chi2.cdf(x, dof), rel=1e-12, abs=1e-15)
