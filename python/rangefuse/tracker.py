@@ -241,9 +241,15 @@ class Tracker:
             t = observations.t if observations.t is not None else float(self._frame)
         self._frame += 1
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
+        fallback = np.broadcast_to(np.eye(2) * self.measurement_sigma**2, (len(xy), 2, 2))
         cov = getattr(observations, "cov", None)
         if cov is None:
-            cov = np.broadcast_to(np.eye(2) * self.measurement_sigma**2, (len(xy), 2, 2))
+            cov = fallback
+        else:  # a row without a positive-definite covariance (a noise model of zeros) gets measurement_sigma
+            cov = np.asarray(cov, dtype=np.float64)
+            with np.errstate(invalid="ignore"):
+                definite = (cov[:, 0, 0] > 0) & (cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0] > 0)
+            cov = np.where(definite[:, None, None], cov, fallback)
         ids = self._core.update(xy, cov, float(t))
         for row in np.flatnonzero(ids >= 0):
             times, points = self._history.setdefault(int(ids[row]), ([], []))

@@ -111,6 +111,9 @@ def test_bad_arguments_are_refused_with_their_names():
         rf.Tracker(capacity=5000)
     ids = rf.Tracker().update(frame([[np.nan, 1.0], [2.0, 2.0]]), t=0.0)  # an invalid row is not tracked
     assert ids.tolist() == [-1, 0]
+    # a noise model of zeros (a singular covariance) falls back to measurement_sigma, not to "untracked"
+    ids = rf.Tracker().update(frame([[2.0, 2.0], [5.0, 1.0]], cov=np.zeros((2, 2, 2))), t=0.0)
+    assert ids.tolist() == [0, 1]
 
 
 def test_to_ros_is_shaped_like_object_with_covariance():
