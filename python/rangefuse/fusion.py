@@ -24,6 +24,13 @@ def chi2_cdf(x: float, dof: int) -> float:
     return min(1.0, math.exp(a * math.log(half) - half - math.lgamma(a)) * total)
 
 
+def chi2_z(statistic: np.ndarray, dof: int) -> np.ndarray:
+    """The normal score of a chi-square statistic (Wilson-Hilferty): comparable across dof, and never
+    saturating as a tail probability does far out in the tail."""
+    k = float(dof)
+    return ((np.asarray(statistic, dtype=np.float64) / k) ** (1 / 3) - (1 - 2 / (9 * k))) / math.sqrt(2 / (9 * k))
+
+
 def chi2_quantile(probability: float, dof: int) -> float:
     """x with chi2_cdf(x, dof) = probability, by bisection."""
     hi = 1.0
@@ -36,57 +43,57 @@ def chi2_quantile(probability: float, dof: int) -> float:
     return (lo + hi) / 2
 
 
-def weighted_mean(xs: list[np.ndarray], ps: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, float]:
-    """Inverse-covariance weighted mean, its covariance, and the consistency statistic sum e^T P^-1 e."""
-    infos = [np.linalg.inv(p) for p in ps]
-    cov = np.linalg.inv(sum(infos))
-    mean = cov @ sum(w @ x for w, x in zip(infos, xs))
-    statistic = float(sum((x - mean) @ w @ (x - mean) for w, x in zip(infos, xs)))
-    return mean, cov, statistic
+class Source:
+    """One ranger's estimates for all detections of a frame, as arrays.
 
-
-class Estimate:
-    """One ranger's estimate for one detection.
-
-    Rangers on the camera ray (no ground of their own) share the box's bearing,
-    and so its error: they are fused in depth (1 degree of freedom each) before
-    the ray's point joins the others in the plane.
+    A ranger on the camera ray (no position or covariance of its own, only depth
+    and bearing sigmas: SizePrior, DepthMap) shares the box's bearing, and so its
+    error, with the other ray rangers: those are fused in depth, a degree of
+    freedom each, before the ray's point joins the others in the plane.
     """
 
-    def __init__(self, k, depth, xy, cov, depth_sigma=None, bearing=None, bearing_sigma=None):
-        self.k, self.depth, self.xy, self.cov = k, depth, xy, cov
-        self.depth_sigma, self.bearing, self.bearing_sigma = depth_sigma, bearing, bearing_sigma
+    def __init__(self, k: int, m: Measurement, xy: np.ndarray, cov: np.ndarray):
+        self.k, self.depth, self.xy, self.cov = k, m.depth, xy, cov
+        own_position = m.ground is not None or m.ground_cov is not None
+        self.on_ray = not own_position and m.depth_sigma is not None and m.bearing_sigma is not None
+        self.depth_sigma, self.bearing, self.bearing_sigma = m.depth_sigma, m.bearing, m.bearing_sigma
+        with np.errstate(invalid="ignore"):
+            det = cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0]
+            definite = (cov[:, 0, 0] > 0) & (cov[:, 1, 1] > 0) & (det > 0)
+            self.usable = (np.isfinite(m.depth) & (m.depth > 0) & np.isfinite(xy).all(axis=1)
+                           & np.isfinite(cov).all(axis=(1, 2)) & definite)  # fmt: skip
+            if self.on_ray:
+                self.usable &= (m.depth_sigma > 0) & np.isfinite(m.bearing_sigma)
 
-    @property
-    def on_ray(self) -> bool:
-        return self.depth_sigma is not None
+
+def matvec(a: np.ndarray, x: np.ndarray) -> np.ndarray:
+    return np.einsum("nij,nj->ni", a, x)
 
 
-class Combined:
-    """The fused position of a set of estimates, its covariance, and its chi-square statistic and dof."""
-
-    def __init__(self, estimates: list[Estimate], camera, box):
-        ray = [e for e in estimates if e.on_ray]
-        plane = [e for e in estimates if not e.on_ray]
-        self.statistic, self.dof, self.depth = 0.0, 0, None
-        points, covs = [e.xy for e in plane], [e.cov for e in plane]
-        if ray:
-            weights = np.array([1 / e.depth_sigma**2 for e in ray])
-            depths = np.array([e.depth for e in ray])
-            self.depth = float(weights @ depths / weights.sum())
-            self.statistic += float(weights @ (depths - self.depth) ** 2)
-            self.dof += len(ray) - 1
-            sigma = math.sqrt(1 / weights.sum())
-            xy = ground_of(Measurement([self.depth], [ray[0].bearing]), camera, box[None])[0]
-            cov = uncertainty.depth_bearing_cov([self.depth], [ray[0].bearing], [sigma], [ray[0].bearing_sigma],
-                                                camera, box[None])[0]  # fmt: skip
-            points.append(xy)
-            covs.append(cov)
-        self.xy, self.cov, planar = weighted_mean(points, covs)
-        self.statistic += planar
-        self.dof += 2 * (len(points) - 1)
-        if plane:
-            self.depth = depth_on_ray(camera, box, self.xy, self.cov)
+def combine(members: list[Source], rows: np.ndarray, camera, boxes: np.ndarray):
+    """Fused z-depth, position and covariance of `members` at detections `rows`; the chi-square statistic, dof."""
+    ray = [m for m in members if m.on_ray]
+    plane = [m for m in members if not m.on_ray]
+    statistic, dof, depth = np.zeros(len(rows)), 0, None
+    points, covs = [m.xy[rows] for m in plane], [m.cov[rows] for m in plane]
+    if ray:
+        weights = np.stack([1 / m.depth_sigma[rows] ** 2 for m in ray])
+        depths = np.stack([m.depth[rows] for m in ray])
+        depth = (weights * depths).sum(axis=0) / weights.sum(axis=0)
+        statistic += (weights * (depths - depth) ** 2).sum(axis=0)
+        dof += len(ray) - 1
+        sigma = np.sqrt(1 / weights.sum(axis=0))
+        bearing, bearing_sigma = ray[0].bearing[rows], ray[0].bearing_sigma[rows]
+        points.append(ground_positions(depth, bearing, boxes[rows], camera, None))
+        covs.append(uncertainty.depth_bearing_cov(depth, bearing, sigma, bearing_sigma, camera, boxes[rows]))
+    infos = [np.linalg.inv(c) for c in covs]
+    cov = np.linalg.inv(sum(infos))
+    xy = matvec(cov, sum(matvec(w, x) for w, x in zip(infos, points)))
+    statistic += sum(np.einsum("ni,ni->n", x - xy, matvec(w, x - xy)) for w, x in zip(infos, points))
+    dof += 2 * (len(points) - 1)
+    if plane:
+        depth = depth_on_ray(camera, boxes[rows], xy, cov)
+    return depth, xy, cov, statistic, dof
 
 
 class Fusion:
@@ -136,85 +143,88 @@ class Fusion:
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         boxes = detections.xyxy
         n = len(boxes)
-        per_ranger = []
+        sources = []
         for k, m in enumerate(self.measurements(camera, detections, depth=depth, scan=scan)):
             if m is None:
                 continue
             cov = m.cov(camera, boxes)
             if cov is None:
                 raise ValueError(f"Fusion: {self.source_names[k]} gives no covariance; give it a noise model")
-            per_ranger.append((k, m, ground_of(m, camera, boxes), cov))
+            sources.append(Source(k, m, ground_of(m, camera, boxes), cov))
+        chosen = np.zeros(n, np.int64)
+        for source in sources:
+            chosen |= source.usable.astype(np.int64) << source.k
         depth_out, xy_out = np.full(n, np.nan), np.full((n, 2), np.nan)
-        cov_out, sources = np.full((n, 2, 2), np.nan), np.zeros(n, np.int64)
-        for i in range(n):
-            usable = [estimate_of(k, m, xy, cov, i) for k, m, xy, cov in per_ranger]
-            chosen = self.consistent([e for e in usable if e is not None], camera, boxes[i])
-            if not chosen:
-                continue
-            sources[i] = sum(1 << e.k for e in chosen)
-            if len(chosen) == 1:
-                depth_out[i], xy_out[i], cov_out[i] = chosen[0].depth, chosen[0].xy, chosen[0].cov
-                continue
-            fused = Combined(chosen, camera, boxes[i])
-            depth_out[i], xy_out[i], cov_out[i] = fused.depth, fused.xy, fused.cov
+        cov_out = np.full((n, 2, 2), np.nan)
+        chosen = self.gate_sets(sources, chosen, camera, boxes, (depth_out, xy_out, cov_out))
+        for source in sources:  # one estimate left: exactly that ranger's
+            alone = chosen == 1 << source.k
+            depth_out[alone], xy_out[alone], cov_out[alone] = source.depth[alone], source.xy[alone], source.cov[alone]
         result = Measurement(depth_out, rangers.bearings(camera, boxes), ground=xy_out, ground_cov=cov_out)
-        result.sources, result.source_names = sources, self.source_names
+        result.sources, result.source_names = chosen, self.source_names
         return result
 
-    def passes(self, combined: Combined) -> bool:
-        if combined.dof not in self._thresholds:
-            self._thresholds[combined.dof] = chi2_quantile(self.gate, combined.dof)
-        return combined.statistic <= self._thresholds[combined.dof]
+    def threshold(self, dof: int) -> float:
+        if dof not in self._thresholds:
+            self._thresholds[dof] = chi2_quantile(self.gate, dof)
+        return self._thresholds[dof]
 
-    def consistent(self, estimates: list[Estimate], camera, box) -> list[Estimate]:
-        """The estimates that pass the gate: outliers dropped one at a time, or the first-listed of two."""
-        while len(estimates) >= 2:
-            if self.passes(Combined(estimates, camera, box)):
-                return estimates
-            if len(estimates) == 2:
-                return estimates[:1]
-            rest = [estimates[:j] + estimates[j + 1 :] for j in range(len(estimates))]
-            # the removal that leaves the rest most consistent (lowest tail probability of the statistic)
-            scores = []
-            for r in rest:
-                c = Combined(r, camera, box)
-                scores.append(chi2_cdf(c.statistic, c.dof))
-            estimates = rest[int(np.argmin(scores))]
-        return estimates
+    def gate_sets(self, sources: list[Source], chosen: np.ndarray, camera, boxes, out) -> np.ndarray:
+        """Each detection's consistent set of rangers (bit masks), writing fused results of sets of two or more.
+
+        Detections with the same set are gated together; a failing set of three or
+        more loses the member whose removal leaves the rest most consistent (the
+        lowest chi2_z of their statistic), a failing pair keeps its first-listed.
+        """
+        chosen = chosen.copy()
+        settled = np.array([bin(int(c)).count("1") <= 1 for c in chosen], dtype=bool)
+        while not settled.all():
+            for mask in np.unique(chosen[~settled]):
+                rows = np.flatnonzero((chosen == mask) & ~settled)
+                members = [s for s in sources if mask >> s.k & 1]
+                depth, xy, cov, statistic, dof = combine(members, rows, camera, boxes)
+                passed = statistic <= self.threshold(dof)
+                for array, value in zip(out, (depth, xy, cov)):
+                    array[rows[passed]] = value[passed]
+                settled[rows[passed]] = True
+                failed = rows[~passed]
+                if not len(failed):
+                    continue
+                if len(members) == 2:
+                    chosen[failed] = 1 << members[0].k
+                    settled[failed] = True
+                    continue
+                scores = []
+                for drop in members:
+                    rest = [s for s in members if s is not drop]
+                    *_, stat, rest_dof = combine(rest, failed, camera, boxes)
+                    scores.append(chi2_z(stat, rest_dof))
+                best = np.argmin(np.array(scores), axis=0)
+                chosen[failed] = [mask & ~(1 << members[j].k) for j in best]
+                settled[failed] = [bin(int(c)).count("1") <= 1 for c in chosen[failed]]
+        return chosen
 
 
-def estimate_of(k: int, m: Measurement, xy: np.ndarray, cov: np.ndarray, i: int) -> Estimate | None:
-    """Ranger k's estimate of detection i, or None when it is not usable."""
-    if not is_usable(m.depth[i], xy[i], cov[i]):
-        return None
-    # on the camera ray: no position or covariance of its own, only depth and bearing sigmas
-    on_ray = m.ground is None and m.ground_cov is None and m.depth_sigma is not None and m.bearing_sigma is not None
-    if on_ray and not (m.depth_sigma[i] > 0 and np.isfinite(m.bearing_sigma[i])):
-        return None
-    if not on_ray:
-        return Estimate(k, m.depth[i], xy[i], cov[i])
-    return Estimate(k, m.depth[i], xy[i], cov[i], m.depth_sigma[i], m.bearing[i], m.bearing_sigma[i])
+def ground_positions(depth, bearing, boxes, camera, ground):
+    from .pipeline import ground_positions as on_the_ray
 
-
-def is_usable(depth: float, xy: np.ndarray, cov: np.ndarray) -> bool:
-    if not (np.isfinite(depth) and depth > 0 and np.isfinite(xy).all() and np.isfinite(cov).all()):
-        return False
-    return cov[0, 0] > 0 and cov[1, 1] > 0 and cov[0, 0] * cov[1, 1] - cov[0, 1] * cov[1, 0] > 0
+    return on_the_ray(depth, bearing, boxes, camera, ground)
 
 
 def ground_of(m: Measurement, camera, boxes: np.ndarray) -> np.ndarray:
     """A Measurement's ground positions: its own, or the box-centre ray at its z-depth."""
-    from .pipeline import ground_positions
-
     return ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
 
 
-def depth_on_ray(camera, box: np.ndarray, xy: np.ndarray, cov: np.ndarray) -> float:
-    """The z-depth Z whose point on the box-centre ray is nearest xy in the metric cov^-1 (weighted least squares)."""
+def depth_on_ray(camera, boxes: np.ndarray, xy: np.ndarray, cov: np.ndarray) -> np.ndarray:
+    """Per row, the z-depth Z whose point on the box-centre ray is nearest xy in the metric cov^-1 (least squares)."""
     origin = np.zeros(2)
     mount = getattr(camera, "mount", None)
     if mount is not None and not mount.is_identity:
         origin = np.array([mount.x, mount.y])
-    per_unit = np.asarray(ground_of(Measurement([1.0], camera.box_bearing(box)), camera, box[None]))[0] - origin
+    bearing = np.asarray(camera.box_bearing(boxes), dtype=np.float64).reshape(len(boxes))
+    per_unit = ground_positions(np.ones(len(boxes)), bearing, boxes, camera, None) - origin
     weight = np.linalg.inv(cov)
-    return float(per_unit @ weight @ (xy - origin) / (per_unit @ weight @ per_unit))
+    return np.einsum("ni,ni->n", per_unit, matvec(weight, xy - origin)) / np.einsum(
+        "ni,ni->n", per_unit, matvec(weight, per_unit)
+    )

@@ -138,10 +138,15 @@ def test_fusion_arguments():
 
 def test_the_gate_quantiles_are_scipys():
     stats = require_module("scipy.stats")
-    from rangefuse.fusion import chi2_cdf, chi2_quantile
+    from rangefuse.fusion import chi2_cdf, chi2_quantile, chi2_z
 
     for dof in range(1, 9):
         for p in (0.5, 0.95, 0.997):
             assert chi2_quantile(p, dof) == pytest.approx(stats.chi2.ppf(p, dof), rel=1e-9)
         for x in (0.1, 2.0, 11.0, 40.0):
             assert chi2_cdf(x, dof) == pytest.approx(stats.chi2.cdf(x, dof), rel=1e-12, abs=1e-15)
+        # the Wilson-Hilferty normal score orders statistics as their tail probabilities do
+        x = np.array([0.5, 3.0, 9.0, 30.0])
+        z = chi2_z(x, dof)
+        assert np.all(np.diff(z) > 0)
+        np.testing.assert_allclose(z[1:3], stats.norm.ppf(stats.chi2.cdf(x[1:3], dof)), atol=0.08)
