@@ -134,7 +134,7 @@ def measure(scene):
         label = f"{threads} thread{'s' if threads > 1 else ' '}"
         print(f"  {label} with Fusion(SizePrior, DepthMap)  {t_rf * 1e3:7.2f} ms/frame ratio {t_np / t_rf:5.1f}x; "
               f"beyond the median box_depth: {(t_rf - t_core) * 1e3:5.2f} ms/frame (the noise models' MAD pass, "
-              f"the per-detection fusion in Python, the tracker)")  # fmt: skip
+              f"the fusion, the tracker)")  # fmt: skip
 
 
 def main():
