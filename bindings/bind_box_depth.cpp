@@ -75,8 +75,9 @@ ImageView<T> as_view(const py::array& depth) {
                                      depth.strides(0) / item, depth.strides(1) / item));
 }
 
-// Workers pay off only past a quarter megapixel of boxes each.
-constexpr std::size_t pixels_per_worker = std::size_t{1} << 18;
+// Workers pay off past about 64 kpx of boxes each (tens of microseconds of
+// selection against a few of waking a pooled thread).
+constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
 
 template <class T>
 constexpr kernels::Pixel pixel_of() {
