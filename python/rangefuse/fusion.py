@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from . import rangers, uncertainty
+from .pipeline import ground_positions
 from .rangers import Measurement
 
 
@@ -203,12 +204,6 @@ class Fusion:
                 chosen[failed] = [mask & ~(1 << members[j].k) for j in best]
                 settled[failed] = [bin(int(c)).count("1") <= 1 for c in chosen[failed]]
         return chosen
-
-
-def ground_positions(depth, bearing, boxes, camera, ground):
-    from .pipeline import ground_positions as on_the_ray
-
-    return on_the_ray(depth, bearing, boxes, camera, ground)
 
 
 def ground_of(m: Measurement, camera, boxes: np.ndarray) -> np.ndarray:

@@ -435,9 +435,7 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
     with np.errstate(invalid="ignore", divide="ignore"):
         height_px = boxes[:, 3] - boxes[:, 1]
         depth_sigma = forward * np.hypot(PIXEL_PROJECTION_HEIGHT_SIGMA, PIXEL_PROJECTION_PIXEL_SIGMA / height_px)
-    step = np.array([0.5, 0.0, 0.5, 0.0])
-    bearing_sigma = (np.abs(np.asarray(self.bearing(boxes + step)) - np.asarray(self.bearing(boxes - step))).reshape(n)
-                     * PIXEL_PROJECTION_PIXEL_SIGMA / math.sqrt(2))  # fmt: skip
+    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, PIXEL_PROJECTION_PIXEL_SIGMA, bearing_of=self.bearing)
     cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
     if mount is not None and not mount.is_identity and n:
         ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]

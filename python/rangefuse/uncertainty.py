@@ -56,14 +56,19 @@ def check_sigma(name: str, value: float) -> float:
     return float(value)
 
 
-def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float) -> np.ndarray:
-    """sigma of each box's bearing (radians) for pixel_sigma on each vertical edge: |d bearing / du| sigma / sqrt(2)."""
+def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None) -> np.ndarray:
+    """sigma of each box's bearing (radians) for pixel_sigma on each vertical edge: |d bearing / du| sigma / sqrt(2).
+
+    The derivative is a central difference of ``bearing_of(boxes)`` (default:
+    the camera's ``box_bearing``) over a one-pixel shift of the box.
+    """
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     if not len(boxes) or pixel_sigma == 0:
         return np.zeros(len(boxes))
+    bearing_of = camera.box_bearing if bearing_of is None else bearing_of
     step = np.array([0.5, 0.0, 0.5, 0.0])
-    plus = np.asarray(camera.box_bearing(boxes + step), dtype=np.float64).reshape(-1)
-    minus = np.asarray(camera.box_bearing(boxes - step), dtype=np.float64).reshape(-1)
+    plus = np.asarray(bearing_of(boxes + step), dtype=np.float64).reshape(-1)
+    minus = np.asarray(bearing_of(boxes - step), dtype=np.float64).reshape(-1)
     return np.abs(plus - minus) * pixel_sigma / math.sqrt(2)
 
 
