@@ -94,12 +94,11 @@ def numpy_frame(boxes, depth, state):
 def time_rangefuse(frames, threads, fused=False):
     depth_map = rf.DepthMap("median", threads=threads)
     ranger = rf.Fusion([rf.SizePrior(1.7), depth_map]) if fused else depth_map
-    pipeline = rf.Pipeline(CAMERA, ranger)
-    tracker = rf.Tracker(max_distance=0.5)
+    pipeline = rf.Pipeline(CAMERA, ranger, tracker=rf.Tracker(max_distance=0.5))
     ours, core = np.zeros(FRAMES), np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
-        tracker.update(pipeline.process(detections=boxes, depth=depth, t=f * 0.1))
+        pipeline.process(detections=boxes, depth=depth, t=f * 0.1)
         ours[f] = time.perf_counter() - start
         start = time.perf_counter()
         rf.box_depth(depth, boxes, "median", threads=threads)

@@ -3,7 +3,7 @@ find_package(pybind11 2.12 CONFIG REQUIRED)
 
 pybind11_add_module(_core MODULE module.cpp common.cpp thread_pool.cpp bind_box.cpp bind_frames.cpp bind_camera.cpp bind_ranging.cpp
                     bind_polar.cpp bind_scan.cpp bind_box_depth.cpp box_depth_isa.cpp
-                    bind_fit.cpp bind_trajectory.cpp bind_metrics.cpp bind_assignment.cpp bind_tracker.cpp)
+                    bind_fit.cpp bind_trajectory.cpp bind_metrics.cpp bind_assignment.cpp bind_tracker.cpp bind_frame.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(_core PRIVATE rangefuse::rangefuse Threads::Threads)
 # FP exceptions are never inspected, so comparisons may be evaluated without

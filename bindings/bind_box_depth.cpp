@@ -7,6 +7,7 @@
 
 #include <pybind11/stl.h>
 
+#include "box_depth_batch.hpp"
 #include "box_depth_kernels.hpp"
 #include "common.hpp"
 #include "rangefuse/box_depth.hpp"
@@ -23,15 +24,6 @@ std::string statistic_list() {
   return text;
 }
 
-Statistic parse_stat(py::handle stat) {
-  if (!py::isinstance<py::str>(stat)) throw py::type_error("stat must be a str, got " + describe(stat));
-  const std::string name = py::cast<std::string>(stat);
-  for (const StatisticName& entry : statistic_names) {
-    if (name == entry.name) return entry.stat;
-  }
-  throw py::value_error("stat must be one of " + statistic_list() + "; got '" + name + "'");
-}
-
 // Options that mean nothing for the chosen statistic are refused, not ignored;
 // which statistics read an option comes from statistic_names.
 void refuse(py::handle value, const char* name, Statistic stat, StatisticOption option) {
@@ -43,42 +35,6 @@ void refuse(py::handle value, const char* name, Statistic stat, StatisticOption 
   throw py::value_error(std::string(name) + " applies only to " + where + "; remove it or change stat");
 }
 
-BoxDepthOptions parse_options(Statistic stat, const py::dict& kw) {
-  refuse(kw["q"], "q", stat, option_q);
-  refuse(kw["bin_width"], "bin_width", stat, option_bin_width);
-  refuse(kw["shrink"], "shrink", stat, option_shrink_weights);
-  refuse(kw["inner_weight"], "inner_weight", stat, option_shrink_weights);
-  refuse(kw["outer_weight"], "outer_weight", stat, option_shrink_weights);
-  BoxDepthOptions o;
-  o.stat = stat;
-  o.q = as_optional_real(kw["q"], "q");
-  o.bin_width = as_optional_real(kw["bin_width"], "bin_width");
-  o.shrink = as_optional_real(kw["shrink"], "shrink");
-  if (!kw["inner_weight"].is_none()) o.inner_weight = as_real(kw["inner_weight"], "inner_weight");
-  if (!kw["outer_weight"].is_none()) o.outer_weight = as_real(kw["outer_weight"], "outer_weight");
-  if (!kw["valid_min"].is_none()) o.valid_min = as_real(kw["valid_min"], "valid_min");
-  if (!kw["valid_max"].is_none()) o.valid_max = as_real(kw["valid_max"], "valid_max");
-  o.scale = as_real(kw["scale"], "scale");
-  if (!kw["boxes_size"].is_none()) {
-    std::tie(o.boxes_width, o.boxes_height) = as_size(kw["boxes_size"], "boxes_size", Status::invalid_boxes_size);
-  }
-  return o;
-}
-
-template <class T>
-ImageView<T> as_view(const py::array& depth) {
-  const auto item = static_cast<py::ssize_t>(sizeof(T));
-  if (depth.strides(0) % item != 0 || depth.strides(1) % item != 0) {
-    throw py::value_error("depth has strides that are not whole elements; pass np.ascontiguousarray(depth)");
-  }
-  return unwrap(ImageView<T>::create(static_cast<const T*>(depth.data()), depth.shape(0), depth.shape(1),
-                                     depth.strides(0) / item, depth.strides(1) / item));
-}
-
-// Workers pay off past about 64 kpx of boxes each (tens of microseconds of
-// selection against a few of waking a pooled thread).
-constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
-
 template <class T>
 constexpr kernels::Pixel pixel_of() {
   if constexpr (std::is_same<T, std::uint8_t>::value) return kernels::Pixel::u8;
@@ -87,57 +43,73 @@ constexpr kernels::Pixel pixel_of() {
   return kernels::Pixel::f64;
 }
 
+template <class T>
+bool view_if(const py::array& depth, DepthImage* out) {
+  if (!py::isinstance<py::array_t<T>>(depth)) return false;
+  const auto item = static_cast<py::ssize_t>(sizeof(T));
+  if (depth.strides(0) % item != 0 || depth.strides(1) % item != 0) {
+    throw py::value_error("depth has strides that are not whole elements; pass np.ascontiguousarray(depth)");
+  }
+  const ImageView<T> view =
+      unwrap(ImageView<T>::create(static_cast<const T*>(depth.data()), depth.shape(0), depth.shape(1),
+                                  depth.strides(0) / item, depth.strides(1) / item));
+  *out = {pixel_of<T>(), view.data, view.rows, view.cols, view.row_stride, view.col_stride};
+  return true;
+}
+
+template <class T>
+ImageView<T> view_of(const DepthImage& d) noexcept {
+  return {static_cast<const T*>(d.data), d.rows, d.cols, d.row_stride, d.col_stride};
+}
+
+// Workers pay off past about 64 kpx of boxes each (tens of microseconds of
+// selection against a few of waking a pooled thread).
+constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
+
 // The boxes split by pixel count over the pool's workers; each runs the
 // kernel build chosen by CPUID (box_depth_kernels.hpp) with its own scratch.
 template <class T>
-void run(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o, std::size_t threads,
-         double* values, std::int64_t* counts) {
-  const ImageView<T> image = as_view<T>(depth);
-  raise_if_failed(check_box_depth_options<T>(o));
-  std::vector<std::size_t> pixels(boxes.size());
+Status run(const DepthImage& d, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
+           std::size_t threads, double* values, std::int64_t* counts) {
+  const ImageView<T> image = view_of<T>(d);
+  const Status checked = check_box_depth_options<T>(o);
+  if (checked != Status::ok) return checked;
+  std::vector<std::size_t> pixels(count);
   std::size_t total = 0;
-  for (std::size_t i = 0; i < boxes.size(); ++i) total += pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
+  for (std::size_t i = 0; i < count; ++i) total += pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
   const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / pixels_per_worker));
   std::vector<std::size_t> bounds(parts + 1);
   const std::size_t ranges = detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
   std::vector<Status> status(ranges, Status::ok);
   const kernels::BoxDepthKernel kernel = kernels::box_depth_kernel();
-  {
-    py::gil_scoped_release release;
-    parallel_for(ranges, threads, [&](std::size_t w) {
-      const std::size_t begin = bounds[w], end = bounds[w + 1];
-      const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
-      const ScratchSize need = box_depth_scratch_size<T>(most, o);
-      std::vector<T> scratch_values(need.values);
-      std::vector<std::uint32_t> scratch_counts(need.counts);
-      const kernels::BoxDepthJob job{pixel_of<T>(),
-                                     image.data,
-                                     image.rows,
-                                     image.cols,
-                                     image.row_stride,
-                                     image.col_stride,
-                                     boxes.data() + begin,
-                                     end - begin,
-                                     &o,
-                                     sizeof(o),
-                                     scratch_values.data(),
-                                     scratch_values.size(),
-                                     scratch_counts.data(),
-                                     scratch_counts.size(),
-                                     values + begin,
-                                     counts + begin};
-      status[w] = static_cast<Status>(kernel(job));
-    });
+  parallel_for(ranges, threads, [&](std::size_t w) {
+    const std::size_t begin = bounds[w], end = bounds[w + 1];
+    const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
+    const ScratchSize need = box_depth_scratch_size<T>(most, o);
+    std::vector<T> scratch_values(need.values);
+    std::vector<std::uint32_t> scratch_counts(need.counts);
+    const kernels::BoxDepthJob job{d.pixel,
+                                   d.data,
+                                   d.rows,
+                                   d.cols,
+                                   d.row_stride,
+                                   d.col_stride,
+                                   boxes + begin,
+                                   end - begin,
+                                   &o,
+                                   sizeof(o),
+                                   scratch_values.data(),
+                                   scratch_values.size(),
+                                   scratch_counts.data(),
+                                   scratch_counts.size(),
+                                   values + begin,
+                                   counts + begin};
+    status[w] = static_cast<Status>(kernel(job));
+  });
+  for (const Status st : status) {
+    if (st != Status::ok) return st;
   }
-  for (const Status st : status) raise_if_failed(st);
-}
-
-template <class T>
-bool dispatch_if(const py::array& depth, const std::vector<Box<double>>& boxes, const BoxDepthOptions& o,
-                 std::size_t threads, double* values, std::int64_t* counts) {
-  if (!py::isinstance<py::array_t<T>>(depth)) return false;
-  run<T>(depth, boxes, o, threads, values, counts);
-  return true;
+  return Status::ok;
 }
 
 py::array as_depth_map(py::handle obj) {
@@ -154,34 +126,110 @@ py::array as_depth_map(py::handle obj) {
   return depth;
 }
 
+}  // namespace
+
+Statistic parse_stat(py::handle stat) {
+  if (!py::isinstance<py::str>(stat)) throw py::type_error("stat must be a str, got " + describe(stat));
+  const std::string name = py::cast<std::string>(stat);
+  for (const StatisticName& entry : statistic_names) {
+    if (name == entry.name) return entry.stat;
+  }
+  throw py::value_error("stat must be one of " + statistic_list() + "; got '" + name + "'");
+}
+
+BoxDepthOptions parse_box_depth_options(Statistic stat, const py::dict& kw) {
+  const auto get = [&kw](const char* key) { return kw.contains(key) ? kw[key] : py::object(py::none()); };
+  refuse(get("q"), "q", stat, option_q);
+  refuse(get("bin_width"), "bin_width", stat, option_bin_width);
+  refuse(get("shrink"), "shrink", stat, option_shrink_weights);
+  refuse(get("inner_weight"), "inner_weight", stat, option_shrink_weights);
+  refuse(get("outer_weight"), "outer_weight", stat, option_shrink_weights);
+  BoxDepthOptions o;
+  o.stat = stat;
+  o.q = as_optional_real(get("q"), "q");
+  o.bin_width = as_optional_real(get("bin_width"), "bin_width");
+  o.shrink = as_optional_real(get("shrink"), "shrink");
+  if (!get("inner_weight").is_none()) o.inner_weight = as_real(get("inner_weight"), "inner_weight");
+  if (!get("outer_weight").is_none()) o.outer_weight = as_real(get("outer_weight"), "outer_weight");
+  if (!get("valid_min").is_none()) o.valid_min = as_real(get("valid_min"), "valid_min");
+  if (!get("valid_max").is_none()) o.valid_max = as_real(get("valid_max"), "valid_max");
+  if (!get("scale").is_none()) o.scale = as_real(get("scale"), "scale");
+  if (!get("boxes_size").is_none()) {
+    std::tie(o.boxes_width, o.boxes_height) = as_size(get("boxes_size"), "boxes_size", Status::invalid_boxes_size);
+  }
+  return o;
+}
+
+DepthImage as_depth_image(py::handle obj, py::object* owner) {
+  const py::array depth = as_depth_map(obj);
+  *owner = depth;
+  DepthImage image{};
+  const bool known = view_if<std::uint8_t>(depth, &image) || view_if<std::uint16_t>(depth, &image) ||
+                     view_if<float>(depth, &image) || view_if<double>(depth, &image);
+  if (!known) {
+    throw py::type_error("depth must have dtype uint8, uint16, float32 or float64 in native byte order, got " +
+                         std::string(py::str(depth.dtype())) + "; convert with depth.astype(np.float32)");
+  }
+  return image;
+}
+
+Status check_options(const DepthImage& image, const BoxDepthOptions& o) noexcept {
+  switch (image.pixel) {
+    case kernels::Pixel::u8:
+      return check_box_depth_options<std::uint8_t>(o);
+    case kernels::Pixel::u16:
+      return check_box_depth_options<std::uint16_t>(o);
+    case kernels::Pixel::f32:
+      return check_box_depth_options<float>(o);
+    default:
+      return check_box_depth_options<double>(o);
+  }
+}
+
+Status box_depth_batch(const DepthImage& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
+                       std::size_t threads, double* values, std::int64_t* counts) {
+  switch (image.pixel) {
+    case kernels::Pixel::u8:
+      return run<std::uint8_t>(image, boxes, count, o, threads, values, counts);
+    case kernels::Pixel::u16:
+      return run<std::uint16_t>(image, boxes, count, o, threads, values, counts);
+    case kernels::Pixel::f32:
+      return run<float>(image, boxes, count, o, threads, values, counts);
+    default:
+      return run<double>(image, boxes, count, o, threads, values, counts);
+  }
+}
+
+namespace {
+
 struct Keywords {
   py::handle q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size;
 };
 
 py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle stat, const Keywords& kw,
                         bool return_counts, py::handle threads) {
-  const py::array depth = as_depth_map(depth_obj);
+  py::object owner;
+  const DepthImage image = as_depth_image(depth_obj, &owner);
   const Rows rows = as_boxes(boxes_obj, "boxes");
   py::dict options;
   options["q"] = kw.q, options["shrink"] = kw.shrink, options["inner_weight"] = kw.inner_weight;
   options["outer_weight"] = kw.outer_weight, options["bin_width"] = kw.bin_width;
   options["valid_min"] = kw.valid_min, options["valid_max"] = kw.valid_max, options["scale"] = kw.scale;
   options["boxes_size"] = kw.boxes_size;
-  const BoxDepthOptions o = parse_options(parse_stat(stat), options);
+  const BoxDepthOptions o = parse_box_depth_options(parse_stat(stat), options);
   const std::vector<Box<double>> boxes = rows.boxes();
   py::array_t<double> values(rows.size());
   py::array_t<std::int64_t> counts(rows.size());
   double* v = values.mutable_data();
   std::int64_t* c = counts.mutable_data();
   const std::size_t n_threads = as_threads(threads);
-  const bool done = dispatch_if<std::uint8_t>(depth, boxes, o, n_threads, v, c) ||
-                    dispatch_if<std::uint16_t>(depth, boxes, o, n_threads, v, c) ||
-                    dispatch_if<float>(depth, boxes, o, n_threads, v, c) ||
-                    dispatch_if<double>(depth, boxes, o, n_threads, v, c);
-  if (!done) {
-    throw py::type_error("depth must have dtype uint8, uint16, float32 or float64 in native byte order, got " +
-                         std::string(py::str(depth.dtype())) + "; convert with depth.astype(np.float32)");
+  raise_if_failed(check_options(image, o));
+  Status status;
+  {
+    py::gil_scoped_release release;
+    status = box_depth_batch(image, boxes.data(), boxes.size(), o, n_threads, v, c);
   }
+  raise_if_failed(status);
   if (rows.single()) {
     py::object value = py::float_(v[0]);
     return return_counts ? py::object(py::make_tuple(value, py::int_(c[0]))) : value;

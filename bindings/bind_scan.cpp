@@ -123,6 +123,11 @@ py::object nearest(const PyLaserScan& s, py::handle lo, py::handle hi) {
 
 }  // namespace
 
+const LaserScan<double>* scan_view(py::handle scan) {
+  if (!py::isinstance<PyLaserScan>(scan)) throw py::type_error("scan must be an rf.LaserScan, got " + describe(scan));
+  return &py::cast<const PyLaserScan&>(scan).view;
+}
+
 void bind_scan(py::module_& m) {
   py::class_<PyLaserScan>(m, "LaserScan", R"doc(A 2D LIDAR scan with the meaning of ROS sensor_msgs/LaserScan.
 

@@ -276,5 +276,6 @@ void bind_trajectory(py::module_& m);
 void bind_metrics(py::module_& m);
 void bind_assignment(py::module_& m);
 void bind_tracker(py::module_& m);
+void bind_frame(py::module_& m);
 
 }  // namespace rangefuse::bindings

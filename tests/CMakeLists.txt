@@ -22,7 +22,7 @@ catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.
 set(_rf_core_headers status point box distortion frames camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
-                      detail/partition detail/assignment tracker mount_fit
+                      detail/partition detail/assignment tracker uncertainty fusion mount_fit
                       version rangefuse)
 foreach(header IN LISTS _rf_core_headers)
   set(_tu "${CMAKE_CURRENT_BINARY_DIR}/header_check/${header}.cpp")

@@ -17,6 +17,7 @@
 #include "rangefuse/camera.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/frames.hpp"
+#include "rangefuse/fusion.hpp"
 #include "rangefuse/image_view.hpp"
 #include "rangefuse/metrics.hpp"
 #include "rangefuse/point.hpp"
@@ -26,4 +27,5 @@
 #include "rangefuse/scan.hpp"
 #include "rangefuse/status.hpp"
 #include "rangefuse/tracker.hpp"
+#include "rangefuse/uncertainty.hpp"
 #include "rangefuse/version.hpp"

@@ -80,6 +80,8 @@ enum class Status : std::uint8_t {
   invalid_tracker_options,
   too_many_observations,
   invalid_time,
+  invalid_gate,
+  too_many_sources,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -113,6 +115,10 @@ constexpr const char* status_message(Status status) noexcept {
       return "more observations than the tracker's MaxObservations in one update";
     case Status::invalid_time:
       return "t must be finite and not earlier than the previous update's";
+    case Status::invalid_gate:
+      return "gate must be a probability in (0, 1), e.g. 0.997";
+    case Status::too_many_sources:
+      return "a fusion takes at most 8 rangers";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

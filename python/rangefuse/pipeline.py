@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import rangers
+from ._core import _process_frame
 from .detections import Detections
 from .ros import OBJECT_DETECTED, object_message
 
@@ -51,6 +52,15 @@ class Observations:
         self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
         self.source_names = source_names
+
+    @classmethod
+    def from_columns(cls, columns: dict, detections: Detections, t=None, source_names=None) -> Observations:
+        """Observations from the compiled frame path's columns (bind_frame.cpp), computed as __init__ would."""
+        obs = cls.__new__(cls)
+        obs.__dict__.update(columns)
+        obs.class_id, obs.score, obs.xyxy = detections.class_ids, detections.scores, detections.xyxy
+        obs.t, obs.source_names = t, source_names
+        return obs
 
     def __len__(self) -> int:
         return len(self.depth)
@@ -115,23 +125,33 @@ def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
 
 
 class Pipeline:
-    """camera + ranger (+ optional detector and depth source) -> Observations per frame.
+    """camera + ranger (+ optional detector, depth source and tracker) -> Observations per frame.
 
     Parameters
     ----------
     camera : PinholeCamera or FovCamera
     ranger : any rangers.Ranger
-        SizePrior, DepthMap, LaserSector, GroundPlane, InversePixelProjection, or
-        your own object with ``needs`` and ``measure``.
+        SizePrior, DepthMap, LaserSector, GroundPlane, InversePixelProjection, a
+        Fusion of them, or your own object with ``needs`` and ``measure``.
     detector : callable, optional
         image -> anything Detections.coerce accepts (ultralytics, supervision,
         (N, 4|5|6) arrays), so any detector plugs in.
     depth : callable, optional
         image -> depth map, for rangers that need one (any depth net).
+    tracker : Tracker, optional
+        Updated with every frame's Observations (their ``track_id``), at the
+        frame's ``t``.
+
+    With built-in parts only (SizePrior, DepthMap with no sensor model or
+    ``stereo()`` / ``proportional()``, LaserSector, a Fusion of these, and a
+    ``Tracker``), a frame runs in one compiled call with the GIL released:
+    every ranger, the fusion and the tracker update. Other parts run through
+    their Python ``measure`` / ``update``, with the same results.
     """
 
-    def __init__(self, camera, ranger, detector=None, depth=None):
+    def __init__(self, camera, ranger, detector=None, depth=None, tracker=None):
         self.camera, self.ranger, self.detector, self.depth = camera, ranger, detector, depth
+        self.tracker = tracker
 
     def process(self, image=None, *, detections=None, depth=None, scan=None, t=None) -> Observations:
         if detections is None:
@@ -141,6 +161,31 @@ class Pipeline:
         detections = Detections.coerce(detections)
         if "depth" in rangers.needs(self.ranger) and depth is None and self.depth is not None:
             depth = self.depth(image)
+        if depth is not None:
+            depth = np.asanyarray(depth)
+        plans = compiled_plans(self.ranger, self.camera, depth, scan)
+        tracker = self.tracker
+        if plans is not None and (tracker is None or hasattr(tracker, "_core")):
+            return self.compiled_frame(plans, detections, depth, scan, t)
+        observations = self.python_frame(detections, depth, scan, t)
+        if tracker is not None:
+            tracker.update(observations, t)
+        return observations
+
+    def compiled_frame(self, plans, detections: Detections, depth, scan, t) -> Observations:
+        """The frame in one compiled call (bind_frame.cpp)."""
+        positions, plan_list, gate = plans
+        tracker = self.tracker
+        frame_t = 0.0 if tracker is None else tracker.next_time(t)
+        columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan,
+                                 None if tracker is None else tracker._core, frame_t,
+                                 0.0 if tracker is None else tracker.measurement_sigma**2)  # fmt: skip
+        if tracker is not None:
+            tracker.hand_over_finished()
+        names = getattr(self.ranger, "source_names", None) if gate is not None else None
+        return Observations.from_columns(columns, detections, t=t, source_names=names)
+
+    def python_frame(self, detections: Detections, depth, scan, t) -> Observations:
         m = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)
         return Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground,
                             cov=m.cov(self.camera, detections.xyxy), depth_sigma=m.depth_sigma,
@@ -149,3 +194,33 @@ class Pipeline:
 
     def __repr__(self) -> str:
         return f"Pipeline(camera={self.camera!r}, ranger={self.ranger!r})"
+
+
+def compiled_plans(ranger, camera, depth, scan):
+    """(bit positions, plans, gate or None) when every part runs compiled, else None.
+
+    Raises the ranger's own error when a lone ranger lacks its frame data.
+    """
+    from .fusion import Fusion  # fusion imports this module
+
+    if isinstance(ranger, Fusion):
+        present = ranger.present(depth, scan)
+        parts = [ranger.rangers[k] for k in present]
+        gate = ranger.compiled_gate()
+    else:
+        present, parts, gate = [0], [ranger], None
+    if not all(is_compiled(r) for r in parts):
+        return None
+    frame = {"depth": depth, "scan": scan}
+    for r in parts:
+        if gate is None and any(frame.get(need) is None for need in rangers.needs(r)):
+            return None  # the ranger's measure says what is missing
+        if isinstance(r, rangers.LaserSector):
+            r.check(camera, scan)
+    return present, [r.plan(camera, depth) for r in parts], gate
+
+
+def is_compiled(ranger) -> bool:
+    if type(ranger) in (rangers.SizePrior, rangers.LaserSector):
+        return True
+    return type(ranger) is rangers.DepthMap and ranger.compiled

@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from . import uncertainty
-from ._core import FovCamera, InversePixelProjection, Mount, box_depth, distance_from_size
+from ._core import FovCamera, InversePixelProjection, Mount, _measure, _RangerPlan, box_depth
 
 
 class Measurement:
@@ -43,7 +43,8 @@ class Measurement:
         Covariance of `ground`, for rangers that locate the object themselves.
     """
 
-    def __init__(self, depth, bearing, ground=None, *, depth_sigma=None, bearing_sigma=None, ground_cov=None):
+    def __init__(self, depth, bearing, ground=None, *, depth_sigma=None, bearing_sigma=None, ground_cov=None,
+                 ray_cov=None):  # fmt: skip
         self.depth = np.asarray(depth, dtype=np.float64).reshape(-1)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(self.depth.shape)
         self.ground = None if ground is None else np.asarray(ground, dtype=np.float64).reshape(-1, 2)
@@ -51,11 +52,14 @@ class Measurement:
         self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
         self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
         self.ground_cov = None if ground_cov is None else np.asarray(ground_cov, dtype=np.float64).reshape(n, 2, 2)
+        self._ray_cov = ray_cov  # a compiled ranger's covariance of its ray point (uncertainty.hpp)
 
     def cov(self, camera, boxes) -> np.ndarray | None:
         """(N, 2, 2) covariance of the ground position (None when the ranger has no noise model)."""
         if self.ground_cov is not None:
             return self.ground_cov
+        if self._ray_cov is not None:
+            return self._ray_cov
         if self.depth_sigma is None or self.bearing_sigma is None:
             return None
         return uncertainty.depth_bearing_cov(self.depth, self.bearing, self.depth_sigma, self.bearing_sigma,
@@ -80,19 +84,19 @@ class Ranger(Protocol):
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement: ...
 
 
+def compiled_measure(plan, camera, detections, depth=None, scan=None) -> Measurement:
+    """A built-in ranger's Measurement from the compiled rangers (bind_frame.cpp, uncertainty.hpp)."""
+    z, bearing, depth_sigma, bearing_sigma, ground, cov = _measure(plan, camera, detections.xyxy, depth, scan)
+    if ground is not None:
+        return Measurement(z, bearing, ground, ground_cov=cov)
+    return Measurement(z, bearing, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma, ray_cov=cov)
+
+
 def focal_y(camera) -> float:
     """fy in pixels; for a FovCamera, the pinhole fy with the same vertical FOV."""
     if isinstance(camera, FovCamera):
         return (camera.height / 2) / math.tan(camera.vfov / 2)
     return camera.fy
-
-
-def ideal_boxes(camera, boxes: np.ndarray) -> np.ndarray:
-    """Raw boxes in ideal (undistorted) pixels; the boxes themselves for a camera without distortion."""
-    undistort = getattr(camera, "undistort_boxes", None)
-    if undistort is None or not camera.has_distortion:
-        return boxes
-    return np.asarray(undistort(boxes)).reshape(-1, 4)
 
 
 def bearings(camera, boxes: np.ndarray) -> np.ndarray:
@@ -127,15 +131,12 @@ class SizePrior:
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
         self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
 
+    def plan(self, camera=None, depth=None):
+        """The parameters as the compiled frame path reads them."""
+        return _RangerPlan.size_prior(self.real_height, self.height_sigma, self.pixel_sigma)
+
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
-        boxes = detections.xyxy
-        ideal = ideal_boxes(camera, boxes)
-        h = ideal[:, 3] - ideal[:, 1]
-        z = np.asarray(distance_from_size(focal_y(camera), self.real_height, h), dtype=np.float64).reshape(len(boxes))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            depth_sigma = z * np.hypot(self.height_sigma, self.pixel_sigma / h)
-        return Measurement(z, bearings(camera, boxes), depth_sigma=depth_sigma,
-                           bearing_sigma=uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma))  # fmt: skip
+        return compiled_measure(self.plan(), camera, detections)
 
     def __repr__(self) -> str:
         noise = f"height_sigma={self.height_sigma}, pixel_sigma={self.pixel_sigma}"
@@ -165,7 +166,8 @@ class DepthMap:
 
     Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
     sigma, from box_depth(stat='mad') on a grid of about 512 of the box's
-    pixels), over sqrt(n) for n valid pixels and times
+    pixels: every s-th row and column, s the power of two nearest
+    sqrt(pixels / 512) from below), over sqrt(n) for n valid pixels and times
     the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
     means; 'center' reads one pixel, n = 1), combined in quadrature with the
     sensor's sigma_Z. The first term treats pixels as independent samples; the
@@ -186,61 +188,34 @@ class DepthMap:
         except (TypeError, ValueError) as error:
             raise type(error)(f"DepthMap({stat!r}, ...): {error}") from None
 
+    def plan(self, camera, depth):
+        """The parameters as the compiled frame path reads them, with the boxes placed on this depth map."""
+        options = {k: v for k, v in self.options.items() if k != "threads"}
+        if "boxes_size" not in options:
+            options["boxes_size"] = boxes_on(camera, depth)
+        options["scale"] = self.scale
+        coefficient = getattr(self.sensor, "z2_coefficient", 0.0) if self.sensor is not None else 0.0
+        return _RangerPlan.depth_map(self.stat, options, coefficient, self.pixel_sigma, self.options.get("threads"))
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the whole noise model runs compiled (no sensor, or stereo() / proportional())."""
+        return self.sensor is None or hasattr(self.sensor, "z2_coefficient")
+
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         if depth is None:
             raise ValueError("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline")
         depth = np.asanyarray(depth)  # a masked array keeps its mask: masked pixels are "no data"
-        options = dict(self.options)
-        if "boxes_size" not in options:
-            options["boxes_size"] = boxes_on(camera, depth)
-        z, n = box_depth(depth, detections.xyxy, self.stat, scale=self.scale, return_counts=True, **options)
-        z, n = np.asarray(z, dtype=np.float64).reshape(len(detections)), np.asarray(n).reshape(len(detections))
-        bearing_sigma = uncertainty.bearing_sigma(camera, detections.xyxy, self.pixel_sigma)
-        depth_sigma = self.depth_sigma(depth, detections, z, n, options)
-        return Measurement(z, bearings(camera, detections.xyxy), depth_sigma=depth_sigma, bearing_sigma=bearing_sigma)
-
-    def depth_sigma(self, depth, detections, z, n, options) -> np.ndarray:
-        """sigma_Z per box: the pixels' robust spread over sqrt(n), and the sensor model, in quadrature."""
-        mad = self.spread(depth, detections.xyxy, options)
-        samples = np.ones(len(z)) if self.stat == "center" else np.maximum(n, 1)
-        inefficiency = math.sqrt(math.pi / 2) if self.stat in ("median", "percentile") else 1.0
-        sigma = inefficiency * uncertainty.MAD_TO_SIGMA * mad / np.sqrt(samples)
-        if self.sensor is not None:
-            sigma = np.hypot(sigma, self.sensor(z))
-        return np.where(np.isfinite(z), sigma, np.nan)
-
-    def spread(self, depth, boxes: np.ndarray, options: dict) -> np.ndarray:
-        """Each box's MAD (map units times scale), read on a grid of about SPREAD_SAMPLES of its pixels.
-
-        A box of p pixels is read every s-th row and column, s the power of two
-        nearest sqrt(p / SPREAD_SAMPLES) from below (a strided view of the map, no
-        copy): the spread needs no more samples than that, and the exact MAD of a
-        large box would cost more than its median.
-        """
-        shared = {k: v for k, v in options.items() if k in ("valid_min", "valid_max", "threads")}
-        size = options.get("boxes_size") or (depth.shape[1], depth.shape[0])
-        mad = np.full(len(boxes), np.nan)
-        if not len(boxes):
-            return mad
-        pixels = np.abs((boxes[:, 2] - boxes[:, 0]) * (boxes[:, 3] - boxes[:, 1])) * (depth.size / (size[0] * size[1]))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            steps = 2 ** np.floor(np.log2(np.sqrt(np.maximum(pixels, 1) / SPREAD_SAMPLES)))
-        steps = np.where(np.isfinite(steps) & (steps > 1), steps, 1).astype(int)
-        for step in np.unique(steps):
-            rows = steps == step
-            grid = depth[::step, ::step]
-            # boxes in the full map's (or the boxes image's) pixels land on the grid by boxes_size
-            values = box_depth(grid, boxes[rows], "mad", scale=self.scale, boxes_size=size, **shared)
-            mad[rows] = np.asarray(values, dtype=np.float64).reshape(-1)
-        return mad
+        m = compiled_measure(self.plan(camera, depth), camera, detections, depth=depth)
+        if not self.compiled:  # a sensor model of your own, in quadrature with the pixels' spread
+            with np.errstate(invalid="ignore"):
+                m.depth_sigma = np.where(np.isfinite(m.depth), np.hypot(m.depth_sigma, self.sensor(m.depth)), np.nan)
+            m._ray_cov = None
+        return m
 
     def __repr__(self) -> str:
         options = "".join(f", {key}={value!r}" for key, value in self.options.items())
         return f"DepthMap(stat={self.stat!r}, scale={self.scale}{options})"
-
-
-# Pixels per box the depth map's noise model reads for its spread (DepthMap.spread).
-SPREAD_SAMPLES = 512
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:
@@ -314,33 +289,20 @@ class LaserSector:
             mount = legacy_scanner_mount(float(mount_yaw or 0.0), float(lateral_offset or 0.0))
         self.mount = mount if mount is not None else Mount()
 
-    def sector_angles(self, camera, boxes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Scan angles (lo, hi) of each box's right and left edge rays; NaN rows for bad boxes."""
-        centre_row = (boxes[:, 1] + boxes[:, 3]) / 2
-        angles = []
-        for u in (boxes[:, 2], boxes[:, 0]):
-            direction = camera.to_base(u, centre_row, 2.0) - camera.to_base(u, centre_row, 1.0)
-            in_scan = direction @ self.mount.rotation  # R.T d, row by row
-            angles.append(np.arctan2(in_scan[:, 1], in_scan[:, 0]))
-        lo, hi = angles
-        lo[~(boxes[:, 0] <= boxes[:, 2])] = np.nan  # an inverted box has no span, never a whole-turn sector
-        return lo, hi
+    def plan(self, camera=None, depth=None):
+        """The parameters as the compiled frame path reads them."""
+        return _RangerPlan.laser_sector(self.mount, self.range_sigma)
 
-    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+    def check(self, camera, scan) -> None:
         if scan is None:
             raise ValueError("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()")
         if self.legacy and not camera.mount.is_identity:
             raise ValueError("mount_yaw/lateral_offset describe the scanner in the camera's frame; with a camera "
                              "mount, give the scanner's rf.Mount instead")  # fmt: skip
-        boxes = detections.xyxy
-        lo, hi = self.sector_angles(camera, boxes)
-        r, a = scan.nearest_in_sector(lo, hi)  # sectors may cross the scan's +-pi seam
-        r, a = np.asarray(r, dtype=np.float64).reshape(len(boxes)), np.asarray(a, dtype=np.float64).reshape(len(boxes))
-        points = self.mount.to_base(np.column_stack([r * np.cos(a), r * np.sin(a), np.zeros(len(boxes))]))
-        in_scan = uncertainty.polar_cov(r, a, self.range_sigma, scan.angle_increment / math.sqrt(12))
-        turn = self.mount.rotation[:2, :2]
-        return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
-                           ground_cov=turn @ in_scan @ turn.T)  # fmt: skip
+
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+        self.check(camera, scan)
+        return compiled_measure(self.plan(), camera, detections, scan=scan)
 
     def __repr__(self) -> str:
         return f"LaserSector(mount={self.mount!r})"

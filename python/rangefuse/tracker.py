@@ -225,61 +225,46 @@ class Tracker:
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity),
         )  # fmt: skip
-        self._history: dict[int, tuple[list[float], list[np.ndarray]]] = {}
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
-        self._states: dict[int, str] = {}
         self._frame = 0
 
     def __repr__(self) -> str:
         settings = f"accel_sigma={self.accel_sigma}, gate={self.gate}, n_init={self.n_init}"
         settings += f", max_missed={self.max_missed}"
-        return f"Tracker({settings}; {len(self._history)} live, {len(self._finished)} finished kept)"
+        return f"Tracker({settings}; {len(self._core.tracks()[0])} live, {len(self._finished)} finished kept)"
 
     def update(self, observations, t: float | None = None) -> np.ndarray:
         """Assigns track ids to `observations` (also stored in observations.track_id); -1 for rows not tracked."""
-        if t is None:
-            t = observations.t if observations.t is not None else float(self._frame)
-        self._frame += 1
+        t = self.next_time(observations.t if t is None else t)
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
-        fallback = np.broadcast_to(np.eye(2) * self.measurement_sigma**2, (len(xy), 2, 2))
-        cov = getattr(observations, "cov", None)
-        if cov is None:
-            cov = fallback
-        else:  # a row without a positive-definite covariance (a noise model of zeros) gets measurement_sigma
-            cov = np.asarray(cov, dtype=np.float64)
-            with np.errstate(invalid="ignore"):
-                definite = (cov[:, 0, 0] > 0) & (cov[:, 0, 0] * cov[:, 1, 1] - cov[:, 0, 1] * cov[:, 1, 0] > 0)
-            cov = np.where(definite[:, None, None], cov, fallback)
-        ids = self._core.update(xy, cov, float(t))
-        for row in np.flatnonzero(ids >= 0):
-            times, points = self._history.setdefault(int(ids[row]), ([], []))
-            times.append(float(t))
-            points.append(xy[row].copy())
-        self._retire_deleted()
+        ids = self._core.update(xy, getattr(observations, "cov", None), t, self.measurement_sigma**2)
+        self.hand_over_finished()
         observations.track_id = ids
         return ids
 
-    def _retire_deleted(self) -> None:
-        live_ids, states, _, _ = self._core.tracks()
-        live = {int(i): STATES[s] for i, s in zip(live_ids, states)}
-        for track_id in [i for i in self._history if i not in live]:
-            times, points = self._history.pop(track_id)
-            done = FinishedTrack(track_id, self._states.pop(track_id, "tentative"), np.asarray(times),
-                                 np.asarray(points).reshape(-1, 2))  # fmt: skip
+    def next_time(self, t: float | None) -> float:
+        """The update's time: t, else the update's index (counts updates either way)."""
+        self._frame += 1
+        return float(self._frame - 1 if t is None else t)
+
+    def hand_over_finished(self) -> None:
+        """Tracks deleted by the last update go to finished() and on_finished."""
+        for track_id, state, times, points in self._core.take_finished():
+            done = FinishedTrack(track_id, STATES[state], times, points)
             if self._finished.maxlen:
                 self._finished.append(done)
             if self.on_finished is not None:
                 self.on_finished(done)
-        self._states = live
 
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), with their filtered estimates."""
         ids, states, x, p = self._core.tracks()
+        history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
-            times, points = self._history.get(track_id, ([], []))
-            out.append(TrackEstimate(track_id, STATES[states[k]], x[k, :2].copy(), x[k, 2:].copy(),
-                                     p[k, :2, :2].copy(), p[k, 2:, 2:].copy(), list(times), list(points)))  # fmt: skip
+            times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
+            estimate = (x[k, :2].copy(), x[k, 2:].copy(), p[k, :2, :2].copy(), p[k, 2:, 2:].copy())
+            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, times.tolist(), list(points)))
         return out
 
     def finished(self) -> list[FinishedTrack]:
@@ -289,9 +274,7 @@ class Tracker:
     def trajectories(self, min_length: int = 1) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """{track id: (t, xy)} of observed positions, kept finished tracks and live ones, for smooth_trajectory."""
         out = {f.id: (f.t, f.xy) for f in self._finished if len(f.t) >= min_length}
-        for track_id, (times, points) in self._history.items():
-            if len(times) >= min_length:
-                out[track_id] = (np.asarray(times), np.asarray(points).reshape(-1, 2))
+        out.update(self._core.histories(min_length))
         return out
 
     def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:

@@ -31,11 +31,8 @@ def stereo(focal_px: float, baseline: float, disparity_sigma: float = 0.25) -> S
         if not (math.isfinite(value) and value > 0):
             raise ValueError(f"stereo(): {name} must be finite and > 0, got {value!r}")
 
-    def sigma(z):
-        return np.asarray(z, dtype=np.float64) ** 2 * disparity_sigma / (focal_px * baseline)
-
-    sigma.__doc__ = f"stereo(focal_px={focal_px}, baseline={baseline}, disparity_sigma={disparity_sigma})"
-    return sigma
+    text = f"stereo(focal_px={focal_px}, baseline={baseline}, disparity_sigma={disparity_sigma})"
+    return z_squared_model(disparity_sigma / (focal_px * baseline), text)
 
 
 def proportional(k: float) -> SensorModel:
@@ -43,10 +40,18 @@ def proportional(k: float) -> SensorModel:
     if not (math.isfinite(k) and k > 0):
         raise ValueError(f"proportional(): k must be finite and > 0, got {k!r}")
 
-    def sigma(z):
-        return k * np.asarray(z, dtype=np.float64) ** 2
+    return z_squared_model(float(k), f"proportional(k={k})")
 
-    sigma.__doc__ = f"proportional(k={k})"
+
+def z_squared_model(coefficient: float, text: str) -> SensorModel:
+    """sigma_Z = c Z^2 as a callable that also carries c (z2_coefficient), which the compiled DepthMap reads."""
+
+    def sigma(z):
+        z = np.asarray(z, dtype=np.float64)
+        return coefficient * (z * z)
+
+    sigma.__doc__ = text
+    sigma.z2_coefficient = coefficient
     return sigma
 
 

@@ -1,5 +1,6 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans, the Kalman tracker and its assignment, box_depth with float
+// polar, scans, the noise models and the fusion, the Kalman tracker and its
+// assignment, box_depth with float
 // boxes, options and results on uint8, uint16 and float maps, every statistic):
 // on a Cortex-M4F it must run on the single-precision FPU with no soft-double
 // helper. check_firmware.cmake (FORBID_DOUBLE) audits the object.
@@ -8,10 +9,12 @@
 #include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/frames.hpp"
+#include "rangefuse/fusion.hpp"
 #include "rangefuse/polar.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/tracker.hpp"
+#include "rangefuse/uncertainty.hpp"
 
 namespace rangefuse {
 
@@ -34,6 +37,22 @@ template float distance_from_size<float>(float, float, float) noexcept;
 template float depth_from_disparity<float>(float, float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
 template class KalmanTracker<16, 16, float>;
+template struct FusionGate<float>;
+template float chi2_cdf<float>(float, int) noexcept;
+template float chi2_quantile<float>(float, int) noexcept;
+template float size_prior_sigma<float>(float, float, float, float) noexcept;
+template float depth_map_sigma<float>(float, float, float, float, float) noexcept;
+template float box_bearing_sigma<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
+                                                              float) noexcept;
+template Cov2<float> polar_cov<float>(float, float, float, float) noexcept;
+template Cov2<float> rotate_cov<float>(const Mount<float>&, const Cov2<float>&) noexcept;
+
+// One detection's fusion on a pinhole camera's box ray, as firmware calls it.
+Fused<float> fuse_on_ray(const PinholeCamera<float>& camera, const Box<float>& box, const Estimate<float>* e,
+                         std::size_t n, const FusionGate<float>& gate) noexcept {
+  const BoxRay<float> ray = box_ray(camera, box);
+  return fuse(e, n, gate, ray, [&](float z) { return ray_point(camera, box, ray, z); });
+}
 template Status box_depth<float, float>(const ImageView<float>&, const Box<float>*, std::size_t,
                                         const BasicBoxDepthOptions<float>&, BoxDepthScratch<float>,
                                         BasicDepthValue<float>*) noexcept;

@@ -1,0 +1,535 @@
+// The built-in rangers (size prior, depth map, laser sector), their fusion and
+// the tracker update in C++: `_measure` is one ranger's Measurement, `_fuse`
+// fuses estimates a Python Fusion gathered, and `_process_frame` runs a whole
+// frame (every ranger, the fusion, the tracker) in one call with the GIL
+// released. The noise models are uncertainty.hpp's, the fusion fusion.hpp's.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <tuple>
+#include <variant>
+#include <vector>
+
+#include <pybind11/stl.h>
+
+#include "box_depth_batch.hpp"
+#include "common.hpp"
+#include "rangefuse/camera.hpp"
+#include "rangefuse/fusion.hpp"
+#include "rangefuse/ranging.hpp"
+#include "rangefuse/scan.hpp"
+#include "rangefuse/uncertainty.hpp"
+#include "tracker_binding.hpp"
+
+namespace rangefuse::bindings {
+
+// The LaserScan binding's object (bind_scan.cpp).
+const LaserScan<double>* scan_view(py::handle scan);
+
+namespace {
+
+using Pinhole = PinholeCamera<double>;
+using Fov = FovCamera<double>;
+
+struct SizePriorPlan {
+  double real_height, height_sigma, pixel_sigma;
+};
+
+// Pixels per box the depth map's spread reads (about; a power-of-two grid step).
+constexpr double spread_samples = 512;
+
+struct DepthMapPlan {
+  BoxDepthOptions options;  // the statistic, scale and boxes_size (NaN: the map's own pixels)
+  double z2_coefficient;    // sensor sigma_Z = c Z^2 (0: none)
+  double pixel_sigma;
+  std::size_t threads;
+};
+
+struct LaserSectorPlan {
+  Mount<double> mount;  // the scanner's pose in the base frame
+  double range_sigma;
+};
+
+using RangerPlan = std::variant<SizePriorPlan, DepthMapPlan, LaserSectorPlan>;
+
+// A frame's data as the rangers read it.
+struct FrameData {
+  std::vector<Box<double>> boxes;
+  const DepthImage* depth{nullptr};
+  const LaserScan<double>* scan{nullptr};
+};
+
+// One ranger's results for every box: the estimates the fusion takes, and the
+// columns of its Measurement (sigmas NaN-free only for rangers on the ray).
+struct Measured {
+  std::vector<Estimate<double>> estimates;
+  std::vector<double> bearing, bearing_sigma;
+  bool on_ray{true};
+};
+
+// fy in pixels; for a FovCamera, the pinhole fy with the same vertical FOV.
+double focal_y(const Pinhole& c) { return c.fy; }
+double focal_y(const Fov& c) { return (c.height / 2) / std::tan(c.vfov / 2); }
+Box<double> ideal_box(const Pinhole& c, const Box<double>& b) { return c.undistort_box(b); }
+Box<double> ideal_box(const Fov&, const Box<double>& b) { return b; }
+
+template <class Camera>
+void fill_bearings(const Camera& camera, const FrameData& f, double pixel_sigma, Measured* m) {
+  const std::size_t n = f.boxes.size();
+  m->bearing.resize(n), m->bearing_sigma.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    m->bearing[i] = camera.box_bearing(f.boxes[i]);
+    m->bearing_sigma[i] = box_bearing_sigma(camera, f.boxes[i], pixel_sigma);
+  }
+}
+
+// A ray ranger's estimate of box i from its z-depth and sigma.
+template <class Camera>
+Estimate<double> on_ray(const Camera& camera, const Box<double>& box, double z, double depth_sigma,
+                        double bearing_sigma) {
+  const BoxRay<double> ray = box_ray(camera, box);
+  Estimate<double> e;
+  e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
+  e.xy = ray_point(camera, box, ray, z);
+  e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
+  return e;
+}
+
+template <class Camera>
+Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
+  fill_bearings(camera, f, p.pixel_sigma, m);
+  m->estimates.resize(f.boxes.size());
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
+    const Box<double> ideal = ideal_box(camera, f.boxes[i]);
+    const double h = ideal.y2 - ideal.y1;
+    const double z = distance_from_size(focal_y(camera), p.real_height, h);
+    m->estimates[i] =
+        on_ray(camera, f.boxes[i], z, size_prior_sigma(z, h, p.height_sigma, p.pixel_sigma), m->bearing_sigma[i]);
+  }
+  return Status::ok;
+}
+
+// The grid step the spread reads box i with: the power of two nearest
+// sqrt(pixels / spread_samples) from below (1 for small or NaN boxes).
+std::ptrdiff_t spread_step(const Box<double>& b, double map_share) {
+  const double pixels = std::fabs((b.x2 - b.x1) * (b.y2 - b.y1)) * map_share;
+  const double step = std::exp2(std::floor(std::log2(std::sqrt(std::max(pixels, 1.0) / spread_samples))));
+  return std::isfinite(step) && step > 1 ? static_cast<std::ptrdiff_t>(step) : 1;
+}
+
+// Each box's MAD, on the map read every step-th row and column (no copy).
+Status spread(const DepthMapPlan& p, const FrameData& f, double* mad) {
+  BoxDepthOptions o;
+  o.stat = Statistic::mad;
+  o.valid_min = p.options.valid_min, o.valid_max = p.options.valid_max, o.scale = p.options.scale;
+  const bool given = !std::isnan(p.options.boxes_width);
+  o.boxes_width = given ? p.options.boxes_width : static_cast<double>(f.depth->cols);
+  o.boxes_height = given ? p.options.boxes_height : static_cast<double>(f.depth->rows);
+  const double share = static_cast<double>(f.depth->rows * f.depth->cols) / (o.boxes_width * o.boxes_height);
+  std::vector<std::ptrdiff_t> steps(f.boxes.size());
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) steps[i] = spread_step(f.boxes[i], share);
+  std::vector<Box<double>> group;
+  std::vector<std::size_t> rows;
+  std::vector<double> values;
+  std::vector<std::int64_t> counts;
+  for (std::ptrdiff_t step = 1; !steps.empty(); step *= 2) {
+    group.clear(), rows.clear();
+    std::ptrdiff_t larger = 0;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      if (steps[i] == step) group.push_back(f.boxes[i]), rows.push_back(i);
+      larger = std::max(larger, steps[i]);
+    }
+    if (!group.empty()) {
+      values.resize(group.size()), counts.resize(group.size());
+      const Status s =
+          box_depth_batch(f.depth->every(step), group.data(), group.size(), o, p.threads, values.data(), counts.data());
+      if (s != Status::ok) return s;
+      for (std::size_t k = 0; k < rows.size(); ++k) mad[rows[k]] = values[k];
+    }
+    if (larger <= step) break;
+  }
+  return Status::ok;
+}
+
+template <class Camera>
+Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
+  const std::size_t n = f.boxes.size();
+  const BoxDepthOptions& o = p.options;
+  std::vector<double> z(n), mad(n, nan_v<double>);
+  std::vector<std::int64_t> counts(n);
+  Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data());
+  if (s == Status::ok && n) s = spread(p, f, mad.data());
+  if (s != Status::ok) return s;
+  fill_bearings(camera, f, p.pixel_sigma, m);
+  const bool median = o.stat == Statistic::median || o.stat == Statistic::percentile;
+  const double inefficiency = median ? std::sqrt(std::acos(-1.0) / 2) : 1.0;  // a median's variance is pi/2 a mean's
+  m->estimates.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double samples =
+        o.stat == Statistic::center ? 1.0 : static_cast<double>(std::max<std::int64_t>(counts[i], 1));
+    const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient);
+    m->estimates[i] = on_ray(camera, f.boxes[i], z[i], sigma, m->bearing_sigma[i]);
+  }
+  return Status::ok;
+}
+
+// Scan angle, in the scanner's frame, of the ray through pixel (u, v).
+template <class Camera>
+double scan_angle(const Camera& camera, const Mount<double>& scanner, double u, double v) {
+  const Point3<double> far = pixel_to_base(camera, u, v, 2.0), near = pixel_to_base(camera, u, v, 1.0);
+  const Point3<double> in_scan = scanner.unrotate({far.x - near.x, far.y - near.y, far.z - near.z});
+  return std::atan2(in_scan.y, in_scan.x);
+}
+
+template <class Camera>
+Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
+  fill_bearings(camera, f, 0.0, m);
+  m->on_ray = false;
+  m->estimates.resize(f.boxes.size());
+  const double angle_sigma = std::fabs(f.scan->angle_increment) / std::sqrt(12.0);
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
+    const Box<double>& b = f.boxes[i];
+    const double row = (b.y1 + b.y2) / 2;
+    const double lo = b.x1 <= b.x2 ? scan_angle(camera, p.mount, b.x2, row) : nan_v<double>;
+    const SectorHit<double> hit = f.scan->nearest_in_sector(lo, scan_angle(camera, p.mount, b.x1, row));
+    const Point3<double> point =
+        p.mount.to_base({hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle), 0.0});
+    Estimate<double>& e = m->estimates[i];
+    e.depth = camera.mount.from_base(point).x;
+    e.xy = {point.x, point.y};
+    e.cov = rotate_cov(p.mount, polar_cov(hit.range, hit.angle, p.range_sigma, angle_sigma));
+  }
+  m->bearing_sigma.assign(f.boxes.size(), nan_v<double>);
+  return Status::ok;
+}
+
+bool has_data(const RangerPlan& plan, const FrameData& f) {
+  if (std::holds_alternative<DepthMapPlan>(plan)) return f.depth != nullptr;
+  if (std::holds_alternative<LaserSectorPlan>(plan)) return f.scan != nullptr;
+  return true;
+}
+
+template <class Camera>
+Status measure_any(const RangerPlan& plan, const Camera& camera, const FrameData& f, Measured* m) {
+  return std::visit([&](const auto& p) { return measure(p, camera, f, m); }, plan);
+}
+
+// Fuses estimates[k][i] over the sources k for each box i.
+template <class Camera>
+void fuse_boxes(const Camera& camera, const FrameData& f, const FusionGate<double>& gate,
+                const std::vector<const std::vector<Estimate<double>>*>& sources, std::vector<Fused<double>>* out) {
+  out->resize(f.boxes.size());
+  Estimate<double> row[max_fusion_sources];
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
+    for (std::size_t k = 0; k < sources.size(); ++k) row[k] = (*sources[k])[i];
+    const Box<double>& box = f.boxes[i];
+    const BoxRay<double> ray = box_ray(camera, box);
+    (*out)[i] = fuse(row, sources.size(), gate, ray, [&](double z) { return ray_point(camera, box, ray, z); });
+  }
+}
+
+// One frame's columns as Observations hold them.
+struct Columns {
+  std::vector<double> depth, bearing, range, x, y, cov, depth_sigma, bearing_sigma;
+  std::vector<std::uint8_t> valid;
+  std::vector<std::int64_t> sources, ids;
+  bool sigmas{false}, fused{false};
+
+  explicit Columns(std::size_t n)
+      : depth(n),
+        bearing(n),
+        range(n),
+        x(n),
+        y(n),
+        cov(4 * n),
+        depth_sigma(n),
+        bearing_sigma(n),
+        valid(n),
+        sources(n),
+        ids(n, -1) {}
+
+  // Row i from a ground position and covariance; invalid rows are NaN.
+  void set(std::size_t i, double z, double b, const Point2<double>& xy, const Cov2<double>& c) {
+    const bool ok = std::isfinite(z) && z > 0 && std::isfinite(b) && std::isfinite(xy.x) && std::isfinite(xy.y);
+    const double nan = nan_v<double>;
+    depth[i] = z, bearing[i] = b, valid[i] = ok;
+    range[i] = ok ? z / std::cos(b) : nan;
+    x[i] = ok ? xy.x : nan, y[i] = ok ? xy.y : nan;
+    const double entries[4] = {c.xx, c.xy, c.xy, c.yy};
+    for (int k = 0; k < 4; ++k) cov[4 * i + k] = ok ? entries[k] : nan;
+  }
+};
+
+struct FramePlan {
+  std::vector<RangerPlan> rangers;
+  std::vector<int> positions;  // ranger k's bit in the sources mask
+  bool fused{false};
+  FusionGate<double> gate{};
+};
+
+// Every ranger with data, the fusion (of a Fusion plan) and the tracker update; no Python.
+template <class Camera>
+Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, PyTracker* tracker, double t,
+                 double fallback_variance, Columns* out) {
+  std::vector<Measured> measured(plan.rangers.size());
+  std::vector<const std::vector<Estimate<double>>*> present;
+  std::vector<std::size_t> index;
+  for (std::size_t k = 0; k < plan.rangers.size(); ++k) {
+    if (!has_data(plan.rangers[k], f)) continue;
+    const Status s = measure_any(plan.rangers[k], camera, f, &measured[k]);
+    if (s != Status::ok) return s;
+    present.push_back(&measured[k].estimates), index.push_back(k);
+  }
+  const std::size_t n = f.boxes.size();
+  if (plan.fused) {
+    std::vector<Fused<double>> fused;
+    fuse_boxes(camera, f, plan.gate, present, &fused);
+    out->fused = true;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::int64_t sources = 0;
+      for (std::size_t j = 0; j < index.size(); ++j) {
+        sources |= std::int64_t{(fused[i].sources >> j) & 1u} << plan.positions[index[j]];
+      }
+      out->sources[i] = sources;
+      out->set(i, fused[i].depth, camera.box_bearing(f.boxes[i]), fused[i].xy, fused[i].cov);
+    }
+  } else {
+    const Measured& m = measured.front();
+    out->sigmas = m.on_ray;
+    for (std::size_t i = 0; i < n; ++i) {
+      const Estimate<double>& e = m.estimates[i];
+      out->set(i, e.depth, m.bearing[i], e.xy, e.cov);
+      out->depth_sigma[i] = e.depth_sigma, out->bearing_sigma[i] = m.bearing_sigma[i];
+    }
+  }
+  if (!tracker) return Status::ok;
+  std::vector<double> xy(2 * n);
+  for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
+  return tracker->update_rows(xy.data(), out->cov.data(), n, t, fallback_variance, out->ids.data());
+}
+
+// ---- Python side ----
+
+struct PyRangerPlan {
+  RangerPlan plan;
+};
+
+struct PyFusionGate {
+  FusionGate<double> gate;
+};
+
+template <class T>
+py::array_t<T> column(const std::vector<T>& values, std::vector<py::ssize_t> shape) {
+  py::array_t<T> out(shape);
+  std::copy(values.begin(), values.end(), out.mutable_data());
+  return out;
+}
+
+FrameData frame_data(py::handle boxes, py::handle depth, py::handle scan, py::object* owner, DepthImage* image) {
+  FrameData f;
+  f.boxes = as_boxes(boxes, "boxes").boxes();
+  if (!depth.is_none()) *image = as_depth_image(depth, owner), f.depth = image;
+  if (!scan.is_none()) f.scan = scan_view(scan);
+  return f;
+}
+
+void check_data(const RangerPlan& plan, const FrameData& f) {
+  if (std::holds_alternative<DepthMapPlan>(plan) && !f.depth) {
+    throw py::value_error("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline");
+  }
+  if (std::holds_alternative<LaserSectorPlan>(plan) && !f.scan) {
+    throw py::value_error("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()");
+  }
+  if (const auto* d = std::get_if<DepthMapPlan>(&plan)) raise_if_failed(check_options(*f.depth, d->options));
+}
+
+// Calls f(camera) with the camera as its C++ type.
+template <class F>
+auto with_camera(py::handle camera, F&& f) {
+  if (py::isinstance<Pinhole>(camera)) return f(py::cast<const Pinhole&>(camera));
+  if (py::isinstance<Fov>(camera)) return f(py::cast<const Fov&>(camera));
+  throw py::type_error("camera must be an rf.PinholeCamera or rf.FovCamera, got " + describe(camera));
+}
+
+// One ranger's Measurement columns: (depth, bearing, depth_sigma, bearing_sigma, ground, cov); a ray
+// ranger has no ground (its point is on the box's ray), one that locates the object no sigmas.
+py::tuple measure_py(const PyRangerPlan& p, py::handle camera_obj, py::handle boxes, py::handle depth,
+                     py::handle scan) {
+  py::object owner;
+  DepthImage image{};
+  const FrameData f = frame_data(boxes, depth, scan, &owner, &image);
+  check_data(p.plan, f);
+  Measured m;
+  with_camera(camera_obj, [&](const auto& camera) {
+    Status s;
+    {
+      py::gil_scoped_release release;
+      s = measure_any(p.plan, camera, f, &m);
+    }
+    raise_if_failed(s);
+    return 0;
+  });
+  const auto n = static_cast<py::ssize_t>(f.boxes.size());
+  std::vector<double> depth_col(f.boxes.size()), sigma(f.boxes.size()), ground(2 * f.boxes.size()),
+      cov(4 * f.boxes.size());
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
+    const Estimate<double>& e = m.estimates[i];
+    depth_col[i] = e.depth, sigma[i] = e.depth_sigma;
+    ground[2 * i] = e.xy.x, ground[2 * i + 1] = e.xy.y;
+    cov[4 * i] = e.cov.xx, cov[4 * i + 1] = cov[4 * i + 2] = e.cov.xy, cov[4 * i + 3] = e.cov.yy;
+  }
+  const py::object none = py::none();
+  if (m.on_ray) {
+    return py::make_tuple(column(depth_col, {n}), column(m.bearing, {n}), column(sigma, {n}),
+                          column(m.bearing_sigma, {n}), none, column(cov, {n, 2, 2}));
+  }
+  return py::make_tuple(column(depth_col, {n}), column(m.bearing, {n}), none, none, column(ground, {n, 2}),
+                        column(cov, {n, 2, 2}));
+}
+
+// Estimates from arrays a Python Fusion gathered: (on_ray, depth, depth_sigma, bearing_sigma, xy, cov) per source.
+std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
+  const auto t = py::cast<py::tuple>(source);
+  const bool ray = py::cast<bool>(t[0]);
+  const FlatArray depth = as_flat(t[1], "depth"), xy = as_flat(t[4], "xy"), cov = as_flat(t[5], "cov");
+  const FlatArray depth_sigma = ray ? as_flat(t[2], "depth_sigma") : FlatArray(),
+                  bearing_sigma = ray ? as_flat(t[3], "bearing_sigma") : FlatArray();
+  if (static_cast<std::size_t>(depth.size()) != n || static_cast<std::size_t>(xy.size()) != 2 * n ||
+      static_cast<std::size_t>(cov.size()) != 4 * n ||
+      (ray &&
+       (static_cast<std::size_t>(depth_sigma.size()) != n || static_cast<std::size_t>(bearing_sigma.size()) != n))) {
+    throw py::value_error("every source needs depth (N,), xy (N, 2) and cov (N, 2, 2) for the N boxes");
+  }
+  std::vector<Estimate<double>> e(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    e[i].on_ray = ray, e[i].depth = depth.data()[i];
+    if (ray) e[i].depth_sigma = depth_sigma.data()[i], e[i].bearing_sigma = bearing_sigma.data()[i];
+    e[i].xy = {xy.data()[2 * i], xy.data()[2 * i + 1]};
+    const double* c = cov.data() + 4 * i;
+    e[i].cov = {c[0], (c[1] + c[2]) / 2, c[3]};
+  }
+  return e;
+}
+
+// (depth, xy, cov, sources) of the fusion of the given sources for each box.
+py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes, const py::list& sources_obj) {
+  FrameData f;
+  f.boxes = as_boxes(boxes, "boxes").boxes();
+  if (sources_obj.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
+  std::vector<std::vector<Estimate<double>>> sources;
+  for (py::handle s : sources_obj) sources.push_back(estimates_of(s, f.boxes.size()));
+  std::vector<const std::vector<Estimate<double>>*> pointers;
+  for (const auto& s : sources) pointers.push_back(&s);
+  std::vector<Fused<double>> fused;
+  with_camera(camera_obj, [&](const auto& camera) {
+    py::gil_scoped_release release;
+    fuse_boxes(camera, f, g.gate, pointers, &fused);
+    return 0;
+  });
+  const auto n = static_cast<py::ssize_t>(f.boxes.size());
+  std::vector<double> depth(fused.size()), xy(2 * fused.size()), cov(4 * fused.size());
+  std::vector<std::int64_t> mask(fused.size());
+  for (std::size_t i = 0; i < fused.size(); ++i) {
+    const Fused<double>& r = fused[i];
+    depth[i] = r.depth, xy[2 * i] = r.xy.x, xy[2 * i + 1] = r.xy.y, mask[i] = r.sources;
+    cov[4 * i] = r.cov.xx, cov[4 * i + 1] = cov[4 * i + 2] = r.cov.xy, cov[4 * i + 3] = r.cov.yy;
+  }
+  return py::make_tuple(column(depth, {n}), column(xy, {n, 2}), column(cov, {n, 2, 2}), column(mask, {n}));
+}
+
+// A whole frame in one call: a dict of Observations' columns (track_id from the tracker, when given).
+py::dict process_frame_py(const py::list& rangers, const std::vector<int>& positions, py::handle gate_obj,
+                          py::handle camera_obj, py::handle boxes, py::handle depth, py::handle scan,
+                          py::handle tracker_obj, double t, double fallback_variance) {
+  FramePlan plan;
+  for (py::handle r : rangers) plan.rangers.push_back(py::cast<const PyRangerPlan&>(r).plan);
+  if (plan.rangers.empty()) throw py::value_error("a frame needs at least one ranger");
+  if (plan.rangers.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
+  if (positions.size() != plan.rangers.size()) throw py::value_error("positions must name each ranger's bit");
+  plan.positions = positions;
+  plan.fused = !gate_obj.is_none();
+  if (plan.fused) plan.gate = py::cast<const PyFusionGate&>(gate_obj).gate;
+  py::object owner;
+  DepthImage image{};
+  const FrameData f = frame_data(boxes, depth, scan, &owner, &image);
+  for (const RangerPlan& r : plan.rangers) {
+    if (!plan.fused || has_data(r, f)) check_data(r, f);
+  }
+  PyTracker* tracker = tracker_obj.is_none() ? nullptr : &py::cast<PyTracker&>(tracker_obj);
+  if (tracker && f.boxes.size() > tracker->capacity()) {
+    throw py::value_error(std::to_string(f.boxes.size()) + " observations exceed the tracker's capacity of " +
+                          std::to_string(tracker->capacity()) + " per update; build it with a larger capacity=");
+  }
+  Columns c(f.boxes.size());
+  with_camera(camera_obj, [&](const auto& camera) {
+    Status s;
+    {
+      py::gil_scoped_release release;
+      s = run_frame(plan, camera, f, tracker, t, fallback_variance, &c);
+    }
+    raise_if_failed(s);
+    return 0;
+  });
+  const auto n = static_cast<py::ssize_t>(f.boxes.size());
+  py::dict out;
+  out["depth"] = column(c.depth, {n}), out["bearing"] = column(c.bearing, {n}), out["range"] = column(c.range, {n});
+  out["x"] = column(c.x, {n}), out["y"] = column(c.y, {n}), out["cov"] = column(c.cov, {n, 2, 2});
+  out["valid"] = column(c.valid, {n}).attr("astype")("bool");
+  out["depth_sigma"] = c.sigmas ? py::object(column(c.depth_sigma, {n})) : py::object(py::none());
+  out["bearing_sigma"] = c.sigmas ? py::object(column(c.bearing_sigma, {n})) : py::object(py::none());
+  out["sources"] = c.fused ? py::object(column(c.sources, {n})) : py::object(py::none());
+  out["track_id"] = column(c.ids, {n});
+  return out;
+}
+
+PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double pixel_sigma,
+                            py::handle threads) {
+  DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options), z2_coefficient, pixel_sigma, as_threads(threads)};
+  return {p};
+}
+
+}  // namespace
+
+void bind_frame(py::module_& m) {
+  py::class_<PyRangerPlan>(m, "_RangerPlan", "A built-in ranger's parameters, as the C++ frame path reads them.")
+      .def_static(
+          "size_prior",
+          [](double real_height, double height_sigma, double pixel_sigma) {
+            return PyRangerPlan{SizePriorPlan{real_height, height_sigma, pixel_sigma}};
+          },
+          py::arg("real_height"), py::arg("height_sigma"), py::arg("pixel_sigma"))
+      .def_static("depth_map", &depth_map_plan, py::arg("stat"), py::arg("options"), py::arg("z2_coefficient"),
+                  py::arg("pixel_sigma"), py::arg("threads"))
+      .def_static(
+          "laser_sector",
+          [](const Mount<double>& mount, double range_sigma) {
+            return PyRangerPlan{LaserSectorPlan{mount, range_sigma}};
+          },
+          py::arg("mount"), py::arg("range_sigma"));
+  py::class_<PyFusionGate>(m, "_FusionGate", "A fusion's chi-square thresholds for every degree of freedom.")
+      .def(py::init([](double probability) { return PyFusionGate{unwrap(FusionGate<double>::create(probability))}; }),
+           py::arg("probability"))
+      .def_property_readonly("probability", [](const PyFusionGate& g) { return g.gate.probability; })
+      .def(
+          "threshold",
+          [](const PyFusionGate& g, int dof) {
+            if (dof < 1 || dof > max_fusion_dof) throw py::value_error("dof must be in [1, 16]");
+            return g.gate.threshold[dof];
+          },
+          py::arg("dof"));
+  m.def("_measure", &measure_py, py::arg("plan"), py::arg("camera"), py::arg("boxes"), py::arg("depth"),
+        py::arg("scan"));
+  m.def("_fuse", &fuse_py, py::arg("gate"), py::arg("camera"), py::arg("boxes"), py::arg("sources"));
+  m.def("_process_frame", &process_frame_py, py::arg("rangers"), py::arg("positions"), py::arg("gate"),
+        py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("tracker"), py::arg("t"),
+        py::arg("fallback_variance"));
+  m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
+        "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");
+  m.def("chi2_z", py::vectorize([](double x, int dof) { return chi2_z(x, dof); }), py::arg("statistic"), py::arg("dof"),
+        "The Wilson-Hilferty normal score of a chi-square statistic (fusion.hpp).");
+  m.def("chi2_quantile", py::vectorize([](double p, int dof) { return chi2_quantile(p, dof); }), py::arg("probability"),
+        py::arg("dof"), "x with chi2_cdf(x, dof) = probability (fusion.hpp).");
+}
+
+}  // namespace rangefuse::bindings

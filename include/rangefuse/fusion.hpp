@@ -1,0 +1,222 @@
+// Fusion of several rangers' estimates of one detection: a chi-square
+// consistency gate, then inverse-covariance weighting.
+//
+// Estimates on the camera ray (z-depth with sigma_Z, sharing the box's bearing
+// and so its error: size prior, depth map) are fused in z-depth first
+// (inverse-variance weights, one degree of freedom each); that point on the ray
+// joins the estimates that locate the object themselves (a LIDAR return) in the
+// ground plane, in information form (two degrees of freedom each). The gate
+// compares the sum of normalised squared residuals with the chi-square
+// quantile of its degrees of freedom. A failing set of three or more loses the
+// member whose removal leaves the rest most consistent (the lowest
+// Wilson-Hilferty score); a failing pair keeps the estimate listed first. One
+// estimate alone is returned exactly. Heap-free, no exceptions; S is the scalar.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "rangefuse/status.hpp"
+#include "rangefuse/uncertainty.hpp"
+
+namespace rangefuse {
+
+// P(dof / 2, x / 2), the regularised lower incomplete gamma function, by its power series.
+template <class S>
+S chi2_cdf(S x, int dof) noexcept {
+  if (!(x > S(0))) return S(0);
+  const S a = S(dof) / S(2), half = x / S(2);
+  S term = S(1) / a, total = term;
+  for (int n = 1; term > std::numeric_limits<S>::epsilon() / S(8) * total && n < 10000; ++n) {
+    term *= half / (a + S(n));
+    total += term;
+  }
+  const S p = std::exp(a * std::log(half) - half - std::lgamma(a)) * total;
+  return p < S(1) ? p : S(1);
+}
+
+// x with chi2_cdf(x, dof) = probability, by bisection.
+template <class S>
+S chi2_quantile(S probability, int dof) noexcept {
+  S hi = S(1);
+  while (chi2_cdf(hi, dof) < probability && hi < S(1e30)) hi *= S(2);
+  S lo = S(0);
+  for (int i = 0; i < 200 && lo < hi; ++i) {
+    const S mid = (lo + hi) / S(2);
+    if (mid <= lo || mid >= hi) break;
+    (chi2_cdf(mid, dof) < probability ? lo : hi) = mid;
+  }
+  return (lo + hi) / S(2);
+}
+
+// The normal score of a chi-square statistic (Wilson-Hilferty): comparable
+// across degrees of freedom, never saturating as a tail probability does.
+template <class S>
+S chi2_z(S statistic, int dof) noexcept {
+  const S k = S(dof);
+  return (std::cbrt(statistic / k) - (S(1) - S(2) / (S(9) * k))) / std::sqrt(S(2) / (S(9) * k));
+}
+
+// Estimates per detection a fusion takes (bit k of a source mask is estimate k).
+constexpr std::size_t max_fusion_sources = 8;
+constexpr int max_fusion_dof = 2 * static_cast<int>(max_fusion_sources);
+
+// The gate's chi-square thresholds for every degree of freedom a fusion can have.
+template <class S>
+struct FusionGate {
+  S probability{S(0.997)};
+  S threshold[max_fusion_dof + 1]{};
+
+  static Result<FusionGate> create(S probability) noexcept {
+    if (!(probability > S(0) && probability < S(1))) return {{}, Status::invalid_gate};
+    FusionGate g;
+    g.probability = probability;
+    for (int dof = 1; dof <= max_fusion_dof; ++dof) g.threshold[dof] = chi2_quantile(probability, dof);
+    return {g, Status::ok};
+  }
+};
+
+// One ranger's estimate of one detection. Ray estimates also carry their ray
+// point and ray_cov in xy and cov.
+template <class S>
+struct Estimate {
+  bool on_ray{false};
+  S depth{nan_v<S>}, depth_sigma{nan_v<S>}, bearing_sigma{nan_v<S>};
+  Point2<S> xy{nan_v<S>, nan_v<S>};
+  Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
+
+  // A finite, positive depth with a finite position and a positive-definite covariance.
+  bool usable() const noexcept {
+    const bool located = std::isfinite(depth) && depth > S(0) && std::isfinite(xy.x) && std::isfinite(xy.y) &&
+                         cov.finite() && cov.positive_definite();
+    return located && (!on_ray || (depth_sigma > S(0) && std::isfinite(bearing_sigma)));
+  }
+};
+
+template <class S>
+struct Fused {
+  S depth{nan_v<S>};
+  Point2<S> xy{nan_v<S>, nan_v<S>};
+  Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
+  std::uint32_t sources{0};  // bit k: estimate k contributed
+};
+
+namespace detail {
+
+inline int bit_count(std::uint32_t mask) noexcept {
+  int n = 0;
+  for (; mask; mask &= mask - 1) ++n;
+  return n;
+}
+
+template <class S>
+struct Combination {
+  Fused<S> fused;
+  S statistic{0};
+  int dof{0};
+};
+
+// The z-depth whose ray point is nearest xy in the metric cov^-1 (least squares on the ray).
+template <class S>
+S depth_on_ray(const BoxRay<S>& ray, const Point2<S>& xy, const Cov2<S>& cov) noexcept {
+  const Cov2<S> w = cov.inverse();
+  const Point2<S> wu = w * ray.per_depth;
+  const Point2<S> d{xy.x - ray.origin.x, xy.y - ray.origin.y};
+  return (wu.x * d.x + wu.y * d.y) / (wu.x * ray.per_depth.x + wu.y * ray.per_depth.y);
+}
+
+// The fused estimate of the estimates in `mask`, its chi-square statistic and degrees of freedom.
+template <class S, class PointOnRay>
+Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, const BoxRay<S>& ray,
+                       PointOnRay&& point_on_ray) noexcept {
+  Combination<S> c;
+  S weights = S(0), weighted = S(0);
+  int on_ray = 0, in_plane = 0;
+  const Estimate<S>* first_on_ray = nullptr;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u) || !e[k].on_ray) continue;
+    const S w = S(1) / (e[k].depth_sigma * e[k].depth_sigma);
+    weights += w, weighted += w * e[k].depth, ++on_ray;
+    if (!first_on_ray) first_on_ray = &e[k];
+  }
+  Cov2<S> info{};
+  Point2<S> info_xy{S(0), S(0)};
+  Point2<S> ray_xy{};
+  Cov2<S> ray_info{};
+  if (on_ray) {
+    const S depth = weighted / weights;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!(mask >> k & 1u) || !e[k].on_ray) continue;
+      const S r = e[k].depth - depth;
+      c.statistic += r * r / (e[k].depth_sigma * e[k].depth_sigma);
+    }
+    c.dof = on_ray - 1;
+    c.fused.depth = depth;
+    ray_xy = point_on_ray(depth);
+    ray_info = ray_cov(ray, depth, std::sqrt(S(1) / weights), first_on_ray->bearing_sigma).inverse();
+    info = ray_info;
+    info_xy = ray_info * ray_xy;
+  }
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u) || e[k].on_ray) continue;
+    const Cov2<S> w = e[k].cov.inverse();
+    const Point2<S> wx = w * e[k].xy;
+    info = info + w, info_xy = {info_xy.x + wx.x, info_xy.y + wx.y}, ++in_plane;
+  }
+  c.fused.cov = info.inverse();
+  c.fused.xy = c.fused.cov * info_xy;
+  const Point2<S> xy = c.fused.xy;
+  if (on_ray) c.statistic += ray_info.quadratic({ray_xy.x - xy.x, ray_xy.y - xy.y});
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u) || e[k].on_ray) continue;
+    c.statistic += e[k].cov.inverse().quadratic({e[k].xy.x - xy.x, e[k].xy.y - xy.y});
+  }
+  c.dof += 2 * ((on_ray ? 1 : 0) + in_plane - 1);
+  if (in_plane) c.fused.depth = depth_on_ray(ray, xy, c.fused.cov);
+  c.fused.sources = mask;
+  return c;
+}
+
+// The member of a failing set of three or more whose removal leaves the rest most consistent.
+template <class S, class PointOnRay>
+std::uint32_t least_consistent(const Estimate<S>* e, std::size_t n, std::uint32_t mask, const BoxRay<S>& ray,
+                               PointOnRay&& point_on_ray) noexcept {
+  std::uint32_t drop = 0;
+  S best = S(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t bit = std::uint32_t{1} << k;
+    if (!(mask & bit)) continue;
+    const Combination<S> rest = combine(e, n, mask & ~bit, ray, point_on_ray);
+    const S score = chi2_z(rest.statistic, rest.dof);
+    if (!drop || score < best) drop = bit, best = score;
+  }
+  return drop;
+}
+
+}  // namespace detail
+
+// The fusion of one detection's estimates e[0, n) (n <= max_fusion_sources) on
+// the box's ray; point_on_ray(z) gives the ray's ground point at z-depth z.
+template <class S, class PointOnRay>
+Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, const BoxRay<S>& ray,
+              PointOnRay&& point_on_ray) noexcept {
+  std::uint32_t mask = 0;
+  for (std::size_t k = 0; k < n && k < max_fusion_sources; ++k) mask |= std::uint32_t{e[k].usable()} << k;
+  for (;;) {
+    const int members = detail::bit_count(mask);
+    if (members == 0) return {};
+    if (members == 1) {
+      std::size_t k = 0;
+      while (!(mask >> k & 1u)) ++k;
+      return {e[k].depth, e[k].xy, e[k].cov, mask};
+    }
+    const detail::Combination<S> c = detail::combine(e, n, mask, ray, point_on_ray);
+    if (c.statistic <= gate.threshold[c.dof]) return c.fused;
+    mask = members == 2 ? mask & (~mask + 1)  // the first-listed of a failing pair
+                        : mask & ~detail::least_consistent(e, n, mask, ray, point_on_ray);
+  }
+}
+
+}  // namespace rangefuse

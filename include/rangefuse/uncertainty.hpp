@@ -1,0 +1,143 @@
+// The rangers' noise models and their first-order propagation to the ground.
+//
+// A ranger on the camera ray reports a z-depth Z with sigma_Z and the box's
+// bearing b with sigma_b; its ground point lies on the ray through the box
+// centre. A ranger that locates the object itself (a LIDAR return) reports a
+// ground position with a 2x2 covariance. Heap-free, no exceptions; S is the
+// scalar (float on a Cortex-M4F).
+#pragma once
+
+#include <cmath>
+
+#include "box.hpp"
+#include "camera.hpp"
+#include "frames.hpp"
+#include "point.hpp"
+#include "status.hpp"
+
+namespace rangefuse {
+
+// A symmetric 2x2 covariance [[xx, xy], [xy, yy]] of a ground position (x, y).
+template <class S>
+struct Cov2 {
+  S xx{0}, xy{0}, yy{0};
+
+  S det() const noexcept { return xx * yy - xy * xy; }
+  bool positive_definite() const noexcept { return xx > S(0) && yy > S(0) && det() > S(0); }
+  bool finite() const noexcept { return std::isfinite(xx) && std::isfinite(xy) && std::isfinite(yy); }
+  Cov2 inverse() const noexcept {
+    const S d = det();
+    return {yy / d, -xy / d, xx / d};
+  }
+  Cov2 operator+(const Cov2& o) const noexcept { return {xx + o.xx, xy + o.xy, yy + o.yy}; }
+  Point2<S> operator*(const Point2<S>& v) const noexcept { return {xx * v.x + xy * v.y, xy * v.x + yy * v.y}; }
+  // v^T C v
+  S quadratic(const Point2<S>& v) const noexcept { return v.x * (xx * v.x + xy * v.y) + v.y * (xy * v.x + yy * v.y); }
+};
+
+// s^2 v v^T: the covariance of s times a unit normal deviate along v.
+template <class S>
+Cov2<S> outer(const Point2<S>& v, S s) noexcept {
+  const S s2 = s * s;
+  return {s2 * v.x * v.x, s2 * v.x * v.y, s2 * v.y * v.y};
+}
+
+// 1 / Phi^-1(3/4): a normal sigma from its median absolute deviation.
+template <class S>
+constexpr S mad_to_sigma = S(1.4826);
+
+// Size prior Z = fy H / h (Trajectories paper, eqs. 1-3) to first order:
+// sigma_Z / Z = sqrt((sigma_H / H)^2 + (sigma_h / h)^2), with height_sigma =
+// sigma_H / H the class's relative height spread and sigma_h in pixels.
+template <class S>
+S size_prior_sigma(S z, S height_px, S height_sigma, S pixel_sigma) noexcept {
+  return z * std::hypot(height_sigma, pixel_sigma / height_px);
+}
+
+// A depth sensor's noise sigma_Z = c Z^2: stereo c = sigma_d / (f b) (a
+// disparity error sigma_d px at focal f px and baseline b), RGB-D c = k. c = 0:
+// no sensor term.
+template <class S>
+S sensor_sigma(S z2_coefficient, S z) noexcept {
+  return z2_coefficient * (z * z);
+}
+
+// A depth map's sigma_Z for a box: the valid pixels' spread, mad_to_sigma * MAD,
+// over sqrt(n) for n samples and times the statistic's inefficiency (sqrt(pi/2)
+// for the median), in quadrature with the sensor's c Z^2. NaN without a depth.
+template <class S>
+S depth_map_sigma(S z, S mad, S samples, S inefficiency, S z2_coefficient) noexcept {
+  if (!std::isfinite(z)) return nan_v<S>;
+  const S spread = inefficiency * mad_to_sigma<S> * mad / std::sqrt(samples);
+  return z2_coefficient == S(0) ? spread : std::hypot(spread, sensor_sigma(z2_coefficient, z));
+}
+
+// sigma of a box's bearing for pixel_sigma on each vertical edge: the centre
+// moves by pixel_sigma / sqrt(2), through the camera's d bearing / du (a central
+// difference over a one-pixel shift of the box).
+template <class Camera, class S>
+S box_bearing_sigma(const Camera& camera, const Box<S>& box, S pixel_sigma) noexcept {
+  if (pixel_sigma == S(0)) return S(0);
+  const S plus = camera.box_bearing(Box<S>{box.x1 + S(0.5), box.y1, box.x2 + S(0.5), box.y2});
+  const S minus = camera.box_bearing(Box<S>{box.x1 - S(0.5), box.y1, box.x2 - S(0.5), box.y2});
+  return std::fabs(plus - minus) * pixel_sigma / std::sqrt(S(2));
+}
+
+// The ground point at z-depth Z on the ray through a box centre, to first order
+// in (Z, b): point = origin + Z * per_depth; d point / d b = Z * per_bearing.
+// Without a mount, x = Z and y = -Z tan b in the camera's level frame; with one,
+// the body-frame derivatives rotate into the base frame.
+template <class S>
+struct BoxRay {
+  S bearing;
+  bool mounted;
+  Point2<S> origin, per_depth, per_bearing;
+};
+
+template <class Camera, class S>
+BoxRay<S> box_ray(const Camera& camera, const Box<S>& box) noexcept {
+  const S b = camera.box_bearing(box);
+  const S c = std::cos(b);
+  const S slope = -S(1) / (c * c);  // d(-tan b) / db
+  const Mount<S>& m = camera.mount;
+  if (m.is_identity()) return {b, false, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
+  const Point3<S> unit = box_to_base(camera, box, S(1));
+  const Point3<S> turn = m.rotate(Point3<S>{S(0), slope, S(0)});
+  return {b, true, {m.x, m.y}, {unit.x - m.x, unit.y - m.y}, {turn.x, turn.y}};
+}
+
+// The ground position at z-depth z on a box's ray (NaN unless z is positive and finite when mounted).
+template <class Camera, class S>
+Point2<S> ray_point(const Camera& camera, const Box<S>& box, const BoxRay<S>& ray, S z) noexcept {
+  if (!ray.mounted) return {z, -z * std::tan(ray.bearing)};
+  if (!is_positive_finite(z)) return {nan_v<S>, nan_v<S>};
+  const Point3<S> p = box_to_base(camera, box, z);
+  return {p.x, p.y};
+}
+
+// Covariance of the ray's ground point for sigma_Z and sigma_b (J diag(sZ^2, sb^2) J^T).
+template <class S>
+Cov2<S> ray_cov(const BoxRay<S>& ray, S z, S depth_sigma, S bearing_sigma) noexcept {
+  return outer(ray.per_depth, depth_sigma) +
+         outer(Point2<S>{ray.per_bearing.x * z, ray.per_bearing.y * z}, bearing_sigma);
+}
+
+// Covariance of (r cos a, r sin a) for sigma_r on the range and sigma_a on the angle.
+template <class S>
+Cov2<S> polar_cov(S r, S a, S range_sigma, S angle_sigma) noexcept {
+  const S c = std::cos(a), s = std::sin(a);
+  return outer(Point2<S>{c, s}, range_sigma) + outer(Point2<S>{-s * r, c * r}, angle_sigma);
+}
+
+// R C R^T for the top-left 2x2 block R of a mount's rotation (a sensor's
+// horizontal covariance in the base frame).
+template <class S>
+Cov2<S> rotate_cov(const Mount<S>& m, const Cov2<S>& c) noexcept {
+  const S a = m.r[0], b = m.r[1], d = m.r[3], e = m.r[4];
+  const S xx = a * (a * c.xx + b * c.xy) + b * (a * c.xy + b * c.yy);
+  const S xy = d * (a * c.xx + b * c.xy) + e * (a * c.xy + b * c.yy);
+  const S yy = d * (d * c.xx + e * c.xy) + e * (d * c.xy + e * c.yy);
+  return {xx, xy, yy};
+}
+
+}  // namespace rangefuse
