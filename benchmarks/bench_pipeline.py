@@ -2,13 +2,16 @@
 
 Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
 with 5 % holes; median depth per box, bearings, ground positions with their
-covariances and a Kalman tracker update; then the same with a Fusion of the
-size prior and the depth map. The depth is either painted flat per box or, as a stereo or RGB-D map
+covariances and a Kalman tracker update, in one compiled call per frame
+(Pipeline(..., tracker=Tracker())); then the same with a Fusion of the size
+prior and the depth map. The depth is either painted flat per box or, as a stereo or RGB-D map
 is, noisy (2 % multiplicative noise on every pixel, a noisy floor behind).
 The baseline does the same with a per-box np.median loop, np.arctan and
 scipy's linear_sum_assignment. Timed on 1 thread and on all threads (the
-count is printed); also prints the Python-side overhead per frame: the
-rangefuse frame time minus its compiled box_depth call.
+count is printed); also prints the frame's median box_depth alone (the rest
+of the compiled call is the noise models' spread, the fusion and the
+tracker) and the Python side of a frame: its time outside the one compiled
+call (Detections, the rangers' parameters, Observations).
 """
 
 from __future__ import annotations
@@ -92,18 +95,38 @@ def numpy_frame(boxes, depth, state):
 
 
 def time_rangefuse(frames, threads, fused=False):
+    """Median frame times of the whole pipeline (one compiled call) and of its box_depth alone, each in its own pass
+    over the frames, so both read maps equally cold."""
     depth_map = rf.DepthMap("median", threads=threads)
     ranger = rf.Fusion([rf.SizePrior(1.7), depth_map]) if fused else depth_map
     pipeline = rf.Pipeline(CAMERA, ranger, tracker=rf.Tracker(max_distance=0.5))
-    ours, core = np.zeros(FRAMES), np.zeros(FRAMES)
+    ours, core, call = np.zeros(FRAMES), np.zeros(FRAMES), np.zeros(FRAMES)
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
         pipeline.process(detections=boxes, depth=depth, t=f * 0.1)
         ours[f] = time.perf_counter() - start
+    for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
         rf.box_depth(depth, boxes, "median", threads=threads)
         core[f] = time.perf_counter() - start
-    return np.median(ours), np.median(core), pipeline
+    frame_call = rf.pipeline._process_frame
+    timed = {}
+
+    def timed_call(*args):
+        start = time.perf_counter()
+        out = frame_call(*args)
+        timed["call"] = time.perf_counter() - start
+        return out
+
+    rf.pipeline._process_frame = timed_call
+    try:
+        for f, (boxes, depth) in enumerate(frames):
+            start = time.perf_counter()
+            pipeline.process(detections=boxes, depth=depth, t=(FRAMES + f) * 0.1)
+            call[f] = (time.perf_counter() - start) - timed["call"]
+    finally:
+        rf.pipeline._process_frame = frame_call
+    return np.median(ours), np.median(core), np.median(call), pipeline
 
 
 def measure(scene):
@@ -111,7 +134,7 @@ def measure(scene):
     many = rf.default_threads()
     timings = {threads: time_rangefuse(frames, threads) for threads in sorted({1, many})}
     fused = {threads: time_rangefuse(frames, threads, fused=True) for threads in sorted({1, many})}
-    pipeline = timings[1][2]
+    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median"))
     theirs = np.zeros(FRAMES)
     state: dict = {}
     for f, (boxes, depth) in enumerate(frames):
@@ -124,16 +147,12 @@ def measure(scene):
     print(f"{scene.__doc__.splitlines()[0]}{' Noisy depth.' if NOISY else ' Painted-flat depth.'}")
     print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
           f"median of {FRAMES} frames; numpy + scipy {t_np * 1e3:7.2f} ms/frame")  # fmt: skip
-    for threads, (t_rf, t_core, _) in timings.items():
-        label = f"{threads} thread{'s' if threads > 1 else ' '}"
-        print(f"  {label} rangefuse pipeline + tracker {t_rf * 1e3:7.2f} ms/frame "
-              f"ratio {t_np / t_rf:5.1f}x | compiled box_depth {t_core * 1e3:6.2f} ms; Python-side overhead "
-              f"(Detections, rangers, Observations, Tracker) {(t_rf - t_core) * 1e3:5.2f} ms/frame")  # fmt: skip
-    for threads, (t_rf, t_core, _) in fused.items():
-        label = f"{threads} thread{'s' if threads > 1 else ' '}"
-        print(f"  {label} with Fusion(SizePrior, DepthMap)  {t_rf * 1e3:7.2f} ms/frame ratio {t_np / t_rf:5.1f}x; "
-              f"beyond the median box_depth: {(t_rf - t_core) * 1e3:5.2f} ms/frame (the noise models' MAD pass, "
-              f"the fusion, the tracker)")  # fmt: skip
+    for title, results in (("DepthMap + Tracker", timings), ("Fusion(SizePrior, DepthMap) + Tracker", fused)):
+        for threads, (t_rf, t_core, t_python, _) in results.items():
+            label = f"{threads} thread{'s' if threads > 1 else ' '}"
+            print(f"  {label} {title:38s} {t_rf * 1e3:6.2f} ms/frame ratio {t_np / t_rf:5.1f}x | its median "
+                  f"box_depth alone {t_core * 1e3:5.2f} ms; Python side of the one-call frame "
+                  f"{t_python * 1e6:4.0f} us")  # fmt: skip
 
 
 def main():

@@ -66,18 +66,32 @@ ImageView<T> view_of(const DepthImage& d) noexcept {
 // selection against a few of waking a pooled thread).
 constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
 
+// One kernel job: `count` boxes of the map with options o, each box's results at values[i], counts[i].
+kernels::BoxDepthJob job_of(const DepthImage& d, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
+                            void* scratch_values, std::size_t value_capacity, std::uint32_t* scratch_counts,
+                            std::size_t count_capacity, double* values, std::int64_t* counts) {
+  return {d.pixel, d.data,    d.rows,         d.cols,         d.row_stride,   d.col_stride,   boxes,  count,
+          &o,      sizeof(o), scratch_values, value_capacity, scratch_counts, count_capacity, values, counts};
+}
+
 // The boxes split by pixel count over the pool's workers; each runs the
 // kernel build chosen by CPUID (box_depth_kernels.hpp) with its own scratch.
+// With a spread request, each box's MAD on the map read every steps[i]-th pixel
+// follows its statistic at once, while the box is in cache.
 template <class T>
 Status run(const DepthImage& d, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-           std::size_t threads, double* values, std::int64_t* counts) {
+           std::size_t threads, double* values, std::int64_t* counts, const SpreadRequest* spread) {
   const ImageView<T> image = view_of<T>(d);
-  const Status checked = check_box_depth_options<T>(o);
-  if (checked != Status::ok) return checked;
+  for (const BoxDepthOptions* options : {&o, spread ? &spread->options : &o}) {
+    const Status checked = check_box_depth_options<T>(*options);
+    if (checked != Status::ok) return checked;
+  }
   std::vector<std::size_t> pixels(count);
   std::size_t total = 0;
   for (std::size_t i = 0; i < count; ++i) total += pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
-  const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / pixels_per_worker));
+  // the MAD selects twice over a copy: a worker pays off on a quarter of the pixels
+  const std::size_t per_worker = o.stat == Statistic::mad ? pixels_per_worker / 4 : pixels_per_worker;
+  const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / per_worker));
   std::vector<std::size_t> bounds(parts + 1);
   const std::size_t ranges = detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
   std::vector<Status> status(ranges, Status::ok);
@@ -85,26 +99,26 @@ Status run(const DepthImage& d, const Box<double>* boxes, std::size_t count, con
   parallel_for(ranges, threads, [&](std::size_t w) {
     const std::size_t begin = bounds[w], end = bounds[w + 1];
     const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
-    const ScratchSize need = box_depth_scratch_size<T>(most, o);
-    std::vector<T> scratch_values(need.values);
-    std::vector<std::uint32_t> scratch_counts(need.counts);
-    const kernels::BoxDepthJob job{d.pixel,
-                                   d.data,
-                                   d.rows,
-                                   d.cols,
-                                   d.row_stride,
-                                   d.col_stride,
-                                   boxes + begin,
-                                   end - begin,
-                                   &o,
-                                   sizeof(o),
-                                   scratch_values.data(),
-                                   scratch_values.size(),
-                                   scratch_counts.data(),
-                                   scratch_counts.size(),
-                                   values + begin,
-                                   counts + begin};
-    status[w] = static_cast<Status>(kernel(job));
+    ScratchSize need = box_depth_scratch_size<T>(most, o);
+    if (spread) {  // a grid of the box holds at most its pixels
+      const ScratchSize mad = box_depth_scratch_size<T>(most, spread->options);
+      need = {std::max(need.values, mad.values), std::max(need.counts, mad.counts)};
+    }
+    std::vector<T> sv(need.values);
+    std::vector<std::uint32_t> sc(need.counts);
+    if (!spread) {
+      status[w] = static_cast<Status>(kernel(job_of(d, boxes + begin, end - begin, o, sv.data(), sv.size(), sc.data(),
+                                                    sc.size(), values + begin, counts + begin)));
+      return;
+    }
+    std::int64_t ignored = 0;
+    for (std::size_t i = begin; i < end && status[w] == Status::ok; ++i) {
+      status[w] = static_cast<Status>(
+          kernel(job_of(d, boxes + i, 1, o, sv.data(), sv.size(), sc.data(), sc.size(), values + i, counts + i)));
+      if (status[w] != Status::ok) break;
+      status[w] = static_cast<Status>(kernel(job_of(d.every(spread->steps[i]), boxes + i, 1, spread->options, sv.data(),
+                                                    sv.size(), sc.data(), sc.size(), spread->mad + i, &ignored)));
+    }
   });
   for (const Status st : status) {
     if (st != Status::ok) return st;
@@ -187,16 +201,16 @@ Status check_options(const DepthImage& image, const BoxDepthOptions& o) noexcept
 }
 
 Status box_depth_batch(const DepthImage& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-                       std::size_t threads, double* values, std::int64_t* counts) {
+                       std::size_t threads, double* values, std::int64_t* counts, const SpreadRequest* spread) {
   switch (image.pixel) {
     case kernels::Pixel::u8:
-      return run<std::uint8_t>(image, boxes, count, o, threads, values, counts);
+      return run<std::uint8_t>(image, boxes, count, o, threads, values, counts, spread);
     case kernels::Pixel::u16:
-      return run<std::uint16_t>(image, boxes, count, o, threads, values, counts);
+      return run<std::uint16_t>(image, boxes, count, o, threads, values, counts, spread);
     case kernels::Pixel::f32:
-      return run<float>(image, boxes, count, o, threads, values, counts);
+      return run<float>(image, boxes, count, o, threads, values, counts, spread);
     default:
-      return run<double>(image, boxes, count, o, threads, values, counts);
+      return run<double>(image, boxes, count, o, threads, values, counts, spread);
   }
 }
 

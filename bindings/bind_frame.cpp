@@ -118,8 +118,9 @@ std::ptrdiff_t spread_step(const Box<double>& b, double map_share) {
   return std::isfinite(step) && step > 1 ? static_cast<std::ptrdiff_t>(step) : 1;
 }
 
-// Each box's MAD, on the map read every step-th row and column (no copy).
-Status spread(const DepthMapPlan& p, const FrameData& f, double* mad) {
+// The spread's MAD options and each box's grid step, for the map of f.
+SpreadRequest spread_request(const DepthMapPlan& p, const FrameData& f, std::vector<std::ptrdiff_t>* steps,
+                             double* mad) {
   BoxDepthOptions o;
   o.stat = Statistic::mad;
   o.valid_min = p.options.valid_min, o.valid_max = p.options.valid_max, o.scale = p.options.scale;
@@ -127,29 +128,9 @@ Status spread(const DepthMapPlan& p, const FrameData& f, double* mad) {
   o.boxes_width = given ? p.options.boxes_width : static_cast<double>(f.depth->cols);
   o.boxes_height = given ? p.options.boxes_height : static_cast<double>(f.depth->rows);
   const double share = static_cast<double>(f.depth->rows * f.depth->cols) / (o.boxes_width * o.boxes_height);
-  std::vector<std::ptrdiff_t> steps(f.boxes.size());
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) steps[i] = spread_step(f.boxes[i], share);
-  std::vector<Box<double>> group;
-  std::vector<std::size_t> rows;
-  std::vector<double> values;
-  std::vector<std::int64_t> counts;
-  for (std::ptrdiff_t step = 1; !steps.empty(); step *= 2) {
-    group.clear(), rows.clear();
-    std::ptrdiff_t larger = 0;
-    for (std::size_t i = 0; i < steps.size(); ++i) {
-      if (steps[i] == step) group.push_back(f.boxes[i]), rows.push_back(i);
-      larger = std::max(larger, steps[i]);
-    }
-    if (!group.empty()) {
-      values.resize(group.size()), counts.resize(group.size());
-      const Status s =
-          box_depth_batch(f.depth->every(step), group.data(), group.size(), o, p.threads, values.data(), counts.data());
-      if (s != Status::ok) return s;
-      for (std::size_t k = 0; k < rows.size(); ++k) mad[rows[k]] = values[k];
-    }
-    if (larger <= step) break;
-  }
-  return Status::ok;
+  steps->resize(f.boxes.size());
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) (*steps)[i] = spread_step(f.boxes[i], share);
+  return {o, steps->data(), mad};
 }
 
 template <class Camera>
@@ -158,8 +139,9 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const BoxDepthOptions& o = p.options;
   std::vector<double> z(n), mad(n, nan_v<double>);
   std::vector<std::int64_t> counts(n);
-  Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data());
-  if (s == Status::ok && n) s = spread(p, f, mad.data());
+  std::vector<std::ptrdiff_t> steps;
+  const SpreadRequest spread = spread_request(p, f, &steps, mad.data());
+  const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
   fill_bearings(camera, f, p.pixel_sigma, m);
   const bool median = o.stat == Statistic::median || o.stat == Statistic::percentile;

@@ -35,8 +35,17 @@ BoxDepthOptions parse_box_depth_options(Statistic stat, const py::dict& keywords
 // The options checked against the map's dtype.
 Status check_options(const DepthImage& image, const BoxDepthOptions& o) noexcept;
 
+// Also each box's spread: mad[i] is statistic `options` (a MAD) of box i on the map
+// read every steps[i]-th row and column (boxes placed by options' boxes_size).
+struct SpreadRequest {
+  BoxDepthOptions options;
+  const std::ptrdiff_t* steps;
+  double* mad;
+};
+
 // values[i] (and counts[i]) for boxes[i]; the boxes split over up to `threads` workers.
 Status box_depth_batch(const DepthImage& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-                       std::size_t threads, double* values, std::int64_t* counts);
+                       std::size_t threads, double* values, std::int64_t* counts,
+                       const SpreadRequest* spread = nullptr);
 
 }  // namespace rangefuse::bindings

@@ -211,8 +211,8 @@ Value<S> trimmed_mean(const ImageView<T>& image, const PixelRange& r, const Vali
   const std::size_t end = n - cut;
   if (cut >= end) return {nan_v<S>, n};
   T* v = s.values;
-  if (cut > 0) std::nth_element(v, v + cut, v + n);
-  if (end < n) std::nth_element(v + cut, v + end, v + n);
+  if (cut > 0) select_nth(v, n, cut);
+  if (end < n) select_nth(v + cut, n - cut, end - cut);
   Sum<T, S> sum{};
   for (std::size_t i = cut; i < end; ++i) sum += static_cast<Sum<T, S>>(v[i]);
   const S count = static_cast<S>(end - cut);
@@ -224,8 +224,8 @@ Value<S> trimmed_mean(const ImageView<T>& image, const PixelRange& r, const Vali
 
 // The median absolute deviation median(|v - median(v)|) of the valid pixels, as
 // scipy.stats.median_abs_deviation (scale 1; x1.4826 estimates a normal
-// sigma): a robust spread, e.g. of the depth inside a box. The deviations are
-// ordered in place by a comparator, so integer maps need no wider scratch.
+// sigma): a robust spread, e.g. of the depth inside a box. The values are
+// ordered in place by their deviation, so integer maps need no wider scratch.
 template <class T, class S>
 Value<S> median_abs_deviation(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid,
                               BoxDepthScratch<T> s) noexcept {
@@ -237,7 +237,7 @@ Value<S> median_abs_deviation(const ImageView<T>& image, const PixelRange& r, co
   const auto deviation = [centre](T v) { return std::fabs(static_cast<S>(v) - centre); };
   const auto closer = [&](T a, T b) { return deviation(a) < deviation(b); };
   T* v = s.values;
-  std::nth_element(v, v + rank.k, v + n, closer);
+  select_nth(v, n, rank.k, deviation);
   const S kth = deviation(v[rank.k]);
   const S next = rank.k + 1 < n ? deviation(*std::min_element(v + rank.k + 1, v + n, closer)) : kth;
   return {interpolate(kth, next, rank, true), n};
@@ -521,6 +521,12 @@ std::size_t max_box_pixels(const ImageView<T>& image, const Box<S>* boxes, std::
   return most;
 }
 
+// A cache hint for the pixels of a box to be read next (see detail::prefetch_rows).
+template <class T, class S>
+void prefetch_box(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
+  detail::prefetch_rows(image, pixel_range(detail::box_on_map(image, box, o), image.cols, image.rows));
+}
+
 // Scratch that box_depth needs for boxes of at most max_pixels pixels.
 template <class T, class S>
 ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BasicBoxDepthOptions<S>& o) noexcept {
@@ -537,7 +543,10 @@ Status box_depth(const ImageView<T>& image, const Box<S>* boxes, std::size_t cou
   if (status != Status::ok) return status;
   const ScratchSize need = box_depth_scratch_size<T>(max_box_pixels(image, boxes, count, o), o);
   if (s.value_capacity < need.values || s.count_capacity < need.counts) return Status::scratch_too_small;
-  for (std::size_t i = 0; i < count; ++i) out[i] = box_depth_one(image, detail::box_on_map(image, boxes[i], o), o, s);
+  for (std::size_t i = 0; i < count; ++i) {
+    if (i + 1 < count) prefetch_box(image, boxes[i + 1], o);
+    out[i] = box_depth_one(image, detail::box_on_map(image, boxes[i], o), o, s);
+  }
   return Status::ok;
 }
 

@@ -84,9 +84,77 @@ struct OrderPair {
   T kth, next;  // next is the (k+1)-th smallest, or kth when k is the last index
 };
 
+// Quickselect with a branch-free partition: a comparison's outcome moves an
+// index instead of choosing a branch, so random depths cost no mispredictions
+// (std::nth_element's branches are a coin toss on them). The median of three
+// picks the pivot; past 2 log2(n) + 8 rounds std::nth_element finishes, so the
+// worst case stays O(n log n).
+constexpr std::size_t select_small = 16;
+
+// The value itself as the key it is ordered by.
+struct Identity {
+  template <class T>
+  T operator()(T v) const noexcept {
+    return v;
+  }
+};
+
+// Moves the values of [lo, hi) whose key is below pivot (or not above it, with
+// or_equal) to its front, in any order; returns where they end.
+template <class T, class K, class Key>
+std::size_t partition_below(T* a, std::size_t lo, std::size_t hi, K pivot, bool or_equal, Key key) noexcept {
+  std::size_t store = lo;
+  for (std::size_t i = lo; i < hi; ++i) {
+    const T v = a[i];
+    const K kv = key(v);
+    const bool moves = or_equal ? !(pivot < kv) : kv < pivot;
+    a[i] = a[store];  // [lo, store) moved, [store, i) stayed: swapping i and store keeps both
+    a[store] = v;
+    store += moves;
+  }
+  return store;
+}
+
+template <class K>
+K median_of_three(K a, K b, K c) noexcept {
+  return std::max(std::min(a, b), std::min(std::max(a, b), c));
+}
+
+// Like std::nth_element(a, a + k, a + n) ordering by key(value); keys without NaN.
+template <class T, class Key = Identity>
+void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
+  std::size_t lo = 0, hi = n, rounds = 8;
+  for (std::size_t m = n; m > 1; m /= 2) rounds += 2;
+  while (hi - lo > select_small) {
+    if (rounds-- == 0) {
+      std::nth_element(a + lo, a + k, a + hi, [&key](T x, T y) { return key(x) < key(y); });
+      return;
+    }
+    const auto pivot = median_of_three(key(a[lo]), key(a[lo + (hi - lo) / 2]), key(a[hi - 1]));
+    const std::size_t below = partition_below(a, lo, hi, pivot, false, key);
+    if (k < below) {
+      hi = below;  // the pivot's value is not below: the range shrinks
+      continue;
+    }
+    if (below > lo) {
+      lo = below;
+      continue;
+    }
+    const std::size_t equal = partition_below(a, lo, hi, pivot, true, key);  // the pivot is the least: split off ties
+    if (k < equal) return;
+    lo = equal;
+  }
+  for (std::size_t i = lo + 1; i < hi; ++i) {  // insertion sort of the last few
+    const T v = a[i];
+    std::size_t j = i;
+    for (; j > lo && key(v) < key(a[j - 1]); --j) a[j] = a[j - 1];
+    a[j] = v;
+  }
+}
+
 template <class T>
 OrderPair<T> introselect_pair(T* values, std::size_t n, std::size_t k) noexcept {
-  std::nth_element(values, values + k, values + n);
+  select_nth(values, n, k);
   const T kth = values[k];
   const T next = k + 1 < n ? *std::min_element(values + k + 1, values + n) : kth;
   return {kth, next};
@@ -128,9 +196,9 @@ Bracket<T> bracket_from_sample(T* sample, std::size_t n, S p) noexcept {
   const S margin = S(3.5) * std::sqrt(static_cast<S>(n) * std::max(p * (S(1) - p), S(0.01))) + S(2);
   const std::size_t lo = static_cast<std::size_t>(std::max(S(0), position - margin));
   const std::size_t hi = static_cast<std::size_t>(std::min(static_cast<S>(n - 1), position + margin));
-  std::nth_element(sample, sample + lo, sample + n);
+  select_nth(sample, n, lo);
   const T lo_value = sample[lo];
-  std::nth_element(sample + lo, sample + hi, sample + n);
+  select_nth(sample + lo, n - lo, hi - lo);
   return {lo_value, sample[hi]};
 }
 
