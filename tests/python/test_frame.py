@@ -120,7 +120,7 @@ def test_depth_map_noise_model_matches_numpy_and_scipy():
         region = depth[y1:y2, x1:x2]
         valid = region[region > 0]
         z = float(np.median(valid))
-        step = 2 ** int(math.floor(math.log2(math.sqrt(max(region.size, 1) / 512)))) if region.size > 2048 else 1
+        step = max(1, 2 ** math.floor(math.log2(math.sqrt(max(region.size, 1) / 512))))
         grid = depth[y1:y2:step, x1:x2:step]
         mad = stats.median_abs_deviation(grid[grid > 0])
         sigma = math.hypot(math.sqrt(math.pi / 2) * 1.4826 * mad / math.sqrt(valid.size), z**2 * sd / (f * b))

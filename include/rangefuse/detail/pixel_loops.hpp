@@ -191,18 +191,33 @@ std::size_t collect_valid(const ImageView<T>& image, const PixelRange& r, const 
 // The smallest valid pixel, or T's largest value when there is none.
 template <class T>
 T min_valid(const ImageView<T>& image, const PixelRange& r, const ValidRange<T>& valid, std::size_t* count) noexcept {
-  T best = std::numeric_limits<T>::max();
+  constexpr std::ptrdiff_t lanes = 16;  // independent minima, so contiguous rows vectorise
+  T best[lanes];
+  for (T& b : best) b = std::numeric_limits<T>::max();
   std::size_t n = 0;
   for_each_row(image, r, [&](const T* p, std::ptrdiff_t length, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < length; ++c) {
+    std::ptrdiff_t c = 0;
+    if (step == 1) {
+      for (; c + lanes <= length; c += lanes) {
+        for (std::ptrdiff_t j = 0; j < lanes; ++j) {
+          const T v = p[c + j];
+          const bool ok = valid.contains(v);
+          n += ok;
+          best[j] = both(ok, below(v, best[j])) ? v : best[j];
+        }
+      }
+    }
+    for (; c < length; ++c) {
       const T v = p[c * step];
       const bool ok = valid.contains(v);
       n += ok;
-      best = both(ok, below(v, best)) ? v : best;
+      best[0] = both(ok, below(v, best[0])) ? v : best[0];
     }
   });
   *count = n;
-  return best;
+  T least = best[0];
+  for (const T b : best) least = below(b, least) ? b : least;
+  return least;
 }
 
 // uint8 maps histogram into eight interleaved copies, so runs of equal pixels
