@@ -18,6 +18,7 @@
 // after more than max_missed misses (or a tentative track's first miss).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -175,6 +176,9 @@ class KalmanTracker {
     return true;
   }
 
+  // Gates every (track, observation) pair, then assigns optimally within each
+  // connected component of the allowed pairs (their assignments are
+  // independent): tracks far apart cost O(size^3) per cluster, not for all.
   void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids) noexcept {
     std::size_t rows = 0;
     for (std::size_t k = 0; k < Capacity; ++k) {
@@ -184,33 +188,112 @@ class KalmanTracker {
     if (rows == 0 || n == 0) return;
     // Gated-out pairs cost more than any allowed assignment: they are refused afterwards.
     const T forbidden = gate_ * T(4) * static_cast<T>(rows + n) + T(1);
+    for (std::size_t k = 0; k < rows + n; ++k) parent_[k] = k;
+    for (std::size_t c = 0; c < n; ++c) usable_[c] = usable(z[c]);
     for (std::size_t r = 0; r < rows; ++r) {
-      const Slot& s = slots_[live_[r]];
       for (std::size_t c = 0; c < n; ++c) {
-        T cost = forbidden;
-        T res[2], s_inv[3], det;
-        if (usable(z[c]) && innovation(s, z[c], res, s_inv, &det)) {
-          const T d2 =
-              res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
-          const bool near = std::hypot(res[0], res[1]) <= options_.max_distance;
-          if (d2 <= gate_ && near) cost = d2;
-        }
+        const T cost = usable_[c] ? pair_cost(slots_[live_[r]], z[c], forbidden) : forbidden;
         cost_[r * MaxObservations + c] = cost;
+        if (cost < forbidden) unite(r, rows + c);
       }
     }
-    const Status status = detail::linear_sum_assignment<T>(
-        cost_.data(), rows, n, static_cast<std::ptrdiff_t>(MaxObservations), 1, false,
-        {values_.data(), values_.size(), indices_.data(), indices_.size()}, col_for_row_.data());
-    if (status != Status::ok) return;
-    for (std::size_t r = 0; r < rows; ++r) {
-      const std::ptrdiff_t c = col_for_row_[r];
-      if (c < 0 || !(cost_[r * MaxObservations + static_cast<std::size_t>(c)] < forbidden)) continue;
-      Slot& s = slots_[live_[r]];
-      correct(s, z[static_cast<std::size_t>(c)]);
-      s.matched = true;
-      ids[c] = s.id;
+    const std::size_t clusters = group_by_cluster(rows, n);
+    gather_clusters(rows, col_start_[clusters]);
+    for (std::size_t k = 0; k < clusters; ++k) {
+      const std::size_t r0 = row_start_[k], c0 = col_start_[k];
+      const std::size_t nr = row_start_[k + 1] - r0, nc = col_start_[k + 1] - c0;
+      T* block = cost_.data() + r0 * MaxObservations + c0;
+      if (nr == 1 && nc == 1) {
+        col_for_row_[r0] = 0;
+      } else if (detail::linear_sum_assignment<T>(block, nr, nc, static_cast<std::ptrdiff_t>(MaxObservations), 1, false,
+                                                  {values_.data(), values_.size(), indices_.data(), indices_.size()},
+                                                  col_for_row_.data() + r0) != Status::ok) {
+        continue;
+      }
+      for (std::size_t i = 0; i < nr; ++i) {
+        const std::ptrdiff_t j = col_for_row_[r0 + i];
+        if (j < 0 || !(block[i * MaxObservations + static_cast<std::size_t>(j)] < forbidden)) continue;
+        Slot& s = slots_[live_[row_order_[r0 + i]]];
+        const std::size_t c = col_order_[c0 + static_cast<std::size_t>(j)];
+        correct(s, z[c]);
+        s.matched = true;
+        ids[c] = s.id;
+      }
     }
   }
+
+  // The squared Mahalanobis distance of the innovation, or `forbidden` outside
+  // the gates. Most pairs are refused before S is inverted: d^2 >= |r|^2 /
+  // lambda_max(S) >= |r|^2 / trace(S).
+  T pair_cost(const Slot& s, const PositionObservation<T>& z, T forbidden) const noexcept {
+    const T dx = z.x - s.x[0], dy = z.y - s.x[1], e2 = dx * dx + dy * dy;
+    const T trace = s.p[0] + s.p[5] + z.xx + z.yy;
+    if (!(e2 <= options_.max_distance * options_.max_distance) || e2 > gate_ * trace) return forbidden;
+    T res[2], s_inv[3], det;
+    if (!innovation(s, z, res, s_inv, &det)) return forbidden;
+    const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+    return d2 <= gate_ ? d2 : forbidden;
+  }
+
+  // Union-find over tracks (0, rows) and observations (rows, rows + n), with path halving.
+  std::size_t find(std::size_t k) noexcept {
+    while (parent_[k] != k) k = parent_[k] = parent_[parent_[k]];
+    return k;
+  }
+  void unite(std::size_t a, std::size_t b) noexcept { parent_[find(a)] = find(b); }
+
+  // Orders the tracks (row_order_) and the observations (col_order_) by cluster,
+  // clusters numbered by their first track; row_start_ / col_start_ bound each.
+  // Observations in no track's cluster are left out. Returns the cluster count.
+  std::size_t group_by_cluster(std::size_t rows, std::size_t n) noexcept {
+    constexpr std::size_t none = ~std::size_t{0};
+    for (std::size_t k = 0; k < rows + n; ++k) cluster_[k] = none;
+    std::size_t clusters = 0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      std::size_t& id = cluster_[find(r)];
+      if (id == none) id = clusters++;
+    }
+    for (std::size_t k = 0; k <= clusters; ++k) row_start_[k] = col_start_[k] = 0;
+    for (std::size_t r = 0; r < rows; ++r) ++row_start_[cluster_[find(r)] + 1];
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::size_t id = cluster_[find(rows + c)];
+      if (id != none) ++col_start_[id + 1];
+    }
+    for (std::size_t k = 0; k < clusters; ++k) row_start_[k + 1] += row_start_[k], col_start_[k + 1] += col_start_[k];
+    for (std::size_t k = 0; k < clusters; ++k) next_row_[k] = row_start_[k], next_col_[k] = col_start_[k];
+    for (std::size_t r = 0; r < rows; ++r) row_order_[next_row_[cluster_[find(r)]]++] = r;
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::size_t id = cluster_[find(rows + c)];
+      if (id != none) col_order_[next_col_[id]++] = c;
+    }
+    return clusters;
+  }
+
+  // Permutes cost_ in place so that entry (i, j) is the old (row_order_[i],
+  // col_order_[j]) for the m observations kept: each cluster becomes a diagonal block.
+  void gather_clusters(std::size_t rows, std::size_t m) noexcept {
+    for (std::size_t r = 0; r < rows; ++r) {
+      for (std::size_t j = 0; j < m; ++j) row_buffer_[j] = row(r)[col_order_[j]];
+      std::copy(row_buffer_.data(), row_buffer_.data() + m, row(r));
+    }
+    for (std::size_t i = 0; i < rows; ++i) moved_[i] = false;
+    for (std::size_t i = 0; i < rows; ++i) {
+      if (moved_[i] || row_order_[i] == i) continue;
+      std::copy(row(i), row(i) + m, row_buffer_.data());  // the cycle through i: new row j = old row row_order_[j]
+      for (std::size_t j = i;;) {
+        const std::size_t k = row_order_[j];
+        moved_[j] = true;
+        if (k == i) {
+          std::copy(row_buffer_.data(), row_buffer_.data() + m, row(j));
+          break;
+        }
+        std::copy(row(k), row(k) + m, row(j));
+        j = k;
+      }
+    }
+  }
+
+  T* row(std::size_t r) noexcept { return cost_.data() + r * MaxObservations; }
 
   // The Kalman update with K = P H^T S^-1, in Joseph-free form P <- (I - K H) P.
   static void correct(Slot& s, const PositionObservation<T>& z) noexcept {
@@ -281,6 +364,14 @@ class KalmanTracker {
   std::array<T, detail::assignment_workspace_size(Capacity, MaxObservations).values> values_{};
   std::array<std::ptrdiff_t, detail::assignment_workspace_size(Capacity, MaxObservations).indices> indices_{};
   std::array<std::ptrdiff_t, Capacity> col_for_row_{};
+  // association by clusters
+  std::array<std::size_t, Capacity + MaxObservations> parent_{}, cluster_{};
+  std::array<std::size_t, Capacity + 1> row_start_{}, col_start_{}, next_row_{}, next_col_{};
+  std::array<std::size_t, Capacity> row_order_{};
+  std::array<std::size_t, MaxObservations> col_order_{};
+  std::array<T, MaxObservations> row_buffer_{};
+  std::array<bool, Capacity> moved_{};
+  std::array<bool, MaxObservations> usable_{};
 };
 
 }  // namespace rangefuse

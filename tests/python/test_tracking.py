@@ -80,6 +80,54 @@ def test_one_track_follows_the_textbook_kalman_filter():
         np.testing.assert_allclose(track.velocity_cov, p[2:, 2:], rtol=1e-9, atol=1e-14)
 
 
+def test_association_is_scipys_optimal_assignment_on_the_gated_mahalanobis_costs():
+    """Each update pairs tracks and observations as scipy's linear_sum_assignment does on d^2 with the gates.
+
+    People stand in tight groups, so the allowed pairs form clusters of several
+    tracks (the tracker assigns cluster by cluster); the reference predicts
+    every track in numpy and assigns over the whole matrix.
+    """
+    optimize = require_module("scipy.optimize")
+    stats = require_module("scipy.stats")
+    rng = np.random.default_rng(21)
+    groups = rng.uniform([4, -10], [30, 10], (12, 2))
+    people = (groups[:, None] + rng.normal(0, 0.4, (12, 4, 2))).reshape(-1, 2)
+    cov = np.broadcast_to(np.diag([0.09, 0.04]), (len(people), 2, 2)).copy()
+    accel, gate, max_distance = 1.5, 0.99, 1.5
+    tracker = rf.Tracker(accel_sigma=accel, gate=gate, max_distance=max_distance, n_init=1, max_missed=3)
+    threshold = stats.chi2.ppf(gate, 2)
+    q = accel**2 * np.array([[DT**4 / 4, DT**3 / 2], [DT**3 / 2, DT**2]])
+    checked_pairs = 0
+    for step in range(12):
+        z = people + 0.2 * step * DT + rng.normal(0, 0.25, people.shape)
+        z = z[rng.permutation(len(z))[: len(z) - rng.integers(0, 5)]]  # some people missed
+        ids_before, _, x, p = tracker._core.tracks()
+        ids = tracker.update(frame(z, cov[: len(z)], t=step * DT))
+        if not len(ids_before):
+            continue
+        cost = np.full((len(ids_before), len(z)), np.inf)
+        for r in range(len(ids_before)):
+            xp = x[r, :2] + DT * x[r, 2:]
+            pp = p[r].copy()
+            f = np.eye(4)
+            f[0, 2] = f[1, 3] = DT
+            pp = f @ pp @ f.T
+            pp[np.ix_([0, 2], [0, 2])] += q
+            pp[np.ix_([1, 3], [1, 3])] += q
+            for c in range(len(z)):
+                res = z[c] - xp
+                d2 = res @ np.linalg.inv(pp[:2, :2] + cov[c]) @ res
+                if d2 <= threshold and np.hypot(*res) <= max_distance:
+                    cost[r, c] = d2
+        big = 4 * threshold * (cost.size + 1)
+        rows, cols = optimize.linear_sum_assignment(np.where(np.isfinite(cost), cost, big))
+        expected = {int(c): int(ids_before[r]) for r, c in zip(rows, cols) if np.isfinite(cost[r, c])}
+        got = {c: int(i) for c, i in enumerate(ids) if int(i) in set(ids_before.tolist())}
+        assert got == expected, step
+        checked_pairs += len(expected)
+    assert checked_pairs > 300
+
+
 def test_states_follow_n_init_and_max_missed():
     finished = []
     tracker = rf.Tracker(n_init=3, max_missed=2, on_finished=finished.append, keep_finished=1)
