@@ -49,6 +49,7 @@ struct DepthMapPlan {
 struct LaserSectorPlan {
   Mount<double> mount;  // the scanner's pose in the base frame
   double range_sigma;
+  double cluster_depth;  // returns within this of the nearest are the object's
 };
 
 using RangerPlan = std::variant<SizePriorPlan, DepthMapPlan, LaserSectorPlan>;
@@ -174,13 +175,16 @@ Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& 
     const Box<double>& b = f.boxes[i];
     const double row = (b.y1 + b.y2) / 2;
     const double lo = b.x1 <= b.x2 ? scan_angle(camera, p.mount, b.x2, row) : nan_v<double>;
-    const SectorHit<double> hit = f.scan->nearest_in_sector(lo, scan_angle(camera, p.mount, b.x1, row));
+    const double hi = scan_angle(camera, p.mount, b.x1, row);
+    const SectorHit<double> hit = f.scan->nearest_in_sector(lo, hi);
+    const SectorSpread<double> object = f.scan->spread_in_sector(lo, hi, hit.range + p.cluster_depth);
     const Point3<double> point =
         p.mount.to_base({hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle), 0.0});
     Estimate<double>& e = m->estimates[i];
     e.depth = camera.mount.from_base(point).x;
     e.xy = {point.x, point.y};
-    e.cov = rotate_cov(p.mount, polar_cov(hit.range, hit.angle, p.range_sigma, angle_sigma));
+    const NearestReturnSigma<double> sigma = nearest_return_sigma(p.range_sigma, angle_sigma, hit.range, object);
+    e.cov = rotate_cov(p.mount, polar_cov(hit.range, hit.angle, sigma.range, sigma.angle));
   }
   m->bearing_sigma.assign(f.boxes.size(), nan_v<double>);
   return Status::ok;
@@ -485,10 +489,10 @@ void bind_frame(py::module_& m) {
                   py::arg("pixel_sigma"), py::arg("threads"))
       .def_static(
           "laser_sector",
-          [](const Mount<double>& mount, double range_sigma) {
-            return PyRangerPlan{LaserSectorPlan{mount, range_sigma}};
+          [](const Mount<double>& mount, double range_sigma, double cluster_depth) {
+            return PyRangerPlan{LaserSectorPlan{mount, range_sigma, cluster_depth}};
           },
-          py::arg("mount"), py::arg("range_sigma"));
+          py::arg("mount"), py::arg("range_sigma"), py::arg("cluster_depth"));
   py::class_<PyFusionGate>(m, "_FusionGate", "A fusion's chi-square thresholds for every degree of freedom.")
       .def(py::init([](double probability) { return PyFusionGate{unwrap(FusionGate<double>::create(probability))}; }),
            py::arg("probability"))

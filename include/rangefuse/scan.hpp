@@ -21,6 +21,12 @@ struct SectorHit {
 
 // A non-owning view of one scan. The caller keeps `ranges` alive.
 template <class T>
+struct SectorSpread {
+  std::size_t count;
+  T mean_range, angle_sd;  // NaN without returns; angle_sd the population standard deviation
+};
+
+template <class T>
 struct LaserScan {
   const T* ranges{nullptr};
   std::size_t count{0};
@@ -81,7 +87,35 @@ struct LaserScan {
   // The hit's angle is the beam's own angle(i).
   SectorHit<T> nearest_in_sector(T angle_lo, T angle_hi) const noexcept {
     Nearest best;
-    if (!(std::isfinite(angle_lo) && std::isfinite(angle_hi)) || count == 0) return best.hit;
+    for_each_in_sector(angle_lo, angle_hi, [&](std::size_t i, T start) { consider(i, start, best); });
+    return best.hit;
+  }
+
+  // The valid returns of the sector (as nearest_in_sector reads it) no farther
+  // than range_limit: how many, their mean range, and the population standard
+  // deviation of their angles (measured from the sector's start, so a sector
+  // across the +-pi seam has no jump).
+  SectorSpread<T> spread_in_sector(T angle_lo, T angle_hi, T range_limit) const noexcept {
+    std::size_t n = 0;
+    T mean_r{0}, mean_a{0}, m2_a{0};  // Welford
+    for_each_in_sector(angle_lo, angle_hi, [&](std::size_t i, T start) {
+      if (!is_valid(i) || !(ranges[i] <= range_limit)) return;
+      ++n;
+      const T da = (angle(i) - start) - mean_a;
+      mean_r += (ranges[i] - mean_r) / static_cast<T>(n), mean_a += da / static_cast<T>(n);
+      m2_a += da * ((angle(i) - start) - mean_a);
+    });
+    if (n == 0) return {0, nan_v<T>, nan_v<T>};
+    return {n, mean_r, std::sqrt(m2_a / static_cast<T>(n))};
+  }
+
+ private:
+  // Calls visit(i, start) for every beam in the sector [angle_lo, angle_hi]
+  // (counter-clockwise, possibly across the seam), start being the sector's
+  // start angle in the copy of the sector (shifted by whole turns) the beam is in.
+  template <class Visit>
+  void for_each_in_sector(T angle_lo, T angle_hi, Visit&& visit) const noexcept {
+    if (!(std::isfinite(angle_lo) && std::isfinite(angle_hi)) || count == 0) return;
     const T turn = T(2) * pi_v<T>;
     T width = angle_hi - angle_lo;
     if (width < T(0)) width = std::fmod(width, turn) + turn;  // in (0, 2 pi]
@@ -97,23 +131,22 @@ struct LaserScan {
       const T m = first + T(k);
       const T a = m == T(0) ? angle_lo : angle_lo + m * turn;
       const T b = m == T(0) && angle_hi >= angle_lo ? angle_hi : a + width;
-      visit_between(a, b, best);
+      visit_between(a, b, visit);
     }
-    return best.hit;
   }
 
- private:
   struct Nearest {
     SectorHit<T> hit{nan_v<T>, nan_v<T>, -1};
     T offset{0};  // of the hit from the sector's start
   };
 
-  // Beams with a <= angle(i) <= b improve `best`.
-  void visit_between(T a, T b, Nearest& best) const noexcept {
+  // visit(i, a) for the beams with a <= angle(i) <= b.
+  template <class Visit>
+  void visit_between(T a, T b, Visit& visit) const noexcept {
     if (angle_increment > T(0)) {
-      for (std::size_t i = first_index_at_or_above(a); i < count && angle(i) <= b; ++i) consider(i, a, best);
+      for (std::size_t i = first_index_at_or_above(a); i < count && angle(i) <= b; ++i) visit(i, a);
     } else {
-      for (std::size_t i = first_index_at_or_below(b); i < count && angle(i) >= a; ++i) consider(i, a, best);
+      for (std::size_t i = first_index_at_or_below(b); i < count && angle(i) >= a; ++i) visit(i, a);
     }
   }
 

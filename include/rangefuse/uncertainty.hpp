@@ -13,6 +13,7 @@
 #include "camera.hpp"
 #include "frames.hpp"
 #include "point.hpp"
+#include "scan.hpp"
 #include "status.hpp"
 
 namespace rangefuse {
@@ -127,6 +128,26 @@ template <class S>
 Cov2<S> polar_cov(S r, S a, S range_sigma, S angle_sigma) noexcept {
   const S c = std::cos(a), s = std::sin(a);
   return outer(Point2<S>{c, s}, range_sigma) + outer(Point2<S>{-s * r, c * r}, angle_sigma);
+}
+
+// The nearest of an object's k returns in a LIDAR sector, as an estimate of the
+// object's nearest surface: in range, its offset from the mean of the returns
+// (the least reading's bias below the surface, about the noise's expected
+// minimum of k, and the object's own depth) in quadrature with the mean's
+// noise sigma_b / sqrt(k); one return gives sigma_b. In angle, the beam's
+// quantisation and the angular spread of the returns (the nearest may be any).
+template <class S>
+struct NearestReturnSigma {
+  S range, angle;
+};
+
+template <class S>
+NearestReturnSigma<S> nearest_return_sigma(S range_sigma, S angle_sigma, S nearest,
+                                           const SectorSpread<S>& object) noexcept {
+  if (object.count < 2) return {range_sigma, angle_sigma};
+  const S offset = object.mean_range - nearest;
+  return {std::hypot(range_sigma / std::sqrt(static_cast<S>(object.count)), offset),
+          std::hypot(angle_sigma, object.angle_sd)};
 }
 
 // R C R^T for the top-left 2x2 block R of a mount's rotation (a sensor's

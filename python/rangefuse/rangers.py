@@ -267,8 +267,12 @@ class LaserSector:
 
     Noise model: ``range_sigma`` on the return's range (the UTM-30LX's datasheet
     gives +-30 mm up to 10 m) and the beam's angular quantisation,
-    angle_increment / sqrt(12), propagated through (r cos a, r sin a) and the
-    scanner's mount to the ground covariance.
+    angle_increment / sqrt(12), each in quadrature with the spread of the
+    object's returns: the population standard deviations of the ranges and of
+    the angles of the sector's returns no farther than ``cluster_depth`` (0.3 m,
+    a person's depth) behind the nearest one (zero for a single return). The
+    nearest return can lie anywhere on the object. Propagated through (r cos a,
+    r sin a) and the scanner's mount to the ground covariance.
     """
 
     needs = ("scan",)
@@ -280,8 +284,10 @@ class LaserSector:
         mount_yaw: float | None = None,
         lateral_offset: float | None = None,
         range_sigma: float = 0.03,
+        cluster_depth: float = 0.3,
     ):
         self.range_sigma = uncertainty.check_sigma("range_sigma", range_sigma)
+        self.cluster_depth = uncertainty.check_sigma("cluster_depth", cluster_depth)
         if mount is not None and (mount_yaw is not None or lateral_offset is not None):
             raise ValueError("give the scanner's mount, or the old mount_yaw/lateral_offset aliases, not both")
         self.legacy = mount is None and (mount_yaw is not None or lateral_offset is not None)
@@ -291,7 +297,7 @@ class LaserSector:
 
     def plan(self, camera=None, depth=None):
         """The parameters as the compiled frame path reads them."""
-        return _RangerPlan.laser_sector(self.mount, self.range_sigma)
+        return _RangerPlan.laser_sector(self.mount, self.range_sigma, self.cluster_depth)
 
     def check(self, camera, scan) -> None:
         if scan is None:

@@ -63,7 +63,8 @@ def scan_ranges(ground_xy, seed: int = 0, background: float = 30.0) -> np.ndarra
     ranges = np.full(1080, background)
     for x, y in np.asarray(ground_xy, dtype=float).reshape(-1, 2):
         r, a = np.hypot(x, y), np.arctan2(y, x)
-        ranges[np.abs(angles - a) < 0.2 / r] = r + rng.normal(0, 0.02)
+        beams = np.abs(angles - a) < 0.2 / r
+        ranges[beams] = r + rng.normal(0, 0.02, beams.sum())  # each beam its own noise
     return ranges
 
 

@@ -125,6 +125,53 @@ def test_laser_sector_covariance_is_consistent():
     check_consistent(np.vstack(errors), np.vstack(covs))
 
 
+INCREMENT = math.radians(0.25)
+
+
+def plank_scan(rng, truth, width, increment=INCREMENT, noise=0.03):
+    """A UTM-30LX-like scan of a flat object `width` wide facing the scanner, centred on truth (one beam at least)."""
+    d, a0 = math.hypot(*truth), math.atan2(truth[1], truth[0])
+    angles = math.radians(-135.0) + increment * np.arange(1081)
+    ranges = np.full(1081, 25.0)
+    hit = np.abs(angles - a0) <= math.atan2(width / 2, d)
+    if not hit.any():
+        hit[int(round((a0 - math.radians(-135.0)) / increment))] = True
+    ranges[hit] = d / np.cos(angles[hit] - a0) + rng.normal(0, noise, hit.sum())
+    return rf.LaserScan(ranges, math.radians(-135.0), increment, 0.1, 30.0), angles, ranges, hit
+
+
+def test_laser_sector_covariance_is_consistent_on_objects_of_several_returns():
+    """Legs at a 2D LIDAR's knee height, about 15 cm wide: about five returns each; the nearest may be any of them."""
+    rng = np.random.default_rng(14)
+    ranger = rf.LaserSector(range_sigma=0.03)
+    errors, covs = [], []
+    for _ in range(1500):
+        truth = people(rng, 1, near=3.0, far=12.0)
+        scan, *_ = plank_scan(rng, truth[0], 0.15)
+        obs = rf.Pipeline(CAMERA, ranger).process(detections=noisy_boxes(rng, truth, np.array([1.7]), 0.0), scan=scan)
+        errors.append(obs.xy - truth)
+        covs.append(obs.cov)
+    check_consistent(np.vstack(errors), np.vstack(covs))
+
+
+def test_laser_sector_spread_follows_its_formula():
+    """sigma_r = hypot(range_sigma / sqrt(k), mean - nearest), sigma_a = hypot(increment / sqrt(12), std of angles)."""
+    rng = np.random.default_rng(15)
+    truth = np.array([6.0, 0.8])
+    scan, angles, ranges, hit = plank_scan(rng, truth, 0.5)
+    ranges[np.flatnonzero(hit)[0] - 1] = 6.9  # a return 0.9 m behind: outside cluster_depth, not the object's
+    scan = rf.LaserScan(ranges, math.radians(-135.0), math.radians(0.25), 0.1, 30.0)
+    box = noisy_boxes(rng, truth[None], np.array([1.7]), 0.0)
+    box[0, [0, 2]] += [-15, 15]  # the sector covers the object and the return behind it
+    obs = rf.Pipeline(CAMERA, rf.LaserSector(range_sigma=0.03, cluster_depth=0.3)).process(detections=box, scan=scan)
+    r, a = ranges[hit].min(), angles[hit][np.argmin(ranges[hit])]
+    k = hit.sum()
+    sigma_r = math.hypot(0.03 / math.sqrt(k), ranges[hit].mean() - r)
+    sigma_a = math.hypot(math.radians(0.25) / math.sqrt(12), np.std(angles[hit]))
+    jac = np.array([[math.cos(a), -r * math.sin(a)], [math.sin(a), r * math.cos(a)]])
+    np.testing.assert_allclose(obs.cov[0], jac @ np.diag([sigma_r**2, sigma_a**2]) @ jac.T, rtol=1e-9)
+
+
 def test_ground_plane_covariance_is_consistent():
     rng = np.random.default_rng(4)
     n = 2000
