@@ -2,22 +2,26 @@
 // arrays, statuses instead of exceptions, no heap.
 //
 // Each frame: detector boxes + a 16-bit depth image (millimetres) + a 2D LIDAR
-// scan. For each box: the median depth, the pinhole bearing, the LIDAR's
-// nearest return in the box's bearing span, and the REP-103 ground position
-// with its covariance; then the Kalman tracker (tracker.hpp: constant velocity,
-// chi-square gate, optimal assignment, track states) and, beside it, a
-// streaming PolyFitAccumulator of the lateral position (velocity from the
-// fitted derivative). Everything runs in float, with no heap.
+// scan. For each box, three rangers with their noise models (uncertainty.hpp):
+// the size prior, the median depth with an RGB-D sensor's sigma_Z = k Z^2, and
+// the LIDAR's nearest return in the box's bearing span; their chi-square gated
+// fusion (fusion.hpp) gives the REP-103 ground position and its covariance,
+// which the Kalman tracker takes as its measurement noise (tracker.hpp:
+// constant velocity, chi-square gate, optimal assignment, track states).
+// Beside it, a streaming PolyFitAccumulator of the lateral position (velocity
+// from the fitted derivative). Everything runs in float, with no heap.
 //
 // The scene is synthetic with known truth: one person walks across the view.
 // Exits non-zero if the estimates stray from the truth.
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
+#include <rangefuse/fusion.hpp>
 #include <rangefuse/polar.hpp>
 #include <rangefuse/poly_accumulator.hpp>
 #include <rangefuse/ranging.hpp>
 #include <rangefuse/scan.hpp>
 #include <rangefuse/tracker.hpp>
+#include <rangefuse/uncertainty.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -41,6 +45,16 @@ struct Person {
 };
 
 Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
+
+// A ranger on the box's ray: its z-depth and sigma, the box's bearing sigma.
+Estimate<float> on_ray(const PinholeCamera<float>& camera, const Box<float>& box, const BoxRay<float>& ray, float z,
+                       float depth_sigma, float bearing_sigma) {
+  Estimate<float> e;
+  e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
+  e.xy = ray_point(camera, box, ray, z);
+  e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
+  return e;
+}
 
 // Renders the person's box, depth and scan returns; returns the box.
 Box<float> render(const PinholeCamera<float>& camera, const Person& p) {
@@ -71,7 +85,8 @@ int main() {
   TrackerOptions<float> tracking;
   tracking.accel_sigma = 0.5f;
   auto tracker = KalmanTracker<4, 4, float>::create(tracking);
-  if (!camera.ok() || !track.ok() || !tracker.ok()) return 1;
+  const auto gate = FusionGate<float>::create(0.997f);  // chi-square thresholds, computed once
+  if (!camera.ok() || !track.ok() || !tracker.ok() || !gate.ok()) return 1;
   BasicBoxDepthOptions<float> options;  // boxes, options and results in float: no double arithmetic
   options.scale = 0.001f;               // millimetres to metres
   float worst = 0.0f;
@@ -87,18 +102,30 @@ int main() {
     if (need.values != 0 || need.counts > sizeof(scratch_counts) / sizeof(scratch_counts[0])) return 1;
     const BoxDepthScratch<std::uint16_t> s{nullptr, 0, scratch_counts, need.counts};
     if (box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
-    const float bearing = camera.value.box_bearing(box);
-    const SectorHit<float> hit =
-        scan.value.nearest_in_sector(-camera.value.bearing(box.x2), -camera.value.bearing(box.x1));
-    const float depth = median.value;
-    const Point2<float> ground = bev_from_camera(depth / std::cos(bearing), bearing);
-    track.value.add(kFrameSeconds * frame, ground.y);
-    // Measurement noise: 2 % of the depth along the line of sight, a pixel across it.
-    const float along = 0.02f * depth, across = depth / camera.value.fx;
-    const PositionObservation<float> seen{ground.x, ground.y, along * along, 0.0f, across * across};
+    const float sector_lo = -camera.value.bearing(box.x2), sector_hi = -camera.value.bearing(box.x1);
+    const SectorHit<float> hit = scan.value.nearest_in_sector(sector_lo, sector_hi);
+    // The person's returns spread about the nearest one: its range and angle sigmas grow with them.
+    const NearestReturnSigma<float> lidar_sigma =
+        nearest_return_sigma(0.03f, scan.value.angle_increment / std::sqrt(12.0f), hit.range,
+                             scan.value.spread_in_sector(sector_lo, sector_hi, hit.range + 0.3f));
+    const BoxRay<float> ray = box_ray(camera.value, box);
+    const float bearing_sigma = box_bearing_sigma(camera.value, box, 1.0f);  // a pixel on each edge
+    const float height = box.y2 - box.y1, z_size = distance_from_size(camera.value.fy, 1.7f, height);
+    Estimate<float> rangers[3] = {
+        on_ray(camera.value, box, ray, z_size, size_prior_sigma(z_size, height, 0.07f, 1.0f), bearing_sigma),
+        on_ray(camera.value, box, ray, median.value, sensor_sigma(0.004f, median.value), bearing_sigma),
+        {}};
+    rangers[2].depth = hit.range * std::cos(hit.angle);  // the scanner sits at the camera: z-depth is x
+    rangers[2].xy = {hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle)};
+    rangers[2].cov = polar_cov(hit.range, hit.angle, lidar_sigma.range, lidar_sigma.angle);
+    const Fused<float> fused =
+        fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value, box, ray, z); });
+    if (fused.sources != 7u) return 1;  // the three agree on this scene
+    track.value.add(kFrameSeconds * frame, fused.xy.y);
+    const PositionObservation<float> seen{fused.xy.x, fused.xy.y, fused.cov.xx, fused.cov.xy, fused.cov.yy};
     std::int64_t id = -1;
     if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
-    worst = std::fmax(worst, std::fabs(ground.x - truth.x) + std::fabs(hit.range - std::hypot(truth.x, truth.y)));
+    worst = std::fmax(worst, std::hypot(fused.xy.x - truth.x, fused.xy.y - truth.y));
   }
   if (track.value.solve() != Status::ok) return 1;
   const float t_end = kFrameSeconds * (kFrames - 1);
@@ -107,7 +134,7 @@ int main() {
   tracker.value.for_each([&](const TrackView<float>& v) { person = v; });
   const bool confirmed = tracker.value.size() == 1 && person.state == TrackState::confirmed;
   std::printf(
-      "worst ground-x + LIDAR range error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
+      "worst fused ground error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
       "Kalman track %s, velocity (%.3f, %.3f) m/s (truth (-0.500, -1.000))\n",
       static_cast<double>(worst), static_cast<double>(lateral_speed), confirmed ? "confirmed" : "lost",
       static_cast<double>(person.vx), static_cast<double>(person.vy));
