@@ -35,7 +35,8 @@ Ipp fit_ipp(py::handle boxes_obj, py::handle distances_obj, py::handle lateral_o
 }
 
 void bind_inverse_pixel_projection(py::module_& m) {
-  py::class_<Ipp>(m, "InversePixelProjection", R"doc(Inverse pixel projection (FPV-to-BEV paper, eqs. 1-4).
+  py::class_<Ipp>(m, "InversePixelProjection", py::dynamic_attr(),
+                  R"doc(Inverse pixel projection (FPV-to-BEV paper, eqs. 1-4).
 
 x = (x1 + x2)/2 - k1 (eq. 1); diagonal = k2 / (y2 - y1) (eq. 2);
 forward = diagonal / sqrt(1 + (x/k3)^2) (eq. 3); lateral = forward * x / k3
@@ -90,10 +91,17 @@ lateral : array_like, shape (N,), optional
            [](const Ipp& p) {
              return std::string(py::str("InversePixelProjection(k1={!r}, k2={!r}, k3={!r})").format(p.k1, p.k2, p.k3));
            })
-      .def(py::pickle([](const Ipp& p) { return py::make_tuple(p.k1, p.k2, p.k3); },
-                      [](const py::tuple& t) {
-                        return unwrap(Ipp::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()));
-                      }));
+      // the noise model's height_sigma and pixel_sigma may be set per instance (rangers.py): kept by pickle
+      .def(py::pickle(
+          [](const py::object& self) {
+            const Ipp& p = self.cast<const Ipp&>();
+            return py::make_tuple(p.k1, p.k2, p.k3, self.attr("__dict__"));
+          },
+          [](const py::tuple& t) {
+            auto made = unwrap(Ipp::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()));
+            py::dict attributes = t.size() > 3 ? t[3].cast<py::dict>() : py::dict();
+            return std::make_pair(made, attributes);
+          }));
 }
 
 void bind_size_ranging(py::module_& m) {

@@ -402,8 +402,8 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
     # Noise model: like the size prior's (K2 / h is a size prior), on the box height h.
     with np.errstate(invalid="ignore", divide="ignore"):
         height_px = boxes[:, 3] - boxes[:, 1]
-        depth_sigma = forward * np.hypot(PIXEL_PROJECTION_HEIGHT_SIGMA, PIXEL_PROJECTION_PIXEL_SIGMA / height_px)
-    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, PIXEL_PROJECTION_PIXEL_SIGMA, bearing_of=self.bearing)
+        depth_sigma = forward * np.hypot(self.height_sigma, self.pixel_sigma / height_px)
+    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing)
     cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
     if mount is not None and not mount.is_identity and n:
         ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
@@ -413,13 +413,13 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
                        ground_cov=cov)  # fmt: skip
 
 
-# The inverse pixel projection's distance is a size prior (K2 / h): the same noise model and defaults.
-PIXEL_PROJECTION_HEIGHT_SIGMA = 0.07
-PIXEL_PROJECTION_PIXEL_SIGMA = 1.0
-
-# InversePixelProjection (compiled) joins the Ranger protocol.
+# InversePixelProjection (compiled) joins the Ranger protocol. Its distance is a
+# size prior (K2 / h): the same noise model and defaults, settable per instance
+# (ipp.height_sigma = 0.05) or for all.
 InversePixelProjection.needs = ()
 InversePixelProjection.measure = _pixel_projection_measure
+InversePixelProjection.height_sigma = 0.07
+InversePixelProjection.pixel_sigma = 1.0
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:

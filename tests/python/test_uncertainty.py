@@ -191,3 +191,17 @@ def test_ground_plane_covariance_is_consistent():
     boxes[:, [0, 2]] += rng.normal(0, 1.0, (n, 2))
     obs = rf.Pipeline(CAMERA, ranger).process(detections=boxes)
     check_consistent(obs.xy - truth, obs.cov)
+
+
+def test_pixel_projection_noise_is_a_size_prior_set_per_instance():
+    """sigma_Z = forward * hypot(height_sigma, pixel_sigma / h), like SizePrior's; the settings survive pickle."""
+    import pickle
+
+    ipp = rf.InversePixelProjection(800.0, 7500.0, 1300.0)
+    ipp.height_sigma, ipp.pixel_sigma = 0.05, 2.0
+    boxes = np.array([[300.0, 100.0, 340.0, 300.0], [500.0, 200.0, 520.0, 260.0]])
+    for ranger in (ipp, pickle.loads(pickle.dumps(ipp))):
+        m = ranger.measure(CAMERA, rf.Detections(boxes))
+        h = boxes[:, 3] - boxes[:, 1]
+        np.testing.assert_allclose(m.depth_sigma, m.depth * np.hypot(0.05, 2.0 / h), rtol=1e-12)
+    assert rf.InversePixelProjection(800.0, 7500.0, 1300.0).height_sigma == 0.07
