@@ -111,11 +111,15 @@ Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f,
   return Status::ok;
 }
 
-// The grid step the spread reads box i with: the power of two nearest
-// sqrt(pixels / spread_samples) from below (1 for small or NaN boxes).
-std::ptrdiff_t spread_step(const Box<double>& b, double map_share) {
-  const double pixels = std::fabs((b.x2 - b.x1) * (b.y2 - b.y1)) * map_share;
-  const double step = std::exp2(std::floor(std::log2(std::sqrt(std::max(pixels, 1.0) / spread_samples))));
+// The grid step the spread reads a box with: the power of two nearest
+// sqrt(pixels / spread_samples) from below, for the pixels of the box clipped
+// to its image of width x height (1 for small or NaN boxes); map_share is the
+// map's pixels per image pixel.
+std::ptrdiff_t spread_step(const Box<double>& b, double width, double height, double map_share) {
+  const auto clip = [](double v, double limit) { return std::min(std::max(v, 0.0), limit); };
+  const double w = clip(b.x2, width) - clip(b.x1, width), h = clip(b.y2, height) - clip(b.y1, height);
+  const double pixels = w > 0 && h > 0 ? w * h * map_share : 1.0;
+  const double step = std::exp2(std::floor(std::log2(std::sqrt(pixels / spread_samples))));
   return std::isfinite(step) && step > 1 ? static_cast<std::ptrdiff_t>(step) : 1;
 }
 
@@ -130,7 +134,9 @@ SpreadRequest spread_request(const DepthMapPlan& p, const FrameData& f, std::vec
   o.boxes_height = given ? p.options.boxes_height : static_cast<double>(f.depth->rows);
   const double share = static_cast<double>(f.depth->rows * f.depth->cols) / (o.boxes_width * o.boxes_height);
   steps->resize(f.boxes.size());
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) (*steps)[i] = spread_step(f.boxes[i], share);
+  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
+    (*steps)[i] = spread_step(f.boxes[i], o.boxes_width, o.boxes_height, share);
+  }
   return {o, steps->data(), mad};
 }
 

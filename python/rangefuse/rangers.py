@@ -166,7 +166,7 @@ class DepthMap:
 
     Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
     sigma, from box_depth(stat='mad') on a grid of about 512 of the box's
-    pixels: every s-th row and column, s the power of two nearest
+    pixels: every s-th row and column of the box clipped to the image, s the power of two nearest
     sqrt(pixels / 512) from below), over sqrt(n) for n valid pixels and times
     the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
     means; 'center' reads one pixel, n = 1), combined in quadrature with the
