@@ -8,6 +8,7 @@ from . import rangers
 from ._core import _process_frame
 from .detections import Detections
 from .ros import OBJECT_DETECTED, object_message
+from .tracker import Tracker
 
 COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", "xyxy")
 
@@ -165,7 +166,7 @@ class Pipeline:
             depth = np.asanyarray(depth)
         plans = compiled_plans(self.ranger, self.camera, depth, scan)
         tracker = self.tracker
-        if plans is not None and (tracker is None or hasattr(tracker, "_core")):
+        if plans is not None and (tracker is None or type(tracker) is Tracker):
             return self.compiled_frame(plans, detections, depth, scan, t)
         observations = self.python_frame(detections, depth, scan, t)
         if tracker is not None:

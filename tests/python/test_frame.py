@@ -265,3 +265,13 @@ def test_threads_give_the_same_frame():
     two = rf.Pipeline(PLAIN, rf.DepthMap("median", threads=2)).process(detections=boxes, depth=depth)
     for column in ("depth", "x", "y", "cov", "depth_sigma"):
         np.testing.assert_array_equal(getattr(one, column), getattr(two, column))
+
+
+def test_a_tracker_of_another_kind_is_updated_through_its_python_update():
+    boxes, depth, _ = frame(np.random.default_rng(10))
+    for tracker in (rf.NearestNeighbourTracker(max_distance=1.0), type("Mine", (rf.Tracker,), {})()):
+        pipeline = rf.Pipeline(PLAIN, rf.DepthMap("median"), tracker=tracker)
+        first = pipeline.process(detections=boxes, depth=depth, t=0.0)
+        second = pipeline.process(detections=boxes, depth=depth, t=0.1)
+        assert (first.track_id[first.valid] >= 0).all()
+        np.testing.assert_array_equal(second.track_id, first.track_id)
