@@ -46,14 +46,9 @@ int run(const BoxDepthJob& job) noexcept {
                                          job.count_capacity};
   static_assert(sizeof(core::Box<double>) == 4 * sizeof(double), "a box is x1, y1, x2, y2 and nothing else");
   const auto* boxes = static_cast<const unsigned char*>(job.boxes);
-  core::Box<double> next;
-  if (job.count) std::memcpy(&next, boxes, sizeof(next));
   for (std::size_t i = 0; i < job.count; ++i) {
-    const core::Box<double> box = next;
-    if (i + 1 < job.count) {
-      std::memcpy(&next, boxes + (i + 1) * sizeof(next), sizeof(next));
-      core::prefetch_box(image.value, next, o);  // read while this box is worked on
-    }
+    core::Box<double> box;
+    std::memcpy(&box, boxes + i * sizeof(box), sizeof(box));
     core::DepthValue out{};
     const core::Status status = core::box_depth(image.value, &box, 1, o, scratch, &out);
     if (status != core::Status::ok) return static_cast<int>(status);

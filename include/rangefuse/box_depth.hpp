@@ -521,12 +521,6 @@ std::size_t max_box_pixels(const ImageView<T>& image, const Box<S>* boxes, std::
   return most;
 }
 
-// A cache hint for the pixels of a box to be read next (see detail::prefetch_rows).
-template <class T, class S>
-void prefetch_box(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
-  detail::prefetch_rows(image, pixel_range(detail::box_on_map(image, box, o), image.cols, image.rows));
-}
-
 // Scratch that box_depth needs for boxes of at most max_pixels pixels.
 template <class T, class S>
 ScratchSize box_depth_scratch_size(std::size_t max_pixels, const BasicBoxDepthOptions<S>& o) noexcept {
@@ -543,10 +537,7 @@ Status box_depth(const ImageView<T>& image, const Box<S>* boxes, std::size_t cou
   if (status != Status::ok) return status;
   const ScratchSize need = box_depth_scratch_size<T>(max_box_pixels(image, boxes, count, o), o);
   if (s.value_capacity < need.values || s.count_capacity < need.counts) return Status::scratch_too_small;
-  for (std::size_t i = 0; i < count; ++i) {
-    if (i + 1 < count) prefetch_box(image, boxes[i + 1], o);
-    out[i] = box_depth_one(image, detail::box_on_map(image, boxes[i], o), o, s);
-  }
+  for (std::size_t i = 0; i < count; ++i) out[i] = box_depth_one(image, detail::box_on_map(image, boxes[i], o), o, s);
   return Status::ok;
 }
 

@@ -92,28 +92,6 @@ void for_each_row(const ImageView<T>& image, const PixelRange& r, RowFn&& row_fn
   }
 }
 
-// Bytes of a box prefetched ahead of its turn: within a core's L2 beside the box in work.
-constexpr std::size_t prefetch_bytes = std::size_t{256} << 10;
-
-// Asks the cache for the box's rows (up to prefetch_bytes, 64-byte lines), so a
-// batch reads its next box while it works on this one: rows of a wide map are
-// pages apart, where the hardware's stream prefetch stops. A hint only.
-template <class T>
-void prefetch_rows(const ImageView<T>& image, const PixelRange& r) noexcept {
-#if defined(__GNUC__)
-  if (r.empty()) return;
-  const std::ptrdiff_t line = 64, row_bytes = (r.col_end - r.col_begin) * image.col_stride * std::ptrdiff_t{sizeof(T)};
-  std::ptrdiff_t budget = static_cast<std::ptrdiff_t>(prefetch_bytes);
-  for (std::ptrdiff_t row = r.row_begin; row < r.row_end && budget > 0; ++row, budget -= row_bytes) {
-    const char* p = reinterpret_cast<const char*>(image.row(row) + r.col_begin * image.col_stride);
-    for (std::ptrdiff_t b = 0; b < row_bytes; b += line) __builtin_prefetch(p + b, 0, 2);
-    __builtin_prefetch(p + row_bytes - 1, 0, 2);
-  }
-#else
-  (void)image, (void)r;
-#endif
-}
-
 // Sums of valid pixels: exact for integer maps, in the wider of T and S for floats.
 template <class T, class S>
 using Sum = typename std::conditional<std::is_floating_point<T>::value, typename std::common_type<T, S>::type,
