@@ -197,13 +197,15 @@ std::uint32_t least_consistent(const Estimate<S>* e, std::size_t n, std::uint32_
 
 }  // namespace detail
 
-// The fusion of one detection's estimates e[0, n) (n <= max_fusion_sources) on
-// the box's ray; point_on_ray(z) gives the ray's ground point at z-depth z.
+// The fusion of one detection's estimates e[0, n) on the box's ray (estimates
+// past max_fusion_sources are ignored); point_on_ray(z) gives the ray's ground
+// point at z-depth z.
 template <class S, class PointOnRay>
 Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, const BoxRay<S>& ray,
               PointOnRay&& point_on_ray) noexcept {
+  n = n < max_fusion_sources ? n : max_fusion_sources;
   std::uint32_t mask = 0;
-  for (std::size_t k = 0; k < n && k < max_fusion_sources; ++k) mask |= std::uint32_t{e[k].usable()} << k;
+  for (std::size_t k = 0; k < n; ++k) mask |= std::uint32_t{e[k].usable()} << k;
   for (;;) {
     const int members = detail::bit_count(mask);
     if (members == 0) return {};

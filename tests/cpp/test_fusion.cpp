@@ -1,0 +1,77 @@
+// fusion.hpp and uncertainty.hpp in C++ (double and float): chi-square values
+// from scipy.stats.chi2, inverse-variance weights worked by hand, the gate's
+// first-listed rule, and a lone estimate returned exactly.
+#include <cmath>
+
+#include "catch_compat.hpp"
+#include "rangefuse/fusion.hpp"
+
+using rangefuse::Box;
+using rangefuse::BoxRay;
+using rangefuse::Estimate;
+using rangefuse::Fused;
+using rangefuse::FusionGate;
+using rangefuse::PinholeCamera;
+using rangefuse::test::close;
+
+namespace {
+
+template <class S>
+Estimate<S> on_ray(const PinholeCamera<S>& camera, const Box<S>& box, S z, S depth_sigma) {
+  const BoxRay<S> ray = rangefuse::box_ray(camera, box);
+  Estimate<S> e;
+  e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = S(0.002);
+  e.xy = rangefuse::ray_point(camera, box, ray, z);
+  e.cov = rangefuse::ray_cov(ray, z, depth_sigma, e.bearing_sigma);
+  return e;
+}
+
+template <class S>
+Fused<S> fuse_all(const PinholeCamera<S>& camera, const Box<S>& box, const Estimate<S>* e, std::size_t n) {
+  const auto gate = FusionGate<S>::create(S(0.997));
+  REQUIRE(gate.ok());
+  const BoxRay<S> ray = rangefuse::box_ray(camera, box);
+  return rangefuse::fuse(e, n, gate.value, ray, [&](S z) { return rangefuse::ray_point(camera, box, ray, z); });
+}
+
+}  // namespace
+
+TEST_CASE("chi-square quantiles and tail are scipy.stats.chi2's", "[fusion]") {
+  // scipy.stats.chi2.ppf(0.997, 1), .ppf(0.997, 2), .ppf(0.95, 4) and .cdf(3.0, 3)
+  CHECK(close(rangefuse::chi2_quantile(0.997, 1), 8.807468393511947, 1e-9));
+  CHECK(close(rangefuse::chi2_quantile(0.997, 2), 11.618285980628055, 1e-9));
+  CHECK(close(rangefuse::chi2_quantile(0.95, 4), 9.487729036781154, 1e-9));
+  CHECK(close(rangefuse::chi2_cdf(3.0, 3), 0.6083748237289110, 1e-12));
+  CHECK(close(rangefuse::chi2_quantile(0.997f, 2), 11.618286f, 1e-4f));
+  CHECK(!FusionGate<double>::create(1.0).ok());
+}
+
+TEST_CASE("two consistent ray estimates fuse by inverse variance, a lone one is returned exactly", "[fusion]") {
+  const auto camera = PinholeCamera<double>::from_fov(640, 480, 70.0 * std::acos(-1.0) / 180.0);
+  REQUIRE(camera.ok());
+  const Box<double> box{300, 100, 340, 300};
+  const Estimate<double> e[2] = {on_ray(camera.value, box, 10.0, 0.5), on_ray(camera.value, box, 10.4, 1.0)};
+  const Fused<double> both = fuse_all(camera.value, box, e, 2);
+  CHECK(both.sources == 3u);
+  // weights 4 and 1: (4 * 10 + 10.4) / 5 = 10.08, sigma^2 = 1 / 5
+  CHECK(close(both.depth, 10.08));
+  CHECK(both.cov.xx < e[0].cov.xx);
+  const Fused<double> alone = fuse_all(camera.value, box, e + 1, 1);
+  CHECK(alone.sources == 1u);
+  CHECK(alone.depth == e[1].depth);
+  CHECK(alone.xy.x == e[1].xy.x);
+  CHECK(alone.cov.yy == e[1].cov.yy);
+}
+
+TEST_CASE("a failing pair keeps the first-listed, an unusable estimate is left out", "[fusion]") {
+  const auto camera = PinholeCamera<float>::from_fov(640, 480, 1.2217305f);
+  REQUIRE(camera.ok());
+  const Box<float> box{300, 100, 340, 300};
+  Estimate<float> e[3] = {on_ray(camera.value, box, 10.0f, 0.2f), on_ray(camera.value, box, 6.0f, 0.2f),
+                          on_ray(camera.value, box, -1.0f, 0.2f)};
+  const Fused<float> first = fuse_all(camera.value, box, e, 3);  // 20 sigma apart; the third has no depth
+  CHECK(first.sources == 1u);
+  CHECK(first.depth == 10.0f);
+  std::swap(e[0], e[1]);
+  CHECK(fuse_all(camera.value, box, e, 3).depth == 6.0f);
+}
