@@ -22,7 +22,6 @@ from collections.abc import Callable
 import numpy as np
 
 SensorModel = Callable[[np.ndarray], np.ndarray]
-MAD_TO_SIGMA = 1.4826  # 1 / Phi^-1(3/4): a normal sigma from its median absolute deviation
 
 
 def stereo(focal_px: float, baseline: float, disparity_sigma: float = 0.25) -> SensorModel:
