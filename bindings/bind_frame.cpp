@@ -54,12 +54,21 @@ struct LaserSectorPlan {
 
 using RangerPlan = std::variant<SizePriorPlan, DepthMapPlan, LaserSectorPlan>;
 
-// A frame's data as the rangers read it.
+// A frame's data as the rangers read it; rays[i] is box i's geometry (locate()).
 struct FrameData {
   std::vector<Box<double>> boxes;
   const DepthImage* depth{nullptr};
   const LaserScan<double>* scan{nullptr};
+  std::vector<BoxRay<double>> rays;
 };
+
+// Each box's ray, bearing and bearing step, once per frame for every ranger and
+// the fusion (with lens distortion each costs undistorting the box).
+template <class Camera>
+void locate(const Camera& camera, FrameData* f) {
+  f->rays.resize(f->boxes.size());
+  for (std::size_t i = 0; i < f->boxes.size(); ++i) f->rays[i] = box_ray(camera, f->boxes[i]);
+}
 
 // One ranger's results for every box: the estimates the fusion takes, and the
 // columns of its Measurement (sigmas NaN-free only for rangers on the ray).
@@ -75,38 +84,35 @@ double focal_y(const Fov& c) { return (c.height / 2) / std::tan(c.vfov / 2); }
 Box<double> ideal_box(const Pinhole& c, const Box<double>& b) { return c.undistort_box(b); }
 Box<double> ideal_box(const Fov&, const Box<double>& b) { return b; }
 
-template <class Camera>
-void fill_bearings(const Camera& camera, const FrameData& f, double pixel_sigma, Measured* m) {
+void fill_bearings(const FrameData& f, double pixel_sigma, Measured* m) {
   const std::size_t n = f.boxes.size();
   m->bearing.resize(n), m->bearing_sigma.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    m->bearing[i] = camera.box_bearing(f.boxes[i]);
-    m->bearing_sigma[i] = box_bearing_sigma(camera, f.boxes[i], pixel_sigma);
+    m->bearing[i] = f.rays[i].bearing;
+    m->bearing_sigma[i] = bearing_sigma_of_step(f.rays[i].bearing_step, pixel_sigma);
   }
 }
 
-// A ray ranger's estimate of box i from its z-depth and sigma.
-template <class Camera>
-Estimate<double> on_ray(const Camera& camera, const Box<double>& box, double z, double depth_sigma,
+// A ray ranger's estimate of a box from its z-depth and sigma.
+Estimate<double> on_ray(const Mount<double>& mount, const BoxRay<double>& ray, double z, double depth_sigma,
                         double bearing_sigma) {
-  const BoxRay<double> ray = box_ray(camera, box);
   Estimate<double> e;
   e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
-  e.xy = ray_point(camera, box, ray, z);
+  e.xy = ray_point(mount, ray, z);
   e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
   return e;
 }
 
 template <class Camera>
 Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(camera, f, p.pixel_sigma, m);
+  fill_bearings(f, p.pixel_sigma, m);
   m->estimates.resize(f.boxes.size());
   for (std::size_t i = 0; i < f.boxes.size(); ++i) {
     const Box<double> ideal = ideal_box(camera, f.boxes[i]);
     const double h = ideal.y2 - ideal.y1;
     const double z = distance_from_size(focal_y(camera), p.real_height, h);
     m->estimates[i] =
-        on_ray(camera, f.boxes[i], z, size_prior_sigma(z, h, p.height_sigma, p.pixel_sigma), m->bearing_sigma[i]);
+        on_ray(camera.mount, f.rays[i], z, size_prior_sigma(z, h, p.height_sigma, p.pixel_sigma), m->bearing_sigma[i]);
   }
   return Status::ok;
 }
@@ -150,7 +156,7 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const SpreadRequest spread = spread_request(p, f, &steps, mad.data());
   const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
-  fill_bearings(camera, f, p.pixel_sigma, m);
+  fill_bearings(f, p.pixel_sigma, m);
   const bool median = o.stat == Statistic::median || o.stat == Statistic::percentile;
   const double inefficiency = median ? std::sqrt(std::acos(-1.0) / 2) : 1.0;  // a median's variance is pi/2 a mean's
   m->estimates.resize(n);
@@ -158,7 +164,7 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
     const double samples =
         o.stat == Statistic::center ? 1.0 : static_cast<double>(std::max<std::int64_t>(counts[i], 1));
     const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient);
-    m->estimates[i] = on_ray(camera, f.boxes[i], z[i], sigma, m->bearing_sigma[i]);
+    m->estimates[i] = on_ray(camera.mount, f.rays[i], z[i], sigma, m->bearing_sigma[i]);
   }
   return Status::ok;
 }
@@ -173,7 +179,7 @@ double scan_angle(const Camera& camera, const Mount<double>& scanner, double u, 
 
 template <class Camera>
 Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(camera, f, 0.0, m);
+  fill_bearings(f, 0.0, m);
   m->on_ray = false;
   m->estimates.resize(f.boxes.size());
   const double angle_sigma = std::fabs(f.scan->angle_increment) / std::sqrt(12.0);
@@ -215,9 +221,8 @@ void fuse_boxes(const Camera& camera, const FrameData& f, const FusionGate<doubl
   Estimate<double> row[max_fusion_sources];
   for (std::size_t i = 0; i < f.boxes.size(); ++i) {
     for (std::size_t k = 0; k < sources.size(); ++k) row[k] = (*sources[k])[i];
-    const Box<double>& box = f.boxes[i];
-    const BoxRay<double> ray = box_ray(camera, box);
-    (*out)[i] = fuse(row, sources.size(), gate, ray, [&](double z) { return ray_point(camera, box, ray, z); });
+    const BoxRay<double>& ray = f.rays[i];
+    (*out)[i] = fuse(row, sources.size(), gate, ray, [&](double z) { return ray_point(camera.mount, ray, z); });
   }
 }
 
@@ -284,7 +289,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
         sources |= std::int64_t{(fused[i].sources >> j) & 1u} << plan.positions[index[j]];
       }
       out->sources[i] = sources;
-      out->set(i, fused[i].depth, camera.box_bearing(f.boxes[i]), fused[i].xy, fused[i].cov);
+      out->set(i, fused[i].depth, f.rays[i].bearing, fused[i].xy, fused[i].cov);
     }
   } else {
     const Measured& m = measured.front();
@@ -350,13 +355,14 @@ py::tuple measure_py(const PyRangerPlan& p, py::handle camera_obj, py::handle bo
                      py::handle scan) {
   py::object owner;
   DepthImage image{};
-  const FrameData f = frame_data(boxes, depth, scan, &owner, &image);
+  FrameData f = frame_data(boxes, depth, scan, &owner, &image);
   check_data(p.plan, f);
   Measured m;
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
       py::gil_scoped_release release;
+      locate(camera, &f);
       s = measure_any(p.plan, camera, f, &m);
     }
     raise_if_failed(s);
@@ -416,6 +422,7 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
   std::vector<Fused<double>> fused;
   with_camera(camera_obj, [&](const auto& camera) {
     py::gil_scoped_release release;
+    locate(camera, &f);
     fuse_boxes(camera, f, g.gate, pointers, &fused);
     return 0;
   });
@@ -444,7 +451,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
   if (plan.fused) plan.gate = py::cast<const PyFusionGate&>(gate_obj).gate;
   py::object owner;
   DepthImage image{};
-  const FrameData f = frame_data(boxes, depth, scan, &owner, &image);
+  FrameData f = frame_data(boxes, depth, scan, &owner, &image);
   for (const RangerPlan& r : plan.rangers) {
     if (!plan.fused || has_data(r, f)) check_data(r, f);
   }
@@ -458,6 +465,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
     Status s;
     {
       py::gil_scoped_release release;
+      locate(camera, &f);
       s = run_frame(plan, camera, f, tracker, t, fallback_variance, &c);
     }
     raise_if_failed(s);

@@ -47,11 +47,11 @@ struct Person {
 Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
 
 // A ranger on the box's ray: its z-depth and sigma, the box's bearing sigma.
-Estimate<float> on_ray(const PinholeCamera<float>& camera, const Box<float>& box, const BoxRay<float>& ray, float z,
-                       float depth_sigma, float bearing_sigma) {
+Estimate<float> on_ray(const PinholeCamera<float>& camera, const BoxRay<float>& ray, float z, float depth_sigma,
+                       float bearing_sigma) {
   Estimate<float> e;
   e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
-  e.xy = ray_point(camera, box, ray, z);
+  e.xy = ray_point(camera.mount, ray, z);
   e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
   return e;
 }
@@ -109,17 +109,17 @@ int main() {
         nearest_return_sigma(0.03f, scan.value.angle_increment / std::sqrt(12.0f), hit.range,
                              scan.value.spread_in_sector(sector_lo, sector_hi, hit.range + 0.3f));
     const BoxRay<float> ray = box_ray(camera.value, box);
-    const float bearing_sigma = box_bearing_sigma(camera.value, box, 1.0f);  // a pixel on each edge
+    const float bearing_sigma = bearing_sigma_of_step(ray.bearing_step, 1.0f);  // a pixel on each edge
     const float height = box.y2 - box.y1, z_size = distance_from_size(camera.value.fy, 1.7f, height);
     Estimate<float> rangers[3] = {
-        on_ray(camera.value, box, ray, z_size, size_prior_sigma(z_size, height, 0.07f, 1.0f), bearing_sigma),
-        on_ray(camera.value, box, ray, median.value, sensor_sigma(0.004f, median.value), bearing_sigma),
+        on_ray(camera.value, ray, z_size, size_prior_sigma(z_size, height, 0.07f, 1.0f), bearing_sigma),
+        on_ray(camera.value, ray, median.value, sensor_sigma(0.004f, median.value), bearing_sigma),
         {}};
     rangers[2].depth = hit.range * std::cos(hit.angle);  // the scanner sits at the camera: z-depth is x
     rangers[2].xy = {hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle)};
     rangers[2].cov = polar_cov(hit.range, hit.angle, lidar_sigma.range, lidar_sigma.angle);
     const Fused<float> fused =
-        fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value, box, ray, z); });
+        fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value.mount, ray, z); });
     if (fused.sources != 7u) return 1;  // the three agree on this scene
     track.value.add(kFrameSeconds * frame, fused.xy.y);
     const PositionObservation<float> seen{fused.xy.x, fused.xy.y, fused.cov.xx, fused.cov.xy, fused.cov.yy};

@@ -73,25 +73,37 @@ S depth_map_sigma(S z, S mad, S samples, S inefficiency, S z2_coefficient) noexc
   return z2_coefficient == S(0) ? spread : std::hypot(spread, sensor_sigma(z2_coefficient, z));
 }
 
-// sigma of a box's bearing for pixel_sigma on each vertical edge: the centre
-// moves by pixel_sigma / sqrt(2), through the camera's d bearing / du (a central
-// difference over a one-pixel shift of the box).
+// |d bearing| for a one-pixel shift of the box (a central difference of the
+// camera's box_bearing): the bearing's noise per pixel of the box's centre.
 template <class Camera, class S>
-S box_bearing_sigma(const Camera& camera, const Box<S>& box, S pixel_sigma) noexcept {
-  if (pixel_sigma == S(0)) return S(0);
+S box_bearing_step(const Camera& camera, const Box<S>& box) noexcept {
   const S plus = camera.box_bearing(Box<S>{box.x1 + S(0.5), box.y1, box.x2 + S(0.5), box.y2});
   const S minus = camera.box_bearing(Box<S>{box.x1 - S(0.5), box.y1, box.x2 - S(0.5), box.y2});
-  return std::fabs(plus - minus) * pixel_sigma / std::sqrt(S(2));
+  return std::fabs(plus - minus);
+}
+
+// sigma of a box's bearing for pixel_sigma on each vertical edge: the centre
+// moves by pixel_sigma / sqrt(2), through the bearing step above.
+template <class S>
+S bearing_sigma_of_step(S bearing_step, S pixel_sigma) noexcept {
+  return pixel_sigma == S(0) ? S(0) : bearing_step * pixel_sigma / std::sqrt(S(2));
+}
+
+template <class Camera, class S>
+S box_bearing_sigma(const Camera& camera, const Box<S>& box, S pixel_sigma) noexcept {
+  return pixel_sigma == S(0) ? S(0) : bearing_sigma_of_step(box_bearing_step(camera, box), pixel_sigma);
 }
 
 // The ground point at z-depth Z on the ray through a box centre, to first order
 // in (Z, b): point = origin + Z * per_depth; d point / d b = Z * per_bearing.
 // Without a mount, x = Z and y = -Z tan b in the camera's level frame; with one,
-// the body-frame derivatives rotate into the base frame.
+// the body-frame derivatives rotate into the base frame. Everything a frame
+// needs of the box's (undistorted) geometry, computed once per box.
 template <class S>
 struct BoxRay {
-  S bearing;
+  S bearing, bearing_step;
   bool mounted;
+  Point3<S> optical;  // the camera's box_ray: the centre's ray in the optical frame, z = 1
   Point2<S> origin, per_depth, per_bearing;
 };
 
@@ -101,18 +113,21 @@ BoxRay<S> box_ray(const Camera& camera, const Box<S>& box) noexcept {
   const S c = std::cos(b);
   const S slope = -S(1) / (c * c);  // d(-tan b) / db
   const Mount<S>& m = camera.mount;
-  if (m.is_identity()) return {b, false, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
-  const Point3<S> unit = box_to_base(camera, box, S(1));
+  const S step = box_bearing_step(camera, box);
+  if (m.is_identity()) return {b, step, false, {}, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
+  const Point3<S> r = camera.box_ray(box);
+  const Point3<S> unit = m.to_base(optical_to_body(r));  // box_to_base at z-depth 1
   const Point3<S> turn = m.rotate(Point3<S>{S(0), slope, S(0)});
-  return {b, true, {m.x, m.y}, {unit.x - m.x, unit.y - m.y}, {turn.x, turn.y}};
+  return {b, step, true, r, {m.x, m.y}, {unit.x - m.x, unit.y - m.y}, {turn.x, turn.y}};
 }
 
-// The ground position at z-depth z on a box's ray (NaN unless z is positive and finite when mounted).
-template <class Camera, class S>
-Point2<S> ray_point(const Camera& camera, const Box<S>& box, const BoxRay<S>& ray, S z) noexcept {
+// The ground position at z-depth z on a box's ray (NaN unless z is positive and
+// finite when mounted): box_to_base's arithmetic, without undistorting the box again.
+template <class S>
+Point2<S> ray_point(const Mount<S>& mount, const BoxRay<S>& ray, S z) noexcept {
   if (!ray.mounted) return {z, -z * std::tan(ray.bearing)};
   if (!is_positive_finite(z)) return {nan_v<S>, nan_v<S>};
-  const Point3<S> p = box_to_base(camera, box, z);
+  const Point3<S> p = mount.to_base(optical_to_body(Point3<S>{ray.optical.x * z, ray.optical.y * z, z}));
   return {p.x, p.y};
 }
 

@@ -21,7 +21,7 @@ Estimate<S> on_ray(const PinholeCamera<S>& camera, const Box<S>& box, S z, S dep
   const BoxRay<S> ray = rangefuse::box_ray(camera, box);
   Estimate<S> e;
   e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = S(0.002);
-  e.xy = rangefuse::ray_point(camera, box, ray, z);
+  e.xy = rangefuse::ray_point(camera.mount, ray, z);
   e.cov = rangefuse::ray_cov(ray, z, depth_sigma, e.bearing_sigma);
   return e;
 }
@@ -31,7 +31,7 @@ Fused<S> fuse_all(const PinholeCamera<S>& camera, const Box<S>& box, const Estim
   const auto gate = FusionGate<S>::create(S(0.997));
   REQUIRE(gate.ok());
   const BoxRay<S> ray = rangefuse::box_ray(camera, box);
-  return rangefuse::fuse(e, n, gate.value, ray, [&](S z) { return rangefuse::ray_point(camera, box, ray, z); });
+  return rangefuse::fuse(e, n, gate.value, ray, [&](S z) { return rangefuse::ray_point(camera.mount, ray, z); });
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ template Cov2<float> rotate_cov<float>(const Mount<float>&, const Cov2<float>&) 
 Fused<float> fuse_on_ray(const PinholeCamera<float>& camera, const Box<float>& box, const Estimate<float>* e,
                          std::size_t n, const FusionGate<float>& gate) noexcept {
   const BoxRay<float> ray = box_ray(camera, box);
-  return fuse(e, n, gate, ray, [&](float z) { return ray_point(camera, box, ray, z); });
+  return fuse(e, n, gate, ray, [&](float z) { return ray_point(camera.mount, ray, z); });
 }
 template Status box_depth<float, float>(const ImageView<float>&, const Box<float>*, std::size_t,
                                         const BasicBoxDepthOptions<float>&, BoxDepthScratch<float>,
