@@ -1,7 +1,10 @@
 // KalmanTracker (tracker.hpp) for Python: the filter, the association and the
 // tracks' histories in C++ with the GIL released; rangefuse.tracker.Tracker
-// keeps the finished tracks it was handed and the callback.
+// keeps the finished tracks it was handed and the callback. The state pickles
+// (py::pickle): options, clock, every live track's filter state and history.
+#include <algorithm>
 #include <string>
+#include <tuple>
 
 #include "tracker_binding.hpp"
 
@@ -20,6 +23,16 @@ class SizedTracker final : public AnyTracker {
     std::size_t k = 0;
     core_.for_each([&](const TrackView<double>& v) { out[k++] = v; });
   }
+  std::vector<TrackRecord<double>> records() const override {
+    std::vector<TrackRecord<double>> out;
+    core_.for_each_record([&](const TrackRecord<double>& r) { out.push_back(r); });
+    return out;
+  }
+  Status restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock) override {
+    return core_.restore(records.data(), records.size(), clock);
+  }
+  TrackerClock<double> clock() const override { return core_.clock(); }
+  const TrackerOptions<double>& options() const override { return core_.options(); }
   double gate() const override { return core_.gate(); }
   std::size_t capacity() const override { return Capacity; }
 
@@ -35,19 +48,41 @@ std::unique_ptr<AnyTracker> make_tracker(std::size_t capacity) {
                         std::to_string(capacity));
 }
 
+// Whether the 2x2 cov (row-major) is symmetric, to rounding, and positive definite (scaled, so no overflow).
+bool symmetric_positive_definite(const double* cov) {
+  const double xx = cov[0], yy = cov[3], scale = std::max(std::fabs(xx), std::fabs(yy));
+  if (!(xx > 0 && yy > 0 && std::isfinite(scale))) return false;
+  if (!(std::fabs(cov[1] - cov[2]) <= 1e-9 * scale)) return false;
+  const double a = xx / scale, b = (cov[1] + cov[2]) / (2 * scale), c = yy / scale;
+  return a * c - b * b > 0;
+}
+
 PositionObservation<double> observation(const double* xy, const double* cov, double fallback_variance) {
-  if (cov) {
-    const double xx = cov[0], xy_ = (cov[1] + cov[2]) / 2, yy = cov[3];
-    if (xx > 0 && xx * yy - cov[1] * cov[2] > 0) return {xy[0], xy[1], xx, xy_, yy};
-  }
+  if (cov && symmetric_positive_definite(cov)) return {xy[0], xy[1], cov[0], (cov[1] + cov[2]) / 2, cov[3]};
   return {xy[0], xy[1], fallback_variance, 0.0, fallback_variance};
 }
 
-py::array_t<double> as_array(const std::vector<double>& values, py::ssize_t columns) {
-  const auto rows = static_cast<py::ssize_t>(values.size()) / columns;
-  py::array_t<double> out = columns == 1 ? py::array_t<double>(rows) : py::array_t<double>({rows, columns});
-  std::copy(values.begin(), values.end(), out.mutable_data());
-  return out;
+// (times (K,), positions (K, 2)) of a track's history.
+py::tuple history_arrays(const TrackHistory& h) {
+  const auto k = static_cast<py::ssize_t>(h.points.size());
+  py::array_t<double> t(k), xy({k, py::ssize_t{2}});
+  double* tp = t.mutable_data();
+  double* xp = xy.mutable_data();
+  for (const HistoryPoint& point : h.points) *tp++ = point.t, *xp++ = point.x, *xp++ = point.y;
+  return py::make_tuple(t, xy);
+}
+
+TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj) {
+  using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Contiguous t(py::reinterpret_borrow<py::object>(t_obj)), xy(py::reinterpret_borrow<py::object>(xy_obj));
+  if (t.ndim() != 1 || xy.ndim() != 2 || xy.shape(1) != 2 || xy.shape(0) != t.shape(0)) {
+    throw py::value_error("tracker state: a history needs times (K,) and positions (K, 2)");
+  }
+  TrackHistory h;
+  h.state = static_cast<TrackState>(std::clamp(state.cast<int>(), 0, 2));
+  for (py::ssize_t i = 0; i < t.shape(0); ++i)
+    h.points.push_back({t.data()[i], xy.data()[2 * i], xy.data()[2 * i + 1]});
+  return h;
 }
 
 // update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance) -> track id per row (-1: not tracked).
@@ -69,7 +104,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
                           std::to_string(tracker.capacity()) + " per update; build it with a larger capacity=");
   }
   py::array_t<std::int64_t> ids(n);
-  Status status;
+  Status status = Status::ok;
   {
     py::gil_scoped_release release;
     status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(), static_cast<std::size_t>(n), t,
@@ -82,7 +117,12 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
 // The live tracks as arrays: id (K,), state (K,) as 0 tentative, 1 confirmed,
 // 2 coasting, x (K, 4) = (x, y, vx, vy) and P (K, 4, 4).
 py::tuple tracks(const PyTracker& tracker) {
-  const std::vector<TrackView<double>> views = tracker.views();
+  std::vector<TrackView<double>> views;
+  {
+    py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(tracker.mutex());
+    views = tracker.views();
+  }
   const auto k = static_cast<py::ssize_t>(views.size());
   py::array_t<std::int64_t> id(k);
   py::array_t<std::uint8_t> state(k);
@@ -99,31 +139,122 @@ py::tuple tracks(const PyTracker& tracker) {
   return py::make_tuple(id, state, x, cov);
 }
 
-// {id: (t, xy)} of the live tracks with at least min_length observations.
+// {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
 py::dict histories(const PyTracker& tracker, std::size_t min_length) {
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
   py::dict out;
   for (const auto& [id, h] : tracker.histories()) {
-    if (h.t.size() >= min_length) out[py::int_(id)] = py::make_tuple(as_array(h.t, 1), as_array(h.xy, 2));
+    if (h.points.size() >= min_length) out[py::int_(id)] = history_arrays(h);
   }
   return out;
+}
+
+py::tuple finished_tuple(const FinishedHistory& f) {
+  const py::tuple arrays = history_arrays(f.history);
+  return py::make_tuple(f.id, static_cast<int>(f.history.state), arrays[0], arrays[1]);
 }
 
 // [(id, last state, t, xy)] of the tracks deleted since the last call, oldest first.
 py::list take_finished(PyTracker& tracker) {
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
   py::list out;
-  for (const FinishedHistory& f : tracker.take_finished()) {
-    out.append(
-        py::make_tuple(f.id, static_cast<int>(f.history.state), as_array(f.history.t, 1), as_array(f.history.xy, 2)));
+  for (const FinishedHistory& f : tracker.take_finished()) out.append(finished_tuple(f));
+  return out;
+}
+
+// The whole state as picklable values (see set_state).
+py::tuple get_state(const PyTracker& tracker) {
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const AnyTracker& core = tracker.core();
+  const TrackerOptions<double>& o = core.options();
+  const TrackerClock<double> clock = core.clock();
+  const std::vector<TrackRecord<double>> records = core.records();
+  const auto k = static_cast<py::ssize_t>(records.size());
+  py::array_t<std::int64_t> ids(k), states(k), hits(k), missed(k);
+  py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
+  for (py::ssize_t i = 0; i < k; ++i) {
+    const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
+    ids.mutable_data()[i] = r.id, states.mutable_data()[i] = static_cast<int>(r.state);
+    hits.mutable_data()[i] = r.hits, missed.mutable_data()[i] = r.missed;
+    std::copy(r.x, r.x + 4, x.mutable_data() + 4 * i);
+    std::copy(r.p, r.p + 16, p.mutable_data() + 16 * i);
+  }
+  py::list histories, finished;
+  for (const auto& [id, h] : tracker.histories()) histories.append(finished_tuple({id, h}));
+  for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
+  const py::tuple options =
+      py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma);
+  return py::make_tuple(1, options, tracker.capacity(), tracker.keep_history(),
+                        py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
+                        histories, finished);
+}
+
+TrackerOptions<double> options_from(const py::tuple& o) {
+  TrackerOptions<double> options;
+  options.accel_sigma = o[0].cast<double>(), options.gate_probability = o[1].cast<double>();
+  options.max_distance = o[2].cast<double>(), options.n_init = o[3].cast<int>();
+  options.max_missed = o[4].cast<int>(), options.initial_speed_sigma = o[5].cast<double>();
+  return options;
+}
+
+std::map<std::int64_t, TrackHistory> histories_from(const py::list& rows) {
+  std::map<std::int64_t, TrackHistory> out;
+  for (py::handle row : rows) {
+    const py::tuple r = row.cast<py::tuple>();
+    out[r[0].cast<std::int64_t>()] = history_from(r[1], r[2], r[3]);
   }
   return out;
 }
 
+std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
+  if (state.size() != 13 || state[0].cast<int>() != 1) {
+    throw py::value_error("tracker state: not a state saved by this version of rangefuse");
+  }
+  auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
+                                             state[3].cast<std::size_t>());
+  const py::tuple clock_values = state[4].cast<py::tuple>();
+  const TrackerClock<double> clock{clock_values[0].cast<double>(), clock_values[1].cast<bool>(),
+                                   clock_values[2].cast<std::uint32_t>()};
+  using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Ints ids(state[5]), states(state[6]), hits(state[7]), missed(state[8]);
+  const Doubles x(state[9]), p(state[10]);
+  const py::ssize_t k = ids.size();
+  if (states.size() != k || hits.size() != k || missed.size() != k || x.size() != 4 * k || p.size() != 16 * k) {
+    throw py::value_error("tracker state: the track arrays differ in length");
+  }
+  std::vector<TrackRecord<double>> records(static_cast<std::size_t>(k));
+  for (py::ssize_t i = 0; i < k; ++i) {
+    TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
+    if (ids.data()[i] < 0 || ids.data()[i] > 0xffffffffLL)
+      throw py::value_error("tracker state: a track id is out of range");
+    r.id = static_cast<std::uint32_t>(ids.data()[i]);
+    r.state = static_cast<TrackState>(std::clamp<std::int64_t>(states.data()[i], 0, 3));
+    r.hits = static_cast<int>(hits.data()[i]), r.missed = static_cast<int>(missed.data()[i]);
+    std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
+    std::copy(p.data() + 16 * i, p.data() + 16 * i + 16, r.p);
+  }
+  std::vector<FinishedHistory> finished;
+  for (const auto& [id, h] : histories_from(state[12].cast<py::list>())) finished.push_back({id, h});
+  tracker->restore(records, clock, histories_from(state[11].cast<py::list>()), std::move(finished));
+  return tracker;
+}
+
 }  // namespace
 
-PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity) {
+PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history)
+    : keep_history_(keep_history) {
   if (capacity < 1) throw py::value_error("capacity must be >= 1, got " + std::to_string(capacity));
   core_ = make_tracker(static_cast<std::size_t>(capacity));
   raise_if_failed(core_->reset(o));
+}
+
+void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
+                        std::map<std::int64_t, TrackHistory> histories, std::vector<FinishedHistory> finished) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  raise_if_failed(core_->restore(records, clock));
+  histories_ = std::move(histories);
+  finished_ = std::move(finished);
 }
 
 std::vector<TrackView<double>> PyTracker::views() const {
@@ -134,6 +265,7 @@ std::vector<TrackView<double>> PyTracker::views() const {
 
 Status PyTracker::update_rows(const double* xy, const double* cov, std::size_t n, double t, double fallback_variance,
                               std::int64_t* ids) {
+  const std::lock_guard<std::mutex> lock(mutex_);
   observations_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, fallback_variance);
@@ -143,16 +275,17 @@ Status PyTracker::update_rows(const double* xy, const double* cov, std::size_t n
   for (std::size_t i = 0; i < n; ++i) {
     if (ids[i] < 0) continue;
     TrackHistory& h = histories_[ids[i]];
-    h.t.push_back(t);
-    h.xy.insert(h.xy.end(), xy + 2 * i, xy + 2 * i + 2);
+    if (keep_history_ == 0) continue;
+    if (h.points.size() == keep_history_) h.points.pop_front();
+    h.points.push_back({t, xy[2 * i], xy[2 * i + 1]});
   }
   retire_deleted();
   return Status::ok;
 }
 
-// Histories of tracks no longer live become finished, with the state they last had.
+// Histories of tracks no longer live become finished (oldest track first), with the state they last had.
 void PyTracker::retire_deleted() {
-  std::unordered_map<std::int64_t, TrackState> live;
+  std::map<std::int64_t, TrackState> live;
   for (const TrackView<double>& v : views()) live[v.id] = v.state;
   for (auto it = histories_.begin(); it != histories_.end();) {
     const auto found = live.find(it->first);
@@ -170,20 +303,22 @@ void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(m, "_KalmanTracker",
                         "The C++ constant-velocity Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
-                       double initial_speed_sigma, py::ssize_t capacity) {
+                       double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
-             return std::make_unique<PyTracker>(o, capacity);
+             return std::make_unique<PyTracker>(o, capacity, keep_history);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
-           py::arg("initial_speed_sigma"), py::arg("capacity"))
+           py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"))
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"))
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)
       .def("take_finished", &take_finished)
       .def_property_readonly("gate_d2", &PyTracker::gate)
-      .def_property_readonly("capacity", &PyTracker::capacity);
+      .def_property_readonly("capacity", &PyTracker::capacity)
+      .def_property_readonly("keep_history", &PyTracker::keep_history)
+      .def(py::pickle(&get_state, &set_state));
 }
 
 }  // namespace rangefuse::bindings

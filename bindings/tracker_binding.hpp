@@ -1,12 +1,17 @@
 // The KalmanTracker (tracker.hpp) as Python holds it: one of a few fixed
-// capacities behind one interface, plus each live track's observed history and
-// the finished tracks not yet handed to Python. update_rows runs without the
-// GIL (the one-call frame path, bind_frame.cpp, calls it with the GIL released).
+// capacities behind one interface, plus each live track's recent observed
+// history (at most keep_history points) and the finished tracks not yet handed
+// to Python. Every method takes the tracker's mutex, so threads that share a
+// tracker are serialised instead of corrupting it; update_rows runs without the
+// GIL (the one-call frame path, bind_frame.cpp, calls it with the GIL released)
+// and never needs it while holding the mutex.
 #pragma once
 
 #include <cstdint>
+#include <deque>
+#include <map>
 #include <memory>
-#include <unordered_map>
+#include <mutex>
 #include <vector>
 
 #include "common.hpp"
@@ -21,13 +26,22 @@ class AnyTracker {
   virtual Status update(const PositionObservation<double>* z, std::size_t n, double t, std::int64_t* ids) = 0;
   virtual std::size_t size() const = 0;
   virtual void views(TrackView<double>* out) const = 0;
+  virtual std::vector<TrackRecord<double>> records() const = 0;
+  virtual Status restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock) = 0;
+  virtual TrackerClock<double> clock() const = 0;
+  virtual const TrackerOptions<double>& options() const = 0;
   virtual double gate() const = 0;
   virtual std::size_t capacity() const = 0;
 };
 
-// Times and observed positions assigned to one track, and its state after the last update.
+// One observed point of a track: time (s) and ground position.
+struct HistoryPoint {
+  double t, x, y;
+};
+
+// The latest observed points of one track (oldest first), and its state after the last update.
 struct TrackHistory {
-  std::vector<double> t, xy;
+  std::deque<HistoryPoint> points;
   TrackState state{TrackState::tentative};
 };
 
@@ -38,26 +52,37 @@ struct FinishedHistory {
 
 class PyTracker {
  public:
-  PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity);
+  PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history);
 
   // xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
-  // not positive definite get fallback_variance * I. NaN rows are not tracked.
+  // not symmetric positive definite get fallback_variance * I. NaN rows are not tracked.
   Status update_rows(const double* xy, const double* cov, std::size_t n, double t, double fallback_variance,
                      std::int64_t* ids);
 
   std::size_t capacity() const { return core_->capacity(); }
+  std::size_t keep_history() const { return keep_history_; }
   double gate() const { return core_->gate(); }
-  const std::unordered_map<std::int64_t, TrackHistory>& histories() const { return histories_; }
+  std::mutex& mutex() const { return mutex_; }
+
+  // These need the mutex held (mutex()).
+  const std::map<std::int64_t, TrackHistory>& histories() const { return histories_; }
   std::vector<FinishedHistory> take_finished() { return std::move(finished_); }
   std::vector<TrackView<double>> views() const;
+  const AnyTracker& core() const { return *core_; }
+  // Replaces the whole state (as saved by core(), histories() and the pending finished tracks).
+  void restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
+               std::map<std::int64_t, TrackHistory> histories, std::vector<FinishedHistory> finished);
+  const std::vector<FinishedHistory>& pending_finished() const { return finished_; }
 
  private:
   void retire_deleted();
 
   std::unique_ptr<AnyTracker> core_;
-  std::unordered_map<std::int64_t, TrackHistory> histories_;
+  std::size_t keep_history_;
+  std::map<std::int64_t, TrackHistory> histories_;  // by id: oldest track first
   std::vector<FinishedHistory> finished_;
   std::vector<PositionObservation<double>> observations_;
+  mutable std::mutex mutex_;
 };
 
 }  // namespace rangefuse::bindings

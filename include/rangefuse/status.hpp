@@ -82,6 +82,7 @@ enum class Status : std::uint8_t {
   invalid_time,
   invalid_gate,
   too_many_sources,
+  invalid_tracker_state,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -119,6 +120,8 @@ constexpr const char* status_message(Status status) noexcept {
       return "gate must be a probability in (0, 1), e.g. 0.997";
     case Status::too_many_sources:
       return "a fusion takes at most 8 rangers";
+    case Status::invalid_tracker_state:
+      return "tracker state: at most capacity tracks with distinct ids below next_id, states 0-2, a finite time";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

@@ -13,6 +13,10 @@
 // innovation r with S = H P H^T + R; a pair is allowed when d^2 <= gate (the
 // chi-square quantile of the gate probability for 2 degrees of freedom,
 // -2 ln(1 - p)) and the Euclidean distance <= max_distance.
+// The update is the Joseph form P <- A P A^T + K R K^T with A = I - K H, whose
+// position block I - P S^-1 is computed as R S^-1 (exact after a long gap,
+// where P dwarfs R); P is then symmetrised and its LDL^T pivots floored, so it
+// stays positive definite for any gap and any finite variances.
 // States as ZED's and DeepSORT's: tentative until n_init hits, confirmed while
 // matched, coasting while unmatched (predicted, covariance growing), deleted
 // after more than max_missed misses (or a tentative track's first miss).
@@ -55,6 +59,24 @@ struct TrackView {
   TrackState state;
   T x, y, vx, vy;
   T p[16];  // row-major 4x4 state covariance
+};
+
+// A live track's whole filter state, for saving and restoring a tracker.
+template <class T>
+struct TrackRecord {
+  std::uint32_t id;
+  TrackState state;
+  int hits, missed;
+  T x[4];
+  T p[16];
+};
+
+// The tracker's clock and id counter, for saving and restoring it.
+template <class T>
+struct TrackerClock {
+  T time;
+  bool started;
+  std::uint32_t next_id;
 };
 
 template <std::size_t Capacity, std::size_t MaxObservations, class T>
@@ -125,6 +147,46 @@ class KalmanTracker {
   // The chi-square gate on d^2 (from gate_probability).
   T gate() const noexcept { return gate_; }
 
+  const TrackerOptions<T>& options() const noexcept { return options_; }
+  TrackerClock<T> clock() const noexcept { return {time_, started_, next_id_}; }
+
+  // Calls f(TrackRecord) for every live track, in slot order.
+  template <class F>
+  void for_each_record(F&& f) const noexcept {
+    for (const Slot& s : slots_) {
+      if (!s.alive) continue;
+      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, {}, {}};
+      for (int k = 0; k < 4; ++k) r.x[k] = s.x[k];
+      for (int k = 0; k < 16; ++k) r.p[k] = s.p[k];
+      f(r);
+    }
+  }
+
+  // Replaces every track by `records` (at most Capacity, ids below clock.next_id
+  // and distinct) and sets the clock: the state for_each_record and clock() saved.
+  Status restore(const TrackRecord<T>* records, std::size_t n, const TrackerClock<T>& clock) noexcept {
+    if (n > Capacity || !std::isfinite(clock.time)) return Status::invalid_tracker_state;
+    for (std::size_t i = 0; i < n; ++i) {
+      const TrackRecord<T>& r = records[i];
+      if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0) {
+        return Status::invalid_tracker_state;
+      }
+      for (std::size_t j = 0; j < i; ++j) {
+        if (records[j].id == r.id) return Status::invalid_tracker_state;
+      }
+    }
+    for (Slot& slot : slots_) slot = Slot{};
+    for (std::size_t i = 0; i < n; ++i) {
+      Slot& slot = slots_[i];
+      const TrackRecord<T>& r = records[i];
+      slot.alive = true, slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
+      for (int k = 0; k < 4; ++k) slot.x[k] = r.x[k];
+      for (int k = 0; k < 16; ++k) slot.p[k] = r.p[k];
+    }
+    time_ = clock.time, started_ = clock.started, next_id_ = clock.next_id;
+    return Status::ok;
+  }
+
  private:
   struct Slot {
     bool alive{false}, matched{false};
@@ -138,7 +200,22 @@ class KalmanTracker {
   static bool usable(const PositionObservation<T>& z) noexcept {
     const bool finite =
         std::isfinite(z.x) && std::isfinite(z.y) && std::isfinite(z.xx) && std::isfinite(z.xy) && std::isfinite(z.yy);
-    return finite && z.xx > T(0) && z.yy > T(0) && z.xx * z.yy - z.xy * z.xy > T(0);
+    T inv[3];
+    return finite && inverse2(z.xx, z.xy, z.yy, inv);
+  }
+
+  // The inverse [[a, b], [b, c]]^-1 of a positive-definite 2x2 matrix, scaled
+  // by its largest entry so that neither det nor the result overflows; false
+  // when it is not positive definite.
+  static bool inverse2(T a, T b, T c, T out[3]) noexcept {
+    if (!(a > T(0) && c > T(0))) return false;
+    const T scale = a > c ? a : c;
+    const T as = a / scale, bs = b / scale, cs = c / scale;
+    const T det = as * cs - bs * bs;  // in (0, 1] when positive definite
+    if (!(det > T(0))) return false;
+    const T inv = T(1) / (det * scale);
+    out[0] = cs * inv, out[1] = -bs * inv, out[2] = as * inv;
+    return std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
   }
 
   // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
@@ -166,14 +243,10 @@ class KalmanTracker {
     }
   }
 
-  // Innovation r = z - H x and S = H P H^T + R; false when S is not positive definite.
-  static bool innovation(const Slot& s, const PositionObservation<T>& z, T r[2], T s_inv[3], T* det) noexcept {
+  // Innovation r = z - H x and S^-1 for S = H P H^T + R; false when S is not positive definite.
+  static bool innovation(const Slot& s, const PositionObservation<T>& z, T r[2], T s_inv[3]) noexcept {
     r[0] = z.x - s.x[0], r[1] = z.y - s.x[1];
-    const T sxx = s.p[0] + z.xx, sxy = s.p[1] + z.xy, syy = s.p[5] + z.yy;
-    *det = sxx * syy - sxy * sxy;
-    if (!(*det > T(0))) return false;
-    s_inv[0] = syy / *det, s_inv[1] = -sxy / *det, s_inv[2] = sxx / *det;
-    return true;
+    return inverse2(s.p[0] + z.xx, s.p[1] + z.xy, s.p[5] + z.yy, s_inv);
   }
 
   // Gates every (track, observation) pair, then assigns optimally within each
@@ -229,8 +302,8 @@ class KalmanTracker {
     const T dx = z.x - s.x[0], dy = z.y - s.x[1], e2 = dx * dx + dy * dy;
     const T trace = s.p[0] + s.p[5] + z.xx + z.yy;
     if (!(e2 <= options_.max_distance * options_.max_distance) || e2 > gate_ * trace) return forbidden;
-    T res[2], s_inv[3], det;
-    if (!innovation(s, z, res, s_inv, &det)) return forbidden;
+    T res[2], s_inv[3];
+    if (!innovation(s, z, res, s_inv)) return forbidden;
     const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
     return d2 <= gate_ ? d2 : forbidden;
   }
@@ -295,32 +368,77 @@ class KalmanTracker {
 
   T* row(std::size_t r) noexcept { return cost_.data() + r * MaxObservations; }
 
-  // The Kalman update with K = P H^T S^-1, in Joseph-free form P <- (I - K H) P.
+  // The Kalman update with K = P H^T S^-1 in Joseph form, P <- A P A^T + K R K^T
+  // with A = I - K H: A's position block I - P_pp S^-1 is R S^-1, its velocity
+  // rows [-K_v, I].
   static void correct(Slot& s, const PositionObservation<T>& z) noexcept {
-    T res[2], s_inv[3], det;
-    if (!innovation(s, z, res, s_inv, &det)) return;
+    T res[2], si[3];
+    if (!innovation(s, z, res, si)) return;
     T k[8];  // 4x2
     for (int row = 0; row < 4; ++row) {
       const T ph0 = s.p[row * 4 + 0], ph1 = s.p[row * 4 + 1];
-      k[row * 2 + 0] = ph0 * s_inv[0] + ph1 * s_inv[1];
-      k[row * 2 + 1] = ph0 * s_inv[1] + ph1 * s_inv[2];
+      k[row * 2 + 0] = ph0 * si[0] + ph1 * si[1];
+      k[row * 2 + 1] = ph0 * si[1] + ph1 * si[2];
     }
     for (int row = 0; row < 4; ++row) s.x[row] += k[row * 2] * res[0] + k[row * 2 + 1] * res[1];
-    T p[16];
+    T a[16]{};
+    a[0] = z.xx * si[0] + z.xy * si[1], a[1] = z.xx * si[1] + z.xy * si[2];
+    a[4] = z.xy * si[0] + z.yy * si[1], a[5] = z.xy * si[1] + z.yy * si[2];
+    for (int row = 2; row < 4; ++row) {
+      a[row * 4 + 0] = -k[row * 2], a[row * 4 + 1] = -k[row * 2 + 1], a[row * 4 + row] = T(1);
+    }
+    T ap[16];
     for (int row = 0; row < 4; ++row) {
       for (int col = 0; col < 4; ++col) {
-        p[row * 4 + col] = s.p[row * 4 + col] - k[row * 2] * s.p[0 * 4 + col] - k[row * 2 + 1] * s.p[1 * 4 + col];
+        T sum = T(0);
+        for (int m = 0; m < 4; ++m) sum += a[row * 4 + m] * s.p[m * 4 + col];
+        ap[row * 4 + col] = sum;
       }
     }
-    for (int i = 0; i < 16; ++i) s.p[i] = p[i];
-    for (int row = 0; row < 4; ++row) {  // keep P symmetric against rounding
-      for (int col = row + 1; col < 4; ++col) {
-        const T mean = (s.p[row * 4 + col] + s.p[col * 4 + row]) / T(2);
-        s.p[row * 4 + col] = s.p[col * 4 + row] = mean;
+    for (int row = 0; row < 4; ++row) {
+      const T kr0 = k[row * 2] * z.xx + k[row * 2 + 1] * z.xy, kr1 = k[row * 2] * z.xy + k[row * 2 + 1] * z.yy;
+      for (int col = row; col < 4; ++col) {
+        T sum = kr0 * k[col * 2] + kr1 * k[col * 2 + 1];
+        for (int m = 0; m < 4; ++m) sum += ap[row * 4 + m] * a[col * 4 + m];
+        s.p[row * 4 + col] = sum;
       }
     }
+    for (int row = 0; row < 4; ++row) {
+      for (int col = 0; col < row; ++col) s.p[row * 4 + col] = s.p[col * 4 + row];
+    }
+    make_positive_definite(s.p);
     ++s.hits;
     s.missed = 0;
+  }
+
+  // Floors the pivots of the symmetric P = L D L^T at a few ulps of each
+  // diagonal entry and multiplies back when one was floored: P stays as it was
+  // when positive definite, and becomes so when rounding made it indefinite.
+  static void make_positive_definite(T p[16]) noexcept {
+    T l[16]{}, d[4];
+    bool floored = false;
+    for (int j = 0; j < 4; ++j) {
+      T djj = p[j * 4 + j];
+      for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
+      const T scale = std::fabs(p[j * 4 + j]) > std::numeric_limits<T>::min() ? std::fabs(p[j * 4 + j]) : T(1);
+      const T floor = T(64) * std::numeric_limits<T>::epsilon() * scale;
+      if (!(djj >= floor)) djj = floor, floored = true;
+      d[j] = djj;
+      l[j * 4 + j] = T(1);
+      for (int i = j + 1; i < 4; ++i) {
+        T lij = p[i * 4 + j];
+        for (int m = 0; m < j; ++m) lij -= l[i * 4 + m] * l[j * 4 + m] * d[m];
+        l[i * 4 + j] = lij / djj;
+      }
+    }
+    if (!floored) return;
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        T sum = T(0);
+        for (int m = 0; m <= j; ++m) sum += l[i * 4 + m] * d[m] * l[j * 4 + m];
+        p[i * 4 + j] = p[j * 4 + i] = sum;
+      }
+    }
   }
 
   std::int64_t start(const PositionObservation<T>& z) noexcept {

@@ -52,7 +52,7 @@ from .fusion import Fusion
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
-from .tracker import FinishedTrack, NearestNeighbourTracker, Tracker, TrackEstimate
+from .tracker import CallbackError, FinishedTrack, NearestNeighbourTracker, Tracker, TrackEstimate
 
 # ROS adapters as the API names them (duck-typed; no ROS dependency).
 PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
@@ -76,6 +76,7 @@ __all__ = [
     "Tracker",
     "TrackEstimate",
     "FinishedTrack",
+    "CallbackError",
     "NearestNeighbourTracker",
     "FovCamera",
     "InversePixelProjection",

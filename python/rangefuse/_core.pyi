@@ -374,6 +374,7 @@ class _KalmanTracker:
         max_missed: int,
         initial_speed_sigma: float,
         capacity: int,
+        keep_history: int,
     ) -> None: ...
     def update(self, xy: ArrayLike, cov: ArrayLike | None, t: float, fallback_variance: float) -> NDArray[np.int64]: ...
     def tracks(
@@ -385,13 +386,20 @@ class _KalmanTracker:
     def gate_d2(self) -> float: ...
     @property
     def capacity(self) -> int: ...
+    @property
+    def keep_history(self) -> int: ...
 
 class _RangerPlan:
     @staticmethod
     def size_prior(real_height: float, height_sigma: float, pixel_sigma: float) -> _RangerPlan: ...
     @staticmethod
     def depth_map(
-        stat: str, options: dict[str, Any], z2_coefficient: float, pixel_sigma: float, threads: int | None
+        stat: str,
+        options: dict[str, Any],
+        z2_coefficient: float,
+        relative_sigma: float,
+        pixel_sigma: float,
+        threads: int | None,
     ) -> _RangerPlan: ...
     @staticmethod
     def laser_sector(mount: Mount, range_sigma: float, cluster_depth: float) -> _RangerPlan: ...

@@ -35,10 +35,14 @@ class Observations:
         self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
         self.valid = np.isfinite(self.depth) & (self.depth > 0) & np.isfinite(self.bearing)
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             self.range = np.where(self.valid, self.depth / np.cos(self.bearing), np.nan)
         xy = ground_positions(self.depth, self.bearing, detections.xyxy, camera, ground)
-        self.valid &= np.isfinite(xy).all(axis=1)
+        # A row whose range or covariance overflowed is invalid too: never inf.
+        self.valid &= np.isfinite(xy).all(axis=1) & np.isfinite(self.range)
+        if cov is not None:
+            self.valid &= np.isfinite(np.asarray(cov, dtype=np.float64)).all(axis=(1, 2))
+        self.range = np.where(self.valid, self.range, np.nan)
         self.x = np.where(self.valid, xy[:, 0], np.nan)
         self.y = np.where(self.valid, xy[:, 1], np.nan)
         self.class_id = detections.class_ids
@@ -49,8 +53,8 @@ class Observations:
         if cov is not None:
             cov = np.where(self.valid[:, None, None], np.asarray(cov, dtype=np.float64), np.nan)
         self.cov = cov
-        self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
-        self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
+        self.depth_sigma = None if depth_sigma is None else finite_or_nan(depth_sigma, n)
+        self.bearing_sigma = None if bearing_sigma is None else finite_or_nan(bearing_sigma, n)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
         self.source_names = source_names
 
@@ -115,6 +119,11 @@ class Observations:
         return pd.DataFrame.from_records(self.to_records())
 
 
+def finite_or_nan(values, n: int) -> np.ndarray:
+    values = np.asarray(values, dtype=np.float64).reshape(n)
+    return np.where(np.isfinite(values), values, np.nan)
+
+
 def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
     """(N, 2) ground positions: the ranger's own, or the box-centre ray at each z-depth through the camera's mount."""
     if ground is not None:
@@ -151,6 +160,16 @@ class Pipeline:
     """
 
     def __init__(self, camera, ranger, detector=None, depth=None, tracker=None):
+        if not hasattr(camera, "box_bearing"):
+            raise TypeError(f"camera must be an rf.PinholeCamera or rf.FovCamera, got {type(camera).__name__}")
+        if not hasattr(ranger, "measure"):
+            raise TypeError(f"ranger must be a ranger (SizePrior, DepthMap, LaserSector, GroundPlane, a Fusion, or "
+                            f"an object with needs and measure), got {type(ranger).__name__}")  # fmt: skip
+        for name, value in (("detector", detector), ("depth", depth)):
+            if value is not None and not callable(value):
+                raise TypeError(f"{name} must be a callable image -> ..., got {type(value).__name__}")
+        if tracker is not None and not hasattr(tracker, "update"):
+            raise TypeError(f"tracker must be an rf.Tracker (or have update), got {type(tracker).__name__}")
         self.camera, self.ranger, self.detector, self.depth = camera, ranger, detector, depth
         self.tracker = tracker
 
@@ -177,14 +196,16 @@ class Pipeline:
         """The frame in one compiled call (bind_frame.cpp)."""
         positions, plan_list, gate = plans
         tracker = self.tracker
-        frame_t = 0.0 if tracker is None else tracker.next_time(t)
-        columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan,
-                                 None if tracker is None else tracker._core, frame_t,
-                                 0.0 if tracker is None else tracker.measurement_sigma**2)  # fmt: skip
-        if tracker is not None:
-            tracker.hand_over_finished()
         names = getattr(self.ranger, "source_names", None) if gate is not None else None
-        return Observations.from_columns(columns, detections, t=t, source_names=names)
+
+        def run(frame_t: float, core=None, fallback_variance: float = 0.0) -> Observations:
+            columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan, core,
+                                     frame_t, fallback_variance)  # fmt: skip
+            return Observations.from_columns(columns, detections, t=t, source_names=names)
+
+        if tracker is None:
+            return run(0.0)
+        return tracker.tracked(None, lambda frame_t: run(frame_t, tracker._core, tracker.measurement_sigma**2), t)
 
     def python_frame(self, detections: Detections, depth, scan, t) -> Observations:
         m = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)

@@ -9,6 +9,7 @@ comparison.
 from __future__ import annotations
 
 import math
+import threading
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -136,11 +137,12 @@ class NearestNeighbourTracker:
 
 @dataclass
 class TrackEstimate:
-    """A live track of ``Tracker``: its state and filtered estimate, and its observed history.
+    """A live track of ``Tracker``: its state and filtered estimate, and its recent observed history.
 
     ``position`` and ``velocity`` are ground-frame 2-vectors (units and units/s),
-    ``position_cov`` and ``velocity_cov`` their 2x2 covariances; ``t`` and ``xy``
-    hold the times and observed positions that were assigned to it.
+    ``position_cov`` and ``velocity_cov`` their 2x2 covariances; ``t`` (K,) and
+    ``xy`` (K, 2) hold the times and observed positions last assigned to it (at
+    most the tracker's ``keep_history``), oldest first.
     """
 
     id: int
@@ -149,18 +151,37 @@ class TrackEstimate:
     velocity: np.ndarray
     position_cov: np.ndarray
     velocity_cov: np.ndarray
-    t: list[float] = field(default_factory=list)
-    xy: list[np.ndarray] = field(default_factory=list)
+    t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
+    xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
 
 @dataclass
 class FinishedTrack:
-    """A deleted track's observed history and the state it ended in."""
+    """A deleted track's observed history (at most keep_history points) and the state it ended in."""
 
     id: int
     last_state: str
-    t: np.ndarray
-    xy: np.ndarray
+    t: np.ndarray = field(repr=False)
+    xy: np.ndarray = field(repr=False)
+
+
+class CallbackError(RuntimeError):
+    """``on_finished`` raised: the update itself completed, and every finished track was kept.
+
+    ``observations`` is the frame's Observations (tracked), ``errors`` every
+    exception the callback raised in that update (the first is also the cause).
+    """
+
+    def __init__(self, message: str, observations, errors: list[BaseException]):
+        super().__init__(message)
+        self.observations, self.errors = observations, errors
+
+
+def check_count(name: str, value) -> None:
+    """TypeError unless value is an integer (an int, a numpy integer, or an integral float)."""
+    integral = isinstance(value, (int, np.integer)) or (isinstance(value, float) and value.is_integer())
+    if isinstance(value, bool) or not integral:
+        raise TypeError(f"{name} must be an integer, got {value!r}")
 
 
 class Tracker:
@@ -178,8 +199,24 @@ class Tracker:
     ``max_missed`` misses (a tentative track on its first). Deleted tracks
     leave the live set, so memory and time per update stay flat; their
     histories go to ``finished()`` (the last ``keep_finished``) and to
-    ``on_finished(track)``. ``capacity`` bounds the live tracks and the
+    ``on_finished(track)``, oldest track first. Each track keeps its last
+    ``keep_history`` observed points (default 1000; ``trajectories()``,
+    ``active()`` and ``finished()`` hold those), so a track that lives for ever
+    costs bounded memory and time. ``capacity`` bounds the live tracks and the
     observations per update (64, 256 or 1024 are built).
+
+    The covariance update is the Joseph form, kept symmetric and positive
+    definite for any time gap and any finite observation variances.
+
+    Thread safety: a Tracker may be shared between threads; its updates (and
+    those of Pipelines holding it) are serialised by a lock, in the order the
+    threads take it. Their times must still not go back (a ValueError otherwise).
+    A Tracker pickles and deep-copies mid-stream (``on_finished`` must then be
+    picklable too); the copy continues with identical ids, states and positions.
+
+    When ``on_finished`` raises, the update still completes: every finished
+    track is kept and handed to the callback, then a ``CallbackError`` carrying
+    the frame's Observations (``error.observations``) is raised.
     """
 
     def __init__(
@@ -195,7 +232,12 @@ class Tracker:
         keep_finished: int = 1000,
         on_finished: Callable[[FinishedTrack], None] | None = None,
         capacity: int = 256,
+        keep_history: int = 1000,
     ):
+        counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
+                  "keep_history": keep_history, "capacity": capacity}  # fmt: skip
+        for name, value in counts.items():
+            check_count(name, value)
         checks = {
             "accel_sigma": (accel_sigma, math.isfinite(accel_sigma) and accel_sigma > 0, "a finite value > 0 (m/s^2)"),
             "gate": (gate, 0 < gate < 1, "a probability in (0, 1), e.g. 0.997"),
@@ -213,20 +255,32 @@ class Tracker:
                 "a finite value > 0 (units/s)",
             ),  # fmt: skip
             "keep_finished": (keep_finished, keep_finished >= 0, "an integer >= 0"),
+            "keep_history": (keep_history, keep_history >= 0, "an integer >= 0 (points kept per live track)"),
         }
         for name, (value, ok, rule) in checks.items():
             if not ok:
                 raise ValueError(f"{name} must be {rule}, got {value!r}")
+
         self.accel_sigma, self.gate, self.max_distance = float(accel_sigma), float(gate), float(max_distance)
         self.n_init, self.max_missed = int(n_init), int(max_missed)
         self.measurement_sigma = float(measurement_sigma)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
-            float(initial_speed_sigma), int(capacity),
+            float(initial_speed_sigma), int(capacity), int(keep_history),
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._frame = 0
+        self._lock = threading.RLock()
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._lock = threading.RLock()
 
     def __repr__(self) -> str:
         settings = f"accel_sigma={self.accel_sigma}, gate={self.gate}, n_init={self.n_init}"
@@ -235,36 +289,64 @@ class Tracker:
 
     def update(self, observations, t: float | None = None) -> np.ndarray:
         """Assigns track ids to `observations` (also stored in observations.track_id); -1 for rows not tracked."""
-        t = self.next_time(observations.t if t is None else t)
+        with self._lock:
+            return self.tracked(observations, lambda time: self.core_update(observations, time), t)
+
+    def core_update(self, observations, t: float) -> np.ndarray:
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
         ids = self._core.update(xy, getattr(observations, "cov", None), t, self.measurement_sigma**2)
-        self.hand_over_finished()
         observations.track_id = ids
         return ids
 
-    def next_time(self, t: float | None) -> float:
-        """The update's time: t, else the update's index (counts updates either way)."""
-        self._frame += 1
-        return float(self._frame - 1 if t is None else t)
+    def tracked(self, observations, run, t):
+        """run(time) under the lock at the update's time, then the hand-over of finished tracks.
 
-    def hand_over_finished(self) -> None:
-        """Tracks deleted by the last update go to finished() and on_finished."""
-        for track_id, state, times, points in self._core.take_finished():
-            done = FinishedTrack(track_id, STATES[state], times, points)
-            if self._finished.maxlen:
-                self._finished.append(done)
-            if self.on_finished is not None:
-                self.on_finished(done)
+        The update's time is t (else observations.t), or the update's index; a
+        failed update uses up no index. Returns run's result, or raises
+        CallbackError (observations attached) when on_finished raised.
+        """
+        with self._lock:
+            if t is None:
+                t = getattr(observations, "t", None)
+            result = run(float(self._frame if t is None else t))
+            self._frame += 1
+            errors = self.hand_over_finished()
+        if errors:
+            frame = result if observations is None else observations
+            message = f"on_finished raised {errors[0]!r}; the update completed and kept every finished track"
+            raise CallbackError(message + " (error.observations has the frame)", frame, errors) from errors[0]
+        return result
+
+    def hand_over_finished(self) -> list[BaseException]:
+        """Tracks deleted by the last update go to finished() and on_finished, oldest first.
+
+        Every track reaches finished() before any callback runs; the callback's
+        exceptions are returned, not raised, so none is lost.
+        """
+        done = [
+            FinishedTrack(i, STATES[state], times, points) for i, state, times, points in self._core.take_finished()
+        ]
+        if self._finished.maxlen:
+            self._finished.extend(done)
+        errors: list[BaseException] = []
+        if self.on_finished is not None:
+            for track in done:
+                try:
+                    self.on_finished(track)
+                except Exception as error:  # raised after the update, see tracked()
+                    errors.append(error)
+        return errors
 
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), with their filtered estimates."""
-        ids, states, x, p = self._core.tracks()
-        history = self._core.histories()
+        with self._lock:
+            ids, states, x, p = self._core.tracks()
+            history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
             times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
             estimate = (x[k, :2].copy(), x[k, 2:].copy(), p[k, :2, :2].copy(), p[k, 2:, 2:].copy())
-            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, times.tolist(), list(points)))
+            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, times, points))
         return out
 
     def finished(self) -> list[FinishedTrack]:
@@ -273,8 +355,9 @@ class Tracker:
 
     def trajectories(self, min_length: int = 1) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """{track id: (t, xy)} of observed positions, kept finished tracks and live ones, for smooth_trajectory."""
-        out = {f.id: (f.t, f.xy) for f in self._finished if len(f.t) >= min_length}
-        out.update(self._core.histories(min_length))
+        with self._lock:
+            out = {f.id: (f.t, f.xy) for f in self._finished if len(f.t) >= min_length}
+            out.update(self._core.histories(min_length))
         return out
 
     def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:

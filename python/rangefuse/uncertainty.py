@@ -24,40 +24,80 @@ import numpy as np
 SensorModel = Callable[[np.ndarray], np.ndarray]
 
 
-def stereo(focal_px: float, baseline: float, disparity_sigma: float = 0.25) -> SensorModel:
-    """sigma_Z = Z^2 sigma_d / (f b): a stereo rig's depth noise from its disparity noise (pixels)."""
-    for name, value in (("focal_px", focal_px), ("baseline", baseline), ("disparity_sigma", disparity_sigma)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"stereo(): {name} must be finite and > 0, got {value!r}")
+class ZSquaredModel:
+    """sigma_Z = c Z^2 (c = ``z2_coefficient``): a depth sensor's noise, as the compiled DepthMap reads it.
 
-    text = f"stereo(focal_px={focal_px}, baseline={baseline}, disparity_sigma={disparity_sigma})"
-    return z_squared_model(disparity_sigma / (focal_px * baseline), text)
+    Call it with z-depths for their sigmas. Built by ``stereo()`` and
+    ``proportional()``; it pickles, compares by value and shows how it was built.
+    """
 
+    def __init__(self, z2_coefficient: float, text: str):
+        self.z2_coefficient, self.text = float(z2_coefficient), text
 
-def proportional(k: float) -> SensorModel:
-    """sigma_Z = k Z^2 (units^-1): the depth noise of structured-light and time-of-flight cameras."""
-    if not (math.isfinite(k) and k > 0):
-        raise ValueError(f"proportional(): k must be finite and > 0, got {k!r}")
-
-    return z_squared_model(float(k), f"proportional(k={k})")
-
-
-def z_squared_model(coefficient: float, text: str) -> SensorModel:
-    """sigma_Z = c Z^2 as a callable that also carries c (z2_coefficient), which the compiled DepthMap reads."""
-
-    def sigma(z):
+    def __call__(self, z):
         z = np.asarray(z, dtype=np.float64)
-        return coefficient * (z * z)
+        with np.errstate(over="ignore", invalid="ignore"):
+            sigma = self.z2_coefficient * (z * z)
+        return np.where(np.isfinite(sigma), sigma, np.nan)
 
-    sigma.__doc__ = text
-    sigma.z2_coefficient = coefficient
-    return sigma
+    def __repr__(self) -> str:
+        return self.text
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, ZSquaredModel) and other.z2_coefficient == self.z2_coefficient
+
+    def __hash__(self) -> int:
+        return hash(self.z2_coefficient)
+
+
+def positive_parameter(function: str, name: str, value) -> float:
+    """value as a finite float > 0, else a TypeError or ValueError naming function and argument."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{function}(): {name} must be a number, got {value!r}")
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{function}(): {name} must be finite and > 0, got {value!r}")
+    return float(value)
+
+
+def z2_coefficient(function: str, value: float) -> float:
+    """The model's c, refused when it underflows to 0 or overflows (a sigma would be 0 or inf at every depth)."""
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"{function}(): the parameters give a coefficient sigma_Z / Z^2 of {value!r}; it must be "
+                         "finite and > 0")  # fmt: skip
+    return value
+
+
+def stereo(focal_px: float, baseline: float, disparity_sigma: float = 0.25) -> ZSquaredModel:
+    """sigma_Z = Z^2 sigma_d / (f b): a stereo rig's depth noise from its disparity noise (pixels)."""
+    f = positive_parameter("stereo", "focal_px", focal_px)
+    b = positive_parameter("stereo", "baseline", baseline)
+    d = positive_parameter("stereo", "disparity_sigma", disparity_sigma)
+    text = f"stereo(focal_px={f!r}, baseline={b!r}, disparity_sigma={d!r})"
+    with np.errstate(over="ignore", divide="ignore"):
+        c = float(np.float64(d) / (np.float64(f) * np.float64(b)))
+    return ZSquaredModel(z2_coefficient("stereo", c), text)
+
+
+def proportional(k: float) -> ZSquaredModel:
+    """sigma_Z = k Z^2 (units^-1): the depth noise of structured-light and time-of-flight cameras."""
+    k = positive_parameter("proportional", "k", k)
+    return ZSquaredModel(k, f"proportional(k={k!r})")
 
 
 def check_sigma(name: str, value: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} must be a number, got {value!r}")
     if not (math.isfinite(value) and value >= 0):
         raise ValueError(f"{name} must be finite and >= 0, got {value!r}")
     return float(value)
+
+
+def positive_sigma(name: str, value: float) -> float:
+    """A sigma that must be > 0: zero would give a singular covariance, which a fusion could only drop."""
+    value = check_sigma(name, value)
+    if value == 0:
+        raise ValueError(f"{name} must be > 0 (a zero gives a singular covariance), got 0")
+    return value
 
 
 def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None) -> np.ndarray:

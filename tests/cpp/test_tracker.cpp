@@ -162,3 +162,65 @@ TEST_CASE("capacity, bad observations and bad arguments", "[tracker]") {
   CHECK(KalmanTracker<2, 2, double>::create(bad).status == Status::invalid_tracker_options);
   CHECK(KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value.gate() == Approx(-2 * std::log(1 - 0.997)));
 }
+
+TEST_CASE("a restored tracker continues exactly as the original", "[tracker]") {
+  TrackerOptions<double> o;
+  auto tracker = KalmanTracker<8, 8, double>::create(o).value;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  auto observations = [&](int k) {
+    std::vector<PositionObservation<double>> z;
+    for (int j = 0; j < 3; ++j) z.push_back(at(4.0 + 0.1 * k + noise(rng), 2.0 * j + noise(rng)));
+    return z;
+  };
+  std::int64_t ids[8], twin_ids[8];
+  for (int k = 0; k < 20; ++k) REQUIRE(tracker.update(observations(k).data(), 3, 0.1 * k, ids) == Status::ok);
+  std::vector<rangefuse::TrackRecord<double>> records;
+  tracker.for_each_record([&](const rangefuse::TrackRecord<double>& r) { records.push_back(r); });
+  auto twin = KalmanTracker<8, 8, double>::create(o).value;
+  REQUIRE(twin.restore(records.data(), records.size(), tracker.clock()) == Status::ok);
+  for (int k = 20; k < 40; ++k) {
+    const auto z = observations(k);
+    REQUIRE(tracker.update(z.data(), 3, 0.1 * k, ids) == Status::ok);
+    REQUIRE(twin.update(z.data(), 3, 0.1 * k, twin_ids) == Status::ok);
+    for (int j = 0; j < 3; ++j) CHECK(ids[j] == twin_ids[j]);
+  }
+  const auto a = tracks_of(tracker), b = tracks_of(twin);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].id == b[i].id);
+    for (int k = 0; k < 16; ++k) CHECK(a[i].p[k] == b[i].p[k]);
+  }
+  // A state with a duplicate id, or an id not below the clock's next id, is refused.
+  records.push_back(records.front());
+  CHECK(twin.restore(records.data(), records.size(), tracker.clock()) == Status::invalid_tracker_state);
+  auto clock = tracker.clock();
+  clock.next_id = 0;
+  CHECK(twin.restore(records.data(), 1, clock) == Status::invalid_tracker_state);
+}
+
+TEST_CASE("the Joseph-form update keeps P positive definite after huge gaps, in float too", "[tracker]") {
+  for (const double gap : {1e-3, 1.0, 1e4, 1.7e9}) {
+    auto tracker = KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value;
+    const PositionObservation<double> z = at(1.0, 2.0, 0.1);
+    std::int64_t id;
+    REQUIRE(tracker.update(&z, 1, 0.0, &id) == Status::ok);
+    REQUIRE(tracker.update(&z, 1, gap, &id) == Status::ok);
+    const auto t = tracks_of(tracker);
+    REQUIRE(t.size() == 1);
+    // The position variance after a gap whose prediction dwarfs R is R, to rounding (0.01 m^2).
+    if (gap >= 1e4) CHECK(t[0].p[0] == Approx(0.01).epsilon(1e-9));
+    CHECK(t[0].p[0] > 0);
+    CHECK(t[0].p[0] * t[0].p[5] - t[0].p[1] * t[0].p[4] > 0);
+    CHECK(t[0].p[10] > 0);
+  }
+  auto tracker = KalmanTracker<2, 2, float>::create(TrackerOptions<float>{}).value;
+  const PositionObservation<float> z{1.0f, 2.0f, 0.01f, 0.0f, 0.01f};
+  std::int64_t id;
+  REQUIRE(tracker.update(&z, 1, 0.0f, &id) == Status::ok);
+  REQUIRE(tracker.update(&z, 1, 1e4f, &id) == Status::ok);
+  tracker.for_each([](const TrackView<float>& v) {
+    CHECK(v.p[0] == Approx(0.01f).epsilon(1e-5));
+    CHECK(v.p[10] > 0.0f);
+  });
+}

@@ -375,3 +375,183 @@ def test_observations_to_ros_carry_the_covariance():
         np.testing.assert_array_equal(np.reshape(m["pose"]["covariance"], (6, 6))[:2, :2], obs.cov[i])
     rf.Tracker(n_init=1).update(obs)
     assert [m["id"] for m in obs.to_ros()] == obs.track_id[[0, 2]].tolist()
+
+
+# --- reliability (issue 22): threads, pickling, bounded history, Joseph form ---
+
+
+def walkers(frames: int, people: int = 6, seed: int = 0):
+    """(frame index, (people, 2) positions) of people walking in straight lines 2 m apart, seeded."""
+    rng = np.random.default_rng(seed)
+    start = np.column_stack([np.full(people, 8.0), np.arange(people) * 2.0])
+    velocity = rng.uniform(-0.5, 0.5, (people, 2))
+    for k in range(frames):
+        yield k, start + velocity * k * DT + rng.normal(0, 0.05, (people, 2))
+
+
+def tracker_state(tracker):
+    return [
+        (e.id, e.state, e.position.tolist(), e.position_cov.tolist(), e.velocity.tolist()) for e in tracker.active()
+    ]
+
+
+def test_a_tracker_shared_by_threads_is_serialised_not_corrupted():
+    """8 threads updating one Tracker (and one Pipeline holding it): every update lands, the process lives.
+
+    Run in a subprocess: before the lock, 7 of 12 such runs segfaulted.
+    """
+    code = r"""
+import threading, numpy as np, rangefuse as rf
+from types import SimpleNamespace
+tracker = rf.Tracker(capacity=64)
+camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=tracker)
+boxes = np.array([[100.0 + 40 * k, 200, 130.0 + 40 * k, 400] for k in range(20)])
+def work(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(150):
+        xy = rng.uniform(0, 30, (20, 2))
+        if seed % 2:
+            tracker.update(SimpleNamespace(xy=xy, valid=np.ones(20, bool), cov=None, t=None, track_id=None))
+        else:
+            pipeline.process(detections=boxes + rng.normal(0, 2, boxes.shape))
+threads = [threading.Thread(target=work, args=(s,)) for s in range(8)]
+[t.start() for t in threads]; [t.join() for t in threads]
+print(tracker._frame, len(tracker.active()) <= 64)
+"""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.split() == ["1200", "True"]
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_a_tracker_copied_mid_stream_continues_identically(how):
+    import copy
+    import pickle
+
+    frames = list(walkers(120))
+    tracker = rf.Tracker(keep_history=30)
+    for k, xy in frames[:60]:
+        tracker.update(frame(xy), t=k * DT)
+    twin = pickle.loads(pickle.dumps(tracker)) if how == "pickle" else copy.deepcopy(tracker)
+    assert tracker_state(twin) == tracker_state(tracker)
+    for k, xy in frames[60:]:
+        ids = tracker.update(frame(xy), t=k * DT)
+        assert np.array_equal(twin.update(frame(xy), t=k * DT), ids)
+    assert tracker_state(twin) == tracker_state(tracker)
+    assert {k: v[0].tolist() for k, v in twin.trajectories().items()} == {
+        k: v[0].tolist() for k, v in tracker.trajectories().items()
+    }
+
+
+def test_a_pipeline_with_its_tracker_and_sensor_model_pickles_mid_stream():
+    import pickle
+
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    depth = np.full((480, 640), 7.0, np.float32)
+    ranger = rf.Fusion([rf.SizePrior(), rf.DepthMap(sensor=rf.uncertainty.stereo(500.0, 0.12))])
+    pipeline = rf.Pipeline(camera, ranger, tracker=rf.Tracker())
+    boxes = np.array([[100.0, 100, 140, 260], [400, 120, 440, 280]])
+    for k in range(10):
+        pipeline.process(detections=boxes + k, depth=depth, t=k * DT)
+    twin = pickle.loads(pickle.dumps(pipeline))
+    for k in range(10, 20):
+        a = pipeline.process(detections=boxes + k, depth=depth, t=k * DT)
+        b = twin.process(detections=boxes + k, depth=depth, t=k * DT)
+        assert np.array_equal(a.track_id, b.track_id) and np.array_equal(a.cov, b.cov)
+    assert tracker_state(twin.tracker) == tracker_state(pipeline.tracker)
+    for sensor in (rf.uncertainty.stereo(500.0, 0.12, 0.3), rf.uncertainty.proportional(0.002)):
+        copy = pickle.loads(pickle.dumps(sensor))
+        assert copy(np.array([2.0, 5.0])).tolist() == sensor(np.array([2.0, 5.0])).tolist()
+
+
+def test_a_long_lived_track_keeps_only_its_last_keep_history_points():
+    tracker = rf.Tracker(keep_history=50)
+    for k in range(2000):
+        tracker.update(frame([[5.0 + 0.01 * k, 1.0]]), t=k * DT)
+    (track,) = tracker.active()
+    assert track.t.shape == (50,) and track.xy.shape == (50, 2)
+    np.testing.assert_allclose(track.t, np.arange(1950, 2000) * DT)
+    (times, points) = tracker.trajectories()[track.id]
+    assert np.array_equal(times, track.t) and np.array_equal(points, track.xy)
+    assert "xy=" not in repr(track)  # the history stays out of the repr
+    assert len(rf.Tracker().active()) == 0 and rf.Tracker()._core.keep_history == 1000
+
+
+def exact_update(prior_var, gap, var, accel_sigma=1.0, speed_sigma=2.0):
+    """Position covariance after a start at variance prior_var, a gap, and an update at variance var, in Fractions."""
+    from fractions import Fraction as F
+
+    q, dt, v2 = F(accel_sigma) ** 2, F(gap), F(speed_sigma) ** 2
+    pp, pv, vv = F(prior_var) + v2 * dt**2 + q * dt**4 / 4, v2 * dt + q * dt**3 / 2, v2 + q * dt**2
+    del pv, vv
+    s = pp + F(var)
+    return float(pp - pp * pp / s)  # per axis: the axes are independent and alike
+
+
+@pytest.mark.parametrize("gap", [0.0, 1e-3, 1.0, 1e4, 1.7e9, 1e10])
+@pytest.mark.parametrize("var", [1e-12, 1e-2, 1.0, 1e130, 1e300])
+def test_position_cov_stays_positive_definite_and_exact_for_any_gap_and_variance(gap, var):
+    """Joseph form: before it a 1e4 s gap gave 0, a 1.7e9 s gap 3e20 m^2 and 1e130 negative variances."""
+    tracker = rf.Tracker(gate=0.999999, n_init=1)
+    cov = np.eye(2)[None] * var
+    tracker.update(frame([[1.0, 2.0]], cov=cov), t=0.0)
+    ids = tracker.update(frame([[1.0, 2.0]], cov=cov), t=gap)
+    assert ids.tolist() == [0]
+    (track,) = tracker.active()
+    p = track.position_cov
+    assert np.isfinite(p).all() and np.all(np.linalg.eigvalsh(p) > 0)
+    np.testing.assert_allclose(np.diag(p), exact_update(var, gap, var), rtol=1e-9)
+    full = tracker._core.tracks()[3][0]
+    assert np.isfinite(full).all() and np.allclose(full, full.T, rtol=0, atol=0)
+    assert np.all(np.linalg.eigvalsh(full / np.abs(np.diag(full)).max()) > -1e-12)
+
+
+def test_on_finished_errors_lose_nothing_and_come_oldest_first():
+    handed = []
+
+    def fail(track):
+        handed.append(track.id)
+        raise KeyError(track.id)
+
+    tracker = rf.Tracker(n_init=1, max_missed=0, on_finished=fail)
+    tracker.update(frame([[1.0, 0.0], [5.0, 0.0], [9.0, 0.0]]), t=0.0)
+    with pytest.raises(rf.CallbackError) as raised:
+        tracker.update(frame([[30.0, 0.0]]), t=0.1)
+    assert handed == [0, 1, 2] and [f.id for f in tracker.finished()] == [0, 1, 2]
+    assert len(raised.value.errors) == 3 and raised.value.observations.track_id.tolist() == [3]
+    # The one-call frame path: the frame's Observations ride on the error; the tracker has moved on consistently.
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker(n_init=1, max_missed=0, on_finished=fail))
+    pipeline.process(detections=[[100.0, 100, 140, 260], [400, 120, 440, 280]], t=0.0)
+    with pytest.raises(rf.CallbackError) as raised:
+        pipeline.process(detections=np.empty((0, 4)), t=0.1)
+    assert len(raised.value.observations) == 0
+    assert [f.id for f in pipeline.tracker.finished()] == [0, 1]
+
+
+def test_asymmetric_or_indefinite_covariances_fall_back_to_measurement_sigma():
+    for cov in ([[1.0, 1.0], [0.0, 1.0]], [[1.0, 2.0], [2.0, 1.0]], [[0.0, 0.0], [0.0, 0.0]]):
+        a, b = rf.Tracker(measurement_sigma=0.3), rf.Tracker(measurement_sigma=0.3)
+        assert a.update(frame([[3.0, 1.0]], cov=np.array([cov])), t=0.0).tolist() == [0]
+        b.update(frame([[3.0, 1.0]]), t=0.0)
+        assert tracker_state(a) == tracker_state(b)
+
+
+def test_a_refused_update_uses_up_no_frame_index():
+    tracker = rf.Tracker(capacity=64)
+    with pytest.raises(ValueError, match="capacity"):
+        tracker.update(frame(np.zeros((65, 2))))
+    assert tracker._frame == 0
+    tracker.update(frame([[1.0, 1.0]]))
+    assert tracker._frame == 1
+
+
+@pytest.mark.parametrize("name", ["n_init", "max_missed", "keep_finished", "keep_history", "capacity"])
+@pytest.mark.parametrize("value", [math.inf, math.nan, 2.5, "3", True])
+def test_count_arguments_refuse_non_integers_with_a_type_error(name, value):
+    with pytest.raises(TypeError, match=name):
+        rf.Tracker(**{name: value})
