@@ -99,8 +99,27 @@ Broadcast broadcast(const py::handle* inputs, const char* const* names, std::siz
   return b;
 }
 
+std::size_t default_threads_warned() {
+  const ThreadSetting setting = thread_setting();
+  if (setting.env == ThreadEnv::invalid || setting.env == ThreadEnv::capped) {
+    static std::string warned;  // once per value (the GIL is held)
+    if (warned != setting.text) {
+      warned = setting.text;
+      const std::string message =
+          setting.env == ThreadEnv::invalid
+              ? "RANGEFUSE_NUM_THREADS=" + warned +
+                    " is not an integer >= 1; ignored (using every core: " + std::to_string(setting.threads) +
+                    " threads)"
+              : "RANGEFUSE_NUM_THREADS=" + warned + " is more than " + std::to_string(max_threads) +
+                    " threads; capped at " + std::to_string(max_threads);
+      if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) != 0) throw py::error_already_set();
+    }
+  }
+  return setting.threads;
+}
+
 std::size_t as_threads(py::handle value) {
-  if (value.is_none()) return default_threads();
+  if (value.is_none()) return default_threads_warned();
   // Any integer (numpy's too, through __index__), but not a bool or a float.
   if (py::isinstance<py::bool_>(value) || !PyIndex_Check(value.ptr())) {
     throw py::type_error("threads must be an int >= 1 or None (all cores, or RANGEFUSE_NUM_THREADS), got " +
@@ -111,8 +130,8 @@ std::size_t as_threads(py::handle value) {
   if (threads.attr("__lt__")(1).cast<bool>()) {
     throw py::value_error("threads must be >= 1 (1 runs on the calling thread), got " + std::string(py::str(threads)));
   }
-  constexpr long long most = 1024;  // more threads than this only costs memory
-  if (threads.attr("__gt__")(most).cast<bool>()) return most;
+  constexpr auto most = static_cast<long long>(max_threads);
+  if (threads.attr("__gt__")(most).cast<bool>()) return max_threads;
   return static_cast<std::size_t>(threads.cast<long long>());
 }
 

@@ -36,6 +36,18 @@ V unwrap(const Result<V>& result) {
 
 inline py::module_ numpy() { return py::module_::import("numpy"); }
 
+// obj as a T, or a TypeError naming the argument and what it must be (not pybind's "Unable to cast").
+template <class T>
+T cast_arg(py::handle obj, const char* name, const char* expected) {
+  try {
+    return py::cast<T>(obj);
+  } catch (const py::cast_error&) {
+    throw py::type_error(std::string(name) + " must be " + expected + ", got " +
+                         std::string(py::str(py::type::handle_of(obj).attr("__name__"))) + " " +
+                         std::string(py::str(py::repr(obj))));
+  }
+}
+
 inline std::string describe(py::handle obj) {
   std::string text = py::str(py::repr(obj));
   if (text.size() > 60) text = text.substr(0, 57) + "...";
@@ -119,6 +131,10 @@ std::pair<FlatArray, FlatArray> as_same_shape(py::handle a, const char* a_name, 
 // `threads` keyword: None gives default_threads(); otherwise an int >= 1, or
 // a ValueError/TypeError naming the argument.
 std::size_t as_threads(py::handle threads);
+
+// default_threads(), with a RuntimeWarning naming RANGEFUSE_NUM_THREADS (once per
+// value) when it is ignored as not a count, or capped.
+std::size_t default_threads_warned();
 
 // One (width, height) pair of finite sizes > 0; `error` names the argument.
 std::pair<double, double> as_size(py::handle obj, const char* name, Status error);

@@ -19,6 +19,6 @@ PYBIND11_MODULE(_core, m) {
   rangefuse::bindings::bind_assignment(m);
   rangefuse::bindings::bind_tracker(m);
   rangefuse::bindings::bind_frame(m);
-  m.def("default_threads", &rangefuse::bindings::default_threads,
+  m.def("default_threads", &rangefuse::bindings::default_threads_warned,
         "Threads a batch call uses when its threads= is None: RANGEFUSE_NUM_THREADS if set, else every core.");
 }

@@ -2,14 +2,17 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cctype>
 #include <condition_variable>
 #include <cstdlib>
+#include <cstring>
 #include <exception>
 #include <mutex>
 #include <thread>
 #include <vector>
 
 #if defined(__unix__) || defined(__APPLE__)
+#include <pthread.h>
 #include <unistd.h>
 #define RANGEFUSE_HAVE_GETPID 1
 #endif
@@ -47,16 +50,32 @@ struct Job {
   }
 };
 
+// Guards the process's pool pointer. fork() copies a mutex in whatever state
+// another thread left it, so the fork handlers take it around every fork: the
+// child starts with it free, whichever thread was inside instance().
+std::mutex& pool_guard() {
+  static std::mutex guard;
+  return guard;
+}
+
+#ifdef RANGEFUSE_HAVE_GETPID
+const bool fork_handlers_installed = [] {
+  auto lock = [] { pool_guard().lock(); };
+  auto unlock = [] { pool_guard().unlock(); };
+  return ::pthread_atfork(lock, unlock, unlock) == 0;
+}();
+#endif
+
 // Workers sleep until a job is posted; `busy` admits one caller at a time. The
 // pool is never destroyed (idle threads at exit are harmless; joining them from
 // a static destructor is not), and a forked child builds a new one, since fork
-// copies no threads.
+// copies no threads (the parent's pool, its mutexes possibly held by threads
+// the child does not have, is left untouched).
 class Pool {
  public:
   static Pool& instance() {
-    static std::mutex guard;
     static Pool* pool = nullptr;
-    const std::lock_guard<std::mutex> lock(guard);
+    const std::lock_guard<std::mutex> lock(pool_guard());
     if (pool == nullptr || pool->owner_ != process_id()) pool = new Pool();  // the stale one is left behind
     return *pool;
   }
@@ -131,13 +150,28 @@ class Pool {
 
 }  // namespace
 
-std::size_t default_threads() {
-  if (const char* text = std::getenv("RANGEFUSE_NUM_THREADS")) {
-    char* end = nullptr;
-    const long value = std::strtol(text, &end, 10);
-    if (end != text && *end == '\0' && value >= 1) return static_cast<std::size_t>(value);
+ThreadSetting thread_setting() {
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const char* text = std::getenv("RANGEFUSE_NUM_THREADS");
+  if (text == nullptr) return {cores, ThreadEnv::unset, nullptr};
+  // Optional blanks around decimal digits, nothing else: "3.5", "-3", "0x10", "abc" are not counts.
+  const char* p = text;
+  while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+  if (*p == '\0') return {cores, ThreadEnv::unset, nullptr};  // set but empty: as if unset
+  if (*p == '+') ++p;
+  const char* digits = p;
+  std::size_t value = 0;
+  bool big = false;
+  for (; std::isdigit(static_cast<unsigned char>(*p)); ++p) {
+    value = value * 10 + static_cast<std::size_t>(*p - '0');
+    big = big || value > max_threads;
+    if (big) value = max_threads + 1;  // no overflow however long the number
   }
-  return std::max(1u, std::thread::hardware_concurrency());
+  const bool any = p != digits;
+  while (std::isspace(static_cast<unsigned char>(*p))) ++p;
+  if (!any || *p != '\0' || value < 1) return {cores, ThreadEnv::invalid, text};
+  if (big) return {max_threads, ThreadEnv::capped, text};
+  return {value, ThreadEnv::valid, text};
 }
 
 void parallel_for(std::size_t count, std::size_t threads, const std::function<void(std::size_t)>& task) {

@@ -8,9 +8,23 @@
 
 namespace rangefuse::bindings {
 
-// The default thread count: RANGEFUSE_NUM_THREADS when set to an integer >= 1,
-// otherwise std::thread::hardware_concurrency() (at least 1).
-std::size_t default_threads();
+// More threads than this only cost memory: threads= and RANGEFUSE_NUM_THREADS are capped here.
+constexpr std::size_t max_threads = 1024;
+
+// What RANGEFUSE_NUM_THREADS says: unset, a count in [1, max_threads] (larger
+// integers are capped), or not a positive decimal integer (ignored).
+enum class ThreadEnv { unset, valid, capped, invalid };
+
+struct ThreadSetting {
+  std::size_t threads;  // the default thread count this gives
+  ThreadEnv env;
+  const char* text;  // the variable's value, or null when unset
+};
+
+// The default thread count: RANGEFUSE_NUM_THREADS when it is an integer >= 1
+// (at most max_threads), otherwise std::thread::hardware_concurrency() (at least 1).
+ThreadSetting thread_setting();
+inline std::size_t default_threads() { return thread_setting().threads; }
 
 // Runs task(0) ... task(count - 1) on at most `threads` threads, the caller's
 // included, and returns when all are done. Call it with the GIL released; the

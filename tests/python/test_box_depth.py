@@ -258,3 +258,77 @@ def test_uint16_order_statistics_select_by_radix_exactly(stat):
         check(got, ref.box_depth(d, boxes, stat, **kw, **limits), np.uint16, where=f"q={q}")
     scratch = rf.box_depth(d, [[0, 0, 130, 90]], stat, **({"q": 40.0} if stat == "percentile" else {}))
     assert np.isfinite(scratch).all()
+
+
+# --- the thread pool (issue 22): fork safety, RANGEFUSE_NUM_THREADS ------------
+
+
+@pytest.mark.parametrize(
+    "value, expected, warns",
+    [("3", 3, False), (" 2 ", 2, False), ("1000000", 1024, True), ("9" * 40, 1024, True),
+     ("abc", None, True), ("0", None, True), ("-3", None, True), ("3.5", None, True), ("", None, False)],
+)  # fmt: skip
+def test_the_thread_environment_variable_is_validated_and_capped(value, expected, warns):
+    """Before: 1000000 left 10,000 threads alive, an overflow reported 2^63-1, and garbage was silently ignored."""
+    import os
+    import subprocess
+    import sys
+
+    code = """
+import warnings, numpy as np, rangefuse as rf
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    n = rf.default_threads()
+    rf.box_depth(np.ones((64, 64), np.float32), [[0, 0, 64, 64]] * 64)
+threads = int([l for l in open("/proc/self/status") if l.startswith("Threads:")][0].split()[1])
+print(n, threads, [str(w.message) for w in caught if "RANGEFUSE_NUM_THREADS" in str(w.message)][:1])
+"""
+    env = dict(os.environ, RANGEFUSE_NUM_THREADS=value)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True, timeout=120)
+    n, threads, message = out.stdout.split(" ", 2)
+    assert int(n) == (expected or os.cpu_count())
+    assert int(threads) <= 70  # 64 boxes: at most 63 helpers, whatever the variable says
+    assert ("RANGEFUSE_NUM_THREADS" in message) == warns, message
+
+
+def test_a_fork_while_another_thread_is_in_box_depth_leaves_a_working_child():
+    """Before pthread_atfork, 16 of 400 such children hung on the pool's guard."""
+    import os
+    import signal
+    import threading
+    import time
+
+    depth = np.random.default_rng(0).uniform(1, 5, (256, 256)).astype(np.float32)
+    boxes = np.array([[0, 0, 16, 16]] * 64, float)
+    expected = rf.box_depth(depth, boxes)
+    stop = threading.Event()
+
+    def busy():
+        while not stop.is_set():
+            rf.box_depth(depth, boxes, threads=2)
+
+    worker = threading.Thread(target=busy)
+    worker.start()
+    hung = failed = 0
+    try:
+        for _ in range(150):
+            pid = os.fork()
+            if pid == 0:  # the child: the pool must work at once
+                ok = np.array_equal(rf.box_depth(depth, boxes, threads=2), expected)
+                os._exit(0 if ok else 3)
+            deadline = time.monotonic() + 10
+            while True:
+                done, status = os.waitpid(pid, os.WNOHANG)
+                if done:
+                    failed += os.waitstatus_to_exitcode(status) != 0
+                    break
+                if time.monotonic() > deadline:
+                    os.kill(pid, signal.SIGKILL)
+                    os.waitpid(pid, 0)
+                    hung += 1
+                    break
+                time.sleep(0.001)
+    finally:
+        stop.set()
+        worker.join()
+    assert (hung, failed) == (0, 0)
