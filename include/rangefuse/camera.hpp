@@ -51,7 +51,8 @@ struct FovCamera {
 
   T bearing(T u) const noexcept { return hfov / T(2) * (u - width / T(2)) / (width / T(2)); }
   T elevation(T v) const noexcept { return vfov / T(2) * (v - height / T(2)) / (height / T(2)); }
-  T box_bearing(const Box<T>& box) const noexcept { return bearing(box.center_x()); }
+  // NaN for an inverted or non-finite box, as on every camera.
+  T box_bearing(const Box<T>& box) const noexcept { return box.well_formed() ? bearing(box.center_x()) : nan_v<T>; }
 
   // The ray at the linear bearing and elevation of (u, v), with z = 1.
   Point3<T> ray(T u, T v) const noexcept { return {std::tan(bearing(u)), std::tan(elevation(v)), T(1)}; }
@@ -121,13 +122,18 @@ struct PinholeCamera {
   // Raw pixel -> the ideal (undistorted) pixel of the same K.
   Point2<T> undistort_pixel(T u, T v) const noexcept {
     const Normalized<T> n = normalized(u, v);
-    return {fx * n.x + cx, fy * n.y + cy};
+    return finite_point({fx * n.x + cx, fy * n.y + cy});
   }
 
   // Ideal pixel -> the raw pixel the lens images it at.
   Point2<T> distort_pixel(T u, T v) const noexcept {
     const Normalized<T> d = distortion.distort({(u - cx) / fx, (v - cy) / fy});
-    return {fx * d.x + cx, fy * d.y + cy};
+    return finite_point({fx * d.x + cx, fy * d.y + cy});
+  }
+
+  // p, or NaN in both coordinates unless both are finite (no inf ever leaves a pixel map).
+  static Point2<T> finite_point(const Point2<T>& p) noexcept {
+    return std::isfinite(p.x) && std::isfinite(p.y) ? p : Point2<T>{nan_v<T>, nan_v<T>};
   }
 
   // Bearing atan(X/Z) of raw pixel (u, v); without distortion it does not depend on v.
@@ -140,6 +146,7 @@ struct PinholeCamera {
   // raw box (corners and box_edge_samples points per side); NaN if any of them
   // is outside the valid field. Without distortion, the box itself.
   Box<T> undistort_box(const Box<T>& box) const noexcept {
+    if (!box.well_formed()) return {nan_v<T>, nan_v<T>, nan_v<T>, nan_v<T>};
     if (distortion.is_identity()) return box;
     Box<T> hull{std::numeric_limits<T>::infinity(), std::numeric_limits<T>::infinity(),
                 -std::numeric_limits<T>::infinity(), -std::numeric_limits<T>::infinity()};
@@ -154,7 +161,6 @@ struct PinholeCamera {
         hull = {std::fmin(hull.x1, p.x), std::fmin(hull.y1, p.y), std::fmax(hull.x2, p.x), std::fmax(hull.y2, p.y)};
       }
     }
-    if (!(box.x1 <= box.x2 && box.y1 <= box.y2)) return {nan, nan, nan, nan};
     return hull;
   }
 
@@ -162,8 +168,9 @@ struct PinholeCamera {
   // the ground, undistorted on its own (ideal pixels).
   Point2<T> foot_point(const Box<T>& box) const noexcept { return undistort_pixel(box.center_x(), box.y2); }
 
-  // Bearing of the centre of the undistorted box.
+  // Bearing of the centre of the undistorted box; NaN for an inverted or non-finite box.
   T box_bearing(const Box<T>& box) const noexcept {
+    if (!box.well_formed()) return nan_v<T>;
     if (distortion.is_identity()) return bearing(box.center_x());
     return std::atan((undistort_box(box).center_x() - cx) / fx);
   }

@@ -138,40 +138,94 @@ struct Distortion {
   }
 
   // The valid field ends where the radial map r -> r radial(r^2) (or theta ->
-  // theta_d) stops increasing: found by stepping out from the centre to a
-  // 170-degree field (r = tan 85 deg), then bisecting the first sign change.
+  // theta_d) stops increasing, or where the rational model's denominator
+  // reaches zero (a pole: the map still increases up to it, to +inf, and comes
+  // back from -inf beyond): found by stepping out from the centre to a
+  // 170-degree field (r = tan 85 deg), then bisecting the first step where the
+  // slope or the denominator is not positive, or the map did not increase.
+  // The denominator's sign changes are also found exactly, between its
+  // extrema, so two close roots inside one step are not missed.
   T find_limit() const noexcept {
-    constexpr int steps = 512;
+    constexpr int steps = 2048;
     const bool fisheye = model == DistortionModel::equidistant;
     const T top = fisheye ? pi_v<T> / T(2) : T(11.430052302761343);  // pi/2, or tan(85 deg)
-    auto slope = [&](T s) {
-      if (fisheye) return theta_d_slope(s);
+    const T pole = fisheye ? top : first_pole(top * top);
+    auto map = [&](T s) { return fisheye ? theta_d(s) : s * radial_factor(s * s); };
+    auto valid = [&](T s) {
+      if (fisheye) return theta_d_slope(s) > T(0);
       const T r2 = s * s;
-      return radial_factor(r2) + T(2) * r2 * radial_slope(r2);  // d(r radial)/dr
+      return r2 < pole && denominator(r2) > T(0) && radial_factor(r2) + T(2) * r2 * radial_slope(r2) > T(0);
     };
-    T lo = 0;
+    T lo = 0, previous = T(0);
     for (int i = 1; i <= steps; ++i) {
       const T s = top * static_cast<T>(i) / T(steps);
-      if (!(slope(s) > T(0))) {
+      const T value = map(s);
+      if (!valid(s) || !(value > previous)) {
         T hi = s;
         for (int it = 0; it < 60; ++it) {
           const T mid = (lo + hi) / T(2);
-          (slope(mid) > T(0) ? lo : hi) = mid;
+          (valid(mid) ? lo : hi) = mid;
         }
         return fisheye ? lo : lo * lo;
       }
-      lo = s;
+      lo = s, previous = value;
     }
     return fisheye ? top : std::numeric_limits<T>::infinity();
   }
 
+  // 1 + k4 u + k5 u^2 + k6 u^3 at u = r^2 (1 for plumb_bob).
+  T denominator(T u) const noexcept { return T(1) + u * (k[5] + u * (k[6] + u * k[7])); }
+
+  // The least u in (0, u_max] where the denominator is <= 0 (u_max when none):
+  // it is monotone between its extrema (the roots of 3 k6 u^2 + 2 k5 u + k4), so
+  // checking those and bisecting the first interval whose end is <= 0 finds it.
+  T first_pole(T u_max) const noexcept {
+    T ends[3];
+    int ends_found = 0;
+    const T a = T(3) * k[7], b = T(2) * k[6], c = k[5];
+    if (a != T(0)) {
+      const T disc = b * b - T(4) * a * c;
+      if (disc >= T(0)) {
+        const T root = std::sqrt(disc), q = -(b + (b >= T(0) ? root : -root)) / T(2);
+        const T u1 = q / a, u2 = q != T(0) ? c / q : u1;
+        for (const T u : {u1 < u2 ? u1 : u2, u1 < u2 ? u2 : u1}) {
+          if (u > T(0) && u < u_max) ends[ends_found++] = u;
+        }
+      }
+    } else if (b != T(0) && -c / b > T(0) && -c / b < u_max) {
+      ends[ends_found++] = -c / b;
+    }
+    ends[ends_found++] = u_max;
+    T lo = T(0);
+    for (int i = 0; i < ends_found; ++i) {
+      if (denominator(ends[i]) > T(0)) {
+        lo = ends[i];
+        continue;
+      }
+      T hi = ends[i];
+      for (int it = 0; it < 100; ++it) {
+        const T mid = (lo + hi) / T(2);
+        (denominator(mid) > T(0) ? lo : hi) = mid;
+      }
+      return lo;
+    }
+    return u_max;
+  }
+
   static T tolerance() noexcept { return T(32) * std::numeric_limits<T>::epsilon(); }
 
-  // Newton's method on the 2x2 system distort(p) = q from p = q.
+  // Newton's method on the 2x2 system distort(p) = q from p = q (pulled inside
+  // the valid field), each step halved until it stays inside: across a pole
+  // the map has a second, wrong preimage.
   Undistorted<T> undistort_radial_tangential(Normalized<T> q) const noexcept {
     Normalized<T> p = q;
+    const T q2 = q.x * q.x + q.y * q.y;
+    if (q2 > limit * T(0.98)) {
+      const T pull = std::sqrt(limit * T(0.98) / q2);
+      p = {q.x * pull, q.y * pull};
+    }
     const T p1 = k[2], p2 = k[3];
-    for (int it = 0; it < 40; ++it) {
+    for (int it = 0; it < 60; ++it) {
       const Normalized<T> d = distort(p);
       const T ex = d.x - q.x, ey = d.y - q.y;
       const T r2 = p.x * p.x + p.y * p.y, radial = radial_factor(r2), slope = radial_slope(r2);
@@ -181,7 +235,8 @@ struct Distortion {
       const T e = radial + T(2) * p.y * p.y * slope + T(6) * p1 * p.y + T(2) * p2 * p.x;
       const T det = a * e - b * c;
       if (!(det > T(0)) || !std::isfinite(det)) return failed();  // folded over: outside the field
-      const T dx = (e * ex - b * ey) / det, dy = (a * ey - c * ex) / det;
+      T dx = (e * ex - b * ey) / det, dy = (a * ey - c * ex) / det;
+      for (int halve = 0; halve < 40 && !in_field({p.x - dx, p.y - dy}); ++halve) dx /= T(2), dy /= T(2);
       p = {p.x - dx, p.y - dy};
       const T scale = T(1) + std::fabs(p.x) + std::fabs(p.y);
       if (std::fabs(dx) + std::fabs(dy) <= tolerance() * scale) return finish(p, q);

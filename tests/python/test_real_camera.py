@@ -112,6 +112,69 @@ def test_undistortion_is_nan_beyond_the_fold_never_a_wrong_point():
     assert math.isnan(camera.bearing(500 + 500 * 1.01 * peak, 500.0))
 
 
+def brute_force_field(k, r_top=11.43, samples=400_000):
+    """The valid field's radius by brute force: the first sample where the rational denominator is not
+    positive or the radial map r * radial(r^2) stops increasing (numpy, dense sampling)."""
+    k1, k2, _, _, k3, k4, k5, k6 = k
+    r = np.linspace(0, r_top, samples)
+    u = r * r
+    den = 1 + u * (k4 + u * (k5 + u * k6))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mapped = r * (1 + u * (k1 + u * (k2 + u * k3))) / den
+    bad = (den <= 0) | ~(np.diff(mapped, prepend=-1.0) > 0)
+    return r[np.argmax(bad) - 1] if bad.any() else math.inf
+
+
+def preimage_by_bisection(k, rd, r_max):
+    """The r in [0, r_max) with r * radial(r^2) = rd, by bisection on the increasing map."""
+    k1, k2, _, _, k3, k4, k5, k6 = k
+
+    def mapped(r):
+        u = r * r
+        return r * (1 + u * (k1 + u * (k2 + u * k3))) / (1 + u * (k4 + u * (k5 + u * k6)))
+
+    lo, hi = 0.0, r_max * (1 - 1e-12)
+    if mapped(hi) < rd:
+        return math.nan
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if mapped(mid) < rd else (lo, mid)
+    return (lo + hi) / 2
+
+
+def test_rational_undistortion_stops_at_the_pole_of_its_denominator():
+    """Issue 22: the slope stays positive across a pole, so the old fold search missed it; 155 of 641 centre-row
+    pixels came back past r = 0.698, and u = 1126 gave a 50.5 degree bearing. Checked against brute force."""
+    k = [0, 0, 0, 0, -1.19, -1.93, 0, -0.52]
+    camera = rf.PinholeCamera(500, 500, 640, 480, 1280, 960, dist=k, model="rational_polynomial")
+    r_pole = brute_force_field(k)
+    assert r_pole == pytest.approx(0.698, abs=1e-3)
+    u = np.arange(640.0, 1281.0)
+    ideal = camera.undistort_points(np.column_stack([u, np.full_like(u, 480.0)]))
+    r = (ideal[:, 0] - 640) / 500
+    expected = np.array([preimage_by_bisection(k, (x - 640) / 500, r_pole) for x in u])
+    assert np.all(np.isfinite(r) == np.isfinite(expected))
+    assert np.nanmax(r) < r_pole
+    np.testing.assert_allclose(r, expected, rtol=0, atol=1e-9)
+    assert abs(camera.bearing(1126.0, 480.0)) < math.atan(r_pole)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_undistortion_never_answers_outside_the_brute_force_field(seed):
+    """Random rational models, some with poles: every finite answer lies inside the brute-force valid field
+    and distorts back to its pixel."""
+    rng = np.random.default_rng(seed)
+    k = [*rng.normal(0, 0.5, 2), 0.0, 0.0, rng.normal(0, 0.5), *rng.normal(0, 1.0, 3)]
+    camera = rf.PinholeCamera(400, 400, 400, 300, 800, 600, dist=k, model="rational_polynomial")
+    r_field = brute_force_field(k)
+    uv = np.column_stack([np.linspace(0, 1600, 401), np.full(401, 300.0)])
+    ideal = camera.undistort_points(uv)
+    ok = np.isfinite(ideal).all(axis=1)
+    r = np.abs(ideal[ok, 0] - 400) / 400
+    assert np.all(r <= r_field * (1 + 1e-3) + 1e-9), (k, r.max(), r_field)
+    np.testing.assert_allclose(camera.distort_points(ideal[ok]), uv[ok], rtol=0, atol=1e-6)
+
+
 def test_bad_distortion_arguments():
     with pytest.raises(ValueError, match="plumb_bob takes 4 or 5"):
         rf.PinholeCamera(500, 500, 320, 240, dist=[0.1, 0.2, 0.0])
