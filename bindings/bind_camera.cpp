@@ -29,7 +29,7 @@ py::object box_bearings(const Camera& camera, py::handle boxes) {
 
 template <class Camera>
 Camera with_mount(Camera camera, py::handle mount) {
-  if (!mount.is_none()) camera.mount = py::cast<Mount<double>>(mount);
+  if (!mount.is_none()) camera.mount = cast_arg<Mount<double>>(mount, "mount", "an rf.Mount or None");
   return camera;
 }
 

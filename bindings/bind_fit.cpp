@@ -264,7 +264,8 @@ py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const Pinho
     throw py::value_error("boxes and ground_xy must have one row each per object, got " + std::to_string(boxes.size()) +
                           " and " + std::to_string(ground.size()));
   }
-  const Mount<double> start = start_obj.is_none() ? camera.mount : py::cast<Mount<double>>(start_obj);
+  const Mount<double> start =
+      start_obj.is_none() ? camera.mount : cast_arg<Mount<double>>(start_obj, "start", "an rf.Mount or None");
   std::vector<Point2<double>> foot(static_cast<std::size_t>(boxes.size())), xy(foot.size());
   for (py::ssize_t i = 0; i < boxes.size(); ++i) {
     const Box<double> b = boxes.box(i);

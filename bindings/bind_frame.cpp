@@ -42,6 +42,7 @@ constexpr double spread_samples = 512;
 struct DepthMapPlan {
   BoxDepthOptions options;  // the statistic, scale and boxes_size (NaN: the map's own pixels)
   double z2_coefficient;    // sensor sigma_Z = c Z^2 (0: none)
+  double relative_sigma;    // an error shared by the object, sigma_Z = relative_sigma Z
   double pixel_sigma;
   std::size_t threads;
 };
@@ -163,7 +164,7 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   for (std::size_t i = 0; i < n; ++i) {
     const double samples =
         o.stat == Statistic::center ? 1.0 : static_cast<double>(std::max<std::int64_t>(counts[i], 1));
-    const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient);
+    const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient, p.relative_sigma);
     m->estimates[i] = on_ray(camera.mount, f.rays[i], z[i], sigma, m->bearing_sigma[i]);
   }
   return Status::ok;
@@ -247,11 +248,14 @@ struct Columns {
         ids(n, -1) {}
 
   // Row i from a ground position and covariance; invalid rows are NaN.
+  // A row whose range or covariance would overflow is invalid too: never inf.
   void set(std::size_t i, double z, double b, const Point2<double>& xy, const Cov2<double>& c) {
-    const bool ok = std::isfinite(z) && z > 0 && std::isfinite(b) && std::isfinite(xy.x) && std::isfinite(xy.y);
+    const double r = z / std::cos(b);
+    const bool ok = std::isfinite(z) && z > 0 && std::isfinite(b) && std::isfinite(xy.x) && std::isfinite(xy.y) &&
+                    std::isfinite(r) && c.finite();
     const double nan = nan_v<double>;
     depth[i] = z, bearing[i] = b, valid[i] = ok;
-    range[i] = ok ? z / std::cos(b) : nan;
+    range[i] = ok ? r : nan;
     x[i] = ok ? xy.x : nan, y[i] = ok ? xy.y : nan;
     const double entries[4] = {c.xx, c.xy, c.xy, c.yy};
     for (int k = 0; k < 4; ++k) cov[4 * i + k] = ok ? entries[k] : nan;
@@ -297,7 +301,8 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
     for (std::size_t i = 0; i < n; ++i) {
       const Estimate<double>& e = m.estimates[i];
       out->set(i, e.depth, m.bearing[i], e.xy, e.cov);
-      out->depth_sigma[i] = e.depth_sigma, out->bearing_sigma[i] = m.bearing_sigma[i];
+      out->depth_sigma[i] = std::isfinite(e.depth_sigma) ? e.depth_sigma : nan_v<double>;
+      out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }
   }
   if (!tracker) return Status::ok;
@@ -483,9 +488,10 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
   return out;
 }
 
-PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double pixel_sigma,
-                            py::handle threads) {
-  DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options), z2_coefficient, pixel_sigma, as_threads(threads)};
+PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
+                            double pixel_sigma, py::handle threads) {
+  DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options), z2_coefficient, relative_sigma, pixel_sigma,
+                 as_threads(threads)};
   return {p};
 }
 
@@ -500,7 +506,7 @@ void bind_frame(py::module_& m) {
           },
           py::arg("real_height"), py::arg("height_sigma"), py::arg("pixel_sigma"))
       .def_static("depth_map", &depth_map_plan, py::arg("stat"), py::arg("options"), py::arg("z2_coefficient"),
-                  py::arg("pixel_sigma"), py::arg("threads"))
+                  py::arg("relative_sigma"), py::arg("pixel_sigma"), py::arg("threads"))
       .def_static(
           "laser_sector",
           [](const Mount<double>& mount, double range_sigma, double cluster_depth) {

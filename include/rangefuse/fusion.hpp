@@ -165,7 +165,7 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
     const Point2<S> wx = w * e[k].xy;
     info = info + w, info_xy = {info_xy.x + wx.x, info_xy.y + wx.y}, ++in_plane;
   }
-  c.fused.cov = info.inverse();
+  c.fused.cov = info.inverse().floored();
   c.fused.xy = c.fused.cov * info_xy;
   const Point2<S> xy = c.fused.xy;
   if (on_ray) c.statistic += ray_info.quadratic({ray_xy.x - xy.x, ray_xy.y - xy.y});

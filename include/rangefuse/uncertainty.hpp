@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "box.hpp"
 #include "camera.hpp"
@@ -26,9 +27,25 @@ struct Cov2 {
   S det() const noexcept { return xx * yy - xy * xy; }
   bool positive_definite() const noexcept { return xx > S(0) && yy > S(0) && det() > S(0); }
   bool finite() const noexcept { return std::isfinite(xx) && std::isfinite(xy) && std::isfinite(yy); }
+  // The inverse, through the matrix scaled by its larger variance, so that
+  // neither the determinant nor the result overflows or underflows needlessly.
   Cov2 inverse() const noexcept {
-    const S d = det();
-    return {yy / d, -xy / d, xx / d};
+    const S scale = std::fabs(xx) > std::fabs(yy) ? std::fabs(xx) : std::fabs(yy);
+    const S a = xx / scale, b = xy / scale, c = yy / scale;
+    const S d = (a * c - b * b) * scale;
+    return {c / d, -b / d, a / d};
+  }
+  // Positive definite against rounding: each variance at least a few ulps of
+  // the larger one, the correlation's magnitude below 1. Unchanged when it
+  // already is (NaN stays NaN).
+  Cov2 floored() const noexcept {
+    if (positive_definite() || !finite()) return *this;
+    const S m = std::fabs(xx) > std::fabs(yy) ? std::fabs(xx) : std::fabs(yy);
+    const S tiny = S(64) * std::numeric_limits<S>::epsilon() * m;
+    const S a = xx > tiny ? xx : tiny, c = yy > tiny ? yy : tiny;
+    const S bound = std::sqrt(a) * std::sqrt(c) * (S(1) - S(64) * std::numeric_limits<S>::epsilon());
+    const S b = xy > bound ? bound : (xy < -bound ? -bound : xy);
+    return {a, b, c};
   }
   Cov2 operator+(const Cov2& o) const noexcept { return {xx + o.xx, xy + o.xy, yy + o.yy}; }
   Point2<S> operator*(const Point2<S>& v) const noexcept { return {xx * v.x + xy * v.y, xy * v.x + yy * v.y}; }
@@ -65,12 +82,17 @@ S sensor_sigma(S z2_coefficient, S z) noexcept {
 
 // A depth map's sigma_Z for a box: the valid pixels' spread, mad_to_sigma * MAD,
 // over sqrt(n) for n samples and times the statistic's inefficiency (sqrt(pi/2)
-// for the median), in quadrature with the sensor's c Z^2. NaN without a depth.
+// for the median), in quadrature with the sensor's c Z^2 and with an error
+// shared by the whole object, relative_sigma * Z (a depth net's scale error, a
+// box that mixes surfaces: not reduced by sqrt(n)). NaN without a depth, or
+// where the result would overflow.
 template <class S>
-S depth_map_sigma(S z, S mad, S samples, S inefficiency, S z2_coefficient) noexcept {
+S depth_map_sigma(S z, S mad, S samples, S inefficiency, S z2_coefficient, S relative_sigma) noexcept {
   if (!std::isfinite(z)) return nan_v<S>;
   const S spread = inefficiency * mad_to_sigma<S> * mad / std::sqrt(samples);
-  return z2_coefficient == S(0) ? spread : std::hypot(spread, sensor_sigma(z2_coefficient, z));
+  const S shared = std::hypot(sensor_sigma(z2_coefficient, z), relative_sigma * z);
+  const S sigma = std::hypot(spread, shared);
+  return std::isfinite(sigma) ? sigma : nan_v<S>;
 }
 
 // |d bearing| for a one-pixel shift of the box (a central difference of the

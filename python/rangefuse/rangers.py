@@ -129,7 +129,7 @@ class SizePrior:
             raise ValueError("real_height must be finite and > 0 (metres, or the unit you want out)")
         self.real_height = float(real_height)
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
-        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
+        self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
 
     def plan(self, camera=None, depth=None):
         """The parameters as the compiled frame path reads them."""
@@ -141,6 +141,10 @@ class SizePrior:
     def __repr__(self) -> str:
         noise = f"height_sigma={self.height_sigma}, pixel_sigma={self.pixel_sigma}"
         return f"SizePrior(real_height={self.real_height}, {noise})"
+
+
+# DepthMap's shared per-object error without a sensor model (sigma_Z / Z).
+DEFAULT_RELATIVE_SIGMA = 0.05
 
 
 class DepthMap:
@@ -161,6 +165,14 @@ class DepthMap:
         The sensor's depth noise, z-depth -> sigma_Z: ``rf.uncertainty.stereo(f,
         b, disparity_sigma)`` (sigma_Z = Z^2 sigma_d / (f b)) or
         ``rf.uncertainty.proportional(k)`` (sigma_Z = k Z^2).
+    relative_sigma : float, optional
+        An error shared by the whole object, sigma_Z = relative_sigma * Z: a
+        depth net's or an uncalibrated source's per-object scale error, or a box
+        that mixes surfaces. Pixel averaging does not reduce it. Default: 0.05
+        without a ``sensor`` (an unknown or learned depth source), 0 with one
+        (the sensor model then carries the shared error). Without a sensor it
+        must be > 0: a box of one repeated value would otherwise claim a zero
+        variance.
     pixel_sigma : float
         Box-edge noise in pixels, for the bearing (sigma / sqrt(2) on the centre).
 
@@ -170,17 +182,27 @@ class DepthMap:
     sqrt(pixels / 512) from below), over sqrt(n) for n valid pixels and times
     the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
     means; 'center' reads one pixel, n = 1), combined in quadrature with the
-    sensor's sigma_Z. The first term treats pixels as independent samples; the
-    sensor term carries the error they share.
+    sensor's sigma_Z and with relative_sigma * Z. The first term treats
+    pixels as independent samples; the sensor and relative terms carry the error
+    they share.
     """
 
     needs = ("depth",)
 
     def __init__(self, stat: str = "median", scale: float = 1.0, *, sensor: uncertainty.SensorModel | None = None,
-                 pixel_sigma: float = 1.0, **options):  # fmt: skip
+                 relative_sigma: float | None = None, pixel_sigma: float = 1.0, **options):  # fmt: skip
         self.stat, self.scale, self.options = stat, scale, options
+        if sensor is not None and not callable(sensor):
+            raise TypeError(f"sensor must be a callable z-depth -> sigma_Z, e.g. rf.uncertainty.stereo(...), "
+                            f"got {sensor!r}")  # fmt: skip
         self.sensor = sensor
-        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
+        if relative_sigma is None:
+            relative_sigma = DEFAULT_RELATIVE_SIGMA if sensor is None else 0.0
+        self.relative_sigma = uncertainty.check_sigma("relative_sigma", relative_sigma)
+        if sensor is None and self.relative_sigma == 0:
+            raise ValueError("relative_sigma must be > 0 without a sensor model (a box of one repeated value would "
+                             "claim a zero variance); give sensor= or a relative_sigma such as 0.05")  # fmt: skip
+        self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
         # A wrong statistic or option fails here, not at the first frame: box_depth checks them on a 1-pixel map.
         probe = {k: v for k, v in options.items() if k not in ("boxes_size", "threads")}
         try:
@@ -195,7 +217,8 @@ class DepthMap:
             options["boxes_size"] = boxes_on(camera, depth)
         options["scale"] = self.scale
         coefficient = getattr(self.sensor, "z2_coefficient", 0.0) if self.sensor is not None else 0.0
-        return _RangerPlan.depth_map(self.stat, options, coefficient, self.pixel_sigma, self.options.get("threads"))
+        return _RangerPlan.depth_map(self.stat, options, coefficient, self.relative_sigma, self.pixel_sigma,
+                                     self.options.get("threads"))  # fmt: skip
 
     @property
     def compiled(self) -> bool:
@@ -215,7 +238,9 @@ class DepthMap:
 
     def __repr__(self) -> str:
         options = "".join(f", {key}={value!r}" for key, value in self.options.items())
-        return f"DepthMap(stat={self.stat!r}, scale={self.scale}{options})"
+        sensor = "" if self.sensor is None else f", sensor={self.sensor!r}"
+        noise = f"{sensor}, relative_sigma={self.relative_sigma}"
+        return f"DepthMap(stat={self.stat!r}, scale={self.scale}{noise}{options})"
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:
@@ -286,7 +311,7 @@ class LaserSector:
         range_sigma: float = 0.03,
         cluster_depth: float = 0.3,
     ):
-        self.range_sigma = uncertainty.check_sigma("range_sigma", range_sigma)
+        self.range_sigma = uncertainty.positive_sigma("range_sigma", range_sigma)
         self.cluster_depth = uncertainty.check_sigma("cluster_depth", cluster_depth)
         if mount is not None and (mount_yaw is not None or lateral_offset is not None):
             raise ValueError("give the scanner's mount, or the old mount_yaw/lateral_offset aliases, not both")
@@ -356,7 +381,7 @@ class GroundPlane:
         self.mount, self.min_depression = mount, float(min_depression)
         self.pitch_sigma = uncertainty.check_sigma("pitch_sigma", pitch_sigma)
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
-        self.pixel_sigma = uncertainty.check_sigma("pixel_sigma", pixel_sigma)
+        self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         camera = camera.with_mount(self.mount) if self.mount is not None else camera

@@ -133,9 +133,21 @@ def covariance_36(block) -> list[float]:
     return full.reshape(-1).tolist()
 
 
+# builtin_interfaces/Time holds sec as an int32.
+MAX_STAMP = 2**31 - 1
+
+
 def ros_header(frame_id: str, stamp: float | None) -> dict:
-    """std_msgs/Header with the stamp (seconds) split into sec and nanosec."""
+    """std_msgs/Header with the stamp (seconds) split into sec and nanosec.
+
+    A stamp must be a finite number of seconds in [-2^31, 2^31) (ROS Time's
+    int32 sec); anything else is a ValueError or TypeError naming ``stamp``.
+    """
+    if stamp is not None and (isinstance(stamp, bool) or not isinstance(stamp, (int, float, np.integer, np.floating))):
+        raise TypeError(f"stamp must be a time in seconds (a number) or None, got {stamp!r}")
     seconds = 0.0 if stamp is None else float(stamp)
+    if not (math.isfinite(seconds) and -(2**31) <= seconds < MAX_STAMP + 1):
+        raise ValueError(f"stamp must be finite seconds within ROS Time's int32 range [-2^31, 2^31), got {stamp!r}")
     sec = math.floor(seconds)
     nanosec = min(int(round((seconds - sec) * 1e9)), 999_999_999)
     return {"frame_id": frame_id, "stamp": {"sec": int(sec), "nanosec": nanosec}}

@@ -2,6 +2,7 @@
 // from scipy.stats.chi2, inverse-variance weights worked by hand, the gate's
 // first-listed rule, and a lone estimate returned exactly.
 #include <cmath>
+#include <random>
 
 #include "catch_compat.hpp"
 #include "rangefuse/fusion.hpp"
@@ -74,4 +75,45 @@ TEST_CASE("a failing pair keeps the first-listed, an unusable estimate is left o
   CHECK(first.depth == 10.0f);
   std::swap(e[0], e[1]);
   CHECK(fuse_all(camera.value, box, e, 3).depth == 6.0f);
+}
+
+TEST_CASE("a fused covariance stays positive definite for nearly singular inputs", "[fusion]") {
+  const auto camera = PinholeCamera<double>::from_fov(640.0, 480.0, rangefuse::deg_to_rad(70.0));
+  const Box<double> box{300, 100, 340, 380};
+  const BoxRay<double> ray = rangefuse::box_ray(camera.value, box);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto log_uniform = [&](double lo, double hi) { return std::pow(10.0, lo + (hi - lo) * unit(rng)); };
+  int fused_count = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Estimate<double> e[3];
+    e[0] = on_ray(camera.value, box, 10.0 * (1 + 0.01 * unit(rng)), log_uniform(-8, 8));
+    e[0].bearing_sigma = log_uniform(-12, -1);
+    e[0].cov = rangefuse::ray_cov(ray, e[0].depth, e[0].depth_sigma, e[0].bearing_sigma);
+    for (int k = 1; k < 3; ++k) {
+      // Condition numbers up to 1e27, nearly aligned with the ray.
+      const double angle = ray.bearing + 1e-6 * (unit(rng) - 0.5), c = std::cos(angle), s = std::sin(angle);
+      const double big = log_uniform(0, 14), small = big * log_uniform(-27, -10);
+      e[k].on_ray = false, e[k].depth = 10.0, e[k].xy = e[0].xy;
+      e[k].cov = {big * c * c + small * s * s, (big - small) * c * s, big * s * s + small * c * c};
+    }
+    // The two in-plane estimates alone, with the ray's, or two ray estimates (a size prior and a depth map).
+    Fused<double> f;
+    if (trial % 3 == 0) {
+      f = fuse_all(camera.value, box, e + 1, 2);
+    } else if (trial % 3 == 1) {
+      f = fuse_all(camera.value, box, e, 3);
+    } else {
+      e[1] = on_ray(camera.value, box, e[0].depth * (1 + 1e-3 * unit(rng)), log_uniform(-8, 8));
+      e[1].bearing_sigma = e[0].bearing_sigma;
+      e[1].cov = rangefuse::ray_cov(ray, e[1].depth, e[1].depth_sigma, e[1].bearing_sigma);
+      f = fuse_all(camera.value, box, e, 2);
+    }
+    if (f.sources == 0 || rangefuse::detail::bit_count(f.sources) < 2) continue;
+    ++fused_count;
+    INFO("trial " << trial);
+    REQUIRE(f.cov.finite());
+    REQUIRE(f.cov.positive_definite());
+  }
+  CHECK(fused_count > 1000);
 }

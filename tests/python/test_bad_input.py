@@ -1,5 +1,7 @@
 """Bad arguments raise ValueError/TypeError naming the argument; bad values give NaN."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -282,3 +284,82 @@ def test_fit_bad_input():
         rf.fit_scale_shift(np.ones(5), np.ones(4))
     with pytest.raises(ValueError, match="space"):
         rf.fit_scale_shift(np.arange(5.0), np.arange(1.0, 6.0), space="log")
+
+
+# --- never inf, and errors of the right kind (issue 22, defects 10-12) ---------
+
+
+def assert_no_inf(obs):
+    for name in ("depth", "bearing", "range", "x", "y", "depth_sigma", "bearing_sigma", "cov"):
+        values = getattr(obs, name)
+        if values is not None:
+            assert not np.isinf(values).any(), name
+    assert not np.isfinite(obs.x[~obs.valid]).any()
+
+
+def test_huge_values_give_nan_rows_never_inf():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    boxes = np.array([[300.0, 100, 340, 380], [10, 10, 20, 30]])
+    huge = np.full((480, 640), 1e308)
+    cases = [
+        (rf.SizePrior(1e306), {}),
+        (rf.SizePrior(1.7, height_sigma=1e306), {}),
+        (rf.DepthMap(), {"depth": huge}),
+        (rf.DepthMap(sensor=rf.uncertainty.proportional(1e300)), {"depth": np.full((480, 640), 5.0)}),
+        (rf.LaserSector(), {"scan": rf.LaserScan(np.full(360, 1e308), -np.pi, np.radians(1))}),
+        (rf.Fusion([rf.SizePrior(1e306), rf.DepthMap()]), {"depth": huge}),
+    ]
+    for ranger, data in cases:
+        obs = rf.Pipeline(camera, ranger).process(detections=boxes, **data)
+        assert_no_inf(obs)
+        assert not obs.valid.any(), ranger
+
+
+def test_ideal_camera_pixel_maps_give_nan_for_non_finite_input():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    for method in (camera.undistort_points, camera.distort_points):
+        out = method([[INF, 10.0], [10.0, -INF], [NAN, 1.0]])
+        assert np.isnan(out).all(), method
+    assert np.isnan(camera.undistort_boxes([[0, 0, INF, 10]])).all()
+    assert np.isnan(camera.box_bearing([[0, 0, INF, 10]])).all()
+
+
+def test_an_inverted_box_has_no_bearing_on_any_camera():
+    inverted = [[40.0, 10, 20, 30]]
+    ideal = rf.PinholeCamera.from_fov(640, 480, 70)
+    distorted = rf.PinholeCamera(500, 500, 320, 240, 640, 480, dist=[0.1, 0.01, 0, 0])
+    for camera in (ideal, distorted, rf.FovCamera(640, 480, 70)):
+        assert np.isnan(camera.box_bearing(inverted)).all(), camera
+
+
+def test_wrong_types_raise_type_errors_naming_the_argument():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    with pytest.raises(TypeError, match="mount"):
+        camera.with_mount("x")
+    with pytest.raises(TypeError, match="start"):
+        rf.fit_mount([[0, 0, 10, 10]] * 3, [[1, 0], [2, 0], [3, 1]], camera, start="x")
+    with pytest.raises(TypeError, match="camera"):
+        rf.Pipeline(None, rf.DepthMap())
+    with pytest.raises(TypeError, match="ranger"):
+        rf.Pipeline(camera, None)
+    with pytest.raises(TypeError, match="n_init"):
+        rf.Tracker(n_init=INF)
+    with pytest.raises(TypeError, match="focal_px"):
+        rf.uncertainty.stereo("500", 0.1)
+
+
+@pytest.mark.parametrize("args", [(5e-324, 0.1), (500.0, 5e-324), (1e300, 1e300, 1e-300)])
+def test_sensor_models_refuse_parameters_that_underflow_or_overflow(args):
+    with pytest.raises(ValueError, match="stereo"):
+        rf.uncertainty.stereo(*args)
+
+
+@pytest.mark.parametrize("stamp", [INF, -INF, NAN, 1e20, 2.0**31, -(2.0**31) - 1])
+def test_ros_stamps_outside_int32_seconds_are_refused(stamp):
+    tracker = rf.Tracker()
+    tracker.update(SimpleNamespace(xy=np.array([[1.0, 2.0]]), valid=np.array([True]), cov=None, t=0.0, track_id=None))
+    with pytest.raises(ValueError, match="stamp"):
+        tracker.to_ros(stamp=stamp)
+    with pytest.raises(TypeError, match="stamp"):
+        tracker.to_ros(stamp="now")
+    assert tracker.to_ros(stamp=2.0**31 - 1)[0]["header"]["stamp"]["sec"] == 2**31 - 1

@@ -150,3 +150,39 @@ def test_the_gate_quantiles_are_scipys():
         z = chi2_z(x, dof)
         assert np.all(np.diff(z) > 0)
         np.testing.assert_allclose(z[1:3], stats.norm.ppf(stats.chi2.cdf(x[1:3], dof)), atol=0.08)
+
+
+# --- zero variances (issue 22, defect 3) ---------------------------------------
+
+
+def test_a_depth_map_box_of_one_repeated_value_is_fused_not_dropped():
+    """MAD 0 gave sigma 0: Fusion([DepthMap()]) returned NaN and the pair reported only the size prior."""
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    boxes = np.array([[300.0, 100, 340, 380]])
+    z = rf.distance_from_size(camera.fy, 1.7, 280.0)
+    depth = np.full((480, 640), z, np.float32)  # every pixel the same: MAD 0
+    alone = rf.Pipeline(camera, rf.DepthMap()).process(detections=boxes, depth=depth)
+    assert alone.valid.all() and alone.depth_sigma[0] == pytest.approx(0.05 * alone.depth[0], rel=1e-6)
+    fused = rf.Pipeline(camera, rf.Fusion([rf.DepthMap()])).process(detections=boxes, depth=depth)
+    assert fused.valid.all() and fused.depth[0] == pytest.approx(alone.depth[0])
+    pair = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), rf.DepthMap()])).process(detections=boxes, depth=depth)
+    assert pair.sources.tolist() == [0b11]
+    assert np.all(np.linalg.eigvalsh(pair.cov[0]) > 0)
+
+
+@pytest.mark.parametrize(
+    "make, name",
+    [(lambda: rf.SizePrior(pixel_sigma=0), "pixel_sigma"), (lambda: rf.LaserSector(range_sigma=0), "range_sigma"),
+     (lambda: rf.DepthMap(pixel_sigma=0), "pixel_sigma"), (lambda: rf.DepthMap(relative_sigma=0), "relative_sigma"),
+     (lambda: rf.GroundPlane(pixel_sigma=0), "pixel_sigma")],
+)  # fmt: skip
+def test_a_zero_sigma_that_would_give_a_singular_covariance_is_refused(make, name):
+    with pytest.raises(ValueError, match=name):
+        make()
+
+
+def test_a_depth_map_with_a_sensor_model_may_drop_the_relative_term():
+    sensor = rf.uncertainty.proportional(0.002)
+    ranger = rf.DepthMap(sensor=sensor)
+    assert ranger.relative_sigma == 0 and "proportional(k=0.002)" in repr(ranger)
+    assert rf.DepthMap().relative_sigma == 0.05

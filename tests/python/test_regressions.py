@@ -350,7 +350,7 @@ def test_paper_cuts_empty_lists_pickles_reprs_and_early_errors():
         rf.DepthMap("medain")
     with pytest.raises(ValueError, match="q"):
         rf.DepthMap("percentile")  # q missing: said at construction, not at the first frame
-    assert repr(rf.DepthMap("percentile", q=10)) == "DepthMap(stat='percentile', scale=1.0, q=10)"
+    assert repr(rf.DepthMap("percentile", q=10)) == "DepthMap(stat='percentile', scale=1.0, relative_sigma=0.05, q=10)"
     assert "**{}" not in repr(rf.DepthMap())
     # The core's messages are neutral; the binding says "None" where Python users pass None.
     with pytest.raises(ValueError, match="or None to derive it"):
