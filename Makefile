@@ -16,6 +16,6 @@ lint:
 format:
 	bash scripts/lint.sh --fix
 
-# A long fuzzing campaign (default an hour; make fuzz FUZZ_SECONDS=600 for less).
+# A long fuzzing campaign of every harness (an hour in all; make fuzz FUZZ_SECONDS=600 for less).
 fuzz:
 	bash scripts/fuzz.sh $(FUZZ_SECONDS)

@@ -43,7 +43,7 @@ add_test(NAME consumer_find_package
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.cmake)
 
 # libFuzzer needs clang; the harness runs for RANGEFUSE_FUZZ_SECONDS in ctest.
-set(RANGEFUSE_FUZZ_SECONDS 30 CACHE STRING "Seconds the box_depth fuzzer runs under ctest")
+set(RANGEFUSE_FUZZ_SECONDS 30 CACHE STRING "Seconds each fuzzer runs under ctest")
 find_program(RANGEFUSE_CLANGXX NAMES clang++ clang++-19 clang++-16 clang++-14)
 if(RANGEFUSE_CLANGXX)
   get_target_property(_rf_eigen_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
@@ -60,6 +60,15 @@ if(RANGEFUSE_CLANGXX)
                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz
                    -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
   set_tests_properties(fuzz_box_depth PROPERTIES TIMEOUT 600)
+  # One harness per core header with a state or a solver of its own.
+  foreach(_rf_target IN ITEMS distortion tracker assignment fusion)
+    add_test(NAME fuzz_${_rf_target}
+             COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX}
+                     -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${_rf_target}.cpp
+                     -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz_${_rf_target}
+                     -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
+    set_tests_properties(fuzz_${_rf_target} PROPERTIES TIMEOUT 600)
+  endforeach()
   # The AVX2 and AVX-512 kernels (compress-store partitions) where this CPU runs them.
   if(EXISTS /proc/cpuinfo AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     file(READ /proc/cpuinfo _rf_cpuinfo)

@@ -96,8 +96,8 @@ struct Distortion {
 
   // The point whose distortion is `q`, to the scalar's precision.
   Undistorted<T> undistort(Normalized<T> q) const noexcept {
-    if (!active) return {q, true};
     if (!std::isfinite(q.x) || !std::isfinite(q.y)) return failed();
+    if (!active) return {q, true};
     return model == DistortionModel::equidistant ? undistort_fisheye(q) : undistort_radial_tangential(q);
   }
 
@@ -188,7 +188,8 @@ struct Distortion {
       if (disc >= T(0)) {
         const T root = std::sqrt(disc), q = -(b + (b >= T(0) ? root : -root)) / T(2);
         const T u1 = q / a, u2 = q != T(0) ? c / q : u1;
-        for (const T u : {u1 < u2 ? u1 : u2, u1 < u2 ? u2 : u1}) {
+        const T sorted[2] = {u1 < u2 ? u1 : u2, u1 < u2 ? u2 : u1};
+        for (const T u : sorted) {
           if (u > T(0) && u < u_max) ends[ends_found++] = u;
         }
       }
@@ -214,16 +215,43 @@ struct Distortion {
 
   static T tolerance() noexcept { return T(32) * std::numeric_limits<T>::epsilon(); }
 
-  // Newton's method on the 2x2 system distort(p) = q from p = q (pulled inside
-  // the valid field), each step halved until it stays inside: across a pole
-  // the map has a second, wrong preimage.
-  Undistorted<T> undistort_radial_tangential(Normalized<T> q) const noexcept {
-    Normalized<T> p = q;
-    const T q2 = q.x * q.x + q.y * q.y;
-    if (q2 > limit * T(0.98)) {
-      const T pull = std::sqrt(limit * T(0.98) / q2);
-      p = {q.x * pull, q.y * pull};
+  // The radius r in the valid field whose radial map r radial(r^2) is rd: a
+  // root of g(r) = r num(r^2) - rd den(r^2), which has the residual's sign
+  // where den > 0 and no pole, by Newton's method kept inside a shrinking
+  // bracket (bisection when a step leaves it; the map increases over the
+  // field). NaN when rd is beyond the image of the field.
+  T radial_preimage(T rd) const noexcept {
+    T lo = T(0), hi = std::isfinite(limit) ? std::sqrt(limit) : T(11.430052302761343);
+    auto map = [&](T r) { return r * radial_factor(r * r); };
+    for (int grow = 0; grow < 64 && !std::isfinite(limit) && map(hi) < rd; ++grow) hi *= T(2);
+    if (!(map(hi) >= rd)) return nan_v<T>;
+    T r = rd < hi ? rd : hi;
+    for (int it = 0; it < 200; ++it) {
+      const T u = r * r;
+      const T num = T(1) + u * (k[0] + u * (k[1] + u * k[4])), den = denominator(u);
+      const T dnum = k[0] + u * (T(2) * k[1] + T(3) * k[4] * u), dden = k[5] + u * (T(2) * k[6] + T(3) * k[7] * u);
+      const T g = r * num - rd * den;
+      (g > T(0) ? hi : lo) = r;
+      T next = r - g / (num + T(2) * u * dnum - T(2) * r * rd * dden);
+      if (!(next > lo && next < hi)) next = (lo + hi) / T(2);
+      const bool done = std::fabs(next - r) <= T(4) * std::numeric_limits<T>::epsilon() * (T(1) + r);
+      r = next;
+      if (done || !(hi > lo)) break;
     }
+    return r;
+  }
+
+  // The radial preimage of q (exact without tangential terms; the field's edge
+  // when q lies beyond the radial image), then Newton's method on the 2x2
+  // system distort(p) = q, each step halved until it stays inside the field:
+  // across a pole the map has a second, wrong preimage.
+  Undistorted<T> undistort_radial_tangential(Normalized<T> q) const noexcept {
+    const T rd = std::sqrt(q.x * q.x + q.y * q.y);
+    if (rd == T(0)) return finish(q, q);
+    T r = radial_preimage(rd);
+    // Beyond the radial image of the field only the tangential terms can reach q: start at its edge.
+    if (!std::isfinite(r)) r = std::isfinite(limit) ? T(0.99) * std::sqrt(limit) : rd;
+    Normalized<T> p{q.x * (r / rd), q.y * (r / rd)};
     const T p1 = k[2], p2 = k[3];
     for (int it = 0; it < 60; ++it) {
       const Normalized<T> d = distort(p);
@@ -244,28 +272,45 @@ struct Distortion {
     return finish(p, q);
   }
 
-  // Newton's method on theta_d(theta) = |q|, then back along the same direction.
+  // theta_d(theta) = |q| on [0, limit], where theta_d increases: Newton's
+  // method kept inside a shrinking bracket (bisection when a step leaves it),
+  // then back along the same direction.
   Undistorted<T> undistort_fisheye(Normalized<T> q) const noexcept {
     const T rd = std::sqrt(q.x * q.x + q.y * q.y);
     if (rd == T(0)) return {q, true};
+    T lo = T(0), hi = limit;
+    if (!(theta_d(hi) >= rd)) return failed();  // beyond the image of the valid field
     T theta = rd < limit ? rd : limit;
-    for (int it = 0; it < 40; ++it) {
-      const T step = (theta_d(theta) - rd) / theta_d_slope(theta);
-      theta -= step;
-      if (!(theta >= T(0) && theta <= limit)) return failed();
-      if (std::fabs(step) <= tolerance() * (T(1) + theta)) break;
+    for (int it = 0; it < 100; ++it) {
+      const T residual = theta_d(theta) - rd;
+      (residual > T(0) ? hi : lo) = theta;
+      T next = theta - residual / theta_d_slope(theta);
+      if (!(next > lo && next < hi)) next = (lo + hi) / T(2);
+      const bool done = std::fabs(next - theta) <= T(4) * std::numeric_limits<T>::epsilon() * (T(1) + theta);
+      theta = next;
+      if (done || !(hi > lo)) break;
     }
-    if (!(std::fabs(theta_d(theta) - rd) <= T(64) * std::numeric_limits<T>::epsilon() * (T(1) + rd))) return failed();
+    // Converged: the residual is what theta's own rounding (through the slope) and rd's allow.
+    const T resolution = T(1) + rd + theta_d_slope(theta) * theta;
+    if (!(std::fabs(theta_d(theta) - rd) <= T(64) * std::numeric_limits<T>::epsilon() * resolution)) return failed();
     if (!(theta < pi_v<T> / T(2))) return failed();
     const T scale = std::tan(theta) / rd;
-    return {{q.x * scale, q.y * scale}, true};
+    const Normalized<T> p{q.x * scale, q.y * scale};
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) return failed();
+    return {p, true};
   }
 
   Undistorted<T> finish(Normalized<T> p, Normalized<T> q) const noexcept {
     const Normalized<T> d = distort(p);
     const T error = std::fabs(d.x - q.x) + std::fabs(d.y - q.y);
-    const bool converged =
-        error <= T(64) * std::numeric_limits<T>::epsilon() * (T(1) + std::fabs(q.x) + std::fabs(q.y));
+    bool converged = error <= T(64) * std::numeric_limits<T>::epsilon() * (T(1) + std::fabs(q.x) + std::fabs(q.y));
+    if (!converged && k[2] == T(0) && k[3] == T(0)) {
+      // A radial map steep near a pole: the root lies within a few ulps of |p| when the map brackets |q| there.
+      const T r = std::sqrt(p.x * p.x + p.y * p.y), rd = std::sqrt(q.x * q.x + q.y * q.y);
+      const T lo = r * (T(1) - T(8) * std::numeric_limits<T>::epsilon());
+      const T hi = r * (T(1) + T(8) * std::numeric_limits<T>::epsilon());
+      converged = lo * radial_factor(lo * lo) <= rd && hi * radial_factor(hi * hi) >= rd;
+    }
     if (!converged || !in_field(p)) return failed();
     return {p, true};
   }

@@ -241,6 +241,10 @@ class KalmanTracker {
       s.p[a * 4 + a] += qpp, s.p[(a + 2) * 4 + (a + 2)] += qvv;
       s.p[a * 4 + (a + 2)] += qpv, s.p[(a + 2) * 4 + a] += qpv;
     }
+    for (int r = 0; r < 4; ++r) {  // F P F^T in two passes: symmetric only to rounding
+      for (int c = r + 1; c < 4; ++c) s.p[c * 4 + r] = s.p[r * 4 + c] = (s.p[r * 4 + c] + s.p[c * 4 + r]) / T(2);
+    }
+    make_positive_definite(s.p);  // after a long gap Q's rank-one block dwarfs the rest
   }
 
   // Innovation r = z - H x and S^-1 for S = H P H^T + R; false when S is not positive definite.
@@ -411,34 +415,52 @@ class KalmanTracker {
     s.missed = 0;
   }
 
-  // Floors the pivots of the symmetric P = L D L^T at a few ulps of each
-  // diagonal entry and multiplies back when one was floored: P stays as it was
-  // when positive definite, and becomes so when rounding made it indefinite.
+  // Makes the symmetric P positive definite where rounding left it indefinite:
+  // the LDL^T pivots of its correlation matrix C = S^-1 P S^-1 (S the standard
+  // deviations; scaled, so no product overflows whatever the units) are
+  // floored, and P = S C S rebuilt when one was. An ill-conditioned C loses
+  // the floor again in the rebuild, so it is refactored with a floor 1024
+  // times larger, at most four times. A P that is already positive definite
+  // is left exactly as it was.
   static void make_positive_definite(T p[16]) noexcept {
-    T l[16]{}, d[4];
+    T top = T(0);
+    for (int j = 0; j < 4; ++j) top = p[j * 4 + j] > top ? p[j * 4 + j] : top;
+    if (!std::isfinite(top)) return;
+    T floor = T(64) * std::numeric_limits<T>::epsilon();
+    if (!(top > T(0))) top = T(1);
+    for (int j = 0; j < 4; ++j) {
+      if (!(p[j * 4 + j] > T(0))) p[j * 4 + j] = floor * top;
+    }
+    for (int attempt = 0; attempt < 4 && floor_pivots(p, floor); ++attempt) floor *= T(1024);
+  }
+
+  // One factorisation of P's correlation matrix with its pivots floored at
+  // `floor`; rebuilds P and returns true when a pivot was floored.
+  static bool floor_pivots(T p[16], T floor) noexcept {
+    T sd[4], l[16]{}, d[4];
+    for (int j = 0; j < 4; ++j) sd[j] = std::sqrt(p[j * 4 + j]);
     bool floored = false;
     for (int j = 0; j < 4; ++j) {
-      T djj = p[j * 4 + j];
+      T djj = T(1);
       for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
-      const T scale = std::fabs(p[j * 4 + j]) > std::numeric_limits<T>::min() ? std::fabs(p[j * 4 + j]) : T(1);
-      const T floor = T(64) * std::numeric_limits<T>::epsilon() * scale;
       if (!(djj >= floor)) djj = floor, floored = true;
       d[j] = djj;
       l[j * 4 + j] = T(1);
       for (int i = j + 1; i < 4; ++i) {
-        T lij = p[i * 4 + j];
+        T lij = p[i * 4 + j] / sd[i] / sd[j];
         for (int m = 0; m < j; ++m) lij -= l[i * 4 + m] * l[j * 4 + m] * d[m];
         l[i * 4 + j] = lij / djj;
       }
     }
-    if (!floored) return;
+    if (!floored) return false;
     for (int i = 0; i < 4; ++i) {
       for (int j = 0; j <= i; ++j) {
         T sum = T(0);
         for (int m = 0; m <= j; ++m) sum += l[i * 4 + m] * d[m] * l[j * 4 + m];
-        p[i * 4 + j] = p[j * 4 + i] = sum;
+        p[i * 4 + j] = p[j * 4 + i] = sum * sd[i] * sd[j];
       }
     }
+    return true;
   }
 
   std::int64_t start(const PositionObservation<T>& z) noexcept {

@@ -13,28 +13,14 @@
 #include <type_traits>
 #include <vector>
 
+#include "fuzz_input.hpp"
 #include "rangefuse/box_depth.hpp"
 #include "rangefuse/detail/partition.hpp"
 
+using rangefuse::fuzz::Reader;
+using rangefuse::fuzz::require;
+
 namespace {
-
-struct Reader {
-  const std::uint8_t* data;
-  std::size_t size;
-
-  template <class V>
-  V take() {
-    V value{};
-    const std::size_t n = size < sizeof(V) ? size : sizeof(V);
-    std::memcpy(&value, data, n);
-    data += n, size -= n;
-    return value;
-  }
-};
-
-void require(bool condition) {
-  if (!condition) __builtin_trap();
-}
 
 // Median and percentile against brute force: sort the valid pixels, then
 // numpy's rules (the mean of the middle pair; 'linear' interpolation), exactly.

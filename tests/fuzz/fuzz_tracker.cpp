@@ -1,0 +1,105 @@
+// libFuzzer harness for tracker.hpp: random options and a stream of updates
+// with random observations (NaN, huge and tiny variances from 1e-12 to 1e300,
+// correlated and indefinite covariances) and gaps from 0 to 1e10 s. Checks,
+// beyond ASan and UBSan: every update at a non-decreasing time succeeds; the
+// ids of one update are distinct and belong to live tracks; live tracks never
+// exceed the capacity and their ids are distinct; every live track's
+// covariance is finite, symmetric and positive definite; a refused time
+// changes nothing.
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+
+#include "fuzz_input.hpp"
+#include "rangefuse/tracker.hpp"
+
+using rangefuse::KalmanTracker;
+using rangefuse::PositionObservation;
+using rangefuse::Status;
+using rangefuse::TrackerOptions;
+using rangefuse::TrackView;
+using rangefuse::fuzz::Reader;
+using rangefuse::fuzz::require;
+
+namespace {
+
+constexpr std::size_t capacity = 8;
+using Tracker = KalmanTracker<capacity, capacity, double>;
+
+// P finite and symmetric, with positive variances and positive LDL^T pivots
+// of its correlation matrix (scaled: no product overflows at 1e300).
+bool positive_definite(const double* p) {
+  double sd[4], l[16]{}, d[4];
+  for (int i = 0; i < 4; ++i) {
+    for (int j = 0; j < 4; ++j) {
+      if (!std::isfinite(p[i * 4 + j]) || p[i * 4 + j] != p[j * 4 + i]) return false;
+    }
+    if (!(p[i * 4 + i] > 0)) return false;
+    sd[i] = std::sqrt(p[i * 4 + i]);
+  }
+  for (int j = 0; j < 4; ++j) {
+    double djj = 1.0;
+    for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
+    if (!(djj > 0)) return false;
+    d[j] = djj;
+    for (int i = j + 1; i < 4; ++i) {
+      double lij = p[i * 4 + j] / sd[i] / sd[j];
+      for (int m = 0; m < j; ++m) lij -= l[i * 4 + m] * l[j * 4 + m] * d[m];
+      l[i * 4 + j] = lij / djj;
+    }
+  }
+  return true;
+}
+
+PositionObservation<double> observation(Reader& in) {
+  const std::uint8_t kind = in.take<std::uint8_t>();
+  const double x = kind < 8 ? std::nan("") : in.in(-50, 50), y = in.in(-50, 50);
+  const double xx = in.magnitude(-12, 300), yy = kind < 40 ? xx : in.magnitude(-12, 300);
+  const double rho = kind < 120 ? 0.0 : in.in(-1.2, 1.2);  // |rho| > 1: indefinite, must be refused
+  return {x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy};
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  Reader in{data, size};
+  TrackerOptions<double> o;
+  o.accel_sigma = in.magnitude(-3, 2), o.gate_probability = in.in(0.01, 0.999999);
+  o.n_init = 1 + in.take<std::uint8_t>() % 4, o.max_missed = in.take<std::uint8_t>() % 6;
+  o.initial_speed_sigma = in.magnitude(-2, 2);
+  static Tracker tracker;  // large: not on the stack
+  require(tracker.reset(o) == Status::ok);
+  double t = 0;
+  PositionObservation<double> z[capacity];
+  std::int64_t ids[capacity];
+  while (in.size > 4) {
+    const std::uint8_t gap = in.take<std::uint8_t>();
+    if (gap == 255) {  // a time in the past is refused and changes nothing
+      const std::size_t before = tracker.size();
+      if (t > 0) require(tracker.update(z, 0, t - 1, ids) == Status::invalid_time);
+      require(tracker.size() == before);
+      continue;
+    }
+    t += gap < 16 ? 0.0 : std::pow(10.0, -6.0 + 16.0 * (gap - 16) / 238.0);
+    const std::size_t n = in.take<std::uint8_t>() % (capacity + 1);
+    for (std::size_t i = 0; i < n; ++i) z[i] = observation(in);
+    require(tracker.update(z, n, t, ids) == Status::ok);
+    std::uint32_t live[capacity];
+    std::size_t count = 0;
+    tracker.for_each([&](const TrackView<double>& v) {
+      require(count < capacity);
+      for (std::size_t j = 0; j < count; ++j) require(live[j] != v.id);
+      live[count++] = v.id;
+      require(positive_definite(v.p));
+    });
+    require(count == tracker.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (ids[i] < 0) continue;
+      bool alive = false;
+      for (std::size_t j = 0; j < count; ++j) alive = alive || live[j] == ids[i];
+      require(alive);
+      for (std::size_t j = 0; j < i; ++j) require(ids[j] != ids[i]);
+    }
+  }
+  return 0;
+}
