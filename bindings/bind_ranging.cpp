@@ -1,4 +1,5 @@
 // Triangle similarity, inverse pixel projection, stereo and Monodepth2 (ranging.hpp).
+#include <cmath>
 #include <vector>
 
 #include "common.hpp"
@@ -151,23 +152,32 @@ pixel_size : float or array_like
 void bind_depth_maps(py::module_& m) {
   m.def(
       "depth_from_disparity",
-      [](py::handle disparity, py::handle focal_px, py::handle baseline) {
+      [](py::handle disparity, py::handle focal_px, py::handle baseline, py::handle doffs) {
         const double f = as_real(focal_px, "focal_px"), b = as_real(baseline, "baseline");
+        const double offset = as_real(doffs, "doffs");
         raise_if_failed(check_stereo(f, b));
-        return map_values<1>({disparity}, {"disparity"},
-                             [f, b](const std::array<double, 1>& d) { return depth_from_disparity(d[0], f, b); });
+        if (!std::isfinite(offset)) throw py::value_error("doffs must be a finite disparity offset in pixels");
+        return map_values<1>({disparity}, {"disparity"}, [f, b, offset](const std::array<double, 1>& d) {
+          return depth_from_disparity(d[0], f, b, offset);
+        });
       },
-      py::arg("disparity"), py::arg("focal_px"), py::arg("baseline"),
-      R"doc(Stereo depth Z = focal_px * baseline / disparity (UGV thesis, 2.4).
+      py::arg("disparity"), py::arg("focal_px"), py::arg("baseline"), py::arg("doffs") = 0.0,
+      R"doc(Stereo depth Z = focal_px * baseline / (disparity + doffs) (UGV thesis, 2.4).
 
 Parameters
 ----------
 disparity : float or array_like
-    Disparity in pixels. Values <= 0 or not finite give NaN (no depth).
+    Disparity in pixels. Values <= 0 or not finite give NaN (no depth), before
+    the offset is added: a matcher's "invalid" value (SGBM's -1) never becomes
+    a depth. So does a non-positive disparity + doffs.
 focal_px : float
     Focal length in pixels, > 0.
 baseline : float
     Stereo baseline, > 0; its unit is the depth's.
+doffs : float
+    The disparity offset between the two principal points, cx_right - cx_left
+    (Middlebury calib.txt's doffs), in pixels; 0 (default) for rectified pairs
+    that share their principal point.
 
 Returns
 -------

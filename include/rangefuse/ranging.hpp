@@ -107,13 +107,20 @@ Status check_stereo(T focal_px, T baseline) noexcept {
   return Status::ok;
 }
 
-// Stereo depth (UGV thesis 2.4): Z = f * b / d; NaN for d <= 0 or non-finite d.
-// Precondition: check_stereo(focal_px, baseline) == Status::ok.
+// Stereo depth (UGV thesis 2.4): Z = f * b / (d + doffs), with doffs the
+// disparity offset between the two principal points (Middlebury's calib.txt
+// doffs = cx1 - cx0; 0 for rectified pairs with a shared principal point). A
+// disparity d <= 0 or not finite (a matcher's "invalid", e.g. SGBM's -1) gives
+// NaN before the offset is added, so no invalid pixel becomes a valid depth;
+// so does a non-positive d + doffs.
+// Precondition: check_stereo(focal_px, baseline) == Status::ok and doffs finite.
 template <class T>
-T depth_from_disparity(T disparity, T focal_px, T baseline) noexcept {
+T depth_from_disparity(T disparity, T focal_px, T baseline, T doffs = T(0)) noexcept {
   RANGEFUSE_ASSERT(check_stereo(focal_px, baseline) == Status::ok);
   if (!is_positive_finite(disparity)) return nan_v<T>;
-  return finite_or_nan(focal_px * baseline / disparity);
+  const T shifted = disparity + doffs;
+  if (!is_positive_finite(shifted)) return nan_v<T>;
+  return finite_or_nan(focal_px * baseline / shifted);
 }
 
 template <class T>

@@ -1,7 +1,8 @@
 """Depth sources to plug into a Pipeline: callables from a frame to a z-depth map.
 
 * `StereoSGBM`: OpenCV's semi-global matching on a rectified (left, right) pair,
-  then `depth_from_disparity`.
+  then `depth_from_disparity` (with Middlebury's disparity offset `doffs`;
+  `read_middlebury_calib` reads it and the rest of a `calib.txt`).
 * `scaled_depth`: RealSense-style uint16 frames with a depth scale.
 * `Monodepth2`: a network's sigmoid disparity through `disp_to_depth`.
 * `RelativeDepth`: a relative (inverse) depth network (MiDaS, Depth Anything)
@@ -14,39 +15,106 @@ Each returns float32 z-depth with NaN (or 0, for scaled_depth) where there is no
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
+from typing import NamedTuple
+
 import numpy as np
 
 from ._core import depth_from_disparity, disp_to_depth, fit_scale_shift
 
 
 class StereoSGBM:
-    """Depth from a rectified stereo pair with cv2.StereoSGBM: Z = focal_px * baseline / disparity.
+    """Depth from a rectified stereo pair with cv2.StereoSGBM: Z = focal_px * baseline / (disparity + doffs).
 
     Call it with ``(left, right)`` (grayscale or BGR images of one size).
+    ``doffs`` is the disparity offset between the two principal points
+    (cx_right - cx_left, Middlebury's calib.txt ``doffs``; 0 when they
+    coincide). SGBM's invalid disparities (minDisparity - 1, i.e. -1) and any
+    disparity <= 0 are NaN before the offset is added.
     """
 
-    def __init__(self, focal_px: float, baseline: float, num_disparities: int = 128, block_size: int = 5, **sgbm):
+    def __init__(self, focal_px: float, baseline: float, doffs: float = 0.0, num_disparities: int = 128,
+                 block_size: int = 5, **sgbm):  # fmt: skip
         import cv2
 
-        depth_from_disparity(1.0, focal_px, baseline)  # validates both with clear messages
+        depth_from_disparity(1.0, focal_px, baseline, doffs)  # validates all three with clear messages
+        if isinstance(num_disparities, bool) or not isinstance(num_disparities, int):
+            raise TypeError(f"num_disparities must be an int (a positive multiple of 16), got {num_disparities!r}")
         if num_disparities <= 0 or num_disparities % 16:
             raise ValueError("num_disparities must be a positive multiple of 16")
         channels = 1
         options = {"P1": 8 * channels * block_size**2, "P2": 32 * channels * block_size**2, **sgbm}
         self.matcher = cv2.StereoSGBM_create(minDisparity=0, numDisparities=num_disparities, blockSize=block_size,
                                              **options)  # fmt: skip
-        self.focal_px, self.baseline = float(focal_px), float(baseline)
+        self.focal_px, self.baseline, self.doffs = float(focal_px), float(baseline), float(doffs)
+        self.num_disparities, self.block_size = num_disparities, block_size
 
     def disparity(self, pair) -> np.ndarray:
+        """SGBM's disparity in pixels (float32), NaN where it found no match."""
         import cv2
 
         left, right = pair
         if left.ndim == 3:
             left, right = cv2.cvtColor(left, cv2.COLOR_BGR2GRAY), cv2.cvtColor(right, cv2.COLOR_BGR2GRAY)
-        return self.matcher.compute(left, right).astype(np.float32) / 16  # SGBM returns 16 x disparity
+        raw = self.matcher.compute(left, right)  # 16 x disparity; invalid (minDisparity - 1) * 16
+        return np.where(raw > 0, raw.astype(np.float32) / 16, np.float32(np.nan))
 
     def __call__(self, pair) -> np.ndarray:
-        return np.asarray(depth_from_disparity(self.disparity(pair), self.focal_px, self.baseline), np.float32)
+        disparity = self.disparity(pair)
+        return np.asarray(depth_from_disparity(disparity, self.focal_px, self.baseline, self.doffs), np.float32)
+
+    def __repr__(self) -> str:
+        return (f"StereoSGBM(focal_px={self.focal_px}, baseline={self.baseline}, doffs={self.doffs}, "
+                f"num_disparities={self.num_disparities}, block_size={self.block_size})")  # fmt: skip
+
+
+class MiddleburyCalib(NamedTuple):
+    """A Middlebury stereo ``calib.txt``: the left camera's intrinsics and the pair's geometry.
+
+    ``focal``, ``cx``, ``cy`` are the left camera's (cam0) in pixels with
+    Middlebury's (and OpenCV's) pixel centres at integers; ``baseline`` is in
+    metres (the file gives millimetres); ``doffs`` = cx1 - cx0 in pixels.
+    """
+
+    focal: float
+    cx: float
+    cy: float
+    baseline: float
+    doffs: float
+    width: int | None
+    height: int | None
+    ndisp: int | None
+
+    def camera(self):
+        """The left camera as an rf.PinholeCamera (from_opencv: the principal point moves by +0.5)."""
+        from ._core import PinholeCamera
+
+        k = np.array([[self.focal, 0, self.cx], [0, self.focal, self.cy], [0, 0, 1]])
+        return PinholeCamera.from_opencv(k, self.width, self.height)
+
+
+def read_middlebury_calib(path) -> MiddleburyCalib:
+    """Reads a Middlebury ``calib.txt`` (2014 and 2021 datasets): focal, cx, cy, baseline (m), doffs, size.
+
+    Lines are ``key=value``; ``cam0`` is ``[f 0 cx; 0 f cy; 0 0 1]`` and
+    ``baseline`` is in millimetres. A missing key or a malformed matrix is a
+    ValueError naming it.
+    """
+    fields = {}
+    for line in Path(path).read_text().splitlines():
+        key, sep, value = line.partition("=")
+        if sep:
+            fields[key.strip()] = value.strip()
+    for key in ("cam0", "doffs", "baseline"):
+        if key not in fields:
+            raise ValueError(f"{path}: no {key}= line; is it a Middlebury calib.txt?")
+    numbers = [float(x) for x in re.split(r"[\s;\[\]]+", fields["cam0"]) if x]
+    if len(numbers) != 9:
+        raise ValueError(f"{path}: cam0 must be a 3x3 matrix [f 0 cx; 0 f cy; 0 0 1], got {fields['cam0']!r}")
+    size = {key: int(fields[key]) if key in fields else None for key in ("width", "height", "ndisp")}
+    return MiddleburyCalib(numbers[0], numbers[2], numbers[5], float(fields["baseline"]) / 1000.0,
+                           float(fields["doffs"]), size["width"], size["height"], size["ndisp"])  # fmt: skip
 
 
 def scaled_depth(frame, depth_scale: float = 0.001) -> np.ndarray:

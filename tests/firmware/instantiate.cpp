@@ -28,7 +28,7 @@ template float vfov_from_aspect<float>(float, float, float) noexcept;
 template float focal_from_reference<float>(float, float, float) noexcept;
 template float distance_from_size<float>(float, float, float) noexcept;
 template Status check_stereo<float>(float, float) noexcept;
-template float depth_from_disparity<float>(float, float, float) noexcept;
+template float depth_from_disparity<float>(float, float, float, float) noexcept;
 template Status check_depth_range<float>(float, float) noexcept;
 template float disp_to_depth<float>(float, float, float) noexcept;
 template Point2<float> polar_to_cartesian<float>(float, float) noexcept;

@@ -34,7 +34,7 @@ template Point3<float> ground_point<PinholeCamera<float>, float>(const PinholeCa
                                                                  float) noexcept;
 template Point3<float> ground_point<FovCamera<float>, float>(const FovCamera<float>&, float, float, float) noexcept;
 template float distance_from_size<float>(float, float, float) noexcept;
-template float depth_from_disparity<float>(float, float, float) noexcept;
+template float depth_from_disparity<float>(float, float, float, float) noexcept;
 template Point2<float> bev_from_camera<float>(float, float) noexcept;
 template class KalmanTracker<16, 16, float>;
 template struct FusionGate<float>;

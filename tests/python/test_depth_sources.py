@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import require_or_skip
+from conftest import require_module, require_or_skip
 
 import rangefuse as rf
 from rangefuse import depth_sources as ds
@@ -75,3 +75,76 @@ def test_relative_depth_aligned_to_size_prior_anchors():
     metric = ds.RelativeDepth(space="inverse", robust=False).align(relative, uv, z)
     for (x1, y1, x2, y2), depth in zip(boxes.astype(int), truth[:, 0]):
         assert math.isclose(float(np.median(metric[y1:y2, x1:x2])), depth, rel_tol=0.03)
+
+
+# --- stereo with a disparity offset (Middlebury doffs) -------------------------
+
+
+def test_depth_from_disparity_with_doffs_matches_numpy_and_masks_before_the_offset():
+    rng = np.random.default_rng(5)
+    d = rng.uniform(-5, 200, 1000)
+    d[:50] = -1.0  # SGBM's invalid value
+    d[50:60] = 0.0
+    f, b, doffs = 3979.911, 0.193001, 124.343
+    expected = np.where(d > 0, f * b / (d + doffs), np.nan)  # numpy reference of the documented rule
+    np.testing.assert_allclose(rf.depth_from_disparity(d, f, b, doffs), expected, rtol=1e-15)
+    assert np.isnan(rf.depth_from_disparity(d[:60], f, b, doffs)).all()  # before: -1 + doffs was a valid depth
+    assert np.isnan(rf.depth_from_disparity(10.0, f, b, -20.0))  # d + doffs <= 0: no depth, never negative
+    with pytest.raises(ValueError, match="doffs"):
+        rf.depth_from_disparity(1.0, f, b, math.inf)
+
+
+def rendered_pair(z, focal, baseline, doffs, shape=(240, 320), seed=0):
+    """A textured fronto-parallel plane at depth z: right[x] = left[x + d] with d = f b / z - doffs (Middlebury)."""
+    rng = np.random.default_rng(seed)
+    d = focal * baseline / z - doffs
+    assert float(d).is_integer()
+    wide = (rng.uniform(0, 255, (shape[0], shape[1] + int(d))) // 1).astype(np.uint8)
+    left = wide[:, : shape[1]]
+    right = wide[:, int(d) : int(d) + shape[1]]
+    return np.ascontiguousarray(left), np.ascontiguousarray(right), d
+
+
+def test_stereo_sgbm_applies_doffs_and_keeps_invalid_pixels_invalid():
+    cv2 = require_module("cv2")
+    focal, baseline, doffs, z = 500.0, 0.2, 20.0, 2.0
+    left, right, d = rendered_pair(z, focal, baseline, doffs)
+    source = ds.StereoSGBM(focal, baseline, doffs=doffs, num_disparities=64, block_size=5)
+    depth = source((left, right))
+    disparity = source.disparity((left, right))
+    matched = np.isfinite(disparity)
+    assert 0.6 < matched.mean() < 0.95  # the left border (no match) stays invalid
+    assert np.isnan(depth[:, :20]).mean() > 0.9  # left border: SGBM's -1, never f b / (-1 + doffs)
+    np.testing.assert_array_equal(np.isfinite(depth), matched)
+    assert np.median(np.abs(depth[matched] - z) / z) < 0.003
+    without = ds.StereoSGBM(focal, baseline, num_disparities=64, block_size=5)((left, right))
+    assert np.nanmedian(without) == pytest.approx(focal * baseline / d, rel=0.01)  # 67 % too far without doffs
+    assert cv2 is not None and "doffs=20.0" in repr(source)
+
+
+def test_read_middlebury_calib(tmp_path):
+    text = """cam0=[3979.911 0 1244.772; 0 3979.911 1019.507; 0 0 1]
+cam1=[3979.911 0 1369.115; 0 3979.911 1019.507; 0 0 1]
+doffs=124.343
+baseline=193.001
+width=2964
+height=1988
+ndisp=270
+isint=0
+vmin=23
+vmax=245
+dyavg=0
+dymax=0
+"""
+    path = tmp_path / "calib.txt"
+    path.write_text(text)
+    calib = ds.read_middlebury_calib(path)
+    assert calib.focal == 3979.911 and calib.cx == 1244.772 and calib.cy == 1019.507
+    assert calib.baseline == pytest.approx(0.193001) and calib.doffs == 124.343
+    assert calib.doffs == pytest.approx(1369.115 - 1244.772)  # doffs is cx1 - cx0, as Middlebury defines it
+    assert (calib.width, calib.height, calib.ndisp) == (2964, 1988, 270)
+    camera = calib.camera()
+    assert camera.cx == pytest.approx(1244.772 + 0.5) and camera.width == 2964
+    path.write_text("doffs=1\nbaseline=2\n")
+    with pytest.raises(ValueError, match="cam0"):
+        ds.read_middlebury_calib(path)

@@ -147,8 +147,10 @@ def test_rational_undistortion_stops_at_the_pole_of_its_denominator():
     pixels came back past r = 0.698, and u = 1126 gave a 50.5 degree bearing. Checked against brute force."""
     k = [0, 0, 0, 0, -1.19, -1.93, 0, -0.52]
     camera = rf.PinholeCamera(500, 500, 640, 480, 1280, 960, dist=k, model="rational_polynomial")
-    r_pole = brute_force_field(k)
-    assert r_pole == pytest.approx(0.698, abs=1e-3)
+    assert brute_force_field(k) == pytest.approx(0.698, abs=1e-3)
+    # The pole itself: the least positive root of 1 + k4 u + k5 u^2 + k6 u^3 (numpy), u = r^2.
+    roots = np.roots([k[7], k[6], k[5], 1.0])
+    r_pole = math.sqrt(min(u.real for u in roots if abs(u.imag) < 1e-12 and u.real > 0))
     u = np.arange(640.0, 1281.0)
     ideal = camera.undistort_points(np.column_stack([u, np.full_like(u, 480.0)]))
     r = (ideal[:, 0] - 640) / 500
