@@ -33,7 +33,7 @@ using Pinhole = PinholeCamera<double>;
 using Fov = FovCamera<double>;
 
 struct SizePriorPlan {
-  double real_height, height_sigma, pixel_sigma;
+  double real_height, height_sigma, pixel_sigma, box_sigma;
 };
 
 // Pixels per box the depth map's spread reads (about; a power-of-two grid step).
@@ -43,7 +43,7 @@ struct DepthMapPlan {
   BoxDepthOptions options;  // the statistic, scale and boxes_size (NaN: the map's own pixels)
   double z2_coefficient;    // sensor sigma_Z = c Z^2 (0: none)
   double relative_sigma;    // an error shared by the object, sigma_Z = relative_sigma Z
-  double pixel_sigma;
+  double pixel_sigma, box_sigma;
   std::size_t threads;
 };
 
@@ -85,12 +85,14 @@ double focal_y(const Fov& c) { return (c.height / 2) / std::tan(c.vfov / 2); }
 Box<double> ideal_box(const Pinhole& c, const Box<double>& b) { return c.undistort_box(b); }
 Box<double> ideal_box(const Fov&, const Box<double>& b) { return b; }
 
-void fill_bearings(const FrameData& f, double pixel_sigma, Measured* m) {
+// Each box's bearing and its sigma for pixel_sigma and box_sigma (of the raw box's height) on each edge.
+void fill_bearings(const FrameData& f, double pixel_sigma, double box_sigma, Measured* m) {
   const std::size_t n = f.boxes.size();
   m->bearing.resize(n), m->bearing_sigma.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
+    const double edge = box_edge_sigma(pixel_sigma, box_sigma, f.boxes[i].height());
     m->bearing[i] = f.rays[i].bearing;
-    m->bearing_sigma[i] = bearing_sigma_of_step(f.rays[i].bearing_step, pixel_sigma);
+    m->bearing_sigma[i] = bearing_sigma_of_step(f.rays[i].bearing_step, edge);
   }
 }
 
@@ -106,14 +108,15 @@ Estimate<double> on_ray(const Mount<double>& mount, const BoxRay<double>& ray, d
 
 template <class Camera>
 Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(f, p.pixel_sigma, m);
+  fill_bearings(f, p.pixel_sigma, p.box_sigma, m);
   m->estimates.resize(f.boxes.size());
   for (std::size_t i = 0; i < f.boxes.size(); ++i) {
     const Box<double> ideal = ideal_box(camera, f.boxes[i]);
     const double h = ideal.y2 - ideal.y1;
     const double z = distance_from_size(focal_y(camera), p.real_height, h);
+    const double edge = box_edge_sigma(p.pixel_sigma, p.box_sigma, f.boxes[i].height());
     m->estimates[i] =
-        on_ray(camera.mount, f.rays[i], z, size_prior_sigma(z, h, p.height_sigma, p.pixel_sigma), m->bearing_sigma[i]);
+        on_ray(camera.mount, f.rays[i], z, size_prior_sigma(z, h, p.height_sigma, edge), m->bearing_sigma[i]);
   }
   return Status::ok;
 }
@@ -157,7 +160,7 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const SpreadRequest spread = spread_request(p, f, &steps, mad.data());
   const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
-  fill_bearings(f, p.pixel_sigma, m);
+  fill_bearings(f, p.pixel_sigma, p.box_sigma, m);
   const bool median = o.stat == Statistic::median || o.stat == Statistic::percentile;
   const double inefficiency = median ? std::sqrt(std::acos(-1.0) / 2) : 1.0;  // a median's variance is pi/2 a mean's
   m->estimates.resize(n);
@@ -180,7 +183,7 @@ double scan_angle(const Camera& camera, const Mount<double>& scanner, double u, 
 
 template <class Camera>
 Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(f, 0.0, m);
+  fill_bearings(f, 0.0, 0.0, m);
   m->on_ray = false;
   m->estimates.resize(f.boxes.size());
   const double angle_sigma = std::fabs(f.scan->angle_increment) / std::sqrt(12.0);
@@ -489,8 +492,12 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
 }
 
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
-                            double pixel_sigma, py::handle threads) {
-  DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options), z2_coefficient, relative_sigma, pixel_sigma,
+                            double pixel_sigma, double box_sigma, py::handle threads) {
+  DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
+                 z2_coefficient,
+                 relative_sigma,
+                 pixel_sigma,
+                 box_sigma,
                  as_threads(threads)};
   return {p};
 }
@@ -501,12 +508,12 @@ void bind_frame(py::module_& m) {
   py::class_<PyRangerPlan>(m, "_RangerPlan", "A built-in ranger's parameters, as the C++ frame path reads them.")
       .def_static(
           "size_prior",
-          [](double real_height, double height_sigma, double pixel_sigma) {
-            return PyRangerPlan{SizePriorPlan{real_height, height_sigma, pixel_sigma}};
+          [](double real_height, double height_sigma, double pixel_sigma, double box_sigma) {
+            return PyRangerPlan{SizePriorPlan{real_height, height_sigma, pixel_sigma, box_sigma}};
           },
-          py::arg("real_height"), py::arg("height_sigma"), py::arg("pixel_sigma"))
+          py::arg("real_height"), py::arg("height_sigma"), py::arg("pixel_sigma"), py::arg("box_sigma"))
       .def_static("depth_map", &depth_map_plan, py::arg("stat"), py::arg("options"), py::arg("z2_coefficient"),
-                  py::arg("relative_sigma"), py::arg("pixel_sigma"), py::arg("threads"))
+                  py::arg("relative_sigma"), py::arg("pixel_sigma"), py::arg("box_sigma"), py::arg("threads"))
       .def_static(
           "laser_sector",
           [](const Mount<double>& mount, double range_sigma, double cluster_depth) {

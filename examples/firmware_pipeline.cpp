@@ -109,10 +109,11 @@ int main() {
         nearest_return_sigma(0.03f, scan.value.angle_increment / std::sqrt(12.0f), hit.range,
                              scan.value.spread_in_sector(sector_lo, sector_hi, hit.range + 0.3f));
     const BoxRay<float> ray = box_ray(camera.value, box);
-    const float bearing_sigma = bearing_sigma_of_step(ray.bearing_step, 1.0f);  // a pixel on each edge
     const float height = box.y2 - box.y1, z_size = distance_from_size(camera.value.fy, 1.7f, height);
+    const float edge_sigma = box_edge_sigma(1.0f, 0.02f, height);  // a pixel and 2 % of the height on each edge
+    const float bearing_sigma = bearing_sigma_of_step(ray.bearing_step, edge_sigma);
     Estimate<float> rangers[3] = {
-        on_ray(camera.value, ray, z_size, size_prior_sigma(z_size, height, 0.07f, 1.0f), bearing_sigma),
+        on_ray(camera.value, ray, z_size, size_prior_sigma(z_size, height, 0.07f, edge_sigma), bearing_sigma),
         on_ray(camera.value, ray, median.value, sensor_sigma(0.004f, median.value), bearing_sigma),
         {}};
     rangers[2].depth = hit.range * std::cos(hit.angle);  // the scanner sits at the camera: z-depth is x

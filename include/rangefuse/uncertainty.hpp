@@ -64,12 +64,21 @@ Cov2<S> outer(const Point2<S>& v, S s) noexcept {
 template <class S>
 constexpr S mad_to_sigma = S(1.4826);
 
+// The noise of one box edge, in pixels: a fixed pixel_sigma and a part that
+// grows with the box, box_sigma times its height h (detector and annotation
+// jitter scale with the object, as DeepSORT's 1/20 of the height), in quadrature.
+template <class S>
+S box_edge_sigma(S pixel_sigma, S box_sigma, S height_px) noexcept {
+  return std::hypot(pixel_sigma, box_sigma * height_px);
+}
+
 // Size prior Z = fy H / h (Trajectories paper, eqs. 1-3) to first order:
 // sigma_Z / Z = sqrt((sigma_H / H)^2 + (sigma_h / h)^2), with height_sigma =
-// sigma_H / H the class's relative height spread and sigma_h in pixels.
+// sigma_H / H the class's relative height spread and sigma_h = sqrt(2)
+// edge_sigma in pixels (the top and the bottom edge, each edge_sigma).
 template <class S>
-S size_prior_sigma(S z, S height_px, S height_sigma, S pixel_sigma) noexcept {
-  return z * std::hypot(height_sigma, pixel_sigma / height_px);
+S size_prior_sigma(S z, S height_px, S height_sigma, S edge_sigma) noexcept {
+  return z * std::hypot(height_sigma, std::sqrt(S(2)) * edge_sigma / height_px);
 }
 
 // A depth sensor's noise sigma_Z = c Z^2: stereo c = sigma_d / (f b) (a
@@ -104,11 +113,11 @@ S box_bearing_step(const Camera& camera, const Box<S>& box) noexcept {
   return std::fabs(plus - minus);
 }
 
-// sigma of a box's bearing for pixel_sigma on each vertical edge: the centre
-// moves by pixel_sigma / sqrt(2), through the bearing step above.
+// sigma of a box's bearing for edge_sigma on each vertical edge: the centre
+// moves by edge_sigma / sqrt(2), through the bearing step above.
 template <class S>
-S bearing_sigma_of_step(S bearing_step, S pixel_sigma) noexcept {
-  return pixel_sigma == S(0) ? S(0) : bearing_step * pixel_sigma / std::sqrt(S(2));
+S bearing_sigma_of_step(S bearing_step, S edge_sigma) noexcept {
+  return edge_sigma == S(0) ? S(0) : bearing_step * edge_sigma / std::sqrt(S(2));
 }
 
 template <class Camera, class S>

@@ -143,6 +143,7 @@ class InversePixelProjection:
     needs: tuple[str, ...]  # the Ranger protocol, attached by rangefuse.rangers
     height_sigma: float  # the noise model (rangefuse.rangers), settable per instance
     pixel_sigma: float
+    box_sigma: float
     def measure(self, camera: object, detections: object, depth: object = None, scan: object = None) -> Measurement: ...
     def __init__(self, k1: float = 800.0, k2: float = 7500.0, k3: float = 1300.0) -> None: ...
     def diagonal(self, boxes: ArrayLike) -> Array: ...
@@ -391,7 +392,7 @@ class _KalmanTracker:
 
 class _RangerPlan:
     @staticmethod
-    def size_prior(real_height: float, height_sigma: float, pixel_sigma: float) -> _RangerPlan: ...
+    def size_prior(real_height: float, height_sigma: float, pixel_sigma: float, box_sigma: float) -> _RangerPlan: ...
     @staticmethod
     def depth_map(
         stat: str,
@@ -399,6 +400,7 @@ class _RangerPlan:
         z2_coefficient: float,
         relative_sigma: float,
         pixel_sigma: float,
+        box_sigma: float,
         threads: int | None,
     ) -> _RangerPlan: ...
     @staticmethod

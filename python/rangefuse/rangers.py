@@ -116,30 +116,37 @@ class SizePrior:
     is the height of the undistorted box.
 
     Noise model: the class's heights spread by ``height_sigma`` = sigma_H / H
-    (0.07 for adults: a standard deviation of about 12 cm on 1.7 m) and the box
-    height by ``pixel_sigma`` pixels, so sigma_Z / Z = sqrt((sigma_H / H)^2 +
-    (sigma_h / h)^2) (first-order propagation of Z = fy H / h); the bearing gets
-    pixel_sigma / sqrt(2) on the box centre through the camera model.
+    (0.07 for adults: a standard deviation of about 12 cm on 1.7 m) and each
+    box edge by sigma_e = hypot(``pixel_sigma``, ``box_sigma`` * h) pixels for
+    a box h pixels high (detector jitter grows with the box; the defaults, 1 px
+    and 0.02 of the height, were measured on real detections, see
+    docs/conventions.md). The height reads the top and bottom edges, sigma_h =
+    sqrt(2) sigma_e, so sigma_Z / Z = sqrt((sigma_H / H)^2 + (sigma_h / h)^2)
+    (first-order propagation of Z = fy H / h); the bearing reads the centre
+    column, sigma_e / sqrt(2), through the camera model.
     """
 
     needs: tuple[str, ...] = ()
 
-    def __init__(self, real_height: float = 1.7, *, height_sigma: float = 0.07, pixel_sigma: float = 1.0):
+    def __init__(self, real_height: float = 1.7, *, height_sigma: float = 0.07,
+                 pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
+                 box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA):  # fmt: skip
         if not (math.isfinite(real_height) and real_height > 0):
             raise ValueError("real_height must be finite and > 0 (metres, or the unit you want out)")
         self.real_height = float(real_height)
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
+        self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
 
     def plan(self, camera=None, depth=None):
         """The parameters as the compiled frame path reads them."""
-        return _RangerPlan.size_prior(self.real_height, self.height_sigma, self.pixel_sigma)
+        return _RangerPlan.size_prior(self.real_height, self.height_sigma, self.pixel_sigma, self.box_sigma)
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         return compiled_measure(self.plan(), camera, detections)
 
     def __repr__(self) -> str:
-        noise = f"height_sigma={self.height_sigma}, pixel_sigma={self.pixel_sigma}"
+        noise = f"height_sigma={self.height_sigma}, pixel_sigma={self.pixel_sigma}, box_sigma={self.box_sigma}"
         return f"SizePrior(real_height={self.real_height}, {noise})"
 
 
@@ -173,8 +180,10 @@ class DepthMap:
         (the sensor model then carries the shared error). Without a sensor it
         must be > 0: a box of one repeated value would otherwise claim a zero
         variance.
-    pixel_sigma : float
-        Box-edge noise in pixels, for the bearing (sigma / sqrt(2) on the centre).
+    pixel_sigma, box_sigma : float
+        Box-edge noise, hypot(pixel_sigma, box_sigma * h) pixels for a box h
+        pixels high, for the bearing (sigma / sqrt(2) on the centre); defaults
+        as SizePrior's.
 
     Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
     sigma, from box_depth(stat='mad') on a grid of about 512 of the box's
@@ -190,7 +199,8 @@ class DepthMap:
     needs = ("depth",)
 
     def __init__(self, stat: str = "median", scale: float = 1.0, *, sensor: uncertainty.SensorModel | None = None,
-                 relative_sigma: float | None = None, pixel_sigma: float = 1.0, **options):  # fmt: skip
+                 relative_sigma: float | None = None, pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
+                 box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA, **options):  # fmt: skip
         self.stat, self.scale, self.options = stat, scale, options
         if sensor is not None and not callable(sensor):
             raise TypeError(f"sensor must be a callable z-depth -> sigma_Z, e.g. rf.uncertainty.stereo(...), "
@@ -203,6 +213,7 @@ class DepthMap:
             raise ValueError("relative_sigma must be > 0 without a sensor model (a box of one repeated value would "
                              "claim a zero variance); give sensor= or a relative_sigma such as 0.05")  # fmt: skip
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
+        self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
         # A wrong statistic or option fails here, not at the first frame: box_depth checks them on a 1-pixel map.
         probe = {k: v for k, v in options.items() if k not in ("boxes_size", "threads")}
         try:
@@ -218,7 +229,7 @@ class DepthMap:
         options["scale"] = self.scale
         coefficient = getattr(self.sensor, "z2_coefficient", 0.0) if self.sensor is not None else 0.0
         return _RangerPlan.depth_map(self.stat, options, coefficient, self.relative_sigma, self.pixel_sigma,
-                                     self.options.get("threads"))  # fmt: skip
+                                     self.box_sigma, self.options.get("threads"))  # fmt: skip
 
     @property
     def compiled(self) -> bool:
@@ -356,13 +367,14 @@ class GroundPlane:
         Radians: a foot ray less than this far below the horizon (or above it) gives
         NaN, never a negative or unbounded range. Default 1e-3 (about 0.06 deg, a
         range of 1000 camera heights).
-    pitch_sigma, height_sigma, pixel_sigma : float
+    pitch_sigma, height_sigma, pixel_sigma, box_sigma : float
         Noise model: the mount's pitch (radians, default 0.5 deg) and height
-        (default 2 cm) and the box edges (pixels). A foot ray at depression theta
-        meets the ground at horizontal distance d = h / tan(theta), so sigma_d^2 =
-        (d sigma_h / h)^2 + ((d^2 + h^2) / h)^2 sigma_theta^2 with sigma_theta^2 =
-        pitch_sigma^2 + (pixel_sigma / fy)^2; across the line of sight, d times
-        the bearing's sigma.
+        (default 2 cm) and the box edges (hypot(pixel_sigma, box_sigma * h)
+        pixels, as SizePrior's). A foot ray at depression theta meets the ground
+        at horizontal distance d = h / tan(theta), so sigma_d^2 = (d sigma_h /
+        h)^2 + ((d^2 + h^2) / h)^2 sigma_theta^2 with sigma_theta^2 =
+        pitch_sigma^2 + (sigma_e / fy)^2 for the foot row's edge sigma sigma_e;
+        across the line of sight, d times the bearing's sigma (the centre column).
     """
 
     needs: tuple[str, ...] = ()
@@ -374,7 +386,8 @@ class GroundPlane:
         *,
         pitch_sigma: float = math.radians(0.5),
         height_sigma: float = 0.02,
-        pixel_sigma: float = 1.0,
+        pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
+        box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA,
     ):
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
@@ -382,6 +395,7 @@ class GroundPlane:
         self.pitch_sigma = uncertainty.check_sigma("pitch_sigma", pitch_sigma)
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
+        self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         camera = camera.with_mount(self.mount) if self.mount is not None else camera
@@ -401,9 +415,10 @@ class GroundPlane:
         m = camera.mount
         h = m.z
         d = np.hypot(points[:, 0] - m.x, points[:, 1] - m.y)
-        theta_var = self.pitch_sigma**2 + (self.pixel_sigma / focal_y(camera)) ** 2
-        along = np.hypot(d * self.height_sigma / h, (d**2 + h**2) / h * math.sqrt(theta_var))
-        across = d * uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma)
+        edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, self.box_sigma)
+        theta_var = self.pitch_sigma**2 + (edge / focal_y(camera)) ** 2
+        along = np.hypot(d * self.height_sigma / h, (d**2 + h**2) / h * np.sqrt(theta_var))
+        across = d * uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, box_sigma=self.box_sigma)
         return uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
 
     def __repr__(self) -> str:
@@ -424,11 +439,14 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
     ground = None
     mount = getattr(camera, "mount", None)
     bearing = np.asarray(self.bearing(boxes), dtype=np.float64).reshape(n)
-    # Noise model: like the size prior's (K2 / h is a size prior), on the box height h.
+    # Noise model: like the size prior's (K2 / h is a size prior): top and bottom edges on the box height h.
+    box_sigma = getattr(self, "box_sigma", uncertainty.DEFAULT_BOX_SIGMA)
+    edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, box_sigma)
     with np.errstate(invalid="ignore", divide="ignore"):
         height_px = boxes[:, 3] - boxes[:, 1]
-        depth_sigma = forward * np.hypot(self.height_sigma, self.pixel_sigma / height_px)
-    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing)
+        depth_sigma = forward * np.hypot(self.height_sigma, math.sqrt(2) * edge / height_px)
+    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing,
+                                              box_sigma=box_sigma)  # fmt: skip
     cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
     if mount is not None and not mount.is_identity and n:
         ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
@@ -444,7 +462,8 @@ def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -
 InversePixelProjection.needs = ()
 InversePixelProjection.measure = _pixel_projection_measure
 InversePixelProjection.height_sigma = 0.07
-InversePixelProjection.pixel_sigma = 1.0
+InversePixelProjection.pixel_sigma = uncertainty.DEFAULT_PIXEL_SIGMA
+InversePixelProjection.box_sigma = uncertainty.DEFAULT_BOX_SIGMA
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:

@@ -4,8 +4,10 @@ Every ranger reports, per box, the standard deviations of its z-depth and bearin
 (or, when it locates the object itself, the covariance of its ground position).
 This module holds the shared pieces:
 
-- bearing noise: ``pixel_sigma`` on each vertical box edge, so sigma / sqrt(2) on
-  the box centre, through the camera model (the bearing's derivative in u);
+- box noise: each edge has sigma hypot(``pixel_sigma``, ``box_sigma`` * h) for
+  a box h pixels high (detector jitter grows with the box); the bearing gets
+  that sigma / sqrt(2) on the box centre, through the camera model (the
+  bearing's derivative in u);
 - depth-map sensor models: ``stereo(focal_px, baseline, disparity_sigma)`` with
   sigma_Z = Z^2 sigma_d / (f b) (a disparity error at depth Z = f b / d), and
   ``proportional(k)`` with sigma_Z = k Z^2 (structured-light and time-of-flight
@@ -100,20 +102,35 @@ def positive_sigma(name: str, value: float) -> float:
     return value
 
 
-def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None) -> np.ndarray:
-    """sigma of each box's bearing (radians) for pixel_sigma on each vertical edge: |d bearing / du| sigma / sqrt(2).
+def edge_sigma(boxes: np.ndarray, pixel_sigma: float, box_sigma: float = 0.0) -> np.ndarray:
+    """Each box edge's sigma in pixels: hypot(pixel_sigma, box_sigma * box height)."""
+    boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    return np.hypot(pixel_sigma, box_sigma * (boxes[:, 3] - boxes[:, 1]))
 
-    The derivative is a central difference of ``bearing_of(boxes)`` (default:
-    the camera's ``box_bearing``) over a one-pixel shift of the box.
+
+def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None, box_sigma: float = 0.0) -> np.ndarray:
+    """sigma of each box's bearing (radians) for the edge sigma on each vertical edge: |d bearing / du| sigma / sqrt(2).
+
+    The edge sigma is hypot(pixel_sigma, box_sigma * h). The derivative is a
+    central difference of ``bearing_of(boxes)`` (default: the camera's
+    ``box_bearing``) over a one-pixel shift of the box.
     """
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
-    if not len(boxes) or pixel_sigma == 0:
+    if not len(boxes) or (pixel_sigma == 0 and box_sigma == 0):
         return np.zeros(len(boxes))
     bearing_of = camera.box_bearing if bearing_of is None else bearing_of
     step = np.array([0.5, 0.0, 0.5, 0.0])
     plus = np.asarray(bearing_of(boxes + step), dtype=np.float64).reshape(-1)
     minus = np.asarray(bearing_of(boxes - step), dtype=np.float64).reshape(-1)
-    return np.abs(plus - minus) * pixel_sigma / math.sqrt(2)
+    return np.abs(plus - minus) * edge_sigma(boxes, pixel_sigma, box_sigma) / math.sqrt(2)
+
+
+# Box-edge noise defaults (per edge): pixel_sigma 1 px and box_sigma 0.02 of the box
+# height, from OpenCV's HOG detections on vtest.avi (examples/box_noise.py): the
+# per-edge SD about each tracklet's local line is 0.018-0.028 of the height on
+# 128-390 px boxes.
+DEFAULT_PIXEL_SIGMA = 1.0
+DEFAULT_BOX_SIGMA = 0.02
 
 
 def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, boxes=None) -> np.ndarray:

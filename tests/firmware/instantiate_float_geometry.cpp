@@ -41,6 +41,7 @@ template struct FusionGate<float>;
 template float chi2_cdf<float>(float, int) noexcept;
 template float chi2_quantile<float>(float, int) noexcept;
 template float size_prior_sigma<float>(float, float, float, float) noexcept;
+template float box_edge_sigma<float>(float, float, float) noexcept;
 template float depth_map_sigma<float>(float, float, float, float, float, float) noexcept;
 template float box_bearing_sigma<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
                                                               float) noexcept;

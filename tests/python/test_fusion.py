@@ -23,9 +23,7 @@ def frame_of(rng, per_frame, occluded):
     truth = np.column_stack([rng.uniform(4, 12, per_frame), np.linspace(-3, 3, per_frame)])
     truth[:, 1] *= truth[:, 0] / 12
     heights = 1.7 * (1 + rng.normal(0, 0.07, per_frame))
-    boxes = noisy_boxes(rng, truth, heights, 0.0)
-    boxes[:, 1] += rng.normal(0, 1.0, per_frame)
-    boxes[:, [0, 2]] += rng.normal(0, 1.0, (per_frame, 2))
+    boxes = noisy_boxes(rng, truth, heights, 1.0)  # 1 px on each edge, as the rangers below assume
     depth = np.full((480, 640), 40.0)
     hidden = rng.random(per_frame) < occluded
     for i in range(per_frame):
@@ -43,8 +41,9 @@ def scene(rng, frames, occluded=0.0, per_frame=4):
     return [frame_of(rng, per_frame, occluded) for _ in range(frames)]
 
 
-SIZE = rf.SizePrior(1.7)
-DEPTH = rf.DepthMap("median", sensor=rf.uncertainty.proportional(0.004))
+# The scenes' own noise: 1 px per edge, nothing proportional to the box.
+SIZE = rf.SizePrior(1.7, box_sigma=0.0)
+DEPTH = rf.DepthMap("median", sensor=rf.uncertainty.proportional(0.004), box_sigma=0.0)
 
 
 def observe(ranger, frames, scan_of=None):

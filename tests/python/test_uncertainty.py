@@ -59,12 +59,9 @@ def test_size_prior_covariance_is_consistent():
     rng = np.random.default_rng(1)
     n = 2000
     truth = people(rng, n)
-    ranger = rf.SizePrior(1.7, height_sigma=0.07, pixel_sigma=1.0)
+    ranger = rf.SizePrior(1.7, height_sigma=0.07, pixel_sigma=1.0, box_sigma=0.0)
     heights = 1.7 * (1 + rng.normal(0, 0.07, n))  # the class's height spread
-    # the model's pixel_sigma is on the box height: top edge only, the foot kept exact
-    boxes = noisy_boxes(rng, truth, heights, 0.0)
-    boxes[:, 1] += rng.normal(0, 1.0, n)
-    boxes[:, [0, 2]] += rng.normal(0, 1.0, (n, 2))
+    boxes = noisy_boxes(rng, truth, heights, 1.0)  # the model's pixel_sigma: 1 px on every edge
     obs = rf.Pipeline(CAMERA, ranger).process(detections=boxes)
     assert obs.cov.shape == (n, 2, 2) and obs.depth_sigma.shape == (n,)
     check_consistent(obs.xy - truth, obs.cov)
@@ -73,7 +70,7 @@ def test_size_prior_covariance_is_consistent():
 def test_depth_map_covariance_is_consistent_with_a_proportional_sensor():
     rng = np.random.default_rng(2)
     k, pixel_noise, frames, per_frame = 0.004, 0.05, 250, 4
-    ranger = rf.DepthMap("median", sensor=rf.uncertainty.proportional(k), pixel_sigma=1.0)
+    ranger = rf.DepthMap("median", sensor=rf.uncertainty.proportional(k), pixel_sigma=1.0, box_sigma=0.0)
     errors, covs = [], []
     for _ in range(frames):
         truth = np.column_stack([rng.uniform(4, 12, per_frame), np.linspace(-3, 3, per_frame)])
@@ -176,7 +173,7 @@ def test_ground_plane_covariance_is_consistent():
     rng = np.random.default_rng(4)
     n = 2000
     nominal = rf.Mount(z=1.5, pitch=0.12)
-    ranger = rf.GroundPlane(nominal, pitch_sigma=math.radians(0.5), height_sigma=0.02, pixel_sigma=1.0)
+    ranger = rf.GroundPlane(nominal, pitch_sigma=math.radians(0.5), height_sigma=0.02, pixel_sigma=1.0, box_sigma=0.0)
     truth = people(rng, n, near=4.0, far=14.0)
     boxes = np.empty((n, 4))
     for i in range(n):
@@ -194,7 +191,7 @@ def test_ground_plane_covariance_is_consistent():
 
 
 def test_pixel_projection_noise_is_a_size_prior_set_per_instance():
-    """sigma_Z = forward * hypot(height_sigma, pixel_sigma / h), like SizePrior's; the settings survive pickle."""
+    """sigma_Z = forward * hypot(height_sigma, sqrt(2) sigma_e / h), like SizePrior's; the settings survive pickle."""
     import pickle
 
     ipp = rf.InversePixelProjection(800.0, 7500.0, 1300.0)
@@ -203,5 +200,60 @@ def test_pixel_projection_noise_is_a_size_prior_set_per_instance():
     for ranger in (ipp, pickle.loads(pickle.dumps(ipp))):
         m = ranger.measure(CAMERA, rf.Detections(boxes))
         h = boxes[:, 3] - boxes[:, 1]
-        np.testing.assert_allclose(m.depth_sigma, m.depth * np.hypot(0.05, 2.0 / h), rtol=1e-12)
+        edge = np.hypot(2.0, 0.02 * h)  # pixel_sigma 2 and the default box_sigma 0.02 on each edge
+        np.testing.assert_allclose(m.depth_sigma, m.depth * np.hypot(0.05, math.sqrt(2) * edge / h), rtol=1e-12)
     assert rf.InversePixelProjection(800.0, 7500.0, 1300.0).height_sigma == 0.07
+
+
+# --- box noise that grows with the box, on data that does not follow the model --------
+
+
+def heavy_tailed_boxes(rng, truth, n, edge_sd_fraction):
+    """People of a two-sex height mixture, each box edge off by Student-t(4) noise of SD hypot(1 px, fraction * h)."""
+    tall = rng.random(n) < 0.5
+    heights = np.where(tall, rng.normal(1.76, 0.07, n), rng.normal(1.63, 0.065, n))
+    boxes = noisy_boxes(rng, truth, heights, 0.0)
+    h = boxes[:, 3] - boxes[:, 1]
+    sd = np.hypot(1.0, edge_sd_fraction * h)
+    t = rng.standard_t(4, (n, 4)) / math.sqrt(2)  # Student-t(4) has variance 2
+    return boxes + sd[:, None] * t
+
+
+@pytest.mark.parametrize("fraction", [0.01, 0.02, 0.03])
+def test_size_prior_is_honest_at_the_defaults_on_box_noise_that_grows_with_the_box(fraction):
+    """Per-object height bias (a mixture, not the model's normal), heavy-tailed edge noise proportional to the box
+    (1-3 % of the height: HOG on vtest.avi measures about 2 %): mean NEES <= 4 and >= 80 % inside the 95 % ellipse
+    at the defaults, where the model without box_sigma (pixel noise alone) is over-confident."""
+    rng = np.random.default_rng(11)
+    n = 3000
+    truth = people(rng, n, near=3.0, far=12.0)
+    boxes = heavy_tailed_boxes(rng, truth, n, fraction)
+    obs = rf.Pipeline(CAMERA, rf.SizePrior(1.685)).process(detections=boxes)
+    ok = obs.valid  # a heavy tail can flip a box: that row is invalid, never a wrong answer
+    assert ok.mean() > 0.99
+    e = obs.xy[ok] - truth[ok]
+    nees = np.einsum("ni,nij,nj->n", e, np.linalg.inv(obs.cov[ok]), e)
+    inside = np.mean(nees <= 5.991)
+    assert nees.mean() <= 4 and inside >= 0.8, (nees.mean(), inside)
+    old = rf.Pipeline(CAMERA, rf.SizePrior(1.685, box_sigma=0.0)).process(detections=boxes)
+    old_nees = np.einsum("ni,nij,nj->n", e, np.linalg.inv(old.cov[ok]), e)
+    assert old_nees.mean() > nees.mean()
+
+
+def test_the_box_noise_measurement_recovers_a_known_jitter():
+    """examples/box_noise.py's method (tracklets by IoU, residuals about a 5-frame line) on walkers whose boxes
+    jitter by a known 2 % of their height per edge: it measures that, to 10 %."""
+    import pathlib
+    import runpy
+
+    example = runpy.run_path(str(pathlib.Path(__file__).resolve().parents[2] / "examples" / "box_noise.py"))
+    rng = np.random.default_rng(12)
+    frames = []
+    for k in range(200):
+        x = 50.0 + np.array([0, 250, 500]) + 1.5 * k
+        h = np.array([120.0, 180.0, 260.0]) + 0.2 * k
+        boxes = np.column_stack([x, 300 - h, x + 0.4 * h, np.full(3, 300.0)])
+        frames.append(boxes + rng.normal(0, 1, (3, 4)) * (0.02 * h)[:, None])
+    residuals, heights = example["edge_residuals"](example["tracklets"](frames))
+    assert len(residuals) > 2000
+    assert np.std(residuals / heights) == pytest.approx(0.02, rel=0.1)
