@@ -43,7 +43,8 @@ def detect(frames: int) -> list[np.ndarray]:
 
 def tracklets(frames: list[np.ndarray]) -> list[list[tuple[int, np.ndarray]]]:
     """Greedy links of each box to the best-overlapping box of the next frame (IoU > 0.5)."""
-    done, live = [], []
+    done: list[list[tuple[int, np.ndarray]]] = []
+    live: list[list[tuple[int, np.ndarray]]] = []
     for k, boxes in enumerate(frames):
         following, used = [], set()
         for track in live:

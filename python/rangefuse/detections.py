@@ -9,17 +9,26 @@ import numpy as np
 from ._core import cxcywh_to_xyxy, normalized_to_pixels, xywh_to_xyxy
 
 
-def to_numpy(values: Any) -> np.ndarray:
-    """A numpy array from a numpy array, a list, or a torch / TF tensor (on any device)."""
+def to_numpy(values: Any, name: str = "boxes") -> np.ndarray:
+    """A numpy array from a numpy array, a list, or a torch / TF tensor (on any device).
+
+    A ragged list (rows of different lengths) is a ValueError naming `name`.
+    """
     for step in ("detach", "cpu", "numpy"):
         if hasattr(values, step) and not isinstance(values, np.ndarray):
             values = getattr(values, step)()
-    return np.asarray(values)
+    try:
+        return np.asarray(values)
+    except ValueError as error:
+        if "inhomogeneous" not in str(error) and "sequence" not in str(error):
+            raise
+        raise ValueError(f"{name} must be rows of equal length (one [x1, y1, x2, y2] box per row); some rows "
+                         "differ in length") from None  # fmt: skip
 
 
 def _boxes(xyxy) -> np.ndarray:
     """(N, 4) float64 boxes from (N, 4) or (4,) input; anything else is refused, never reshaped."""
-    array = to_numpy(xyxy)
+    array = to_numpy(xyxy, "xyxy")
     if array.size == 0:
         return np.empty((0, 4))
     if array.dtype.kind not in "biuf":
@@ -38,7 +47,7 @@ def _boxes(xyxy) -> np.ndarray:
 
 
 def _column(values, n: int, name: str) -> np.ndarray:
-    array = to_numpy(values)
+    array = to_numpy(values, name)
     if array.size != n:
         raise ValueError(f"{name} must hold one value per box ({n}), got shape {array.shape}")
     return array.reshape(n)

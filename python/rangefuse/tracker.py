@@ -205,6 +205,11 @@ class Tracker:
     costs bounded memory and time. ``capacity`` bounds the live tracks and the
     observations per update (64, 256 or 1024 are built).
 
+    Times: each update's ``t`` (or ``observations.t``), non-decreasing. Without
+    times, ``dt`` (seconds between updates) must be given; the update then
+    comes ``dt`` after the previous one. Without either, update refuses with a
+    ValueError rather than guess a frame rate.
+
     The covariance update is the Joseph form, kept symmetric and positive
     definite for any time gap and any finite observation variances.
 
@@ -233,6 +238,7 @@ class Tracker:
         on_finished: Callable[[FinishedTrack], None] | None = None,
         capacity: int = 256,
         keep_history: int = 1000,
+        dt: float | None = None,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity}  # fmt: skip
@@ -257,9 +263,13 @@ class Tracker:
             "keep_finished": (keep_finished, keep_finished >= 0, "an integer >= 0"),
             "keep_history": (keep_history, keep_history >= 0, "an integer >= 0 (points kept per live track)"),
         }
+        if dt is not None:
+            checks["dt"] = (dt, isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0, "seconds > 0, or None")
         for name, (value, ok, rule) in checks.items():
             if not ok:
                 raise ValueError(f"{name} must be {rule}, got {value!r}")
+        self.dt = None if dt is None else float(dt)
+        self._last_time: float | None = None
 
         self.accel_sigma, self.gate, self.max_distance = float(accel_sigma), float(gate), float(max_distance)
         self.n_init, self.max_missed = int(n_init), int(max_missed)
@@ -301,21 +311,32 @@ class Tracker:
     def tracked(self, observations, run, t):
         """run(time) under the lock at the update's time, then the hand-over of finished tracks.
 
-        The update's time is t (else observations.t), or the update's index; a
-        failed update uses up no index. Returns run's result, or raises
+        The update's time is t, else observations.t, else the last update's
+        time plus ``dt`` (0 for the first); a failed update changes no time. Returns run's result, or raises
         CallbackError (observations attached) when on_finished raised.
         """
         with self._lock:
-            if t is None:
-                t = getattr(observations, "t", None)
-            result = run(float(self._frame if t is None else t))
+            time = self.update_time(observations, t)
+            result = run(time)
             self._frame += 1
+            self._last_time = time
             errors = self.hand_over_finished()
         if errors:
             frame = result if observations is None else observations
             message = f"on_finished raised {errors[0]!r}; the update completed and kept every finished track"
             raise CallbackError(message + " (error.observations has the frame)", frame, errors) from errors[0]
         return result
+
+    def update_time(self, observations, t) -> float:
+        """The time of the next update (seconds); a ValueError when there is none and no dt."""
+        if t is None:
+            t = getattr(observations, "t", None)
+        if t is not None:
+            return float(t)
+        if self.dt is None:
+            raise ValueError("the observations have no time: pass t= to update() or Pipeline.process(), or build "
+                             "the Tracker with dt= (seconds between updates)")  # fmt: skip
+        return 0.0 if self._last_time is None else self._last_time + self.dt
 
     def hand_over_finished(self) -> list[BaseException]:
         """Tracks deleted by the last update go to finished() and on_finished, oldest first.
@@ -368,8 +389,11 @@ class Tracker:
         yaw), ``twist.twist.linear``, ``detection_level`` = OBJECT_TRACKED, ...),
         ready for ``rosidl_runtime_py.set_message_fields``; no ROS import.
         Only the (x, y) blocks of the covariances are estimated; the rows and
-        columns of z and the angles are zero. ``stamp`` is in seconds.
+        columns of z and the angles are zero. ``stamp`` is in seconds and
+        defaults to the last update's time.
         """
+        if stamp is None:
+            stamp = self._last_time
         return [
             object_message(
                 track.id,

@@ -6,6 +6,7 @@ import csv
 import importlib
 import math
 import os
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,15 @@ HOG_PERSON_FRACTION = 0.75
 
 
 class HogPeopleDetector:
-    """OpenCV's built-in HOG + linear SVM people detector (no download needed)."""
+    """OpenCV's built-in HOG + linear SVM people detector (no download needed).
+
+    Its boxes are padded: the person fills ``person_fraction`` (0.75) of a box's
+    height, which the size prior corrects for. A detector of your own with
+    padded boxes declares the same attribute; tight boxes (YOLO and most
+    others) need nothing.
+    """
+
+    person_fraction = HOG_PERSON_FRACTION
 
     def __init__(self, scale: float = 1.05, min_score: float = 0.3):
         import cv2
@@ -50,6 +59,8 @@ def load_detector(name: str):
     module, _, attribute = name.partition(":")
     if not attribute:
         raise ValueError(f"--detector must be 'hog' or 'module:callable', got {name!r}")
+    if os.getcwd() not in sys.path and "" not in sys.path:
+        sys.path.insert(0, os.getcwd())  # as `python -m` finds a module in the working directory
     try:
         factory = getattr(importlib.import_module(module), attribute)
     except (ImportError, AttributeError) as error:
@@ -99,8 +110,14 @@ def open_video(path: str):
     return capture
 
 
-def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height, pitch_deg):
-    """The camera (from --camera or the FOV), its mount and the ranger, and what was assumed."""
+def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height, pitch_deg,
+                      person_fraction=1.0):  # fmt: skip
+    """The camera (from --camera or the FOV), its mount and the ranger, and what was assumed.
+
+    person_fraction is the share of a box's height the person fills (the
+    detector's own ``person_fraction``: 0.75 for HOG's padded boxes, 1 for
+    tight boxes).
+    """
     assumptions = []
     if camera_file:
         camera = load_camera(camera_file, width, height)
@@ -119,7 +136,9 @@ def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount
     else:
         assumptions.append("a level camera (no --pitch-deg)")
     assumptions.append(f"people {person_height:g} m tall, ranged by their box height (no --mount-height)")
-    return camera, SizePrior(person_height / HOG_PERSON_FRACTION), assumptions
+    if person_fraction != 1.0:
+        assumptions.append(f"the detector's boxes are padded: the person fills {person_fraction:g} of the height")
+    return camera, SizePrior(person_height / person_fraction), assumptions
 
 
 def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True, camera_file=None,
@@ -132,9 +151,13 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
     fps = capture.get(cv2.CAP_PROP_FPS) or 25.0
     total = int(capture.get(cv2.CAP_PROP_FRAME_COUNT)) or None
     count = min(frames, total) if frames and total else (frames or total)
+    detect = load_detector(detector)
+    fraction = float(getattr(detect, "person_fraction", 1.0))
+    if not 0 < fraction <= 1:
+        raise ValueError(f"--detector {detector!r}: person_fraction must be in (0, 1], got {fraction!r}")
     camera, ranger, assumptions = camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height,
-                                                    pitch_deg)  # fmt: skip
-    pipeline = Pipeline(camera, ranger, detector=load_detector(detector))
+                                                    pitch_deg, fraction)  # fmt: skip
+    pipeline = Pipeline(camera, ranger, detector=detect)
     tracker = Tracker(max_distance=1.5, max_missed=5)
     result = VideoResult(frames=0, fps=fps, camera=camera, tracker=tracker, assumptions=assumptions)
     indices = range(count) if count else iter(int, 1)

@@ -363,3 +363,11 @@ def test_ros_stamps_outside_int32_seconds_are_refused(stamp):
     with pytest.raises(TypeError, match="stamp"):
         tracker.to_ros(stamp="now")
     assert tracker.to_ros(stamp=2.0**31 - 1)[0]["header"]["stamp"]["sec"] == 2**31 - 1
+
+
+def test_ragged_boxes_get_a_rangefuse_message():
+    camera = rf.PinholeCamera.from_fov(64, 48, 60)
+    with pytest.raises(ValueError, match="rows of equal length"):
+        rf.Pipeline(camera, rf.SizePrior()).process(detections=[[0, 0, 1, 1], [0, 0, 1]])
+    with pytest.raises(ValueError, match="xyxy must be rows of equal length"):
+        rf.Detections([[0, 0, 1, 1], [0, 0, 1]])

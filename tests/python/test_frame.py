@@ -248,9 +248,11 @@ def test_frame_path_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="DepthMap needs a depth map"):
         pipeline.process(detections=boxes)
     with pytest.raises(TypeError, match="dtype"):
-        pipeline.process(detections=boxes, depth=np.ones((HEIGHT, WIDTH), np.complex64))
+        pipeline.process(detections=boxes, depth=np.ones((HEIGHT, WIDTH), np.complex64), t=0.0)
     with pytest.raises(ValueError, match="capacity"):
-        pipeline.process(detections=np.tile(boxes, (65, 1)), depth=np.ones((HEIGHT, WIDTH), np.float32))
+        pipeline.process(detections=np.tile(boxes, (65, 1)), depth=np.ones((HEIGHT, WIDTH), np.float32), t=0.0)
+    with pytest.raises(ValueError, match="no time: pass t="):  # never a frame index taken for seconds
+        pipeline.process(detections=boxes, depth=np.ones((HEIGHT, WIDTH), np.float32))
     with pytest.raises(ValueError, match="LaserSector needs a scan"):
         rf.Pipeline(PLAIN, rf.LaserSector()).process(detections=boxes)
     with pytest.raises(ValueError, match="t must be finite"):

@@ -403,7 +403,7 @@ def test_a_tracker_shared_by_threads_is_serialised_not_corrupted():
     code = r"""
 import threading, numpy as np, rangefuse as rf
 from types import SimpleNamespace
-tracker = rf.Tracker(capacity=64)
+tracker = rf.Tracker(capacity=64, dt=0.1)
 camera = rf.PinholeCamera.from_fov(1280, 720, 70)
 pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=tracker)
 boxes = np.array([[100.0 + 40 * k, 200, 130.0 + 40 * k, 400] for k in range(20)])
@@ -541,13 +541,30 @@ def test_asymmetric_or_indefinite_covariances_fall_back_to_measurement_sigma():
         assert tracker_state(a) == tracker_state(b)
 
 
-def test_a_refused_update_uses_up_no_frame_index():
-    tracker = rf.Tracker(capacity=64)
+def test_a_refused_update_uses_up_no_time():
+    tracker = rf.Tracker(capacity=64, dt=0.5)
     with pytest.raises(ValueError, match="capacity"):
         tracker.update(frame(np.zeros((65, 2))))
-    assert tracker._frame == 0
     tracker.update(frame([[1.0, 1.0]]))
-    assert tracker._frame == 1
+    tracker.update(frame([[1.0, 1.0]]))
+    assert tracker.to_ros()[0]["header"]["stamp"] == {"sec": 0, "nanosec": 500_000_000}  # 0, then 0 + dt
+
+
+def test_a_tracker_without_times_needs_dt_and_stamps_with_the_last_update():
+    """Issue 21: the update index was used as seconds, silently; t = 1.0 then None gave dt = 0; to_ros() said 0."""
+    tracker = rf.Tracker()
+    with pytest.raises(ValueError, match="no time: pass t="):
+        tracker.update(frame([[1.0, 1.0]]))
+    tracker.update(frame([[1.0, 1.0]]), t=1.0)
+    with pytest.raises(ValueError, match="dt="):
+        tracker.update(frame([[1.0, 1.0]]))
+    assert tracker.to_ros()[0]["header"]["stamp"] == {"sec": 1, "nanosec": 0}
+    timed = rf.Tracker(dt=0.25)
+    timed.update(frame([[1.0, 1.0]]), t=1.0)
+    timed.update(frame([[1.0, 1.0]]))  # dt after the previous update
+    assert timed.to_ros()[0]["header"]["stamp"] == {"sec": 1, "nanosec": 250_000_000}
+    with pytest.raises(ValueError, match="dt"):
+        rf.Tracker(dt=0.0)
 
 
 @pytest.mark.parametrize("name", ["n_init", "max_missed", "keep_finished", "keep_history", "capacity"])

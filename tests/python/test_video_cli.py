@@ -150,3 +150,27 @@ def test_missing_opencv_names_the_cv_extra(tmp_path):
             f"sys.exit(main(['video', {str(tmp_path / 'x.avi')!r}]))")  # fmt: skip
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert proc.returncode == 2 and "pip install 'rangefuse[cv]'" in proc.stderr, proc.stderr
+
+
+def test_a_tight_box_detector_from_the_working_directory_gets_no_hog_correction(vtest, tmp_path):
+    """Issue 21: HOG's 0.75 padding correction was applied to every detector (a tight 200 px box at fy = 665 said
+    7.6 m instead of 5.65 m), and `--detector mydet:make` failed with mydet.py in the working directory."""
+    (tmp_path / "tightdet.py").write_text(
+        "import numpy as np\n"
+        "def make():\n"
+        "    return lambda frame: np.array([[300.0, 150.0, 360.0, 350.0, 0.9, 0.0]])  # a 200 px tight box\n"
+    )  # fmt: skip
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "rangefuse", "video", vtest, "--frames", "3", "--detector",
+                           "tightdet:make", "--out", str(out), "--quiet"], capture_output=True, text=True,
+                          timeout=600, cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    with open(out / "observations.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    camera = rf.PinholeCamera.from_fov(768, 576, 60)
+    expected = camera.fy * 1.7 / 200.0  # triangle similarity on the tight box: z-depth
+    depth = float(rows[0]["range"]) * np.cos(float(rows[0]["bearing"]))
+    assert depth == pytest.approx(expected, rel=1e-9)
+    from rangefuse.video import HogPeopleDetector
+
+    assert HogPeopleDetector.person_fraction == 0.75
