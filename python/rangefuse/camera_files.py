@@ -21,14 +21,39 @@ def load_camera(path: str, width: float | None = None, height: float | None = No
     read as image_geometry reads a CameraInfo. Pixel centres sit at integers in
     both, so the principal point gains 0.5. ``width``/``height`` fill in a size
     the file does not give.
+
+    When the file's image size differs from ``width`` x ``height`` (a
+    calibration made at another resolution), the intrinsics are rescaled to the
+    new size if the aspect ratio is the same (as image_geometry does for
+    binning: fx, fy, cx, cy in rangefuse's pixel coordinates scale with the
+    image), and a ValueError naming both sizes is raised if it is not.
     """
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no such camera file: {path}")
     with open(path, encoding="utf-8", errors="replace") as handle:
         text = handle.read()
     if text.lstrip().startswith("%YAML") or "!!opencv-matrix" in text or path.endswith(".json"):
-        return _from_opencv_storage(path, width, height)
-    return _from_ros_yaml(path, text, width, height)
+        camera = _from_opencv_storage(path, width, height)
+    else:
+        camera = _from_ros_yaml(path, text, width, height)
+    return _resized(camera, width, height, path)
+
+
+def _resized(camera: PinholeCamera, width, height, path) -> PinholeCamera:
+    """camera at width x height: rescaled when only the resolution differs, refused when the aspect ratio does."""
+    if width is None or height is None or camera.width is None or camera.height is None:
+        return camera
+    if (camera.width, camera.height) == (width, height):
+        return camera
+    sx, sy = width / camera.width, height / camera.height
+    if abs(sx - sy) > 1e-3 * max(sx, sy):
+        raise ValueError(f"{path} was calibrated at {camera.width:g}x{camera.height:g} but the images are "
+                         f"{width:g}x{height:g}: another aspect ratio (a crop?), so it cannot be rescaled; "
+                         "calibrate at this size")  # fmt: skip
+    dist = camera.dist if camera.has_distortion else None
+    scaled = PinholeCamera(camera.fx * sx, camera.fy * sy, camera.cx * sx, camera.cy * sy, width, height, dist=dist,
+                           model=camera.model)  # fmt: skip
+    return scaled.with_mount(camera.mount)
 
 
 def _from_opencv_storage(path, width, height) -> PinholeCamera:
@@ -40,10 +65,10 @@ def _from_opencv_storage(path, width, height) -> PinholeCamera:
     if not storage.isOpened():
         raise ValueError(f"cannot read {path} as an OpenCV FileStorage (YAML or JSON) file")
     try:
-        k = storage.getNode("camera_matrix").mat()
+        k = _first_matrix(storage, CAMERA_MATRIX_KEYS)
         if k is None:
-            raise ValueError(f"{path} has no camera_matrix")
-        dist = storage.getNode("distortion_coefficients").mat()
+            raise ValueError(f"{path} has no camera matrix (looked for {', '.join(CAMERA_MATRIX_KEYS)})")
+        dist = _first_matrix(storage, DISTORTION_KEYS)
         model_node = storage.getNode("distortion_model")
         model = model_node.string() if not model_node.empty() else None
         size = [storage.getNode(key).real() or None for key in ("image_width", "image_height")]
@@ -51,6 +76,22 @@ def _from_opencv_storage(path, width, height) -> PinholeCamera:
         storage.release()
     dist = None if dist is None else np.asarray(dist, dtype=np.float64).reshape(-1)
     return _camera(k, dist, model, size[0] or width, size[1] or height)
+
+
+# The names calibration tools give the matrix and the coefficients (OpenCV's samples, its
+# calibration app, and others), first match wins.
+CAMERA_MATRIX_KEYS = ("camera_matrix", "cameraMatrix", "K")
+DISTORTION_KEYS = ("distortion_coefficients", "dist_coeffs", "distCoeffs", "D")
+
+
+def _first_matrix(storage, keys):
+    for key in keys:
+        node = storage.getNode(key)
+        if not node.empty():
+            matrix = node.mat()
+            if matrix is not None:
+                return matrix
+    return None
 
 
 def _camera(k, dist, model, width, height) -> PinholeCamera:

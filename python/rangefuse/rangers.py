@@ -165,9 +165,10 @@ class DepthMap:
         Multiplies the map's values (0.001 for millimetres).
     **options
         Other `box_depth` keywords (q, valid_min, valid_max, shrink, threads, ...).
-        When the map's size differs from the camera image, boxes are rescaled onto
-        it; so the camera must know its image size (or pass boxes_size=). The map
-        is indexed with the raw boxes (a depth map registered to the raw image).
+        A map whose size differs from the camera image's is an error naming both
+        sizes unless ``boxes_size=(width, height)`` says the boxes' image size
+        (the boxes are then rescaled onto the map). The map is indexed with the
+        raw boxes (a depth map registered to the raw image).
     sensor : callable, optional
         The sensor's depth noise, z-depth -> sigma_Z: ``rf.uncertainty.stereo(f,
         b, disparity_sigma)`` (sigma_Z = Z^2 sigma_d / (f b)) or
@@ -255,18 +256,26 @@ class DepthMap:
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:
-    """The boxes' image size for box_depth when the map has another size; None when they match.
+    """The boxes' image size for box_depth: None when the map is the camera's size.
 
-    A camera without a size cannot say where its boxes fall on the map: that is an
-    error when the map's shape does not settle it, never a silent guess.
+    A map of another size (a depth net's lower resolution, a transposed array)
+    is an error naming both sizes, unless the DepthMap was told the boxes'
+    image size (``boxes_size=``): never a silent rescale. A camera without a
+    size cannot say where its boxes fall on the map either.
     """
+    map_w, map_h = depth.shape[1], depth.shape[0]
     if camera.width is None or camera.height is None:
         raise ValueError(
-            f"DepthMap cannot place the boxes on the {depth.shape[1]}x{depth.shape[0]} depth map: the camera has no "
+            f"DepthMap cannot place the boxes on the {map_w}x{map_h} depth map: the camera has no "
             "image size. Give the camera width and height (e.g. PinholeCamera(..., width=W, height=H))"
         )
-    size = (camera.width, camera.height)
-    return None if depth.shape[:2] == (size[1], size[0]) else size
+    if (map_h, map_w) == (camera.height, camera.width):
+        return None
+    raise ValueError(
+        f"the depth map is {map_w}x{map_h} but the camera's images are {camera.width:g}x{camera.height:g}. If the "
+        f"map is registered to the image at another resolution, say so: DepthMap(..., boxes_size=({camera.width:g}, "
+        f"{camera.height:g})) rescales the boxes onto it; otherwise resize or transpose the map"
+    )
 
 
 def legacy_scanner_mount(mount_yaw: float, lateral_offset: float) -> Mount:

@@ -89,7 +89,11 @@ def test_depth_map_ranger_on_a_rendered_z_depth_map():
     for (x, _), box in zip(truth, rf.scale_boxes(boxes, (1280, 720), (320, 180))):
         x1, y1, x2, y2 = np.round(box).astype(int)
         depth[y1:y2, x1:x2] = x
-    obs = rf.Pipeline(CAMERA, rf.DepthMap("median")).process(detections=boxes, depth=depth)
+    with pytest.raises(ValueError, match="depth map is 320x180 but the camera's images are 1280x720"):
+        rf.Pipeline(CAMERA, rf.DepthMap("median")).process(detections=boxes, depth=depth)  # never rescaled silently
+    with pytest.raises(ValueError, match="depth map is 180x320"):  # transposed
+        rf.Pipeline(CAMERA, rf.DepthMap("median")).process(detections=boxes, depth=depth.T)
+    obs = rf.Pipeline(CAMERA, rf.DepthMap("median", boxes_size=(1280, 720))).process(detections=boxes, depth=depth)
     np.testing.assert_allclose(obs.depth, truth[:, 0], rtol=1e-6)
     with pytest.raises(ValueError, match="needs a depth map"):
         rf.Pipeline(CAMERA, rf.DepthMap()).process(detections=boxes)

@@ -174,3 +174,29 @@ def test_a_tight_box_detector_from_the_working_directory_gets_no_hog_correction(
     from rangefuse.video import HogPeopleDetector
 
     assert HogPeopleDetector.person_fraction == 0.75
+
+
+def test_camera_files_at_another_resolution_and_the_dist_coeffs_key(tmp_path):
+    """Issue 21: a 1280x720 calibration on 768x576 video was used as it was; `dist_coeffs` was ignored silently."""
+    cv2 = require_module("cv2")
+    from rangefuse.camera_files import load_camera
+
+    k = np.array([[800.0, 0, 639.5], [0, 805.0, 359.5], [0, 0, 1]])
+    dist = np.array([-0.2, 0.05, 0.001, -0.001, 0.0])
+    path = str(tmp_path / "calib.yml")
+    out = cv2.FileStorage(path, cv2.FILE_STORAGE_WRITE)
+    out.write("camera_matrix", k)
+    out.write("dist_coeffs", dist)
+    out.write("image_width", 1280)
+    out.write("image_height", 720)
+    out.release()
+    native = load_camera(path, 1280, 720)
+    assert native.dist.tolist() == dist.tolist()  # the other key is read
+    half = load_camera(path, 640, 360)  # the same aspect: rescaled
+    # OpenCV's convention (pixel centres at integers): cx' = (cx + 0.5) s - 0.5; rangefuse's adds 0.5.
+    s = 0.5
+    assert (half.fx, half.fy) == pytest.approx((800.0 * s, 805.0 * s))
+    assert (half.cx, half.cy) == pytest.approx(((639.5 + 0.5) * s - 0.5 + 0.5, (359.5 + 0.5) * s - 0.5 + 0.5))
+    assert (half.width, half.height) == (640, 360) and half.dist.tolist() == dist.tolist()
+    with pytest.raises(ValueError, match="1280x720 but the images are 768x576"):
+        load_camera(path, 768, 576)
