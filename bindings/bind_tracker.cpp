@@ -32,6 +32,9 @@ class SizedTracker final : public AnyTracker {
     return core_.restore(records.data(), records.size(), clock);
   }
   TrackerClock<double> clock() const override { return core_.clock(); }
+  void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const override {
+    core_.for_each_record([&](const TrackRecord<double>& r) { f(r.id, r.state); });
+  }
   const TrackerOptions<double>& options() const override { return core_.options(); }
   double gate() const override { return core_.gate(); }
   std::size_t capacity() const override { return Capacity; }
@@ -284,13 +287,16 @@ Status PyTracker::update_rows(const double* xy, const double* cov, std::size_t n
 }
 
 // Histories of tracks no longer live become finished (oldest track first), with the state they last had.
+// A merge of the live tracks, sorted by id, with the histories, kept by id.
 void PyTracker::retire_deleted() {
-  std::map<std::int64_t, TrackState> live;
-  for (const TrackView<double>& v : views()) live[v.id] = v.state;
+  live_.clear();
+  core_->for_each_state([this](std::uint32_t id, TrackState state) { live_.push_back({id, state}); });
+  std::sort(live_.begin(), live_.end(), [](const LiveTrack& a, const LiveTrack& b) { return a.id < b.id; });
+  auto live = live_.begin();
   for (auto it = histories_.begin(); it != histories_.end();) {
-    const auto found = live.find(it->first);
-    if (found != live.end()) {
-      it->second.state = found->second;
+    while (live != live_.end() && live->id < it->first) ++live;
+    if (live != live_.end() && live->id == it->first) {
+      it->second.state = live->state;
       ++it;
       continue;
     }

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -29,6 +30,7 @@ class AnyTracker {
   virtual std::vector<TrackRecord<double>> records() const = 0;
   virtual Status restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock) = 0;
   virtual TrackerClock<double> clock() const = 0;
+  virtual void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const = 0;
   virtual const TrackerOptions<double>& options() const = 0;
   virtual double gate() const = 0;
   virtual std::size_t capacity() const = 0;
@@ -82,6 +84,11 @@ class PyTracker {
   std::map<std::int64_t, TrackHistory> histories_;  // by id: oldest track first
   std::vector<FinishedHistory> finished_;
   std::vector<PositionObservation<double>> observations_;
+  struct LiveTrack {
+    std::int64_t id;
+    TrackState state;
+  };
+  std::vector<LiveTrack> live_;  // scratch of retire_deleted
   mutable std::mutex mutex_;
 };
 

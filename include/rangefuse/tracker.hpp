@@ -415,23 +415,48 @@ class KalmanTracker {
     s.missed = 0;
   }
 
+  // The least pivot of P's correlation matrix kept: rounding errors in a
+  // pivot d grow as eps / sqrt(d) through the factor, so a floor well above
+  // eps^(2/3) (3.7e-11 in double, 2.4e-5 in float) is one that rounding
+  // cannot lose again: correlations stay below 1 - 5e-10 (double).
+  static constexpr T pivot_floor = std::numeric_limits<T>::digits > 30 ? T(1e-9) : T(1e-3);
+
   // Makes the symmetric P positive definite where rounding left it indefinite:
   // the LDL^T pivots of its correlation matrix C = S^-1 P S^-1 (S the standard
   // deviations; scaled, so no product overflows whatever the units) are
-  // floored, and P = S C S rebuilt when one was. An ill-conditioned C loses
-  // the floor again in the rebuild, so it is refactored with a floor 1024
-  // times larger, at most four times. A P that is already positive definite
-  // is left exactly as it was.
+  // floored at pivot_floor, and P = S C S rebuilt when one was; should the
+  // rebuild lose it again, C is refactored with a floor 1024 times larger, at
+  // most four times. A P whose pivots are above the floor is left exactly as
+  // it was.
   static void make_positive_definite(T p[16]) noexcept {
+    if (pivots_positive(p)) return;  // the common case, without a square root
     T top = T(0);
     for (int j = 0; j < 4; ++j) top = p[j * 4 + j] > top ? p[j * 4 + j] : top;
     if (!std::isfinite(top)) return;
-    T floor = T(64) * std::numeric_limits<T>::epsilon();
+    T floor = pivot_floor;
     if (!(top > T(0))) top = T(1);
     for (int j = 0; j < 4; ++j) {
       if (!(p[j * 4 + j] > T(0))) p[j * 4 + j] = floor * top;
     }
     for (int attempt = 0; attempt < 4 && floor_pivots(p, floor); ++attempt) floor *= T(1024);
+  }
+
+  // Whether P's own LDL^T pivots are finite and above a few ulps of its
+  // diagonal: then it is positive definite and left as it is.
+  static bool pivots_positive(const T p[16]) noexcept {
+    T l[16]{}, d[4];
+    for (int j = 0; j < 4; ++j) {
+      T djj = p[j * 4 + j];
+      for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
+      if (!(djj >= pivot_floor * p[j * 4 + j]) || !std::isfinite(djj)) return false;
+      d[j] = djj;
+      for (int i = j + 1; i < 4; ++i) {
+        T lij = p[i * 4 + j];
+        for (int m = 0; m < j; ++m) lij -= l[i * 4 + m] * l[j * 4 + m] * d[m];
+        l[i * 4 + j] = lij / djj;
+      }
+    }
+    return true;
   }
 
   // One factorisation of P's correlation matrix with its pivots floored at
