@@ -17,6 +17,24 @@
 namespace rangefuse::bindings {
 namespace {
 
+// A RuntimeWarning when boxes lie wholly outside their image (the map, or an
+// image of boxes_size): their depth is NaN, and usually the boxes belong to an
+// image of another size, which a silent NaN would hide.
+void warn_outside(const std::vector<Box<double>>& boxes, const DepthImage& image, const BoxDepthOptions& o) {
+  const bool sized = !std::isnan(o.boxes_width);
+  const double w = sized ? o.boxes_width : static_cast<double>(image.cols);
+  const double h = sized ? o.boxes_height : static_cast<double>(image.rows);
+  std::size_t outside = 0;
+  for (const Box<double>& b : boxes) outside += b.x2 <= 0 || b.x1 >= w || b.y2 <= 0 || b.y1 >= h;
+  if (outside == 0) return;
+  const std::string message = std::to_string(outside) + " of " + std::to_string(boxes.size()) +
+                              " boxes lie wholly outside the " + std::to_string(static_cast<long long>(w)) + "x" +
+                              std::to_string(static_cast<long long>(h)) +
+                              (sized ? " image (boxes_size)" : " depth map") +
+                              ": their depth is NaN. Boxes from an image of another size need boxes_size=(w, h)";
+  if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) != 0) throw py::error_already_set();
+}
+
 // "'mean', 'median', ..." from statistic_names: the one list of statistics.
 std::string statistic_list() {
   std::string text;
@@ -244,6 +262,7 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
     status = box_depth_batch(image, boxes.data(), boxes.size(), o, n_threads, v, c);
   }
   raise_if_failed(status);
+  warn_outside(boxes, image, o);
   if (rows.single()) {
     py::object value = py::float_(v[0]);
     return return_counts ? py::object(py::make_tuple(value, py::int_(c[0]))) : value;

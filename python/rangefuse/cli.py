@@ -35,7 +35,7 @@ def _video(args: argparse.Namespace) -> int:
         result = video.run(args.path, frames=args.frames, hfov_deg=args.hfov_deg, person_height=args.person_height,
                            detector=args.detector, progress=not args.quiet, camera_file=args.camera,
                            mount_height=args.mount_height, pitch_deg=args.pitch_deg,
-                           annotate=args.annotate)  # fmt: skip
+                           annotate=args.annotate, max_range=args.max_range)  # fmt: skip
         written = video.write_outputs(result, args.out)
     except (FileNotFoundError, ValueError, RuntimeError, ImportError) as error:
         print(f"rangefuse video: {error}", file=sys.stderr)
@@ -44,6 +44,8 @@ def _video(args: argparse.Namespace) -> int:
         print(f"rangefuse video: {error.strerror or error}", file=sys.stderr)
         return 2
     print(video.summary(result))
+    for warning in result.warnings:
+        print(f"rangefuse video: warning: {warning}", file=sys.stderr)
     for path in written:
         print(f"wrote {path}")
     return 0
@@ -113,6 +115,13 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="FILE",
         help="also write the video with boxes, track ids and ranges drawn (.mp4 or .avi)",
+    )
+    video.add_argument(
+        "--max-range",
+        type=_positive(float),
+        default=100.0,
+        metavar="M",
+        help="with --mount-height: ground points farther than this are dropped (default: %(default)s)",
     )
     video.add_argument("--out", default="rangefuse-video", help="output folder (default: %(default)s)")
     video.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -23,7 +23,9 @@ class Observations:
     a ranger located the object itself, its own position), otherwise in the
     camera's frame, where ``x = depth`` and ``y = -depth * tan(bearing)``.
     ``valid`` marks rows with a finite, positive depth. ``track_id`` is -1 until
-    a Tracker assigns one. ``cov`` is the (N, 2, 2) covariance of (x, y) from the
+    a Tracker assigns one; ``track_state`` is that track's state after the
+    update ("tentative", "confirmed" or "coasting"; None for rows not
+    tracked). ``cov`` is the (N, 2, 2) covariance of (x, y) from the
     ranger's noise model (None when it has none), ``depth_sigma`` and
     ``bearing_sigma`` the standard deviations it gave; ``sources`` says which
     rangers contributed (a bit per ranger of a Fusion, named in ``source_names``).
@@ -50,6 +52,7 @@ class Observations:
         self.xyxy = detections.xyxy
         self.t = t
         self.track_id = np.full(n, -1, np.int64)
+        self.track_state = np.full(n, None, object)
         if cov is not None:
             cov = np.where(self.valid[:, None, None], np.asarray(cov, dtype=np.float64), np.nan)
         self.cov = cov
@@ -65,6 +68,7 @@ class Observations:
         obs.__dict__.update(columns)
         obs.class_id, obs.score, obs.xyxy = detections.class_ids, detections.scores, detections.xyxy
         obs.t, obs.source_names = t, source_names
+        obs.track_state = np.full(len(obs.depth), None, object)
         return obs
 
     def __len__(self) -> int:
@@ -84,7 +88,7 @@ class Observations:
         for i in range(len(self)):
             row = {name: getattr(self, name)[i].item() for name in COLUMNS if name != "xyxy"}
             row.update(zip(("x1", "y1", "x2", "y2"), self.xyxy[i].tolist()))
-            row.update(t=self.t, track_id=int(self.track_id[i]))
+            row.update(t=self.t, track_id=int(self.track_id[i]), track_state=self.track_state[i])
             records.append(row)
         return records
 

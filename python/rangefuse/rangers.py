@@ -372,6 +372,11 @@ class GroundPlane:
     mount : rf.Mount, optional
         The camera body's pose (height z > 0 above the ground, pitch > 0 looking
         down). Default: the camera's own mount, which must then be above the ground.
+    max_range : float
+        Ground units: a foot point farther than this from the camera (horizontally)
+        is NaN, not a range. Default 100 (metres): beyond it a person's foot ray
+        is within a fraction of a degree of the horizon, where a small pitch
+        error moves the point by kilometres.
     min_depression : float
         Radians: a foot ray less than this far below the horizon (or above it) gives
         NaN, never a negative or unbounded range. Default 1e-3 (about 0.06 deg, a
@@ -397,7 +402,11 @@ class GroundPlane:
         height_sigma: float = 0.02,
         pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
         box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA,
+        max_range: float = 100.0,
     ):
+        if not (isinstance(max_range, (int, float)) and max_range > 0):
+            raise ValueError(f"max_range must be > 0 (ground units; math.inf for none), got {max_range!r}")
+        self.max_range = float(max_range)
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
         self.mount, self.min_depression = mount, float(min_depression)
@@ -417,6 +426,9 @@ class GroundPlane:
         points = np.asarray(
             camera.ground_points((boxes[:, 0] + boxes[:, 2]) / 2, boxes[:, 3], self.min_depression)
         ).reshape(len(boxes), 3)
+        with np.errstate(invalid="ignore"):
+            too_far = np.hypot(points[:, 0] - camera.mount.x, points[:, 1] - camera.mount.y) > self.max_range
+        points[too_far] = np.nan
         return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
                            ground_cov=self.ground_cov(camera, boxes, points))  # fmt: skip
 
@@ -431,7 +443,7 @@ class GroundPlane:
         return uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
 
     def __repr__(self) -> str:
-        return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression})"
+        return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression}, max_range={self.max_range})"
 
 
 def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -> Measurement:

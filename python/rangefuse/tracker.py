@@ -320,12 +320,20 @@ class Tracker:
             result = run(time)
             self._frame += 1
             self._last_time = time
+            self.set_track_states(result if observations is None else observations)
             errors = self.hand_over_finished()
         if errors:
             frame = result if observations is None else observations
             message = f"on_finished raised {errors[0]!r}; the update completed and kept every finished track"
             raise CallbackError(message + " (error.observations has the frame)", frame, errors) from errors[0]
         return result
+
+    def set_track_states(self, observations) -> None:
+        """observations.track_state: each row's track state after the update (None where not tracked)."""
+        ids, states, _, _ = self._core.tracks()
+        state_of = dict(zip(ids.tolist(), (STATES[s] for s in states.tolist())))
+        rows = np.asarray(observations.track_id)
+        observations.track_state = np.array([state_of.get(int(i)) for i in rows.tolist()] + [None], object)[:-1]
 
     def update_time(self, observations, t) -> float:
         """The time of the next update (seconds); a ValueError when there is none and no dt."""

@@ -95,6 +95,7 @@ class VideoResult:
     smoothed: dict = field(default_factory=dict)
     assumptions: list = field(default_factory=list)  # what the run assumed for want of a flag
     confirmed: set = field(default_factory=set)  # ids of the tracks that reached "confirmed"
+    warnings: list = field(default_factory=list)  # what looks wrong in the results (printed to stderr)
     annotated: str | None = None  # the --annotate video, when written
 
 
@@ -111,7 +112,7 @@ def open_video(path: str):
 
 
 def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height, pitch_deg,
-                      person_fraction=1.0):  # fmt: skip
+                      person_fraction=1.0, max_range=100.0):  # fmt: skip
     """The camera (from --camera or the FOV), its mount and the ranger, and what was assumed.
 
     person_fraction is the share of a box's height the person fills (the
@@ -127,7 +128,7 @@ def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount
     pitch = math.radians(pitch_deg) if pitch_deg is not None else 0.0
     if mount_height is not None:
         camera = camera.with_mount(Mount(z=mount_height, pitch=pitch))
-        ranger = GroundPlane()
+        ranger = GroundPlane(max_range=max_range)
         if pitch_deg is None:
             assumptions.append("a level camera (no --pitch-deg)")
         return camera, ranger, assumptions
@@ -142,7 +143,7 @@ def camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount
 
 
 def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", progress=True, camera_file=None,
-        mount_height=None, pitch_deg=None, annotate=None) -> VideoResult:  # fmt: skip
+        mount_height=None, pitch_deg=None, annotate=None, max_range=100.0) -> VideoResult:  # fmt: skip
     cv2 = require_cv2()
 
     FovCamera(1, 1, hfov_deg)  # validates hfov_deg with a clear message
@@ -156,7 +157,7 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
     if not 0 < fraction <= 1:
         raise ValueError(f"--detector {detector!r}: person_fraction must be in (0, 1], got {fraction!r}")
     camera, ranger, assumptions = camera_and_ranger(width, height, hfov_deg, person_height, camera_file, mount_height,
-                                                    pitch_deg, fraction)  # fmt: skip
+                                                    pitch_deg, fraction, max_range)  # fmt: skip
     pipeline = Pipeline(camera, ranger, detector=detect)
     tracker = Tracker(max_distance=1.5, max_missed=5)
     result = VideoResult(frames=0, fps=fps, camera=camera, tracker=tracker, assumptions=assumptions)
@@ -182,6 +183,7 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
                                 observations.range[i], observations.x[i], observations.y[i]))  # fmt: skip
         result.frames = index + 1
     capture.release()
+    result.warnings += implausible_ranges(result, ranger, pitch_deg)
     if writer is not None:
         writer.release()
         result.annotated = annotate
@@ -190,6 +192,19 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         degree = "auto" if len(t) >= 10 else 1
         result.smoothed[track_id] = smooth_trajectory(t, xy, degree=degree, max_degree=3).xy
     return result
+
+
+def implausible_ranges(result: VideoResult, ranger, pitch_deg) -> list[str]:
+    """A warning when ground-plane ranges look like a mount whose pitch is wrong: a median beyond 30 m."""
+    if not isinstance(ranger, GroundPlane) or not result.rows:
+        return []
+    median = float(np.median([row[5] for row in result.rows]))
+    if median <= 30.0:
+        return []
+    cause = "no --pitch-deg, so the camera is taken as level" if pitch_deg is None else f"--pitch-deg {pitch_deg:g}"
+    return [f"ground-plane ranges have a median of {median:.0f} m ({cause}): a camera mounted "
+            f"{result.camera.mount.z:g} m up usually looks down; give its --pitch-deg (ranges past --max-range "
+            f"{ranger.max_range:g} m are dropped)"]  # fmt: skip
 
 
 def open_writer(path, fps, width, height):

@@ -7,6 +7,9 @@ import pytest
 
 import rangefuse as rf
 
+# Boxes outside the map are these tests' subject: their warning is asserted where it is the point.
+pytestmark = pytest.mark.filterwarnings("ignore:.*boxes lie wholly outside:RuntimeWarning")
+
 NAN, INF = float("nan"), float("inf")
 
 

@@ -9,6 +9,9 @@ import pytest
 
 import rangefuse as rf
 
+# Boxes outside the map are these tests' subject: their warning is asserted where it is the point.
+pytestmark = pytest.mark.filterwarnings("ignore:.*boxes lie wholly outside:RuntimeWarning")
+
 DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
 TOLERANCE = {np.uint8: 0.0, np.uint16: 0.0, np.float32: 1e-5, np.float64: 1e-12}
 OPTIONS = {
@@ -332,3 +335,16 @@ def test_a_fork_while_another_thread_is_in_box_depth_leaves_a_working_child():
         stop.set()
         worker.join()
     assert (hung, failed) == (0, 0)
+
+
+def test_boxes_wholly_outside_the_map_are_reported():
+    """Issue 21: box_depth on a smaller map gave NaN without a word."""
+    depth = np.ones((48, 64))
+    with pytest.warns(RuntimeWarning, match="1 of 2 boxes lie wholly outside the 64x48 depth map"):
+        out = rf.box_depth(depth, [[0, 0, 10, 10], [100, 0, 120, 10]])
+    assert out[0] == 1.0 and np.isnan(out[1])
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # inside the boxes' own image: no warning
+        assert rf.box_depth(depth, [[0, 0, 10, 10], [100, 0, 120, 10]], boxes_size=(128, 96)).tolist() == [1.0, 1.0]

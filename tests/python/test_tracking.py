@@ -572,3 +572,23 @@ def test_a_tracker_without_times_needs_dt_and_stamps_with_the_last_update():
 def test_count_arguments_refuse_non_integers_with_a_type_error(name, value):
     with pytest.raises(TypeError, match=name):
         rf.Tracker(**{name: value})
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_observations_carry_each_rows_track_state(compiled):
+    """obs.track_state per row, on the one-call path and the Python path (a plug-in ranger)."""
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+
+    class Plugin:  # a ranger of your own: the frame runs through Python
+        needs = ()
+
+        def measure(self, camera, detections, depth=None, scan=None):
+            return rf.SizePrior().measure(camera, detections)
+
+    pipeline = rf.Pipeline(camera, rf.SizePrior() if compiled else Plugin(), tracker=rf.Tracker(n_init=2))
+    boxes = np.array([[100.0, 100, 140, 260], [400, 120, 440, 280], [np.nan, 0, 1, 1]])
+    first = pipeline.process(detections=boxes, t=0.0)
+    assert first.track_state.tolist() == ["tentative", "tentative", None]
+    second = pipeline.process(detections=boxes, t=0.1)
+    assert second.track_state.tolist() == ["confirmed", "confirmed", None]
+    assert second.to_records()[0]["track_state"] == "confirmed"

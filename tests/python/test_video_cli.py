@@ -200,3 +200,27 @@ def test_camera_files_at_another_resolution_and_the_dist_coeffs_key(tmp_path):
     assert (half.width, half.height) == (640, 360) and half.dist.tolist() == dist.tolist()
     with pytest.raises(ValueError, match="1280x720 but the images are 768x576"):
         load_camera(path, 768, 576)
+
+
+def test_a_mount_without_pitch_warns_and_ranges_beyond_max_range_are_dropped(vtest, tmp_path):
+    """Issue 21: --mount-height 6 without --pitch-deg gave ranges of 33-3991 m (median 63 m) with only a hint."""
+    proc = run("video", vtest, "--frames", "10", "--mount-height", "6", "--out", str(tmp_path / "level"), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    assert "warning: ground-plane ranges have a median of" in proc.stderr and "--pitch-deg" in proc.stderr
+    with open(tmp_path / "level" / "observations.csv") as handle:
+        ranges = [float(r["range"]) for r in csv.DictReader(handle)]
+    assert all(r <= 100.0 * 1.0001 for r in ranges)  # the default --max-range
+    pitched = run("video", vtest, "--frames", "10", "--mount-height", "6", "--pitch-deg", "30", "--out",
+                  str(tmp_path / "pitched"), "--quiet")  # fmt: skip
+    assert pitched.returncode == 0 and "warning" not in pitched.stderr, pitched.stderr
+
+
+def test_ground_plane_max_range():
+    camera = rf.PinholeCamera.from_fov(640, 480, 60).with_mount(rf.Mount(z=6.0))
+    boxes = np.array([[300.0, 200.0, 340.0, 250.0], [300.0, 300.0, 340.0, 400.0]])  # near the horizon, and below
+    far = rf.Pipeline(camera, rf.GroundPlane(max_range=1e9)).process(detections=boxes)
+    near = rf.Pipeline(camera, rf.GroundPlane()).process(detections=boxes)
+    assert far.range[0] > 100 and np.isnan(near.range[0]) and not near.valid[0]
+    assert near.range[1] == pytest.approx(far.range[1]) and near.valid[1]
+    with pytest.raises(ValueError, match="max_range"):
+        rf.GroundPlane(max_range=0)
