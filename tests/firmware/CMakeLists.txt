@@ -53,13 +53,18 @@ if(NOT RANGEFUSE_QEMU_ARM OR NOT RANGEFUSE_ARM_CC OR NOT RANGEFUSE_ARM_SIZE OR N
   message(WARNING "qemu-system-arm not found: the emulated Cortex-M4 run is not registered")
   return()
 endif()
-foreach(_rf_program IN ITEMS examples/firmware_pipeline.cpp tests/firmware/mps2/fails_its_check.cpp)
+foreach(_rf_program IN ITEMS examples/firmware_pipeline.cpp tests/firmware/mps2/fails_its_check.cpp
+                             tests/firmware/mps2/instruction_counts.cpp)
   get_filename_component(_rf_name ${_rf_program} NAME_WE)
+  set(_rf_expect fitted)
+  if(_rf_name STREQUAL instruction_counts)
+    set(_rf_expect "instructions per SysTick tick")
+  endif()
   add_test(NAME qemu_mps2_an386_${_rf_name}
            COMMAND ${CMAKE_COMMAND} -DARM_CC=${RANGEFUSE_ARM_CC} -DARM_CXX=${RANGEFUSE_ARM_CXX}
                    -DARM_SIZE=${RANGEFUSE_ARM_SIZE} -DQEMU=${RANGEFUSE_QEMU_ARM}
                    -DSOURCE=${PROJECT_SOURCE_DIR}/${_rf_program} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
-                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mps2/${_rf_name} -DEXPECT_OUTPUT=fitted
+                   -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mps2/${_rf_name} "-DEXPECT_OUTPUT=${_rf_expect}"
                    -P ${CMAKE_CURRENT_SOURCE_DIR}/mps2/run_on_mps2.cmake)
 endforeach()
 set_tests_properties(qemu_mps2_an386_fails_its_check PROPERTIES PASS_REGULAR_EXPRESSION "exited with status 1 on")

@@ -3,6 +3,8 @@
 # exits 0 (the program checks its own results).
 # cmake -DARM_CC=... -DARM_CXX=... -DARM_SIZE=... -DQEMU=... -DSOURCE=... -DINCLUDE_DIR=... -DWORK_DIR=...
 #       [-DEXPECT_OUTPUT=regex] -P run_on_mps2.cmake
+# QEMU runs with -icount shift=0 (one virtual nanosecond per instruction), so
+# the virtual clock, and SysTick with it, counts instructions deterministically.
 set(cpu -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard)
 set(here ${CMAKE_CURRENT_LIST_DIR})
 file(MAKE_DIRECTORY ${WORK_DIR})
@@ -27,7 +29,7 @@ execute_process(COMMAND ${ARM_SIZE} ${elf} OUTPUT_VARIABLE size)
 message(STATUS "arm-none-eabi-size (text = code and constants, data + bss = static RAM):\n${size}")
 
 execute_process(COMMAND ${QEMU} -machine mps2-an386 -cpu cortex-m4 -nographic -monitor none -serial none
-                        -semihosting-config enable=on,target=native -kernel ${elf}
+                        -semihosting-config enable=on,target=native -icount shift=0 -kernel ${elf}
                 TIMEOUT 120 RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 message(STATUS "QEMU mps2-an386 output:\n${out}${err}")
 if(NOT rc EQUAL 0)
