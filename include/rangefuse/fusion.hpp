@@ -9,8 +9,12 @@
 // compares the sum of normalised squared residuals with the chi-square
 // quantile of its degrees of freedom. A failing set of three or more loses the
 // member whose removal leaves the rest most consistent (the lowest
-// Wilson-Hilferty score); a failing pair keeps the estimate listed first. One
-// estimate alone is returned exactly. Heap-free, no exceptions; S is the scalar.
+// Wilson-Hilferty score). A failing pair keeps the estimate with the larger
+// ground covariance (determinant; the first listed on a tie): when two honest
+// covariances disagree beyond the gate, the wide one misses by that much only
+// 1 - gate of the time, so the confident one is the likely outlier (an
+// occluded depth box, a LIDAR return off another surface). One estimate alone
+// is returned exactly. Heap-free, no exceptions; S is the scalar.
 #pragma once
 
 #include <cmath>
@@ -195,6 +199,22 @@ std::uint32_t least_consistent(const Estimate<S>* e, std::size_t n, std::uint32_
   return drop;
 }
 
+// The member of a failing pair with the larger ground covariance (the first listed on a tie).
+template <class S>
+std::uint32_t wider_of_pair(const Estimate<S>* e, std::size_t n, std::uint32_t mask) noexcept {
+  std::size_t a = n, b = n;
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u)) continue;
+    (a == n ? a : b) = k;
+  }
+  // sqrt(det) = sqrt(xx yy (1 - rho^2)), in factors that neither overflow nor underflow
+  const auto root_det = [](const Cov2<S>& c) {
+    const S rho = c.xy / std::sqrt(c.xx) / std::sqrt(c.yy);
+    return std::sqrt(c.xx) * std::sqrt(c.yy) * std::sqrt(S(1) - rho * rho);
+  };
+  return std::uint32_t{1} << (root_det(e[b].cov) > root_det(e[a].cov) ? b : a);
+}
+
 }  // namespace detail
 
 // The fusion of one detection's estimates e[0, n) on the box's ray (estimates
@@ -216,7 +236,7 @@ Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, co
     }
     const detail::Combination<S> c = detail::combine(e, n, mask, ray, point_on_ray);
     if (c.statistic <= gate.threshold[c.dof]) return c.fused;
-    mask = members == 2 ? mask & (~mask + 1)  // the first-listed of a failing pair
+    mask = members == 2 ? detail::wider_of_pair(e, n, mask)
                         : mask & ~detail::least_consistent(e, n, mask, ray, point_on_ray);
   }
 }

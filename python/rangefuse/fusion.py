@@ -33,7 +33,10 @@ class Fusion:
     When it fails, with three or more estimates the one whose removal leaves the
     rest most consistent (the lowest Wilson-Hilferty score of the rest's
     statistic) is dropped and the gate applied again; when two disagree, the
-    ranger listed first wins: the list's order is its priority.
+    one with the wider claim (the larger ground covariance) is kept, the first
+    listed on a tie: if both covariances are honest, the wide one misses by
+    that much only 1 - gate of the time, so the confident one is the likely
+    outlier (an occluded depth box, a return off another surface).
     One ranger alone gives exactly that ranger's result. The Measurement's
     ``sources`` holds, per detection, a bit per contributing ranger (bit k for
     ``rangers[k]``), named in ``source_names``. At most 8 rangers.

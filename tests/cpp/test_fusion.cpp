@@ -64,17 +64,25 @@ TEST_CASE("two consistent ray estimates fuse by inverse variance, a lone one is 
   CHECK(alone.cov.yy == e[1].cov.yy);
 }
 
-TEST_CASE("a failing pair keeps the first-listed, an unusable estimate is left out", "[fusion]") {
+TEST_CASE("a failing pair keeps the wider estimate (the first listed on a tie); unusable ones are left out",
+          "[fusion]") {
   const auto camera = PinholeCamera<float>::from_fov(640, 480, 1.2217305f);
   REQUIRE(camera.ok());
   const Box<float> box{300, 100, 340, 300};
-  Estimate<float> e[3] = {on_ray(camera.value, box, 10.0f, 0.2f), on_ray(camera.value, box, 6.0f, 0.2f),
+  // 10 m with sigma 0.5 against 6 m with sigma 0.05 (a confident liar), 8 sigma apart; the third has no depth.
+  Estimate<float> e[3] = {on_ray(camera.value, box, 10.0f, 0.5f), on_ray(camera.value, box, 6.0f, 0.05f),
                           on_ray(camera.value, box, -1.0f, 0.2f)};
-  const Fused<float> first = fuse_all(camera.value, box, e, 3);  // 20 sigma apart; the third has no depth
-  CHECK(first.sources == 1u);
-  CHECK(first.depth == 10.0f);
-  std::swap(e[0], e[1]);
-  CHECK(fuse_all(camera.value, box, e, 3).depth == 6.0f);
+  const Fused<float> kept = fuse_all(camera.value, box, e, 3);
+  CHECK(kept.sources == 1u);
+  CHECK(kept.depth == 10.0f);
+  std::swap(e[0], e[1]);  // the order does not decide
+  CHECK(fuse_all(camera.value, box, e, 3).depth == 10.0f);
+  // Equal claims at one depth differ only in position: identical covariances keep the first listed.
+  Estimate<float> twins[2] = {on_ray(camera.value, box, 8.0f, 0.05f), on_ray(camera.value, box, 8.0f, 0.05f)};
+  twins[1].depth = 9.0f;  // same covariance (it is computed at 8 m), 20 sigma apart
+  CHECK(fuse_all(camera.value, box, twins, 2).depth == 8.0f);
+  std::swap(twins[0], twins[1]);
+  CHECK(fuse_all(camera.value, box, twins, 2).depth == 9.0f);
 }
 
 TEST_CASE("a fused covariance stays positive definite for nearly singular inputs", "[fusion]") {

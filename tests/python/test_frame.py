@@ -180,8 +180,9 @@ def reference_fusion(estimates, ray, gate):
         z, xy, cov, statistic, dof = reference_combine(estimates, members, ray)
         if statistic <= stats.chi2.ppf(gate, dof):
             return z, xy, cov, members
-        if len(members) == 2:
-            members = members[:1]  # the first-listed of a failing pair
+        if len(members) == 2:  # a failing pair keeps the wider claim (larger det), the first listed on a tie
+            dets = [np.linalg.det(estimates[k][5]) for k in members]
+            members = [members[1] if dets[1] > dets[0] else members[0]]
             break
         scores = [wilson_hilferty(*reference_combine(estimates, [k for k in members if k != drop], ray)[3:])
                   for drop in members]  # fmt: skip

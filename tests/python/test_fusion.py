@@ -185,3 +185,52 @@ def test_a_depth_map_with_a_sensor_model_may_drop_the_relative_term():
     ranger = rf.DepthMap(sensor=sensor)
     assert ranger.relative_sigma == 0 and "proportional(k=0.002)" in repr(ranger)
     assert rf.DepthMap().relative_sigma == 0.05
+
+
+# --- data that follows no model: the fusion is never worse than its better ranger --------
+
+
+def unmodelled_frame(rng, per=4, occluded=0.2, bias=0.05):
+    """People of a height mixture; Student-t box noise of 2 % of the height; a depth map off by 5 % per object
+    (shared by the box), with 1 % pixel noise, and 20 % of the boxes 80 % covered by a nearer occluder."""
+    truth = np.column_stack([rng.uniform(4, 12, per), np.linspace(-3, 3, per)])
+    truth[:, 1] *= truth[:, 0] / 12
+    tall = rng.random(per) < 0.5
+    heights = np.where(tall, rng.normal(1.76, 0.07, per), rng.normal(1.63, 0.065, per))
+    boxes = noisy_boxes(rng, truth, heights, 0.0)
+    h = boxes[:, 3] - boxes[:, 1]
+    boxes += np.hypot(1, 0.02 * h)[:, None] * rng.standard_t(4, (per, 4)) / math.sqrt(2)
+    depth = np.full((480, 640), 40.0)
+    for i in range(per):
+        x1, y1, x2, y2 = np.round(boxes[i]).astype(int)
+        rows, cols = slice(max(0, y1), max(0, y2)), slice(max(0, x1), max(0, x2))
+        z = truth[i, 0] * (1 + rng.normal(0, bias))
+        depth[rows, cols] = z * (1 + rng.normal(0, 0.01, depth[rows, cols].shape))
+        if rng.random() < occluded:
+            depth[rows, slice(max(0, x1), max(0, int(x1 + 0.8 * (x2 - x1))))] = 0.6 * truth[i, 0]
+    return truth, boxes, depth
+
+
+def test_the_fusion_at_the_defaults_is_never_worse_than_its_better_ranger_on_unmodelled_data():
+    """Issue 17: Fusion([GroundPlane(), SizePrior()]) was 21x worse than its better ranger on real data, and a
+    depth map claiming 1 cm led the fusion astray. Here, at the defaults: SizePrior 0.33 m median error (NEES 1.7),
+    DepthMap 0.34 m (NEES 38: it reads the occluders), their fusion 0.22 m with NEES 1.9, in either order."""
+    rng = np.random.default_rng(21)
+    frames = [unmodelled_frame(rng) for _ in range(150)]
+
+    def run(ranger):
+        errors, covs = [], []
+        for truth, boxes, depth in frames:
+            obs = rf.Pipeline(CAMERA, ranger).process(detections=boxes, depth=depth)
+            errors.append(obs.xy - truth)
+            covs.append(obs.cov)
+        e, c = np.vstack(errors), np.vstack(covs)
+        ok = np.isfinite(e).all(axis=1)
+        nees = np.einsum("ni,nij,nj->n", e[ok], np.linalg.inv(c[ok]), e[ok])
+        return float(np.median(np.hypot(*e[ok].T))), float(nees.mean()), float(np.mean(nees <= 5.991))
+
+    size, dmap = run(rf.SizePrior(1.69)), run(rf.DepthMap())
+    for order in ([rf.DepthMap(), rf.SizePrior(1.69)], [rf.SizePrior(1.69), rf.DepthMap()]):
+        fused = run(rf.Fusion(order))
+        assert fused[0] <= 1.2 * min(size[0], dmap[0]), (fused, size, dmap)
+        assert 1.0 <= fused[1] <= 3.5 and fused[2] >= 0.8, fused
