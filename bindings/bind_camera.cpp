@@ -207,10 +207,12 @@ mount : rf.Mount, optional
            "Bearing in radians of each xyxy box centre; shape (N,) for (N, 4) boxes.")
       .def("__repr__",
            [](const Fov& c) {
-             return "FovCamera(width=" + std::string(py::str(py::float_(c.width))) +
-                    ", height=" + std::string(py::str(py::float_(c.height))) +
-                    ", hfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.hfov)))) +
-                    ", vfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.vfov)))) + ")";
+             std::string text = "FovCamera(width=" + std::string(py::str(py::float_(c.width))) +
+                                ", height=" + std::string(py::str(py::float_(c.height))) +
+                                ", hfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.hfov)))) +
+                                ", vfov_deg=" + std::string(py::str(py::float_(rad_to_deg(c.vfov))));
+             if (!c.mount.is_identity()) text += ", mount=" + std::string(py::str(py::repr(py::cast(c.mount))));
+             return text + ")";
            })
       .def(py::pickle([](const Fov& c) { return py::make_tuple(c.width, c.height, c.hfov, c.vfov, c.mount); },
                       [](const py::tuple& t) {

@@ -95,7 +95,8 @@ class Detections:
         return Detections(self.xyxy[index], self.scores[index], self.class_ids[index])
 
     def __repr__(self) -> str:
-        return f"Detections({len(self)} boxes)"
+        n = len(self)
+        return f"Detections({n} box{'' if n == 1 else 'es'})"
 
     @classmethod
     def from_ultralytics(cls, result) -> Detections:

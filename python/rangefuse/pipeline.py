@@ -82,6 +82,17 @@ class Observations:
         """Ground positions, shape (N, 2)."""
         return np.column_stack([self.x, self.y])
 
+    # supervision's names for the same columns
+    @property
+    def confidence(self) -> np.ndarray:
+        """The detector's scores (``score``), as supervision.Detections names them."""
+        return self.score
+
+    @property
+    def tracker_id(self) -> np.ndarray:
+        """The track ids (``track_id``), as supervision.Detections names them."""
+        return self.track_id
+
     def to_records(self) -> list[dict]:
         """One dict per detection (xyxy as x1, y1, x2, y2)."""
         records = []

@@ -178,3 +178,13 @@ def test_tracker_gates_far_jumps():
     assert a[0] != b[0]
     with pytest.raises(ValueError, match="max_distance"):
         rf.Tracker(max_distance=0)
+
+
+def test_reprs_say_what_they_hold_and_supervision_names_work():
+    """Issue 21: FovCamera hid its mount, "Detections(1 boxes)"; supervision users know confidence / tracker_id."""
+    camera = rf.FovCamera(640, 480, 60).with_mount(rf.Mount(z=1.5))
+    assert "mount=Mount(" in repr(camera) and "mount" not in repr(rf.FovCamera(640, 480, 60))
+    assert repr(rf.Detections([[0, 0, 1, 1]])) == "Detections(1 box)"
+    assert repr(rf.Detections([[0, 0, 1, 1]] * 2)) == "Detections(2 boxes)"
+    obs = rf.Pipeline(CAMERA, rf.SizePrior()).process(detections=rf.Detections([[10.0, 10, 50, 90]], scores=[0.7]))
+    assert obs.confidence.tolist() == [0.7] and obs.tracker_id.tolist() == [-1]
