@@ -173,23 +173,24 @@ py::tuple get_state(const PyTracker& tracker) {
   const TrackerClock<double> clock = core.clock();
   const std::vector<TrackRecord<double>> records = core.records();
   const auto k = static_cast<py::ssize_t>(records.size());
-  py::array_t<std::int64_t> ids(k), states(k), hits(k), missed(k);
+  py::array_t<std::int64_t> ids(k), states(k), hits(k), missed(k), tentative_missed(k);
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
     ids.mutable_data()[i] = r.id, states.mutable_data()[i] = static_cast<int>(r.state);
     hits.mutable_data()[i] = r.hits, missed.mutable_data()[i] = r.missed;
+    tentative_missed.mutable_data()[i] = r.tentative_missed;
     std::copy(r.x, r.x + 4, x.mutable_data() + 4 * i);
     std::copy(r.p, r.p + 16, p.mutable_data() + 16 * i);
   }
   py::list histories, finished;
   for (const auto& [id, h] : tracker.histories()) histories.append(finished_tuple({id, h}));
   for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
-  const py::tuple options =
-      py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma);
+  const py::tuple options = py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed,
+                                           o.initial_speed_sigma, o.tentative_misses);
   return py::make_tuple(1, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished);
+                        histories, finished, tentative_missed);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -197,6 +198,7 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   options.accel_sigma = o[0].cast<double>(), options.gate_probability = o[1].cast<double>();
   options.max_distance = o[2].cast<double>(), options.n_init = o[3].cast<int>();
   options.max_missed = o[4].cast<int>(), options.initial_speed_sigma = o[5].cast<double>();
+  options.tentative_misses = o[6].cast<int>();
   return options;
 }
 
@@ -210,7 +212,7 @@ std::map<std::int64_t, TrackHistory> histories_from(const py::list& rows) {
 }
 
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
-  if (state.size() != 13 || state[0].cast<int>() != 1) {
+  if (state.size() != 14 || state[0].cast<int>() != 1) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
@@ -220,10 +222,11 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
                                    clock_values[2].cast<std::uint32_t>()};
   using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
   using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  const Ints ids(state[5]), states(state[6]), hits(state[7]), missed(state[8]);
+  const Ints ids(state[5]), states(state[6]), hits(state[7]), missed(state[8]), tentative_missed(state[13]);
   const Doubles x(state[9]), p(state[10]);
   const py::ssize_t k = ids.size();
-  if (states.size() != k || hits.size() != k || missed.size() != k || x.size() != 4 * k || p.size() != 16 * k) {
+  if (states.size() != k || hits.size() != k || missed.size() != k || tentative_missed.size() != k ||
+      x.size() != 4 * k || p.size() != 16 * k) {
     throw py::value_error("tracker state: the track arrays differ in length");
   }
   std::vector<TrackRecord<double>> records(static_cast<std::size_t>(k));
@@ -234,6 +237,7 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
     r.id = static_cast<std::uint32_t>(ids.data()[i]);
     r.state = static_cast<TrackState>(std::clamp<std::int64_t>(states.data()[i], 0, 3));
     r.hits = static_cast<int>(hits.data()[i]), r.missed = static_cast<int>(missed.data()[i]);
+    r.tentative_missed = static_cast<int>(tentative_missed.data()[i]);
     std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
     std::copy(p.data() + 16 * i, p.data() + 16 * i + 16, r.p);
   }
@@ -309,14 +313,16 @@ void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(m, "_KalmanTracker",
                         "The C++ constant-velocity Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
-                       double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history) {
+                       double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history,
+                       int tentative_misses) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
+             o.tentative_misses = tentative_misses;
              return std::make_unique<PyTracker>(o, capacity, keep_history);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
-           py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"))
+           py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"))
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"))
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)

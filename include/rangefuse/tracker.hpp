@@ -19,7 +19,9 @@
 // stays positive definite for any gap and any finite variances.
 // States as ZED's and DeepSORT's: tentative until n_init hits, confirmed while
 // matched, coasting while unmatched (predicted, covariance growing), deleted
-// after more than max_missed misses (or a tentative track's first miss).
+// after more than max_missed misses in a row, or, while tentative, after more
+// than tentative_misses misses in all (its confirmation window: a missed
+// detection does not end a track about to be confirmed).
 #pragma once
 
 #include <algorithm>
@@ -43,6 +45,7 @@ struct TrackerOptions {
   T max_distance{std::numeric_limits<T>::infinity()};  // extra Euclidean gate, ground units
   int n_init{3};                                       // hits to confirm
   int max_missed{5};                                   // misses a confirmed track survives
+  int tentative_misses{1};                             // misses a tentative track survives, in all
   T initial_speed_sigma{T(2)};                         // m/s, prior velocity spread of a new track
 };
 
@@ -66,7 +69,7 @@ template <class T>
 struct TrackRecord {
   std::uint32_t id;
   TrackState state;
-  int hits, missed;
+  int hits, missed, tentative_missed;
   T x[4];
   T p[16];
 };
@@ -85,7 +88,7 @@ class KalmanTracker {
   static Status check_options(const TrackerOptions<T>& o) noexcept {
     const bool ok = is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
                     !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
-                    is_positive_finite(o.initial_speed_sigma);
+                    o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma);
     return ok ? Status::ok : Status::invalid_tracker_options;
   }
 
@@ -155,7 +158,7 @@ class KalmanTracker {
   void for_each_record(F&& f) const noexcept {
     for (const Slot& s : slots_) {
       if (!s.alive) continue;
-      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, {}, {}};
+      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}};
       for (int k = 0; k < 4; ++k) r.x[k] = s.x[k];
       for (int k = 0; k < 16; ++k) r.p[k] = s.p[k];
       f(r);
@@ -168,7 +171,8 @@ class KalmanTracker {
     if (n > Capacity || !std::isfinite(clock.time)) return Status::invalid_tracker_state;
     for (std::size_t i = 0; i < n; ++i) {
       const TrackRecord<T>& r = records[i];
-      if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0) {
+      if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
+          r.tentative_missed < 0) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -180,6 +184,7 @@ class KalmanTracker {
       Slot& slot = slots_[i];
       const TrackRecord<T>& r = records[i];
       slot.alive = true, slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
+      slot.tentative_missed = r.tentative_missed;
       for (int k = 0; k < 4; ++k) slot.x[k] = r.x[k];
       for (int k = 0; k < 16; ++k) slot.p[k] = r.p[k];
     }
@@ -192,7 +197,7 @@ class KalmanTracker {
     bool alive{false}, matched{false};
     std::uint32_t id{0};
     TrackState state{TrackState::tentative};
-    int hits{0}, missed{0};
+    int hits{0}, missed{0}, tentative_missed{0};
     T x[4]{};
     T p[16]{};
   };
@@ -510,7 +515,11 @@ class KalmanTracker {
         continue;
       }
       ++s.missed;
-      if (s.state == TrackState::tentative || s.missed > options_.max_missed) {
+      if (s.state == TrackState::tentative) {
+        s.alive = ++s.tentative_missed <= options_.tentative_misses;
+        continue;
+      }
+      if (s.missed > options_.max_missed) {
         s.alive = false;
         continue;
       }

@@ -376,6 +376,7 @@ class _KalmanTracker:
         initial_speed_sigma: float,
         capacity: int,
         keep_history: int,
+        tentative_misses: int,
     ) -> None: ...
     def update(self, xy: ArrayLike, cov: ArrayLike | None, t: float, fallback_variance: float) -> NDArray[np.int64]: ...
     def tracks(

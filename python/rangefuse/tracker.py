@@ -196,7 +196,9 @@ class Tracker:
     freedom) and the distance within ``max_distance``; pairs are chosen by
     optimal assignment. States: ``tentative`` until ``n_init`` hits,
     ``confirmed``, ``coasting`` while unmatched, deleted after more than
-    ``max_missed`` misses (a tentative track on its first). Deleted tracks
+    ``max_missed`` misses in a row; a tentative track is deleted after more
+    than ``tentative_misses`` misses in all (default 1: a missed detection
+    inside the confirmation window does not end it). Deleted tracks
     leave the live set, so memory and time per update stay flat; their
     histories go to ``finished()`` (the last ``keep_finished``) and to
     ``on_finished(track)``, oldest track first. Each track keeps its last
@@ -232,6 +234,7 @@ class Tracker:
         n_init: int = 3,
         max_missed: int = 5,
         *,
+        tentative_misses: int = 1,
         measurement_sigma: float = 0.5,
         initial_speed_sigma: float = 2.0,
         keep_finished: int = 1000,
@@ -241,7 +244,8 @@ class Tracker:
         dt: float | None = None,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
-                  "keep_history": keep_history, "capacity": capacity}  # fmt: skip
+                  "keep_history": keep_history, "capacity": capacity,
+                  "tentative_misses": tentative_misses}  # fmt: skip
         for name, value in counts.items():
             check_count(name, value)
         checks = {
@@ -250,6 +254,7 @@ class Tracker:
             "max_distance": (max_distance, max_distance > 0, "> 0 (ground units), or math.inf for none"),
             "n_init": (n_init, n_init >= 1, "an integer >= 1"),
             "max_missed": (max_missed, max_missed >= 0, "an integer >= 0"),
+            "tentative_misses": (tentative_misses, tentative_misses >= 0, "an integer >= 0"),
             "measurement_sigma": (
                 measurement_sigma,
                 math.isfinite(measurement_sigma) and measurement_sigma > 0,
@@ -272,12 +277,12 @@ class Tracker:
         self._last_time: float | None = None
 
         self.accel_sigma, self.gate, self.max_distance = float(accel_sigma), float(gate), float(max_distance)
-        self.n_init, self.max_missed = int(n_init), int(max_missed)
+        self.n_init, self.max_missed, self.tentative_misses = int(n_init), int(max_missed), int(tentative_misses)
         self.measurement_sigma = float(measurement_sigma)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
-            float(initial_speed_sigma), int(capacity), int(keep_history),
+            float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._frame = 0

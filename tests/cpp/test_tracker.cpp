@@ -123,7 +123,7 @@ TEST_CASE("two crossing targets keep their identities", "[tracker]") {
   }
 }
 
-TEST_CASE("states: coasting while missed, deleted after max_missed, and tentative tracks die on a miss", "[tracker]") {
+TEST_CASE("states: coasting while missed, deleted after max_missed, tentative tracks survive one miss", "[tracker]") {
   TrackerOptions<double> o;
   o.n_init = 2, o.max_missed = 2;
   auto tracker = KalmanTracker<4, 4, double>::create(o).value;
@@ -140,8 +140,18 @@ TEST_CASE("states: coasting while missed, deleted after max_missed, and tentativ
   CHECK(tracker.size() == 0);  // 3 misses > max_missed
   tracker.update(&z, 1, 0.5, &id);
   CHECK(tracks_of(tracker)[0].state == TrackState::tentative);
-  tracker.update(nullptr, 0, 0.6, &id);
+  tracker.update(nullptr, 0, 0.6, &id);  // one miss inside the confirmation window: still tentative
+  REQUIRE(tracker.size() == 1);
+  CHECK(tracks_of(tracker)[0].state == TrackState::tentative);
+  tracker.update(nullptr, 0, 0.7, &id);  // a second: deleted
   CHECK(tracker.size() == 0);
+  o.tentative_misses = 0;  // DeepSORT's rule: a tentative track dies on its first miss
+  auto strict = KalmanTracker<4, 4, double>::create(o).value;
+  strict.update(&z, 1, 0.0, &id);
+  strict.update(nullptr, 0, 0.1, &id);
+  CHECK(strict.size() == 0);
+  o.tentative_misses = -1;
+  CHECK(KalmanTracker<4, 4, double>::create(o).status == Status::invalid_tracker_options);
 }
 
 TEST_CASE("capacity, bad observations and bad arguments", "[tracker]") {

@@ -138,8 +138,10 @@ def test_states_follow_n_init_and_max_missed():
         states.append([track.state for track in tracker.active()])
     assert states == [["tentative"], ["tentative"], ["confirmed"], ["confirmed"], ["coasting"], ["coasting"], [], []]
     assert [(f.id, f.last_state, len(f.t)) for f in finished] == [(0, "coasting", 4)]
-    tracker.update(frame([[20.0, 0.0]]), t=1.0)  # a tentative track that dies on its first miss
+    tracker.update(frame([[20.0, 0.0]]), t=1.0)  # a tentative track survives one miss, dies on its second
     tracker.update(frame(np.empty((0, 2))), t=1.1)
+    assert [t.state for t in tracker.active()] == ["tentative"]
+    tracker.update(frame(np.empty((0, 2))), t=1.2)
     assert [f.last_state for f in finished] == ["coasting", "tentative"]
     assert [f.id for f in tracker.finished()] == [1]  # keep_finished=1 keeps the last only
 
@@ -592,3 +594,28 @@ def test_observations_carry_each_rows_track_state(compiled):
     second = pipeline.process(detections=boxes, t=0.1)
     assert second.track_state.tolist() == ["confirmed", "confirmed", None]
     assert second.to_records()[0]["track_state"] == "confirmed"
+
+
+def test_tentative_tracks_that_survive_a_miss_lose_fewer_people():
+    """Issue 18: a tentative track died at its first missed frame, so identities fragmented. On crossings with 30 %
+    of detections missed (6 seeds), surviving one miss lifts MOTA 0.859 -> 0.879 and IDF1 0.915 -> 0.926, with no
+    more identity switches."""
+    mm = require_module("motmetrics")
+
+    def run(scene, misses):
+        tracker = rf.Tracker(tentative_misses=misses)
+
+        def run_frame(k, zs, rs):
+            tracker.update(frame(zs, cov=rs.reshape(-1, 2, 2)), t=k * DT)
+            shown = [track for track in tracker.active() if track.state != "tentative"]
+            return [track.id for track in shown], np.array([track.position for track in shown]).reshape(-1, 2)
+
+        return mot_scores(mm, scene, run_frame)
+
+    scenes = [crossing_scene(seed, p_detect=0.7) for seed in range(6)]
+    strict = [run(scene, 0) for scene in scenes]
+    default = [run(scene, 1) for scene in scenes]
+    mean = {k: (np.mean([r[k] for r in strict]), np.mean([r[k] for r in default])) for k in strict[0]}
+    assert mean["mota"][1] > mean["mota"][0] + 0.01 and mean["idf1"][1] > mean["idf1"][0], mean
+    assert mean["num_switches"][1] <= mean["num_switches"][0], mean
+    assert rf.Tracker().tentative_misses == 1
