@@ -11,7 +11,9 @@ scipy's linear_sum_assignment. Timed on 1 thread and on all threads (the
 count is printed); also prints the frame's median box_depth alone (the rest
 of the compiled call is the noise models' spread, the fusion and the
 tracker) and the Python side of a frame: its time outside the one compiled
-call (Detections, the rangers' parameters, Observations).
+call (Detections, the rangers' parameters, Observations). Also the two-step
+path users write (``obs = pipeline.process(...)``, then ``tracker.update(obs)``)
+and a distorted, mounted camera's frame time against the plain camera's.
 """
 
 from __future__ import annotations
@@ -129,6 +131,34 @@ def time_rangefuse(frames, threads, fused=False):
     return np.median(ours), np.median(core), np.median(call), pipeline
 
 
+def time_two_step(frames, threads):
+    """Median frame time of the path written in two steps: obs = pipeline.process(...), then tracker.update(obs)."""
+    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median", threads=threads))
+    tracker = rf.Tracker(max_distance=0.5)
+    times = np.zeros(FRAMES)
+    for f, (boxes, depth) in enumerate(frames):
+        start = time.perf_counter()
+        tracker.update(pipeline.process(detections=boxes, depth=depth, t=f * 0.1))
+        times[f] = time.perf_counter() - start
+    return np.median(times)
+
+
+# A real lens and mount: OpenCV-style radial-tangential distortion, 1.2 m up, 10 degrees down.
+DISTORTED = rf.PinholeCamera(CAMERA.fx, CAMERA.fy, CAMERA.cx, CAMERA.cy, WIDTH, HEIGHT,
+                             dist=[-0.28, 0.07, 1e-4, -2e-4, 0.0]).with_mount(rf.Mount(z=1.2, pitch=0.17))  # fmt: skip
+
+
+def time_camera(frames, threads, camera):
+    """Median one-call frame time (DepthMap + Tracker) through `camera`."""
+    pipeline = rf.Pipeline(camera, rf.DepthMap("median", threads=threads), tracker=rf.Tracker(max_distance=0.5))
+    times = np.zeros(FRAMES)
+    for f, (boxes, depth) in enumerate(frames):
+        start = time.perf_counter()
+        pipeline.process(detections=boxes, depth=depth, t=f * 0.1)
+        times[f] = time.perf_counter() - start
+    return np.median(times)
+
+
 def measure(scene):
     frames = [scene(f) for f in range(FRAMES)]
     many = rf.default_threads()
@@ -147,6 +177,13 @@ def measure(scene):
     print(f"{scene.__doc__.splitlines()[0]}{' Noisy depth.' if NOISY else ' Painted-flat depth.'}")
     print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
           f"median of {FRAMES} frames; numpy + scipy {t_np * 1e3:7.2f} ms/frame")  # fmt: skip
+    for threads in sorted({1, many}):
+        label = f"{threads} thread{'s' if threads > 1 else ' '}"
+        two_step = time_two_step(frames, threads)
+        plain, distorted = time_camera(frames, threads, CAMERA), time_camera(frames, threads, DISTORTED)
+        print(f"  {label} two-step: process, then tracker.update {two_step * 1e3:6.2f} ms/frame ratio "
+              f"{t_np / two_step:5.1f}x | a distorted, mounted camera {distorted / plain:4.2f}x the plain camera's "
+              f"frame time ({distorted * 1e3:.2f} against {plain * 1e3:.2f} ms)")  # fmt: skip
     for title, results in (("DepthMap + Tracker", timings), ("Fusion(SizePrior, DepthMap) + Tracker", fused)):
         for threads, (t_rf, t_core, t_python, _) in results.items():
             label = f"{threads} thread{'s' if threads > 1 else ' '}"

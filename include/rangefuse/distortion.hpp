@@ -241,19 +241,32 @@ struct Distortion {
     return r;
   }
 
-  // The radial preimage of q (exact without tangential terms; the field's edge
-  // when q lies beyond the radial image), then Newton's method on the 2x2
-  // system distort(p) = q, each step halved until it stays inside the field:
-  // across a pole the map has a second, wrong preimage.
+  // Newton's method on the 2x2 system distort(p) = q from p = q (pulled inside
+  // the field), each step halved until it stays inside the field: across a
+  // pole the map has a second, wrong preimage. Where that does not converge
+  // (a steep map near a pole or a fold), again from the radial preimage of q:
+  // the root of the map along the ray, bracketed inside the field (exact
+  // without tangential terms; the field's edge when q lies beyond the radial
+  // image and only the tangential terms can reach it).
   Undistorted<T> undistort_radial_tangential(Normalized<T> q) const noexcept {
-    const T rd = std::sqrt(q.x * q.x + q.y * q.y);
+    Normalized<T> p = q;
+    const T q2 = q.x * q.x + q.y * q.y;
+    if (q2 > limit * T(0.98)) {
+      const T pull = std::sqrt(limit * T(0.98) / q2);
+      p = {q.x * pull, q.y * pull};
+    }
+    const Undistorted<T> direct = newton_from(p, q);
+    if (direct.converged) return direct;
+    const T rd = std::sqrt(q2);
     if (rd == T(0)) return finish(q, q);
     T r = radial_preimage(rd);
-    // Beyond the radial image of the field only the tangential terms can reach q: start at its edge.
     if (!std::isfinite(r)) r = std::isfinite(limit) ? T(0.99) * std::sqrt(limit) : rd;
-    Normalized<T> p{q.x * (r / rd), q.y * (r / rd)};
+    return newton_from({q.x * (r / rd), q.y * (r / rd)}, q);
+  }
+
+  Undistorted<T> newton_from(Normalized<T> p, Normalized<T> q) const noexcept {
     const T p1 = k[2], p2 = k[3];
-    for (int it = 0; it < 60; ++it) {
+    for (int it = 0; it < 40; ++it) {
       const Normalized<T> d = distort(p);
       const T ex = d.x - q.x, ey = d.y - q.y;
       const T r2 = p.x * p.x + p.y * p.y, radial = radial_factor(r2), slope = radial_slope(r2);
