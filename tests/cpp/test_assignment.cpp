@@ -6,29 +6,13 @@
 #include <random>
 #include <vector>
 
+#include "brute_force_assignment.hpp"
 #include "catch_compat.hpp"
 #include "rangefuse/detail/assignment.hpp"
 
 using rangefuse::Status;
 
 namespace {
-
-// The least total cost over all injections of the shorter side; inf if none is allowed.
-template <class T>
-double brute_force(const std::vector<T>& cost, std::size_t nr, std::size_t nc) {
-  const std::size_t small = std::min(nr, nc), large = std::max(nr, nc);
-  std::vector<std::size_t> pick(large);
-  std::iota(pick.begin(), pick.end(), 0);
-  double best = std::numeric_limits<double>::infinity();
-  do {
-    double total = 0;
-    for (std::size_t k = 0; k < small; ++k) {
-      total += nr <= nc ? static_cast<double>(cost[k * nc + pick[k]]) : static_cast<double>(cost[pick[k] * nc + k]);
-    }
-    best = std::min(best, total);
-  } while (std::next_permutation(pick.begin(), pick.end()));
-  return best;
-}
 
 template <class T>
 void check_random(std::uint32_t seed) {
@@ -45,7 +29,7 @@ void check_random(std::uint32_t seed) {
     const Status status = rangefuse::detail::linear_sum_assignment<T>(
         cost.data(), nr, nc, static_cast<std::ptrdiff_t>(nc), 1, false,
         {values.data(), values.size(), indices.data(), indices.size()}, col.data());
-    const double expected = brute_force(cost, nr, nc);
+    const double expected = rangefuse::test::brute_force_assignment(cost, nr, nc);
     INFO("nr=" << nr << " nc=" << nc << " trial " << trial);
     if (!(expected < std::numeric_limits<double>::infinity())) {
       CHECK((status == Status::infeasible_assignment || (nr == 0 || nc == 0)));

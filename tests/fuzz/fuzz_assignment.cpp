@@ -10,29 +10,13 @@
 #include <numeric>
 #include <vector>
 
+#include "../cpp/brute_force_assignment.hpp"
 #include "fuzz_input.hpp"
 #include "rangefuse/detail/assignment.hpp"
 
 using rangefuse::Status;
 using rangefuse::fuzz::Reader;
 using rangefuse::fuzz::require;
-
-namespace {
-
-double brute_force(const std::vector<double>& cost, std::size_t nr, std::size_t nc) {
-  const std::size_t small = std::min(nr, nc), large = std::max(nr, nc);
-  std::vector<std::size_t> pick(large);
-  std::iota(pick.begin(), pick.end(), 0);
-  double best = std::numeric_limits<double>::infinity();
-  do {
-    double total = 0;
-    for (std::size_t k = 0; k < small; ++k) total += nr <= nc ? cost[k * nc + pick[k]] : cost[pick[k] * nc + k];
-    best = std::min(best, total);
-  } while (std::next_permutation(pick.begin(), pick.end()));
-  return best;
-}
-
-}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   Reader in{data, size};
@@ -62,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     require(status == Status::invalid_cost);
     return 0;
   }
-  const double expected = brute_force(cost, nr, nc);
+  const double expected = rangefuse::test::brute_force_assignment(cost, nr, nc);
   if (!(expected < std::numeric_limits<double>::infinity())) {
     require(status == Status::infeasible_assignment);
     return 0;
