@@ -311,7 +311,8 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
-  return tracker->update_rows(xy.data(), out->cov.data(), n, t, fallback_variance, out->ids.data());
+  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), n, t, fallback_variance,
+                              out->ids.data());
 }
 
 // ---- Python side ----

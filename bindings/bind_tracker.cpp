@@ -32,6 +32,14 @@ class SizedTracker final : public AnyTracker {
     return core_.restore(records.data(), records.size(), clock);
   }
   TrackerClock<double> clock() const override { return core_.clock(); }
+  std::vector<NoiseSource<double>> noise_sources() const override {
+    std::vector<NoiseSource<double>> out;
+    core_.for_each_noise_source([&](const NoiseSource<double>& n) { out.push_back(n); });
+    return out;
+  }
+  Status restore_noise(const std::vector<NoiseSource<double>>& sources) override {
+    return core_.restore_noise(sources.data(), sources.size());
+  }
   void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const override {
     core_.for_each_record([&](const TrackRecord<double>& r) { f(r.id, r.state); });
   }
@@ -60,9 +68,10 @@ bool symmetric_positive_definite(const double* cov) {
   return a * c - b * b > 0;
 }
 
-PositionObservation<double> observation(const double* xy, const double* cov, double fallback_variance) {
-  if (cov && symmetric_positive_definite(cov)) return {xy[0], xy[1], cov[0], (cov[1] + cov[2]) / 2, cov[3]};
-  return {xy[0], xy[1], fallback_variance, 0.0, fallback_variance};
+PositionObservation<double> observation(const double* xy, const double* cov, std::uint32_t source,
+                                        double fallback_variance) {
+  if (cov && symmetric_positive_definite(cov)) return {xy[0], xy[1], cov[0], (cov[1] + cov[2]) / 2, cov[3], source};
+  return {xy[0], xy[1], fallback_variance, 0.0, fallback_variance, source};
 }
 
 // (times (K,), positions (K, 2)) of a track's history.
@@ -88,9 +97,10 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
   return h;
 }
 
-// update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance) -> track id per row (-1: not tracked).
+// update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None)
+// -> track id per row (-1: not tracked).
 py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::handle cov_obj, double t,
-                                 double fallback_variance) {
+                                 double fallback_variance, py::handle sources_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -102,6 +112,15 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
       throw py::value_error("cov must have shape (N, 2, 2) with N = " + std::to_string(n) + ", got " + shape_text(cov));
     }
   }
+  using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+  Ints sources;
+  if (!sources_obj.is_none()) {
+    sources = Ints(py::reinterpret_borrow<py::object>(sources_obj));
+    if (sources.ndim() != 1 || sources.shape(0) != n) {
+      throw py::value_error("sources must have shape (N,) with N = " + std::to_string(n) + ", got " +
+                            shape_text(sources));
+    }
+  }
   if (static_cast<std::size_t>(n) > tracker.capacity()) {
     throw py::value_error(std::to_string(n) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker.capacity()) + " per update; build it with a larger capacity=");
@@ -110,15 +129,16 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
   Status status = Status::ok;
   {
     py::gil_scoped_release release;
-    status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(), static_cast<std::size_t>(n), t,
+    status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(),
+                                 sources_obj.is_none() ? nullptr : sources.data(), static_cast<std::size_t>(n), t,
                                  fallback_variance, ids.mutable_data());
   }
   raise_if_failed(status);
   return ids;
 }
 
-// The live tracks as arrays: id (K,), state (K,) as 0 tentative, 1 confirmed,
-// 2 coasting, x (K, 4) = (x, y, vx, vy) and P (K, 4, 4).
+// The live tracks as arrays, oldest (lowest id) first: id (K,), state (K,) as
+// 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy) and P (K, 4, 4).
 py::tuple tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
@@ -126,6 +146,7 @@ py::tuple tracks(const PyTracker& tracker) {
     const std::lock_guard<std::mutex> lock(tracker.mutex());
     views = tracker.views();
   }
+  std::sort(views.begin(), views.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
   const auto k = static_cast<py::ssize_t>(views.size());
   py::array_t<std::int64_t> id(k);
   py::array_t<std::uint8_t> state(k);
@@ -165,6 +186,33 @@ py::list take_finished(PyTracker& tracker) {
   return out;
 }
 
+// [(source mask, pairs seen, mean NIS, (scale along the major axis, across it))]
+// of the sources whose noise adapts, in the order first seen.
+py::list consistency(const PyTracker& tracker) {
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  py::list out;
+  for (const NoiseSource<double>& n : tracker.core().noise_sources()) {
+    const double nis = n.count ? n.mean_nis : nan_v<double>;
+    out.append(py::make_tuple(n.source, n.count, nis, py::make_tuple(n.scale[0], n.scale[1])));
+  }
+  return out;
+}
+
+py::tuple noise_tuple(const NoiseSource<double>& n) {
+  return py::make_tuple(n.source, n.count, n.mean_q[0], n.mean_q[1], n.mean_t[0], n.mean_t[1], n.mean_nis, n.scale[0],
+                        n.scale[1]);
+}
+
+NoiseSource<double> noise_from(const py::tuple& v) {
+  if (v.size() != 9) throw py::value_error("tracker state: a noise source needs 9 values");
+  return {v[0].cast<std::uint32_t>(),
+          v[1].cast<std::uint32_t>(),
+          {v[2].cast<double>(), v[3].cast<double>()},
+          {v[4].cast<double>(), v[5].cast<double>()},
+          v[6].cast<double>(),
+          {v[7].cast<double>(), v[8].cast<double>()}};
+}
+
 // The whole state as picklable values (see set_state).
 py::tuple get_state(const PyTracker& tracker) {
   const std::lock_guard<std::mutex> lock(tracker.mutex());
@@ -186,11 +234,14 @@ py::tuple get_state(const PyTracker& tracker) {
   py::list histories, finished;
   for (const auto& [id, h] : tracker.histories()) histories.append(finished_tuple({id, h}));
   for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
-  const py::tuple options = py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed,
-                                           o.initial_speed_sigma, o.tentative_misses);
-  return py::make_tuple(1, options, tracker.capacity(), tracker.keep_history(),
+  py::list noise;
+  for (const NoiseSource<double>& n : core.noise_sources()) noise.append(noise_tuple(n));
+  const py::tuple options =
+      py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
+                     o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max);
+  return py::make_tuple(2, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed);
+                        histories, finished, tentative_missed, noise);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -199,6 +250,12 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   options.max_distance = o[2].cast<double>(), options.n_init = o[3].cast<int>();
   options.max_missed = o[4].cast<int>(), options.initial_speed_sigma = o[5].cast<double>();
   options.tentative_misses = o[6].cast<int>();
+  if (o.size() > 7) {
+    options.adapt_noise = o[7].cast<bool>(), options.noise_window = o[8].cast<int>();
+    options.noise_scale_min = o[9].cast<double>(), options.noise_scale_max = o[10].cast<double>();
+  } else {
+    options.adapt_noise = false;  // saved before adaptation existed: continue as it ran
+  }
   return options;
 }
 
@@ -212,7 +269,8 @@ std::map<std::int64_t, TrackHistory> histories_from(const py::list& rows) {
 }
 
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
-  if (state.size() != 14 || state[0].cast<int>() != 1) {
+  const int version = state.size() ? state[0].cast<int>() : 0;
+  if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
@@ -243,7 +301,11 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   }
   std::vector<FinishedHistory> finished;
   for (const auto& [id, h] : histories_from(state[12].cast<py::list>())) finished.push_back({id, h});
-  tracker->restore(records, clock, histories_from(state[11].cast<py::list>()), std::move(finished));
+  std::vector<NoiseSource<double>> noise;
+  if (version == 2) {
+    for (py::handle n : state[14].cast<py::list>()) noise.push_back(noise_from(n.cast<py::tuple>()));
+  }
+  tracker->restore(records, clock, noise, histories_from(state[11].cast<py::list>()), std::move(finished));
   return tracker;
 }
 
@@ -257,9 +319,11 @@ PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std:
 }
 
 void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-                        std::map<std::int64_t, TrackHistory> histories, std::vector<FinishedHistory> finished) {
+                        const std::vector<NoiseSource<double>>& noise, std::map<std::int64_t, TrackHistory> histories,
+                        std::vector<FinishedHistory> finished) {
   const std::lock_guard<std::mutex> lock(mutex_);
   raise_if_failed(core_->restore(records, clock));
+  raise_if_failed(core_->restore_noise(noise));
   histories_ = std::move(histories);
   finished_ = std::move(finished);
 }
@@ -270,12 +334,13 @@ std::vector<TrackView<double>> PyTracker::views() const {
   return out;
 }
 
-Status PyTracker::update_rows(const double* xy, const double* cov, std::size_t n, double t, double fallback_variance,
-                              std::int64_t* ids) {
+Status PyTracker::update_rows(const double* xy, const double* cov, const std::int64_t* sources, std::size_t n, double t,
+                              double fallback_variance, std::int64_t* ids) {
   const std::lock_guard<std::mutex> lock(mutex_);
   observations_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, fallback_variance);
+    const auto source = static_cast<std::uint32_t>(sources ? sources[i] : 0);
+    observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, source, fallback_variance);
   }
   const Status status = core_->update(observations_.data(), n, t, ids);
   if (status != Status::ok) return status;
@@ -313,17 +378,20 @@ void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(m, "_KalmanTracker",
                         "The C++ constant-velocity Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
-                       double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history,
-                       int tentative_misses) {
+                       double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history, int tentative_misses,
+                       bool adapt_noise, int noise_window) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
-             o.tentative_misses = tentative_misses;
+             o.tentative_misses = tentative_misses, o.adapt_noise = adapt_noise, o.noise_window = noise_window;
              return std::make_unique<PyTracker>(o, capacity, keep_history);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
-           py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"))
-      .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"))
+           py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
+           py::arg("adapt_noise"), py::arg("noise_window"))
+      .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
+           py::arg("sources") = py::none())
+      .def("consistency", &consistency)
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)
       .def("take_finished", &take_finished)

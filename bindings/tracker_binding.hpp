@@ -30,6 +30,8 @@ class AnyTracker {
   virtual std::vector<TrackRecord<double>> records() const = 0;
   virtual Status restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock) = 0;
   virtual TrackerClock<double> clock() const = 0;
+  virtual std::vector<NoiseSource<double>> noise_sources() const = 0;
+  virtual Status restore_noise(const std::vector<NoiseSource<double>>& sources) = 0;
   virtual void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const = 0;
   virtual const TrackerOptions<double>& options() const = 0;
   virtual double gate() const = 0;
@@ -57,9 +59,11 @@ class PyTracker {
   PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history);
 
   // xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
-  // not symmetric positive definite get fallback_variance * I. NaN rows are not tracked.
-  Status update_rows(const double* xy, const double* cov, std::size_t n, double t, double fallback_variance,
-                     std::int64_t* ids);
+  // not symmetric positive definite get fallback_variance * I. NaN rows are not
+  // tracked. sources (n,) is each row's source mask (its noise adapts per
+  // mask), or null for one unnamed source.
+  Status update_rows(const double* xy, const double* cov, const std::int64_t* sources, std::size_t n, double t,
+                     double fallback_variance, std::int64_t* ids);
 
   std::size_t capacity() const { return core_->capacity(); }
   std::size_t keep_history() const { return keep_history_; }
@@ -73,7 +77,8 @@ class PyTracker {
   const AnyTracker& core() const { return *core_; }
   // Replaces the whole state (as saved by core(), histories() and the pending finished tracks).
   void restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-               std::map<std::int64_t, TrackHistory> histories, std::vector<FinishedHistory> finished);
+               const std::vector<NoiseSource<double>>& noise, std::map<std::int64_t, TrackHistory> histories,
+               std::vector<FinishedHistory> finished);
   const std::vector<FinishedHistory>& pending_finished() const { return finished_; }
 
  private:

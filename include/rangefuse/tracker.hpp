@@ -22,6 +22,22 @@
 // after more than max_missed misses in a row, or, while tentative, after more
 // than tentative_misses misses in all (its confirmation window: a missed
 // detection does not end a track about to be confirmed).
+//
+// Measurement-noise adaptation (covariance matching, adapt_noise): per source
+// (an observation's `source` mask) the tracker learns two scales s_1, s_2 of
+// the ranger's covariance R = l_1 u_1 u_1^T + l_2 u_2 u_2^T along its
+// principal axes (u_1 the major one: the line of sight for a camera ranger)
+// and uses s_1 l_1 u_1 u_1^T + s_2 l_2 u_2 u_2^T instead of R. For the
+// innovation r of a track matched after at least two hits, with predicted
+// position covariance P, E[(u_k^T r)^2] = u_k^T P u_k + s_k l_k when the
+// source's true noise is the scaled R; so s_k is the difference of the means,
+// over about noise_window such pairs, of q_k = (u_k^T r)^2 / l_k and
+// t_k = u_k^T P u_k / l_k, clamped to [noise_scale_min, noise_scale_max] and
+// used once noise_min_pairs pairs were seen (1 before). The scales only grow
+// by default (noise_scale_min = 1): innovations see the noise that changes from
+// frame to frame, not a bias that stays with an object (a person's height
+// against a size prior), which R rightly holds. Up to max_noise_sources
+// distinct masks adapt; others keep R as it is.
 #pragma once
 
 #include <algorithm>
@@ -47,13 +63,35 @@ struct TrackerOptions {
   int max_missed{5};                                   // misses a confirmed track survives
   int tentative_misses{1};                             // misses a tentative track survives, in all
   T initial_speed_sigma{T(2)};                         // m/s, prior velocity spread of a new track
+  bool adapt_noise{true};                              // learn each source's noise scale (above)
+  int noise_window{200};                               // pairs: the effective window of the means
+  T noise_scale_min{T(1)}, noise_scale_max{T(1e4)};    // bounds of a learnt variance scale
 };
 
-// A position observation with its covariance [[xx, xy], [xy, yy]].
+// Pairs a source is seen in before its learnt scale is used.
+constexpr int noise_min_pairs = 30;
+// Distinct source masks whose noise adapts.
+constexpr std::size_t max_noise_sources = 8;
+
+// One source's noise adaptation: the means of the terms above, the scales in
+// use (major, minor axis of its covariance) and the mean normalised innovation
+// squared r^T S^-1 r of its matched pairs (2 when the scaled noise is honest).
+template <class T>
+struct NoiseSource {
+  std::uint32_t source;
+  std::uint32_t count;  // pairs seen
+  T mean_q[2], mean_t[2];
+  T mean_nis;
+  T scale[2];
+};
+
+// A position observation with its covariance [[xx, xy], [xy, yy]] and the
+// mask of the sources that measured it (its noise adapts per mask).
 template <class T>
 struct PositionObservation {
   T x, y;
   T xx, xy, yy;
+  std::uint32_t source{0};
 };
 
 template <class T>
@@ -88,7 +126,9 @@ class KalmanTracker {
   static Status check_options(const TrackerOptions<T>& o) noexcept {
     const bool ok = is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
                     !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
-                    o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma);
+                    o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
+                    is_positive_finite(o.noise_scale_min) && is_positive_finite(o.noise_scale_max) &&
+                    o.noise_scale_min <= T(1) && o.noise_scale_max >= T(1);
     return ok ? Status::ok : Status::invalid_tracker_options;
   }
 
@@ -107,6 +147,7 @@ class KalmanTracker {
     gate_ = -T(2) * std::log(T(1) - o.gate_probability);
     time_ = T(0), started_ = false, next_id_ = 0;
     for (Slot& slot : slots_) slot = Slot{};
+    noise_count_ = 0;
     return Status::ok;
   }
 
@@ -121,12 +162,36 @@ class KalmanTracker {
     for (Slot& s : slots_) {
       if (s.alive) predict(s, dt);
     }
-    for (std::size_t i = 0; i < n; ++i) ids[i] = -1;
-    associate(z, n, ids);
+    for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
+    associate(scaled_.data(), n, ids);
     for (std::size_t i = 0; i < n; ++i) {
-      if (ids[i] < 0 && usable(z[i])) ids[i] = start(z[i]);
+      if (ids[i] < 0 && usable(scaled_[i])) ids[i] = start(scaled_[i]);
     }
     age();
+    fold_pairs(n);
+    refresh_noise_scales();
+    return Status::ok;
+  }
+
+  // The sources whose noise adapts, in the order first seen: f(NoiseSource).
+  template <class F>
+  void for_each_noise_source(F&& f) const noexcept {
+    for (std::size_t k = 0; k < noise_count_; ++k) f(noise_[k]);
+  }
+
+  // Replaces the noise adaptation by `sources` (at most max_noise_sources,
+  // distinct masks, finite positive scales): what for_each_noise_source gave.
+  Status restore_noise(const NoiseSource<T>* sources, std::size_t n) noexcept {
+    if (n > max_noise_sources) return Status::invalid_tracker_state;
+    for (std::size_t i = 0; i < n; ++i) {
+      const NoiseSource<T>& a = sources[i];
+      bool ok = is_positive_finite(a.scale[0]) && is_positive_finite(a.scale[1]) && std::isfinite(a.mean_nis);
+      for (int k = 0; k < 2; ++k) ok = ok && std::isfinite(a.mean_q[k]) && std::isfinite(a.mean_t[k]);
+      for (std::size_t j = 0; j < i; ++j) ok = ok && sources[j].source != a.source;
+      if (!ok) return Status::invalid_tracker_state;
+    }
+    for (std::size_t i = 0; i < n; ++i) noise_[i] = sources[i];
+    noise_count_ = n;
     return Status::ok;
   }
 
@@ -201,6 +266,120 @@ class KalmanTracker {
     T x[4]{};
     T p[16]{};
   };
+
+  // An observation's covariance on its principal axes: l_1 >= l_2 and the
+  // major axis u_1 = (ux, uy); u_2 = (-uy, ux). The axis of an isotropic one is x.
+  struct Axes {
+    T ux, uy, l1, l2;
+  };
+
+  static Axes principal_axes(const PositionObservation<T>& z) noexcept {
+    const T half_diff = (z.xx - z.yy) / T(2);
+    const T d = std::hypot(half_diff, z.xy), l1 = (z.xx + z.yy) / T(2) + d;
+    const T l2 = z.xx * (z.yy / l1) - z.xy * (z.xy / l1);  // det / l1: no cancellation, no overflow
+    T ux = T(1), uy = T(0);
+    if (d > T(0)) {
+      // (l1 - yy, xy) and (xy, l1 - xx) both span u_1; the first is well
+      // conditioned when xx >= yy (its x-part is then >= d), the second otherwise.
+      ux = half_diff >= T(0) ? l1 - z.yy : z.xy;
+      uy = half_diff >= T(0) ? z.xy : l1 - z.xx;
+      const T norm = std::hypot(ux, uy);
+      ux /= norm, uy /= norm;
+    }
+    return {ux, uy, l1, l2};
+  }
+
+  // The index of the adaptation of `source`, registering it while there is
+  // room; max_noise_sources when it has none.
+  std::size_t noise_slot(std::uint32_t source) noexcept {
+    for (std::size_t k = 0; k < noise_count_; ++k) {
+      if (noise_[k].source == source) return k;
+    }
+    if (noise_count_ == max_noise_sources) return max_noise_sources;
+    noise_[noise_count_] = NoiseSource<T>{source, 0, {T(0), T(0)}, {T(0), T(0)}, T(0), {T(1), T(1)}};
+    return noise_count_++;
+  }
+
+  // Observation i with its source's scales applied (the axes are kept for the
+  // pair statistics, which are kept with adaptation off too); as given when
+  // adaptation is off or its covariance unusable.
+  PositionObservation<T> scaled(const PositionObservation<T>& z, std::size_t i) noexcept {
+    noise_of_[i] = max_noise_sources;
+    if (!usable(z)) return z;
+    const Axes a = principal_axes(z);
+    if (!(a.l2 > T(0)) || !std::isfinite(a.ux + a.uy)) return z;
+    axes_[i] = a;
+    noise_of_[i] = noise_slot(z.source);
+    if (noise_of_[i] == max_noise_sources || !options_.adapt_noise) return z;
+    const NoiseSource<T>& n = noise_[noise_of_[i]];
+    if (n.scale[0] == T(1) && n.scale[1] == T(1)) return z;  // exactly as given
+    const T m1 = n.scale[0] * a.l1, m2 = n.scale[1] * a.l2;
+    PositionObservation<T> out = z;
+    out.xx = m1 * a.ux * a.ux + m2 * a.uy * a.uy;
+    out.yy = m1 * a.uy * a.uy + m2 * a.ux * a.ux;
+    out.xy = (m1 - m2) * a.ux * a.uy;
+    return usable(out) ? out : z;  // beyond the scalar's range, or too thin to rebuild: as given
+  }
+
+  // Keeps the terms of the pair (track s, observation c), before the update corrects s.
+  void record_innovation(const Slot& s, const PositionObservation<T>& z, std::size_t c) noexcept {
+    if (noise_of_[c] == max_noise_sources || s.hits < 2) return;
+    T res[2], s_inv[3];
+    if (!innovation(s, z, res, s_inv)) return;
+    PairTerms& pair = pairs_[c];
+    const Axes& a = axes_[c];
+    const T u[2][2] = {{a.ux, a.uy}, {-a.uy, a.ux}};
+    const T l[2] = {a.l1, a.l2};
+    for (int axis = 0; axis < 2; ++axis) {
+      const T ux = u[axis][0], uy = u[axis][1], along = ux * res[0] + uy * res[1];
+      const T spread = ux * (s.p[0] * ux + s.p[1] * uy) + uy * (s.p[4] * ux + s.p[5] * uy);
+      pair.q[axis] = along * along / l[axis], pair.t[axis] = spread / l[axis];
+    }
+    pair.nis = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+    pair.kept = true;
+  }
+
+  // Folds this update's pairs into each source's means, in observation order
+  // (so the result does not depend on where tracks sit): the m pairs of a
+  // source move its means by m / min(count, noise_window) of the way to their
+  // own mean, an exact running mean until noise_window pairs were seen.
+  void fold_pairs(std::size_t observations) noexcept {
+    NoiseSource<T> sums[max_noise_sources]{};  // the sums of each source's terms, and their count
+    for (std::size_t c = 0; c < observations; ++c) {
+      if (!pairs_[c].kept) continue;
+      pairs_[c].kept = false;
+      NoiseSource<T>& sum = sums[noise_of_[c]];
+      ++sum.count;
+      for (int axis = 0; axis < 2; ++axis) sum.mean_q[axis] += pairs_[c].q[axis], sum.mean_t[axis] += pairs_[c].t[axis];
+      sum.mean_nis += pairs_[c].nis;
+    }
+    const auto window = static_cast<std::uint32_t>(options_.noise_window);
+    for (std::size_t k = 0; k < noise_count_; ++k) {
+      const NoiseSource<T>& sum = sums[k];
+      if (sum.count == 0) continue;
+      NoiseSource<T>& n = noise_[k];
+      n.count += sum.count;
+      const T m = static_cast<T>(sum.count), weight = std::min(T(1), m / static_cast<T>(std::min(n.count, window)));
+      for (int axis = 0; axis < 2; ++axis) {
+        n.mean_q[axis] += weight * (sum.mean_q[axis] / m - n.mean_q[axis]);
+        n.mean_t[axis] += weight * (sum.mean_t[axis] / m - n.mean_t[axis]);
+      }
+      n.mean_nis += weight * (sum.mean_nis / m - n.mean_nis);
+    }
+  }
+
+  void refresh_noise_scales() noexcept {
+    if (!options_.adapt_noise) return;
+    for (std::size_t k = 0; k < noise_count_; ++k) {
+      NoiseSource<T>& n = noise_[k];
+      if (n.count < static_cast<std::uint32_t>(noise_min_pairs)) continue;
+      for (int axis = 0; axis < 2; ++axis) {
+        const T s = n.mean_q[axis] - n.mean_t[axis];
+        n.scale[axis] = s > options_.noise_scale_min ? (s < options_.noise_scale_max ? s : options_.noise_scale_max)
+                                                     : options_.noise_scale_min;
+      }
+    }
+  }
 
   static bool usable(const PositionObservation<T>& z) noexcept {
     const bool finite =
@@ -297,6 +476,7 @@ class KalmanTracker {
         if (j < 0 || !(block[i * MaxObservations + static_cast<std::size_t>(j)] < forbidden)) continue;
         Slot& s = slots_[live_[row_order_[r0 + i]]];
         const std::size_t c = col_order_[c0 + static_cast<std::size_t>(j)];
+        record_innovation(s, z[c], c);
         correct(s, z[c]);
         s.matched = true;
         ids[c] = s.id;
@@ -425,14 +605,19 @@ class KalmanTracker {
   // eps^(2/3) (3.7e-11 in double, 2.4e-5 in float) is one that rounding
   // cannot lose again: correlations stay below 1 - 5e-10 (double).
   static constexpr T pivot_floor = std::numeric_limits<T>::digits > 30 ? T(1e-9) : T(1e-3);
+  // The least pivot, relative to its diagonal entry, that the fast check on P
+  // itself accepts. Small earlier pivots d amplify rounding in later ones by
+  // up to eps / d, so the fast check keeps a margin over pivot_floor that no
+  // such error reaches; below it, the correlation matrix is factored.
+  static constexpr T fast_pivot_floor = std::numeric_limits<T>::digits > 30 ? T(1e-6) : T(1e-2);
 
   // Makes the symmetric P positive definite where rounding left it indefinite:
   // the LDL^T pivots of its correlation matrix C = S^-1 P S^-1 (S the standard
-  // deviations; scaled, so no product overflows whatever the units) are
-  // floored at pivot_floor, and P = S C S rebuilt when one was; should the
-  // rebuild lose it again, C is refactored with a floor 1024 times larger, at
-  // most four times. A P whose pivots are above the floor is left exactly as
-  // it was.
+  // deviations; scaled, so no product overflows whatever the units) below
+  // pivot_floor are raised to it, and P = S C S rebuilt when one was. The
+  // rebuild is factored again: should rounding have lost a pivot (below half
+  // the floor), the floor grows 1024 times, at most four times. A P whose
+  // pivots are above the floor is left exactly as it was.
   static void make_positive_definite(T p[16]) noexcept {
     if (pivots_positive(p)) return;  // the common case, without a square root
     T top = T(0);
@@ -443,17 +628,18 @@ class KalmanTracker {
     for (int j = 0; j < 4; ++j) {
       if (!(p[j * 4 + j] > T(0))) p[j * 4 + j] = floor * top;
     }
-    for (int attempt = 0; attempt < 4 && floor_pivots(p, floor); ++attempt) floor *= T(1024);
+    if (!floor_pivots(p, floor, floor)) return;
+    for (int attempt = 0; attempt < 4 && floor_pivots(p, floor / T(2), floor * T(1024)); ++attempt) floor *= T(1024);
   }
 
-  // Whether P's own LDL^T pivots are finite and above a few ulps of its
-  // diagonal: then it is positive definite and left as it is.
+  // Whether P's own LDL^T pivots are finite and above fast_pivot_floor times
+  // its diagonal: then it is positive definite and left as it is.
   static bool pivots_positive(const T p[16]) noexcept {
     T l[16]{}, d[4];
     for (int j = 0; j < 4; ++j) {
       T djj = p[j * 4 + j];
       for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
-      if (!(djj >= pivot_floor * p[j * 4 + j]) || !std::isfinite(djj)) return false;
+      if (!(djj >= fast_pivot_floor * p[j * 4 + j]) || !std::isfinite(djj)) return false;
       d[j] = djj;
       for (int i = j + 1; i < 4; ++i) {
         T lij = p[i * 4 + j];
@@ -464,16 +650,16 @@ class KalmanTracker {
     return true;
   }
 
-  // One factorisation of P's correlation matrix with its pivots floored at
-  // `floor`; rebuilds P and returns true when a pivot was floored.
-  static bool floor_pivots(T p[16], T floor) noexcept {
+  // One factorisation of P's correlation matrix whose pivots below `below`
+  // are raised to `raised`; rebuilds P and returns true when one was.
+  static bool floor_pivots(T p[16], T below, T raised) noexcept {
     T sd[4], l[16]{}, d[4];
     for (int j = 0; j < 4; ++j) sd[j] = std::sqrt(p[j * 4 + j]);
     bool floored = false;
     for (int j = 0; j < 4; ++j) {
       T djj = T(1);
       for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
-      if (!(djj >= floor)) djj = floor, floored = true;
+      if (!(djj >= below)) djj = raised, floored = true;
       d[j] = djj;
       l[j * 4 + j] = T(1);
       for (int i = j + 1; i < 4; ++i) {
@@ -546,6 +732,17 @@ class KalmanTracker {
   std::array<T, MaxObservations> row_buffer_{};
   std::array<bool, Capacity> moved_{};
   std::array<bool, MaxObservations> usable_{};
+  // noise adaptation
+  std::array<NoiseSource<T>, max_noise_sources> noise_{};
+  std::size_t noise_count_{0};
+  std::array<PositionObservation<T>, MaxObservations> scaled_{};
+  std::array<Axes, MaxObservations> axes_{};
+  std::array<std::size_t, MaxObservations> noise_of_{};
+  struct PairTerms {
+    T q[2], t[2], nis;
+    bool kept{false};
+  };
+  std::array<PairTerms, MaxObservations> pairs_{};
 };
 
 }  // namespace rangefuse

@@ -52,7 +52,7 @@ from .fusion import Fusion
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
-from .tracker import CallbackError, FinishedTrack, NearestNeighbourTracker, Tracker, TrackEstimate
+from .tracker import CallbackError, FinishedTrack, NearestNeighbourTracker, NoiseConsistency, Tracker, TrackEstimate
 
 # ROS adapters as the API names them (duck-typed; no ROS dependency).
 PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
@@ -77,6 +77,7 @@ __all__ = [
     "TrackEstimate",
     "FinishedTrack",
     "CallbackError",
+    "NoiseConsistency",
     "NearestNeighbourTracker",
     "FovCamera",
     "InversePixelProjection",

@@ -377,8 +377,18 @@ class _KalmanTracker:
         capacity: int,
         keep_history: int,
         tentative_misses: int,
+        adapt_noise: bool,
+        noise_window: int,
     ) -> None: ...
-    def update(self, xy: ArrayLike, cov: ArrayLike | None, t: float, fallback_variance: float) -> NDArray[np.int64]: ...
+    def update(
+        self,
+        xy: ArrayLike,
+        cov: ArrayLike | None,
+        t: float,
+        fallback_variance: float,
+        sources: ArrayLike | None = None,
+    ) -> NDArray[np.int64]: ...
+    def consistency(self) -> list[tuple[int, int, float, tuple[float, float]]]: ...
     def tracks(
         self,
     ) -> tuple[NDArray[np.int64], NDArray[np.uint8], NDArray[np.float64], NDArray[np.float64]]: ...

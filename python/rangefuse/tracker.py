@@ -165,6 +165,24 @@ class FinishedTrack:
     xy: np.ndarray = field(repr=False)
 
 
+@dataclass(frozen=True)
+class NoiseConsistency:
+    """How one source's observations agree with the tracks (``Tracker.consistency()``).
+
+    ``mean_nis`` is the mean normalised innovation squared r'S^-1 r of its
+    matched pairs over about ``noise_window`` of them, with the scaled noise: 2
+    (its degrees of freedom) when honest, NaN before any pair. ``scale`` is the
+    pair of variance scales in use, along the major axis of the source's
+    covariances and across it (1, 1 until 30 pairs, or with adapt_noise=False).
+    ``count`` is the pairs seen.
+    """
+
+    source: int
+    count: int
+    mean_nis: float
+    scale: tuple[float, float]
+
+
 class CallbackError(RuntimeError):
     """``on_finished`` raised: the update itself completed, and every finished track was kept.
 
@@ -215,6 +233,20 @@ class Tracker:
     The covariance update is the Joseph form, kept symmetric and positive
     definite for any time gap and any finite observation variances.
 
+    Noise adaptation (``adapt_noise``, default on): per source (the
+    observations' ``sources`` mask; one source when they have none) the tracker
+    learns how far the rangers' covariances are off, from the innovations of
+    tracks matched after two hits (covariance matching): two variance scales,
+    along the covariance's major axis (the line of sight for a camera ranger)
+    and across it, each the mean of (u'r)^2/l minus that of u'Pu/l over about
+    ``noise_window`` pairs, bounded to [0.01, 1e4] and used after 30 pairs. A
+    ranger 10x too confident thus stops gating its own detections out within a
+    few hundred pairs. ``consistency()`` reports, per source, the mean
+    normalised innovation squared (2 when honest) and the scales in use. With
+    ``adapt_noise=False`` the covariances are used as given. The scales also
+    absorb what the motion model misses (manoeuvres), as covariance matching
+    cannot tell measurement noise from process noise.
+
     Thread safety: a Tracker may be shared between threads; its updates (and
     those of Pipelines holding it) are serialised by a lock, in the order the
     threads take it. Their times must still not go back (a ValueError otherwise).
@@ -242,10 +274,14 @@ class Tracker:
         capacity: int = 256,
         keep_history: int = 1000,
         dt: float | None = None,
+        adapt_noise: bool = True,
+        noise_window: int = 200,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
-                  "tentative_misses": tentative_misses}  # fmt: skip
+                  "tentative_misses": tentative_misses, "noise_window": noise_window}  # fmt: skip
+        if not isinstance(adapt_noise, (bool, np.bool_)):
+            raise TypeError(f"adapt_noise must be True or False, got {adapt_noise!r}")
         for name, value in counts.items():
             check_count(name, value)
         checks = {
@@ -267,6 +303,7 @@ class Tracker:
             ),  # fmt: skip
             "keep_finished": (keep_finished, keep_finished >= 0, "an integer >= 0"),
             "keep_history": (keep_history, keep_history >= 0, "an integer >= 0 (points kept per live track)"),
+            "noise_window": (noise_window, noise_window >= 1, "an integer >= 1 (pairs averaged per source)"),
         }
         if dt is not None:
             checks["dt"] = (dt, isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0, "seconds > 0, or None")
@@ -279,10 +316,12 @@ class Tracker:
         self.accel_sigma, self.gate, self.max_distance = float(accel_sigma), float(gate), float(max_distance)
         self.n_init, self.max_missed, self.tentative_misses = int(n_init), int(max_missed), int(tentative_misses)
         self.measurement_sigma = float(measurement_sigma)
+        self.adapt_noise, self.noise_window = bool(adapt_noise), int(noise_window)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
+            self.adapt_noise, self.noise_window,
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._frame = 0
@@ -309,9 +348,16 @@ class Tracker:
 
     def core_update(self, observations, t: float) -> np.ndarray:
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
-        ids = self._core.update(xy, getattr(observations, "cov", None), t, self.measurement_sigma**2)
+        cov, sources = getattr(observations, "cov", None), getattr(observations, "sources", None)
+        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources)
         observations.track_id = ids
         return ids
+
+    def consistency(self) -> dict[int, NoiseConsistency]:
+        """{source mask: NoiseConsistency} for every source seen (0: observations without ``sources``)."""
+        with self._lock:
+            rows = self._core.consistency()
+        return {source: NoiseConsistency(source, count, nis, scale) for source, count, nis, scale in rows}
 
     def tracked(self, observations, run, t):
         """run(time) under the lock at the update's time, then the hand-over of finished tracks.
@@ -372,7 +418,7 @@ class Tracker:
         return errors
 
     def active(self) -> list[TrackEstimate]:
-        """The live tracks (tentative, confirmed and coasting), with their filtered estimates."""
+        """The live tracks (tentative, confirmed and coasting), oldest first, with their filtered estimates."""
         with self._lock:
             ids, states, x, p = self._core.tracks()
             history = self._core.histories()

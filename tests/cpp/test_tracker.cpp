@@ -234,3 +234,62 @@ TEST_CASE("the Joseph-form update keeps P positive definite after huge gaps, in 
     CHECK(v.p[10] > 0.0f);
   });
 }
+
+// One target at 1 m/s seen with noise sigma_true while the ranger claims sigma_claimed;
+// returns the tracker's report of the ranger's source (mask 4).
+template <class T>
+rangefuse::NoiseSource<T> adapted_noise(T sigma_true, T sigma_claimed, bool adapt, int frames) {
+  TrackerOptions<T> o;
+  o.adapt_noise = adapt, o.gate_probability = T(0.999999), o.n_init = 1;
+  auto tracker = KalmanTracker<2, 2, T>::create(o).value;
+  std::mt19937 rng(42);
+  std::normal_distribution<T> noise(T(0), sigma_true);
+  for (int k = 0; k < frames; ++k) {
+    const T t = T(0.1) * static_cast<T>(k), v = sigma_claimed * sigma_claimed;
+    const PositionObservation<T> z{T(5) + t + noise(rng), T(1) + noise(rng), v, T(0), v, 4u};
+    std::int64_t id;
+    REQUIRE(tracker.update(&z, 1, t, &id) == Status::ok);  // gated out early on: a new track
+  }
+  rangefuse::NoiseSource<T> out{};
+  tracker.for_each_noise_source([&](const rangefuse::NoiseSource<T>& n) { out = n; });
+  return out;
+}
+
+TEST_CASE("measurement noise 9x too small is learnt per source, in float too", "[tracker]") {
+  // The scale is the true variance over the claimed one: 9 here, 1 when honest.
+  const auto learnt = adapted_noise<double>(0.3, 0.1, true, 600);
+  CHECK(learnt.source == 4u);
+  CHECK(learnt.count >= 550u);
+  CHECK(learnt.scale[0] > 6.0);
+  CHECK(learnt.scale[1] > 6.0);
+  CHECK(learnt.scale[0] < 12.0);
+  CHECK(learnt.scale[1] < 12.0);
+  CHECK(learnt.mean_nis < 2.8);
+  const auto fixed = adapted_noise<double>(0.3, 0.1, false, 600);
+  CHECK(fixed.scale[0] == 1.0);
+  CHECK(fixed.mean_nis > 6.0);  // 18 but for the gate, which cuts the largest
+  const auto honest = adapted_noise<double>(0.1, 0.1, true, 600);
+  CHECK(honest.scale[0] < 1.3);
+  CHECK(honest.scale[1] < 1.3);
+  const auto in_float = adapted_noise<float>(0.3f, 0.1f, true, 600);
+  for (const float s : in_float.scale) {  // float draws its own noise: the same bounds
+    CHECK(s > 6.0f);
+    CHECK(s < 12.0f);
+  }
+}
+
+TEST_CASE("repairing a nearly singular P changes its variances by rounding, not by a factor", "[tracker]") {
+  // x and y correlated to 1 - 1e-13: the prediction's pivot falls below the floor and is raised.
+  // Before, the repair escalated its floor to 1.07 and doubled a variance.
+  auto tracker = KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value;
+  rangefuse::TrackRecord<double> r{0, TrackState::confirmed, 5, 0, 0, {1, 2, 0, 0}, {}};
+  const double p[16] = {1, 1 - 1e-13, 0, 0, 1 - 1e-13, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+  for (int k = 0; k < 16; ++k) r.p[k] = p[k];
+  REQUIRE(tracker.restore(&r, 1, {0.0, true, 1}) == Status::ok);
+  std::int64_t id;
+  REQUIRE(tracker.update(nullptr, 0, 1e-9, &id) == Status::ok);  // dt 1e-9: F P F^T + Q is P to 1e-9
+  const auto t = tracks_of(tracker);
+  REQUIRE(t.size() == 1);
+  for (int k : {0, 5, 10, 15}) CHECK(t[0].p[k] == Approx(1.0).epsilon(1e-8));
+  CHECK(t[0].p[0] * t[0].p[5] - t[0].p[1] * t[0].p[4] > 0);
+}

@@ -56,7 +56,8 @@ PositionObservation<double> observation(Reader& in) {
   const double x = kind < 8 ? std::nan("") : in.in(-50, 50), y = in.in(-50, 50);
   const double xx = in.magnitude(-12, 300), yy = kind < 40 ? xx : in.magnitude(-12, 300);
   const double rho = kind < 120 ? 0.0 : in.in(-1.2, 1.2);  // |rho| > 1: indefinite, must be refused
-  return {x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy};
+  const auto source = static_cast<std::uint32_t>(in.take<std::uint8_t>() % 11);  // more masks than adapt
+  return {x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy, source};
 }
 
 }  // namespace
@@ -67,6 +68,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.accel_sigma = in.magnitude(-3, 2), o.gate_probability = in.in(0.01, 0.999999);
   o.n_init = 1 + in.take<std::uint8_t>() % 4, o.max_missed = in.take<std::uint8_t>() % 6;
   o.initial_speed_sigma = in.magnitude(-2, 2);
+  const std::uint8_t adapt = in.take<std::uint8_t>();
+  o.adapt_noise = adapt % 2 == 0, o.noise_window = 1 + adapt % 50;
   static Tracker tracker;  // large: not on the stack
   require(tracker.reset(o) == Status::ok);
   double t = 0;
@@ -93,6 +96,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       require(positive_definite(v.p));
     });
     require(count == tracker.size());
+    std::size_t sources = 0;
+    tracker.for_each_noise_source([&](const rangefuse::NoiseSource<double>& a) {
+      ++sources;
+      for (int k = 0; k < 2; ++k) require(a.scale[k] >= o.noise_scale_min && a.scale[k] <= o.noise_scale_max);
+      require(std::isfinite(a.mean_nis) && a.mean_nis >= 0);
+    });
+    require(sources <= rangefuse::max_noise_sources);
     for (std::size_t i = 0; i < n; ++i) {
       if (ids[i] < 0) continue;
       bool alive = false;

@@ -69,7 +69,7 @@ def test_one_track_follows_the_textbook_kalman_filter():
         a = rng.normal(size=(2, 2)) * 0.2
         rs.append(a @ a.T + np.eye(2) * 0.01)
     zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
-    tracker = rf.Tracker(accel_sigma=0.7, n_init=1, initial_speed_sigma=1.5)
+    tracker = rf.Tracker(accel_sigma=0.7, n_init=1, initial_speed_sigma=1.5, adapt_noise=False)
     for k, (z, r) in enumerate(zip(zs, rs)):
         tracker.update(frame(z, cov=r[None]), t=k * DT)
         (track,) = tracker.active()
@@ -94,7 +94,8 @@ def test_association_is_scipys_optimal_assignment_on_the_gated_mahalanobis_costs
     people = (groups[:, None] + rng.normal(0, 0.4, (12, 4, 2))).reshape(-1, 2)
     cov = np.broadcast_to(np.diag([0.09, 0.04]), (len(people), 2, 2)).copy()
     accel, gate, max_distance = 1.5, 0.99, 1.5
-    tracker = rf.Tracker(accel_sigma=accel, gate=gate, max_distance=max_distance, n_init=1, max_missed=3)
+    tracker = rf.Tracker(accel_sigma=accel, gate=gate, max_distance=max_distance, n_init=1, max_missed=3,
+                         adapt_noise=False)  # fmt: skip
     threshold = stats.chi2.ppf(gate, 2)
     q = accel**2 * np.array([[DT**4 / 4, DT**3 / 2], [DT**3 / 2, DT**2]])
     checked_pairs = 0
@@ -218,6 +219,133 @@ def test_confirmed_tracks_are_consistent_nees_within_chi2_bounds():
     m = len(nees)
     lo, hi = stats.chi2.ppf([0.025, 0.975], 2 * m) / m
     assert lo <= np.mean(nees) <= hi, (np.mean(nees), lo, hi)
+
+
+# --- noise adaptation against numpy -----------------------------------------
+
+
+def adaptive_reference(zs, rs, accel_sigma, speed_sigma, window, min_pairs=30, bounds=(1.0, 1e4)):
+    """One track with covariance matching, from the documented equations (numpy.linalg.eigh for the axes).
+
+    Returns the final state, covariance, learnt scales (major, minor axis), mean NIS and pairs seen.
+    """
+    f = np.eye(4)
+    f[0, 2] = f[1, 3] = DT
+    g = np.array([[DT**2 / 2, 0], [0, DT**2 / 2], [DT, 0], [0, DT]])
+    q_process, h = accel_sigma**2 * g @ g.T, np.eye(2, 4)
+    x = np.array([*zs[0], 0.0, 0.0])
+    p = np.zeros((4, 4))
+    p[:2, :2], p[2:, 2:] = rs[0], np.eye(2) * speed_sigma**2
+    hits, count, mean_q, mean_t, mean_nis, scale = 1, 0, np.zeros(2), np.zeros(2), 0.0, np.ones(2)
+    for z, r in zip(zs[1:], rs[1:]):
+        x, p = f @ x, f @ p @ f.T + q_process
+        lam, u = np.linalg.eigh(r)
+        axes, lengths = u[:, ::-1].T, lam[::-1]  # major axis first
+        if lam[0] == lam[1]:
+            axes = np.eye(2)  # an isotropic covariance's major axis is x
+        r_used = sum(s * length * np.outer(a, a) for s, length, a in zip(scale, lengths, axes))
+        innovation_cov = h @ p @ h.T + r_used
+        res = z - x[:2]
+        if hits >= 2:
+            count += 1
+            w = 1.0 / min(count, window)
+            mean_q += w * ((axes @ res) ** 2 / lengths - mean_q)
+            mean_t += w * (np.einsum("ki,ij,kj->k", axes, p[:2, :2], axes) / lengths - mean_t)
+            mean_nis += w * (res @ np.linalg.solve(innovation_cov, res) - mean_nis)
+        k = p @ h.T @ np.linalg.inv(innovation_cov)
+        x = x + k @ res
+        p = (np.eye(4) - k @ h) @ p
+        hits += 1
+        if count >= min_pairs:
+            scale = np.clip(mean_q - mean_t, *bounds)
+    return x, p, scale, mean_nis, count
+
+
+def test_noise_adaptation_follows_covariance_matching_computed_in_numpy():
+    """A ranger 3x too confident along its axis and 6x across it: the tracker learns both, as numpy does."""
+    rng = np.random.default_rng(17)
+    n = 400
+    truth = np.column_stack([5 + 0.6 * DT * np.arange(n), 1 - 0.2 * DT * np.arange(n)])
+    rs, zs = [], []
+    for p in truth:
+        angle = np.arctan2(p[1], p[0])  # elongated along the line of sight, as a camera ranger's
+        u = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+        r = u @ np.diag([0.04, 0.002]) @ u.T
+        rs.append(r)
+        zs.append(p + rng.multivariate_normal([0, 0], u @ np.diag([3 * 0.04, 6 * 0.002]) @ u.T))
+    tracker = rf.Tracker(accel_sigma=0.3, n_init=1, gate=1 - 1e-15, noise_window=100)
+    for k, (z, r) in enumerate(zip(zs, rs)):
+        assert tracker.update(frame(z, cov=r[None]), t=k * DT).tolist() == [0]  # never gated out
+    x, p, scale, nis, count = adaptive_reference(zs, rs, 0.3, 2.0, window=100)
+    (track,) = tracker.active()
+    (report,) = tracker.consistency().values()
+    np.testing.assert_allclose(track.position, x[:2], rtol=1e-9)
+    np.testing.assert_allclose(track.position_cov, p[:2, :2], rtol=1e-7)
+    np.testing.assert_allclose(report.scale, scale, rtol=1e-8)
+    assert report.count == count == n - 2 and report.mean_nis == pytest.approx(nis, rel=1e-8)
+    assert 2 < scale[0] < 4.5 and 4 < scale[1] < 8.5, scale  # 3 and 6 in truth
+    assert 1.5 < nis < 2.6, nis
+
+
+def test_without_adaptation_the_covariances_are_used_as_given_and_still_reported():
+    rng = np.random.default_rng(3)
+    zs = [np.array([5.0 + 0.1 * k, 0.0]) + rng.normal(0, 0.2, 2) for k in range(200)]
+    cov = np.eye(2)[None] * 0.01  # 4x too confident
+    gate = 1 - 1e-15
+    adaptive, fixed = rf.Tracker(n_init=1, gate=gate), rf.Tracker(n_init=1, gate=gate, adapt_noise=False)
+    for k, z in enumerate(zs):
+        assert adaptive.update(frame(z, cov=cov), t=k * DT).tolist() == [0]
+        assert fixed.update(frame(z, cov=cov), t=k * DT).tolist() == [0]
+    (a,), (f,) = adaptive.consistency().values(), fixed.consistency().values()
+    assert f.scale == (1.0, 1.0) and f.mean_nis > 4, f
+    assert min(a.scale) > 2.5 and a.mean_nis < 3, a
+    x, _, _, _, _ = adaptive_reference(zs, [cov[0]] * len(zs), 1.0, 2.0, window=200)
+    np.testing.assert_allclose(adaptive.active()[0].position, x[:2], rtol=1e-9)
+
+
+def test_each_source_adapts_on_its_own():
+    """Two rangers feed one tracker, one honest and one 16x too confident: only the liar's scale grows."""
+    rng = np.random.default_rng(8)
+    tracker = rf.Tracker(n_init=1, gate=0.999999)
+    cov = np.eye(2)[None] * 0.04
+    for k in range(600):
+        truth = np.array([6.0 + 0.05 * k * DT, 2.0])
+        source, sigma = (1, 0.2) if k % 2 else (2, 0.8)
+        obs = frame(truth + rng.normal(0, sigma, 2), cov=cov)
+        obs.sources = np.array([source])
+        tracker.update(obs, t=k * DT)
+    report = tracker.consistency()
+    assert sorted(report) == [1, 2]
+    assert max(report[1].scale) < 1.6 and 1.3 < report[1].mean_nis < 2.8, report[1]
+    assert min(report[2].scale) > 9 and 1.3 < report[2].mean_nis < 3.2, report[2]  # the window still holds early pairs
+
+
+def test_adaptation_recovers_the_crossings_from_a_ranger_10x_too_confident():
+    """Crossing pedestrians whose ranger reports a tenth of its variance (6 seeds, 300 frames).
+
+    Measured: honest covariances IDF1 0.949; told 10x too small, IDF1 0.567
+    without adaptation and 0.838 with it (mean NIS 3.3 -> 2.2).
+    """
+    mm = require_module("motmetrics")
+
+    def run(scene, adapt, shrink):
+        tracker = rf.Tracker(adapt_noise=adapt)
+
+        def run_frame(k, zs, rs):
+            tracker.update(frame(zs, cov=rs.reshape(-1, 2, 2) / shrink), t=k * DT)
+            shown = [track for track in tracker.active() if track.state != "tentative"]
+            return [track.id for track in shown], np.array([track.position for track in shown]).reshape(-1, 2)
+
+        return mot_scores(mm, scene, run_frame)["idf1"], tracker.consistency()[0].mean_nis
+
+    scenes = [crossing_scene(seed, frames=300) for seed in range(6)]
+    honest = np.mean([run(scene, True, 1.0)[0] for scene in scenes])
+    fixed = np.mean([run(scene, False, 10.0) for scene in scenes], axis=0)
+    adapted = np.mean([run(scene, True, 10.0) for scene in scenes], axis=0)
+    summary = f"honest {honest:.3f}; 10x too confident: fixed {fixed}, adapted {adapted}"
+    print("\n" + summary)
+    assert adapted[0] > fixed[0] + 0.15 and adapted[0] > honest - 0.15, summary
+    assert adapted[1] < 0.8 * fixed[1] and adapted[1] < 2.8, summary
 
 
 # --- tracking quality with py-motmetrics ------------------------------------------
@@ -435,15 +563,16 @@ def test_a_tracker_copied_mid_stream_continues_identically(how):
     import pickle
 
     frames = list(walkers(120))
-    tracker = rf.Tracker(keep_history=30)
+    tracker = rf.Tracker(keep_history=30, measurement_sigma=0.02)  # too confident: the noise scale is learning
     for k, xy in frames[:60]:
         tracker.update(frame(xy), t=k * DT)
     twin = pickle.loads(pickle.dumps(tracker)) if how == "pickle" else copy.deepcopy(tracker)
     assert tracker_state(twin) == tracker_state(tracker)
+    assert twin.consistency() == tracker.consistency() and min(tracker.consistency()[0].scale) > 2
     for k, xy in frames[60:]:
         ids = tracker.update(frame(xy), t=k * DT)
         assert np.array_equal(twin.update(frame(xy), t=k * DT), ids)
-    assert tracker_state(twin) == tracker_state(tracker)
+    assert tracker_state(twin) == tracker_state(tracker) and twin.consistency() == tracker.consistency()
     assert {k: v[0].tolist() for k, v in twin.trajectories().items()} == {
         k: v[0].tolist() for k, v in tracker.trajectories().items()
     }
