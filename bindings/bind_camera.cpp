@@ -123,12 +123,16 @@ std::string model_name(DistortionModel model) {
   return "plumb_bob";
 }
 
+}  // namespace
+
 Distortion<double> as_distortion(py::handle dist, py::handle model) {
   const DistortionModel m = as_model(model);
   if (dist.is_none()) return unwrap(Distortion<double>::create(m, nullptr, 0));
   const FlatArray d = as_flat(dist, "dist");
   return unwrap(Distortion<double>::create(m, d.data(), static_cast<std::size_t>(d.size())));
 }
+
+namespace {
 
 py::array_t<double> coefficients(const Distortion<double>& d) {
   py::array_t<double> out(d.count);

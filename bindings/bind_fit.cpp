@@ -294,9 +294,87 @@ py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const Pinho
   return py::module_::import("types").attr("SimpleNamespace")(**result);
 }
 
+py::object fit_camera_py(py::handle boxes_obj, py::handle world_obj, double width, double height, py::handle focal_obj,
+                         py::handle dist, py::handle model, bool robust) {
+  const Rows boxes = as_boxes(boxes_obj, "boxes");
+  const Rows world(world_obj, "world_xy", 2, "[x, y] of surveyed ground points");
+  if (world.size() != boxes.size()) {
+    throw py::value_error("boxes and world_xy must have one row each per object, got " + std::to_string(boxes.size()) +
+                          " and " + std::to_string(world.size()));
+  }
+  if (!(width > 0 && height > 0 && std::isfinite(width) && std::isfinite(height))) {
+    throw py::value_error("width and height must be the image size in pixels, > 0");
+  }
+  const double focal = focal_obj.is_none() ? nan_v<double> : cast_arg<double>(focal_obj, "focal", "pixels, or None");
+  if (!focal_obj.is_none() && !(focal > 0 && std::isfinite(focal))) {
+    throw py::value_error("focal must be the focal length in pixels (> 0), or None to fit it");
+  }
+  const Distortion<double> distortion = as_distortion(dist, model);
+  std::vector<Point2<double>> foot(static_cast<std::size_t>(boxes.size())), xy(foot.size());
+  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+    const Box<double> b = boxes.box(i);
+    foot[static_cast<std::size_t>(i)] = {b.center_x(), b.y2};
+    xy[static_cast<std::size_t>(i)] = {world.at(i, 0), world.at(i, 1)};
+  }
+  CameraFit<double> fit;
+  Status status;
+  {
+    py::gil_scoped_release release;
+    status = fit_camera(foot.data(), xy.data(), foot.size(), width, height, focal, distortion, robust, &fit);
+  }
+  if (status == Status::too_few_points) {
+    throw py::value_error("fit_camera needs at least 6 boxes with finite survey points, got " +
+                          std::to_string(fit.count));
+  }
+  if (status == Status::degenerate_fit) {
+    throw py::value_error(
+        "fit_camera: the survey points lie on one line (or no start reaches them); survey points spread across "
+        "the ground, not along one line");
+  }
+  raise_if_failed(status);
+  py::array_t<double> cov({py::ssize_t{7}, py::ssize_t{7}});
+  std::copy(fit.cov, fit.cov + 49, cov.mutable_data());
+  py::dict result;
+  result["camera"] = fit.camera;
+  result["rms"] = fit.rms;
+  result["count"] = fit.count;
+  result["cov"] = cov;
+  result["parameters"] = py::make_tuple("focal", "x", "y", "z", "roll", "pitch", "yaw");
+  return py::module_::import("types").attr("SimpleNamespace")(**result);
+}
+
 }  // namespace
 
 void bind_fit(py::module_& m) {
+  m.def("fit_camera", &fit_camera_py, py::arg("boxes"), py::arg("world_xy"), py::arg("width"), py::arg("height"),
+        py::kw_only(), py::arg("focal") = py::none(), py::arg("dist") = py::none(), py::arg("model") = "plumb_bob",
+        py::arg("robust") = true,
+        R"doc(Calibrates a fixed camera from boxes of objects standing at surveyed ground points.
+
+Fits the focal length (square pixels, principal point at the image centre;
+unless `focal` is given) and the camera's pose x, y, z, roll, pitch, yaw in the
+survey's frame (ground z = 0), so that each survey point projects onto its
+box's raw foot pixel ((x1 + x2)/2, y2). The start comes from the ground-to-image
+homography (Zhang's planar constraints give the focal length), then
+Levenberg-Marquardt refines all parameters, with Huber weights when `robust`
+(a few wrong survey points do not pull the fit). The lens distortion `dist`
+(OpenCV coefficients of `model`) is held fixed.
+
+Parameters
+----------
+boxes : (N, 4) boxes [x1, y1, x2, y2], N >= 6
+world_xy : (N, 2) survey ground points [x, y] (the survey's own frame and units)
+width, height : image size in pixels
+
+Returns
+-------
+SimpleNamespace with ``camera`` (a PinholeCamera whose Mount is in the survey's
+frame: GroundPlane then gives survey coordinates), ``rms`` (residual, pixels
+per coordinate), ``count`` (points used), ``cov`` (7x7 covariance of
+``parameters`` = (focal, x, y, z, roll, pitch, yaw); focal's row and column are
+zero when it was given).
+
+Raises ValueError for fewer than 6 usable points or points on one line.)doc");
   m.def("fit_mount", &fit_mount_py, py::arg("boxes"), py::arg("ground_xy"), py::arg("camera"),
         py::arg("start") = py::none(),
         R"doc(Least-squares camera mount from boxes of objects at surveyed ground points.

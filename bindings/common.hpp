@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/distortion.hpp"
 #include "rangefuse/status.hpp"
 
 namespace py = pybind11;
@@ -170,6 +171,9 @@ class Rows {
   py::ssize_t count_, row_stride_, column_stride_;
   bool single_;
 };
+
+// Lens distortion from coefficients (None: none) and a model name, as PinholeCamera takes them.
+Distortion<double> as_distortion(py::handle dist, py::handle model);
 
 inline Rows as_boxes(py::handle obj, const char* name) { return Rows(obj, name, 4, "[x1, y1, x2, y2]"); }
 

@@ -295,6 +295,17 @@ def linear_sum_assignment(
 def chi2_cdf(x: ArrayLike, dof: int) -> Any: ...
 def chi2_quantile(probability: ArrayLike, dof: int) -> Any: ...
 def chi2_z(statistic: ArrayLike, dof: int) -> Any: ...
+def fit_camera(
+    boxes: ArrayLike,
+    world_xy: ArrayLike,
+    width: float,
+    height: float,
+    *,
+    focal: float | None = None,
+    dist: ArrayLike | None = None,
+    model: str = "plumb_bob",
+    robust: bool = True,
+) -> Any: ...
 def fit_mount(boxes: ArrayLike, ground_xy: ArrayLike, camera: PinholeCamera, start: Mount | None = None) -> Any: ...
 
 class Polynomial:

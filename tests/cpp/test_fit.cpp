@@ -4,6 +4,7 @@
 #include "catch_compat.hpp"
 #include "rangefuse/fit.hpp"
 #include "rangefuse/metrics.hpp"
+#include "rangefuse/mount_fit.hpp"
 #include "rangefuse/poly_accumulator.hpp"
 #include "rangefuse/trajectory.hpp"
 
@@ -92,4 +93,37 @@ TEST_CASE("fit_trajectory skips missed detections", "[fit]") {
                                             &fit) == Status::ok);
   CHECK(fit.first.count == 34);
   CHECK(close(fit.second(3.0), 2.0 - 0.3, 1e-10));  // the gap at t = 3 is filled
+}
+
+TEST_CASE("fit_camera recovers a rendered camera's focal and pose, and refuses points on a line", "[fit]") {
+  using rangefuse::Point2;
+  using rangefuse::Point3;
+  const auto mount = rangefuse::Mount<double>::create(3.0, -2.0, 6.0, 0.01, 0.35, 0.6).value;
+  auto camera = rangefuse::PinholeCamera<double>::create(1100.0, 1100.0, 640.0, 360.0, 1280.0, 720.0).value;
+  camera.mount = mount;
+  std::vector<Point2<double>> foot, ground;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> where(-10.0, 40.0);
+  while (foot.size() < 30) {
+    const Point2<double> g{where(rng), where(rng)};
+    const Point2<double> uv = camera.project(rangefuse::body_to_optical(mount.from_base(Point3<double>{g.x, g.y, 0})));
+    if (!(uv.x > 0 && uv.x < 1280 && uv.y > 0 && uv.y < 720)) continue;
+    foot.push_back(uv), ground.push_back(g);
+  }
+  rangefuse::CameraFit<double> fit;
+  REQUIRE(rangefuse::fit_camera(foot.data(), ground.data(), foot.size(), 1280.0, 720.0, rangefuse::nan_v<double>, {},
+                                true, &fit) == Status::ok);
+  CHECK(fit.count == 30);
+  CHECK(fit.rms < 1e-9);
+  CHECK(fit.camera.fx == Approx(1100.0).epsilon(1e-12));
+  const double got[6] = {fit.camera.mount.x,    fit.camera.mount.y,     fit.camera.mount.z,
+                         fit.camera.mount.roll, fit.camera.mount.pitch, fit.camera.mount.yaw};
+  const double want[6] = {3.0, -2.0, 6.0, 0.01, 0.35, 0.6};
+  for (int k = 0; k < 6; ++k) CHECK(got[k] == Approx(want[k]).margin(1e-9));
+  std::vector<Point2<double>> line(foot.size());
+  for (std::size_t i = 0; i < line.size(); ++i) line[i] = {static_cast<double>(i), 2.0};
+  CHECK(rangefuse::fit_camera(foot.data(), line.data(), foot.size(), 1280.0, 720.0, rangefuse::nan_v<double>, {}, true,
+                              &fit) == Status::degenerate_fit);
+  CHECK(rangefuse::fit_camera(foot.data(), ground.data(), 5, 1280.0, 720.0, 1100.0, {}, true, &fit) ==
+        Status::too_few_points);
 }

@@ -484,6 +484,140 @@ def test_fit_mount_recovers_height_and_pitch_and_degrades_gracefully():
 # Every ranger reports in the base frame through the camera's mount ------------------------
 
 
+# fit_camera: a fixed camera from survey points, against a render and OpenCV's calibrateCamera / solvePnP -------
+
+BODY_TO_OPTICAL = np.array([[0, -1, 0], [0, 0, -1], [1, 0, 0]], float)
+
+
+def plaza_scene(n=40, seed=1, dist=(-0.2, 0.05, 0.0, 0.0, 0.0)):
+    """A camera 6 m up a pole looking 20 deg down over a plaza; n survey points inside its image."""
+    mount = rf.Mount(x=3.0, y=-2.0, z=6.0, roll=0.01, pitch=math.radians(20), yaw=0.6)
+    camera = rf.PinholeCamera(1100.0, 1100.0, 640.0, 360.0, 1280, 720, dist=list(dist), mount=mount)
+    rng = np.random.default_rng(seed)
+    ground, foot = [], []
+    while len(ground) < n:
+        g = rng.uniform([-10, -10], [40, 40])
+        body = mount.from_base(np.array([[g[0], g[1], 0.0]]))
+        uv = camera.project(body @ BODY_TO_OPTICAL.T)[0]
+        if np.isfinite(uv).all() and 0 < uv[0] < 1280 and 0 < uv[1] < 720:
+            ground.append(g), foot.append(uv)
+    foot = np.array(foot)
+    boxes = np.column_stack([foot[:, 0] - 10, foot[:, 1] - 80, foot[:, 0] + 10, foot[:, 1]])
+    return camera, boxes, np.array(ground)
+
+
+def mount_values(mount):
+    return np.array([mount.x, mount.y, mount.z, mount.roll, mount.pitch, mount.yaw])
+
+
+def test_fit_camera_recovers_a_rendered_camera_exactly_and_places_people_in_the_survey_frame():
+    truth, boxes, ground = plaza_scene()
+    dist = truth.dist.tolist()
+    for focal in (None, 1100.0):
+        fit = rf.fit_camera(boxes, ground, 1280, 720, focal=focal, dist=dist)
+        assert fit.count == 40 and fit.rms < 1e-9
+        assert fit.camera.fx == pytest.approx(1100.0, rel=1e-12) and fit.camera.cx == 640.0
+        np.testing.assert_allclose(mount_values(fit.camera.mount), mount_values(truth.mount), atol=1e-9)
+        assert (fit.cov[0] == 0).all() if focal else fit.cov[0, 0] >= 0
+        obs = rf.Pipeline(fit.camera, rf.GroundPlane()).process(detections=boxes)
+        np.testing.assert_allclose(obs.xy, ground, atol=1e-6)  # GroundPlane answers in survey coordinates
+
+
+def test_fit_camera_is_robust_to_a_wrong_survey_point_and_its_covariance_covers_the_error():
+    """1 px foot noise, 20 seeds: mean z^2 1.10 of the 7 parameters; one point 40 px off: median focal error 1.2 px
+    with Huber, 3.5 px without."""
+    truth, boxes, ground = plaza_scene()
+    z_scores, plain_focal_errors, robust_focal_errors = [], [], []
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        noisy = boxes.copy()
+        noisy[:, [0, 2]] += rng.normal(0, 1, (len(boxes), 1))  # the foot pixel's column
+        noisy[:, 3] += rng.normal(0, 1, len(boxes))  # and its row
+        clean = rf.fit_camera(noisy, ground, 1280, 720, dist=truth.dist.tolist())
+        params = np.array([clean.camera.fx, *mount_values(clean.camera.mount)])
+        z_scores.append((params - [1100.0, *mount_values(truth.mount)]) / np.sqrt(np.diag(clean.cov)))
+        noisy[3, [1, 3]] += 40  # one survey point paired with the wrong box
+        plain = rf.fit_camera(noisy, ground, 1280, 720, dist=truth.dist.tolist(), robust=False)
+        robust = rf.fit_camera(noisy, ground, 1280, 720, dist=truth.dist.tolist())
+        plain_focal_errors.append(abs(plain.camera.fx - 1100))
+        robust_focal_errors.append(abs(robust.camera.fx - 1100))
+    z = np.array(z_scores)
+    assert np.mean(z**2) < 2.0 and np.abs(z).max() < 4.5, np.mean(z**2, axis=0)
+    assert np.median(robust_focal_errors) < 0.5 * np.median(plain_focal_errors), (
+        np.median(robust_focal_errors), np.median(plain_focal_errors))  # fmt: skip
+
+
+def opencv_pixels(corners):
+    """Chessboard corners (OpenCV pixels) as the foot pixels of boxes (rangefuse pixels, +0.5)."""
+    u, v = corners[:, 0] + 0.5, corners[:, 1] + 0.5
+    return np.column_stack([u - 2, v - 10, u + 2, v])
+
+
+def test_fit_camera_matches_opencv_calibrate_camera_on_real_chessboards():
+    """Each real view alone: focal, pose and rms equal OpenCV's one-view calibrateCamera under the same model.
+
+    The same model: square pixels, principal point at the image centre, the
+    lens of the 13-view calibration held fixed. Measured: focal within 5e-9
+    relative, camera centre within 5e-8 squares, rms equal to 1e-12 px.
+    """
+    cv2, board, corners, _, dist, _, _, size = chessboard_calibration()
+    width, height = size
+    flags = (cv2.CALIB_USE_INTRINSIC_GUESS | cv2.CALIB_FIX_PRINCIPAL_POINT | cv2.CALIB_FIX_ASPECT_RATIO
+             | cv2.CALIB_FIX_K1 | cv2.CALIB_FIX_K2 | cv2.CALIB_FIX_K3 | cv2.CALIB_FIX_TANGENT_DIST)  # fmt: skip
+    criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 1000, 1e-16)
+    for c in corners:
+        ours = rf.fit_camera(opencv_pixels(c), board[:, :2], width, height, dist=dist, robust=False)
+        start = ours.camera.fx * 1.05
+        k0 = np.array([[start, 0, width / 2 - 0.5], [0, start, height / 2 - 0.5], [0, 0, 1]])
+        rms, k, _, rvecs, tvecs = cv2.calibrateCamera([board], [c.astype(np.float32)], size, k0, dist.copy(),
+                                                      flags=flags, criteria=criteria)  # fmt: skip
+        rotation, _ = cv2.Rodrigues(rvecs[0])
+        centre = -rotation.T @ tvecs[0].ravel()
+        mount = ours.camera.mount
+        assert ours.camera.fx == pytest.approx(k[0, 0], rel=2e-8)
+        np.testing.assert_allclose([mount.x, mount.y, mount.z], centre, atol=2e-7)
+        np.testing.assert_allclose(BODY_TO_OPTICAL @ mount.rotation.T, rotation, atol=1e-8)
+        assert ours.rms == pytest.approx(rms / math.sqrt(2), rel=1e-9)  # OpenCV's rms is per point
+
+
+def test_fit_camera_with_a_known_focal_matches_opencv_solve_pnp_on_real_chessboards():
+    cv2, board, corners, k, dist, _, _, size = chessboard_calibration()
+    width, height = size
+    focal = float(k[0, 0])
+    k_centred = np.array([[focal, 0, width / 2 - 0.5], [0, focal, height / 2 - 0.5], [0, 0, 1]])
+    for c in corners:
+        ours = rf.fit_camera(opencv_pixels(c), board[:, :2], width, height, focal=focal, dist=dist, robust=False)
+        _, rvec, tvec = cv2.solvePnP(board.astype(np.float64), c, k_centred, dist)
+        criteria = (cv2.TERM_CRITERIA_COUNT + cv2.TERM_CRITERIA_EPS, 1000, 1e-16)
+        rvec, tvec = cv2.solvePnPRefineLM(board.astype(np.float64), c, k_centred, dist, rvec, tvec, criteria)
+        rotation, _ = cv2.Rodrigues(rvec)
+        mount = ours.camera.mount
+        np.testing.assert_allclose([mount.x, mount.y, mount.z], -rotation.T @ tvec.ravel(), atol=2e-7)
+        np.testing.assert_allclose(BODY_TO_OPTICAL @ mount.rotation.T, rotation, atol=1e-8)
+        assert ours.camera.fx == focal and (ours.cov[0] == 0).all()
+
+
+def test_fit_camera_refuses_too_few_collinear_or_malformed_points():
+    _, boxes, ground = plaza_scene()
+    with pytest.raises(ValueError, match="at least 6"):
+        rf.fit_camera(boxes[:5], ground[:5], 1280, 720)
+    line = np.column_stack([np.linspace(0, 20, 10), np.full(10, 3.0)])
+    with pytest.raises(ValueError, match="one line"):
+        rf.fit_camera(boxes[:10], line, 1280, 720)
+    with pytest.raises(ValueError, match="one row each"):
+        rf.fit_camera(boxes, ground[:-1], 1280, 720)
+    with pytest.raises(ValueError, match="width and height"):
+        rf.fit_camera(boxes, ground, 0, 720)
+    with pytest.raises(ValueError, match="focal"):
+        rf.fit_camera(boxes, ground, 1280, 720, focal=-5.0)
+    with pytest.raises(TypeError, match="focal"):
+        rf.fit_camera(boxes, ground, 1280, 720, focal="wide")
+    with_nan = ground.copy()
+    with_nan[:36] = np.nan  # NaN survey points are left out, and counted
+    with pytest.raises(ValueError, match="at least 6"):
+        rf.fit_camera(boxes, with_nan, 1280, 720)
+
+
 def test_every_ranger_reports_in_the_base_frame():
     """A yawed, offset, level camera: SizePrior, DepthMap, LaserSector and GroundPlane all land on the truth."""
     mount = rf.Mount(x=1.0, y=0.5, z=1.0, yaw=0.4)
