@@ -50,6 +50,7 @@ from ._core import (
 from ._paths import get_cmake_dir, get_include
 from .detections import Detections
 from .fusion import Fusion
+from .noise_fit import NoiseReport, fit_noise
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
 from .ros import camera_from_camera_info, scan_from_ros
@@ -67,6 +68,8 @@ __all__ = [
     "DepthMap",
     "Detections",
     "Fusion",
+    "NoiseReport",
+    "fit_noise",
     "GroundPlane",
     "LaserSector",
     "Measurement",

@@ -127,6 +127,7 @@ class SizePrior:
     """
 
     needs: tuple[str, ...] = ()
+    noise_parameters = ("height_sigma", "pixel_sigma", "box_sigma")  # what rf.fit_noise fits
 
     def __init__(self, real_height: float = 1.7, *, height_sigma: float = 0.07,
                  pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
@@ -198,6 +199,7 @@ class DepthMap:
     """
 
     needs = ("depth",)
+    noise_parameters = ("relative_sigma", "pixel_sigma", "box_sigma")  # what rf.fit_noise fits
 
     def __init__(self, stat: str = "median", scale: float = 1.0, *, sensor: uncertainty.SensorModel | None = None,
                  relative_sigma: float | None = None, pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
@@ -321,6 +323,7 @@ class LaserSector:
     """
 
     needs = ("scan",)
+    noise_parameters = ("range_sigma",)  # what rf.fit_noise fits
 
     def __init__(
         self,
@@ -392,6 +395,7 @@ class GroundPlane:
     """
 
     needs: tuple[str, ...] = ()
+    noise_parameters = ("pitch_sigma", "height_sigma", "pixel_sigma", "box_sigma")  # what rf.fit_noise fits
 
     def __init__(
         self,
@@ -485,6 +489,7 @@ InversePixelProjection.measure = _pixel_projection_measure
 InversePixelProjection.height_sigma = 0.07
 InversePixelProjection.pixel_sigma = uncertainty.DEFAULT_PIXEL_SIGMA
 InversePixelProjection.box_sigma = uncertainty.DEFAULT_BOX_SIGMA
+InversePixelProjection.noise_parameters = ("height_sigma", "pixel_sigma", "box_sigma")
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:
