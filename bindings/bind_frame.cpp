@@ -272,10 +272,23 @@ struct FramePlan {
   FusionGate<double> gate{};
 };
 
-// Every ranger with data, the fusion (of a Fusion plan) and the tracker update; no Python.
+// Rows of valid observations from the base frame to the world frame of `pose`.
+void to_world(const Pose2D<double>& pose, Columns* out) {
+  for (std::size_t i = 0; i < out->valid.size(); ++i) {
+    if (!out->valid[i]) continue;
+    const Point2<double> q{out->x[i], out->y[i]}, w = pose.to_world(q);
+    double* c = out->cov.data() + 4 * i;
+    const Cov2<double> world = pose.to_world(q, {c[0], c[1], c[3]});
+    out->x[i] = w.x, out->y[i] = w.y;
+    c[0] = world.xx, c[1] = c[2] = world.xy, c[3] = world.yy;
+  }
+}
+
+// Every ranger with data, the fusion (of a Fusion plan), the world frame (of
+// a pose) and the tracker update; no Python.
 template <class Camera>
-Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, PyTracker* tracker, double t,
-                 double fallback_variance, Columns* out) {
+Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, const Pose2D<double>* pose,
+                 PyTracker* tracker, double t, double fallback_variance, Columns* out) {
   std::vector<Measured> measured(plan.rangers.size());
   std::vector<const std::vector<Estimate<double>>*> present;
   std::vector<std::size_t> index;
@@ -308,6 +321,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
       out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }
   }
+  if (pose) to_world(*pose, out);
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
@@ -449,7 +463,7 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
 // A whole frame in one call: a dict of Observations' columns (track_id from the tracker, when given).
 py::dict process_frame_py(const py::list& rangers, const std::vector<int>& positions, py::handle gate_obj,
                           py::handle camera_obj, py::handle boxes, py::handle depth, py::handle scan,
-                          py::handle tracker_obj, double t, double fallback_variance) {
+                          py::handle pose_obj, py::handle tracker_obj, double t, double fallback_variance) {
   FramePlan plan;
   for (py::handle r : rangers) plan.rangers.push_back(py::cast<const PyRangerPlan&>(r).plan);
   if (plan.rangers.empty()) throw py::value_error("a frame needs at least one ranger");
@@ -465,6 +479,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
     if (!plan.fused || has_data(r, f)) check_data(r, f);
   }
   PyTracker* tracker = tracker_obj.is_none() ? nullptr : &py::cast<PyTracker&>(tracker_obj);
+  const Pose2D<double>* pose = pose_obj.is_none() ? nullptr : &py::cast<const Pose2D<double>&>(pose_obj);
   if (tracker && f.boxes.size() > tracker->capacity()) {
     throw py::value_error(std::to_string(f.boxes.size()) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker->capacity()) + " per update; build it with a larger capacity=");
@@ -475,7 +490,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
     {
       py::gil_scoped_release release;
       locate(camera, &f);
-      s = run_frame(plan, camera, f, tracker, t, fallback_variance, &c);
+      s = run_frame(plan, camera, f, pose, tracker, t, fallback_variance, &c);
     }
     raise_if_failed(s);
     return 0;
@@ -536,8 +551,8 @@ void bind_frame(py::module_& m) {
         py::arg("scan"));
   m.def("_fuse", &fuse_py, py::arg("gate"), py::arg("camera"), py::arg("boxes"), py::arg("sources"));
   m.def("_process_frame", &process_frame_py, py::arg("rangers"), py::arg("positions"), py::arg("gate"),
-        py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("tracker"), py::arg("t"),
-        py::arg("fallback_variance"));
+        py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("pose"), py::arg("tracker"),
+        py::arg("t"), py::arg("fallback_variance"));
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
         "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");
   m.def("chi2_z", py::vectorize([](double x, int dof) { return chi2_z(x, dof); }), py::arg("statistic"), py::arg("dof"),

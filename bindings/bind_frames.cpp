@@ -1,6 +1,9 @@
 // Mount: a sensor's pose in the REP-103 base frame (frames.hpp).
+#include <algorithm>
+
 #include "common.hpp"
 #include "rangefuse/frames.hpp"
+#include "rangefuse/uncertainty.hpp"
 
 namespace rangefuse::bindings {
 namespace {
@@ -42,9 +45,92 @@ roll, pitch, yaw : float
     Radians.
 )doc";
 
+using PoseD = Pose2D<double>;
+
+PoseD pose_from(py::handle x, py::handle y, py::handle yaw, py::handle cov_obj) {
+  const double values[3] = {as_real(x, "x"), as_real(y, "y"), as_real(yaw, "yaw")};
+  if (cov_obj.is_none()) return unwrap(PoseD::create(values[0], values[1], values[2]));
+  const Rows cov(cov_obj, "cov", 3, "of the 3x3 covariance of (x, y, yaw)");
+  if (cov.single() || cov.size() != 3) {
+    throw py::value_error("cov must have shape (3, 3): the covariance of (x, y, yaw), got " +
+                          std::to_string(cov.size()) + " rows");
+  }
+  double c[9];
+  for (py::ssize_t r = 0; r < 3; ++r) {
+    for (py::ssize_t k = 0; k < 3; ++k) c[3 * r + k] = cov.at(r, k);
+  }
+  return unwrap(PoseD::create(values[0], values[1], values[2], c));
+}
+
+// (xy (N, 2), cov (N, 2, 2) or None) of base-frame points in the world.
+py::tuple pose_to_world(const PoseD& pose, py::handle xy_obj, py::handle cov_obj) {
+  const Rows xy(xy_obj, "xy", 2, "[x, y] in the base frame");
+  const auto n = xy.size();
+  FlatArray cov;
+  if (!cov_obj.is_none()) {
+    cov = as_flat(cov_obj, "cov");
+    if (cov.size() != 4 * n) {
+      throw py::value_error("cov must have shape (N, 2, 2) with N = " + std::to_string(n) + " rows of xy");
+    }
+  }
+  py::array_t<double> out_xy({n, py::ssize_t{2}}), out_cov({n, py::ssize_t{2}, py::ssize_t{2}});
+  double* p = out_xy.mutable_data();
+  double* c = out_cov.mutable_data();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Point2<double> q{xy.at(i, 0), xy.at(i, 1)}, w = pose.to_world(q);
+    p[2 * i] = w.x, p[2 * i + 1] = w.y;
+    if (cov_obj.is_none()) continue;
+    const double* m = cov.data() + 4 * i;
+    const Cov2<double> world = pose.to_world(q, {m[0], (m[1] + m[2]) / 2, m[3]});
+    c[4 * i] = world.xx, c[4 * i + 1] = c[4 * i + 2] = world.xy, c[4 * i + 3] = world.yy;
+  }
+  return py::make_tuple(out_xy, cov_obj.is_none() ? py::object(py::none()) : py::object(out_cov));
+}
+
+py::array_t<double> pose_cov(const PoseD& pose) {
+  py::array_t<double> out({3, 3});
+  std::copy(pose.cov, pose.cov + 9, out.mutable_data());
+  return out;
+}
+
+constexpr const char* pose_doc = R"doc(The base frame's pose in the world (odom) frame, for a moving platform.
+
+Pose2D(x=0, y=0, yaw=0, cov=None): position (x, y) in the world frame's units
+and heading yaw in radians (counter-clockwise from the world's x axis), as
+ROS's odom -> base_link; cov is the 3x3 covariance of (x, y, yaw) (None:
+exactly known). Pipeline.process(..., pose=pose) reports observations in the
+world frame, their covariance including the pose's: R C R^T + J P J^T with J
+the sensitivity of a world point to (x, y, yaw) (uncertainty.hpp).
+)doc";
+
 }  // namespace
 
 void bind_frames(py::module_& m) {
+  py::class_<PoseD>(m, "Pose2D", pose_doc)
+      .def(py::init(&pose_from), py::arg("x") = 0.0, py::arg("y") = 0.0, py::arg("yaw") = 0.0,
+           py::arg("cov") = py::none())
+      .def_readonly("x", &PoseD::x)
+      .def_readonly("y", &PoseD::y)
+      .def_readonly("yaw", &PoseD::yaw, "Radians, counter-clockwise from the world's x axis.")
+      .def_property_readonly("cov", &pose_cov, "The 3x3 covariance of (x, y, yaw).")
+      .def("to_world", &pose_to_world, py::arg("xy"), py::arg("cov") = py::none(),
+           "(xy (N, 2), cov (N, 2, 2) or None) of base-frame ground points in the world frame.")
+      .def("__eq__",
+           [](const PoseD& a, const PoseD& b) {
+             return a.x == b.x && a.y == b.y && a.yaw == b.yaw && std::equal(a.cov, a.cov + 9, b.cov);
+           })
+      .def("__repr__",
+           [](const PoseD& p) {
+             const bool exact = std::all_of(p.cov, p.cov + 9, [](double v) { return v == 0; });
+             std::string text = py::str("Pose2D(x={!r}, y={!r}, yaw={!r}").format(p.x, p.y, p.yaw);
+             return text + (exact ? ")" : ", cov=...)");
+           })
+      .def(py::pickle([](const PoseD& p) { return py::make_tuple(p.x, p.y, p.yaw, pose_cov(p)); },
+                      [](const py::tuple& t) { return pose_from(t[0], t[1], t[2], t[3]); }));
+  m.def(
+      "yaw_from_quaternion", [](double x, double y, double z, double w) { return yaw_from_quaternion(x, y, z, w); },
+      py::arg("x"), py::arg("y"), py::arg("z"), py::arg("w"),
+      "The yaw (radians) of a unit quaternion (x, y, z, w), as tf2's getYaw: atan2(2(wz + xy), 1 - 2(y^2 + z^2)).");
   py::class_<MountD>(m, "Mount", mount_doc)
       .def(py::init([](py::handle x, py::handle y, py::handle z, py::handle roll, py::handle pitch, py::handle yaw) {
              return unwrap(MountD::create(as_real(x, "x"), as_real(y, "y"), as_real(z, "z"), as_real(roll, "roll"),

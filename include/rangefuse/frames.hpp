@@ -74,6 +74,13 @@ struct Mount {
   Point3<T> from_base(const Point3<T>& p) const noexcept { return unrotate({p.x - x, p.y - y, p.z - z}); }
 };
 
+// The yaw (rotation about z, radians) of the unit quaternion (x, y, z, w), as
+// tf2's getYaw: atan2(2 (w z + x y), 1 - 2 (y^2 + z^2)).
+template <class T>
+T yaw_from_quaternion(T x, T y, T z, T w) noexcept {
+  return std::atan2(T(2) * (w * z + x * y), T(1) - T(2) * (y * y + z * z));
+}
+
 // The optical frame (x right, y down, z forward) in a camera's body frame.
 template <class T>
 Point3<T> optical_to_body(const Point3<T>& p) noexcept {

@@ -83,6 +83,7 @@ enum class Status : std::uint8_t {
   invalid_gate,
   too_many_sources,
   invalid_tracker_state,
+  invalid_pose,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -122,6 +123,9 @@ constexpr const char* status_message(Status status) noexcept {
       return "a fusion takes at most 8 rangers";
     case Status::invalid_tracker_state:
       return "tracker state: at most capacity tracks with distinct ids below next_id, states 0-2, a finite time";
+    case Status::invalid_pose:
+      return "pose: x, y and yaw (radians) must be finite, and cov a symmetric 3x3 covariance of (x, y, yaw) "
+             "with finite entries and a non-negative diagonal";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

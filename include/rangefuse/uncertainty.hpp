@@ -53,6 +53,59 @@ struct Cov2 {
   S quadratic(const Point2<S>& v) const noexcept { return v.x * (xx * v.x + xy * v.y) + v.y * (xy * v.x + yy * v.y); }
 };
 
+// The base frame's pose in the world (odom) frame, as REP-105's odom ->
+// base_link: position (x, y), heading yaw (radians, counter-clockwise from
+// the world's x axis) and the covariance of (x, y, yaw), row-major. A
+// base-frame ground point p is R(yaw) p + (x, y) in the world; its covariance
+// R C R^T + J P J^T, with P the pose's covariance and J = [I | dR/dyaw p] the
+// first-order sensitivity of the world point to the pose.
+template <class S>
+struct Pose2D {
+  S x{0}, y{0}, yaw{0};
+  S cov[9]{};
+
+  static Result<Pose2D> create(S x, S y, S yaw, const S* cov = nullptr) noexcept {
+    Pose2D p;
+    p.x = x, p.y = y, p.yaw = yaw;
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw)) return {p, Status::invalid_pose};
+    if (!cov) return {p, Status::ok};
+    S scale = S(0);
+    for (int k = 0; k < 9; ++k) {
+      if (!std::isfinite(cov[k])) return {p, Status::invalid_pose};
+      scale = std::fabs(cov[k]) > scale ? std::fabs(cov[k]) : scale;
+    }
+    for (int r = 0; r < 3; ++r) {
+      if (!(cov[r * 3 + r] >= S(0))) return {p, Status::invalid_pose};
+      for (int c = r + 1; c < 3; ++c) {
+        if (std::fabs(cov[r * 3 + c] - cov[c * 3 + r]) > S(1e-9) * scale) return {p, Status::invalid_pose};
+      }
+    }
+    for (int k = 0; k < 9; ++k) p.cov[k] = cov[k];
+    return {p, Status::ok};
+  }
+
+  Point2<S> to_world(const Point2<S>& q) const noexcept {
+    const S c = std::cos(yaw), s = std::sin(yaw);
+    return {x + c * q.x - s * q.y, y + s * q.x + c * q.y};
+  }
+
+  // The covariance in the world of a base-frame point q with covariance m.
+  Cov2<S> to_world(const Point2<S>& q, const Cov2<S>& m) const noexcept {
+    const S c = std::cos(yaw), s = std::sin(yaw);
+    // R m R^T
+    const S a = c * m.xx - s * m.xy, b = c * m.xy - s * m.yy;  // first row of R m
+    const S d = s * m.xx + c * m.xy, e = s * m.xy + c * m.yy;  // second row
+    Cov2<S> out{a * c - b * s, a * s + b * c, d * s + e * c};
+    // J P J^T with J = [[1, 0, gx], [0, 1, gy]], (gx, gy) = dR/dyaw q
+    const S gx = -s * q.x - c * q.y, gy = c * q.x - s * q.y;
+    const S* p = cov;
+    out.xx += p[0] + S(2) * gx * p[2] + gx * gx * p[8];
+    out.xy += p[1] + gx * p[5] + gy * p[2] + gx * gy * p[8];
+    out.yy += p[4] + S(2) * gy * p[5] + gy * gy * p[8];
+    return out;
+  }
+};
+
 // s^2 v v^T: the covariance of s times a unit normal deviate along v.
 template <class S>
 Cov2<S> outer(const Point2<S>& v, S s) noexcept {

@@ -17,6 +17,7 @@ from ._core import (
     Mount,
     PinholeCamera,
     Polynomial,
+    Pose2D,
     Trajectory,
     __version__,
     available_isas,
@@ -46,6 +47,7 @@ from ._core import (
     shrink_boxes,
     smooth_trajectory,
     xywh_to_xyxy,
+    yaw_from_quaternion,
 )
 from ._paths import get_cmake_dir, get_include
 from .detections import Detections
@@ -88,6 +90,7 @@ __all__ = [
     "LaserScan",
     "LinearModel",
     "Mount",
+    "Pose2D",
     "PinholeCamera",
     "Polynomial",
     "Trajectory",
@@ -109,6 +112,7 @@ __all__ = [
     "depth_from_disparity",
     "disp_to_depth",
     "distance_from_size",
+    "yaw_from_quaternion",
     "fit_linear",
     "fit_camera",
     "fit_mount",

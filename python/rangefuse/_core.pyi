@@ -17,6 +17,23 @@ __version__: str
 Scalar = float | int | np.floating[Any] | np.integer[Any]
 Array = NDArray[np.float64]
 
+class Pose2D:
+    def __init__(self, x: float = 0.0, y: float = 0.0, yaw: float = 0.0, cov: ArrayLike | None = None) -> None: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def yaw(self) -> float: ...
+    @property
+    def cov(self) -> NDArray[np.float64]: ...
+    def to_world(
+        self, xy: ArrayLike, cov: ArrayLike | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
+    from_odometry: Any  # rangefuse.ros.pose_from_odometry, attached
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float: ...
+
 class Mount:
     x: float
     y: float
@@ -447,6 +464,7 @@ def _process_frame(
     boxes: ArrayLike,
     depth: Any,
     scan: LaserScan | None,
+    pose: Pose2D | None,
     tracker: _KalmanTracker | None,
     t: float,
     fallback_variance: float,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import rangers
-from ._core import _process_frame
+from ._core import Pose2D, _process_frame
 from .detections import Detections
 from .ros import OBJECT_DETECTED, object_message
 from .tracker import Tracker
@@ -29,6 +29,9 @@ class Observations:
     ranger's noise model (None when it has none), ``depth_sigma`` and
     ``bearing_sigma`` the standard deviations it gave; ``sources`` says which
     rangers contributed (a bit per ranger of a Fusion, named in ``source_names``).
+    ``frame`` is "base", or "world" when Pipeline.process was given a pose:
+    x, y and cov are then in the world (odom) frame, depth, bearing and range
+    still relative to the camera.
     """
 
     def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None, cov=None,
@@ -60,6 +63,14 @@ class Observations:
         self.bearing_sigma = None if bearing_sigma is None else finite_or_nan(bearing_sigma, n)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
         self.source_names = source_names
+        self.frame = "base"
+
+    def move_to_world(self, pose) -> None:
+        """x, y and cov from the base frame to the world frame of `pose` (rf.Pose2D), in place."""
+        if self.frame != "base":
+            raise ValueError(f"these observations are in the {self.frame} frame already")
+        xy, cov = pose.to_world(np.where(self.valid[:, None], self.xy, np.nan), self.cov)
+        self.x, self.y, self.cov, self.frame = xy[:, 0], xy[:, 1], cov, "world"
 
     @classmethod
     def from_columns(cls, columns: dict, detections: Detections, t=None, source_names=None) -> Observations:
@@ -103,14 +114,18 @@ class Observations:
             records.append(row)
         return records
 
-    def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:
+    def to_ros(self, frame_id: str | None = None, stamp: float | None = None) -> list[dict]:
         """The valid detections as dicts shaped like derived_object_msgs/ObjectWithCovariance.
 
         ``detection_level`` is OBJECT_DETECTED, ``id`` the track id where a
         Tracker assigned one (else the row), ``pose.covariance`` the 36 row-major
         entries with ``cov`` in the (x, y) block (zero without a noise model).
-        ``stamp`` defaults to the frame's time ``t``. No ROS import.
+        ``frame_id`` defaults to "odom" for observations in the world frame
+        (Pipeline.process with pose=) and "base_link" otherwise; ``stamp`` to
+        the frame's time ``t``. No ROS import.
         """
+        if frame_id is None:
+            frame_id = "odom" if self.frame == "world" else "base_link"
         stamp = self.t if stamp is None else stamp
         cov = np.zeros((len(self), 2, 2)) if self.cov is None else self.cov
         return [
@@ -188,7 +203,17 @@ class Pipeline:
         self.camera, self.ranger, self.detector, self.depth = camera, ranger, detector, depth
         self.tracker = tracker
 
-    def process(self, image=None, *, detections=None, depth=None, scan=None, t=None) -> Observations:
+    def process(self, image=None, *, detections=None, depth=None, scan=None, t=None, pose=None) -> Observations:
+        """Observations of one frame: detect (or take detections), range, fuse, and track.
+
+        ``pose`` (an rf.Pose2D: the base frame in the world, e.g. from odometry)
+        puts the observations in the world frame, their covariance including
+        the pose's, so that a tracker tracks in the world frame while the
+        platform moves; ``obs.frame`` then says "world" (else "base").
+        """
+        if pose is not None and not isinstance(pose, Pose2D):
+            raise TypeError(f"pose must be an rf.Pose2D (the base frame in the world) or None, got "
+                            f"{type(pose).__name__}; from ROS odometry: rf.Pose2D.from_odometry(msg)")  # fmt: skip
         if detections is None:
             if self.detector is None:
                 raise ValueError("pass detections= or build the Pipeline with a detector")
@@ -201,22 +226,26 @@ class Pipeline:
         plans = compiled_plans(self.ranger, self.camera, depth, scan)
         tracker = self.tracker
         if plans is not None and (tracker is None or type(tracker) is Tracker):
-            return self.compiled_frame(plans, detections, depth, scan, t)
+            return self.compiled_frame(plans, detections, depth, scan, t, pose)
         observations = self.python_frame(detections, depth, scan, t)
+        if pose is not None:
+            observations.move_to_world(pose)
         if tracker is not None:
             tracker.update(observations, t)
         return observations
 
-    def compiled_frame(self, plans, detections: Detections, depth, scan, t) -> Observations:
+    def compiled_frame(self, plans, detections: Detections, depth, scan, t, pose=None) -> Observations:
         """The frame in one compiled call (bind_frame.cpp)."""
         positions, plan_list, gate = plans
         tracker = self.tracker
         names = getattr(self.ranger, "source_names", None) if gate is not None else None
 
         def run(frame_t: float, core=None, fallback_variance: float = 0.0) -> Observations:
-            columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan, core,
-                                     frame_t, fallback_variance)  # fmt: skip
-            return Observations.from_columns(columns, detections, t=t, source_names=names)
+            columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan, pose,
+                                     core, frame_t, fallback_variance)  # fmt: skip
+            obs = Observations.from_columns(columns, detections, t=t, source_names=names)
+            obs.frame = "base" if pose is None else "world"
+            return obs
 
         if tracker is None:
             return run(0.0)

@@ -182,3 +182,43 @@ def object_message(object_id, detection_level, position, position_cov, frame_id,
         "classification_certainty": 0,
         "classification_age": 0,
     }
+
+
+def pose_from_odometry(msg):
+    """An rf.Pose2D from a nav_msgs/Odometry (or geometry_msgs PoseWithCovariance[Stamped]) message or dict.
+
+    Reads ``pose.pose.position`` (x, y), the yaw of ``pose.pose.orientation``
+    (as tf2's getYaw) and the (x, y, yaw) block of the 6x6 row-major
+    ``pose.covariance`` (rows and columns 0, 1, 5); a missing covariance is
+    zero. The pose is that of ``child_frame_id`` (base_link) in ``header.frame_id`` (odom).
+    """
+    from ._core import Pose2D, yaw_from_quaternion
+
+    with_cov = msg  # PoseWithCovariance: pose (with position) and covariance; Odometry wraps one in .pose
+    for _ in range(2):
+        pose = _field(with_cov, "pose")
+        if _field(pose, "position", required=False) is not None:
+            break
+        with_cov = pose
+    position, orientation = _field(pose, "position"), _field(pose, "orientation")
+    q = [float(_field(orientation, name)) for name in ("x", "y", "z", "w")]
+    if not math.isclose(sum(v * v for v in q), 1.0, rel_tol=1e-3):
+        raise ValueError(f"pose.orientation must be a unit quaternion (x, y, z, w), got {q}")
+    covariance = _field(with_cov, "covariance", required=False)
+    cov = None
+    if covariance is not None and np.size(covariance):
+        full = np.asarray(covariance, dtype=np.float64)
+        if full.size != 36:
+            raise ValueError(f"pose.covariance must have 36 entries (6x6 row-major), got {full.size}")
+        cov = full.reshape(6, 6)[np.ix_([0, 1, 5], [0, 1, 5])]
+    yaw = yaw_from_quaternion(*q)
+    return Pose2D(float(_field(position, "x")), float(_field(position, "y")), yaw, cov)
+
+
+def _attach_from_odometry() -> None:
+    from ._core import Pose2D
+
+    Pose2D.from_odometry = staticmethod(pose_from_odometry)
+
+
+_attach_from_odometry()

@@ -125,3 +125,48 @@ TEST_CASE("a fused covariance stays positive definite for nearly singular inputs
   }
   CHECK(fused_count > 1000);
 }
+
+TEST_CASE("a pose moves ground points and their covariance to the world, in float too", "[fusion]") {
+  const double cov[9] = {0.02, 0.005, 0.001, 0.005, 0.03, -0.002, 0.001, -0.002, 0.0009};
+  const auto pose = rangefuse::Pose2D<double>::create(3.0, -1.0, 0.7, cov);
+  REQUIRE(pose.ok());
+  const rangefuse::Point2<double> q{12.0, -4.0};
+  const rangefuse::Cov2<double> m{0.09, 0.02, 0.01};
+  // Reference: R m R^T + J P J^T with J by central differences of the transform in (x, y, yaw).
+  const auto world = [&](double x, double y, double yaw) {
+    return rangefuse::Point2<double>{x + std::cos(yaw) * q.x - std::sin(yaw) * q.y,
+                                     y + std::sin(yaw) * q.x + std::cos(yaw) * q.y};
+  };
+  double j[2][3];
+  for (int k = 0; k < 3; ++k) {
+    double up[3] = {3.0, -1.0, 0.7}, down[3] = {3.0, -1.0, 0.7};
+    up[k] += 1e-6, down[k] -= 1e-6;
+    const auto a = world(up[0], up[1], up[2]), b = world(down[0], down[1], down[2]);
+    j[0][k] = (a.x - b.x) / 2e-6, j[1][k] = (a.y - b.y) / 2e-6;
+  }
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  const double r[2][2] = {{c, -s}, {s, c}}, mm[2][2] = {{m.xx, m.xy}, {m.xy, m.yy}};
+  double expected[2][2] = {};
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b) {
+      for (int k = 0; k < 2; ++k)
+        for (int l = 0; l < 2; ++l) expected[a][b] += r[a][k] * mm[k][l] * r[b][l];
+      for (int k = 0; k < 3; ++k)
+        for (int l = 0; l < 3; ++l) expected[a][b] += j[a][k] * cov[3 * k + l] * j[b][l];
+    }
+  }
+  const auto got = pose.value.to_world(q, m);
+  CHECK(got.xx == Approx(expected[0][0]).epsilon(1e-7));
+  CHECK(got.xy == Approx(expected[0][1]).epsilon(1e-7));
+  CHECK(got.yy == Approx(expected[1][1]).epsilon(1e-7));
+  const auto p = pose.value.to_world(q);
+  CHECK(p.x == Approx(world(3.0, -1.0, 0.7).x).epsilon(1e-14));
+  const float covf[9] = {0.02f, 0.005f, 0.001f, 0.005f, 0.03f, -0.002f, 0.001f, -0.002f, 0.0009f};
+  const auto posef = rangefuse::Pose2D<float>::create(3.0f, -1.0f, 0.7f, covf).value;
+  const auto gotf = posef.to_world(rangefuse::Point2<float>{12.0f, -4.0f}, rangefuse::Cov2<float>{0.09f, 0.02f, 0.01f});
+  CHECK(gotf.xx == Approx(expected[0][0]).epsilon(1e-5));
+  CHECK(gotf.yy == Approx(expected[1][1]).epsilon(1e-5));
+  const double bad[9] = {0.02, 0.5, 0, 0, 0.03, 0, 0, 0, 0.001};  // not symmetric
+  CHECK(rangefuse::Pose2D<double>::create(0.0, 0.0, 0.0, bad).status == rangefuse::Status::invalid_pose);
+  CHECK(rangefuse::Pose2D<double>::create(std::nan(""), 0.0, 0.0).status == rangefuse::Status::invalid_pose);
+}

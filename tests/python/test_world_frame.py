@@ -1,0 +1,185 @@
+"""rf.Pose2D and Pipeline.process(pose=): observations and tracks in the world frame of a moving platform.
+
+References: numpy (the rigid transform), a finite-difference Jacobian and
+Monte Carlo sampling (the covariance), scipy's Rotation (the yaw of a
+quaternion), and scenes with known truth (a robot driving past people standing
+still).
+"""
+
+from __future__ import annotations
+
+import math
+import pickle
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import rangefuse as rf
+
+POSE_COV = np.array([[0.02, 0.005, 0.001], [0.005, 0.03, -0.002], [0.001, -0.002, 0.0009]])
+
+
+def world_point(pose_xyyaw, p):
+    x, y, yaw = pose_xyyaw
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([x + c * p[0] - s * p[1], y + s * p[0] + c * p[1]])
+
+
+def test_to_world_is_the_rigid_transform_and_its_first_order_covariance():
+    rng = np.random.default_rng(0)
+    pose = rf.Pose2D(3.0, -1.0, 0.7, cov=POSE_COV)
+    points = rng.uniform(-20, 20, (50, 2))
+    a = rng.normal(size=(50, 2, 2)) * 0.2
+    cov = a @ a.transpose(0, 2, 1) + 0.01 * np.eye(2)
+    xy, world_cov = pose.to_world(points, cov)
+    c, s = math.cos(0.7), math.sin(0.7)
+    r = np.array([[c, -s], [s, c]])
+    np.testing.assert_allclose(xy, points @ r.T + [3.0, -1.0], rtol=1e-13, atol=1e-12)
+    for p, m, got in zip(points, cov, world_cov):
+        h = 1e-6  # central differences of the transform in the pose (x, y, yaw)
+        at = np.array([3.0, -1.0, 0.7])
+        j = np.column_stack([(world_point(at + h * e, p) - world_point(at - h * e, p)) / (2 * h) for e in np.eye(3)])
+        np.testing.assert_allclose(got, r @ m @ r.T + j @ POSE_COV @ j.T, rtol=1e-7, atol=1e-10)
+    assert pose.to_world(points)[1] is None
+
+
+def test_the_world_covariance_matches_monte_carlo_sampling():
+    rng = np.random.default_rng(1)
+    pose = rf.Pose2D(1.0, 2.0, -0.4, cov=POSE_COV * 0.1)
+    p, m = np.array([12.0, -3.0]), np.array([[0.09, 0.02], [0.02, 0.01]])
+    poses = rng.multivariate_normal([1.0, 2.0, -0.4], POSE_COV * 0.1, 200_000)
+    points = rng.multivariate_normal(p, m, 200_000)
+    c, s = np.cos(poses[:, 2]), np.sin(poses[:, 2])
+    samples = np.column_stack([poses[:, 0] + c * points[:, 0] - s * points[:, 1],
+                               poses[:, 1] + s * points[:, 0] + c * points[:, 1]])  # fmt: skip
+    _, cov = pose.to_world(p[None], m[None])
+    np.testing.assert_allclose(cov[0], np.cov(samples.T), rtol=0.03, atol=2e-4)
+
+
+def people_and_drive(frames=60, seed=3):
+    """A robot driving at 1 m/s and turning at 0.1 rad/s past four people standing still; its odometry is exact."""
+    rng = np.random.default_rng(seed)
+    people = np.array([[8.0, 2.0], [10.0, -1.5], [14.0, 3.0], [12.0, 0.5]])
+    for k in range(frames):
+        t = 0.1 * k
+        yaw = 0.1 * t
+        x, y = (math.sin(yaw) / 0.1, (1 - math.cos(yaw)) / 0.1) if yaw else (0.0, 0.0)
+        c, s = math.cos(yaw), math.sin(yaw)
+        base = (people - [x, y]) @ np.array([[c, -s], [s, c]])  # the people in the robot's frame
+        yield t, rf.Pose2D(x, y, yaw), base + rng.normal(0, 0.03, base.shape), people
+
+
+class BaseFrameRanger:
+    """A plug-in ranger that locates each box's object itself (the Python path): it reads positions from its
+    `current` attribute, one per box."""
+
+    needs = ()
+    current: np.ndarray = np.zeros((0, 2))
+
+    def measure(self, camera, detections, depth=None, scan=None):
+        xy = self.current
+        depth = xy[:, 0]
+        bearing = -np.arctan2(xy[:, 1], xy[:, 0])
+        cov = np.broadcast_to(np.eye(2) * 0.0025, (len(xy), 2, 2))
+        return rf.rangers.Measurement(depth, bearing, ground=xy, ground_cov=cov)
+
+
+def test_a_moving_robot_tracks_people_standing_still_in_the_world_frame():
+    camera = rf.PinholeCamera.from_fov(640, 480, 90)
+    ranger = BaseFrameRanger()
+    pipeline = rf.Pipeline(camera, ranger, tracker=rf.Tracker())
+    for t, pose, base, people in people_and_drive():
+        ranger.current = base
+        boxes = np.tile([300.0, 200, 340, 300], (len(base), 1))
+        obs = pipeline.process(detections=boxes, t=t, pose=pose)
+        assert obs.frame == "world"
+        np.testing.assert_allclose(obs.xy, pose.to_world(base)[0])
+        assert np.abs(obs.xy - people).max() < 0.3
+    tracks = [track for track in pipeline.tracker.active() if track.state == "confirmed"]
+    assert len(tracks) == 4 and len(pipeline.tracker.finished()) == 0  # one track per person, throughout
+    assert max(np.hypot(*track.velocity) for track in tracks) < 0.15  # standing still, though the robot moves
+    assert obs.to_ros()[0]["header"]["frame_id"] == "odom"
+
+
+def test_the_compiled_and_python_paths_agree_on_the_world_frame():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70).with_mount(rf.Mount(z=1.2, pitch=0.05))
+    boxes = np.array([[100.0, 100, 140, 260], [400, 120, 440, 280], [300, 200, 320, 240]])
+    pose = rf.Pose2D(5.0, -2.0, 2.5, cov=POSE_COV)
+    compiled = rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes, pose=pose)
+    base = rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes)
+    xy, cov = pose.to_world(base.xy, base.cov)
+    np.testing.assert_allclose(compiled.xy, xy, rtol=1e-12)
+    np.testing.assert_allclose(compiled.cov, cov, rtol=1e-12)
+    assert compiled.frame == "world" and base.frame == "base"
+    np.testing.assert_array_equal(compiled.depth, base.depth)  # camera-relative columns stay so
+    python = rf.Observations(base.depth, base.bearing, rf.Detections(boxes), camera=camera, cov=base.cov)
+    python.move_to_world(pose)
+    np.testing.assert_allclose(python.xy, compiled.xy, rtol=1e-12)
+    with pytest.raises(ValueError, match="world frame already"):
+        python.move_to_world(pose)
+
+
+def test_the_pose_covariance_keeps_world_positions_honest():
+    """Odometry noise drawn from the pose covariance: world-frame NEES stays at 2 only with it counted."""
+    rng = np.random.default_rng(7)
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    truth_base = np.array([[9.0, 1.0]])
+    nees_with, nees_without = [], []
+    for _ in range(3000):
+        true_pose = rng.multivariate_normal([4.0, 1.0, 0.3], POSE_COV)
+        seen = truth_base + rng.multivariate_normal([0, 0], np.eye(2) * 0.0025)
+        world_truth = world_point(true_pose, truth_base[0])
+        ranger = BaseFrameRanger()
+        ranger.current = seen
+        for cov, out in ((POSE_COV, nees_with), (None, nees_without)):
+            obs = rf.Pipeline(camera, ranger).process(detections=[[1.0, 1, 2, 2]], pose=rf.Pose2D(4.0, 1.0, 0.3, cov))
+            e = obs.xy[0] - world_truth
+            out.append(e @ np.linalg.solve(obs.cov[0], e))
+    assert 1.85 < np.mean(nees_with) < 2.2 and np.mean(nees_without) > 10
+
+
+def test_odometry_messages_as_ros_shapes_them():
+    quaternion = Rotation.from_euler("zyx", [0.8, 0.0, 0.0]).as_quat()  # x, y, z, w
+    orientation = dict(zip("xyzw", quaternion.tolist()))
+    covariance = np.zeros((6, 6))
+    covariance[np.ix_([0, 1, 5], [0, 1, 5])] = POSE_COV
+    pose_with_cov = {"pose": {"position": {"x": 1.5, "y": -2.0, "z": 0.0}, "orientation": orientation},
+                     "covariance": covariance.ravel().tolist()}  # fmt: skip
+    odometry = {"header": {"frame_id": "odom"}, "child_frame_id": "base_link", "pose": pose_with_cov}
+
+    def as_object(value):
+        return SimpleNamespace(**{k: as_object(v) for k, v in value.items()}) if isinstance(value, dict) else value
+
+    for msg in (odometry, as_object(odometry), pose_with_cov, {"pose": pose_with_cov}):
+        pose = rf.Pose2D.from_odometry(msg)
+        assert (pose.x, pose.y) == (1.5, -2.0) and pose.yaw == pytest.approx(0.8, abs=1e-12)
+        np.testing.assert_allclose(pose.cov, POSE_COV)
+    tilted = Rotation.from_euler("ZYX", [-2.0, 0.1, 0.05]).as_quat()
+    yaw = rf.yaw_from_quaternion(*tilted)
+    assert yaw == pytest.approx(Rotation.from_quat(tilted).as_euler("ZYX")[0], abs=1e-12)  # intrinsic: ROS RPY
+    stretched = {"position": {"x": 0, "y": 0}, "orientation": {"x": 0, "y": 0, "z": 0, "w": 2}}
+    with pytest.raises(ValueError, match="unit quaternion"):
+        rf.Pose2D.from_odometry({"pose": {"pose": stretched}})
+    bad = {"pose": {"pose": pose_with_cov["pose"], "covariance": [0.0] * 9}}
+    with pytest.raises(ValueError, match="36 entries"):
+        rf.Pose2D.from_odometry(bad)
+
+
+def test_bad_poses_are_refused_and_poses_pickle():
+    with pytest.raises(ValueError, match="finite"):
+        rf.Pose2D(math.nan, 0.0, 0.0)
+    asymmetric = POSE_COV.copy()
+    asymmetric[0, 1] += 0.01
+    with pytest.raises(ValueError, match="symmetric"):
+        rf.Pose2D(0.0, 0.0, 0.0, cov=asymmetric)
+    with pytest.raises(ValueError, match="non-negative diagonal"):
+        rf.Pose2D(0.0, 0.0, 0.0, cov=-np.eye(3))
+    with pytest.raises(ValueError, match="cov must have shape"):
+        rf.Pose2D(0.0, 0.0, 0.0, cov=np.eye(2))
+    with pytest.raises(TypeError, match="pose must be an rf.Pose2D"):
+        rf.Pipeline(rf.PinholeCamera.from_fov(640, 480, 70), rf.SizePrior()).process(detections=[[1, 1, 2, 2]],
+                                                                                     pose=(1.0, 2.0, 0.3))  # fmt: skip
+    pose = rf.Pose2D(1.0, 2.0, 0.3, cov=POSE_COV)
+    assert pickle.loads(pickle.dumps(pose)) == pose and "Pose2D(x=1.0" in repr(pose)
