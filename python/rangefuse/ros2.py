@@ -1,0 +1,295 @@
+"""A ROS 2 node: boxes, depth, a LIDAR scan and odometry in; tracked objects with their uncertainty out.
+
+    python -m rangefuse.ros2 --detector module:factory [--ranger fusion] [--real-height 1.7]
+
+Subscribes (topic names are ROS parameters of the same name, remappable):
+
+- ``camera_info`` (sensor_msgs/CameraInfo): the camera, as image_geometry
+  reads it (``rf.PinholeCamera.from_camera_info``); nothing is published
+  before the first one;
+- ``image`` (sensor_msgs/Image): each frame goes through the ``--detector``
+  (a factory returning image -> boxes or rf.Detections, as ``rangefuse
+  video`` takes); ``detections`` (vision_msgs/Detection2DArray) instead, when
+  vision_msgs is importable;
+- ``depth`` (sensor_msgs/Image, 32FC1 in metres or 16UC1 in millimetres, the
+  REP-118 encodings), ``scan`` (sensor_msgs/LaserScan) and ``odom``
+  (nav_msgs/Odometry): the latest of each is used with the next frame. With
+  odometry, observations and tracks are in its world frame (``header.frame_id``,
+  usually odom).
+
+Publishes, for every frame, at the frame's stamp:
+
+- ``tracks/markers`` (visualization_msgs/MarkerArray): per live track a flat
+  cylinder covering its 95 % position ellipse and a text with its id; tracks
+  that ended are deleted;
+- ``tracks/poses`` (geometry_msgs/PoseArray): the live tracks' positions;
+- ``tracks/pose`` (geometry_msgs/PoseWithCovarianceStamped): one message per
+  live track, the (x, y) block of the covariance filled.
+
+Requires the ``ros2`` extra (rclpy and the message packages from PyPI).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Sequence
+
+import numpy as np
+
+from . import ros as ros_shapes
+from .detections import Detections
+from .fusion import Fusion
+from .pipeline import Pipeline
+from .rangers import DepthMap, LaserSector, SizePrior
+from .tracker import Tracker
+
+# The 95 % quantile of chi-square with 2 degrees of freedom: the ellipse's squared radius.
+CHI2_95_2DOF = -2.0 * math.log(0.05)
+RANGERS = ("size_prior", "depth_map", "fusion", "lidar")
+
+
+def require_rclpy():
+    try:
+        import rclpy  # noqa: F401
+    except ImportError as error:
+        raise ImportError(f"the ROS 2 node needs rclpy and the ROS message packages: pip install 'rangefuse[ros2]' "
+                          f"({error})") from None  # fmt: skip
+
+
+def stamp_seconds(stamp) -> float:
+    """A builtin_interfaces/Time as seconds."""
+    return float(stamp.sec) + 1e-9 * float(stamp.nanosec)
+
+
+def image_array(msg) -> np.ndarray:
+    """A sensor_msgs/Image as an array: 32FC1 metres and 16UC1 millimetres as float32 metres (0 -> NaN),
+    mono8 (H, W) and rgb8 / bgr8 (H, W, 3, BGR order as OpenCV's) as uint8."""
+    layouts = {"32FC1": (np.float32, 1), "16UC1": (np.uint16, 1), "mono8": (np.uint8, 1), "8UC1": (np.uint8, 1),
+               "bgr8": (np.uint8, 3), "rgb8": (np.uint8, 3)}  # fmt: skip
+    if msg.encoding not in layouts:
+        raise ValueError(f"image encoding {msg.encoding!r} is not read; use one of {sorted(layouts)}")
+    dtype, channels = layouts[msg.encoding]
+    item = np.dtype(dtype).itemsize
+    if msg.step < msg.width * channels * item:
+        raise ValueError(f"image step {msg.step} is shorter than a row of {msg.width} {msg.encoding} pixels")
+    raw = np.frombuffer(bytes(msg.data), np.uint8).reshape(msg.height, msg.step)[:, : msg.width * channels * item]
+    array = raw.copy().view(np.dtype(dtype).newbyteorder(">" if msg.is_bigendian else "<"))
+    array = array.reshape(msg.height, msg.width, channels) if channels > 1 else array.reshape(msg.height, msg.width)
+    if msg.encoding == "rgb8":
+        return array[..., ::-1]
+    if msg.encoding == "16UC1":
+        metres = array.astype(np.float32) / 1000.0
+        return np.where(array == 0, np.float32(np.nan), metres)  # REP-118: 0 is no measurement
+    if msg.encoding == "32FC1":
+        return array.astype(np.float32)
+    return array
+
+
+def boxes_from_detection_array(msg) -> Detections:
+    """vision_msgs/Detection2DArray as Detections (pixel boxes from each bbox's centre and size)."""
+    rows, scores = [], []
+    for detection in msg.detections:
+        box = detection.bbox
+        centre = box.center.position if hasattr(box.center, "position") else box.center
+        rows.append([centre.x - box.size_x / 2, centre.y - box.size_y / 2,
+                     centre.x + box.size_x / 2, centre.y + box.size_y / 2])  # fmt: skip
+        results = getattr(detection, "results", [])
+        scores.append(max((r.hypothesis.score for r in results), default=1.0) if results else 1.0)
+    return Detections(np.array(rows).reshape(-1, 4), np.array(scores))
+
+
+def ellipse_axes(cov: np.ndarray) -> tuple[float, float, float]:
+    """(major, minor) diameters of the 95 % ellipse of a 2x2 covariance, and the major axis's angle (rad)."""
+    values, vectors = np.linalg.eigh(cov)
+    radius = np.sqrt(np.maximum(values, 0.0) * CHI2_95_2DOF)
+    return 2 * radius[1], 2 * radius[0], math.atan2(vectors[1, 1], vectors[0, 1])
+
+
+def yaw_quaternion(yaw: float):
+    from geometry_msgs.msg import Quaternion
+
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+
+
+def track_markers(tracks, ended: Sequence[int], header):
+    """MarkerArray: a 95 % ellipse (flat cylinder) and an id text per live track; DELETE for ended ones."""
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    markers = []
+    for track in tracks:
+        major, minor, angle = ellipse_axes(track.position_cov)
+        ellipse = Marker(header=header, ns="rangefuse/ellipse", id=int(track.id), type=Marker.CYLINDER,
+                         action=Marker.ADD)  # fmt: skip
+        ellipse.pose.position.x, ellipse.pose.position.y = float(track.position[0]), float(track.position[1])
+        ellipse.pose.orientation = yaw_quaternion(angle)
+        ellipse.scale.x, ellipse.scale.y, ellipse.scale.z = max(major, 1e-3), max(minor, 1e-3), 0.02
+        ellipse.color.r, ellipse.color.g, ellipse.color.b, ellipse.color.a = 0.1, 0.6, 1.0, 0.5
+        text = Marker(header=header, ns="rangefuse/id", id=int(track.id), type=Marker.TEXT_VIEW_FACING,
+                      action=Marker.ADD, text=f"{track.id} {track.state}")  # fmt: skip
+        text.pose.position.x, text.pose.position.y, text.pose.position.z = ellipse.pose.position.x, \
+            ellipse.pose.position.y, 1.0  # fmt: skip
+        text.pose.orientation.w = 1.0
+        text.scale.z, text.color.a, text.color.r, text.color.g, text.color.b = 0.3, 1.0, 1.0, 1.0, 1.0
+        markers += [ellipse, text]
+    for track_id in ended:
+        for ns in ("rangefuse/ellipse", "rangefuse/id"):
+            markers.append(Marker(header=header, ns=ns, id=int(track_id), action=Marker.DELETE))
+    return MarkerArray(markers=markers)
+
+
+def track_poses(tracks, header):
+    """PoseArray of the live tracks, and a PoseWithCovarianceStamped per track."""
+    from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped
+
+    array, each = PoseArray(header=header), []
+    for track in tracks:
+        pose = Pose()
+        pose.position.x, pose.position.y = float(track.position[0]), float(track.position[1])
+        speed = track.velocity
+        pose.orientation = yaw_quaternion(math.atan2(speed[1], speed[0]) if np.hypot(*speed) > 0 else 0.0)
+        array.poses.append(pose)
+        stamped = PoseWithCovarianceStamped(header=header)
+        stamped.pose.pose = pose
+        stamped.pose.covariance = [float(v) for v in ros_shapes.covariance_36(track.position_cov)]
+        each.append(stamped)
+    return array, each
+
+
+def make_ranger(name: str, real_height: float):
+    if name not in RANGERS:
+        raise ValueError(f"--ranger must be one of {', '.join(RANGERS)}, got {name!r}")
+    return {"size_prior": lambda: SizePrior(real_height), "depth_map": DepthMap,
+            "fusion": lambda: Fusion([SizePrior(real_height), DepthMap(), LaserSector()]),
+            "lidar": LaserSector}[name]()  # fmt: skip
+
+
+def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse"):
+    """The node (an rclpy Node; rclpy must be initialised). `detector`: image -> boxes, or None to read
+    vision_msgs/Detection2DArray from ``detections``."""
+    require_rclpy()
+    from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+    from sensor_msgs.msg import CameraInfo, Image, LaserScan
+    from visualization_msgs.msg import MarkerArray
+
+    class RangefuseNode(Node):
+        def __init__(self):
+            super().__init__(node_name)
+            topics = {name: self.declare_parameter(name, name).value
+                      for name in ("camera_info", "image", "detections", "depth", "scan", "odom")}  # fmt: skip
+            self.ranger = ranger if ranger is not None else SizePrior()
+            self.tracker = tracker if tracker is not None else Tracker()
+            self.detector = detector
+            self.camera = self.pipeline = None
+            self.depth = self.scan = self.pose = None
+            self.frame_id = "base_link"
+            self.frames = 0
+            self.create_subscription(CameraInfo, topics["camera_info"], self.on_camera_info, 10)
+            self.create_subscription(Image, topics["depth"], self.on_depth, 10)
+            self.create_subscription(LaserScan, topics["scan"], self.on_scan, 10)
+            self.create_subscription(Odometry, topics["odom"], self.on_odometry, 10)
+            if detector is not None:
+                self.create_subscription(Image, topics["image"], self.on_image, 10)
+            else:
+                try:
+                    from vision_msgs.msg import Detection2DArray
+                except ImportError:
+                    raise ImportError("without --detector the node reads vision_msgs/Detection2DArray, and "
+                                      "vision_msgs is not importable") from None  # fmt: skip
+                self.create_subscription(Detection2DArray, topics["detections"], self.on_detections, 10)
+            self.markers = self.create_publisher(MarkerArray, "tracks/markers", 10)
+            self.poses = self.create_publisher(PoseArray, "tracks/poses", 10)
+            self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
+            self.live: set[int] = set()
+
+        def on_camera_info(self, msg):
+            camera = ros_shapes.camera_from_camera_info(msg)
+            if self.camera is None or repr(camera) != repr(self.camera):
+                self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
+
+        def on_depth(self, msg):
+            self.depth = image_array(msg)
+
+        def on_scan(self, msg):
+            self.scan = ros_shapes.scan_from_ros(msg)
+
+        def on_odometry(self, msg):
+            self.pose, self.frame_id = ros_shapes.pose_from_odometry(msg), msg.header.frame_id or "odom"
+
+        def on_image(self, msg):
+            self.process(self.detector(image_array(msg)), msg.header)
+
+        def on_detections(self, msg):
+            self.process(boxes_from_detection_array(msg), msg.header)
+
+        def process(self, detections, header) -> None:
+            if self.pipeline is None:
+                self.get_logger().warning("no camera_info yet: frame skipped", throttle_duration_sec=5.0)
+                return
+            data = {"depth": self.depth, "scan": self.scan}
+            needs = set(getattr(self.ranger, "needs", ()))
+            if not isinstance(self.ranger, Fusion) and any(data[n] is None for n in needs):
+                self.get_logger().warning(f"waiting for {sorted(needs)}: frame skipped", throttle_duration_sec=5.0)
+                return
+            if not isinstance(self.ranger, Fusion):  # a Fusion uses what is present; a ranger only its own
+                data = {key: value for key, value in data.items() if key in needs}
+            self.pipeline.process(detections=detections, t=stamp_seconds(header.stamp), pose=self.pose, **data)
+            self.publish(header)
+            self.frames += 1
+
+        def publish(self, image_header) -> None:
+            from std_msgs.msg import Header
+
+            header = Header(stamp=image_header.stamp, frame_id=self.frame_id if self.pose is not None
+                            else "base_link")  # fmt: skip
+            tracks = [track for track in self.tracker.active() if track.state != "tentative"]
+            ids = {int(track.id) for track in tracks}
+            self.markers.publish(track_markers(tracks, sorted(self.live - ids), header))
+            self.live = ids
+            array, each = track_poses(tracks, header)
+            self.poses.publish(array)
+            for stamped in each:
+                self.pose_each.publish(stamped)
+
+    return RangefuseNode()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m rangefuse.ros2", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--detector", help="module:factory returning image -> boxes (else vision_msgs detections)")
+    parser.add_argument("--ranger", default="size_prior", choices=RANGERS)
+    parser.add_argument("--real-height", type=float, default=1.7, help="the size prior's object height (m)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args, ros_args = build_parser().parse_known_args(argv)
+    try:
+        require_rclpy()
+        from .video import load_detector
+
+        detector = load_detector(args.detector) if args.detector else None
+        ranger = make_ranger(args.ranger, args.real_height)
+    except (ImportError, ValueError) as error:
+        print(f"rangefuse.ros2: {error}", file=sys.stderr)
+        return 2
+    import rclpy
+
+    rclpy.init(args=ros_args)
+    node = create_node(detector, ranger)
+    try:
+        rclpy.spin(node)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,175 @@
+"""The ROS 2 node (python -m rangefuse.ros2) with real rclpy, in one process: messages in, tracks out.
+
+Reference: the same frames through rf.Pipeline directly (the node must
+publish exactly what the library computes), and the message definitions
+themselves (sensor_msgs, nav_msgs, geometry_msgs, visualization_msgs from
+PyPI).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import require_module
+
+import rangefuse as rf
+
+K = [500.0, 0.0, 319.5, 0.0, 500.0, 239.5, 0.0, 0.0, 1.0]
+BOXES = np.array([[200.0, 150, 240, 330], [400, 170, 436, 330]])
+
+
+@pytest.fixture(scope="module")
+def ros():
+    rclpy = require_module("rclpy")
+    rclpy.init()
+    yield rclpy
+    rclpy.shutdown()
+
+
+def camera_info():
+    from sensor_msgs.msg import CameraInfo
+
+    msg = CameraInfo(width=640, height=480, distortion_model="plumb_bob")
+    msg.k, msg.d = K, [0.0] * 5
+    msg.p = [500.0, 0.0, 319.5, 0.0, 0.0, 500.0, 239.5, 0.0, 0.0, 0.0, 1.0, 0.0]
+    msg.r = [1.0, 0, 0, 0, 1.0, 0, 0, 0, 1.0]
+    return msg
+
+
+def image(k):
+    from sensor_msgs.msg import Image
+
+    msg = Image(height=480, width=640, encoding="mono8", step=640, data=bytes(640 * 480))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + k // 10, (k % 10) * 100_000_000
+    msg.header.frame_id = "camera"
+    return msg
+
+
+def odometry(k):
+    from nav_msgs.msg import Odometry
+
+    msg = Odometry()
+    msg.header.frame_id, msg.child_frame_id = "odom", "base_link"
+    msg.pose.pose.position.x, msg.pose.pose.position.y = 0.5 * k * 0.1, 0.0
+    yaw = 0.02 * k
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    cov = np.zeros((6, 6))
+    cov[0, 0] = cov[1, 1] = 0.01
+    cov[5, 5] = 1e-4
+    msg.pose.covariance = cov.ravel().tolist()
+    return msg
+
+
+def moving_boxes(k):
+    return BOXES + [[-2 * k, 0, -2 * k, 0], [2 * k, 0, 2 * k, 0]]
+
+
+def test_the_node_publishes_what_the_pipeline_computes(ros):
+    from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from sensor_msgs.msg import CameraInfo, Image
+    from visualization_msgs.msg import MarkerArray
+
+    from rangefuse import ros2
+
+    frames = 12
+    boxes_by_stamp = {}
+
+    def detector(frame):
+        assert frame.shape == (480, 640) and frame.dtype == np.uint8
+        k = len(boxes_by_stamp)
+        boxes_by_stamp[k] = moving_boxes(k)
+        return boxes_by_stamp[k]
+
+    node = ros2.create_node(detector, rf.SizePrior(), rf.Tracker(n_init=2))
+    probe = ros.create_node("probe")
+    publishers = {name: probe.create_publisher(kind, name, 10)
+                  for name, kind in (("camera_info", CameraInfo), ("image", Image), ("odom", Odometry))}  # fmt: skip
+    received = {"poses": [], "pose": [], "markers": []}
+    probe.create_subscription(PoseArray, "tracks/poses", received["poses"].append, 50)
+    probe.create_subscription(PoseWithCovarianceStamped, "tracks/pose", received["pose"].append, 100)
+    probe.create_subscription(MarkerArray, "tracks/markers", received["markers"].append, 50)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(probe)
+
+    def spin_until(done, limit=400):
+        for _ in range(limit):
+            executor.spin_once(timeout_sec=0.01)
+            if done():
+                return
+        raise AssertionError(f"timed out: {len(received['poses'])} frames received, {node.frames} processed")
+
+    try:
+        publishers["camera_info"].publish(camera_info())
+        spin_until(lambda: node.camera is not None)
+        for k in range(frames):
+            publishers["odom"].publish(odometry(k))
+            spin_until(lambda k=k: node.pose is not None and abs(node.pose.x - 0.05 * k) < 1e-12)
+            publishers["image"].publish(image(k))
+            spin_until(lambda k=k: len(received["poses"]) == k + 1)
+        for _ in range(20):  # let the per-track messages of the last frame arrive
+            executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+
+    # The same frames through the library.
+    camera = rf.PinholeCamera.from_camera_info(camera_info())
+    pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker(n_init=2))
+    for k in range(frames):
+        pose = rf.Pose2D.from_odometry(odometry(k))
+        pipeline.process(detections=boxes_by_stamp[k], t=100 + k // 10 + (k % 10) * 0.1, pose=pose)
+    expected = sorted((t.id, *t.position) for t in pipeline.tracker.active() if t.state != "tentative")
+    last = received["poses"][-1]
+    assert last.header.frame_id == "odom" and (last.header.stamp.sec, last.header.stamp.nanosec) == (101, 100_000_000)
+    got = sorted((p.position.x, p.position.y) for p in last.poses)
+    np.testing.assert_allclose(got, sorted(e[1:] for e in expected), rtol=1e-12)
+    each = [m for m in received["pose"] if (m.header.stamp.sec, m.header.stamp.nanosec) == (101, 100_000_000)]
+    assert len(each) == len(expected)
+    by_x = sorted(expected, key=lambda e: e[1])
+    for message, (_, x, _y) in zip(sorted(each, key=lambda m: m.pose.pose.position.x), by_x):
+        assert message.pose.pose.position.x == pytest.approx(x, rel=1e-12)
+        assert message.pose.covariance[0] > 0 and message.pose.covariance[7] > 0  # x and y variances
+    markers = received["markers"][-1].markers
+    assert {m.ns for m in markers} == {"rangefuse/ellipse", "rangefuse/id"} and len(markers) == 2 * len(expected)
+
+
+def test_images_decode_as_rep_118_says():
+    require_module("rclpy")
+    from sensor_msgs.msg import Image
+
+    from rangefuse.ros2 import image_array
+
+    depth_mm = np.array([[0, 1500], [2000, 65535]], np.uint16)
+    msg = Image(height=2, width=2, encoding="16UC1", step=4, data=depth_mm.tobytes())
+    np.testing.assert_array_equal(image_array(msg), np.array([[np.nan, 1.5], [2.0, 65.535]], np.float32))
+    metres = np.array([[1.25, np.nan], [3.0, 0.5]], np.float32)
+    msg = Image(height=2, width=2, encoding="32FC1", step=8, data=metres.tobytes())
+    np.testing.assert_array_equal(image_array(msg), metres)
+    rgb = np.arange(12, dtype=np.uint8).reshape(2, 2, 3)
+    msg = Image(height=2, width=2, encoding="rgb8", step=6, data=rgb.tobytes())
+    np.testing.assert_array_equal(image_array(msg), rgb[..., ::-1])  # BGR, as OpenCV's
+    with pytest.raises(ValueError, match="encoding 'yuv422'"):
+        image_array(Image(height=1, width=1, encoding="yuv422", step=2, data=bytes(2)))
+
+
+def test_the_command_line_refuses_a_bad_detector_with_one_line():
+    require_module("rclpy")
+    from rangefuse import ros2
+
+    assert ros2.main(["--detector", "no_such_module:make"]) == 2
+    with pytest.raises(SystemExit):
+        ros2.main(["--ranger", "sonar"])
+
+
+def test_ellipse_axes_are_the_95_percent_ellipse():
+    from rangefuse.ros2 import ellipse_axes
+
+    major, minor, angle = ellipse_axes(np.array([[4.0, 0.0], [0.0, 1.0]]))
+    assert major == pytest.approx(2 * 2 * math.sqrt(5.991464547107979))
+    assert minor == pytest.approx(2 * math.sqrt(5.991464547107979)) and abs(math.sin(angle)) < 1e-12
