@@ -495,36 +495,84 @@ Selection<std::uint8_t, S> histogram_select(const ImageView<std::uint8_t>& image
   return s;
 }
 
-// Counters a uint16 order statistic needs: the high-byte histogram and the
-// low-byte histograms of the bucket holding rank k and of the next bucket.
-constexpr std::size_t radix_counters = 3 * 256;
+// Counters a uint16 order statistic needs: the high-byte histogram, the
+// low-byte histograms of the bucket holding rank k and of the next bucket, and
+// one the other buckets' pixels are counted into unread (so the second pass
+// needs no branch).
+constexpr std::size_t radix_counters = 4 * 256;
+
+// Adds add(v) to counts[index(v)] for every pixel v of the box; contiguous
+// rows by pointer. Plain loops over plain function objects: -Os keeps them
+// inline, where a lambda per pixel becomes a call.
+template <class Index, class Add>
+void count_pixels(const ImageView<std::uint16_t>& image, const PixelRange& r, std::uint32_t* counts, Index index,
+                  Add add) noexcept {
+  if (r.empty()) return;
+  const std::ptrdiff_t width = r.col_end - r.col_begin, step = image.col_stride;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    const std::uint16_t* p = image.row(row) + r.col_begin * step;
+    if (step == 1) {
+      for (const std::uint16_t* end = p + width; p != end; ++p) counts[index(*p)] += add(*p);
+    } else {
+      for (std::ptrdiff_t c = 0; c < width; ++c) counts[index(p[c * step])] += add(p[c * step]);
+    }
+  }
+}
+
+struct HighByte {
+  std::size_t operator()(std::uint32_t v) const noexcept { return v >> 8; }
+};
+
+// 1 for lo <= v <= hi, as one unsigned comparison: v - lo wraps above hi - lo below lo.
+struct InRange {
+  std::uint32_t lo, span;
+  std::uint32_t operator()(std::uint32_t v) const noexcept { return (v - lo) <= span ? 1u : 0u; }
+};
+
+// The counter of v's low byte in the histogram its bucket's slot names.
+struct SlotOfBucket {
+  const std::uint8_t* slot;
+  std::size_t operator()(std::uint32_t v) const noexcept { return (std::size_t{slot[v >> 8]} << 8) | (v & 0xffu); }
+};
+
+struct One {
+  std::uint32_t operator()(std::uint32_t) const noexcept { return 1u; }
+};
 
 // Histograms the high bytes of the valid pixels; returns the valid count.
+// lo <= v <= hi as one unsigned comparison: v - lo wraps above hi - lo below lo.
 inline std::size_t high_byte_histogram(const ImageView<std::uint16_t>& image, const PixelRange& r,
                                        const ValidRange<std::uint16_t>& valid, std::uint32_t* high) noexcept {
-  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const std::uint16_t v = p[c * step];
-      high[v >> 8] += valid.contains(v);
-    }
-  });
+  if (valid.hi < valid.lo) return 0;
+  count_pixels(image, r, high, HighByte{}, InRange{valid.lo, std::uint32_t{valid.hi} - valid.lo});
   std::size_t n = 0;
   for (std::size_t b = 0; b < 256; ++b) n += high[b];
   return n;
 }
 
+// Zeroes the counts of a bucket's low bytes whose value (bucket << 8 | low)
+// lies outside the valid range: the second pass counts every pixel.
+inline void drop_invalid(std::uint32_t* low, std::size_t bucket, const ValidRange<std::uint16_t>& valid) noexcept {
+  for (std::size_t j = 0; j < 256; ++j) {
+    const std::size_t v = (bucket << 8) | j;
+    if (v < valid.lo || v > valid.hi) low[j] = 0;
+  }
+}
+
 // The k-th and (k+1)-th valid values of a uint16 box by a two-pass radix
 // select: a 256-bin histogram of the high bytes finds the bucket of rank k, a
 // second pass histograms the low bytes of that bucket and the next non-empty
-// one. Exact, with radix_counters counters and no copy of the box.
+// one (each pixel into the histogram its bucket's slot names; invalid values
+// are dropped from the two afterwards). Exact, with radix_counters counters
+// and no copy of the box.
 template <class S, class RankOf>
 Selection<std::uint16_t, S> radix_select(const ImageView<std::uint16_t>& image, const PixelRange& r,
                                          const ValidRange<std::uint16_t>& valid, RankOf&& rank_of,
                                          std::uint32_t* counts) noexcept {
   std::uint32_t* high = counts;
-  std::uint32_t* low = counts + 256;       // the bucket of rank k
-  std::uint32_t* low_next = counts + 512;  // the next non-empty bucket
-  std::fill(counts, counts + radix_counters, 0u);
+  std::uint32_t* low = counts + 256;       // slot 1: the bucket of rank k
+  std::uint32_t* low_next = counts + 512;  // slot 2: the next non-empty bucket; counts + 768: slot 3, the rest
+  std::fill(high, high + 256, 0u);
   Selection<std::uint16_t, S> s;
   s.n = high_byte_histogram(image, r, valid, high);
   if (s.n == 0) return s;
@@ -534,15 +582,14 @@ Selection<std::uint16_t, S> radix_select(const ImageView<std::uint16_t>& image, 
   while (before + high[bucket] <= k) before += high[bucket++];
   std::size_t next_bucket = bucket + 1;
   while (next_bucket < 256 && high[next_bucket] == 0) ++next_bucket;
-  for_each_row(image, r, [&](const std::uint16_t* p, std::ptrdiff_t count, std::ptrdiff_t step) {
-    for (std::ptrdiff_t c = 0; c < count; ++c) {
-      const std::uint16_t v = p[c * step];
-      if (!valid.contains(v)) continue;
-      const std::size_t hi = v >> 8;
-      if (hi == bucket) ++low[v & 0xff];
-      if (hi == next_bucket) ++low_next[v & 0xff];
-    }
-  });
+  std::uint8_t slot[256];
+  std::fill(slot, slot + 256, std::uint8_t{3});
+  slot[bucket] = 1;
+  if (next_bucket < 256) slot[next_bucket] = 2;
+  std::fill(low, low + 512, 0u);  // slot 3's counts are never read
+  count_pixels(image, r, counts, SlotOfBucket{slot}, One{});
+  drop_invalid(low, bucket, valid);
+  if (next_bucket < 256) drop_invalid(low_next, next_bucket, valid);
   const std::size_t within = k - before;
   std::size_t kth_low = 0, next_low = 0;
   histogram_order_pair(low, 256, within, &kth_low, &next_low);

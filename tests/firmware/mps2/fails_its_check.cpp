@@ -13,7 +13,8 @@ int main() {
   const Box<float> box{0.0f, 0.0f, 3.0f, 2.0f};
   BasicBoxDepthOptions<float> options;
   BasicDepthValue<float> median{};
-  if (!image.ok() || box_depth(image.value, &box, 1, options, {nullptr, 0, counts, 768}, &median) != Status::ok) {
+  if (!image.ok() ||
+      box_depth(image.value, &box, 1, options, {nullptr, 0, counts, detail::radix_counters}, &median) != Status::ok) {
     return 2;
   }
   std::printf("median %.1f; fitted nothing: this check expects 0 on purpose\n", static_cast<double>(median.value));
