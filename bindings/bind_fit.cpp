@@ -256,22 +256,31 @@ py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::hand
   return py::make_tuple(s, t);
 }
 
+// Each box's raw foot pixel ((x1 + x2) / 2, y2) and its surveyed ground point, one row each.
+struct SurveyPoints {
+  std::vector<Point2<double>> foot, ground;
+
+  SurveyPoints(py::handle boxes_obj, py::handle ground_obj, const char* name, const char* layout) {
+    const Rows boxes = as_boxes(boxes_obj, "boxes");
+    const Rows points(ground_obj, name, 2, layout);
+    if (points.size() != boxes.size()) {
+      throw py::value_error(std::string("boxes and ") + name + " must have one row each per object, got " +
+                            std::to_string(boxes.size()) + " and " + std::to_string(points.size()));
+    }
+    for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+      const Box<double> b = boxes.box(i);
+      foot.push_back({b.center_x(), b.y2});
+      ground.push_back({points.at(i, 0), points.at(i, 1)});
+    }
+  }
+};
+
 py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const PinholeCamera<double>& camera,
                         py::handle start_obj) {
-  const Rows boxes = as_boxes(boxes_obj, "boxes");
-  const Rows ground(ground_obj, "ground_xy", 2, "[x, y] in the base frame");
-  if (ground.size() != boxes.size()) {
-    throw py::value_error("boxes and ground_xy must have one row each per object, got " + std::to_string(boxes.size()) +
-                          " and " + std::to_string(ground.size()));
-  }
   const Mount<double> start =
       start_obj.is_none() ? camera.mount : cast_arg<Mount<double>>(start_obj, "start", "an rf.Mount or None");
-  std::vector<Point2<double>> foot(static_cast<std::size_t>(boxes.size())), xy(foot.size());
-  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
-    const Box<double> b = boxes.box(i);
-    foot[static_cast<std::size_t>(i)] = {b.center_x(), b.y2};
-    xy[static_cast<std::size_t>(i)] = {ground.at(i, 0), ground.at(i, 1)};
-  }
+  const SurveyPoints points(boxes_obj, ground_obj, "ground_xy", "[x, y] in the base frame");
+  const std::vector<Point2<double>>&foot = points.foot, &xy = points.ground;
   MountFit<double> fit;
   Status status;
   {
@@ -296,12 +305,8 @@ py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const Pinho
 
 py::object fit_camera_py(py::handle boxes_obj, py::handle world_obj, double width, double height, py::handle focal_obj,
                          py::handle dist, py::handle model, bool robust) {
-  const Rows boxes = as_boxes(boxes_obj, "boxes");
-  const Rows world(world_obj, "world_xy", 2, "[x, y] of surveyed ground points");
-  if (world.size() != boxes.size()) {
-    throw py::value_error("boxes and world_xy must have one row each per object, got " + std::to_string(boxes.size()) +
-                          " and " + std::to_string(world.size()));
-  }
+  const SurveyPoints points(boxes_obj, world_obj, "world_xy", "[x, y] of surveyed ground points");
+  const std::vector<Point2<double>>&foot = points.foot, &xy = points.ground;
   if (!(width > 0 && height > 0 && std::isfinite(width) && std::isfinite(height))) {
     throw py::value_error("width and height must be the image size in pixels, > 0");
   }
@@ -310,12 +315,6 @@ py::object fit_camera_py(py::handle boxes_obj, py::handle world_obj, double widt
     throw py::value_error("focal must be the focal length in pixels (> 0), or None to fit it");
   }
   const Distortion<double> distortion = as_distortion(dist, model);
-  std::vector<Point2<double>> foot(static_cast<std::size_t>(boxes.size())), xy(foot.size());
-  for (py::ssize_t i = 0; i < boxes.size(); ++i) {
-    const Box<double> b = boxes.box(i);
-    foot[static_cast<std::size_t>(i)] = {b.center_x(), b.y2};
-    xy[static_cast<std::size_t>(i)] = {world.at(i, 0), world.at(i, 1)};
-  }
   CameraFit<double> fit;
   Status status;
   {
