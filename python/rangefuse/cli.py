@@ -51,6 +51,36 @@ def _video(args: argparse.Namespace) -> int:
     return 0
 
 
+def _bag(args: argparse.Namespace) -> int:
+    from . import bag
+    from .ros2 import make_ranger
+    from .video import load_detector
+
+    try:
+        topics = dict(_role_topic(text) for text in args.topic)
+        rows, runner = bag.run(args.path, load_detector(args.detector), make_ranger(args.ranger, args.real_height),
+                               topics)  # fmt: skip
+        written = bag.write_csv(rows, args.out)
+    except (FileNotFoundError, ValueError, ImportError) as error:
+        print(f"rangefuse bag: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        print(f"rangefuse bag: {error.strerror or error}", file=sys.stderr)
+        return 2
+    print(f"{runner.frames} frames, {len(rows)} observations, {len(runner.tracker.trajectories())} tracks")
+    print(f"wrote {written}")
+    return 0
+
+
+def _role_topic(text: str) -> tuple[str, str]:
+    from .bag import TOPICS
+
+    role, _, topic = text.partition("=")
+    if role not in TOPICS or not topic:
+        raise ValueError(f"--topic must be ROLE=NAME with ROLE one of {', '.join(TOPICS)}, got {text!r}")
+    return role, topic
+
+
 def _positive(kind, upper=None):
     def parse(text: str):
         try:
@@ -126,6 +156,16 @@ def build_parser() -> argparse.ArgumentParser:
     video.add_argument("--out", default="rangefuse-video", help="output folder (default: %(default)s)")
     video.add_argument("--quiet", action="store_true", help="no progress bar")
     video.set_defaults(run=_video)
+    bag = commands.add_parser("bag", help="the ROS 2 node's pipeline, offline, on a rosbag2 or ROS 1 bag")
+    bag.add_argument("path", help="a rosbag2 folder or a ROS 1 .bag (read with rosbags)")
+    bag.add_argument("--detector", required=True, help="module:factory returning image -> boxes")
+    bag.add_argument("--ranger", default="size_prior", choices=("size_prior", "depth_map", "fusion", "lidar"))
+    bag.add_argument("--real-height", type=_positive(float), default=1.7, help="metres (default: %(default)s)")
+    bag.add_argument("--topic", action="append", default=[], metavar="ROLE=NAME",
+                     help="a topic's name for camera_info, image, depth, scan or odom (defaults: /camera_info, "
+                          "/image, /depth, /scan, /odom)")  # fmt: skip
+    bag.add_argument("--out", default="rangefuse-bag", help="output folder (default: %(default)s)")
+    bag.set_defaults(run=_bag)
     return parser
 
 

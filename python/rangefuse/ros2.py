@@ -165,6 +165,57 @@ def make_ranger(name: str, real_height: float):
             "lidar": LaserSector}[name]()  # fmt: skip
 
 
+class FrameRunner:
+    """The latest camera, depth, scan and odometry, and each frame through a Pipeline and its Tracker.
+
+    What the node and ``rangefuse bag`` share; no ROS import. ``process``
+    returns the frame's Observations, or None (with the reason in ``skipped``)
+    before a CameraInfo, or while a lone ranger's data has not arrived.
+    """
+
+    def __init__(self, ranger=None, tracker=None):
+        self.ranger = ranger if ranger is not None else SizePrior()
+        self.tracker = tracker if tracker is not None else Tracker()
+        self.camera = self.pipeline = None
+        self.depth = self.scan = self.pose = None
+        self.world_frame = "odom"
+        self.frames = 0
+        self.skipped = ""
+
+    def on_camera_info(self, msg) -> None:
+        camera = ros_shapes.camera_from_camera_info(msg)
+        if self.camera is None or repr(camera) != repr(self.camera):
+            self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
+
+    def on_depth(self, msg) -> None:
+        self.depth = image_array(msg)
+
+    def on_scan(self, msg) -> None:
+        self.scan = ros_shapes.scan_from_ros(msg)
+
+    def on_odometry(self, msg) -> None:
+        self.pose, self.world_frame = ros_shapes.pose_from_odometry(msg), msg.header.frame_id or "odom"
+
+    @property
+    def frame_id(self) -> str:
+        return self.world_frame if self.pose is not None else "base_link"
+
+    def process(self, detections, stamp):
+        if self.pipeline is None:
+            self.skipped = "no camera_info yet: frame skipped"
+            return None
+        data = {"depth": self.depth, "scan": self.scan}
+        if not isinstance(self.ranger, Fusion):  # a Fusion uses what is present; a ranger only its own
+            needs = set(getattr(self.ranger, "needs", ()))
+            if any(data[n] is None for n in needs):
+                self.skipped = f"waiting for {sorted(needs)}: frame skipped"
+                return None
+            data = {key: value for key, value in data.items() if key in needs}
+        obs = self.pipeline.process(detections=detections, t=stamp_seconds(stamp), pose=self.pose, **data)
+        self.frames += 1
+        return obs
+
+
 def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse"):
     """The node (an rclpy Node; rclpy must be initialised). `detector`: image -> boxes, or None to read
     vision_msgs/Detection2DArray from ``detections``."""
@@ -180,17 +231,12 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             super().__init__(node_name)
             topics = {name: self.declare_parameter(name, name).value
                       for name in ("camera_info", "image", "detections", "depth", "scan", "odom")}  # fmt: skip
-            self.ranger = ranger if ranger is not None else SizePrior()
-            self.tracker = tracker if tracker is not None else Tracker()
+            self.runner = FrameRunner(ranger, tracker)
             self.detector = detector
-            self.camera = self.pipeline = None
-            self.depth = self.scan = self.pose = None
-            self.frame_id = "base_link"
-            self.frames = 0
-            self.create_subscription(CameraInfo, topics["camera_info"], self.on_camera_info, 10)
-            self.create_subscription(Image, topics["depth"], self.on_depth, 10)
-            self.create_subscription(LaserScan, topics["scan"], self.on_scan, 10)
-            self.create_subscription(Odometry, topics["odom"], self.on_odometry, 10)
+            self.create_subscription(CameraInfo, topics["camera_info"], self.runner.on_camera_info, 10)
+            self.create_subscription(Image, topics["depth"], self.runner.on_depth, 10)
+            self.create_subscription(LaserScan, topics["scan"], self.runner.on_scan, 10)
+            self.create_subscription(Odometry, topics["odom"], self.runner.on_odometry, 10)
             if detector is not None:
                 self.create_subscription(Image, topics["image"], self.on_image, 10)
             else:
@@ -205,19 +251,17 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
             self.live: set[int] = set()
 
-        def on_camera_info(self, msg):
-            camera = ros_shapes.camera_from_camera_info(msg)
-            if self.camera is None or repr(camera) != repr(self.camera):
-                self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
+        @property
+        def frames(self) -> int:
+            return self.runner.frames
 
-        def on_depth(self, msg):
-            self.depth = image_array(msg)
+        @property
+        def camera(self):
+            return self.runner.camera
 
-        def on_scan(self, msg):
-            self.scan = ros_shapes.scan_from_ros(msg)
-
-        def on_odometry(self, msg):
-            self.pose, self.frame_id = ros_shapes.pose_from_odometry(msg), msg.header.frame_id or "odom"
+        @property
+        def pose(self):
+            return self.runner.pose
 
         def on_image(self, msg):
             self.process(self.detector(image_array(msg)), msg.header)
@@ -226,26 +270,16 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.process(boxes_from_detection_array(msg), msg.header)
 
         def process(self, detections, header) -> None:
-            if self.pipeline is None:
-                self.get_logger().warning("no camera_info yet: frame skipped", throttle_duration_sec=5.0)
+            if self.runner.process(detections, header.stamp) is None:
+                self.get_logger().warning(self.runner.skipped, throttle_duration_sec=5.0)
                 return
-            data = {"depth": self.depth, "scan": self.scan}
-            needs = set(getattr(self.ranger, "needs", ()))
-            if not isinstance(self.ranger, Fusion) and any(data[n] is None for n in needs):
-                self.get_logger().warning(f"waiting for {sorted(needs)}: frame skipped", throttle_duration_sec=5.0)
-                return
-            if not isinstance(self.ranger, Fusion):  # a Fusion uses what is present; a ranger only its own
-                data = {key: value for key, value in data.items() if key in needs}
-            self.pipeline.process(detections=detections, t=stamp_seconds(header.stamp), pose=self.pose, **data)
             self.publish(header)
-            self.frames += 1
 
         def publish(self, image_header) -> None:
             from std_msgs.msg import Header
 
-            header = Header(stamp=image_header.stamp, frame_id=self.frame_id if self.pose is not None
-                            else "base_link")  # fmt: skip
-            tracks = [track for track in self.tracker.active() if track.state != "tentative"]
+            header = Header(stamp=image_header.stamp, frame_id=self.runner.frame_id)
+            tracks = [track for track in self.runner.tracker.active() if track.state != "tentative"]
             ids = {int(track.id) for track in tracks}
             self.markers.publish(track_markers(tracks, sorted(self.live - ids), header))
             self.live = ids

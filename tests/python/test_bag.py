@@ -1,0 +1,116 @@
+"""rangefuse bag: a rosbag2 written with rosbags (real messages, CDR-serialised), run offline.
+
+Reference: the same frames, camera and odometry through rf.Pipeline
+directly; the CLI's rows must equal them.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+
+import numpy as np
+import pytest
+from conftest import require_module
+
+import rangefuse as rf
+
+K = [500.0, 0.0, 319.5, 0.0, 500.0, 239.5, 0.0, 0.0, 1.0]
+DETECTOR = """
+import numpy as np
+
+def make():
+    frames = iter(range(10**6))
+
+    def detect(image):
+        k = next(frames)
+        return np.array([[200.0 - 2 * k, 150, 240 - 2 * k, 330], [400 + 2 * k, 170, 436 + 2 * k, 330]])
+
+    return detect
+"""
+
+
+def write_bag(path, frames=12):
+    require_module("rosbags")
+    from rosbags.rosbag2 import Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    T = ts.types
+
+    def header(ns, frame_id):
+        return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9),
+                                        frame_id=frame_id)  # fmt: skip
+
+    roi = T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
+    info = T["sensor_msgs/msg/CameraInfo"](header=header(0, "camera"), height=480, width=640,
+                                           distortion_model="plumb_bob", d=np.zeros(5), k=np.array(K),
+                                           r=np.eye(3).ravel(), p=np.array([500.0, 0, 319.5, 0, 0, 500.0, 239.5, 0, 0,
+                                                                            0, 1, 0]),
+                                           binning_x=0, binning_y=0, roi=roi)  # fmt: skip
+    poses = []
+    with Writer(path, version=8) as writer:
+        kinds = {"/camera_info": info.__msgtype__, "/image": "sensor_msgs/msg/Image", "/odom": "nav_msgs/msg/Odometry"}
+        connections = {topic: writer.add_connection(topic, kind, typestore=ts) for topic, kind in kinds.items()}
+        writer.write(connections["/camera_info"], 1, ts.serialize_cdr(info, info.__msgtype__))
+        for k in range(frames):
+            ns = 100 * 10**9 + k * 100_000_000
+            yaw = 0.02 * k
+            point = T["geometry_msgs/msg/Point"](x=0.05 * k, y=0.0, z=0.0)
+            orientation = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+            cov = np.zeros(36)
+            cov[0] = cov[7] = 0.01
+            cov[35] = 1e-4
+            pose = T["geometry_msgs/msg/PoseWithCovariance"](pose=T["geometry_msgs/msg/Pose"](position=point,
+                                                                                             orientation=orientation),
+                                                              covariance=cov)  # fmt: skip
+            zero = T["geometry_msgs/msg/Vector3"](x=0.0, y=0.0, z=0.0)
+            twist = T["geometry_msgs/msg/TwistWithCovariance"](twist=T["geometry_msgs/msg/Twist"](linear=zero,
+                                                                                                  angular=zero),
+                                                                covariance=np.zeros(36))  # fmt: skip
+            odom = T["nav_msgs/msg/Odometry"](header=header(ns - 1000, "odom"), child_frame_id="base_link", pose=pose,
+                                              twist=twist)  # fmt: skip
+            writer.write(connections["/odom"], ns - 1000, ts.serialize_cdr(odom, odom.__msgtype__))
+            pixels = np.zeros(640 * 480, np.uint8)
+            image = T["sensor_msgs/msg/Image"](header=header(ns, "camera"), height=480, width=640, encoding="mono8",
+                                               is_bigendian=0, step=640, data=pixels)  # fmt: skip
+            writer.write(connections["/image"], ns, ts.serialize_cdr(image, image.__msgtype__))
+            poses.append(rf.Pose2D(0.05 * k, 0.0, yaw, cov=np.diag([0.01, 0.01, 1e-4])))
+    return poses
+
+
+def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch):
+    from rangefuse.cli import main
+
+    poses = write_bag(tmp_path / "walk")
+    (tmp_path / "bag_detector.py").write_text(DETECTOR)
+    monkeypatch.chdir(tmp_path)
+    assert main(["bag", "walk", "--detector", "bag_detector:make", "--out", "out"]) == 0
+    with open(tmp_path / "out" / "observations.csv") as f:
+        rows = list(csv.DictReader(f))
+    camera = rf.PinholeCamera(500.0, 500.0, 320.0, 240.0, 640, 480)
+    pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker())
+    expected = []
+    detect = __import__("bag_detector").make()
+    for k, pose in enumerate(poses):
+        obs = pipeline.process(detections=detect(None), t=100 + k * 0.1, pose=pose)
+        expected += [(k, int(obs.track_id[i]), obs.x[i], obs.y[i], obs.cov[i, 0, 0]) for i in range(len(obs))]
+    assert len(rows) == len(expected) == 24
+    for row, (k, track_id, x, y, var) in zip(rows, expected):
+        assert int(row["frame"]) == k and int(row["track_id"]) == track_id and row["frame_id"] == "odom"
+        assert float(row["x"]) == pytest.approx(x, rel=1e-12) and float(row["y"]) == pytest.approx(y, rel=1e-12)
+        assert float(row["cov_xx"]) == pytest.approx(var, rel=1e-12)
+
+
+def test_bad_bags_and_topics_exit_2_with_one_line(tmp_path, monkeypatch, capsys):
+    from rangefuse.cli import main
+
+    write_bag(tmp_path / "walk", frames=1)
+    (tmp_path / "bag_detector.py").write_text(DETECTOR)
+    monkeypatch.chdir(tmp_path)
+    assert main(["bag", "missing", "--detector", "bag_detector:make"]) == 2
+    assert "no bag at 'missing'" in capsys.readouterr().err
+    assert main(["bag", "walk", "--detector", "bag_detector:make", "--topic", "image=/camera/image_raw"]) == 2
+    assert "no topic '/camera/image_raw'" in capsys.readouterr().err
+    assert main(["bag", "walk", "--detector", "bag_detector:make", "--topic", "lidar"]) == 2
+    assert "ROLE=NAME" in capsys.readouterr().err
