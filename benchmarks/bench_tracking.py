@@ -1,0 +1,237 @@
+"""Tracking quality and speed against peers, on the same observations and covariances.
+
+Scenes (simulated, seeded; 10 Hz): people crossing in straight lines, and people
+who turn (up to 1.6 rad/s) and stop and start (1.5 m/s^2), each with every
+detection seen and with 20 % missed. Each person's height differs from the
+size prior's (a range bias per person), box heights jitter by 4 %, bearings by
+2 px; the covariances are the size prior's own.
+
+Trackers, each on the same frames: rf.Tracker at its defaults; a plain
+constant-velocity Kalman filter in numpy + scipy's linear_sum_assignment (the
+30 lines users write; also the speed baseline); rf.NearestNeighbourTracker and
+norfair (when installed) at their best gate of a few; and an "oracle" that
+knows the true ids but reports the measured positions (its misses are the
+detector's, and the scorer can still pair near neighbours crosswise when a
+range bias moves one past the other). Scored with py-motmetrics: IDF1 and
+identity switches. The trackers differ in their rules, so their outputs are
+compared by score, not for equality; the speed ratio is per frame on the same
+frames. The tracker is single-threaded: one core and all cores are the same
+figure.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+import rangefuse as rf
+
+DT = 0.1
+MATCH_METRES = 2.0
+
+
+def observe(rng, pos, height_factor, p_detect, focal=1000.0):
+    """Size-prior observations (N, 2) and covariances (N, 2, 2) of the people at `pos`, and who was seen."""
+    seen, zs, rs = [], [], []
+    for i, (x, y) in enumerate(pos):
+        if rng.random() > p_detect:
+            continue
+        bearing = -math.atan2(y, x)
+        depth = focal * 1.7 / (focal * 1.7 * height_factor[i] / x * (1 + rng.normal(0, 0.04)))
+        sb = 2.0 / focal
+        b = bearing + rng.normal(0, sb)
+        sz = depth * math.hypot(0.07, 0.04)
+        j = np.array([[1.0, 0.0], [-math.tan(b), -depth / math.cos(b) ** 2]])
+        seen.append(i), zs.append([depth, -depth * math.tan(b)]), rs.append(j @ np.diag([sz**2, sb**2]) @ j.T)
+    return seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2)
+
+
+def crossing(seed, p_detect, people=16, frames=200):
+    """Pairs walking across the view in opposite directions, passing 0.6 m apart in depth."""
+    rng = np.random.default_rng(seed)
+    starts, velocities = [], []
+    for _ in range(people // 2):
+        depth = rng.uniform(6.0, 14.0)
+        for side in (-1, 1):
+            v = np.array([rng.normal(0, 0.1), -side * rng.uniform(1.1, 1.5)])
+            starts.append(np.array([depth + 0.3 * side, 0.0]) - v * rng.uniform(3, 8)), velocities.append(v)
+    factor = rng.normal(1, 0.07, people)
+    scene = []
+    for k in range(frames):
+        pos = np.array(starts) + np.array(velocities) * k * DT
+        seen, zs, rs = observe(rng, pos, factor, p_detect)
+        scene.append((pos, seen, zs, rs))
+    return scene
+
+
+def turning(seed, p_detect, people=16, frames=200):
+    """People in an 11 x 10 m area who turn, stop and start."""
+    rng = np.random.default_rng(seed)
+    pos = np.column_stack([rng.uniform(5, 14, people), rng.uniform(-4, 4, people)])
+    heading, speed = rng.uniform(-np.pi, np.pi, people), rng.uniform(1.0, 1.5, people)
+    target, turn, factor = speed.copy(), np.zeros(people), rng.normal(1, 0.07, people)
+    scene = []
+    for _ in range(frames):
+        turn = np.where(rng.random(people) < 0.02, rng.uniform(-1.6, 1.6, people), turn)
+        turn = np.where(rng.random(people) < 0.03, 0.0, turn)
+        stop = rng.random(people) < 0.01
+        target = np.where(stop, np.where(target > 0, 0.0, rng.uniform(1.0, 1.5, people)), target)
+        speed = speed + np.clip(target - speed, -1.5 * DT, 1.5 * DT)
+        heading = heading + turn * DT
+        pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
+        heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
+        seen, zs, rs = observe(rng, pos, factor, p_detect)
+        scene.append((pos.copy(), seen, zs, rs))
+    return scene
+
+
+class PlainKalman:
+    """A constant-velocity Kalman filter per track, Mahalanobis gate, scipy's optimal assignment."""
+
+    def __init__(self, accel=1.0, gate=11.83, n_init=3, max_missed=5):
+        self.f = np.eye(4)
+        self.f[0, 2] = self.f[1, 3] = DT
+        g = np.array([[DT**2 / 2, 0], [0, DT**2 / 2], [DT, 0], [0, DT]])
+        self.q, self.gate, self.n_init, self.max_missed = accel**2 * g @ g.T, gate, n_init, max_missed
+        self.x, self.p = np.zeros((0, 4)), np.zeros((0, 4, 4))
+        self.ids, self.hits, self.missed, self.next_id = np.zeros(0, int), np.zeros(0, int), np.zeros(0, int), 0
+
+    def update(self, zs, rs):
+        self.x, self.p = self.x @ self.f.T, self.f @ self.p @ self.f.T + self.q
+        matched_tracks, matched_obs = np.zeros(len(self.x), bool), np.zeros(len(zs), bool)
+        if len(self.x) and len(zs):
+            s = self.p[:, None, :2, :2] + rs[None]
+            r = zs[None] - self.x[:, None, :2]
+            d2 = np.einsum("tni,tni->tn", r, np.linalg.solve(s, r[..., None])[..., 0])
+            rows, cols = linear_sum_assignment(np.where(d2 <= self.gate, d2, 1e9))
+            for t, n in zip(rows, cols):
+                if d2[t, n] > self.gate:
+                    continue
+                k = self.p[t][:, :2] @ np.linalg.inv(s[t, n])
+                self.x[t] = self.x[t] + k @ r[t, n]
+                self.p[t] = (np.eye(4) - k @ np.eye(2, 4)) @ self.p[t]
+                matched_tracks[t], matched_obs[n] = True, True
+        self.hits = np.where(matched_tracks, self.hits + 1, self.hits)
+        self.missed = np.where(matched_tracks, 0, self.missed + 1)
+        keep = (self.missed <= self.max_missed) & ((self.hits >= self.n_init) | (self.missed == 0))
+        self.x, self.p, self.ids, self.hits, self.missed = (a[keep] for a in (self.x, self.p, self.ids, self.hits,
+                                                                               self.missed))  # fmt: skip
+        new = np.flatnonzero(~matched_obs)
+        if len(new):
+            p0 = np.zeros((len(new), 4, 4))
+            p0[:, :2, :2], p0[:, 2, 2], p0[:, 3, 3] = rs[new], 4.0, 4.0
+            self.x = np.vstack([self.x, np.column_stack([zs[new], np.zeros((len(new), 2))])])
+            self.p = np.concatenate([self.p, p0])
+            self.ids = np.concatenate([self.ids, self.next_id + np.arange(len(new))])
+            self.hits, self.missed = np.concatenate([self.hits, np.ones(len(new), int)]), np.concatenate(
+                [self.missed, np.zeros(len(new), int)])  # fmt: skip
+            self.next_id += len(new)
+        shown = self.hits >= self.n_init
+        return self.ids[shown].tolist(), self.x[shown, :2]
+
+
+def rangefuse_tracker(**options):
+    tracker = rf.Tracker(**options)
+    frame = {"t": 0}
+
+    def step(zs, rs):
+        obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
+                              (len(zs), 1))), ground=zs, cov=rs)  # fmt: skip
+        tracker.update(obs, t=frame["t"] * DT)
+        frame["t"] += 1
+        shown = [t for t in tracker.active() if t.state != "tentative"]
+        return [t.id for t in shown], np.array([t.position for t in shown]).reshape(-1, 2)
+
+    return step
+
+
+def nearest(max_distance):
+    tracker = rf.NearestNeighbourTracker(max_distance=max_distance)
+    frame = {"t": 0}
+
+    def step(zs, rs):
+        obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
+                              (len(zs), 1))), ground=zs)  # fmt: skip
+        ids = tracker.update(obs, t=frame["t"] * DT)
+        frame["t"] += 1
+        return ids.tolist(), zs
+
+    return step
+
+
+def norfair_tracker(threshold):
+    import norfair
+
+    tracker = norfair.Tracker(distance_function="euclidean", distance_threshold=threshold)
+
+    def step(zs, rs):
+        tracked = tracker.update([norfair.Detection(points=z[None]) for z in zs])
+        return [t.id for t in tracked], np.array([t.estimate[0] for t in tracked]).reshape(-1, 2)
+
+    return step
+
+
+def score(mm, scene, make, oracle=False):
+    acc = mm.MOTAccumulator(auto_id=True)
+    step = None if oracle else make()
+    elapsed = 0.0
+    for pos, seen, zs, rs in scene:
+        if oracle:
+            ids, xy = seen, zs
+        else:
+            start = time.perf_counter()
+            ids, xy = step(zs, rs)
+            elapsed += time.perf_counter() - start
+        acc.update(list(range(len(pos))), ids, mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2))
+    summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches"], name="run")
+    return float(summary["idf1"].iloc[0]), float(summary["num_switches"].iloc[0]), elapsed / len(scene)
+
+
+def best_of(mm, scenes, makers):
+    """The (label, IDF1, switches, seconds per frame) of the maker with the best mean IDF1."""
+    results = []
+    for label, make in makers:
+        runs = [score(mm, scene, make) for scene in scenes]
+        results.append((label, *np.mean(runs, axis=0)))
+    return max(results, key=lambda r: r[1])
+
+
+def main():
+    import motmetrics as mm
+
+    try:
+        import norfair  # noqa: F401
+
+        have_norfair = True
+    except ImportError:
+        have_norfair = False
+    print(f"rangefuse {rf.__version__}: mean over 3 seeds of 16 people, 200 frames at 10 Hz; IDF1 / ID switches")
+    scenes = {"crossing": (crossing, 1.0), "crossing, 20 % missed": (crossing, 0.8), "turning": (turning, 1.0),
+              "turning, 20 % missed": (turning, 0.8)}  # fmt: skip
+    for name, (make_scene, p_detect) in scenes.items():
+        runs = [make_scene(seed, p_detect) for seed in range(3)]
+        gates = (0.5, 1.0, 2.0)
+        rows = [best_of(mm, runs, [("rf.Tracker()", rangefuse_tracker)]),
+                best_of(mm, runs, [("plain numpy Kalman", lambda: PlainKalman().update)]),
+                best_of(mm, runs, [(f"NearestNeighbour gate {g}", lambda g=g: nearest(g)) for g in gates])]  # fmt: skip
+        if have_norfair:
+            rows.append(best_of(mm, runs, [(f"norfair threshold {d}", lambda d=d: norfair_tracker(d))
+                                           for d in gates]))  # fmt: skip
+        oracle = np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)
+        rows.append(("oracle (true ids)", *oracle))
+        print(f"\n{name}")
+        for label, idf1, switches, seconds in rows:
+            timing = f"  {seconds * 1e3:6.2f} ms/frame" if seconds else ""
+            print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}{timing}")
+        ours, plain = rows[0][3], rows[1][3]
+        print(f"  rf.Tracker per frame: {plain / ours:.1f}x the plain numpy Kalman's speed (1 core = all cores)")
+    if not have_norfair:
+        print("\nnorfair skipped: pip install norfair --no-deps (and rich)")
+
+
+if __name__ == "__main__":
+    main()
