@@ -123,6 +123,30 @@ width and height are the full major and minor axis lengths 2 n_std sqrt(eigenval
 angle is the major axis's direction in radians from +x (matplotlib's Ellipse
 takes degrees: np.degrees(angle)).
 )doc");
+  m.def(
+      "ellipse_axes",
+      [](py::handle cov_obj, double n_std) {
+        if (!(n_std > 0) || !std::isfinite(n_std)) throw py::value_error("n_std must be finite and > 0");
+        using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
+        const Contiguous cov(as_float64_array(cov_obj, "cov"));
+        if (cov.ndim() != 3 || cov.shape(1) != 2 || cov.shape(2) != 2) {
+          throw py::value_error("cov must have shape (N, 2, 2), got " + shape_text(cov));
+        }
+        const py::ssize_t n = cov.shape(0);
+        py::array_t<double> width(n), height(n), angle(n);
+        for (py::ssize_t i = 0; i < n; ++i) {
+          const double* c = cov.data() + 4 * i;
+          const Ellipse e = ellipse_of(0.0, 0.0, c[0], (c[1] + c[2]) / 2, c[3], n_std, 1);
+          width.mutable_data()[i] = e.width, height.mutable_data()[i] = e.height, angle.mutable_data()[i] = e.angle;
+        }
+        return py::make_tuple(width, height, angle);
+      },
+      py::arg("cov"), py::arg("n_std") = 2.0,
+      R"doc(The n_std ellipses of 2x2 covariances (N, 2, 2): (width, height, angle), each (N,).
+
+width and height are the full major and minor axis lengths 2 n_std sqrt(eigenvalue),
+angle the major axis's direction in radians from +x, as covariance_ellipse.
+)doc");
 }
 
 }  // namespace

@@ -167,15 +167,21 @@ struct Ellipse {
   std::size_t count;
 };
 
+// The n_std ellipse of the covariance [[xx, xy], [xy, yy]] centred at (cx, cy).
+inline Ellipse ellipse_of(double cx, double cy, double xx, double xy, double yy, double n_std,
+                          std::size_t count) noexcept {
+  // Eigenvalues of [[a, b], [b, d]]: mean +- hypot((a - d) / 2, b).
+  const double half_gap = std::hypot((xx - yy) / 2.0, xy), centre = (xx + yy) / 2.0;
+  const double major = centre + half_gap, minor = std::max(centre - half_gap, 0.0);
+  const double angle = 0.5 * std::atan2(2.0 * xy, xx - yy);
+  return {cx, cy, 2.0 * n_std * std::sqrt(major), 2.0 * n_std * std::sqrt(minor), angle, count};
+}
+
 template <class T>
 Ellipse covariance_ellipse(const T* x, const T* y, std::size_t n, double n_std) noexcept {
   const Covariance c = covariance(x, y, n);
   if (c.count < 2) return {nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, nan_v<double>, c.count};
-  // Eigenvalues of [[a, b], [b, d]]: mean +- hypot((a - d) / 2, b).
-  const double half_gap = std::hypot((c.xx - c.yy) / 2.0, c.xy), centre = (c.xx + c.yy) / 2.0;
-  const double major = centre + half_gap, minor = std::max(centre - half_gap, 0.0);
-  const double angle = 0.5 * std::atan2(2.0 * c.xy, c.xx - c.yy);
-  return {c.mean_x, c.mean_y, 2.0 * n_std * std::sqrt(major), 2.0 * n_std * std::sqrt(minor), angle, c.count};
+  return ellipse_of(c.mean_x, c.mean_y, c.xx, c.xy, c.yy, n_std, c.count);
 }
 
 namespace detail {

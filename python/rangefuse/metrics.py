@@ -12,6 +12,7 @@ accuracy = _metrics.accuracy
 binned_mae = _metrics.binned_mae
 covariance = _metrics.covariance
 covariance_ellipse = _metrics.covariance_ellipse
+ellipse_axes = _metrics.ellipse_axes
 delta_abs = _metrics.delta_abs
 delta_ratio = _metrics.delta_ratio
 derr = _metrics.derr
@@ -26,6 +27,7 @@ __all__ = [
     "binned_mae",
     "covariance",
     "covariance_ellipse",
+    "ellipse_axes",
     "delta_abs",
     "delta_ratio",
     "derr",

@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from . import metrics
+
 
 def _axes(ax):
     if ax is None:
@@ -65,13 +67,10 @@ def covariance_ellipses(ax, xy, cov, n_sigma: float = 2.0, **style):
     cov = np.asarray(cov, dtype=float).reshape(-1, 2, 2)
     flip = np.array([[0.0, -1.0], [1.0, 0.0]])  # (x forward, y left) -> (right, forward) on the page
     style = {"fill": False, "color": "tab:blue", "lw": 1.2, **style}
-    for p, c in zip(xy, cov):
-        if not (np.isfinite(p).all() and np.isfinite(c).all()):
-            continue
-        values, vectors = np.linalg.eigh(flip @ c @ flip.T)
-        angle = np.degrees(np.arctan2(vectors[1, 1], vectors[0, 1]))
-        width, height = 2 * n_sigma * np.sqrt(np.maximum(values[::-1], 0))
-        ax.add_patch(Ellipse((-p[1], p[0]), width, height, angle=angle, **style))
+    keep = np.isfinite(xy).all(axis=1) & np.isfinite(cov).all(axis=(1, 2))
+    widths, heights, angles = metrics.ellipse_axes(flip @ cov[keep] @ flip.T, n_sigma)
+    for p, width, height, angle in zip(xy[keep], widths, heights, angles):
+        ax.add_patch(Ellipse((-p[1], p[0]), width, height, angle=np.degrees(angle), **style))
     return ax
 
 

@@ -38,6 +38,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from . import metrics
 from . import ros as ros_shapes
 from .detections import Detections
 from .fusion import Fusion
@@ -102,9 +103,8 @@ def boxes_from_detection_array(msg) -> Detections:
 
 def ellipse_axes(cov: np.ndarray) -> tuple[float, float, float]:
     """(major, minor) diameters of the 95 % ellipse of a 2x2 covariance, and the major axis's angle (rad)."""
-    values, vectors = np.linalg.eigh(cov)
-    radius = np.sqrt(np.maximum(values, 0.0) * CHI2_95_2DOF)
-    return 2 * radius[1], 2 * radius[0], math.atan2(vectors[1, 1], vectors[0, 1])
+    width, height, angle = metrics.ellipse_axes(np.asarray(cov, dtype=np.float64)[None], math.sqrt(CHI2_95_2DOF))
+    return float(width[0]), float(height[0]), float(angle[0])
 
 
 def yaw_quaternion(yaw: float):

@@ -108,6 +108,19 @@ def test_covariance_and_ellipse_against_numpy():
     assert np.isclose(np.tan(angle), np.tan(expected), rtol=1e-9)  # a direction: modulo pi
 
 
+def test_ellipse_axes_of_covariances_against_numpy():
+    a = RNG.normal(size=(50, 2, 2))
+    cov = a @ a.transpose(0, 2, 1) + 0.01 * np.eye(2)
+    width, height, angle = M.ellipse_axes(cov, n_std=2.4477)
+    values, vectors = np.linalg.eigh(cov)
+    np.testing.assert_allclose(width, 2 * 2.4477 * np.sqrt(values[:, 1]), rtol=1e-10)
+    np.testing.assert_allclose(height, 2 * 2.4477 * np.sqrt(values[:, 0]), rtol=1e-10)
+    major = vectors[:, :, 1]
+    np.testing.assert_allclose(np.sin(2 * angle), np.sin(2 * np.arctan2(major[:, 1], major[:, 0])), atol=1e-9)
+    with pytest.raises(ValueError, match=r"shape \(N, 2, 2\)"):
+        M.ellipse_axes(np.eye(2))
+
+
 def test_binned_mae_monodepth_bands():
     """Monodepth thesis Table 4.1 bands: 0-10, 10-25, 25+ m."""
     g = np.array([2.0, 8.0, 12.0, 30.0, 40.0])
