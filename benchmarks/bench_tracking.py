@@ -1,8 +1,9 @@
 """Tracking quality and speed against peers, on the same observations and covariances.
 
-Scenes (simulated, seeded; 10 Hz): people crossing in straight lines, and people
-who turn (up to 1.6 rad/s) and stop and start (1.5 m/s^2), each with every
-detection seen and with 20 % missed. Each person's height differs from the
+Scenes (simulated, seeded; 10 Hz): people crossing in straight lines, people
+who turn (up to 1.6 rad/s) and stop and start (1.5 m/s^2), and groups of two to
+four walking side by side 0.6-0.8 m apart, groups crossing groups; each with
+every detection seen and with 20 % missed. Each person's height differs from the
 size prior's (a range bias per person), box heights jitter by 4 %, bearings by
 2 px; the covariances are the size prior's own.
 
@@ -13,10 +14,11 @@ norfair (when installed) at their best gate of a few; and an "oracle" that
 knows the true ids but reports the measured positions (its misses are the
 detector's, and the scorer can still pair near neighbours crosswise when a
 range bias moves one past the other). Scored with py-motmetrics: IDF1 and
-identity switches. The trackers differ in their rules, so their outputs are
-compared by score, not for equality; the speed ratio is per frame on the same
-frames. The tracker is single-threaded: one core and all cores are the same
-figure.
+identity switches, MOTA. The trackers differ in their rules, so their outputs
+are compared by score, not for equality; the speed ratio is per frame on the
+same frames. Then the update time of 100 and 1,000 tracks (people on a grid,
+one observation each), rf.Tracker against the plain numpy Kalman. The tracker
+is single-threaded: one core and all cores are the same figure.
 """
 
 from __future__ import annotations
@@ -86,6 +88,27 @@ def turning(seed, p_detect, people=16, frames=200):
         heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
         seen, zs, rs = observe(rng, pos, factor, p_detect)
         scene.append((pos.copy(), seen, zs, rs))
+    return scene
+
+
+def groups(seed, p_detect, people=16, frames=200):
+    """Groups of 2-4 people walking abreast 0.6-0.8 m apart; groups walk across the view both ways."""
+    rng = np.random.default_rng(seed)
+    starts, velocities = [], []
+    while len(starts) < people:
+        size = min(int(rng.integers(2, 5)), people - len(starts))
+        depth, side = rng.uniform(6.0, 14.0), rng.choice([-1, 1])
+        speed, gap = rng.uniform(1.0, 1.5), rng.uniform(0.6, 0.8)
+        v = np.array([rng.normal(0, 0.05), -side * speed])
+        origin = np.array([depth, side * rng.uniform(3, 9)])
+        for member in range(size):
+            starts.append(origin + [(member - (size - 1) / 2) * gap, 0.0]), velocities.append(v)
+    factor = rng.normal(1, 0.07, people)
+    scene = []
+    for k in range(frames):
+        pos = np.array(starts) + np.array(velocities) * k * DT
+        seen, zs, rs = observe(rng, pos, factor, p_detect)
+        scene.append((pos, seen, zs, rs))
     return scene
 
 
@@ -187,12 +210,13 @@ def score(mm, scene, make, oracle=False):
             ids, xy = step(zs, rs)
             elapsed += time.perf_counter() - start
         acc.update(list(range(len(pos))), ids, mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2))
-    summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches"], name="run")
-    return float(summary["idf1"].iloc[0]), float(summary["num_switches"].iloc[0]), elapsed / len(scene)
+    summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"], name="run")
+    idf1, switches, mota = (float(summary[key].iloc[0]) for key in ("idf1", "num_switches", "mota"))
+    return idf1, switches, mota, elapsed / len(scene)
 
 
 def best_of(mm, scenes, makers):
-    """The (label, IDF1, switches, seconds per frame) of the maker with the best mean IDF1."""
+    """The (label, IDF1, switches, MOTA, seconds per frame) of the maker with the best mean IDF1."""
     results = []
     for label, make in makers:
         runs = [score(mm, scene, make) for scene in scenes]
@@ -209,9 +233,10 @@ def main():
         have_norfair = True
     except ImportError:
         have_norfair = False
-    print(f"rangefuse {rf.__version__}: mean over 3 seeds of 16 people, 200 frames at 10 Hz; IDF1 / ID switches")
+    print(f"rangefuse {rf.__version__}: mean over 3 seeds of 16 people, 200 frames at 10 Hz")
     scenes = {"crossing": (crossing, 1.0), "crossing, 20 % missed": (crossing, 0.8), "turning": (turning, 1.0),
-              "turning, 20 % missed": (turning, 0.8)}  # fmt: skip
+              "turning, 20 % missed": (turning, 0.8), "groups": (groups, 1.0),
+              "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
     for name, (make_scene, p_detect) in scenes.items():
         runs = [make_scene(seed, p_detect) for seed in range(3)]
         gates = (0.5, 1.0, 2.0)
@@ -224,13 +249,41 @@ def main():
         oracle = np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)
         rows.append(("oracle (true ids)", *oracle))
         print(f"\n{name}")
-        for label, idf1, switches, seconds in rows:
+        for label, idf1, switches, mota, seconds in rows:
             timing = f"  {seconds * 1e3:6.2f} ms/frame" if seconds else ""
-            print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}{timing}")
-        ours, plain = rows[0][3], rows[1][3]
+            print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}{timing}")
+        ours, plain = rows[0][4], rows[1][4]
         print(f"  rf.Tracker per frame: {plain / ours:.1f}x the plain numpy Kalman's speed (1 core = all cores)")
     if not have_norfair:
         print("\nnorfair skipped: pip install norfair --no-deps (and rich)")
+    update_times()
+
+
+def update_times(frames=50):
+    """Microseconds per update of n tracks, each matched by one observation, after they confirmed."""
+    print("\nupdate of n confirmed tracks, one observation each (people 3 m apart on a grid, walking)")
+    for n in (100, 1000):
+        side = int(math.ceil(math.sqrt(n)))
+        grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:n] * 3.0 + [5.0, -40.0]
+        rng = np.random.default_rng(n)
+        velocity = np.array([1.0, 0.3]) + rng.normal(0, 0.1, (n, 2))  # a crowd walking one way
+        rs = np.broadcast_to(np.diag([0.04, 0.01]), (n, 2, 2)).copy()
+        frames_xy = [grid + velocity * k * DT + rng.normal(0, 0.1, (n, 2)) for k in range(frames)]
+        tracker = rf.Tracker(capacity=1024)
+        core = tracker._core  # the compiled update itself: arrays in, ids out
+        plain = PlainKalman()
+        ours, theirs = [], []
+        for k, xy in enumerate(frames_xy):
+            start = time.perf_counter()
+            ids = core.update(xy, rs, k * DT, 0.25)
+            ours.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            plain.update(xy, rs)
+            theirs.append(time.perf_counter() - start)
+        assert len(set(ids.tolist())) == n and (ids >= 0).all()  # every person tracked, none shared
+        ours_us, theirs_us = 1e6 * np.median(ours[10:]), 1e6 * np.median(theirs[10:])
+        print(f"  {n:5d} tracks: rf.Tracker {ours_us:8.1f} us, plain numpy Kalman {theirs_us:9.1f} us: "
+              f"{theirs_us / ours_us:.1f}x (1 core = all cores)")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -41,7 +41,7 @@ class SizedTracker final : public AnyTracker {
     return core_.restore_noise(sources.data(), sources.size());
   }
   void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const override {
-    core_.for_each_record([&](const TrackRecord<double>& r) { f(r.id, r.state); });
+    core_.for_each_state(f);
   }
   const TrackerOptions<double>& options() const override { return core_.options(); }
   double gate() const override { return core_.gate(); }
@@ -138,7 +138,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
 }
 
 // The live tracks as arrays, oldest (lowest id) first: id (K,), state (K,) as
-// 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy) and P (K, 4, 4).
+// 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy), P (K, 4, 4)
+// and the manoeuvring model's probability (K,).
 py::tuple tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
@@ -152,6 +153,7 @@ py::tuple tracks(const PyTracker& tracker) {
   py::array_t<std::uint8_t> state(k);
   py::array_t<double> x({k, py::ssize_t{4}});
   py::array_t<double> cov({k, py::ssize_t{4}, py::ssize_t{4}});
+  py::array_t<double> manoeuvre(k);
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackView<double>& v = views[static_cast<std::size_t>(i)];
     id.mutable_data()[i] = v.id;
@@ -159,8 +161,9 @@ py::tuple tracks(const PyTracker& tracker) {
     double* xi = x.mutable_data() + 4 * i;
     xi[0] = v.x, xi[1] = v.y, xi[2] = v.vx, xi[3] = v.vy;
     std::copy(v.p, v.p + 16, cov.mutable_data() + 16 * i);
+    manoeuvre.mutable_data()[i] = v.manoeuvre_probability;
   }
-  return py::make_tuple(id, state, x, cov);
+  return py::make_tuple(id, state, x, cov, manoeuvre);
 }
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
@@ -223,8 +226,13 @@ py::tuple get_state(const PyTracker& tracker) {
   const auto k = static_cast<py::ssize_t>(records.size());
   py::array_t<std::int64_t> ids(k), states(k), hits(k), missed(k), tentative_missed(k);
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
+  py::array_t<double> model_x({k, py::ssize_t{2}, py::ssize_t{4}});
+  py::array_t<double> model_p({k, py::ssize_t{2}, py::ssize_t{4}, py::ssize_t{4}}), mu({k, py::ssize_t{2}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
+    std::copy(&r.model_x[0][0], &r.model_x[0][0] + 8, model_x.mutable_data() + 8 * i);
+    std::copy(&r.model_p[0][0], &r.model_p[0][0] + 32, model_p.mutable_data() + 32 * i);
+    std::copy(r.mu, r.mu + 2, mu.mutable_data() + 2 * i);
     ids.mutable_data()[i] = r.id, states.mutable_data()[i] = static_cast<int>(r.state);
     hits.mutable_data()[i] = r.hits, missed.mutable_data()[i] = r.missed;
     tentative_missed.mutable_data()[i] = r.tentative_missed;
@@ -236,12 +244,12 @@ py::tuple get_state(const PyTracker& tracker) {
   for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
   py::list noise;
   for (const NoiseSource<double>& n : core.noise_sources()) noise.append(noise_tuple(n));
-  const py::tuple options =
-      py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
-                     o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max);
-  return py::make_tuple(2, options, tracker.capacity(), tracker.keep_history(),
+  const py::tuple options = py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed,
+                                           o.initial_speed_sigma, o.tentative_misses, o.adapt_noise, o.noise_window,
+                                           o.noise_scale_min, o.noise_scale_max, o.manoeuvre_sigma, o.manoeuvre_rate);
+  return py::make_tuple(3, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed, noise);
+                        histories, finished, tentative_missed, noise, model_x, model_p, mu);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -256,6 +264,11 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   } else {
     options.adapt_noise = false;  // saved before adaptation existed: continue as it ran
   }
+  if (o.size() > 11) {
+    options.manoeuvre_sigma = o[11].cast<double>(), options.manoeuvre_rate = o[12].cast<double>();
+  } else {
+    options.manoeuvre_sigma = 0.0;  // saved before the IMM existed: one model, as it ran
+  }
   return options;
 }
 
@@ -268,9 +281,27 @@ std::map<std::int64_t, TrackHistory> histories_from(const py::list& rows) {
   return out;
 }
 
+// The IMM models and probabilities of a version-3 state into its records
+// (older states leave mu zero: both models start from the track's estimate).
+void restore_models(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles model_x(state[15]), model_p(state[16]), mu(state[17]);
+  const auto k = static_cast<py::ssize_t>(records.size());
+  if (model_x.size() != 8 * k || model_p.size() != 32 * k || mu.size() != 2 * k) {
+    throw py::value_error("tracker state: the track arrays differ in length");
+  }
+  for (py::ssize_t i = 0; i < k; ++i) {
+    TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
+    std::copy(model_x.data() + 8 * i, model_x.data() + 8 * i + 8, &r.model_x[0][0]);
+    std::copy(model_p.data() + 32 * i, model_p.data() + 32 * i + 32, &r.model_p[0][0]);
+    std::copy(mu.data() + 2 * i, mu.data() + 2 * i + 2, r.mu);
+  }
+}
+
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
-  if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15))) {
+  if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
+        (version == 3 && state.size() == 18))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
@@ -299,10 +330,11 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
     std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
     std::copy(p.data() + 16 * i, p.data() + 16 * i + 16, r.p);
   }
+  if (version == 3) restore_models(state, records);
   std::vector<FinishedHistory> finished;
   for (const auto& [id, h] : histories_from(state[12].cast<py::list>())) finished.push_back({id, h});
   std::vector<NoiseSource<double>> noise;
-  if (version == 2) {
+  if (version >= 2) {
     for (py::handle n : state[14].cast<py::list>()) noise.push_back(noise_from(n.cast<py::tuple>()));
   }
   tracker->restore(records, clock, noise, histories_from(state[11].cast<py::list>()), std::move(finished));
@@ -375,20 +407,20 @@ void PyTracker::retire_deleted() {
 }
 
 void bind_tracker(py::module_& m) {
-  py::class_<PyTracker>(m, "_KalmanTracker",
-                        "The C++ constant-velocity Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
+  py::class_<PyTracker>(m, "_KalmanTracker", "The C++ IMM Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
                        double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history, int tentative_misses,
-                       bool adapt_noise, int noise_window) {
+                       bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
              o.tentative_misses = tentative_misses, o.adapt_noise = adapt_noise, o.noise_window = noise_window;
+             o.manoeuvre_sigma = manoeuvre_sigma, o.manoeuvre_rate = manoeuvre_rate;
              return std::make_unique<PyTracker>(o, capacity, keep_history);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
            py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
-           py::arg("adapt_noise"), py::arg("noise_window"))
+           py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"))
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
            py::arg("sources") = py::none())
       .def("consistency", &consistency)

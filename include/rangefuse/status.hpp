@@ -112,7 +112,8 @@ constexpr const char* status_message(Status status) noexcept {
       return "cost is infeasible: the allowed (finite) pairs cannot pair every row of the shorter side";
     case Status::invalid_tracker_options:
       return "tracker options: accel_sigma and initial_speed_sigma finite and > 0, gate_probability in (0, 1), "
-             "max_distance > 0, n_init >= 1, max_missed >= 0, tentative_misses >= 0";
+             "max_distance > 0, n_init >= 1, max_missed >= 0, tentative_misses >= 0, manoeuvre_sigma finite and >= 0 "
+             "(0: no IMM), manoeuvre_rate finite and > 0, noise_window >= 1, noise_scale_min <= 1 <= noise_scale_max";
     case Status::too_many_observations:
       return "more observations than the tracker's MaxObservations in one update";
     case Status::invalid_time:

@@ -1,5 +1,6 @@
-// Multi-target tracking in the ground frame: a constant-velocity Kalman filter
-// per track, Mahalanobis gating and optimal assignment (detail/assignment.hpp).
+// Multi-target tracking in the ground frame: an interacting multiple model
+// (IMM) filter per track, Mahalanobis gating and optimal assignment
+// (detail/assignment.hpp).
 // Heap-free: at most Capacity live tracks and MaxObservations observations per
 // update, all storage inside the object; templated on the scalar (float on a
 // Cortex-M4F).
@@ -9,6 +10,21 @@
 // acceleration model): F = [[I, dt I], [0, I]],
 // Q = accel_sigma^2 [[dt^4/4 I, dt^3/2 I], [dt^3/2 I, dt^2 I]].
 // An observation is a position with its 2x2 covariance R (the ranger's).
+//
+// Manoeuvres (IMM, Blom and Bar-Shalom 1988; Bar-Shalom, Li and Kirubarajan,
+// "Estimation with Applications to Tracking and Navigation", 11.6.6): two such
+// constant-velocity models run side by side, a quiet one (accel_sigma) and a
+// manoeuvring one (manoeuvre_sigma), with mode probabilities mu. The modes
+// switch as a symmetric Markov chain of rate manoeuvre_rate (switches per
+// second each way): over dt the switch probability is (1 - exp(-2 rate dt))/2.
+// Each prediction first mixes the models: c_j = sum_i Pi_ij mu_i, the mixing
+// weights w_ij = Pi_ij mu_i / c_j, x0_j = sum_i w_ij x_i and
+// P0_j = sum_i w_ij (P_i + (x_i - x0_j)(x_i - x0_j)^T); then predicts each and
+// sets mu_j = c_j. An update corrects each model and weighs mu_j by its
+// likelihood N(r_j; 0, S_j). The track's estimate (gating, association, views)
+// is the moment-matched mixture x = sum_j mu_j x_j,
+// P = sum_j mu_j (P_j + (x_j - x)(x_j - x)^T). With manoeuvre_sigma = 0 the
+// track is the quiet model alone, a plain constant-velocity Kalman filter.
 // Association cost: the squared Mahalanobis distance d^2 = r^T S^-1 r of the
 // innovation r with S = H P H^T + R; a pair is allowed when d^2 <= gate (the
 // chi-square quantile of the gate probability for 2 degrees of freedom,
@@ -56,7 +72,9 @@ enum class TrackState : std::uint8_t { tentative, confirmed, coasting };
 
 template <class T>
 struct TrackerOptions {
-  T accel_sigma{T(1)};                                 // m/s^2, process noise
+  T accel_sigma{T(1)};                                 // m/s^2, process noise (the quiet model)
+  T manoeuvre_sigma{T(10)};                            // m/s^2, the manoeuvring model's; 0: no IMM
+  T manoeuvre_rate{T(1)};                              // mode switches per second, each way
   T gate_probability{T(0.997)};                        // chi-square gate, 2 dof
   T max_distance{std::numeric_limits<T>::infinity()};  // extra Euclidean gate, ground units
   int n_init{3};                                       // hits to confirm
@@ -99,7 +117,8 @@ struct TrackView {
   std::uint32_t id;
   TrackState state;
   T x, y, vx, vy;
-  T p[16];  // row-major 4x4 state covariance
+  T p[16];                    // row-major 4x4 state covariance
+  T manoeuvre_probability{};  // mu of the manoeuvring model (0 without IMM)
 };
 
 // A live track's whole filter state, for saving and restoring a tracker.
@@ -110,6 +129,11 @@ struct TrackRecord {
   int hits, missed, tentative_missed;
   T x[4];
   T p[16];
+  // The IMM's models (quiet, manoeuvring) and their probabilities; all mu
+  // zero (a record of a tracker without IMM) starts both models at (x, p).
+  T model_x[2][4];
+  T model_p[2][16];
+  T mu[2];
 };
 
 // The tracker's clock and id counter, for saving and restoring it.
@@ -124,9 +148,12 @@ template <std::size_t Capacity, std::size_t MaxObservations, class T>
 class KalmanTracker {
  public:
   static Status check_options(const TrackerOptions<T>& o) noexcept {
-    const bool ok = is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
-                    !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
-                    o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
+    const bool imm =
+        std::isfinite(o.manoeuvre_sigma) && o.manoeuvre_sigma >= T(0) && is_positive_finite(o.manoeuvre_rate);
+    const bool ok = imm && is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) &&
+                    o.gate_probability < T(1) && !std::isnan(o.max_distance) && o.max_distance > T(0) &&
+                    o.n_init >= 1 && o.max_missed >= 0 && o.tentative_misses >= 0 &&
+                    is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
                     is_positive_finite(o.noise_scale_min) && is_positive_finite(o.noise_scale_max) &&
                     o.noise_scale_min <= T(1) && o.noise_scale_max >= T(1);
     return ok ? Status::ok : Status::invalid_tracker_options;
@@ -147,6 +174,7 @@ class KalmanTracker {
     gate_ = -T(2) * std::log(T(1) - o.gate_probability);
     time_ = T(0), started_ = false, next_id_ = 0;
     for (Slot& slot : slots_) slot = Slot{};
+    alive_.fill(false);
     noise_count_ = 0;
     return Status::ok;
   }
@@ -159,8 +187,9 @@ class KalmanTracker {
     if (!std::isfinite(t) || (started_ && t < time_)) return Status::invalid_time;
     const T dt = started_ ? t - time_ : T(0);
     time_ = t, started_ = true;
-    for (Slot& s : slots_) {
-      if (s.alive) predict(s, dt);
+    const T switch_probability = (T(1) - std::exp(T(-2) * options_.manoeuvre_rate * dt)) / T(2);
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (alive_[k]) predict(slots_[k], dt, switch_probability);
     }
     for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
     associate(scaled_.data(), n, ids);
@@ -197,18 +226,27 @@ class KalmanTracker {
 
   std::size_t size() const noexcept {
     std::size_t live = 0;
-    for (const Slot& s : slots_) live += s.alive;
+    for (const bool a : alive_) live += a;
     return live;
   }
 
   // Calls f(TrackView) for every live track.
   template <class F>
   void for_each(F&& f) const noexcept {
-    for (const Slot& s : slots_) {
-      if (!s.alive) continue;
-      TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}};
-      for (int k = 0; k < 16; ++k) v.p[k] = s.p[k];
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (!alive_[k]) continue;
+      const Slot& s = slots_[k];
+      TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0)};
+      for (int j = 0; j < 16; ++j) v.p[j] = s.p[j];
       f(v);
+    }
+  }
+
+  // Calls f(id, state) for every live track, in slot order.
+  template <class F>
+  void for_each_state(F&& f) const noexcept {
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (alive_[k]) f(slots_[k].id, slots_[k].state);
     }
   }
 
@@ -221,11 +259,12 @@ class KalmanTracker {
   // Calls f(TrackRecord) for every live track, in slot order.
   template <class F>
   void for_each_record(F&& f) const noexcept {
-    for (const Slot& s : slots_) {
-      if (!s.alive) continue;
-      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}};
-      for (int k = 0; k < 4; ++k) r.x[k] = s.x[k];
-      for (int k = 0; k < 16; ++k) r.p[k] = s.p[k];
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (!alive_[k]) continue;
+      const Slot& s = slots_[k];
+      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}, {}, {}, {}};
+      copy(s.x, s.p, r.x, r.p);
+      for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
       f(r);
     }
   }
@@ -237,7 +276,7 @@ class KalmanTracker {
     for (std::size_t i = 0; i < n; ++i) {
       const TrackRecord<T>& r = records[i];
       if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
-          r.tentative_missed < 0) {
+          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu)) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -245,27 +284,54 @@ class KalmanTracker {
       }
     }
     for (Slot& slot : slots_) slot = Slot{};
+    for (std::size_t k = 0; k < Capacity; ++k) alive_[k] = k < n;
     for (std::size_t i = 0; i < n; ++i) {
       Slot& slot = slots_[i];
       const TrackRecord<T>& r = records[i];
-      slot.alive = true, slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
+      slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
       slot.tentative_missed = r.tentative_missed;
-      for (int k = 0; k < 4; ++k) slot.x[k] = r.x[k];
-      for (int k = 0; k < 16; ++k) slot.p[k] = r.p[k];
+      copy(r.x, r.p, slot.x, slot.p);
+      const bool fresh = r.mu[0] == T(0) && r.mu[1] == T(0);
+      const T total = r.mu[0] + r.mu[1];
+      const bool normalised = std::fabs(total - T(1)) <= T(4) * std::numeric_limits<T>::epsilon();
+      for (int m = 0; m < 2; ++m) {
+        copy(fresh ? r.x : r.model_x[m], fresh ? r.p : r.model_p[m], slot.model[m].x, slot.model[m].p);
+        slot.mu[m] = fresh ? T(0.5) : normalised ? r.mu[m] : r.mu[m] / total;  // as saved, bit for bit
+      }
     }
     time_ = clock.time, started_ = clock.started, next_id_ = clock.next_id;
     return Status::ok;
   }
 
  private:
+  struct Gaussian {
+    T x[4]{};
+    T p[16]{};
+  };
+
+  // A track: its estimate (x, p), with IMM the mixture of its two models.
   struct Slot {
-    bool alive{false}, matched{false};
+    bool matched{false};
     std::uint32_t id{0};
     TrackState state{TrackState::tentative};
     int hits{0}, missed{0}, tentative_missed{0};
     T x[4]{};
     T p[16]{};
+    Gaussian model[2]{};
+    T mu[2]{T(0.5), T(0.5)};
   };
+
+  bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
+
+  static void copy(const T* x, const T* p, T* x_out, T* p_out) noexcept {
+    for (int k = 0; k < 4; ++k) x_out[k] = x[k];
+    for (int k = 0; k < 16; ++k) p_out[k] = p[k];
+  }
+
+  // Finite, non-negative, and either both zero or of a positive sum.
+  static bool valid_mode_probabilities(const T mu[2]) noexcept {
+    return std::isfinite(mu[0]) && std::isfinite(mu[1]) && mu[0] >= T(0) && mu[1] >= T(0);
+  }
 
   // An observation's covariance on its principal axes: l_1 >= l_2 and the
   // major axis u_1 = (ux, uy); u_2 = (-uy, ux). The axis of an isotropic one is x.
@@ -321,21 +387,28 @@ class KalmanTracker {
     return usable(out) ? out : z;  // beyond the scalar's range, or too thin to rebuild: as given
   }
 
-  // Keeps the terms of the pair (track s, observation c), before the update corrects s.
+  // Keeps the terms of the pair (track s, observation c), before the update
+  // corrects s. The scale terms q, t come from the quiet model's prediction
+  // (the track itself without IMM): the mixture's covariance grows with the
+  // manoeuvre probability, which a too-confident source raises, and would
+  // explain the source's excess noise away as manoeuvres. The NIS is the
+  // mixture's, as gated.
   void record_innovation(const Slot& s, const PositionObservation<T>& z, std::size_t c) noexcept {
     if (noise_of_[c] == max_noise_sources || s.hits < 2) return;
     T res[2], s_inv[3];
-    if (!innovation(s, z, res, s_inv)) return;
+    if (!innovation(s.x, s.p, z, res, s_inv)) return;
     PairTerms& pair = pairs_[c];
+    pair.nis = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+    const T* x = imm() ? s.model[0].x : s.x;
+    const T* p = imm() ? s.model[0].p : s.p;
     const Axes& a = axes_[c];
     const T u[2][2] = {{a.ux, a.uy}, {-a.uy, a.ux}};
     const T l[2] = {a.l1, a.l2};
     for (int axis = 0; axis < 2; ++axis) {
-      const T ux = u[axis][0], uy = u[axis][1], along = ux * res[0] + uy * res[1];
-      const T spread = ux * (s.p[0] * ux + s.p[1] * uy) + uy * (s.p[4] * ux + s.p[5] * uy);
+      const T ux = u[axis][0], uy = u[axis][1], along = ux * (z.x - x[0]) + uy * (z.y - x[1]);
+      const T spread = ux * (p[0] * ux + p[1] * uy) + uy * (p[4] * ux + p[5] * uy);
       pair.q[axis] = along * along / l[axis], pair.t[axis] = spread / l[axis];
     }
-    pair.nis = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
     pair.kept = true;
   }
 
@@ -402,85 +475,179 @@ class KalmanTracker {
     return std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
   }
 
-  // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
-  void predict(Slot& s, T dt) const noexcept {
+  // Predicts the track over dt: its one model, or the IMM's mixing, the
+  // prediction of each model and their mixture (the header's equations).
+  void predict(Slot& s, T dt, T switch_probability) const noexcept {
     if (dt == T(0)) return;
-    s.x[0] += dt * s.x[2], s.x[1] += dt * s.x[3];
+    if (!imm()) return predict_model(s.x, s.p, dt, options_.accel_sigma);
+    mix_models(s, switch_probability);
+    predict_model(s.model[0].x, s.model[0].p, dt, options_.accel_sigma);
+    predict_model(s.model[1].x, s.model[1].p, dt, options_.manoeuvre_sigma);
+    combine_models(s);
+  }
+
+  // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
+  static void predict_model(T x[4], T p[16], T dt, T accel_sigma) noexcept {
+    x[0] += dt * x[2], x[1] += dt * x[3];
     T fp[16];
     for (int c = 0; c < 4; ++c) {
-      fp[0 * 4 + c] = s.p[0 * 4 + c] + dt * s.p[2 * 4 + c];
-      fp[1 * 4 + c] = s.p[1 * 4 + c] + dt * s.p[3 * 4 + c];
-      fp[2 * 4 + c] = s.p[2 * 4 + c];
-      fp[3 * 4 + c] = s.p[3 * 4 + c];
+      fp[0 * 4 + c] = p[0 * 4 + c] + dt * p[2 * 4 + c];
+      fp[1 * 4 + c] = p[1 * 4 + c] + dt * p[3 * 4 + c];
+      fp[2 * 4 + c] = p[2 * 4 + c];
+      fp[3 * 4 + c] = p[3 * 4 + c];
     }
     for (int r = 0; r < 4; ++r) {
-      s.p[r * 4 + 0] = fp[r * 4 + 0] + dt * fp[r * 4 + 2];
-      s.p[r * 4 + 1] = fp[r * 4 + 1] + dt * fp[r * 4 + 3];
-      s.p[r * 4 + 2] = fp[r * 4 + 2];
-      s.p[r * 4 + 3] = fp[r * 4 + 3];
+      p[r * 4 + 0] = fp[r * 4 + 0] + dt * fp[r * 4 + 2];
+      p[r * 4 + 1] = fp[r * 4 + 1] + dt * fp[r * 4 + 3];
+      p[r * 4 + 2] = fp[r * 4 + 2];
+      p[r * 4 + 3] = fp[r * 4 + 3];
     }
-    const T q = options_.accel_sigma * options_.accel_sigma, dt2 = dt * dt;
+    const T q = accel_sigma * accel_sigma, dt2 = dt * dt;
     const T qpp = q * dt2 * dt2 / T(4), qpv = q * dt2 * dt / T(2), qvv = q * dt2;
     for (int a = 0; a < 2; ++a) {
-      s.p[a * 4 + a] += qpp, s.p[(a + 2) * 4 + (a + 2)] += qvv;
-      s.p[a * 4 + (a + 2)] += qpv, s.p[(a + 2) * 4 + a] += qpv;
+      p[a * 4 + a] += qpp, p[(a + 2) * 4 + (a + 2)] += qvv;
+      p[a * 4 + (a + 2)] += qpv, p[(a + 2) * 4 + a] += qpv;
     }
-    for (int r = 0; r < 4; ++r) {  // F P F^T in two passes: symmetric only to rounding
-      for (int c = r + 1; c < 4; ++c) s.p[c * 4 + r] = s.p[r * 4 + c] = (s.p[r * 4 + c] + s.p[c * 4 + r]) / T(2);
+    symmetrise(p);              // F P F^T in two passes: symmetric only to rounding
+    make_positive_definite(p);  // after a long gap Q's rank-one block dwarfs the rest
+  }
+
+  static void symmetrise(T p[16]) noexcept {
+    for (int r = 0; r < 4; ++r) {
+      for (int c = r + 1; c < 4; ++c) p[c * 4 + r] = p[r * 4 + c] = (p[r * 4 + c] + p[c * 4 + r]) / T(2);
     }
-    make_positive_definite(s.p);  // after a long gap Q's rank-one block dwarfs the rest
+  }
+
+  // The moment-matched mixture of the two models at weights (a, b), a + b = 1:
+  // x = a x_0 + b x_1 and sum_m w_m (P_m + (x_m - x)(x_m - x)^T), which for two
+  // is a P_0 + b P_1 + a b d d^T with d = x_1 - x_0 (symmetric by construction).
+  static void mixture(const Gaussian (&models)[2], T a, T b, T out_x[4], T out_p[16]) noexcept {
+    T d[4];
+    for (int k = 0; k < 4; ++k) d[k] = models[1].x[k] - models[0].x[k];
+    for (int k = 0; k < 4; ++k) out_x[k] = models[0].x[k] + b * d[k];
+    const T ab = a * b;
+    for (int r = 0; r < 4; ++r) {
+      for (int c = r; c < 4; ++c) {
+        const int k = r * 4 + c;
+        out_p[k] = out_p[c * 4 + r] = a * models[0].p[k] + b * models[1].p[k] + ab * d[r] * d[c];
+      }
+    }
+  }
+
+  // The IMM's mixing step: each model restarts from the mixture of both,
+  // weighted by w_ij = Pi_ij mu_i / c_j; mu becomes the predicted c. (The
+  // mixtures of positive-definite P are positive definite; the prediction
+  // that follows repairs rounding.)
+  static void mix_models(Slot& s, T switch_probability) noexcept {
+    const T stay = T(1) - switch_probability;
+    const T c[2] = {stay * s.mu[0] + switch_probability * s.mu[1], switch_probability * s.mu[0] + stay * s.mu[1]};
+    T x[2][4], p[2][16];  // the mixed models, before they replace the models
+    for (int j = 0; j < 2; ++j) {
+      if (!(c[j] > T(0))) {  // a model of probability 0 that none switches into keeps its state
+        copy(s.model[j].x, s.model[j].p, x[j], p[j]);
+        continue;
+      }
+      const T from_quiet = (j == 0 ? stay : switch_probability) * s.mu[0] / c[j];
+      mixture(s.model, from_quiet, T(1) - from_quiet, x[j], p[j]);
+    }
+    for (int j = 0; j < 2; ++j) copy(x[j], p[j], s.model[j].x, s.model[j].p), s.mu[j] = c[j];
+  }
+
+  // The track's estimate: the mixture of its models at their probabilities,
+  // repaired where rounding lost a pivot (a b d d^T may dwarf the rest).
+  static void combine_models(Slot& s) noexcept {
+    mixture(s.model, s.mu[0], s.mu[1], s.x, s.p);
+    make_positive_definite(s.p);
   }
 
   // Innovation r = z - H x and S^-1 for S = H P H^T + R; false when S is not positive definite.
-  static bool innovation(const Slot& s, const PositionObservation<T>& z, T r[2], T s_inv[3]) noexcept {
-    r[0] = z.x - s.x[0], r[1] = z.y - s.x[1];
-    return inverse2(s.p[0] + z.xx, s.p[1] + z.xy, s.p[5] + z.yy, s_inv);
+  static bool innovation(const T x[4], const T p[16], const PositionObservation<T>& z, T r[2], T s_inv[3]) noexcept {
+    r[0] = z.x - x[0], r[1] = z.y - x[1];
+    return inverse2(p[0] + z.xx, p[1] + z.xy, p[5] + z.yy, s_inv);
   }
 
-  // Gates every (track, observation) pair, then assigns optimally within each
+  // Gates the (track, observation) pairs, then assigns optimally within each
   // connected component of the allowed pairs (their assignments are
   // independent): tracks far apart cost O(size^3) per cluster, not for all.
+  // Only observations within a track's reach along x (sorted, bisected) are
+  // gated, so sparse scenes cost O((tracks + observations) log observations).
   void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids) noexcept {
     std::size_t rows = 0;
     for (std::size_t k = 0; k < Capacity; ++k) {
+      if (!alive_[k]) continue;
       slots_[k].matched = false;
-      if (slots_[k].alive) live_[rows++] = k;
+      live_[rows++] = k;
     }
     if (rows == 0 || n == 0) return;
     // Gated-out pairs cost more than any allowed assignment: they are refused afterwards.
     const T forbidden = gate_ * T(4) * static_cast<T>(rows + n) + T(1);
     for (std::size_t k = 0; k < rows + n; ++k) parent_[k] = k;
-    for (std::size_t c = 0; c < n; ++c) usable_[c] = usable(z[c]);
+    const std::size_t usable_count = sort_usable_by_x(z, n);
+    const auto x_below = [z](std::size_t c, T x) { return z[c].x < x; };
     for (std::size_t r = 0; r < rows; ++r) {
-      for (std::size_t c = 0; c < n; ++c) {
-        const T cost = usable_[c] ? pair_cost(slots_[live_[r]], z[c], forbidden) : forbidden;
-        cost_[r * MaxObservations + c] = cost;
-        if (cost < forbidden) unite(r, rows + c);
+      const Slot& s = slots_[live_[r]];
+      const T reach = gate_reach(s);
+      const std::size_t* begin = by_x_.data();
+      const std::size_t* end = begin + usable_count;
+      for (const std::size_t* c = std::lower_bound(begin, end, s.x[0] - reach, x_below);
+           c != end && z[*c].x <= s.x[0] + reach; ++c) {
+        if (pair_cost(s, z[*c], forbidden) < forbidden) unite(r, rows + *c);
       }
     }
     const std::size_t clusters = group_by_cluster(rows, n);
-    gather_clusters(rows, col_start_[clusters]);
-    for (std::size_t k = 0; k < clusters; ++k) {
-      const std::size_t r0 = row_start_[k], c0 = col_start_[k];
-      const std::size_t nr = row_start_[k + 1] - r0, nc = col_start_[k + 1] - c0;
-      T* block = cost_.data() + r0 * MaxObservations + c0;
-      if (nr == 1 && nc == 1) {
-        col_for_row_[r0] = 0;
-      } else if (detail::linear_sum_assignment<T>(block, nr, nc, static_cast<std::ptrdiff_t>(MaxObservations), 1, false,
-                                                  {values_.data(), values_.size(), indices_.data(), indices_.size()},
-                                                  col_for_row_.data() + r0) != Status::ok) {
-        continue;
-      }
-      for (std::size_t i = 0; i < nr; ++i) {
-        const std::ptrdiff_t j = col_for_row_[r0 + i];
-        if (j < 0 || !(block[i * MaxObservations + static_cast<std::size_t>(j)] < forbidden)) continue;
-        Slot& s = slots_[live_[row_order_[r0 + i]]];
-        const std::size_t c = col_order_[c0 + static_cast<std::size_t>(j)];
-        record_innovation(s, z[c], c);
-        correct(s, z[c]);
-        s.matched = true;
-        ids[c] = s.id;
-      }
+    for (std::size_t k = 0; k < clusters; ++k) assign_cluster(k, z, forbidden, ids);
+  }
+
+  // Sorts the usable observations' indices by x into by_x_ and keeps the
+  // largest trace of their covariances; returns how many are usable.
+  std::size_t sort_usable_by_x(const PositionObservation<T>* z, std::size_t n) noexcept {
+    std::size_t m = 0;
+    widest_observation_ = T(0);
+    for (std::size_t c = 0; c < n; ++c) {
+      if (!usable(z[c])) continue;
+      by_x_[m++] = c;
+      widest_observation_ = std::max(widest_observation_, z[c].xx + z[c].yy);
+    }
+    std::sort(by_x_.data(), by_x_.data() + m, [z](std::size_t a, std::size_t b) { return z[a].x < z[b].x; });
+    return m;
+  }
+
+  // A bound on |dx| of any pair track s may form: pair_cost refuses
+  // |r|^2 > gate trace(S), and trace(S) <= trace(P_pp) + the widest trace(R).
+  T gate_reach(const Slot& s) const noexcept {
+    const T by_gate = std::sqrt(gate_ * (s.p[0] + s.p[5] + widest_observation_));
+    return by_gate < options_.max_distance ? by_gate : options_.max_distance;
+  }
+
+  // Assigns cluster k (its tracks row_order_[row_start_[k]...], observations
+  // col_order_[col_start_[k]...]) optimally on its own block of costs, and
+  // updates the matched tracks.
+  void assign_cluster(std::size_t k, const PositionObservation<T>* z, T forbidden, std::int64_t* ids) noexcept {
+    const std::size_t r0 = row_start_[k], c0 = col_start_[k];
+    const std::size_t nr = row_start_[k + 1] - r0, nc = col_start_[k + 1] - c0;
+    if (nc == 0) return;
+    T* block = cost_.data();  // nr x nc, row-major
+    for (std::size_t i = 0; i < nr && nr * nc > 1; ++i) {
+      const Slot& s = slots_[live_[row_order_[r0 + i]]];
+      for (std::size_t j = 0; j < nc; ++j) block[i * nc + j] = pair_cost(s, z[col_order_[c0 + j]], forbidden);
+    }
+    if (nr * nc == 1) block[0] = T(0);  // its one pair is allowed: it united them
+    if (nr == 1 && nc == 1) {
+      col_for_row_[r0] = 0;  // united by their one allowed pair
+    } else if (detail::linear_sum_assignment<T>(block, nr, nc, static_cast<std::ptrdiff_t>(nc), 1, false,
+                                                {values_.data(), values_.size(), indices_.data(), indices_.size()},
+                                                col_for_row_.data() + r0) != Status::ok) {
+      return;
+    }
+    for (std::size_t i = 0; i < nr; ++i) {
+      const std::ptrdiff_t j = col_for_row_[r0 + i];
+      if (j < 0 || !(block[i * nc + static_cast<std::size_t>(j)] < forbidden)) continue;
+      Slot& s = slots_[live_[row_order_[r0 + i]]];
+      const std::size_t c = col_order_[c0 + static_cast<std::size_t>(j)];
+      record_innovation(s, z[c], c);
+      correct(s, z[c]);
+      s.matched = true;
+      ids[c] = s.id;
     }
   }
 
@@ -492,7 +659,7 @@ class KalmanTracker {
     const T trace = s.p[0] + s.p[5] + z.xx + z.yy;
     if (!(e2 <= options_.max_distance * options_.max_distance) || e2 > gate_ * trace) return forbidden;
     T res[2], s_inv[3];
-    if (!innovation(s, z, res, s_inv)) return forbidden;
+    if (!innovation(s.x, s.p, z, res, s_inv)) return forbidden;
     const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
     return d2 <= gate_ ? d2 : forbidden;
   }
@@ -531,73 +698,83 @@ class KalmanTracker {
     return clusters;
   }
 
-  // Permutes cost_ in place so that entry (i, j) is the old (row_order_[i],
-  // col_order_[j]) for the m observations kept: each cluster becomes a diagonal block.
-  void gather_clusters(std::size_t rows, std::size_t m) noexcept {
-    for (std::size_t r = 0; r < rows; ++r) {
-      for (std::size_t j = 0; j < m; ++j) row_buffer_[j] = row(r)[col_order_[j]];
-      std::copy(row_buffer_.data(), row_buffer_.data() + m, row(r));
+  // Corrects the track by the observation: its one model, or each of the
+  // IMM's, whose probabilities are weighed by their likelihoods.
+  void correct(Slot& s, const PositionObservation<T>& z) const noexcept {
+    if (!imm()) {
+      Likelihood ignored;
+      correct_model(s.x, s.p, z, ignored);
+    } else {
+      Likelihood l[2];
+      const bool ok =
+          correct_model(s.model[0].x, s.model[0].p, z, l[0]) && correct_model(s.model[1].x, s.model[1].p, z, l[1]);
+      if (ok) weigh_modes(s, l);
+      combine_models(s);
     }
-    for (std::size_t i = 0; i < rows; ++i) moved_[i] = false;
-    for (std::size_t i = 0; i < rows; ++i) {
-      if (moved_[i] || row_order_[i] == i) continue;
-      std::copy(row(i), row(i) + m, row_buffer_.data());  // the cycle through i: new row j = old row row_order_[j]
-      for (std::size_t j = i;;) {
-        const std::size_t k = row_order_[j];
-        moved_[j] = true;
-        if (k == i) {
-          std::copy(row_buffer_.data(), row_buffer_.data() + m, row(j));
-          break;
-        }
-        std::copy(row(k), row(k) + m, row(j));
-        j = k;
-      }
-    }
+    ++s.hits;
+    s.missed = 0;
   }
 
-  T* row(std::size_t r) noexcept { return cost_.data() + r * MaxObservations; }
+  // An innovation's N(r; 0, S) = sqrt(det S^-1) exp(-d^2 / 2) / (2 pi).
+  struct Likelihood {
+    T d2, det_s_inv;
+  };
+
+  // mu_j <- mu_j N_j / sum_k mu_k N_k, the exponentials taken relative to the
+  // larger likelihood's (no underflow); mu is kept unless the weighed sum is finite and > 0.
+  static void weigh_modes(Slot& s, const Likelihood (&l)[2]) noexcept {
+    const T least = l[0].d2 < l[1].d2 ? l[0].d2 : l[1].d2;
+    T w[2];
+    for (int m = 0; m < 2; ++m) {
+      const T relative = l[m].d2 == least ? T(1) : std::exp((least - l[m].d2) / T(2));
+      w[m] = s.mu[m] * std::sqrt(l[m].det_s_inv) * relative;
+    }
+    const T total = w[0] + w[1];
+    if (!(total > T(0)) || !std::isfinite(total)) return;
+    s.mu[0] = w[0] / total, s.mu[1] = w[1] / total;
+  }
 
   // The Kalman update with K = P H^T S^-1 in Joseph form, P <- A P A^T + K R K^T
   // with A = I - K H: A's position block I - P_pp S^-1 is R S^-1, its velocity
-  // rows [-K_v, I].
-  static void correct(Slot& s, const PositionObservation<T>& z) noexcept {
+  // rows [-K_v, I]. l gets the innovation's likelihood terms; false (and x,
+  // P kept) when S is not positive definite.
+  static bool correct_model(T x[4], T p[16], const PositionObservation<T>& z, Likelihood& l) noexcept {
     T res[2], si[3];
-    if (!innovation(s, z, res, si)) return;
+    if (!innovation(x, p, z, res, si)) return false;
+    l.d2 = res[0] * (si[0] * res[0] + si[1] * res[1]) + res[1] * (si[1] * res[0] + si[2] * res[1]);
+    l.det_s_inv = si[0] * si[2] - si[1] * si[1];
     T k[8];  // 4x2
     for (int row = 0; row < 4; ++row) {
-      const T ph0 = s.p[row * 4 + 0], ph1 = s.p[row * 4 + 1];
+      const T ph0 = p[row * 4 + 0], ph1 = p[row * 4 + 1];
       k[row * 2 + 0] = ph0 * si[0] + ph1 * si[1];
       k[row * 2 + 1] = ph0 * si[1] + ph1 * si[2];
     }
-    for (int row = 0; row < 4; ++row) s.x[row] += k[row * 2] * res[0] + k[row * 2 + 1] * res[1];
-    T a[16]{};
-    a[0] = z.xx * si[0] + z.xy * si[1], a[1] = z.xx * si[1] + z.xy * si[2];
-    a[4] = z.xy * si[0] + z.yy * si[1], a[5] = z.xy * si[1] + z.yy * si[2];
-    for (int row = 2; row < 4; ++row) {
-      a[row * 4 + 0] = -k[row * 2], a[row * 4 + 1] = -k[row * 2 + 1], a[row * 4 + row] = T(1);
-    }
-    T ap[16];
-    for (int row = 0; row < 4; ++row) {
-      for (int col = 0; col < 4; ++col) {
-        T sum = T(0);
-        for (int m = 0; m < 4; ++m) sum += a[row * 4 + m] * s.p[m * 4 + col];
-        ap[row * 4 + col] = sum;
+    for (int row = 0; row < 4; ++row) x[row] += k[row * 2] * res[0] + k[row * 2 + 1] * res[1];
+    // A's first two columns (a[r][0], a[r][1]); its other entries are those of I.
+    const T a[4][2] = {{z.xx * si[0] + z.xy * si[1], z.xx * si[1] + z.xy * si[2]},
+                       {z.xy * si[0] + z.yy * si[1], z.xy * si[1] + z.yy * si[2]},
+                       {-k[4], -k[5]},
+                       {-k[6], -k[7]}};
+    T ap[16];  // A P
+    for (int col = 0; col < 4; ++col) {
+      const T p0 = p[col], p1 = p[4 + col];
+      for (int row = 0; row < 4; ++row) {
+        const T sum = a[row][0] * p0 + a[row][1] * p1;
+        ap[row * 4 + col] = row < 2 ? sum : sum + p[row * 4 + col];
       }
     }
-    for (int row = 0; row < 4; ++row) {
+    for (int row = 0; row < 4; ++row) {  // A P A^T + K R K^T, upper triangle
       const T kr0 = k[row * 2] * z.xx + k[row * 2 + 1] * z.xy, kr1 = k[row * 2] * z.xy + k[row * 2 + 1] * z.yy;
       for (int col = row; col < 4; ++col) {
-        T sum = kr0 * k[col * 2] + kr1 * k[col * 2 + 1];
-        for (int m = 0; m < 4; ++m) sum += ap[row * 4 + m] * a[col * 4 + m];
-        s.p[row * 4 + col] = sum;
+        const T sum = kr0 * k[col * 2] + kr1 * k[col * 2 + 1] + ap[row * 4] * a[col][0] + ap[row * 4 + 1] * a[col][1];
+        p[row * 4 + col] = col < 2 ? sum : sum + ap[row * 4 + col];
       }
     }
     for (int row = 0; row < 4; ++row) {
-      for (int col = 0; col < row; ++col) s.p[row * 4 + col] = s.p[col * 4 + row];
+      for (int col = 0; col < row; ++col) p[row * 4 + col] = p[col * 4 + row];
     }
-    make_positive_definite(s.p);
-    ++s.hits;
-    s.missed = 0;
+    make_positive_definite(p);
+    return true;
   }
 
   // The least pivot of P's correlation matrix kept: rounding errors in a
@@ -633,21 +810,21 @@ class KalmanTracker {
   }
 
   // Whether P's own LDL^T pivots are finite and above fast_pivot_floor times
-  // its diagonal: then it is positive definite and left as it is.
+  // its diagonal: then it is positive definite and left as it is. (The 4x4
+  // factorisation written out: it runs four times per track and update.)
   static bool pivots_positive(const T p[16]) noexcept {
-    T l[16]{}, d[4];
-    for (int j = 0; j < 4; ++j) {
-      T djj = p[j * 4 + j];
-      for (int m = 0; m < j; ++m) djj -= l[j * 4 + m] * l[j * 4 + m] * d[m];
-      if (!(djj >= fast_pivot_floor * p[j * 4 + j]) || !std::isfinite(djj)) return false;
-      d[j] = djj;
-      for (int i = j + 1; i < 4; ++i) {
-        T lij = p[i * 4 + j];
-        for (int m = 0; m < j; ++m) lij -= l[i * 4 + m] * l[j * 4 + m] * d[m];
-        l[i * 4 + j] = lij / djj;
-      }
-    }
-    return true;
+    const auto kept = [](T pivot, T diagonal) { return pivot >= fast_pivot_floor * diagonal && std::isfinite(pivot); };
+    const T d0 = p[0];
+    if (!kept(d0, p[0])) return false;
+    const T i0 = T(1) / d0, l10 = p[4] * i0, l20 = p[8] * i0, l30 = p[12] * i0;
+    const T d1 = p[5] - l10 * l10 * d0;
+    if (!kept(d1, p[5])) return false;
+    const T i1 = T(1) / d1, l21 = (p[9] - l20 * l10 * d0) * i1, l31 = (p[13] - l30 * l10 * d0) * i1;
+    const T d2 = p[10] - l20 * l20 * d0 - l21 * l21 * d1;
+    if (!kept(d2, p[10])) return false;
+    const T l32 = (p[14] - l30 * l20 * d0 - l31 * l21 * d1) / d2;
+    const T d3 = p[15] - l30 * l30 * d0 - l31 * l31 * d1 - l32 * l32 * d2;
+    return kept(d3, p[15]);
   }
 
   // One factorisation of P's correlation matrix whose pivots below `below`
@@ -680,13 +857,16 @@ class KalmanTracker {
   }
 
   std::int64_t start(const PositionObservation<T>& z) noexcept {
-    for (Slot& s : slots_) {
-      if (s.alive) continue;
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (alive_[k]) continue;
+      alive_[k] = true;
+      Slot& s = slots_[k];
       s = Slot{};
-      s.alive = true, s.matched = true, s.id = next_id_++, s.hits = 1;
+      s.matched = true, s.id = next_id_++, s.hits = 1;
       s.x[0] = z.x, s.x[1] = z.y;
       const T v2 = options_.initial_speed_sigma * options_.initial_speed_sigma;
       s.p[0] = z.xx, s.p[1] = s.p[4] = z.xy, s.p[5] = z.yy, s.p[10] = s.p[15] = v2;
+      for (Gaussian& m : s.model) copy(s.x, s.p, m.x, m.p);
       s.state = options_.n_init <= 1 ? TrackState::confirmed : TrackState::tentative;
       return s.id;
     }
@@ -694,19 +874,20 @@ class KalmanTracker {
   }
 
   void age() noexcept {
-    for (Slot& s : slots_) {
-      if (!s.alive) continue;
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      if (!alive_[k]) continue;
+      Slot& s = slots_[k];
       if (s.matched) {
         if (s.hits >= options_.n_init) s.state = TrackState::confirmed;
         continue;
       }
       ++s.missed;
       if (s.state == TrackState::tentative) {
-        s.alive = ++s.tentative_missed <= options_.tentative_misses;
+        alive_[k] = ++s.tentative_missed <= options_.tentative_misses;
         continue;
       }
       if (s.missed > options_.max_missed) {
-        s.alive = false;
+        alive_[k] = false;
         continue;
       }
       s.state = TrackState::coasting;
@@ -719,6 +900,7 @@ class KalmanTracker {
   bool started_{false};
   std::uint32_t next_id_{0};
   std::array<Slot, Capacity> slots_{};
+  std::array<bool, Capacity> alive_{};  // which slots hold a track (apart: scanned every update)
   std::array<std::size_t, Capacity> live_{};
   std::array<T, Capacity * MaxObservations> cost_{};
   std::array<T, detail::assignment_workspace_size(Capacity, MaxObservations).values> values_{};
@@ -729,9 +911,8 @@ class KalmanTracker {
   std::array<std::size_t, Capacity + 1> row_start_{}, col_start_{}, next_row_{}, next_col_{};
   std::array<std::size_t, Capacity> row_order_{};
   std::array<std::size_t, MaxObservations> col_order_{};
-  std::array<T, MaxObservations> row_buffer_{};
-  std::array<bool, Capacity> moved_{};
-  std::array<bool, MaxObservations> usable_{};
+  std::array<std::size_t, MaxObservations> by_x_{};
+  T widest_observation_{0};
   // noise adaptation
   std::array<NoiseSource<T>, max_noise_sources> noise_{};
   std::size_t noise_count_{0};

@@ -140,7 +140,9 @@ class TrackEstimate:
     """A live track of ``Tracker``: its state and filtered estimate, and its recent observed history.
 
     ``position`` and ``velocity`` are ground-frame 2-vectors (units and units/s),
-    ``position_cov`` and ``velocity_cov`` their 2x2 covariances; ``t`` (K,) and
+    ``position_cov`` and ``velocity_cov`` their 2x2 covariances (of the IMM's
+    mixture); ``manoeuvre_probability`` is the probability of the manoeuvring
+    model (0 with ``manoeuvre_sigma=0``); ``t`` (K,) and
     ``xy`` (K, 2) hold the times and observed positions last assigned to it (at
     most the tracker's ``keep_history``), oldest first.
     """
@@ -151,6 +153,7 @@ class TrackEstimate:
     velocity: np.ndarray
     position_cov: np.ndarray
     velocity_cov: np.ndarray
+    manoeuvre_probability: float = 0.0
     t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
@@ -203,10 +206,17 @@ def check_count(name: str, value) -> None:
 
 
 class Tracker:
-    """Constant-velocity Kalman tracking in the ground frame (C++, tracker.hpp).
+    """IMM Kalman tracking in the ground frame (C++, tracker.hpp).
 
     Each track's state is (x, y, vx, vy). Prediction over dt uses white
-    acceleration noise of density ``accel_sigma``**2 (m/s^2); each observation's
+    acceleration noise of density ``accel_sigma``**2 (m/s^2). People turn,
+    stop and start, so each track runs two such constant-velocity models, a
+    quiet one (``accel_sigma``) and a manoeuvring one (``manoeuvre_sigma``,
+    default 10 m/s^2), as an interacting multiple model filter: the modes
+    switch at ``manoeuvre_rate`` per second each way, each update weighs them
+    by their likelihoods, and a track's estimate, gate and covariance are
+    their mixture. ``manoeuvre_sigma=0`` gives the single constant-velocity
+    filter. Each observation's
     covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
     ``measurement_sigma``**2 I) is its measurement noise. A track and an
     observation may pair when the squared Mahalanobis distance of the
@@ -239,13 +249,15 @@ class Tracker:
     tracks matched after two hits (covariance matching): two variance scales,
     along the covariance's major axis (the line of sight for a camera ranger)
     and across it, each the mean of (u'r)^2/l minus that of u'Pu/l over about
-    ``noise_window`` pairs, bounded to [0.01, 1e4] and used after 30 pairs. A
+    ``noise_window`` pairs (r and P the quiet model's innovation and predicted
+    covariance, so that a liar's excess noise is not explained away as
+    manoeuvres), bounded to [1, 1e4] and used after 30 pairs. A
     ranger 10x too confident thus stops gating its own detections out within a
     few hundred pairs. ``consistency()`` reports, per source, the mean
     normalised innovation squared (2 when honest) and the scales in use. With
     ``adapt_noise=False`` the covariances are used as given. The scales also
-    absorb what the motion model misses (manoeuvres), as covariance matching
-    cannot tell measurement noise from process noise.
+    absorb what the quiet model misses of lasting manoeuvres, as covariance
+    matching cannot tell measurement noise from process noise.
 
     Thread safety: a Tracker may be shared between threads; its updates (and
     those of Pipelines holding it) are serialised by a lock, in the order the
@@ -276,6 +288,8 @@ class Tracker:
         dt: float | None = None,
         adapt_noise: bool = True,
         noise_window: int = 200,
+        manoeuvre_sigma: float = 10.0,
+        manoeuvre_rate: float = 1.0,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
@@ -286,6 +300,16 @@ class Tracker:
             check_count(name, value)
         checks = {
             "accel_sigma": (accel_sigma, math.isfinite(accel_sigma) and accel_sigma > 0, "a finite value > 0 (m/s^2)"),
+            "manoeuvre_sigma": (
+                manoeuvre_sigma,
+                math.isfinite(manoeuvre_sigma) and manoeuvre_sigma >= 0,
+                "a finite value >= 0 (m/s^2; 0 for the constant-velocity filter alone)",
+            ),  # fmt: skip
+            "manoeuvre_rate": (
+                manoeuvre_rate,
+                math.isfinite(manoeuvre_rate) and manoeuvre_rate > 0,
+                "a finite value > 0 (mode switches per second)",
+            ),  # fmt: skip
             "gate": (gate, 0 < gate < 1, "a probability in (0, 1), e.g. 0.997"),
             "max_distance": (max_distance, max_distance > 0, "> 0 (ground units), or math.inf for none"),
             "n_init": (n_init, n_init >= 1, "an integer >= 1"),
@@ -317,11 +341,12 @@ class Tracker:
         self.n_init, self.max_missed, self.tentative_misses = int(n_init), int(max_missed), int(tentative_misses)
         self.measurement_sigma = float(measurement_sigma)
         self.adapt_noise, self.noise_window = bool(adapt_noise), int(noise_window)
+        self.manoeuvre_sigma, self.manoeuvre_rate = float(manoeuvre_sigma), float(manoeuvre_rate)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
-            self.adapt_noise, self.noise_window,
+            self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate,
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._frame = 0
@@ -381,7 +406,7 @@ class Tracker:
 
     def set_track_states(self, observations) -> None:
         """observations.track_state: each row's track state after the update (None where not tracked)."""
-        ids, states, _, _ = self._core.tracks()
+        ids, states = self._core.tracks()[:2]
         state_of = dict(zip(ids.tolist(), (STATES[s] for s in states.tolist())))
         rows = np.asarray(observations.track_id)
         observations.track_state = np.array([state_of.get(int(i)) for i in rows.tolist()] + [None], object)[:-1]
@@ -420,13 +445,13 @@ class Tracker:
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), oldest first, with their filtered estimates."""
         with self._lock:
-            ids, states, x, p = self._core.tracks()
+            ids, states, x, p, manoeuvre = self._core.tracks()
             history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
             times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
             estimate = (x[k, :2].copy(), x[k, 2:].copy(), p[k, :2, :2].copy(), p[k, 2:, 2:].copy())
-            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, times, points))
+            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, float(manoeuvre[k]), times, points))
         return out
 
     def finished(self) -> list[FinishedTrack]:

@@ -1,6 +1,7 @@
 // KalmanTracker: one filter step against the textbook equations computed here
 // with plain 4x4 matrices, convergence on a constant-velocity target, crossing
 // targets keeping their identities, track states and capacity.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
@@ -50,7 +51,7 @@ PositionObservation<double> at(double x, double y, double sigma = 0.1) {
 
 TEST_CASE("one predict and update step equals the textbook Kalman equations", "[tracker]") {
   TrackerOptions<double> o;
-  o.accel_sigma = 0.7, o.initial_speed_sigma = 2.0;
+  o.accel_sigma = 0.7, o.initial_speed_sigma = 2.0, o.manoeuvre_sigma = 0.0;  // one model: no IMM
   auto made = KalmanTracker<4, 4, double>::create(o);
   REQUIRE(made.ok());
   auto tracker = made.value;
@@ -282,7 +283,7 @@ TEST_CASE("repairing a nearly singular P changes its variances by rounding, not 
   // x and y correlated to 1 - 1e-13: the prediction's pivot falls below the floor and is raised.
   // Before, the repair escalated its floor to 1.07 and doubled a variance.
   auto tracker = KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value;
-  rangefuse::TrackRecord<double> r{0, TrackState::confirmed, 5, 0, 0, {1, 2, 0, 0}, {}};
+  rangefuse::TrackRecord<double> r{0, TrackState::confirmed, 5, 0, 0, {1, 2, 0, 0}, {}, {}, {}, {}};
   const double p[16] = {1, 1 - 1e-13, 0, 0, 1 - 1e-13, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   for (int k = 0; k < 16; ++k) r.p[k] = p[k];
   REQUIRE(tracker.restore(&r, 1, {0.0, true, 1}) == Status::ok);
@@ -292,4 +293,123 @@ TEST_CASE("repairing a nearly singular P changes its variances by rounding, not 
   REQUIRE(t.size() == 1);
   for (int k : {0, 5, 10, 15}) CHECK(t[0].p[k] == Approx(1.0).epsilon(1e-8));
   CHECK(t[0].p[0] * t[0].p[5] - t[0].p[1] * t[0].p[4] > 0);
+}
+
+namespace {
+
+// One constant-velocity model's predict and Joseph-free update, in plain 4x4
+// matrices, for the IMM reference below.
+struct Model {
+  std::array<double, 4> x;
+  M4 p;
+};
+
+Model predicted(const Model& m, double dt, double accel) {
+  const M4 f{1, 0, dt, 0, 0, 1, 0, dt, 0, 0, 1, 0, 0, 0, 0, 1};
+  Model out{{m.x[0] + dt * m.x[2], m.x[1] + dt * m.x[3], m.x[2], m.x[3]}, mul(mul(f, m.p), transpose(f))};
+  const double q = accel * accel, qpp = q * std::pow(dt, 4) / 4, qpv = q * std::pow(dt, 3) / 2, qvv = q * dt * dt;
+  for (int a = 0; a < 2; ++a) {
+    out.p[a * 5] += qpp, out.p[(a + 2) * 5] += qvv, out.p[a * 4 + a + 2] += qpv, out.p[(a + 2) * 4 + a] += qpv;
+  }
+  return out;
+}
+
+// The corrected model and the likelihood N(r; 0, S) of the observation.
+double corrected(Model& m, const PositionObservation<double>& z) {
+  const double sxx = m.p[0] + z.xx, sxy = m.p[1] + z.xy, syy = m.p[5] + z.yy, det = sxx * syy - sxy * sxy;
+  const double si[4] = {syy / det, -sxy / det, -sxy / det, sxx / det}, r[2] = {z.x - m.x[0], z.y - m.x[1]};
+  double k[8];
+  for (int row = 0; row < 4; ++row) {
+    k[row * 2] = m.p[row * 4] * si[0] + m.p[row * 4 + 1] * si[2];
+    k[row * 2 + 1] = m.p[row * 4] * si[1] + m.p[row * 4 + 1] * si[3];
+  }
+  M4 p = m.p;
+  for (int row = 0; row < 4; ++row) {
+    m.x[row] += k[row * 2] * r[0] + k[row * 2 + 1] * r[1];
+    for (int c = 0; c < 4; ++c) p[row * 4 + c] = m.p[row * 4 + c] - k[row * 2] * m.p[c] - k[row * 2 + 1] * m.p[4 + c];
+  }
+  m.p = p;
+  const double d2 = r[0] * (si[0] * r[0] + si[1] * r[1]) + r[1] * (si[2] * r[0] + si[3] * r[1]);
+  return std::exp(-d2 / 2) / (2 * M_PI * std::sqrt(det));
+}
+
+// sum_m w_m (P_m + d_m d_m^T) around the weighted mean.
+Model mixed(const Model (&m)[2], const double w[2]) {
+  Model out{};
+  for (int k = 0; k < 4; ++k) out.x[k] = w[0] * m[0].x[k] + w[1] * m[1].x[k];
+  for (int j = 0; j < 2; ++j)
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c)
+        out.p[r * 4 + c] += w[j] * (m[j].p[r * 4 + c] + (m[j].x[r] - out.x[r]) * (m[j].x[c] - out.x[c]));
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("IMM steps equal the textbook IMM equations (Bar-Shalom et al. 11.6.6)", "[tracker][imm]") {
+  TrackerOptions<double> o;
+  o.accel_sigma = 0.5, o.manoeuvre_sigma = 6.0, o.manoeuvre_rate = 1.5, o.initial_speed_sigma = 2.0;
+  auto tracker = KalmanTracker<4, 4, double>::create(o).value;
+  const PositionObservation<double> z[4] = {{1.0, 2.0, 0.04, 0.01, 0.09},
+                                            {1.2, 2.1, 0.05, -0.02, 0.08},
+                                            {1.3, 2.5, 0.04, 0.0, 0.04},
+                                            {1.2, 3.1, 0.06, 0.01, 0.05}};
+  const double t[4] = {0.0, 0.1, 0.25, 0.3};
+  std::int64_t id;
+  Model m[2];
+  m[0] = m[1] = {{1.0, 2.0, 0.0, 0.0}, {0.04, 0.01, 0, 0, 0.01, 0.09, 0, 0, 0, 0, 4, 0, 0, 0, 0, 4}};
+  double mu[2] = {0.5, 0.5};
+  REQUIRE(tracker.update(&z[0], 1, t[0], &id) == Status::ok);
+  for (int step = 1; step < 4; ++step) {
+    REQUIRE(tracker.update(&z[step], 1, t[step], &id) == Status::ok);
+    REQUIRE(id == 0);
+    const double dt = t[step] - t[step - 1], sw = (1 - std::exp(-2 * 1.5 * dt)) / 2;
+    const double pi[2][2] = {{1 - sw, sw}, {sw, 1 - sw}};
+    const double c[2] = {pi[0][0] * mu[0] + pi[1][0] * mu[1], pi[0][1] * mu[0] + pi[1][1] * mu[1]};
+    Model next[2];
+    for (int j = 0; j < 2; ++j) {
+      const double w[2] = {pi[0][j] * mu[0] / c[j], pi[1][j] * mu[1] / c[j]};
+      next[j] = predicted(mixed(m, w), dt, j == 0 ? 0.5 : 6.0);
+    }
+    double likelihood[2];
+    for (int j = 0; j < 2; ++j) m[j] = next[j], likelihood[j] = corrected(m[j], z[step]);
+    const double total = c[0] * likelihood[0] + c[1] * likelihood[1];
+    mu[0] = c[0] * likelihood[0] / total, mu[1] = c[1] * likelihood[1] / total;
+    const Model combined = mixed(m, mu);
+    const auto v = tracks_of(tracker);
+    REQUIRE(v.size() == 1);
+    CHECK(v[0].manoeuvre_probability == Approx(mu[1]).margin(1e-12));
+    const double got[4] = {v[0].x, v[0].y, v[0].vx, v[0].vy};
+    for (int k = 0; k < 4; ++k) CHECK(got[k] == Approx(combined.x[k]).margin(1e-12));
+    for (int k = 0; k < 16; ++k) CHECK(v[0].p[k] == Approx(combined.p[k]).margin(1e-12));
+  }
+}
+
+TEST_CASE("an IMM of two equal models is the constant-velocity filter; a turn raises mu", "[tracker][imm]") {
+  TrackerOptions<double> cv, same;
+  cv.manoeuvre_sigma = 0.0, same.manoeuvre_sigma = same.accel_sigma;
+  auto a = KalmanTracker<4, 4, double>::create(cv).value, b = KalmanTracker<4, 4, double>::create(same).value;
+  auto turning = KalmanTracker<4, 4, double>::create(TrackerOptions<double>{}).value;
+  std::int64_t id;
+  double mu_straight = 0, mu_turn = 0;
+  for (int k = 0; k < 60; ++k) {
+    const double t = 0.1 * k, heading = k < 30 ? 0.0 : 1.5 * (t - 3.0);  // a 1.5 rad/s turn after 3 s
+    const double x = k < 30 ? 1.4 * t : 4.2 + std::sin(heading) / 1.5 * 1.4;
+    const double y = k < 30 ? 0.0 : (1 - std::cos(heading)) / 1.5 * 1.4;
+    const PositionObservation<double> z = at(x, y, 0.05);
+    REQUIRE(a.update(&z, 1, t, &id) == Status::ok);
+    REQUIRE(b.update(&z, 1, t, &id) == Status::ok);
+    REQUIRE(turning.update(&z, 1, t, &id) == Status::ok);
+    CHECK(id == 0);
+    const auto va = tracks_of(a)[0], vb = tracks_of(b)[0];
+    CHECK(va.x == Approx(vb.x).margin(1e-12));
+    CHECK(va.vy == Approx(vb.vy).margin(1e-12));
+    for (int j = 0; j < 16; ++j) CHECK(va.p[j] == Approx(vb.p[j]).margin(1e-12));
+    if (k == 29) mu_straight = tracks_of(turning)[0].manoeuvre_probability;
+    if (k >= 30) mu_turn = std::max(mu_turn, tracks_of(turning)[0].manoeuvre_probability);
+  }
+  CHECK(mu_straight < 0.15);
+  INFO("mu before the turn " << mu_straight << ", most within it " << mu_turn);
+  CHECK(mu_turn > 3 * mu_straight);
+  CHECK(tracks_of(a)[0].manoeuvre_probability == 0.0);
 }

@@ -70,6 +70,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.initial_speed_sigma = in.magnitude(-2, 2);
   const std::uint8_t adapt = in.take<std::uint8_t>();
   o.adapt_noise = adapt % 2 == 0, o.noise_window = 1 + adapt % 50;
+  const std::uint8_t motion = in.take<std::uint8_t>();  // IMM or one model, its noise and switch rate
+  o.manoeuvre_sigma = motion < 32 ? 0.0 : in.magnitude(-3, 3), o.manoeuvre_rate = in.magnitude(-3, 2);
   static Tracker tracker;  // large: not on the stack
   require(tracker.reset(o) == Status::ok);
   double t = 0;

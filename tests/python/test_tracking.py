@@ -19,6 +19,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import scipy.stats
 from conftest import require_module
 
 import rangefuse as rf
@@ -60,6 +61,74 @@ def reference_filter(zs, rs, accel_sigma, speed_sigma):
     return out
 
 
+def reference_imm(zs, rs, times, sigmas, rate, speed_sigma):
+    """The IMM of Bar-Shalom, Li and Kirubarajan (2001), 11.6.6, over constant-velocity models of the given
+    process noises; mode switches of `rate` per second each way. Yields (mixed x, mixed P, mode probabilities)."""
+    m = len(sigmas)
+    x0 = np.array([*zs[0], 0.0, 0.0])
+    p0 = np.zeros((4, 4))
+    p0[:2, :2], p0[2:, 2:] = rs[0], np.eye(2) * speed_sigma**2
+    xs, ps, mu = np.tile(x0, (m, 1)), np.tile(p0, (m, 1, 1)), np.full(m, 1.0 / m)
+    h = np.eye(2, 4)
+
+    def mixture(weights, xs, ps):
+        x = weights @ xs
+        d = xs - x
+        return x, np.einsum("j,jab->ab", weights, ps + d[:, :, None] * d[:, None, :])
+
+    yield (*mixture(mu, xs, ps), mu.copy())
+    for k in range(1, len(zs)):
+        dt = times[k] - times[k - 1]
+        switch = (1 - np.exp(-2 * rate * dt)) / 2  # symmetric two-state chain
+        pi = np.array([[1 - switch, switch], [switch, 1 - switch]])
+        c = pi.T @ mu
+        w = pi * mu[:, None] / c[None, :]
+        mixed = [mixture(w[:, j], xs, ps) for j in range(m)]
+        f = np.eye(4)
+        f[0, 2] = f[1, 3] = dt
+        g = np.array([[dt**2 / 2, 0], [0, dt**2 / 2], [dt, 0], [0, dt]])
+        likelihood = np.zeros(m)
+        for j, (x, p) in enumerate(mixed):
+            x, p = f @ x, f @ p @ f.T + sigmas[j] ** 2 * g @ g.T
+            s = h @ p @ h.T + rs[k]
+            likelihood[j] = scipy.stats.multivariate_normal(h @ x, s).pdf(zs[k])
+            gain = p @ h.T @ np.linalg.inv(s)
+            xs[j], ps[j] = x + gain @ (zs[k] - h @ x), (np.eye(4) - gain @ h) @ p
+        mu = c * likelihood / (c @ likelihood)
+        yield (*mixture(mu, xs, ps), mu.copy())
+
+
+def test_one_track_follows_the_textbook_imm_through_a_turn():
+    """The default Tracker against a numpy/scipy IMM, on a walker who turns at 90 deg/s, then stops."""
+    rng = np.random.default_rng(14)
+    times = np.cumsum(rng.uniform(0.05, 0.15, 60))
+    heading = np.where(times < 2, 0.0, np.minimum(times - 2, 1.0) * np.pi / 2 + 0.3)
+    speed = np.clip(1.4 - 1.5 * (times - 4.5), 0.0, 1.4)  # stops at 1.5 m/s^2
+    steps = np.diff(times, prepend=times[0])[:, None] * speed[:, None]
+    truth = np.cumsum(steps * np.column_stack([np.cos(heading), np.sin(heading)]), axis=0) + [6.0, -1.0]
+    rs = []
+    for _ in times:
+        a = rng.normal(size=(2, 2)) * 0.1
+        rs.append(a @ a.T + np.eye(2) * 0.005)
+    zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
+    tracker = rf.Tracker(n_init=1, adapt_noise=False)  # IMM at its defaults: 1 and 10 m/s^2, 1 switch/s
+    reference = reference_imm(zs, rs, times, (1.0, 10.0), 1.0, 2.0)
+    manoeuvring = []
+    for k, (z, r) in enumerate(zip(zs, rs)):
+        tracker.update(frame(z, cov=r[None]), t=times[k])
+        (track,) = tracker.active()
+        x, p, mu = next(reference)
+        np.testing.assert_allclose(track.position, x[:2], rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(track.velocity, x[2:], rtol=1e-9, atol=1e-11)
+        np.testing.assert_allclose(track.position_cov, p[:2, :2], rtol=1e-9, atol=1e-14)
+        np.testing.assert_allclose(track.velocity_cov, p[2:, 2:], rtol=1e-9, atol=1e-14)
+        assert track.manoeuvre_probability == pytest.approx(mu[1], abs=1e-10)
+        manoeuvring.append(track.manoeuvre_probability)
+    manoeuvring = np.array(manoeuvring)
+    straight, turn = manoeuvring[(times > 1) & (times < 2)], manoeuvring[(times > 2) & (times < 3.2)]
+    assert turn.mean() > 1.2 * straight.mean()  # the turn is seen as a manoeuvre (0.29 against 0.19)
+
+
 def test_one_track_follows_the_textbook_kalman_filter():
     rng = np.random.default_rng(5)
     n = 40
@@ -69,7 +138,7 @@ def test_one_track_follows_the_textbook_kalman_filter():
         a = rng.normal(size=(2, 2)) * 0.2
         rs.append(a @ a.T + np.eye(2) * 0.01)
     zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
-    tracker = rf.Tracker(accel_sigma=0.7, n_init=1, initial_speed_sigma=1.5, adapt_noise=False)
+    tracker = rf.Tracker(accel_sigma=0.7, n_init=1, initial_speed_sigma=1.5, adapt_noise=False, manoeuvre_sigma=0)
     for k, (z, r) in enumerate(zip(zs, rs)):
         tracker.update(frame(z, cov=r[None]), t=k * DT)
         (track,) = tracker.active()
@@ -95,14 +164,14 @@ def test_association_is_scipys_optimal_assignment_on_the_gated_mahalanobis_costs
     cov = np.broadcast_to(np.diag([0.09, 0.04]), (len(people), 2, 2)).copy()
     accel, gate, max_distance = 1.5, 0.99, 1.5
     tracker = rf.Tracker(accel_sigma=accel, gate=gate, max_distance=max_distance, n_init=1, max_missed=3,
-                         adapt_noise=False)  # fmt: skip
+                         adapt_noise=False, manoeuvre_sigma=0)  # fmt: skip
     threshold = stats.chi2.ppf(gate, 2)
     q = accel**2 * np.array([[DT**4 / 4, DT**3 / 2], [DT**3 / 2, DT**2]])
     checked_pairs = 0
     for step in range(12):
         z = people + 0.2 * step * DT + rng.normal(0, 0.25, people.shape)
         z = z[rng.permutation(len(z))[: len(z) - rng.integers(0, 5)]]  # some people missed
-        ids_before, _, x, p = tracker._core.tracks()
+        ids_before, _, x, p, _ = tracker._core.tracks()
         ids = tracker.update(frame(z, cov[: len(z)], t=step * DT))
         if not len(ids_before):
             continue
@@ -185,12 +254,12 @@ def test_to_ros_is_shaped_like_object_with_covariance():
 
 
 def white_noise_run(rng, accel_sigma, frames, targets):
-    """Truth by the tracker's own motion model, measurements with white noise of known covariance."""
+    """Truth by the constant-velocity filter's own motion model, measurements with white noise of known covariance."""
     g = np.array([[DT**2 / 2, 0], [0, DT**2 / 2], [DT, 0], [0, DT]])
     f = np.eye(4)
     f[0, 2] = f[1, 3] = DT
     states = [np.array([10.0 * i, 20.0 * (i % 2), rng.normal(0, 1), rng.normal(0, 1)]) for i in range(targets)]
-    tracker = rf.Tracker(accel_sigma=accel_sigma, n_init=3, max_distance=5.0)
+    tracker = rf.Tracker(accel_sigma=accel_sigma, n_init=3, max_distance=5.0, manoeuvre_sigma=0)
     errors = []
     for k in range(frames):
         rs, zs = [], []
@@ -219,6 +288,49 @@ def test_confirmed_tracks_are_consistent_nees_within_chi2_bounds():
     m = len(nees)
     lo, hi = stats.chi2.ppf([0.025, 0.975], 2 * m) / m
     assert lo <= np.mean(nees) <= hi, (np.mean(nees), lo, hi)
+
+
+def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):
+    """People 30 m apart who turn (up to 1.6 rad/s), stop and start (1.5 m/s^2): motion off both models.
+
+    Returns the confirmed tracks' position NEES (after 2 s), the share inside the 95 % ellipse and the
+    tracks started.
+    """
+    rng = np.random.default_rng(seed)
+    pos = np.column_stack([np.arange(people) * 30.0, np.zeros(people)])
+    heading, speed = rng.uniform(-np.pi, np.pi, people), rng.uniform(1.0, 1.5, people)
+    target, turn = speed.copy(), np.zeros(people)
+    tracker = rf.Tracker(manoeuvre_sigma=manoeuvre_sigma)
+    nees = []
+    for k in range(frames):
+        turn = np.where(rng.random(people) < 0.02, rng.uniform(-1.6, 1.6, people), turn)
+        turn = np.where(rng.random(people) < 0.03, 0.0, turn)
+        stop = rng.random(people) < 0.01
+        target = np.where(stop, np.where(target > 0, 0.0, rng.uniform(1.0, 1.5, people)), target)
+        speed = speed + np.clip(target - speed, -1.5 * DT, 1.5 * DT)
+        heading = heading + turn * DT
+        pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        a = rng.normal(size=(people, 2, 2)) * 0.15
+        rs = a @ a.transpose(0, 2, 1) + np.eye(2) * 0.01
+        zs = np.array([p + rng.multivariate_normal([0, 0], r) for p, r in zip(pos, rs)])
+        ids = tracker.update(frame(zs, cov=rs), t=k * DT)
+        by_id = {track.id: track for track in tracker.active() if track.state == "confirmed"}
+        for i, track_id in enumerate(ids.tolist()):
+            if k > 20 and track_id in by_id:
+                e = by_id[track_id].position - pos[i]
+                nees.append(e @ np.linalg.solve(by_id[track_id].position_cov, e))
+    started = len(tracker.active()) + len(tracker.finished())
+    return float(np.mean(nees)), float(np.mean(np.array(nees) <= 5.991)), started
+
+
+def test_the_imm_keeps_manoeuvring_people_and_stays_honest():
+    """Measured (3 seeds): IMM NEES 1.49, 98 % inside, 9-10 tracks for 8 people; the constant-velocity
+    filter alone: NEES 2.3, 91 %, 18-22 tracks (it loses people at their turns)."""
+    imm = [manoeuvring_run(10.0, seed) for seed in range(3)]
+    cv = [manoeuvring_run(0.0, seed) for seed in range(3)]
+    for nees, inside, started in imm:
+        assert 1.0 < nees < 2.5 and inside > 0.93 and started <= 12, imm
+    assert all(started >= 16 for _, _, started in cv), cv  # without the IMM: people lost at their turns
 
 
 # --- noise adaptation against numpy -----------------------------------------
@@ -273,7 +385,7 @@ def test_noise_adaptation_follows_covariance_matching_computed_in_numpy():
         r = u @ np.diag([0.04, 0.002]) @ u.T
         rs.append(r)
         zs.append(p + rng.multivariate_normal([0, 0], u @ np.diag([3 * 0.04, 6 * 0.002]) @ u.T))
-    tracker = rf.Tracker(accel_sigma=0.3, n_init=1, gate=1 - 1e-15, noise_window=100)
+    tracker = rf.Tracker(accel_sigma=0.3, n_init=1, gate=1 - 1e-15, noise_window=100, manoeuvre_sigma=0)
     for k, (z, r) in enumerate(zip(zs, rs)):
         assert tracker.update(frame(z, cov=r[None]), t=k * DT).tolist() == [0]  # never gated out
     x, p, scale, nis, count = adaptive_reference(zs, rs, 0.3, 2.0, window=100)
@@ -292,7 +404,8 @@ def test_without_adaptation_the_covariances_are_used_as_given_and_still_reported
     zs = [np.array([5.0 + 0.1 * k, 0.0]) + rng.normal(0, 0.2, 2) for k in range(200)]
     cov = np.eye(2)[None] * 0.01  # 4x too confident
     gate = 1 - 1e-15
-    adaptive, fixed = rf.Tracker(n_init=1, gate=gate), rf.Tracker(n_init=1, gate=gate, adapt_noise=False)
+    adaptive = rf.Tracker(n_init=1, gate=gate, manoeuvre_sigma=0)
+    fixed = rf.Tracker(n_init=1, gate=gate, adapt_noise=False, manoeuvre_sigma=0)
     for k, z in enumerate(zs):
         assert adaptive.update(frame(z, cov=cov), t=k * DT).tolist() == [0]
         assert fixed.update(frame(z, cov=cov), t=k * DT).tolist() == [0]
@@ -323,8 +436,10 @@ def test_each_source_adapts_on_its_own():
 def test_adaptation_recovers_the_crossings_from_a_ranger_10x_too_confident():
     """Crossing pedestrians whose ranger reports a tenth of its variance (6 seeds, 300 frames).
 
-    Measured: honest covariances IDF1 0.949; told 10x too small, IDF1 0.567
-    without adaptation and 0.838 with it (mean NIS 3.3 -> 2.2).
+    Measured at the defaults (IMM): honest covariances IDF1 0.951; told 10x too
+    small, IDF1 0.769 without adaptation and 0.865 with it (mean NIS 2.6 -> 2.2).
+    With the constant-velocity filter alone (manoeuvre_sigma=0) it was 0.567 ->
+    0.838: the manoeuvring model absorbs part of what the liar hides.
     """
     mm = require_module("motmetrics")
 
@@ -344,7 +459,7 @@ def test_adaptation_recovers_the_crossings_from_a_ranger_10x_too_confident():
     adapted = np.mean([run(scene, True, 10.0) for scene in scenes], axis=0)
     summary = f"honest {honest:.3f}; 10x too confident: fixed {fixed}, adapted {adapted}"
     print("\n" + summary)
-    assert adapted[0] > fixed[0] + 0.15 and adapted[0] > honest - 0.15, summary
+    assert adapted[0] > fixed[0] + 0.06 and adapted[0] > honest - 0.1, summary
     assert adapted[1] < 0.8 * fixed[1] and adapted[1] < 2.8, summary
 
 
@@ -627,8 +742,13 @@ def exact_update(prior_var, gap, var, accel_sigma=1.0, speed_sigma=2.0):
 @pytest.mark.parametrize("var", [1e-12, 1e-2, 1.0, 1e130, 1e300])
 def test_position_cov_stays_positive_definite_and_exact_for_any_gap_and_variance(gap, var):
     """Joseph form: before it a 1e4 s gap gave 0, a 1.7e9 s gap 3e20 m^2 and 1e130 negative variances."""
-    tracker = rf.Tracker(gate=0.999999, n_init=1)
+    tracker = rf.Tracker(gate=0.999999, n_init=1, manoeuvre_sigma=0)  # the reference is one model's
+    imm = rf.Tracker(gate=0.999999, n_init=1)
     cov = np.eye(2)[None] * var
+    imm.update(frame([[1.0, 2.0]], cov=cov), t=0.0)
+    assert imm.update(frame([[1.0, 2.0]], cov=cov), t=gap).tolist() == [0]
+    full = imm._core.tracks()[3][0]
+    assert np.isfinite(full).all() and np.all(np.linalg.eigvalsh(full / np.abs(np.diag(full)).max()) > -1e-12)
     tracker.update(frame([[1.0, 2.0]], cov=cov), t=0.0)
     ids = tracker.update(frame([[1.0, 2.0]], cov=cov), t=gap)
     assert ids.tolist() == [0]
