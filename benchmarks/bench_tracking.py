@@ -161,9 +161,9 @@ def rangefuse_tracker(**options):
     tracker = rf.Tracker(**options)
     frame = {"t": 0}
 
-    def step(zs, rs):
+    def step(zs, rs, scores=None):
         obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
-                              (len(zs), 1))), ground=zs, cov=rs)  # fmt: skip
+                              (len(zs), 1)), scores=scores), ground=zs, cov=rs)  # fmt: skip
         tracker.update(obs, t=frame["t"] * DT)
         frame["t"] += 1
         shown = [t for t in tracker.active() if t.state != "tentative"]
@@ -256,7 +256,63 @@ def main():
         print(f"  rf.Tracker per frame: {plain / ours:.1f}x the plain numpy Kalman's speed (1 core = all cores)")
     if not have_norfair:
         print("\nnorfair skipped: pip install norfair --no-deps (and rich)")
+    for name, make_scene in (("crossing", crossing), ("turning", turning)):
+        print(f"\n{name}, 20 % of detections occluded to a low score, 3 low-score clutter detections per frame")
+        runs = [with_scores(make_scene(seed, 1.0), seed) for seed in range(3)]
+        for label, idf1, switches, mota in scored_runs(mm, runs):
+            print(f"  {label:<32} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
     update_times()
+
+
+def with_scores(scene, seed, low_share=0.2, clutter=3):
+    """Scores for a scene's detections: low_share of them occluded (score 0.2-0.5), the rest 0.6-1.0,
+    plus `clutter` false detections per frame at 0.1-0.45 anywhere in the area, with size-prior covariances."""
+    rng = np.random.default_rng(1000 + seed)
+    out = []
+    for pos, seen, zs, rs in scene:
+        occluded = rng.random(len(zs)) < low_share
+        scores = np.where(occluded, rng.uniform(0.2, 0.5, len(zs)), rng.uniform(0.6, 1.0, len(zs)))
+        fake = np.column_stack([rng.uniform(5, 15, clutter), rng.uniform(-6, 6, clutter)])
+        _, _, fake_rs = observe(rng, fake, np.ones(clutter), 1.0)
+        out.append((pos, seen, np.vstack([zs, fake]), np.concatenate([rs, fake_rs]),
+                    np.concatenate([scores, rng.uniform(0.1, 0.45, clutter)])))  # fmt: skip
+    return out
+
+
+def scored_runs(mm, runs):
+    """The second pass against the users' score threshold, on scored scenes: (label, IDF1, switches, MOTA)."""
+
+    def high_only(make):
+        def wrapped():
+            step = make()
+            return lambda zs, rs, scores: step(zs[scores >= 0.5], rs[scores >= 0.5])
+
+        return wrapped
+
+    makers = [("rf.Tracker(), every detection", lambda: (lambda step: lambda zs, rs, sc: step(zs, rs))(
+                  rangefuse_tracker())),
+              ("rf.Tracker(), scores >= 0.5", high_only(rangefuse_tracker)),
+              ("rf.Tracker(score_threshold=0.5)", lambda: rangefuse_tracker(score_threshold=0.5)),
+              ("plain numpy Kalman, >= 0.5", high_only(lambda: PlainKalman().update))]  # fmt: skip
+    try:
+        import norfair  # noqa: F401
+
+        makers.append(("norfair threshold 2.0, >= 0.5", high_only(lambda: norfair_tracker(2.0))))
+    except ImportError:
+        pass
+    rows = []
+    for label, make in makers:
+        results = []
+        for scene in runs:
+            acc, step = mm.MOTAccumulator(auto_id=True), make()
+            for pos, _, zs, rs, scores in scene:
+                ids, xy = step(zs, rs, scores)
+                distances = mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2)
+                acc.update(list(range(len(pos))), ids, distances)
+            summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"], name="run")
+            results.append([float(summary[key].iloc[0]) for key in ("idf1", "num_switches", "mota")])
+        rows.append((label, *np.mean(results, axis=0)))
+    return rows
 
 
 def update_times(frames=50):

@@ -288,7 +288,8 @@ void to_world(const Pose2D<double>& pose, Columns* out) {
 // a pose) and the tracker update; no Python.
 template <class Camera>
 Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, const Pose2D<double>* pose,
-                 PyTracker* tracker, double t, double fallback_variance, Columns* out) {
+                 PyTracker* tracker, const std::uint8_t* second_pass, double t, double fallback_variance,
+                 Columns* out) {
   std::vector<Measured> measured(plan.rangers.size());
   std::vector<const std::vector<Estimate<double>>*> present;
   std::vector<std::size_t> index;
@@ -325,7 +326,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
-  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), n, t, fallback_variance,
+  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), second_pass, n, t, fallback_variance,
                               out->ids.data());
 }
 
@@ -463,7 +464,8 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
 // A whole frame in one call: a dict of Observations' columns (track_id from the tracker, when given).
 py::dict process_frame_py(const py::list& rangers, const std::vector<int>& positions, py::handle gate_obj,
                           py::handle camera_obj, py::handle boxes, py::handle depth, py::handle scan,
-                          py::handle pose_obj, py::handle tracker_obj, double t, double fallback_variance) {
+                          py::handle pose_obj, py::handle tracker_obj, double t, double fallback_variance,
+                          py::handle second_pass_obj) {
   FramePlan plan;
   for (py::handle r : rangers) plan.rangers.push_back(py::cast<const PyRangerPlan&>(r).plan);
   if (plan.rangers.empty()) throw py::value_error("a frame needs at least one ranger");
@@ -484,13 +486,14 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
     throw py::value_error(std::to_string(f.boxes.size()) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker->capacity()) + " per update; build it with a larger capacity=");
   }
+  const SecondPass second_pass(second_pass_obj, static_cast<py::ssize_t>(f.boxes.size()));
   Columns c(f.boxes.size());
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
       py::gil_scoped_release release;
       locate(camera, &f);
-      s = run_frame(plan, camera, f, pose, tracker, t, fallback_variance, &c);
+      s = run_frame(plan, camera, f, pose, tracker, second_pass.data(), t, fallback_variance, &c);
     }
     raise_if_failed(s);
     return 0;
@@ -552,7 +555,7 @@ void bind_frame(py::module_& m) {
   m.def("_fuse", &fuse_py, py::arg("gate"), py::arg("camera"), py::arg("boxes"), py::arg("sources"));
   m.def("_process_frame", &process_frame_py, py::arg("rangers"), py::arg("positions"), py::arg("gate"),
         py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("pose"), py::arg("tracker"),
-        py::arg("t"), py::arg("fallback_variance"));
+        py::arg("t"), py::arg("fallback_variance"), py::arg("second_pass") = py::none());
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
         "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");
   m.def("chi2_z", py::vectorize([](double x, int dof) { return chi2_z(x, dof); }), py::arg("statistic"), py::arg("dof"),

@@ -97,10 +97,10 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
   return h;
 }
 
-// update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None)
-// -> track id per row (-1: not tracked).
+// update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None,
+// second_pass (N,) bool or None) -> track id per row (-1: not tracked).
 py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::handle cov_obj, double t,
-                                 double fallback_variance, py::handle sources_obj) {
+                                 double fallback_variance, py::handle sources_obj, py::handle second_pass_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -121,6 +121,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
                             shape_text(sources));
     }
   }
+  const SecondPass second_pass(second_pass_obj, n);
   if (static_cast<std::size_t>(n) > tracker.capacity()) {
     throw py::value_error(std::to_string(n) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker.capacity()) + " per update; build it with a larger capacity=");
@@ -130,8 +131,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
   {
     py::gil_scoped_release release;
     status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(),
-                                 sources_obj.is_none() ? nullptr : sources.data(), static_cast<std::size_t>(n), t,
-                                 fallback_variance, ids.mutable_data());
+                                 sources_obj.is_none() ? nullptr : sources.data(), second_pass.data(),
+                                 static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
   }
   raise_if_failed(status);
   return ids;
@@ -343,6 +344,16 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
 
 }  // namespace
 
+SecondPass::SecondPass(py::handle obj, py::ssize_t n) : obj_(obj) {
+  if (obj.is_none()) return;
+  const py::array array = py::array::ensure(obj);
+  if (!array || array.dtype().kind() != 'b' || array.ndim() != 1 || array.shape(0) != n) {
+    throw py::value_error("second_pass must be a boolean array of shape (N,) with N = " + std::to_string(n) +
+                          " (True: a low-score row), or None");
+  }
+  mask_ = py::array_t < std::uint8_t, py::array::c_style | py::array::forcecast > (array);
+}
+
 PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history)
     : keep_history_(keep_history) {
   if (capacity < 1) throw py::value_error("capacity must be >= 1, got " + std::to_string(capacity));
@@ -366,13 +377,15 @@ std::vector<TrackView<double>> PyTracker::views() const {
   return out;
 }
 
-Status PyTracker::update_rows(const double* xy, const double* cov, const std::int64_t* sources, std::size_t n, double t,
-                              double fallback_variance, std::int64_t* ids) {
+Status PyTracker::update_rows(const double* xy, const double* cov, const std::int64_t* sources,
+                              const std::uint8_t* second_pass, std::size_t n, double t, double fallback_variance,
+                              std::int64_t* ids) {
   const std::lock_guard<std::mutex> lock(mutex_);
   observations_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto source = static_cast<std::uint32_t>(sources ? sources[i] : 0);
     observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, source, fallback_variance);
+    observations_[i].second_pass = second_pass && second_pass[i];
   }
   const Status status = core_->update(observations_.data(), n, t, ids);
   if (status != Status::ok) return status;
@@ -422,7 +435,7 @@ void bind_tracker(py::module_& m) {
            py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
            py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"))
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
-           py::arg("sources") = py::none())
+           py::arg("sources") = py::none(), py::arg("second_pass") = py::none())
       .def("consistency", &consistency)
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)

@@ -20,6 +20,17 @@
 
 namespace rangefuse::bindings {
 
+// A (n,) boolean array of second-pass rows from Python, or None (data() null).
+class SecondPass {
+ public:
+  SecondPass(py::handle obj, py::ssize_t n);
+  const std::uint8_t* data() const { return obj_.is_none() ? nullptr : mask_.data(); }
+
+ private:
+  py::handle obj_;
+  py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> mask_;
+};
+
 class AnyTracker {
  public:
   virtual ~AnyTracker() = default;
@@ -61,9 +72,11 @@ class PyTracker {
   // xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
   // not symmetric positive definite get fallback_variance * I. NaN rows are not
   // tracked. sources (n,) is each row's source mask (its noise adapts per
-  // mask), or null for one unnamed source.
-  Status update_rows(const double* xy, const double* cov, const std::int64_t* sources, std::size_t n, double t,
-                     double fallback_variance, std::int64_t* ids);
+  // mask), or null for one unnamed source. second_pass (n,) marks the rows
+  // matched only to tracks the others left, never starting one (low-score
+  // detections), or is null for none.
+  Status update_rows(const double* xy, const double* cov, const std::int64_t* sources, const std::uint8_t* second_pass,
+                     std::size_t n, double t, double fallback_variance, std::int64_t* ids);
 
   std::size_t capacity() const { return core_->capacity(); }
   std::size_t keep_history() const { return keep_history_; }

@@ -104,12 +104,15 @@ struct NoiseSource {
 };
 
 // A position observation with its covariance [[xx, xy], [xy, yy]] and the
-// mask of the sources that measured it (its noise adapts per mask).
+// mask of the sources that measured it (its noise adapts per mask). A
+// second-pass observation (ByteTrack's low-score detection) is matched only
+// to the tracks the others left unmatched, and never starts a track.
 template <class T>
 struct PositionObservation {
   T x, y;
   T xx, xy, yy;
   std::uint32_t source{0};
+  bool second_pass{false};
 };
 
 template <class T>
@@ -192,9 +195,11 @@ class KalmanTracker {
       if (alive_[k]) predict(slots_[k], dt, switch_probability);
     }
     for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
-    associate(scaled_.data(), n, ids);
+    for (std::size_t k = 0; k < Capacity; ++k) slots_[k].matched = false;
+    associate(scaled_.data(), n, ids, false);
+    associate(scaled_.data(), n, ids, true);  // low-score observations, to the tracks left
     for (std::size_t i = 0; i < n; ++i) {
-      if (ids[i] < 0 && usable(scaled_[i])) ids[i] = start(scaled_[i]);
+      if (ids[i] < 0 && usable(scaled_[i]) && !scaled_[i].second_pass) ids[i] = start(scaled_[i]);
     }
     age();
     fold_pairs(n);
@@ -571,18 +576,17 @@ class KalmanTracker {
   // independent): tracks far apart cost O(size^3) per cluster, not for all.
   // Only observations within a track's reach along x (sorted, bisected) are
   // gated, so sparse scenes cost O((tracks + observations) log observations).
-  void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids) noexcept {
+  // One pass: the unmatched tracks and the observations of that pass.
+  void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids, bool second_pass) noexcept {
     std::size_t rows = 0;
     for (std::size_t k = 0; k < Capacity; ++k) {
-      if (!alive_[k]) continue;
-      slots_[k].matched = false;
-      live_[rows++] = k;
+      if (alive_[k] && !slots_[k].matched) live_[rows++] = k;
     }
     if (rows == 0 || n == 0) return;
     // Gated-out pairs cost more than any allowed assignment: they are refused afterwards.
     const T forbidden = gate_ * T(4) * static_cast<T>(rows + n) + T(1);
     for (std::size_t k = 0; k < rows + n; ++k) parent_[k] = k;
-    const std::size_t usable_count = sort_usable_by_x(z, n);
+    const std::size_t usable_count = sort_usable_by_x(z, n, second_pass);
     const auto x_below = [z](std::size_t c, T x) { return z[c].x < x; };
     for (std::size_t r = 0; r < rows; ++r) {
       const Slot& s = slots_[live_[r]];
@@ -598,13 +602,13 @@ class KalmanTracker {
     for (std::size_t k = 0; k < clusters; ++k) assign_cluster(k, z, forbidden, ids);
   }
 
-  // Sorts the usable observations' indices by x into by_x_ and keeps the
-  // largest trace of their covariances; returns how many are usable.
-  std::size_t sort_usable_by_x(const PositionObservation<T>* z, std::size_t n) noexcept {
+  // Sorts the indices of the pass's usable observations by x into by_x_ and
+  // keeps the largest trace of their covariances; returns how many there are.
+  std::size_t sort_usable_by_x(const PositionObservation<T>* z, std::size_t n, bool second_pass) noexcept {
     std::size_t m = 0;
     widest_observation_ = T(0);
     for (std::size_t c = 0; c < n; ++c) {
-      if (!usable(z[c])) continue;
+      if (!usable(z[c]) || z[c].second_pass != second_pass) continue;
       by_x_[m++] = c;
       widest_observation_ = std::max(widest_observation_, z[c].xx + z[c].yy);
     }

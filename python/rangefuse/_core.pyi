@@ -418,6 +418,7 @@ class _KalmanTracker:
         t: float,
         fallback_variance: float,
         sources: ArrayLike | None = None,
+        second_pass: ArrayLike | None = None,
     ) -> NDArray[np.int64]: ...
     def consistency(self) -> list[tuple[int, int, float, tuple[float, float]]]: ...
     def tracks(
@@ -470,4 +471,5 @@ def _process_frame(
     tracker: _KalmanTracker | None,
     t: float,
     fallback_variance: float,
+    second_pass: ArrayLike | None = None,
 ) -> dict[str, Any]: ...

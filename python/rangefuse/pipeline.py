@@ -241,8 +241,9 @@ class Pipeline:
         names = getattr(self.ranger, "source_names", None) if gate is not None else None
 
         def run(frame_t: float, core=None, fallback_variance: float = 0.0) -> Observations:
+            second_pass = None if tracker is None else tracker.second_pass(detections.scores)
             columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan, pose,
-                                     core, frame_t, fallback_variance)  # fmt: skip
+                                     core, frame_t, fallback_variance, second_pass)  # fmt: skip
             obs = Observations.from_columns(columns, detections, t=t, source_names=names)
             obs.frame = "base" if pose is None else "world"
             return obs

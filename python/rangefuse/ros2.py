@@ -26,6 +26,12 @@ Publishes, for every frame, at the frame's stamp:
 - ``tracks/pose`` (geometry_msgs/PoseWithCovarianceStamped): one message per
   live track, the (x, y) block of the covariance filled.
 
+Tracker parameters (when no Tracker is passed in): ``tracker.accel_sigma``
+(1.0), ``tracker.manoeuvre_sigma`` (10.0; 0 for one constant-velocity model),
+``tracker.gate`` (0.997), ``tracker.n_init`` (3), ``tracker.max_missed`` (5)
+and ``tracker.score_threshold`` (0.0: off; detections scoring below it take
+only the tracks the others left), as ``rf.Tracker`` takes them.
+
 Requires the ``ros2`` extra (rclpy and the message packages from PyPI).
 """
 
@@ -216,9 +222,14 @@ class FrameRunner:
         return obs
 
 
-def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse"):
+TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
+                      "score_threshold": 0.0}  # fmt: skip
+
+
+def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse", parameter_overrides=None):
     """The node (an rclpy Node; rclpy must be initialised). `detector`: image -> boxes, or None to read
-    vision_msgs/Detection2DArray from ``detections``."""
+    vision_msgs/Detection2DArray from ``detections``. Without `tracker`, one is built from the node's
+    ``tracker.*`` parameters."""
     require_rclpy()
     from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
@@ -228,10 +239,10 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
 
     class RangefuseNode(Node):
         def __init__(self):
-            super().__init__(node_name)
+            super().__init__(node_name, parameter_overrides=parameter_overrides or [])
             topics = {name: self.declare_parameter(name, name).value
                       for name in ("camera_info", "image", "detections", "depth", "scan", "odom")}  # fmt: skip
-            self.runner = FrameRunner(ranger, tracker)
+            self.runner = FrameRunner(ranger, tracker if tracker is not None else self.tracker_from_parameters())
             self.detector = detector
             self.create_subscription(CameraInfo, topics["camera_info"], self.runner.on_camera_info, 10)
             self.create_subscription(Image, topics["depth"], self.runner.on_depth, 10)
@@ -250,6 +261,12 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.poses = self.create_publisher(PoseArray, "tracks/poses", 10)
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
             self.live: set[int] = set()
+
+        def tracker_from_parameters(self) -> Tracker:
+            values = {name: self.declare_parameter("tracker." + name, default).value
+                      for name, default in TRACKER_PARAMETERS.items()}  # fmt: skip
+            values["score_threshold"] = values["score_threshold"] or None  # 0.0: off
+            return Tracker(**values)
 
         @property
         def frames(self) -> int:

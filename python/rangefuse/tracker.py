@@ -216,7 +216,15 @@ class Tracker:
     switch at ``manoeuvre_rate`` per second each way, each update weighs them
     by their likelihoods, and a track's estimate, gate and covariance are
     their mixture. ``manoeuvre_sigma=0`` gives the single constant-velocity
-    filter. Each observation's
+    filter.
+
+    Low-score detections (``score_threshold``, off by default): rows whose
+    ``observations.score`` is below it are matched in a second pass, only to
+    the tracks the other rows left unmatched, and never start a track, as
+    ByteTrack does. An occluded person's weak detection then keeps the track,
+    and clutter starts none. Rows without a score (NaN) count as high.
+
+    Each observation's
     covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
     ``measurement_sigma``**2 I) is its measurement noise. A track and an
     observation may pair when the squared Mahalanobis distance of the
@@ -290,6 +298,7 @@ class Tracker:
         noise_window: int = 200,
         manoeuvre_sigma: float = 10.0,
         manoeuvre_rate: float = 1.0,
+        score_threshold: float | None = None,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
@@ -329,6 +338,12 @@ class Tracker:
             "keep_history": (keep_history, keep_history >= 0, "an integer >= 0 (points kept per live track)"),
             "noise_window": (noise_window, noise_window >= 1, "an integer >= 1 (pairs averaged per source)"),
         }
+        if score_threshold is not None:
+            checks["score_threshold"] = (
+                score_threshold,
+                isinstance(score_threshold, (int, float)) and math.isfinite(score_threshold),
+                "a finite detector score (e.g. 0.5), or None",
+            )  # fmt: skip
         if dt is not None:
             checks["dt"] = (dt, isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0, "seconds > 0, or None")
         for name, (value, ok, rule) in checks.items():
@@ -342,6 +357,7 @@ class Tracker:
         self.measurement_sigma = float(measurement_sigma)
         self.adapt_noise, self.noise_window = bool(adapt_noise), int(noise_window)
         self.manoeuvre_sigma, self.manoeuvre_rate = float(manoeuvre_sigma), float(manoeuvre_rate)
+        self.score_threshold = None if score_threshold is None else float(score_threshold)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
@@ -374,9 +390,16 @@ class Tracker:
     def core_update(self, observations, t: float) -> np.ndarray:
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
         cov, sources = getattr(observations, "cov", None), getattr(observations, "sources", None)
-        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources)
+        second_pass = self.second_pass(getattr(observations, "score", None))
+        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass)
         observations.track_id = ids
         return ids
+
+    def second_pass(self, scores) -> np.ndarray | None:
+        """The rows left to the second pass: scores below score_threshold (NaN: none); None without one."""
+        if self.score_threshold is None or scores is None:
+            return None
+        return np.asarray(scores, dtype=np.float64) < self.score_threshold
 
     def consistency(self) -> dict[int, NoiseConsistency]:
         """{source mask: NoiseConsistency} for every source seen (0: observations without ``sources``)."""

@@ -173,3 +173,20 @@ def test_ellipse_axes_are_the_95_percent_ellipse():
     major, minor, angle = ellipse_axes(np.array([[4.0, 0.0], [0.0, 1.0]]))
     assert major == pytest.approx(2 * 2 * math.sqrt(5.991464547107979))
     assert minor == pytest.approx(2 * math.sqrt(5.991464547107979)) and abs(math.sin(angle)) < 1e-12
+
+
+def test_the_tracker_comes_from_the_nodes_parameters(ros):
+    from rclpy.parameter import Parameter
+
+    from rangefuse import ros2
+
+    node = ros2.create_node(lambda image: BOXES, rf.SizePrior())
+    tracker = node.runner.tracker
+    assert (tracker.accel_sigma, tracker.manoeuvre_sigma, tracker.score_threshold) == (1.0, 10.0, None)
+    node.destroy_node()
+    overrides = [Parameter("tracker.manoeuvre_sigma", value=0.0), Parameter("tracker.score_threshold", value=0.4),
+                 Parameter("tracker.n_init", value=1)]  # fmt: skip
+    node = ros2.create_node(lambda image: BOXES, rf.SizePrior(), parameter_overrides=overrides)
+    tracker = node.runner.tracker
+    assert (tracker.manoeuvre_sigma, tracker.score_threshold, tracker.n_init) == (0.0, 0.4, 1)
+    node.destroy_node()

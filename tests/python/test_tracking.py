@@ -868,3 +868,47 @@ def test_tentative_tracks_that_survive_a_miss_lose_fewer_people():
     assert mean["mota"][1] > mean["mota"][0] + 0.01 and mean["idf1"][1] > mean["idf1"][0], mean
     assert mean["num_switches"][1] <= mean["num_switches"][0], mean
     assert rf.Tracker().tentative_misses == 1
+
+
+# --- low-score detections: ByteTrack's second pass ------------------------------------
+
+
+def scored(xy, score):
+    obs = frame(xy)
+    obs.score = np.asarray(score, dtype=np.float64)
+    return obs
+
+
+@pytest.mark.parametrize("threshold", [None, 0.5])
+def test_low_score_detections_only_take_tracks_the_others_left(threshold):
+    """ByteTrack's rule (Zhang et al. 2022, Alg. 1): high-score detections are matched first; a low-score one
+    only to a track left unmatched, and it never starts a track. Without a threshold every row is alike."""
+    tracker = rf.Tracker(n_init=1, score_threshold=threshold)
+    for k in range(5):
+        tracker.update(scored([[5 + 0.1 * k, 0.0]], [0.9]), t=0.1 * k)
+    # The person's high-score box 0.28 m ahead of the prediction, a low-score box 0.02 m from it, clutter.
+    ids = tracker.update(scored([[5.78, 0.0], [5.52, 0.0], [9.0, 3.0]], [0.9, 0.3, 0.2]), t=0.5).tolist()
+    if threshold is None:
+        assert ids == [1, 0, 2]  # the nearer low-score box takes the track; the others start tracks
+    else:
+        assert ids == [0, -1, -1]  # the high-score box keeps it; low-score boxes start nothing
+    ids = tracker.update(scored([[5.85, 0.0], [9.0, 3.0]], [0.3, 0.2]), t=0.6).tolist()
+    if threshold is None:
+        assert ids == [1, 2]  # the person now on the track their high-score box started; clutter tracked
+    else:
+        assert ids == [0, -1]  # occluded (low score) and nothing else: the low-score box keeps the track
+
+
+def test_the_one_call_pipeline_passes_low_scores_to_the_second_pass():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker(n_init=1, score_threshold=0.5))
+    person = np.array([300.0, 150, 340, 330])
+    for k in range(4):
+        pipeline.process(detections=rf.Detections(person[None] + k, scores=[0.9]), t=0.1 * k)
+    clutter = np.array([50.0, 200, 70, 240])
+    obs = pipeline.process(detections=rf.Detections(np.array([person + 4, clutter]), scores=[0.35, 0.2]), t=0.4)
+    assert obs.track_id.tolist() == [0, -1]
+    with pytest.raises(ValueError, match="score_threshold"):
+        rf.Tracker(score_threshold=math.nan)
+    with pytest.raises(ValueError, match="second_pass"):
+        rf.Tracker()._core.update(np.zeros((2, 2)), None, 0.0, 0.25, None, np.array([1, 0]))
