@@ -329,10 +329,11 @@ def update_times(frames=50):
         core = tracker._core  # the compiled update itself: arrays in, ids out
         plain = PlainKalman()
         ours, theirs = [], []
-        for k, xy in enumerate(frames_xy):
+        for k, xy in enumerate(frames_xy):  # each tracker's stream on its own, as users run it
             start = time.perf_counter()
             ids = core.update(xy, rs, k * DT, 0.25)
             ours.append(time.perf_counter() - start)
+        for xy in frames_xy:
             start = time.perf_counter()
             plain.update(xy, rs)
             theirs.append(time.perf_counter() - start)
