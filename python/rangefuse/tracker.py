@@ -205,6 +205,9 @@ def check_count(name: str, value) -> None:
         raise TypeError(f"{name} must be an integer, got {value!r}")
 
 
+ZED_STATES = {"tentative": "off", "confirmed": "ok", "coasting": "searching"}  # ZED's OBJECT_TRACKING_STATE
+
+
 class Tracker:
     """IMM Kalman tracking in the ground frame (C++, tracker.hpp).
 
@@ -365,6 +368,7 @@ class Tracker:
             self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate,
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
+        self._last_finished: list[FinishedTrack] = []  # deleted by the last update
         self._frame = 0
         self._lock = threading.RLock()
 
@@ -454,6 +458,7 @@ class Tracker:
         done = [
             FinishedTrack(i, STATES[state], times, points) for i, state, times, points in self._core.take_finished()
         ]
+        self._last_finished = done
         if self._finished.maxlen:
             self._finished.extend(done)
         errors: list[BaseException] = []
@@ -488,7 +493,8 @@ class Tracker:
             out.update(self._core.histories(min_length))
         return out
 
-    def to_ros(self, frame_id: str = "base_link", stamp: float | None = None) -> list[dict]:
+    def to_ros(self, frame_id: str = "base_link", stamp: float | None = None, *,
+               tracking_state: bool = False) -> list[dict]:  # fmt: skip
         """The live tracks as dicts shaped like derived_object_msgs/ObjectWithCovariance.
 
         Field names are the message's own (``pose.pose.position.x``,
@@ -498,19 +504,29 @@ class Tracker:
         Only the (x, y) blocks of the covariances are estimated; the rows and
         columns of z and the angles are zero. ``stamp`` is in seconds and
         defaults to the last update's time.
+
+        ``tracking_state=True`` adds ZED's ``tracking_state`` to each dict
+        (a key the ROS message lacks, so off by default): "off" for a
+        tentative track, "ok" for a confirmed one, "searching" for one
+        coasting unseen; and one dict per track the last update deleted,
+        "terminated", at its last observed position with a zero (unknown)
+        covariance (none when ``keep_history=0`` kept no position).
         """
-        if stamp is None:
-            stamp = self._last_time
-        return [
-            object_message(
-                track.id,
-                OBJECT_TRACKED,
-                track.position,
-                track.position_cov,
-                frame_id,
-                stamp,
-                velocity=track.velocity,
-                velocity_cov=track.velocity_cov,
-            )  # fmt: skip
-            for track in self.active()
-        ]
+        with self._lock:  # the live tracks and the deleted ones of one update
+            tracks, ended = self.active(), list(getattr(self, "_last_finished", []))
+            if stamp is None:
+                stamp = self._last_time
+        messages = []
+        for track in tracks:
+            message = object_message(track.id, OBJECT_TRACKED, track.position, track.position_cov, frame_id, stamp,
+                                     velocity=track.velocity, velocity_cov=track.velocity_cov)  # fmt: skip
+            if tracking_state:
+                message["tracking_state"] = ZED_STATES[track.state]
+            messages.append(message)
+        if not tracking_state:
+            return messages
+        for gone in ended:
+            if len(gone.xy):
+                message = object_message(gone.id, OBJECT_TRACKED, gone.xy[-1], np.zeros((2, 2)), frame_id, stamp)
+                messages.append({**message, "tracking_state": "terminated"})
+        return messages

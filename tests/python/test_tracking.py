@@ -912,3 +912,18 @@ def test_the_one_call_pipeline_passes_low_scores_to_the_second_pass():
         rf.Tracker(score_threshold=math.nan)
     with pytest.raises(ValueError, match="second_pass"):
         rf.Tracker()._core.update(np.zeros((2, 2)), None, 0.0, 0.25, None, np.array([1, 0]))
+
+
+def test_to_ros_reports_zeds_tracking_state_when_asked():
+    tracker = rf.Tracker(n_init=2, max_missed=1)
+    states = []
+    for k, xy in enumerate([[[4.0, 1.0]], [[4.1, 1.0]], [], [], []]):
+        tracker.update(frame(np.reshape(xy, (-1, 2))), t=0.1 * k)
+        messages = tracker.to_ros(tracking_state=True)
+        states.append([(m["id"], m["tracking_state"]) for m in messages])
+        assert all("tracking_state" not in m for m in tracker.to_ros())  # the message's own fields by default
+        if k == 3:
+            (gone,) = messages
+            assert gone["pose"]["pose"]["position"]["x"] == 4.1 and gone["pose"]["covariance"] == [0.0] * 36
+            assert gone["header"]["stamp"] == {"sec": 0, "nanosec": 300_000_000}
+    assert states == [[(0, "off")], [(0, "ok")], [(0, "searching")], [(0, "terminated")], []]
