@@ -60,7 +60,12 @@ def crossing(seed, p_detect, people=16, frames=200):
         for side in (-1, 1):
             v = np.array([rng.normal(0, 0.1), -side * rng.uniform(1.1, 1.5)])
             starts.append(np.array([depth + 0.3 * side, 0.0]) - v * rng.uniform(3, 8)), velocities.append(v)
-    factor = rng.normal(1, 0.07, people)
+    return straight_scene(rng, starts, velocities, p_detect, frames)
+
+
+def straight_scene(rng, starts, velocities, p_detect, frames):
+    """(truth, seen, observations, covariances) per frame of people walking from `starts` at `velocities`."""
+    factor = rng.normal(1, 0.07, len(starts))
     scene = []
     for k in range(frames):
         pos = np.array(starts) + np.array(velocities) * k * DT
@@ -103,13 +108,7 @@ def groups(seed, p_detect, people=16, frames=200):
         origin = np.array([depth, side * rng.uniform(3, 9)])
         for member in range(size):
             starts.append(origin + [(member - (size - 1) / 2) * gap, 0.0]), velocities.append(v)
-    factor = rng.normal(1, 0.07, people)
-    scene = []
-    for k in range(frames):
-        pos = np.array(starts) + np.array(velocities) * k * DT
-        seen, zs, rs = observe(rng, pos, factor, p_detect)
-        scene.append((pos, seen, zs, rs))
-    return scene
+    return straight_scene(rng, starts, velocities, p_detect, frames)
 
 
 class PlainKalman:
