@@ -1,4 +1,4 @@
-"""mypy over the documented usage: the README's Python snippets, examples/*.py and tests/typing/.
+"""mypy over the documented usage: the README's Python snippets (--strict), examples/*.py and tests/typing/.
 
 Each README snippet becomes a module; names a snippet uses without defining
 (its inputs: `depth`, `boxes`, a model...) are declared `Any` first, so mypy
@@ -45,12 +45,13 @@ def readme_modules(out: pathlib.Path) -> list[pathlib.Path]:
 
 
 def main() -> int:
+    mypy = [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental"]
     with tempfile.TemporaryDirectory() as tmp:
-        files = readme_modules(pathlib.Path(tmp))
-        files += sorted((ROOT / "examples").glob("*.py")) + sorted((ROOT / "tests" / "typing").glob("*.py"))
-        command = [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental",
-                   "--check-untyped-defs", *map(str, files)]  # fmt: skip
-        return subprocess.run(command).returncode
+        snippets = readme_modules(pathlib.Path(tmp))
+        strict = subprocess.run([*mypy, "--strict", *map(str, snippets)]).returncode  # as a user's typed code
+    files = sorted((ROOT / "examples").glob("*.py")) + sorted((ROOT / "tests" / "typing").glob("*.py"))
+    rest = subprocess.run([*mypy, "--check-untyped-defs", *map(str, files)]).returncode
+    return strict or rest
 
 
 if __name__ == "__main__":

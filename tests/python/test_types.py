@@ -13,4 +13,4 @@ def test_mypy_passes_on_the_documented_usage():
     require_module("mypy")
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "check_types.py")], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "Success: no issues found" in proc.stdout
+    assert proc.stdout.count("Success: no issues found") == 2  # the README under --strict, then the rest
