@@ -24,7 +24,12 @@ Publishes, for every frame, at the frame's stamp:
   that ended are deleted;
 - ``tracks/poses`` (geometry_msgs/PoseArray): the live tracks' positions;
 - ``tracks/pose`` (geometry_msgs/PoseWithCovarianceStamped): one message per
-  live track, the (x, y) block of the covariance filled.
+  live track, the (x, y) block of the covariance filled;
+- ``tracks/diagnostics`` (std_msgs/String): JSON with the frame's stamp, the
+  live and confirmed track counts, the frame's processing time (ms) and the
+  tracker's consistency per source (``rf.Tracker.consistency()``: pairs,
+  mean normalised innovation squared, 2 when the noise is honest, and the
+  noise scales in use).
 
 Tracker parameters (when no Tracker is passed in): ``tracker.accel_sigma``
 (1.0), ``tracker.manoeuvre_sigma`` (10.0; 0 for one constant-velocity model),
@@ -38,8 +43,10 @@ Requires the ``ros2`` extra (rclpy and the message packages from PyPI).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
+import time
 from collections.abc import Sequence
 
 import numpy as np
@@ -226,6 +233,16 @@ TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997
                       "score_threshold": 0.0}  # fmt: skip
 
 
+def diagnostics(tracker: Tracker, stamp: float, milliseconds: float) -> str:
+    """The JSON of tracks/diagnostics: counts, the frame's processing time and the tracker's consistency."""
+    states = [track.state for track in tracker.active()]
+    sources = {str(source): {"pairs": c.count, "mean_nis": None if math.isnan(c.mean_nis) else c.mean_nis,
+                             "scale": list(c.scale)}
+               for source, c in tracker.consistency().items()}  # fmt: skip
+    return json.dumps({"stamp": stamp, "live": len(states), "confirmed": states.count("confirmed"),
+                       "processing_ms": milliseconds, "sources": sources})  # fmt: skip
+
+
 def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse", parameter_overrides=None):
     """The node (an rclpy Node; rclpy must be initialised). `detector`: image -> boxes, or None to read
     vision_msgs/Detection2DArray from ``detections``. Without `tracker`, one is built from the node's
@@ -235,6 +252,7 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
     from nav_msgs.msg import Odometry
     from rclpy.node import Node
     from sensor_msgs.msg import CameraInfo, Image, LaserScan
+    from std_msgs.msg import String
     from visualization_msgs.msg import MarkerArray
 
     class RangefuseNode(Node):
@@ -260,6 +278,7 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.markers = self.create_publisher(MarkerArray, "tracks/markers", 10)
             self.poses = self.create_publisher(PoseArray, "tracks/poses", 10)
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
+            self.diagnostics = self.create_publisher(String, "tracks/diagnostics", 10)
             self.live: set[int] = set()
 
         def tracker_from_parameters(self) -> Tracker:
@@ -287,10 +306,14 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.process(boxes_from_detection_array(msg), msg.header)
 
         def process(self, detections, header) -> None:
+            start = time.perf_counter()
             if self.runner.process(detections, header.stamp) is None:
                 self.get_logger().warning(self.runner.skipped, throttle_duration_sec=5.0)
                 return
             self.publish(header)
+            stamp = header.stamp.sec + header.stamp.nanosec * 1e-9
+            milliseconds = 1e3 * (time.perf_counter() - start)
+            self.diagnostics.publish(String(data=diagnostics(self.runner.tracker, stamp, milliseconds)))
 
         def publish(self, image_header) -> None:
             from std_msgs.msg import Header

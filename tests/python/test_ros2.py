@@ -8,6 +8,7 @@ PyPI).
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -71,6 +72,7 @@ def test_the_node_publishes_what_the_pipeline_computes(ros):
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import CameraInfo, Image
+    from std_msgs.msg import String
     from visualization_msgs.msg import MarkerArray
 
     from rangefuse import ros2
@@ -88,10 +90,11 @@ def test_the_node_publishes_what_the_pipeline_computes(ros):
     probe = ros.create_node("probe")
     publishers = {name: probe.create_publisher(kind, name, 10)
                   for name, kind in (("camera_info", CameraInfo), ("image", Image), ("odom", Odometry))}  # fmt: skip
-    received = {"poses": [], "pose": [], "markers": []}
+    received = {"poses": [], "pose": [], "markers": [], "diagnostics": []}
     probe.create_subscription(PoseArray, "tracks/poses", received["poses"].append, 50)
     probe.create_subscription(PoseWithCovarianceStamped, "tracks/pose", received["pose"].append, 100)
     probe.create_subscription(MarkerArray, "tracks/markers", received["markers"].append, 50)
+    probe.create_subscription(String, "tracks/diagnostics", received["diagnostics"].append, 50)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     executor.add_node(probe)
@@ -137,6 +140,17 @@ def test_the_node_publishes_what_the_pipeline_computes(ros):
         assert message.pose.covariance[0] > 0 and message.pose.covariance[7] > 0  # x and y variances
     markers = received["markers"][-1].markers
     assert {m.ns for m in markers} == {"rangefuse/ellipse", "rangefuse/id"} and len(markers) == 2 * len(expected)
+    report = json.loads(received["diagnostics"][-1].data)
+    assert report["stamp"] == pytest.approx(101.1) and report["confirmed"] == len(expected)
+    assert 0 < report["processing_ms"] < 1e4
+    latencies = [json.loads(m.data)["processing_ms"] for m in received["diagnostics"]]
+    print(f"\nnode: {frames} frames in, tracks out; processing {np.median(latencies):.2f} ms per frame (median)")
+    consistency = pipeline.tracker.consistency()
+    assert sorted(report["sources"]) == sorted(str(s) for s in consistency)
+    for source, c in consistency.items():
+        got = report["sources"][str(source)]
+        assert got["pairs"] == c.count and got["scale"] == list(c.scale)
+        assert got["mean_nis"] == pytest.approx(c.mean_nis, rel=1e-12)
 
 
 def test_images_decode_as_rep_118_says():
