@@ -182,8 +182,9 @@ class KalmanTracker {
     return Status::ok;
   }
 
-  // Predicts every track to time t, assigns the observations, updates, starts
-  // tracks for unmatched observations (while capacity lasts) and ages the rest.
+  // Predicts every track to time t, assigns the observations (the second-pass
+  // ones then to the tracks left), updates, starts tracks for unmatched
+  // first-pass observations (while capacity lasts) and ages the rest.
   // ids[i] gets observation i's track id, or -1 (invalid observation, or no room).
   Status update(const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
     if (n > MaxObservations) return Status::too_many_observations;
@@ -631,17 +632,18 @@ class KalmanTracker {
     const std::size_t nr = row_start_[k + 1] - r0, nc = col_start_[k + 1] - c0;
     if (nc == 0) return;
     T* block = cost_.data();  // nr x nc, row-major
-    for (std::size_t i = 0; i < nr && nr * nc > 1; ++i) {
-      const Slot& s = slots_[live_[row_order_[r0 + i]]];
-      for (std::size_t j = 0; j < nc; ++j) block[i * nc + j] = pair_cost(s, z[col_order_[c0 + j]], forbidden);
-    }
-    if (nr * nc == 1) block[0] = T(0);  // its one pair is allowed: it united them
     if (nr == 1 && nc == 1) {
-      col_for_row_[r0] = 0;  // united by their one allowed pair
-    } else if (detail::linear_sum_assignment<T>(block, nr, nc, static_cast<std::ptrdiff_t>(nc), 1, false,
-                                                {values_.data(), values_.size(), indices_.data(), indices_.size()},
-                                                col_for_row_.data() + r0) != Status::ok) {
-      return;
+      block[0] = T(0), col_for_row_[r0] = 0;  // united by their one allowed pair: no cost to compare
+    } else {
+      for (std::size_t i = 0; i < nr; ++i) {
+        const Slot& s = slots_[live_[row_order_[r0 + i]]];
+        for (std::size_t j = 0; j < nc; ++j) block[i * nc + j] = pair_cost(s, z[col_order_[c0 + j]], forbidden);
+      }
+      const detail::AssignmentWorkspace<T> workspace{values_.data(), values_.size(), indices_.data(), indices_.size()};
+      if (detail::linear_sum_assignment<T>(block, nr, nc, static_cast<std::ptrdiff_t>(nc), 1, false, workspace,
+                                           col_for_row_.data() + r0) != Status::ok) {
+        return;
+      }
     }
     for (std::size_t i = 0; i < nr; ++i) {
       const std::ptrdiff_t j = col_for_row_[r0 + i];
@@ -815,7 +817,7 @@ class KalmanTracker {
 
   // Whether P's own LDL^T pivots are finite and above fast_pivot_floor times
   // its diagonal: then it is positive definite and left as it is. (The 4x4
-  // factorisation written out: it runs four times per track and update.)
+  // factorisation written out: it runs up to six times per track and update.)
   static bool pivots_positive(const T p[16]) noexcept {
     const auto kept = [](T pivot, T diagonal) { return pivot >= fast_pivot_floor * diagonal && std::isfinite(pivot); };
     const T d0 = p[0];
