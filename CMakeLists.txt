@@ -77,6 +77,10 @@ if(RANGEFUSE_INSTALL)
           DESTINATION "${_rf_cmake_dir}")
 endif()
 
+if(RANGEFUSE_BUILD_PYTHON OR RANGEFUSE_BUILD_TESTS)
+  include(cmake/rangefuse_isa.cmake)  # RANGEFUSE_ISAS, for src/ and the tests' fuzzers
+  add_subdirectory(src)
+endif()
 if(RANGEFUSE_BUILD_PYTHON)
   add_subdirectory(bindings)
 endif()

@@ -7,12 +7,10 @@
 
 #include <pybind11/stl.h>
 
-#include "box_depth_batch.hpp"
+#include "box_depth_args.hpp"
 #include "box_depth_kernels.hpp"
 #include "common.hpp"
 #include "rangefuse/box_depth.hpp"
-#include "rangefuse/detail/partition.hpp"
-#include "thread_pool.hpp"
 
 namespace rangefuse::bindings {
 namespace {
@@ -35,30 +33,22 @@ void warn_outside(const std::vector<Box<double>>& boxes, const DepthImage& image
   if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) != 0) throw py::error_already_set();
 }
 
-// "'mean', 'median', ..." from statistic_names: the one list of statistics.
+// "'mean', 'median', ..." from statistic_rows: the one list of statistics.
 std::string statistic_list() {
   std::string text;
-  for (const StatisticName& entry : statistic_names) text += std::string(text.empty() ? "'" : ", '") + entry.name + "'";
+  for (const StatisticInfo& row : statistic_info) text += std::string(text.empty() ? "'" : ", '") + row.name + "'";
   return text;
 }
 
 // Options that mean nothing for the chosen statistic are refused, not ignored;
-// which statistics read an option comes from statistic_names.
-void refuse(py::handle value, const char* name, Statistic stat, StatisticOption option) {
-  if (value.is_none() || (statistic_names[static_cast<std::size_t>(stat)].options & option)) return;
+// which statistics read an option comes from statistic_rows.
+void refuse(py::handle value, const StatisticOptionName& option, Statistic stat) {
+  if (value.is_none() || (statistic_info[static_cast<std::size_t>(stat)].options & option.option)) return;
   std::string where;
-  for (const StatisticName& entry : statistic_names) {
-    if (entry.options & option) where += std::string(where.empty() ? "" : " and ") + "stat='" + entry.name + "'";
+  for (const StatisticInfo& row : statistic_info) {
+    if (row.options & option.option) where += std::string(where.empty() ? "" : " and ") + "stat='" + row.name + "'";
   }
-  throw py::value_error(std::string(name) + " applies only to " + where + "; remove it or change stat");
-}
-
-template <class T>
-constexpr kernels::Pixel pixel_of() {
-  if constexpr (std::is_same<T, std::uint8_t>::value) return kernels::Pixel::u8;
-  if constexpr (std::is_same<T, std::uint16_t>::value) return kernels::Pixel::u16;
-  if constexpr (std::is_same<T, float>::value) return kernels::Pixel::f32;
-  return kernels::Pixel::f64;
+  throw py::value_error(std::string(option.name) + " applies only to " + where + "; remove it or change stat");
 }
 
 template <class T>
@@ -71,77 +61,8 @@ bool view_if(const py::array& depth, DepthImage* out) {
   const ImageView<T> view =
       unwrap(ImageView<T>::create(static_cast<const T*>(depth.data()), depth.shape(0), depth.shape(1),
                                   depth.strides(0) / item, depth.strides(1) / item));
-  *out = {pixel_of<T>(), view.data, view.rows, view.cols, view.row_stride, view.col_stride};
+  *out = {engine::pixel_of<T>(), view.data, view.rows, view.cols, view.row_stride, view.col_stride};
   return true;
-}
-
-template <class T>
-ImageView<T> view_of(const DepthImage& d) noexcept {
-  return {static_cast<const T*>(d.data), d.rows, d.cols, d.row_stride, d.col_stride};
-}
-
-// Workers pay off past about 64 kpx of boxes each (tens of microseconds of
-// selection against a few of waking a pooled thread).
-constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
-
-// One kernel job: `count` boxes of the map with options o, each box's results at values[i], counts[i].
-kernels::BoxDepthJob job_of(const DepthImage& d, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-                            void* scratch_values, std::size_t value_capacity, std::uint32_t* scratch_counts,
-                            std::size_t count_capacity, double* values, std::int64_t* counts) {
-  return {d.pixel, d.data,    d.rows,         d.cols,         d.row_stride,   d.col_stride,   boxes,  count,
-          &o,      sizeof(o), scratch_values, value_capacity, scratch_counts, count_capacity, values, counts};
-}
-
-// The boxes split by pixel count over the pool's workers; each runs the
-// kernel build chosen by CPUID (box_depth_kernels.hpp) with its own scratch.
-// With a spread request, each box's MAD on the map read every steps[i]-th pixel
-// follows its statistic at once, while the box is in cache.
-template <class T>
-Status run(const DepthImage& d, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-           std::size_t threads, double* values, std::int64_t* counts, const SpreadRequest* spread) {
-  const ImageView<T> image = view_of<T>(d);
-  for (const BoxDepthOptions* options : {&o, spread ? &spread->options : &o}) {
-    const Status checked = check_box_depth_options<T>(*options);
-    if (checked != Status::ok) return checked;
-  }
-  std::vector<std::size_t> pixels(count);
-  std::size_t total = 0;
-  for (std::size_t i = 0; i < count; ++i) total += pixels[i] = max_box_pixels(image, &boxes[i], 1, o);
-  // the MAD selects twice over a copy: a worker pays off on a quarter of the pixels
-  const std::size_t per_worker = o.stat == Statistic::mad ? pixels_per_worker / 4 : pixels_per_worker;
-  const std::size_t parts = std::max<std::size_t>(1, std::min(threads, total / per_worker));
-  std::vector<std::size_t> bounds(parts + 1);
-  const std::size_t ranges = detail::split_by_weight(pixels.data(), pixels.size(), parts, bounds.data());
-  std::vector<Status> status(ranges, Status::ok);
-  const kernels::BoxDepthKernel kernel = kernels::box_depth_kernel();
-  parallel_for(ranges, threads, [&](std::size_t w) {
-    const std::size_t begin = bounds[w], end = bounds[w + 1];
-    const std::size_t most = *std::max_element(pixels.begin() + begin, pixels.begin() + end);
-    ScratchSize need = box_depth_scratch_size<T>(most, o);
-    if (spread) {  // a grid of the box holds at most its pixels
-      const ScratchSize mad = box_depth_scratch_size<T>(most, spread->options);
-      need = {std::max(need.values, mad.values), std::max(need.counts, mad.counts)};
-    }
-    std::vector<T> sv(need.values);
-    std::vector<std::uint32_t> sc(need.counts);
-    if (!spread) {
-      status[w] = static_cast<Status>(kernel(job_of(d, boxes + begin, end - begin, o, sv.data(), sv.size(), sc.data(),
-                                                    sc.size(), values + begin, counts + begin)));
-      return;
-    }
-    std::int64_t ignored = 0;
-    for (std::size_t i = begin; i < end && status[w] == Status::ok; ++i) {
-      status[w] = static_cast<Status>(
-          kernel(job_of(d, boxes + i, 1, o, sv.data(), sv.size(), sc.data(), sc.size(), values + i, counts + i)));
-      if (status[w] != Status::ok) break;
-      status[w] = static_cast<Status>(kernel(job_of(d.every(spread->steps[i]), boxes + i, 1, spread->options, sv.data(),
-                                                    sv.size(), sc.data(), sc.size(), spread->mad + i, &ignored)));
-    }
-  });
-  for (const Status st : status) {
-    if (st != Status::ok) return st;
-  }
-  return Status::ok;
 }
 
 py::array as_depth_map(py::handle obj) {
@@ -163,19 +84,15 @@ py::array as_depth_map(py::handle obj) {
 Statistic parse_stat(py::handle stat) {
   if (!py::isinstance<py::str>(stat)) throw py::type_error("stat must be a str, got " + describe(stat));
   const std::string name = py::cast<std::string>(stat);
-  for (const StatisticName& entry : statistic_names) {
-    if (name == entry.name) return entry.stat;
+  for (const StatisticInfo& row : statistic_info) {
+    if (name == row.name) return row.stat;
   }
   throw py::value_error("stat must be one of " + statistic_list() + "; got '" + name + "'");
 }
 
 BoxDepthOptions parse_box_depth_options(Statistic stat, const py::dict& kw) {
   const auto get = [&kw](const char* key) { return kw.contains(key) ? kw[key] : py::object(py::none()); };
-  refuse(get("q"), "q", stat, option_q);
-  refuse(get("bin_width"), "bin_width", stat, option_bin_width);
-  refuse(get("shrink"), "shrink", stat, option_shrink_weights);
-  refuse(get("inner_weight"), "inner_weight", stat, option_shrink_weights);
-  refuse(get("outer_weight"), "outer_weight", stat, option_shrink_weights);
+  for (const StatisticOptionName& option : statistic_option_names) refuse(get(option.name), option, stat);
   BoxDepthOptions o;
   o.stat = stat;
   o.q = as_optional_real(get("q"), "q");
@@ -203,33 +120,6 @@ DepthImage as_depth_image(py::handle obj, py::object* owner) {
                          std::string(py::str(depth.dtype())) + "; convert with depth.astype(np.float32)");
   }
   return image;
-}
-
-Status check_options(const DepthImage& image, const BoxDepthOptions& o) noexcept {
-  switch (image.pixel) {
-    case kernels::Pixel::u8:
-      return check_box_depth_options<std::uint8_t>(o);
-    case kernels::Pixel::u16:
-      return check_box_depth_options<std::uint16_t>(o);
-    case kernels::Pixel::f32:
-      return check_box_depth_options<float>(o);
-    default:
-      return check_box_depth_options<double>(o);
-  }
-}
-
-Status box_depth_batch(const DepthImage& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
-                       std::size_t threads, double* values, std::int64_t* counts, const SpreadRequest* spread) {
-  switch (image.pixel) {
-    case kernels::Pixel::u8:
-      return run<std::uint8_t>(image, boxes, count, o, threads, values, counts, spread);
-    case kernels::Pixel::u16:
-      return run<std::uint16_t>(image, boxes, count, o, threads, values, counts, spread);
-    case kernels::Pixel::f32:
-      return run<float>(image, boxes, count, o, threads, values, counts, spread);
-    default:
-      return run<double>(image, boxes, count, o, threads, values, counts, spread);
-  }
 }
 
 namespace {
@@ -270,7 +160,8 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
   return return_counts ? py::object(py::make_tuple(values, counts)) : py::object(values);
 }
 
-const char* const box_depth_doc = R"doc(The depth of the object inside each box: one statistic of its valid pixels.
+const char* const box_depth_doc_template =
+    R"doc(The depth of the object inside each box: one statistic of its valid pixels.
 
 A box [x1, y1, x2, y2] holds the pixels whose centres lie in [x1, x2) x [y1, y2),
 clipped to the map, so the integer box [10, 20, 30, 40] is depth[20:40, 10:30].
@@ -283,18 +174,7 @@ depth : ndarray, shape (rows, cols), dtype uint8, uint16, float32 or float64
     Depth (or disparity, or grayscale) map, any strides.
 boxes : array_like, shape (N, 4) or (4,)
     xyxy boxes in pixels of the map, or of an image of `boxes_size`.
-stat : str
-    'mean' (UGV thesis 3.3.4), 'median' (mean of the middle two for even
-    counts, as numpy), 'mode' (FPV-to-BEV paper, Algorithm 2: the most frequent
-    value for integer maps, ties to the smallest; for floats the centre of the
-    fullest bin [k*bin_width, (k+1)*bin_width), ties to the lower bin),
-    'center' (Trajectories paper, Algorithm 2: the pixel under the box centre),
-    'percentile' (numpy's linear method), 'min', 'trimmed_mean'
-    (scipy.stats.trim_mean(valid, q/100)), 'weighted' (Monodepth thesis
-    eqs. 3.8-3.10 as the weighted mean of the ShrinkBox and the outer ring) or
-    'mad' (scipy.stats.median_abs_deviation: median(|v - median(v)|), a robust
-    spread; x1.4826 estimates a normal sigma).
-q : float, optional
+@STATISTICS@q : float, optional
     Percentile in [0, 100] for 'percentile'; percent cut from each end, in
     [0, 50], for 'trimmed_mean'.
 shrink : float, optional
@@ -328,9 +208,56 @@ counts : ndarray of int64, shape (N,)
     Only with return_counts.
 )doc";
 
+// One numpydoc line per row of statistic_rows.
+std::string statistics_doc() {
+  std::string text = "stat : str\n";
+  for (const StatisticInfo& row : statistic_info) text += std::string("    '") + row.name + "': " + row.summary + ".\n";
+  return text;
+}
+
+std::string box_depth_doc() {
+  std::string doc = box_depth_doc_template;
+  const std::string mark = "@STATISTICS@";
+  return doc.replace(doc.find(mark), mark.size(), statistics_doc());
+}
+
+py::tuple option_names(std::uint8_t options) {
+  py::list names;
+  for (const StatisticOptionName& option : statistic_option_names) {
+    if (options & option.option) names.append(option.name);
+  }
+  return py::tuple(names);
+}
+
+const char* const box_depth_statistics_doc =
+    R"doc(The statistics of box_depth, one row each, from the C++ table statistic_rows.
+
+Returns
+-------
+tuple of BoxDepthStatistic
+    Named tuples (name, options, robust, efficiency, summary): the stat= name;
+    the keyword options it reads (any other is refused); whether a few wrong
+    pixels move it only a bounded amount; how DepthMap's sigma scales with the
+    n valid pixels ('as_mean': sigma/sqrt(n), 'as_median': sqrt(pi/2)
+    sigma/sqrt(n), 'one_pixel': n = 1); and its definition and source.
+)doc";
+
 }  // namespace
 
 void bind_box_depth(py::module_& m) {
+  const py::object row_type =
+      py::module_::import("collections")
+          .attr("namedtuple")("BoxDepthStatistic", py::make_tuple("name", "options", "robust", "efficiency", "summary"),
+                              py::arg("module") = m.attr("__name__"));
+  m.attr("BoxDepthStatistic") = row_type;
+  py::list rows;
+  for (const StatisticInfo& row : statistic_info) {
+    rows.append(row_type(row.name, option_names(row.options), row.robust,
+                         efficiency_names[static_cast<std::size_t>(row.efficiency)], row.summary));
+  }
+  const py::tuple table(rows);
+  m.def("box_depth_statistics", [table]() { return table; }, box_depth_statistics_doc);
+  static const std::string doc = box_depth_doc();
   m.def(
       "box_depth",
       [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
@@ -345,13 +272,13 @@ void bind_box_depth(py::module_& m) {
       py::arg("shrink") = py::none(), py::arg("inner_weight") = py::none(), py::arg("outer_weight") = py::none(),
       py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
       py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false,
-      py::arg("threads") = py::none(), py::arg("return_count") = py::none(), box_depth_doc);
-  m.def("isa", &kernels::current_isa,
+      py::arg("threads") = py::none(), py::arg("return_count") = py::none(), doc.c_str());
+  m.def("isa", &engine::current_isa,
         "The instruction set of box_depth's pixel kernels in use: 'baseline' (portable), 'avx2' or 'avx512'. "
         "At import it is the widest this CPU runs; RANGEFUSE_ISA or set_isa() chooses another.");
-  m.def("available_isas", &kernels::available_isas,
+  m.def("available_isas", &engine::available_isas,
         "The instruction sets of box_depth's kernels built into this module that this CPU runs, narrowest first.");
-  m.def("set_isa", &kernels::set_isa, py::arg("name"),
+  m.def("set_isa", &engine::set_isa, py::arg("name"),
         "Selects box_depth's kernels by instruction set (one of available_isas()). Results are the same for "
         "every set; only the speed differs. ValueError when the name is unknown or this CPU lacks it.");
 }

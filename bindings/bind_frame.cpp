@@ -13,7 +13,7 @@
 
 #include <pybind11/stl.h>
 
-#include "box_depth_batch.hpp"
+#include "box_depth_args.hpp"
 #include "common.hpp"
 #include "rangefuse/camera.hpp"
 #include "rangefuse/fusion.hpp"
@@ -161,12 +161,11 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
   fill_bearings(f, p.pixel_sigma, p.box_sigma, m);
-  const bool median = o.stat == Statistic::median || o.stat == Statistic::percentile;
-  const double inefficiency = median ? std::sqrt(std::acos(-1.0) / 2) : 1.0;  // a median's variance is pi/2 a mean's
+  const double inefficiency = statistic_inefficiency<double>(o.stat);
   m->estimates.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double samples =
-        o.stat == Statistic::center ? 1.0 : static_cast<double>(std::max<std::int64_t>(counts[i], 1));
+        statistic_samples<double>(o.stat, static_cast<std::size_t>(std::max<std::int64_t>(counts[i], 0)));
     const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient, p.relative_sigma);
     m->estimates[i] = on_ray(camera.mount, f.rays[i], z[i], sigma, m->bearing_sigma[i]);
   }

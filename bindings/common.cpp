@@ -6,6 +6,11 @@
 
 namespace rangefuse::bindings {
 
+using engine::max_threads;
+using engine::thread_setting;
+using engine::ThreadEnv;
+using engine::ThreadSetting;
+
 std::string shape_text(const py::array& array) { return py::str(array.attr("shape")); }
 
 std::string python_message(Status status) {

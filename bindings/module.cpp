@@ -1,7 +1,6 @@
 // rangefuse._core: the compiled half of the rangefuse package.
 #include "common.hpp"
 #include "rangefuse/version.hpp"
-#include "thread_pool.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "Compiled core of rangefuse: cameras, boxes, ranging, polar, LIDAR scans, box depth, fits and metrics.";

@@ -7,21 +7,24 @@ include(CTest)
 set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshadow)
 
 add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp cpp/test_box_depth.cpp cpp/test_fit.cpp
-                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp ../bindings/thread_pool.cpp)
+                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp cpp/test_box_depth_batch.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(rangefuse_tests PRIVATE rangefuse::rangefuse Catch2::Catch2WithMain Threads::Threads)
 target_compile_options(rangefuse_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
 option(RANGEFUSE_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+set(_rf_sanitize "")
 if(RANGEFUSE_SANITIZE)
   set(_rf_sanitize -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_compile_options(rangefuse_tests PRIVATE ${_rf_sanitize})
   target_link_options(rangefuse_tests PRIVATE ${_rf_sanitize})
 endif()
+# The engine (src/) with the tests' sanitizers.
+rangefuse_add_engine(rangefuse_engine_tests ${_rf_sanitize})
+target_link_libraries(rangefuse_tests PRIVATE rangefuse::rangefuse rangefuse_engine_tests Catch2::Catch2WithMain)
 include(Catch)
 catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.
-set(_rf_core_headers status point box distortion frames camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
+set(_rf_core_headers config status point box distortion frames camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
                       detail/partition detail/assignment tracker uncertainty fusion mount_fit
                       version rangefuse)
 foreach(header IN LISTS _rf_core_headers)
@@ -73,15 +76,22 @@ if(RANGEFUSE_CLANGXX)
   if(EXISTS /proc/cpuinfo AND CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
     file(READ /proc/cpuinfo _rf_cpuinfo)
     set(_rf_fuzz_isas "")
-    if(_rf_cpuinfo MATCHES " avx2 " AND _rf_cpuinfo MATCHES " fma " AND _rf_cpuinfo MATCHES " bmi2 ")
-      list(APPEND _rf_fuzz_isas avx2)
-    endif()
-    if(_rf_cpuinfo MATCHES " avx512f " AND _rf_cpuinfo MATCHES " avx512bw " AND _rf_cpuinfo MATCHES " avx512vl "
-       AND _rf_cpuinfo MATCHES " avx512dq ")
-      list(APPEND _rf_fuzz_isas avx512)
-    endif()
-    set(_rf_fuzz_flags_avx2 "-mavx2|-mfma|-mbmi|-mbmi2|-mpopcnt")
-    set(_rf_fuzz_flags_avx512 "${_rf_fuzz_flags_avx2}|-mavx512f|-mavx512bw|-mavx512vl|-mavx512dq")
+    foreach(_rf_isa IN LISTS RANGEFUSE_ISAS)  # cmake/rangefuse_isa.cmake: the kernels' one list of features
+      set(_rf_runs ON)
+      set(_rf_fuzz_flags_${_rf_isa} "")
+      foreach(_rf_feature IN LISTS RANGEFUSE_ISA_FEATURES_${_rf_isa})
+        string(REPLACE "bmi" "bmi1" _rf_cpu_flag "${_rf_feature}")  # /proc/cpuinfo spells BMI bmi1
+        string(REPLACE "bmi12" "bmi2" _rf_cpu_flag "${_rf_cpu_flag}")
+        if(NOT _rf_cpuinfo MATCHES " ${_rf_cpu_flag} ")
+          set(_rf_runs OFF)
+        endif()
+        list(APPEND _rf_fuzz_flags_${_rf_isa} "-m${_rf_feature}")
+      endforeach()
+      string(REPLACE ";" "|" _rf_fuzz_flags_${_rf_isa} "${_rf_fuzz_flags_${_rf_isa}}")
+      if(_rf_runs AND NOT _rf_isa STREQUAL "baseline")
+        list(APPEND _rf_fuzz_isas ${_rf_isa})
+      endif()
+    endforeach()
     foreach(_rf_isa IN LISTS _rf_fuzz_isas)
       add_test(NAME fuzz_box_depth_${_rf_isa}
                COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX}

@@ -7,9 +7,11 @@
 
 #include <cstddef>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <class T>
 struct Box {
@@ -150,4 +152,5 @@ T iou(const Box<T>& a, const Box<T>& b) noexcept {
   return intersection / union_area;
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

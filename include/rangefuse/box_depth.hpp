@@ -6,18 +6,8 @@
 // A box with no valid pixel gives NaN and a count of 0; the value is then
 // multiplied by `scale`.
 //
-// Statistics and their papers:
-//   mean          UGV thesis 3.3.4
-//   median        Monodepth thesis (median depth inside a box); numpy's even-count rule
-//   mode          FPV-to-BEV paper, Algorithm 2; integers exact, floats binned by bin_width
-//   center        Trajectories paper, Algorithm 2: the pixel under the box centre
-//   percentile    numpy's 'linear' method
-//   min           nearest surface
-//   trimmed_mean  scipy.stats.trim_mean(valid, q / 100)
-//   mad           scipy.stats.median_abs_deviation: median(|v - median(v)|), a robust spread
-//   weighted      Monodepth thesis eqs. 3.8-3.10, read as the weighted mean
-//                 (outer_weight * sum_outer + inner_weight * sum_inner) /
-//                 (outer_weight * n_outer + inner_weight * n_inner)
+// The statistics, with their papers and reference definitions, are the rows
+// of statistic_rows below.
 //
 // No heap: the caller passes a scratch buffer sized by box_depth_scratch_size().
 //
@@ -27,8 +17,8 @@
 // runs on the single-precision FPU with no double arithmetic for integer and
 // float maps). BoxDepthOptions and DepthValue are the double ones.
 //
-// One place per statistic: its row in statistic_names (name, options read) and
-// in detail::statistic_kernels (option check, scratch size, kernel). The pixel
+// One place per statistic: its row in statistic_rows (name, options read,
+// robustness, efficiency, option check, scratch size, kernel). The pixel
 // loops live in detail/pixel_loops.hpp, the selection algorithms in
 // detail/selection.hpp.
 #pragma once
@@ -41,49 +31,39 @@
 #include <type_traits>
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/detail/pixel_loops.hpp"
 #include "rangefuse/detail/selection.hpp"
 #include "rangefuse/image_view.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 enum class Statistic : std::uint8_t { mean, median, mode, center, percentile, min, trimmed_mean, weighted, mad };
 
 // The options a statistic reads (bit flags); the bindings refuse the others.
 enum StatisticOption : std::uint8_t { option_q = 1, option_bin_width = 2, option_shrink_weights = 4 };
 
-// One row per statistic, in Statistic's order: its name and the options it
-// reads. With detail::statistic_kernels below (its checks, scratch and
-// kernel), this is the single source every layer derives its list from.
-struct StatisticName {
-  Statistic stat;
+// The option names a statistic may read, by bit: the Python keywords.
+struct StatisticOptionName {
+  StatisticOption option;
   const char* name;
-  std::uint8_t options;
+};
+constexpr StatisticOptionName statistic_option_names[] = {
+    {option_q, "q"},
+    {option_bin_width, "bin_width"},
+    {option_shrink_weights, "shrink"},
+    {option_shrink_weights, "inner_weight"},
+    {option_shrink_weights, "outer_weight"},
 };
 
-constexpr StatisticName statistic_names[] = {
-    {Statistic::mean, "mean", 0},
-    {Statistic::median, "median", 0},
-    {Statistic::mode, "mode", option_bin_width},
-    {Statistic::center, "center", 0},
-    {Statistic::percentile, "percentile", option_q},
-    {Statistic::min, "min", 0},
-    {Statistic::trimmed_mean, "trimmed_mean", option_q},
-    {Statistic::weighted, "weighted", option_shrink_weights},
-    {Statistic::mad, "mad", 0},
-};
-constexpr std::size_t statistic_count = sizeof(statistic_names) / sizeof(statistic_names[0]);
-
-constexpr bool statistic_names_in_order() noexcept {
-  for (std::size_t i = 0; i < statistic_count; ++i) {
-    if (static_cast<std::size_t>(statistic_names[i].stat) != i) return false;
-  }
-  return true;
-}
-static_assert(statistic_names_in_order(), "statistic_names must list the statistics in Statistic's order");
-
-constexpr bool is_statistic(Statistic stat) noexcept { return static_cast<std::size_t>(stat) < statistic_count; }
+// How DepthMap's sigma of a box's statistic scales with its n valid pixels
+// (uncertainty.hpp, depth_map_sigma): as a mean's, sigma / sqrt(n); as a
+// median's, sqrt(pi / 2) sigma / sqrt(n) (its variance is pi/2 a mean's for
+// normal data); or as one pixel's (n = 1).
+enum class Efficiency : std::uint8_t { as_mean, as_median, one_pixel };
+constexpr const char* efficiency_names[] = {"as_mean", "as_median", "one_pixel"};  // in Efficiency's order
 
 template <class S>
 struct BasicBoxDepthOptions {
@@ -131,7 +111,7 @@ bool is_percent(S q, S hi) noexcept {
   return q >= S(0) && q <= hi;
 }
 
-// The options each statistic reads, checked (the rows of statistic_kernels).
+// The options each statistic reads, checked (the rows of statistic_rows).
 template <class S>
 Status check_nothing(const BasicBoxDepthOptions<S>&) noexcept {
   return Status::ok;
@@ -158,7 +138,7 @@ Status check_weights(const BasicBoxDepthOptions<S>& o) noexcept {
 }
 
 template <class T, class S>
-Status check_stat_options(const BasicBoxDepthOptions<S>& o) noexcept;  // defined with statistic_kernels
+Status check_stat_options(const BasicBoxDepthOptions<S>& o) noexcept;  // defined with statistic_rows
 
 }  // namespace detail
 
@@ -459,34 +439,97 @@ ScratchSize mode_scratch(std::size_t max_pixels, const BasicBoxDepthOptions<S>& 
   return counters > 0 ? ScratchSize{0, counters} : ScratchSize{max_pixels, 0};
 }
 
-// A statistic's option check, scratch and kernel: one row per statistic, in
-// statistic_names' order.
+}  // namespace detail
+
+// One row per statistic, in Statistic's order: everything each layer knows of
+// it. Its name (the Python stat=), the options it reads (bits of
+// StatisticOption; the bindings refuse the others), whether it is robust (a
+// few wrong pixels move it a bounded amount), its Efficiency, the work per
+// pixel relative to a single pass (the batch scheduler's share per worker),
+// its definition, and its option check, scratch size and kernel. Adding a statistic is one row
+// and its kernel.
 template <class T, class S>
-struct StatisticKernel {
+struct StatisticRow {
+  Statistic stat;
+  const char* name;
+  std::uint8_t options;
+  bool robust;
+  Efficiency efficiency;
+  std::uint8_t work_per_pixel;
+  const char* summary;  // its definition and source, for the docs
   Status (*check)(const BasicBoxDepthOptions<S>&) noexcept;
   ScratchSize (*scratch)(std::size_t, const BasicBoxDepthOptions<S>&) noexcept;
-  Kernel<T, S> run;
+  detail::Kernel<T, S> run;
 };
 
 template <class T, class S>
-constexpr StatisticKernel<T, S> statistic_kernels[] = {
-    {check_nothing<S>, no_scratch<T, S>, run_mean<T, S>},         // mean
-    {check_nothing<S>, order_scratch<T, S>, run_order<T, S>},     // median
-    {check_mode<T, S>, mode_scratch<T, S>, run_mode<T, S>},       // mode
-    {check_nothing<S>, no_scratch<T, S>, run_center<T, S>},       // center
-    {check_percentile<S>, order_scratch<T, S>, run_order<T, S>},  // percentile
-    {check_nothing<S>, no_scratch<T, S>, run_min<T, S>},          // min
-    {check_trim<S>, copy_scratch<T, S>, run_trimmed<T, S>},       // trimmed_mean
-    {check_weights<S>, no_scratch<T, S>, run_weighted<T, S>},     // weighted
-    {check_nothing<S>, copy_scratch<T, S>, run_mad<T, S>},        // mad
+constexpr StatisticRow<T, S> statistic_rows[] = {
+    {Statistic::mean, "mean", 0, false, Efficiency::as_mean, 1, "UGV thesis 3.3.4", detail::check_nothing<S>,
+     detail::no_scratch<T, S>, detail::run_mean<T, S>},
+    {Statistic::median, "median", 0, true, Efficiency::as_median, 1,
+     "Monodepth thesis; the mean of the middle two for even counts, as numpy", detail::check_nothing<S>,
+     detail::order_scratch<T, S>, detail::run_order<T, S>},
+    {Statistic::mode, "mode", option_bin_width, true, Efficiency::as_mean, 1,
+     "FPV-to-BEV paper, Algorithm 2: the most frequent value for integer maps, ties to the smallest; "
+     "for floats the centre of the fullest bin [k*bin_width, (k+1)*bin_width), ties to the lower bin",
+     detail::check_mode<T, S>, detail::mode_scratch<T, S>, detail::run_mode<T, S>},
+    {Statistic::center, "center", 0, false, Efficiency::one_pixel, 1,
+     "Trajectories paper, Algorithm 2: the pixel under the box centre", detail::check_nothing<S>,
+     detail::no_scratch<T, S>, detail::run_center<T, S>},
+    {Statistic::percentile, "percentile", option_q, true, Efficiency::as_median, 1, "numpy's linear method",
+     detail::check_percentile<S>, detail::order_scratch<T, S>, detail::run_order<T, S>},
+    {Statistic::min, "min", 0, false, Efficiency::as_mean, 1, "the nearest surface", detail::check_nothing<S>,
+     detail::no_scratch<T, S>, detail::run_min<T, S>},
+    {Statistic::trimmed_mean, "trimmed_mean", option_q, true, Efficiency::as_mean, 1,
+     "scipy.stats.trim_mean(valid, q / 100)", detail::check_trim<S>, detail::copy_scratch<T, S>,
+     detail::run_trimmed<T, S>},
+    {Statistic::weighted, "weighted", option_shrink_weights, false, Efficiency::as_mean, 1,
+     "Monodepth thesis eqs. 3.8-3.10 as the weighted mean (outer_weight * sum_outer + inner_weight * "
+     "sum_inner) / (outer_weight * n_outer + inner_weight * n_inner) of the ShrinkBox and the outer ring",
+     detail::check_weights<S>, detail::no_scratch<T, S>, detail::run_weighted<T, S>},
+    {Statistic::mad, "mad", 0, true, Efficiency::as_mean, 4,
+     "scipy.stats.median_abs_deviation: median(|v - median(v)|), a robust spread; x1.4826 estimates a "
+     "normal sigma",  // selects twice over a copy
+     detail::check_nothing<S>, detail::copy_scratch<T, S>, detail::run_mad<T, S>},
 };
-static_assert(sizeof(statistic_kernels<float, double>) / sizeof(statistic_kernels<float, double>[0]) == statistic_count,
-              "every statistic has a kernel row");
+
+// The rows' fields that do not depend on the map's type (name, options,
+// robust, efficiency, work), read from one instantiation.
+using StatisticInfo = StatisticRow<float, float>;
+inline constexpr const auto& statistic_info = statistic_rows<float, float>;
+constexpr std::size_t statistic_count = sizeof(statistic_info) / sizeof(statistic_info[0]);
+
+constexpr bool statistic_rows_in_order() noexcept {
+  for (std::size_t i = 0; i < statistic_count; ++i) {
+    if (static_cast<std::size_t>(statistic_info[i].stat) != i) return false;
+  }
+  return true;
+}
+static_assert(statistic_rows_in_order(), "statistic_rows must list the statistics in Statistic's order");
+
+constexpr bool is_statistic(Statistic stat) noexcept { return static_cast<std::size_t>(stat) < statistic_count; }
+
+// DepthMap's inefficiency factor of a statistic (see Efficiency), and the
+// sample count its sigma divides by, given the box's valid pixel count.
+template <class S>
+S statistic_inefficiency(Statistic stat) noexcept {
+  const bool as_median =
+      is_statistic(stat) && statistic_info[static_cast<std::size_t>(stat)].efficiency == Efficiency::as_median;
+  return as_median ? std::sqrt(std::acos(S(-1)) / S(2)) : S(1);
+}
+template <class S>
+S statistic_samples(Statistic stat, std::size_t valid_pixels) noexcept {
+  const bool one =
+      is_statistic(stat) && statistic_info[static_cast<std::size_t>(stat)].efficiency == Efficiency::one_pixel;
+  return one ? S(1) : static_cast<S>(valid_pixels > 0 ? valid_pixels : 1);
+}
+
+namespace detail {
 
 // Precondition: is_statistic(stat).
 template <class T, class S>
-const StatisticKernel<T, S>& kernel_of(Statistic stat) noexcept {
-  return statistic_kernels<T, S>[static_cast<std::size_t>(stat)];
+const StatisticRow<T, S>& kernel_of(Statistic stat) noexcept {
+  return statistic_rows<T, S>[static_cast<std::size_t>(stat)];
 }
 
 template <class T, class S>
@@ -541,4 +584,5 @@ Status box_depth(const ImageView<T>& image, const Box<S>* boxes, std::size_t cou
   return Status::ok;
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -8,12 +8,14 @@
 #pragma once
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/frames.hpp"
 #include "rangefuse/point.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <class T>
 Status check_fov(T fov, Status error) noexcept {
@@ -263,4 +265,5 @@ Point3<T> ground_point(const Camera& camera, T u, T v, T min_depression) noexcep
   return {camera.mount.x + s * d.x, camera.mount.y + s * d.y, T(0)};
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

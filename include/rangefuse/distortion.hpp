@@ -26,9 +26,11 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 enum class DistortionModel : std::uint8_t { none, plumb_bob, rational_polynomial, equidistant };
 
@@ -329,4 +331,5 @@ struct Distortion {
   }
 };
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -16,9 +16,11 @@
 #include <limits>
 #include <vector>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // p(x) = sum_k c_k u^k with u = (x - mid) * scale; the fit's domain [lo, hi]
 // maps onto u in [-1, 1].
@@ -381,4 +383,5 @@ Status fit_scale_shift(const T* relative, const T* metric, const bool* mask, std
   return Status::ok;
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -15,10 +15,12 @@
 
 #include <cmath>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/point.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <class T>
 struct Mount {
@@ -92,4 +94,5 @@ Point3<T> body_to_optical(const Point3<T>& p) noexcept {
   return {-p.y, -p.z, p.x};
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

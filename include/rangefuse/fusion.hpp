@@ -22,10 +22,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 #include "rangefuse/uncertainty.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // P(dof / 2, x / 2), the regularised lower incomplete gamma function, by its power series.
 template <class S>
@@ -241,4 +243,5 @@ Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, co
   }
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -5,9 +5,11 @@
 
 #include <cstddef>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <class T>
 struct ImageView {
@@ -32,4 +34,5 @@ struct ImageView {
   }
 };
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -14,9 +14,11 @@
 #include <cstring>
 #include <limits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 struct MetricValue {
   double value;
@@ -284,4 +286,5 @@ inline MetricValue spearman(const double* truth, const double* estimate, std::si
   return {detail::rank_pearson(rank_g, rank_e, count), count};
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -30,9 +30,11 @@
 #include <vector>
 
 #include "rangefuse/camera.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/frames.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <class T>
 struct MountFit {
@@ -418,4 +420,5 @@ Status fit_camera(const Point2<T>* foot, const Point2<T>* ground, std::size_t n,
   return Status::ok;
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -8,9 +8,11 @@
 #include <type_traits>
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/image_view.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 namespace detail {
 template <class T>
@@ -43,4 +45,5 @@ Box<double> box_of(const cv::Rect_<V>& rect) noexcept {
   return xywh_to_xyxy(x, y, static_cast<double>(rect.width), static_cast<double>(rect.height));
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -3,8 +3,10 @@
 #pragma once
 
 #include "rangefuse/camera.hpp"
+#include "rangefuse/config.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // Mathematical convention: x = r cos(angle), y = r sin(angle) (Trajectories
 // paper, eqs. 5-6).
@@ -31,4 +33,5 @@ Point2<T> bev_from_camera(T range, T bearing) noexcept {
   return {range * std::cos(bearing), -range * std::sin(bearing)};
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

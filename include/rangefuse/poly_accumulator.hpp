@@ -8,9 +8,11 @@
 
 #include <cstddef>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 template <int Degree, class T = float>
 class PolyFitAccumulator {
@@ -119,4 +121,5 @@ class PolyFitAccumulator {
   bool solved_{false};
 };
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -4,6 +4,9 @@
 //   RANGEFUSE_NO_DEBUG        compile out RANGEFUSE_ASSERT precondition checks
 //                             (NDEBUG does the same).
 //   RANGEFUSE_ASSERT(cond)    replace the precondition check (default: assert).
+//   RANGEFUSE_ISA_NAMESPACE   the inline namespace inside rangefuse that holds
+//                             every declaration (default isa_default; see
+//                             config.hpp): one per instruction-set build.
 //
 // Every header included here is header-only C++17 in namespace rangefuse,
 // templated on the scalar type, and free of exceptions, RTTI, heap use and
@@ -15,6 +18,7 @@
 #include "rangefuse/box.hpp"
 #include "rangefuse/box_depth.hpp"
 #include "rangefuse/camera.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/frames.hpp"
 #include "rangefuse/fusion.hpp"

@@ -3,9 +3,11 @@
 #pragma once
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // One-shot focal calibration (Trajectories paper, eq. 2): f = D * w_ref / W, in
 // pixels. NaN unless every argument is finite and > 0.
@@ -143,4 +145,5 @@ T disp_to_depth(T sigmoid, T min_depth = T(0.1), T max_depth = T(100)) noexcept 
   return T(1) / (min_disp + (max_disp - min_disp) * sigmoid);
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -7,9 +7,11 @@
 
 #include <cstddef>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/polar.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // The nearest valid return in a sector; NaN range and angle and index -1 if none.
 template <class T>
@@ -182,4 +184,5 @@ struct LaserScan {
   }
 };
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/config.hpp"
+
 // Debug check of a documented precondition. Compiled out by RANGEFUSE_NO_DEBUG
 // or NDEBUG; a project may define its own RANGEFUSE_ASSERT(condition) instead.
 #ifndef RANGEFUSE_ASSERT
@@ -18,6 +20,7 @@
 #endif
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // Why a constructor or a checked call refused its arguments. Values (a box, a
 // range) that are merely invalid give NaN instead; a Status is for arguments
@@ -198,7 +201,7 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::invalid_boxes_size:
       return "boxes_size must be (width, height) of the boxes' image, finite and > 0";
     case Status::invalid_statistic:
-      return "stat is not one of the box_depth statistics (rangefuse::statistic_names)";
+      return "stat is not one of the box_depth statistics (rangefuse::statistic_rows)";
     case Status::invalid_window:
       return "the x window must be finite with x_min < x_max";
     case Status::singular_fit:
@@ -257,4 +260,5 @@ inline T finite_or_nan(T value) noexcept {
   return std::isinf(value) ? nan_v<T> : value;
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -63,10 +63,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 enum class TrackState : std::uint8_t { tentative, confirmed, coasting };
 
@@ -932,4 +934,5 @@ class KalmanTracker {
   std::array<PairTerms, MaxObservations> pairs_{};
 };
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -8,9 +8,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/fit.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 enum class TrajectoryMode : std::uint8_t {
   parametric,  // x(t) and y(t)
@@ -73,4 +75,5 @@ Status fit_trajectory(const T* t, const T* x, const T* y, std::size_t n, int deg
   return detail::fit_axis(tt, yy, degree, max_degree, method, &out->second);
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

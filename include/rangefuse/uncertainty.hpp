@@ -10,6 +10,8 @@
 #include <cmath>
 #include <limits>
 
+#include "rangefuse/config.hpp"
+
 #include "box.hpp"
 #include "camera.hpp"
 #include "frames.hpp"
@@ -18,6 +20,7 @@
 #include "status.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 
 // A symmetric 2x2 covariance [[xx, xy], [xy, yy]] of a ground position (x, y).
 template <class S>
@@ -260,4 +263,5 @@ Cov2<S> rotate_cov(const Mount<S>& m, const Cov2<S>& c) noexcept {
   return {xx, xy, yy};
 }
 
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

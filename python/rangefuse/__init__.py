@@ -10,6 +10,7 @@ import os as _os
 
 from . import datasets, depth_sources, metrics, plot, presets, synthetic, uncertainty
 from ._core import (
+    BoxDepthStatistic,
     FovCamera,
     InversePixelProjection,
     LaserScan,
@@ -23,6 +24,7 @@ from ._core import (
     available_isas,
     bev_from_camera,
     box_depth,
+    box_depth_statistics,
     cartesian_to_polar,
     clip_boxes,
     cxcywh_to_xyxy,
@@ -105,6 +107,8 @@ __all__ = [
     "available_isas",
     "bev_from_camera",
     "box_depth",
+    "box_depth_statistics",
+    "BoxDepthStatistic",
     "cartesian_to_polar",
     "clip_boxes",
     "cxcywh_to_xyxy",

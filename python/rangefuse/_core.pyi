@@ -5,7 +5,7 @@ arrays in give float64 arrays out (a single (4,) box gives a float at run time),
 and the count flags select the tuple returns.
 """
 
-from typing import Any, Literal, overload
+from typing import Any, Literal, NamedTuple, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -305,6 +305,15 @@ def box_depth(
 ) -> tuple[Array, NDArray[np.int64]]: ...
 def default_threads() -> int: ...
 def isa() -> str: ...
+
+class BoxDepthStatistic(NamedTuple):
+    name: str
+    options: tuple[str, ...]
+    robust: bool
+    efficiency: Literal["as_mean", "as_median", "one_pixel"]
+    summary: str
+
+def box_depth_statistics() -> tuple[BoxDepthStatistic, ...]: ...
 def available_isas() -> list[str]: ...
 def set_isa(name: str) -> None: ...
 def linear_sum_assignment(

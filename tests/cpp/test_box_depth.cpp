@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "catch_compat.hpp"
@@ -348,4 +349,25 @@ TEST_CASE("selection terminates and is exact on maps of few distinct values", "[
     o.q = 50.0 + 1.0 / 3.0;
     CHECK(run(map, rows, cols, box, o).value == numpy_percentile(s, o.q));
   }
+}
+
+TEST_CASE("the statistics table has one row per statistic and the median's inefficiency", "[box_depth]") {
+  std::vector<std::string> names;
+  for (std::size_t i = 0; i < rangefuse::statistic_count; ++i) {
+    const auto& info = rangefuse::statistic_info[i];
+    CHECK(static_cast<std::size_t>(info.stat) == i);
+    CHECK(rangefuse::statistic_rows<std::uint16_t, double>[i].stat == info.stat);
+    CHECK(std::string(rangefuse::statistic_rows<double, double>[i].name) == info.name);
+    names.emplace_back(info.name);
+  }
+  std::sort(names.begin(), names.end());
+  CHECK(std::adjacent_find(names.begin(), names.end()) == names.end());
+  // The sample median's asymptotic variance is pi/2 the mean's for normal data (Kendall & Stuart,
+  // The Advanced Theory of Statistics, vol. 1, 10.10): sqrt(pi / 2) = 1.2533141373155003.
+  CHECK(rangefuse::statistic_inefficiency<double>(Statistic::median) == Approx(1.2533141373155003).epsilon(1e-15));
+  CHECK(rangefuse::statistic_inefficiency<float>(Statistic::percentile) == Approx(1.2533141f).epsilon(1e-6));
+  CHECK(rangefuse::statistic_inefficiency<double>(Statistic::mean) == 1.0);
+  CHECK(rangefuse::statistic_samples<double>(Statistic::center, 40) == 1.0);
+  CHECK(rangefuse::statistic_samples<double>(Statistic::mean, 40) == 40.0);
+  CHECK(rangefuse::statistic_samples<double>(Statistic::mean, 0) == 1.0);
 }

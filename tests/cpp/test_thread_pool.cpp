@@ -1,4 +1,4 @@
-// The bindings' persistent pool (bindings/thread_pool.cpp): every task runs
+// The engine's persistent pool (src/thread_pool.cpp): every task runs
 // once, a throwing task reaches the caller instead of std::terminate, and
 // callers from several threads at once all finish.
 #include <atomic>
@@ -7,10 +7,10 @@
 #include <thread>
 #include <vector>
 
-#include "../../bindings/thread_pool.hpp"
 #include "catch_compat.hpp"
+#include "thread_pool.hpp"
 
-using rangefuse::bindings::parallel_for;
+using rangefuse::engine::parallel_for;
 
 TEST_CASE("parallel_for runs every task exactly once on any thread count", "[thread_pool]") {
   for (std::size_t threads : {1u, 2u, 3u, 8u}) {

@@ -9,7 +9,19 @@ import math
 import numpy as np
 import scipy.stats
 
+# The statistics this reference implements, written from the docs; test_box_depth checks that
+# rf.box_depth_statistics() lists exactly these.
 STATS = ("mean", "median", "mode", "center", "percentile", "min", "trimmed_mean", "weighted", "mad")
+
+# A value for each option a statistic may read (rf.box_depth_statistics() names them); bin_width is
+# left out, as integer maps need none.
+EXAMPLE_OPTIONS = {"q": 37.5, "shrink": 0.5, "inner_weight": 3.0, "outer_weight": 1.0}
+
+
+def example_options(row, **values):
+    """Options for the statistic `row` of rf.box_depth_statistics(): the ones it reads, by example or `values`."""
+    chosen = {**EXAMPLE_OPTIONS, **values}
+    return {name: chosen[name] for name in row.options if name in chosen}
 
 
 def covered(lo, hi, size):

@@ -1,7 +1,10 @@
 """rf.box_depth against the numpy reference on seeded random maps of every dtype and layout."""
 
 import itertools
+import subprocess
+import sys
 import zlib
+from pathlib import Path
 
 import box_depth_reference as ref
 import numpy as np
@@ -14,17 +17,8 @@ pytestmark = pytest.mark.filterwarnings("ignore:.*boxes lie wholly outside:Runti
 
 DTYPES = (np.uint8, np.uint16, np.float32, np.float64)
 TOLERANCE = {np.uint8: 0.0, np.uint16: 0.0, np.float32: 1e-5, np.float64: 1e-12}
-OPTIONS = {
-    "mean": {},
-    "median": {},
-    "mode": {},
-    "center": {},
-    "percentile": {"q": 37.5},
-    "min": {},
-    "trimmed_mean": {"q": 10.0},
-    "weighted": {"shrink": 0.5, "inner_weight": 3.0, "outer_weight": 1.0},
-    "mad": {},
-}
+STATISTICS = rf.box_depth_statistics()
+OPTIONS = {row.name: ref.example_options(row) for row in STATISTICS}
 
 
 def random_map(rng, dtype, shape):
@@ -81,6 +75,46 @@ def check(got, expected, dtype, where=""):
         np.testing.assert_array_equal(values, ref_values, err_msg=where)
     else:
         np.testing.assert_allclose(values, ref_values, rtol=tol, atol=0, err_msg=where)
+
+
+def test_the_statistics_table_lists_exactly_the_reference_statistics():
+    """The table every layer derives its list from names what the numpy reference implements."""
+    assert sorted(row.name for row in STATISTICS) == sorted(ref.STATS)
+    assert all(isinstance(row, rf.BoxDepthStatistic) and row.summary for row in STATISTICS)
+    assert {row.efficiency for row in STATISTICS} <= {"as_mean", "as_median", "one_pixel"}
+
+
+@pytest.mark.parametrize("row", STATISTICS, ids=lambda row: row.name)
+def test_a_statistic_takes_the_options_it_lists_and_refuses_the_others(row):
+    d = np.linspace(1, 9, 64, dtype=np.float64).reshape(8, 8)
+    options = {*ref.EXAMPLE_OPTIONS, "bin_width"}
+    assert {name for r in STATISTICS for name in r.options} == options
+    takes = ref.example_options(row, bin_width=0.5)
+    assert np.isfinite(rf.box_depth(d, [0, 0, 8, 8], row.name, **takes))
+    for name in sorted(options - set(row.options)):
+        with pytest.raises(ValueError, match=f"{name} applies only to"):
+            rf.box_depth(d, [0, 0, 8, 8], row.name, **{name: 1.0})
+
+
+@pytest.mark.parametrize("row", STATISTICS, ids=lambda row: row.name)
+def test_robust_statistics_stay_bounded_when_a_tenth_of_the_pixels_are_wild(row):
+    """Brute force: 5 % of pixels at 1e-6 and 5 % at 1e6, the centre pixel among them."""
+    rng = np.random.default_rng(zlib.crc32(row.name.encode()))
+    clean = rng.normal(3.0, 0.2, (40, 40))
+    wild = clean.copy()
+    flat = rng.permutation(clean.size)[: clean.size // 10]
+    wild.flat[flat[::2]], wild.flat[flat[1::2]] = 1e-6, 1e6
+    wild[20, 20] = 1e6
+    options = ref.example_options(row, bin_width=0.5)
+    whole = [0, 0, 40, 40]
+    shift = abs(rf.box_depth(wild, whole, row.name, **options) - rf.box_depth(clean, whole, row.name, **options))
+    assert (shift < 1.0) == row.robust, f"{row.name} moved by {shift}"
+
+
+def test_the_docs_table_of_statistics_is_generated_from_the_rows():
+    script = Path(__file__).parents[2] / "scripts" / "statistics_table.py"
+    run = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
 
 
 @pytest.mark.parametrize("dtype", DTYPES, ids=lambda t: np.dtype(t).name)

@@ -13,19 +13,12 @@ import sys
 
 import numpy as np
 import pytest
+from box_depth_reference import example_options
 
 import rangefuse as rf
 
-STATS = {
-    "median": {},
-    "percentile": {"q": 90.0},
-    "mean": {},
-    "min": {},
-    "mode": {},
-    "trimmed_mean": {"q": 10.0},
-    "mad": {},
-    "weighted": {"shrink": 0.5, "inner_weight": 2.0, "outer_weight": 1.0},
-}
+# every statistic, the 90th percentile for the numpy check below
+STATS = {row.name: example_options(row) for row in rf.box_depth_statistics()} | {"percentile": {"q": 90.0}}
 
 
 def cpu_flags() -> set[str]:

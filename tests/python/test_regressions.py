@@ -13,21 +13,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 from box_depth_reference import box_depth as reference_box_depth
+from box_depth_reference import example_options
 from numpy.polynomial import Polynomial
 
 import rangefuse as rf
 
-STATS = {
-    "mean": {},
-    "median": {},
-    "mode": {},
-    "center": {},
-    "percentile": {"q": 62.5},
-    "min": {},
-    "trimmed_mean": {"q": 10.0},
-    "weighted": {"shrink": 0.5, "inner_weight": 2.0, "outer_weight": 1.0},
-    "mad": {},
-}
+STATS = {row.name: example_options(row, q=30.0) for row in rf.box_depth_statistics()}
 
 
 # 1. The batch path -----------------------------------------------------------------

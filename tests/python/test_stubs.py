@@ -79,6 +79,8 @@ def test_class_members_and_parameters_match():
                 members.setdefault(item.name, item)
             elif isinstance(item, ast.AnnAssign):
                 members[item.target.id] = None
+        if any(getattr(base, "id", "") == "NamedTuple" for base in class_node.bases):
+            members.update(dict.fromkeys(public(dir(tuple))))  # count, index
         assert public(members) == public(dir(cls)), class_name
         for name, node in members.items():
             if node is None or any(getattr(d, "id", "") == "property" for d in node.decorator_list):

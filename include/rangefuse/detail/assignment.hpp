@@ -12,9 +12,12 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/status.hpp"
 
-namespace rangefuse::detail {
+namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
+namespace detail {
 
 // Workspace for an nr x nc problem: T values and std::ptrdiff_t indices.
 struct AssignmentWorkspaceSize {
@@ -161,4 +164,6 @@ Status linear_sum_assignment(const T* cost, std::size_t nr, std::size_t nc, std:
   return Status::ok;
 }
 
-}  // namespace rangefuse::detail
+}  // namespace detail
+}  // namespace RANGEFUSE_ISA_NAMESPACE
+}  // namespace rangefuse

@@ -5,7 +5,11 @@
 
 #include <cstddef>
 
-namespace rangefuse::detail {
+#include "rangefuse/config.hpp"
+
+namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
+namespace detail {
 
 // Splits items [0, count) into n = min(parts, count) contiguous, non-empty
 // ranges [bounds[k], bounds[k + 1]), k < n. Range k ends once the running
@@ -33,4 +37,6 @@ inline std::size_t split_by_weight(const std::size_t* weights, std::size_t count
   return n;
 }
 
-}  // namespace rangefuse::detail
+}  // namespace detail
+}  // namespace RANGEFUSE_ISA_NAMESPACE
+}  // namespace rangefuse

@@ -12,9 +12,11 @@
 #include <type_traits>
 
 #include "rangefuse/box.hpp"
+#include "rangefuse/config.hpp"
 #include "rangefuse/image_view.hpp"
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 namespace detail {
 
 template <class T>
@@ -232,4 +234,5 @@ std::size_t histogram_valid(const ImageView<T>& image, const PixelRange& r, cons
 }
 
 }  // namespace detail
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -11,6 +11,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "rangefuse/config.hpp"
 #include "rangefuse/detail/pixel_loops.hpp"
 
 // x86 builds with AVX2 or AVX-512 enabled (-mavx2, -mavx512f; the Python
@@ -22,6 +23,7 @@
 #endif
 
 namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
 namespace detail {
 
 template <class S>
@@ -621,4 +623,5 @@ Selection<T, S> select_order_pair(const ImageView<T>& image, const PixelRange& r
 }
 
 }  // namespace detail
+}  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

@@ -1,21 +1,19 @@
-// box_depth over a batch of boxes on the persistent pool, for box_depth() and
-// for the one-call frame path (bind_frame.cpp). Only as_depth_image and
-// parse_box_depth_options touch Python; box_depth_batch runs with the GIL
-// released.
+// box_depth over a batch of boxes on the persistent pool (thread_pool.hpp), for
+// rf.box_depth and for the one-call frame path. Plain C++: the bindings convert
+// the arrays and call it with the GIL released.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
 #include "box_depth_kernels.hpp"
-#include "common.hpp"
 #include "rangefuse/box_depth.hpp"
 
-namespace rangefuse::bindings {
+namespace rangefuse::engine {
 
 // A depth map of any supported dtype, read in place.
 struct DepthImage {
-  kernels::Pixel pixel;
+  Pixel pixel;
   const void* data;
   std::ptrdiff_t rows, cols, row_stride, col_stride;  // in elements
 
@@ -25,12 +23,13 @@ struct DepthImage {
   }
 };
 
-// A 2D ndarray (a masked array's masked pixels as 0) kept alive by `owner`.
-DepthImage as_depth_image(py::handle depth, py::object* owner);
-
-// stat and the box_depth keywords (q, shrink, ..., scale, boxes_size) as options.
-Statistic parse_stat(py::handle stat);
-BoxDepthOptions parse_box_depth_options(Statistic stat, const py::dict& keywords);
+template <class T>
+constexpr Pixel pixel_of() noexcept {
+  if constexpr (std::is_same<T, std::uint8_t>::value) return Pixel::u8;
+  if constexpr (std::is_same<T, std::uint16_t>::value) return Pixel::u16;
+  if constexpr (std::is_same<T, float>::value) return Pixel::f32;
+  return Pixel::f64;
+}
 
 // The options checked against the map's dtype.
 Status check_options(const DepthImage& image, const BoxDepthOptions& o) noexcept;
@@ -43,9 +42,10 @@ struct SpreadRequest {
   double* mad;
 };
 
-// values[i] (and counts[i]) for boxes[i]; the boxes split over up to `threads` workers.
+// values[i] (and counts[i]) for boxes[i]; the boxes split over up to `threads`
+// workers. Throws what the pool throws (std::bad_alloc for scratch).
 Status box_depth_batch(const DepthImage& image, const Box<double>* boxes, std::size_t count, const BoxDepthOptions& o,
                        std::size_t threads, double* values, std::int64_t* counts,
                        const SpreadRequest* spread = nullptr);
 
-}  // namespace rangefuse::bindings
+}  // namespace rangefuse::engine

@@ -1,54 +1,45 @@
 // One build of box_depth's kernels, for the instruction set named by
-// RANGEFUSE_KERNEL_ISA (baseline, avx2, avx512: CMake compiles this file once
-// per set, with that set's -m flags). The rangefuse headers are included inside
-// namespace isa_<name>, after every standard and intrinsics header they use,
-// so each build's inline functions have names of their own (no ODR clash
-// between builds) while the standard library stays shared.
-#include <algorithm>
-#include <cassert>
-#include <cmath>
-#include <cstddef>
+// RANGEFUSE_KERNEL_ISA (baseline, avx2, avx512): CMake compiles this file once
+// per set, with that set's -m flags and RANGEFUSE_ISA_NAMESPACE=isa_<name>, so
+// every rangefuse function in it has names of its own (config.hpp).
+#include "box_depth_kernels.hpp"
+
 #include <cstdint>
 #include <cstring>
-#include <limits>
-#include <type_traits>
-#include <utility>
-#if defined(__AVX2__) || defined(__AVX512F__)
-#include <immintrin.h>
-#endif
 
-#include "box_depth_kernels.hpp"
+#include "rangefuse/box_depth.hpp"
 
 #define RANGEFUSE_CONCAT_(a, b) a##b
 #define RANGEFUSE_CONCAT(a, b) RANGEFUSE_CONCAT_(a, b)
-#define RANGEFUSE_ISA_NAMESPACE RANGEFUSE_CONCAT(isa_, RANGEFUSE_KERNEL_ISA)
 #define RANGEFUSE_KERNEL_FUNCTION RANGEFUSE_CONCAT(box_depth_, RANGEFUSE_KERNEL_ISA)
 
-namespace RANGEFUSE_ISA_NAMESPACE {
-#include "rangefuse/box_depth.hpp"
-}  // namespace RANGEFUSE_ISA_NAMESPACE
-
-namespace rangefuse::bindings::kernels {
+namespace rangefuse::engine {
 namespace {
 
-namespace core = ::RANGEFUSE_ISA_NAMESPACE::rangefuse;
+namespace core = ::rangefuse::RANGEFUSE_ISA_NAMESPACE;
+
+core::BoxDepthOptions options_of(const JobOptions& j) noexcept {
+  core::BoxDepthOptions o;
+  o.stat = static_cast<core::Statistic>(j.stat);
+  o.q = j.q, o.bin_width = j.bin_width, o.shrink = j.shrink;
+  o.inner_weight = j.inner_weight, o.outer_weight = j.outer_weight;
+  o.valid_min = j.valid_min, o.valid_max = j.valid_max, o.scale = j.scale;
+  o.boxes_width = j.boxes_width, o.boxes_height = j.boxes_height;
+  return o;
+}
 
 template <class T>
 int run(const BoxDepthJob& job) noexcept {
   const auto image =
       core::ImageView<T>::create(static_cast<const T*>(job.data), job.rows, job.cols, job.row_stride, job.col_stride);
   if (image.status != core::Status::ok) return static_cast<int>(image.status);
-  core::BoxDepthOptions o;
-  static_assert(std::is_trivially_copyable<core::BoxDepthOptions>::value, "options are copied bytewise");
-  if (job.options_size != sizeof(o)) return static_cast<int>(core::Status::invalid_statistic);
-  std::memcpy(&o, job.options, sizeof(o));
+  const core::BoxDepthOptions o = options_of(job.options);
   const core::BoxDepthScratch<T> scratch{static_cast<T*>(job.scratch_values), job.value_capacity, job.scratch_counts,
                                          job.count_capacity};
-  static_assert(sizeof(core::Box<double>) == 4 * sizeof(double), "a box is x1, y1, x2, y2 and nothing else");
-  const auto* boxes = static_cast<const unsigned char*>(job.boxes);
   for (std::size_t i = 0; i < job.count; ++i) {
-    core::Box<double> box;
-    std::memcpy(&box, boxes + i * sizeof(box), sizeof(box));
+    double b[4];
+    std::memcpy(b, static_cast<const unsigned char*>(job.boxes) + i * sizeof(b), sizeof(b));
+    const core::Box<double> box{b[0], b[1], b[2], b[3]};
     core::DepthValue out{};
     const core::Status status = core::box_depth(image.value, &box, 1, o, scratch, &out);
     if (status != core::Status::ok) return static_cast<int>(status);
@@ -74,4 +65,4 @@ int RANGEFUSE_KERNEL_FUNCTION(const BoxDepthJob& job) noexcept {
   return static_cast<int>(core::Status::invalid_image);
 }
 
-}  // namespace rangefuse::bindings::kernels
+}  // namespace rangefuse::engine

@@ -17,7 +17,7 @@
 #define RANGEFUSE_HAVE_GETPID 1
 #endif
 
-namespace rangefuse::bindings {
+namespace rangefuse::engine {
 namespace {
 
 long process_id() {
@@ -179,4 +179,4 @@ void parallel_for(std::size_t count, std::size_t threads, const std::function<vo
   Pool::instance().run(count, std::max<std::size_t>(threads, 1), task);
 }
 
-}  // namespace rangefuse::bindings
+}  // namespace rangefuse::engine

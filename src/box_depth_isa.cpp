@@ -5,42 +5,24 @@
 
 #include "box_depth_kernels.hpp"
 
-namespace rangefuse::bindings::kernels {
-
-int box_depth_baseline(const BoxDepthJob& job) noexcept;
-#if defined(RANGEFUSE_X86_KERNELS)
-int box_depth_avx2(const BoxDepthJob& job) noexcept;
-int box_depth_avx512(const BoxDepthJob& job) noexcept;
-#endif
-
+namespace rangefuse::engine {
 namespace {
 
 struct Isa {
   const char* name;
   BoxDepthKernel kernel;
-  bool (*runs_here)();
+  bool (*runs_here)() noexcept;
 };
 
-bool always() { return true; }
-#if defined(RANGEFUSE_X86_KERNELS)
-// __builtin_cpu_supports also checks that the OS saves the wider registers (XCR0).
-bool has_avx2() {
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2");
-}
-bool has_avx512() {
-  return has_avx2() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
-}
-#endif
+}  // namespace
+}  // namespace rangefuse::engine
 
-// Narrowest first; the flags of each build are in bindings/CMakeLists.txt.
-constexpr Isa isas[] = {
-    {"baseline", box_depth_baseline, always},
-#if defined(RANGEFUSE_X86_KERNELS)
-    {"avx2", box_depth_avx2, has_avx2},
-    {"avx512", box_depth_avx512, has_avx512},
-#endif
-};
+// isas[]: one row per build, narrowest first, each with a check of exactly the
+// CPU features it was compiled for (cmake/rangefuse_isa.cmake).
+#include "rangefuse_isas.hpp"
+
+namespace rangefuse::engine {
+namespace {
 
 const Isa* widest() {
   const Isa* best = &isas[0];
@@ -84,4 +66,4 @@ void set_isa(const std::string& name) {
   throw std::invalid_argument("isa must be one of " + known + " (those built into this module); got '" + name + "'");
 }
 
-}  // namespace rangefuse::bindings::kernels
+}  // namespace rangefuse::engine

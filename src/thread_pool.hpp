@@ -6,7 +6,7 @@
 #include <cstddef>
 #include <functional>
 
-namespace rangefuse::bindings {
+namespace rangefuse::engine {
 
 // More threads than this only cost memory: threads= and RANGEFUSE_NUM_THREADS are capped here.
 constexpr std::size_t max_threads = 1024;
@@ -34,4 +34,4 @@ inline std::size_t default_threads() { return thread_setting().threads; }
 // pool is busy with another caller's batch runs its tasks on the calling thread.
 void parallel_for(std::size_t count, std::size_t threads, const std::function<void(std::size_t)>& task);
 
-}  // namespace rangefuse::bindings
+}  // namespace rangefuse::engine
