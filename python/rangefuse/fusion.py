@@ -10,7 +10,6 @@ import numpy as np
 
 from . import rangers
 from ._core import _fuse, _FusionGate, chi2_cdf, chi2_quantile, chi2_z
-from .pipeline import ground_positions
 from .rangers import Measurement
 
 __all__ = ["Fusion", "chi2_cdf", "chi2_quantile", "chi2_z"]
@@ -105,7 +104,7 @@ def estimate_arrays(m: Measurement, camera, boxes: np.ndarray, cov: np.ndarray) 
     """
     own_position = m.ground is not None or m.ground_cov is not None
     on_ray = not own_position and m.depth_sigma is not None and m.bearing_sigma is not None
-    xy = ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
+    xy = rangers.ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
     return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov)
 
 

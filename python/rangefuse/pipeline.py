@@ -7,6 +7,7 @@ import numpy as np
 from . import rangers
 from ._core import Pose2D, _process_frame
 from .detections import Detections
+from .fusion import Fusion
 from .ros import OBJECT_DETECTED, object_message
 from .tracker import Tracker
 
@@ -42,7 +43,7 @@ class Observations:
         self.valid = np.isfinite(self.depth) & (self.depth > 0) & np.isfinite(self.bearing)
         with np.errstate(invalid="ignore", over="ignore"):
             self.range = np.where(self.valid, self.depth / np.cos(self.bearing), np.nan)
-        xy = ground_positions(self.depth, self.bearing, detections.xyxy, camera, ground)
+        xy = rangers.ground_positions(self.depth, self.bearing, detections.xyxy, camera, ground)
         # A row whose range or covariance overflowed is invalid too: never inf.
         self.valid &= np.isfinite(xy).all(axis=1) & np.isfinite(self.range)
         if cov is not None:
@@ -154,16 +155,6 @@ def finite_or_nan(values, n: int) -> np.ndarray:
     return np.where(np.isfinite(values), values, np.nan)
 
 
-def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
-    """(N, 2) ground positions: the ranger's own, or the box-centre ray at each z-depth through the camera's mount."""
-    if ground is not None:
-        return np.asarray(ground, dtype=np.float64).reshape(-1, 2)
-    if camera is not None and len(boxes) and not camera.mount.is_identity:
-        return np.asarray(camera.box_to_base(boxes, depth)).reshape(-1, 3)[:, :2]
-    with np.errstate(invalid="ignore"):
-        return np.column_stack([depth, -depth * np.tan(bearing)])
-
-
 class Pipeline:
     """camera + ranger (+ optional detector, depth source and tracker) -> Observations per frame.
 
@@ -268,8 +259,6 @@ def compiled_plans(ranger, camera, depth, scan):
 
     Raises the ranger's own error when a lone ranger lacks its frame data.
     """
-    from .fusion import Fusion  # fusion imports this module
-
     if isinstance(ranger, Fusion):
         present = ranger.present(depth, scan)
         parts = [ranger.rangers[k] for k in present]

@@ -75,6 +75,16 @@ class Measurement:
         return len(self.depth)
 
 
+def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
+    """(N, 2) ground positions: the ranger's own, or the box-centre ray at each z-depth through the camera's mount."""
+    if ground is not None:
+        return np.asarray(ground, dtype=np.float64).reshape(-1, 2)
+    if camera is not None and len(boxes) and not camera.mount.is_identity:
+        return np.asarray(camera.box_to_base(boxes, depth)).reshape(-1, 3)[:, :2]
+    with np.errstate(invalid="ignore"):
+        return np.column_stack([depth, -depth * np.tan(bearing)])
+
+
 @runtime_checkable
 class Ranger(Protocol):
     """What a Pipeline needs of a ranger: the frame data it reads, and a measure method."""
