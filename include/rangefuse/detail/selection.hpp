@@ -513,8 +513,12 @@ void count_pixels(const ImageView<std::uint16_t>& image, const PixelRange& r, st
   const std::ptrdiff_t width = r.col_end - r.col_begin, step = image.col_stride;
   for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
     const std::uint16_t* p = image.row(row) + r.col_begin * step;
-    if (step == 1) {
-      for (const std::uint16_t* end = p + width; p != end; ++p) counts[index(*p)] += add(*p);
+    if (step == 1) {  // width >= 1: a bottom-tested loop, one compare and branch per pixel
+      const std::uint16_t* const end = p + width;
+      do {
+        const std::uint32_t v = *p++;
+        counts[index(v)] += add(v);
+      } while (p != end);
     } else {
       for (std::ptrdiff_t c = 0; c < width; ++c) counts[index(p[c * step])] += add(p[c * step]);
     }
@@ -555,6 +559,7 @@ inline std::size_t high_byte_histogram(const ImageView<std::uint16_t>& image, co
 // Zeroes the counts of a bucket's low bytes whose value (bucket << 8 | low)
 // lies outside the valid range: the second pass counts every pixel.
 inline void drop_invalid(std::uint32_t* low, std::size_t bucket, const ValidRange<std::uint16_t>& valid) noexcept {
+  if ((bucket << 8) >= valid.lo && ((bucket << 8) | 0xffu) <= valid.hi) return;  // the whole bucket is valid
   for (std::size_t j = 0; j < 256; ++j) {
     const std::size_t v = (bucket << 8) | j;
     if (v < valid.lo || v > valid.hi) low[j] = 0;
