@@ -1,6 +1,7 @@
 """rf.box_depth against the numpy reference on seeded random maps of every dtype and layout."""
 
 import itertools
+import os
 import subprocess
 import sys
 import zlib
@@ -307,7 +308,6 @@ def test_uint16_order_statistics_select_by_radix_exactly(stat):
 )  # fmt: skip
 def test_the_thread_environment_variable_is_validated_and_capped(value, expected, warns):
     """Before: 1000000 left 10,000 threads alive, an overflow reported 2^63-1, and garbage was silently ignored."""
-    import os
     import subprocess
     import sys
 
@@ -330,7 +330,6 @@ print(n, threads, [str(w.message) for w in caught if "RANGEFUSE_NUM_THREADS" in 
 
 def test_a_fork_while_another_thread_is_in_box_depth_leaves_a_working_child():
     """Before pthread_atfork, 16 of 400 such children hung on the pool's guard."""
-    import os
     import signal
     import threading
     import time
@@ -382,3 +381,187 @@ def test_boxes_wholly_outside_the_map_are_reported():
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # inside the boxes' own image: no warning
         assert rf.box_depth(depth, [[0, 0, 10, 10], [100, 0, 120, 10]], boxes_size=(128, 96)).tolist() == [1.0, 1.0]
+
+
+# Regressions of the batch path, found by probing from outside (formerly test_regressions.py, item 1)
+# and bad input (formerly test_bad_input.py): every box_depth test lives in this file.
+
+REGRESSION_STATS = {row.name: ref.example_options(row, q=30.0) for row in STATISTICS}
+
+
+def test_1_heavy_last_box_does_not_abort_the_interpreter():
+    """The probe's one-liner ran in a child process: it must exit 0, not die of SIGABRT."""
+    code = (
+        "import numpy as np, rangefuse as rf\n"
+        "d = np.ones((1080, 1920), np.float32)\n"
+        "for _ in range(300):\n"
+        "    v = rf.box_depth(d, [[0, 0, 5, 5], [0, 0, 1920, 1080]], 'median')\n"
+        "assert v.tolist() == [1.0, 1.0], v\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+
+
+def split_cases(rng, rows, cols):
+    """Batches that hit every split case: heavy last, heavy first, one box, all tiny, empty and mixed."""
+    whole = [0, 0, cols, rows]
+    tiny = [[5, 5, 9, 8]] * 7
+    random = np.column_stack([rng.uniform(0, cols / 2, 30), rng.uniform(0, rows / 2, 30)])
+    random = np.column_stack([random, random + rng.uniform(1, cols / 2, (30, 2))])
+    return {
+        "heavy last": np.array([[0, 0, 5, 5], whole], float),
+        "heavy first": np.array([whole, [0, 0, 5, 5], [1, 1, 3, 3]], float),
+        "one box": np.array([whole], float),
+        "all tiny": np.array(tiny, float),
+        "empty boxes": np.array([[3, 3, 3, 3], [9, 9, 2, 2], [np.nan, 0, 4, 4], whole], float),
+        "random": random,
+        "none": np.empty((0, 4)),
+    }
+
+
+@pytest.mark.parametrize("stat", list(REGRESSION_STATS))
+@pytest.mark.parametrize("threads", [1, 2, 3, 8])
+def test_1_batch_equals_one_by_one_for_every_split(stat, threads):
+    """Every worker count and split gives what each box gives alone, and what the numpy reference gives."""
+    rng = np.random.default_rng(81)
+    rows, cols = 700, 900  # 0.63 Mpx: two or three workers get real ranges
+    depth = rng.gamma(4.0, 2.0, (rows, cols)).astype(np.float32)
+    depth[rng.random((rows, cols)) < 0.05] = 0
+    kw = dict(REGRESSION_STATS[stat])
+    if stat == "mode":
+        kw["bin_width"] = 0.5
+    for name, boxes in split_cases(rng, rows, cols).items():
+        batch, counts = rf.box_depth(depth, boxes, stat, threads=threads, return_counts=True, **kw)
+        alone = [rf.box_depth(depth, box, stat, threads=1, return_counts=True, **kw) for box in boxes]
+        np.testing.assert_array_equal(batch, [v for v, _ in alone], err_msg=name)
+        np.testing.assert_array_equal(counts, [c for _, c in alone], err_msg=name)
+        ref_values, ref_counts = ref.box_depth(depth, boxes, stat, **kw)
+        np.testing.assert_array_equal(counts, ref_counts, err_msg=name)
+        np.testing.assert_allclose(batch, ref_values, rtol=1e-5, atol=0, err_msg=name)
+
+
+def test_1_threads_argument_and_environment():
+    depth = np.ones((4, 4), np.float32)
+    with pytest.raises(ValueError, match="threads must be >= 1"):
+        rf.box_depth(depth, [0, 0, 2, 2], threads=0)
+    with pytest.raises(TypeError, match="threads must be an int"):
+        rf.box_depth(depth, [0, 0, 2, 2], threads=1.5)
+    with pytest.raises(TypeError, match="threads must be an int"):
+        rf.box_depth(depth, [0, 0, 2, 2], threads=True)
+    assert rf.box_depth(depth, [0, 0, 2, 2], threads=10**30) == 1.0  # capped, not an overflow
+    assert rf.box_depth(depth, [0, 0, 2, 2], threads=np.int64(2)) == 1.0  # numpy integers are integers
+    assert rf.default_threads() >= 1
+    env = dict(os.environ, RANGEFUSE_NUM_THREADS="3")
+    code = "import rangefuse as rf; print(rf.default_threads())"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.strip() == "3"
+    env["RANGEFUSE_NUM_THREADS"] = "lots"  # not a number: ignored, every core
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert int(out.stdout) == os.cpu_count() or int(out.stdout) >= 1
+
+
+def test_1_concurrent_python_threads_share_the_pool():
+    """Callers on several Python threads at once (the GIL is released) all get the right answers."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(3)
+    depth = rng.uniform(1, 10, (1080, 1920)).astype(np.float32)
+    boxes = np.array([[0, 0, 1920, 1080], [100, 100, 900, 800], [0, 0, 10, 10]], float)
+    expected = np.array([np.median(depth), np.median(depth[100:800, 100:900]), np.median(depth[:10, :10])])
+    with ThreadPoolExecutor(4) as pool:
+        results = list(pool.map(lambda _: rf.box_depth(depth, boxes, "median", threads=2), range(12)))
+    for got in results:
+        np.testing.assert_allclose(got, expected, rtol=1e-6)
+
+
+# weighted mean and memory layout (formerly test_regressions.py, item 10)
+
+
+def test_10_weighted_mean_is_the_same_in_c_and_fortran_order():
+    """An outer ring of 1 around an inner block of 1e8: outer_weight alone gives 1, in any layout."""
+    d = np.ones((64, 64), np.float32)
+    d[16:48, 16:48] = 1e8
+    kw = {"shrink": 0.5, "inner_weight": 0.0, "outer_weight": 1.0}
+    for view in (d, np.asfortranarray(d), d[::-1, ::-1].copy()[::-1, ::-1]):
+        assert rf.box_depth(view, [0, 0, 64, 64], "weighted", **kw) == 1.0
+    kw = {"shrink": 0.5, "inner_weight": 1.0, "outer_weight": 1.0}
+    expected = float(np.mean(d.astype(np.float64)))
+    for view in (d, np.asfortranarray(d)):
+        assert rf.box_depth(view, [0, 0, 64, 64], "weighted", **kw) == pytest.approx(expected, rel=1e-6)
+
+
+# Bad input (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+DEPTH = np.ones((10, 12), np.float32)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"stat": "average"}, "stat must be one of"),
+        ({"stat": "percentile"}, "q must be a percentile"),
+        ({"stat": "percentile", "q": 101.0}, "q must be a percentile"),
+        ({"stat": "percentile", "q": -1.0}, "q must be a percentile"),
+        ({"stat": "percentile", "q": NAN}, "q must be a percentile"),
+        ({"stat": "trimmed_mean", "q": 60.0}, "percent cut from each end"),
+        ({"stat": "mode"}, "bin_width is required"),
+        ({"stat": "mode", "bin_width": 0.0}, "bin_width must be"),
+        ({"stat": "mode", "bin_width": -1.0}, "bin_width must be"),
+        ({"stat": "weighted"}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 0.0}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 1.5}, "shrink must be in"),
+        ({"stat": "weighted", "shrink": 0.5, "inner_weight": -1.0}, "inner_weight"),
+        ({"stat": "weighted", "shrink": 0.5, "inner_weight": 0.0, "outer_weight": 0.0}, "not both 0"),
+        ({"stat": "median", "q": 50.0}, "q applies only to"),
+        ({"stat": "mean", "shrink": 0.5}, "shrink applies only to"),
+        ({"stat": "median", "bin_width": 1.0}, "bin_width applies only to"),
+        ({"valid_min": 5.0, "valid_max": 1.0}, "valid_min must be <= valid_max"),
+        ({"valid_min": NAN}, "valid_min and valid_max must not be NaN"),
+        ({"scale": 0.0}, "scale must be"),
+        ({"scale": INF}, "scale must be"),
+        ({"boxes_size": (0, 10)}, "boxes_size"),
+        ({"boxes_size": (10, 10, 3)}, "boxes_size"),
+    ],
+)
+def test_box_depth_bad_options(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        rf.box_depth(DEPTH, [0, 0, 5, 5], **kwargs)
+
+
+@pytest.mark.parametrize("dtype", [np.int32, np.int16, np.float16, np.bool_, np.complex64, np.int64])
+def test_box_depth_unsupported_dtypes(dtype):
+    with pytest.raises(TypeError, match="depth must have dtype uint8, uint16, float32 or float64"):
+        rf.box_depth(np.ones((4, 4), dtype), [0, 0, 2, 2])
+
+
+def test_box_depth_bad_maps_and_boxes():
+    with pytest.raises(ValueError, match=r"depth must be a 2D map"):
+        rf.box_depth(np.ones((4, 4, 3), np.float32), [0, 0, 2, 2])
+    with pytest.raises(ValueError, match=r"depth must be a 2D map"):
+        rf.box_depth(np.ones(16, np.float32), [0, 0, 2, 2])
+    with pytest.raises(TypeError, match="depth must be a numpy array"):
+        rf.box_depth([[1.0, 2.0]], [0, 0, 2, 2])
+    with pytest.raises(ValueError, match=r"boxes must have shape \(N, 4\)"):
+        rf.box_depth(DEPTH, np.zeros((3, 5)))
+    with pytest.raises(TypeError, match="stat must be a str"):
+        rf.box_depth(DEPTH, [0, 0, 2, 2], 3)
+    big_endian = np.ones((4, 4), ">f4")
+    with pytest.raises(TypeError, match="native byte order"):
+        rf.box_depth(big_endian, [0, 0, 2, 2])
+
+
+def test_box_depth_bad_boxes_give_nan_and_zero_counts():
+    boxes = [[NAN, 0, 5, 5], [8, 8, 2, 2], [3.2, 3.2, 3.3, 3.3], [50, 50, 60, 60], [-INF, 0, 5, 5]]
+    for stat in ("mean", "median", "center", "min"):
+        values, counts = rf.box_depth(DEPTH, boxes, stat, return_counts=True)
+        bad = [0, 1, 3, 4] if stat == "center" else range(5)  # a box holding no pixel centre still has a centre
+        assert np.isnan(values[bad]).all(), stat
+        assert (counts[bad] == 0).all(), stat
+    # docs/conventions.md: center is the pixel under the box centre, (row floor(3.25), column floor(3.25)).
+    assert rf.box_depth(DEPTH, boxes[2], "center") == DEPTH[3, 3]
+
+
+def test_box_depth_empty_and_zero_size_maps():
+    values, counts = rf.box_depth(np.zeros((0, 0), np.float32), [[0, 0, 5, 5]], return_counts=True)
+    assert np.isnan(values).all() and counts[0] == 0

@@ -5,109 +5,15 @@ ROS's rules or brute force, never from the code under test.
 """
 
 import math
-import os
 import subprocess
 import sys
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from box_depth_reference import box_depth as reference_box_depth
-from box_depth_reference import example_options
 from numpy.polynomial import Polynomial
 
 import rangefuse as rf
-
-STATS = {row.name: example_options(row, q=30.0) for row in rf.box_depth_statistics()}
-
-
-# 1. The batch path -----------------------------------------------------------------
-
-
-def test_1_heavy_last_box_does_not_abort_the_interpreter():
-    """The probe's one-liner ran in a child process: it must exit 0, not die of SIGABRT."""
-    code = (
-        "import numpy as np, rangefuse as rf\n"
-        "d = np.ones((1080, 1920), np.float32)\n"
-        "for _ in range(300):\n"
-        "    v = rf.box_depth(d, [[0, 0, 5, 5], [0, 0, 1920, 1080]], 'median')\n"
-        "assert v.tolist() == [1.0, 1.0], v\n"
-    )
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr
-
-
-def split_cases(rng, rows, cols):
-    """Batches that hit every split case: heavy last, heavy first, one box, all tiny, empty and mixed."""
-    whole = [0, 0, cols, rows]
-    tiny = [[5, 5, 9, 8]] * 7
-    random = np.column_stack([rng.uniform(0, cols / 2, 30), rng.uniform(0, rows / 2, 30)])
-    random = np.column_stack([random, random + rng.uniform(1, cols / 2, (30, 2))])
-    return {
-        "heavy last": np.array([[0, 0, 5, 5], whole], float),
-        "heavy first": np.array([whole, [0, 0, 5, 5], [1, 1, 3, 3]], float),
-        "one box": np.array([whole], float),
-        "all tiny": np.array(tiny, float),
-        "empty boxes": np.array([[3, 3, 3, 3], [9, 9, 2, 2], [np.nan, 0, 4, 4], whole], float),
-        "random": random,
-        "none": np.empty((0, 4)),
-    }
-
-
-@pytest.mark.parametrize("stat", list(STATS))
-@pytest.mark.parametrize("threads", [1, 2, 3, 8])
-def test_1_batch_equals_one_by_one_for_every_split(stat, threads):
-    """Every worker count and split gives what each box gives alone, and what the numpy reference gives."""
-    rng = np.random.default_rng(81)
-    rows, cols = 700, 900  # 0.63 Mpx: two or three workers get real ranges
-    depth = rng.gamma(4.0, 2.0, (rows, cols)).astype(np.float32)
-    depth[rng.random((rows, cols)) < 0.05] = 0
-    kw = dict(STATS[stat])
-    if stat == "mode":
-        kw["bin_width"] = 0.5
-    for name, boxes in split_cases(rng, rows, cols).items():
-        batch, counts = rf.box_depth(depth, boxes, stat, threads=threads, return_counts=True, **kw)
-        alone = [rf.box_depth(depth, box, stat, threads=1, return_counts=True, **kw) for box in boxes]
-        np.testing.assert_array_equal(batch, [v for v, _ in alone], err_msg=name)
-        np.testing.assert_array_equal(counts, [c for _, c in alone], err_msg=name)
-        ref_values, ref_counts = reference_box_depth(depth, boxes, stat, **kw)
-        np.testing.assert_array_equal(counts, ref_counts, err_msg=name)
-        np.testing.assert_allclose(batch, ref_values, rtol=1e-5, atol=0, err_msg=name)
-
-
-def test_1_threads_argument_and_environment():
-    depth = np.ones((4, 4), np.float32)
-    with pytest.raises(ValueError, match="threads must be >= 1"):
-        rf.box_depth(depth, [0, 0, 2, 2], threads=0)
-    with pytest.raises(TypeError, match="threads must be an int"):
-        rf.box_depth(depth, [0, 0, 2, 2], threads=1.5)
-    with pytest.raises(TypeError, match="threads must be an int"):
-        rf.box_depth(depth, [0, 0, 2, 2], threads=True)
-    assert rf.box_depth(depth, [0, 0, 2, 2], threads=10**30) == 1.0  # capped, not an overflow
-    assert rf.box_depth(depth, [0, 0, 2, 2], threads=np.int64(2)) == 1.0  # numpy integers are integers
-    assert rf.default_threads() >= 1
-    env = dict(os.environ, RANGEFUSE_NUM_THREADS="3")
-    code = "import rangefuse as rf; print(rf.default_threads())"
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    assert out.stdout.strip() == "3"
-    env["RANGEFUSE_NUM_THREADS"] = "lots"  # not a number: ignored, every core
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    assert int(out.stdout) == os.cpu_count() or int(out.stdout) >= 1
-
-
-def test_1_concurrent_python_threads_share_the_pool():
-    """Callers on several Python threads at once (the GIL is released) all get the right answers."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    rng = np.random.default_rng(3)
-    depth = rng.uniform(1, 10, (1080, 1920)).astype(np.float32)
-    boxes = np.array([[0, 0, 1920, 1080], [100, 100, 900, 800], [0, 0, 10, 10]], float)
-    expected = np.array([np.median(depth), np.median(depth[100:800, 100:900]), np.median(depth[:10, :10])])
-    with ThreadPoolExecutor(4) as pool:
-        results = list(pool.map(lambda _: rf.box_depth(depth, boxes, "median", threads=2), range(12)))
-    for got in results:
-        np.testing.assert_allclose(got, expected, rtol=1e-6)
-
 
 # 2. select_degree with information criteria ------------------------------------------
 
@@ -234,22 +140,6 @@ def test_7_range_max_is_no_return_as_in_ros():
     assert scan.to_cartesian()[1].tolist() == [True, False, True, False]
     r, _ = scan.nearest_in_sector(0.05, 0.15)  # beam 1 holds range_max only
     assert np.isnan(r)
-
-
-# 10. weighted mean and memory layout -----------------------------------------------------
-
-
-def test_10_weighted_mean_is_the_same_in_c_and_fortran_order():
-    """An outer ring of 1 around an inner block of 1e8: outer_weight alone gives 1, in any layout."""
-    d = np.ones((64, 64), np.float32)
-    d[16:48, 16:48] = 1e8
-    kw = {"shrink": 0.5, "inner_weight": 0.0, "outer_weight": 1.0}
-    for view in (d, np.asfortranarray(d), d[::-1, ::-1].copy()[::-1, ::-1]):
-        assert rf.box_depth(view, [0, 0, 64, 64], "weighted", **kw) == 1.0
-    kw = {"shrink": 0.5, "inner_weight": 1.0, "outer_weight": 1.0}
-    expected = float(np.mean(d.astype(np.float64)))
-    for view in (d, np.asfortranarray(d)):
-        assert rf.box_depth(view, [0, 0, 64, 64], "weighted", **kw) == pytest.approx(expected, rel=1e-6)
 
 
 # 11. Never inf -------------------------------------------------------------------------
