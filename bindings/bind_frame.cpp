@@ -17,6 +17,7 @@
 #include "common.hpp"
 #include "rangefuse/camera.hpp"
 #include "rangefuse/fusion.hpp"
+#include "rangefuse/rangers.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/uncertainty.hpp"
@@ -32,25 +33,13 @@ namespace {
 using Pinhole = PinholeCamera<double>;
 using Fov = FovCamera<double>;
 
-struct SizePriorPlan {
-  double real_height, height_sigma, pixel_sigma, box_sigma;
-};
-
-// Pixels per box the depth map's spread reads (about; a power-of-two grid step).
-constexpr double spread_samples = 512;
+using SizePriorPlan = SizePriorParams<double>;
+using LaserSectorPlan = LaserSectorParams<double>;
 
 struct DepthMapPlan {
   BoxDepthOptions options;  // the statistic, scale and boxes_size (NaN: the map's own pixels)
-  double z2_coefficient;    // sensor sigma_Z = c Z^2 (0: none)
-  double relative_sigma;    // an error shared by the object, sigma_Z = relative_sigma Z
-  double pixel_sigma, box_sigma;
+  DepthMapNoise<double> noise;
   std::size_t threads;
-};
-
-struct LaserSectorPlan {
-  Mount<double> mount;  // the scanner's pose in the base frame
-  double range_sigma;
-  double cluster_depth;  // returns within this of the nearest are the object's
 };
 
 using RangerPlan = std::variant<SizePriorPlan, DepthMapPlan, LaserSectorPlan>;
@@ -79,58 +68,24 @@ struct Measured {
   bool on_ray{true};
 };
 
-// fy in pixels; for a FovCamera, the pinhole fy with the same vertical FOV.
-double focal_y(const Pinhole& c) { return c.fy; }
-double focal_y(const Fov& c) { return (c.height / 2) / std::tan(c.vfov / 2); }
-Box<double> ideal_box(const Pinhole& c, const Box<double>& b) { return c.undistort_box(b); }
-Box<double> ideal_box(const Fov&, const Box<double>& b) { return b; }
-
-// Each box's bearing and its sigma for pixel_sigma and box_sigma (of the raw box's height) on each edge.
-void fill_bearings(const FrameData& f, double pixel_sigma, double box_sigma, Measured* m) {
+// Each box's bearing, and the sigma the estimate carries (NaN off the ray).
+void fill_bearings(const FrameData& f, Measured* m) {
   const std::size_t n = f.boxes.size();
   m->bearing.resize(n), m->bearing_sigma.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double edge = box_edge_sigma(pixel_sigma, box_sigma, f.boxes[i].height());
     m->bearing[i] = f.rays[i].bearing;
-    m->bearing_sigma[i] = bearing_sigma_of_step(f.rays[i].bearing_step, edge);
+    m->bearing_sigma[i] = m->estimates[i].on_ray ? m->estimates[i].bearing_sigma : nan_v<double>;
   }
-}
-
-// A ray ranger's estimate of a box from its z-depth and sigma.
-Estimate<double> on_ray(const Mount<double>& mount, const BoxRay<double>& ray, double z, double depth_sigma,
-                        double bearing_sigma) {
-  Estimate<double> e;
-  e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
-  e.xy = ray_point(mount, ray, z);
-  e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
-  return e;
 }
 
 template <class Camera>
 Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(f, p.pixel_sigma, p.box_sigma, m);
   m->estimates.resize(f.boxes.size());
   for (std::size_t i = 0; i < f.boxes.size(); ++i) {
-    const Box<double> ideal = ideal_box(camera, f.boxes[i]);
-    const double h = ideal.y2 - ideal.y1;
-    const double z = distance_from_size(focal_y(camera), p.real_height, h);
-    const double edge = box_edge_sigma(p.pixel_sigma, p.box_sigma, f.boxes[i].height());
-    m->estimates[i] =
-        on_ray(camera.mount, f.rays[i], z, size_prior_sigma(z, h, p.height_sigma, edge), m->bearing_sigma[i]);
+    m->estimates[i] = size_prior_estimate(p, camera, f.boxes[i], f.rays[i]);
   }
+  fill_bearings(f, m);
   return Status::ok;
-}
-
-// The grid step the spread reads a box with: the power of two nearest
-// sqrt(pixels / spread_samples) from below, for the pixels of the box clipped
-// to its image of width x height (1 for small or NaN boxes); map_share is the
-// map's pixels per image pixel.
-std::ptrdiff_t spread_step(const Box<double>& b, double width, double height, double map_share) {
-  const auto clip = [](double v, double limit) { return std::min(std::max(v, 0.0), limit); };
-  const double w = clip(b.x2, width) - clip(b.x1, width), h = clip(b.y2, height) - clip(b.y1, height);
-  const double pixels = w > 0 && h > 0 ? w * h * map_share : 1.0;
-  const double step = std::exp2(std::floor(std::log2(std::sqrt(pixels / spread_samples))));
-  return std::isfinite(step) && step > 1 ? static_cast<std::ptrdiff_t>(step) : 1;
 }
 
 // The spread's MAD options and each box's grid step, for the map of f.
@@ -160,48 +115,25 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const SpreadRequest spread = spread_request(p, f, &steps, mad.data());
   const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
-  fill_bearings(f, p.pixel_sigma, p.box_sigma, m);
   const double inefficiency = statistic_inefficiency<double>(o.stat);
   m->estimates.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double samples =
         statistic_samples<double>(o.stat, static_cast<std::size_t>(std::max<std::int64_t>(counts[i], 0)));
-    const double sigma = depth_map_sigma(z[i], mad[i], samples, inefficiency, p.z2_coefficient, p.relative_sigma);
-    m->estimates[i] = on_ray(camera.mount, f.rays[i], z[i], sigma, m->bearing_sigma[i]);
+    m->estimates[i] =
+        depth_map_estimate(p.noise, camera.mount, f.boxes[i], f.rays[i], z[i], mad[i], samples, inefficiency);
   }
+  fill_bearings(f, m);
   return Status::ok;
-}
-
-// Scan angle, in the scanner's frame, of the ray through pixel (u, v).
-template <class Camera>
-double scan_angle(const Camera& camera, const Mount<double>& scanner, double u, double v) {
-  const Point3<double> far = pixel_to_base(camera, u, v, 2.0), near = pixel_to_base(camera, u, v, 1.0);
-  const Point3<double> in_scan = scanner.unrotate({far.x - near.x, far.y - near.y, far.z - near.z});
-  return std::atan2(in_scan.y, in_scan.x);
 }
 
 template <class Camera>
 Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
-  fill_bearings(f, 0.0, 0.0, m);
   m->on_ray = false;
   m->estimates.resize(f.boxes.size());
-  const double angle_sigma = std::fabs(f.scan->angle_increment) / std::sqrt(12.0);
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
-    const Box<double>& b = f.boxes[i];
-    const double row = (b.y1 + b.y2) / 2;
-    const double lo = b.x1 <= b.x2 ? scan_angle(camera, p.mount, b.x2, row) : nan_v<double>;
-    const double hi = scan_angle(camera, p.mount, b.x1, row);
-    const SectorHit<double> hit = f.scan->nearest_in_sector(lo, hi);
-    const SectorSpread<double> object = f.scan->spread_in_sector(lo, hi, hit.range + p.cluster_depth);
-    const Point3<double> point =
-        p.mount.to_base({hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle), 0.0});
-    Estimate<double>& e = m->estimates[i];
-    e.depth = camera.mount.from_base(point).x;
-    e.xy = {point.x, point.y};
-    const NearestReturnSigma<double> sigma = nearest_return_sigma(p.range_sigma, angle_sigma, hit.range, object);
-    e.cov = rotate_cov(p.mount, polar_cov(hit.range, hit.angle, sigma.range, sigma.angle));
-  }
-  m->bearing_sigma.assign(f.boxes.size(), nan_v<double>);
+  for (std::size_t i = 0; i < f.boxes.size(); ++i)
+    m->estimates[i] = laser_sector_estimate(p, camera, *f.scan, f.boxes[i]);
+  fill_bearings(f, m);
   return Status::ok;
 }
 
@@ -512,10 +444,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
                             double pixel_sigma, double box_sigma, py::handle threads) {
   DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
-                 z2_coefficient,
-                 relative_sigma,
-                 pixel_sigma,
-                 box_sigma,
+                 {z2_coefficient, relative_sigma, pixel_sigma, box_sigma},
                  as_threads(threads)};
   return {p};
 }

@@ -18,6 +18,7 @@
 #include <rangefuse/fusion.hpp>
 #include <rangefuse/polar.hpp>
 #include <rangefuse/poly_accumulator.hpp>
+#include <rangefuse/rangers.hpp>
 #include <rangefuse/ranging.hpp>
 #include <rangefuse/scan.hpp>
 #include <rangefuse/tracker.hpp>
@@ -45,16 +46,6 @@ struct Person {
 };
 
 Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
-
-// A ranger on the box's ray: its z-depth and sigma, the box's bearing sigma.
-Estimate<float> on_ray(const PinholeCamera<float>& camera, const BoxRay<float>& ray, float z, float depth_sigma,
-                       float bearing_sigma) {
-  Estimate<float> e;
-  e.on_ray = true, e.depth = z, e.depth_sigma = depth_sigma, e.bearing_sigma = bearing_sigma;
-  e.xy = ray_point(camera.mount, ray, z);
-  e.cov = ray_cov(ray, z, depth_sigma, bearing_sigma);
-  return e;
-}
 
 // Renders the person's box, depth and scan returns; returns the box.
 Box<float> render(const PinholeCamera<float>& camera, const Person& p) {
@@ -102,23 +93,18 @@ int main() {
     if (need.values != 0 || need.counts > sizeof(scratch_counts) / sizeof(scratch_counts[0])) return 1;
     const BoxDepthScratch<std::uint16_t> s{nullptr, 0, scratch_counts, need.counts};
     if (box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
-    const float sector_lo = -camera.value.bearing(box.x2), sector_hi = -camera.value.bearing(box.x1);
-    const SectorHit<float> hit = scan.value.nearest_in_sector(sector_lo, sector_hi);
-    // The person's returns spread about the nearest one: its range and angle sigmas grow with them.
-    const NearestReturnSigma<float> lidar_sigma =
-        nearest_return_sigma(0.03f, scan.value.angle_increment / std::sqrt(12.0f), hit.range,
-                             scan.value.spread_in_sector(sector_lo, sector_hi, hit.range + 0.3f));
+    // The three rangers of rangers.hpp, as the Python pipeline runs them: a 1.7 m person with
+    // box edges of a pixel and 2 % of the height, the median with an RGB-D sensor's
+    // sigma_Z = 0.004 Z^2, and the LIDAR (at the camera) with 3 cm range noise.
     const BoxRay<float> ray = box_ray(camera.value, box);
-    const float height = box.y2 - box.y1, z_size = distance_from_size(camera.value.fy, 1.7f, height);
-    const float edge_sigma = box_edge_sigma(1.0f, 0.02f, height);  // a pixel and 2 % of the height on each edge
-    const float bearing_sigma = bearing_sigma_of_step(ray.bearing_step, edge_sigma);
+    const SizePriorParams<float> size_prior{1.7f, 0.07f, 1.0f, 0.02f};
+    const DepthMapNoise<float> depth_noise{0.004f, 0.0f, 1.0f, 0.02f};
+    const LaserSectorParams<float> lidar{Mount<float>{}, 0.03f, 0.3f};
+    const auto n = static_cast<float>(median.count);
     Estimate<float> rangers[3] = {
-        on_ray(camera.value, ray, z_size, size_prior_sigma(z_size, height, 0.07f, edge_sigma), bearing_sigma),
-        on_ray(camera.value, ray, median.value, sensor_sigma(0.004f, median.value), bearing_sigma),
-        {}};
-    rangers[2].depth = hit.range * std::cos(hit.angle);  // the scanner sits at the camera: z-depth is x
-    rangers[2].xy = {hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle)};
-    rangers[2].cov = polar_cov(hit.range, hit.angle, lidar_sigma.range, lidar_sigma.angle);
+        size_prior_estimate(size_prior, camera.value, box, ray),
+        depth_map_estimate(depth_noise, camera.value.mount, box, ray, median.value, 0.0f, n, 1.0f),
+        laser_sector_estimate(lidar, camera.value, scan.value, box)};
     const Fused<float> fused =
         fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value.mount, ray, z); });
     if (fused.sources != 7u) return 1;  // the three agree on this scene

@@ -7,7 +7,7 @@ include(CTest)
 set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshadow)
 
 add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp cpp/test_box_depth.cpp cpp/test_fit.cpp
-                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp cpp/test_box_depth_batch.cpp)
+                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp cpp/test_box_depth_batch.cpp cpp/test_rangers.cpp)
 find_package(Threads REQUIRED)
 target_compile_options(rangefuse_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
 option(RANGEFUSE_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -25,7 +25,7 @@ catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.
 set(_rf_core_headers config status point box distortion frames camera ranging polar scan image_view box_depth metrics poly_accumulator fit trajectory
-                      detail/partition detail/assignment tracker uncertainty fusion mount_fit
+                      detail/partition detail/assignment tracker uncertainty fusion rangers mount_fit
                       version rangefuse)
 foreach(header IN LISTS _rf_core_headers)
   set(_tu "${CMAKE_CURRENT_BINARY_DIR}/header_check/${header}.cpp")

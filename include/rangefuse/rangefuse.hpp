@@ -27,6 +27,7 @@
 #include "rangefuse/point.hpp"
 #include "rangefuse/polar.hpp"
 #include "rangefuse/poly_accumulator.hpp"
+#include "rangefuse/rangers.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/status.hpp"

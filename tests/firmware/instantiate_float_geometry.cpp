@@ -1,5 +1,5 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans, the noise models and the fusion, the Kalman tracker and its
+// polar, scans, the noise models, the rangers and the fusion, the Kalman tracker and its
 // assignment, box_depth with float
 // boxes, options and results on uint8, uint16 and float maps, every statistic):
 // on a Cortex-M4F it must run on the single-precision FPU with no soft-double
@@ -11,6 +11,7 @@
 #include "rangefuse/frames.hpp"
 #include "rangefuse/fusion.hpp"
 #include "rangefuse/polar.hpp"
+#include "rangefuse/rangers.hpp"
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/tracker.hpp"
@@ -63,6 +64,21 @@ template Status box_depth<std::uint8_t, float>(const ImageView<std::uint8_t>&, c
 template Status box_depth<std::uint16_t, float>(const ImageView<std::uint16_t>&, const Box<float>*, std::size_t,
                                                 const BasicBoxDepthOptions<float>&, BoxDepthScratch<std::uint16_t>,
                                                 BasicDepthValue<float>*) noexcept;
+template Estimate<float> size_prior_estimate<PinholeCamera<float>, float>(const SizePriorParams<float>&,
+                                                                          const PinholeCamera<float>&,
+                                                                          const Box<float>&,
+                                                                          const BoxRay<float>&) noexcept;
+template Estimate<float> depth_map_estimate<float>(const DepthMapNoise<float>&, const Mount<float>&, const Box<float>&,
+                                                   const BoxRay<float>&, float, float, float, float) noexcept;
+template Estimate<float> laser_sector_estimate<PinholeCamera<float>, float>(const LaserSectorParams<float>&,
+                                                                            const PinholeCamera<float>&,
+                                                                            const LaserScan<float>&,
+                                                                            const Box<float>&) noexcept;
+template Estimate<float> laser_sector_estimate<FovCamera<float>, float>(const LaserSectorParams<float>&,
+                                                                        const FovCamera<float>&,
+                                                                        const LaserScan<float>&,
+                                                                        const Box<float>&) noexcept;
+template std::ptrdiff_t spread_step<float>(const Box<float>&, float, float, float) noexcept;
 template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,
                                                      std::ptrdiff_t, bool, detail::AssignmentWorkspace<float>,
                                                      std::ptrdiff_t*) noexcept;

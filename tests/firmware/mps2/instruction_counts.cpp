@@ -13,6 +13,7 @@
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
 #include <rangefuse/fusion.hpp>
+#include <rangefuse/rangers.hpp>
 #include <rangefuse/ranging.hpp>
 #include <rangefuse/scan.hpp>
 #include <rangefuse/tracker.hpp>
@@ -112,25 +113,15 @@ int main() {
   const Box<float> person{140.0f, 60.0f, 180.0f, 180.0f};
   start = now();
   if (box_depth(image.value, &person, 1, options, scratch, &median) != Status::ok) return 1;
-  const float lo = -camera.value.bearing(person.x2), hi = -camera.value.bearing(person.x1);
-  const SectorHit<float> hit = scan.value.nearest_in_sector(lo, hi);
-  const NearestReturnSigma<float> lidar =
-      nearest_return_sigma(0.03f, scan.value.angle_increment / std::sqrt(12.0f), hit.range,
-                           scan.value.spread_in_sector(lo, hi, hit.range + 0.3f));
+  // The rangers of rangers.hpp, as examples/firmware_pipeline.cpp runs them.
   const BoxRay<float> ray = box_ray(camera.value, person);
-  const float h = person.y2 - person.y1, z_size = distance_from_size(camera.value.fy, 1.7f, h);
-  const float edge = box_edge_sigma(1.0f, 0.02f, h), bearing_sigma = bearing_sigma_of_step(ray.bearing_step, edge);
-  Estimate<float> e[3];
-  for (int k = 0; k < 2; ++k) {
-    const float zk = k == 0 ? z_size : median.value;
-    e[k].on_ray = true, e[k].depth = zk, e[k].bearing_sigma = bearing_sigma;
-    e[k].depth_sigma = k == 0 ? size_prior_sigma(zk, h, 0.07f, edge) : sensor_sigma(0.004f, zk);
-    e[k].xy = ray_point(camera.value.mount, ray, zk);
-    e[k].cov = ray_cov(ray, zk, e[k].depth_sigma, bearing_sigma);
-  }
-  e[2].depth = hit.range * std::cos(hit.angle);
-  e[2].xy = {hit.range * std::cos(hit.angle), hit.range * std::sin(hit.angle)};
-  e[2].cov = polar_cov(hit.range, hit.angle, lidar.range, lidar.angle);
+  const SizePriorParams<float> size_prior{1.7f, 0.07f, 1.0f, 0.02f};
+  const DepthMapNoise<float> depth_noise{0.004f, 0.0f, 1.0f, 0.02f};
+  const LaserSectorParams<float> lidar{Mount<float>{}, 0.03f, 0.3f};
+  Estimate<float> e[3] = {size_prior_estimate(size_prior, camera.value, person, ray),
+                          depth_map_estimate(depth_noise, camera.value.mount, person, ray, median.value, 0.0f,
+                                             static_cast<float>(median.count), 1.0f),
+                          laser_sector_estimate(lidar, camera.value, scan.value, person)};
   const Fused<float> fused =
       fuse(e, 3, gate.value, ray, [&](float zz) { return ray_point(camera.value.mount, ray, zz); });
   const PositionObservation<float> seen{fused.xy.x, fused.xy.y, fused.cov.xx, fused.cov.xy, fused.cov.yy};
