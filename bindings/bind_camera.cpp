@@ -310,6 +310,18 @@ dist, model, mount
     As for the constructor.
 )doc")
       .def_static(
+          "from_camera_info",
+          [](py::handle msg, bool rectified) {
+            // Reading ROS messages is the Python package's job (rangefuse.ros); this binds it as the class's own.
+            return py::module_::import("rangefuse.ros").attr("camera_from_camera_info")(msg, rectified);
+          },
+          py::arg("msg"), py::arg("rectified") = false,
+          R"doc(From sensor_msgs/CameraInfo (a message or a dict), as ROS image_geometry's PinholeCameraModel reads it.
+
+See rangefuse.ros.camera_from_camera_info: K, D, distortion_model, R, P,
+binning and roi; rectified=True gives the camera of the rectified image (P).
+)doc")
+      .def_static(
           "from_opencv",
           [](py::handle k, py::handle width, py::handle height, py::handle dist, py::handle model, py::handle mount) {
             return pinhole_from(as_matrix(k), width, height, true, as_distortion(dist, model), mount);

@@ -57,12 +57,7 @@ from .fusion import Fusion
 from .noise_fit import NoiseReport, fit_noise
 from .pipeline import Observations, Pipeline
 from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
-from .ros import camera_from_camera_info, scan_from_ros
 from .tracker import CallbackError, FinishedTrack, NearestNeighbourTracker, NoiseConsistency, Tracker, TrackEstimate
-
-# ROS adapters as the API names them (duck-typed; no ROS dependency).
-PinholeCamera.from_camera_info = staticmethod(camera_from_camera_info)
-LaserScan.from_ros = staticmethod(scan_from_ros)
 
 # RANGEFUSE_ISA=baseline|avx2|avx512 pins box_depth's kernels (default: the widest this CPU runs).
 if _os.environ.get("RANGEFUSE_ISA"):

@@ -30,7 +30,8 @@ class Pose2D:
     def to_world(
         self, xy: ArrayLike, cov: ArrayLike | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
-    from_odometry: Any  # rangefuse.ros.pose_from_odometry, attached
+    @staticmethod
+    def from_odometry(msg: object) -> Pose2D: ...
 
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float: ...
 

@@ -213,12 +213,3 @@ def pose_from_odometry(msg):
         cov = full.reshape(6, 6)[np.ix_([0, 1, 5], [0, 1, 5])]
     yaw = yaw_from_quaternion(*q)
     return Pose2D(float(_field(position, "x")), float(_field(position, "y")), yaw, cov)
-
-
-def _attach_from_odometry() -> None:
-    from ._core import Pose2D
-
-    Pose2D.from_odometry = staticmethod(pose_from_odometry)
-
-
-_attach_from_odometry()
