@@ -51,30 +51,55 @@ def observe(rng, pos, height_factor, p_detect, focal=1000.0):
     return seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2)
 
 
-def crossing(seed, p_detect, people=16, frames=200):
+def observe_depth(rng, pos, heights, p_detect, focal=1000.0, range_sigma=0.03):
+    """Depth-sensor observations: range off by range_sigma (relative), bearings by 2 px, and each
+    person's height as the pipeline measures it (the box height, 4 % jitter, times the measured
+    depth) with the sigma it gives (two edges of 0.02 of the box and the range's). Returns
+    (seen, observations (N, 2), covariances (N, 2, 2), (heights, sigmas))."""
+    seen, zs, rs, hs = [], [], [], []
+    for i, (x, y) in enumerate(pos):
+        if rng.random() > p_detect:
+            continue
+        b = -math.atan2(y, x) + rng.normal(0, 2.0 / focal)
+        depth = x * (1 + rng.normal(0, range_sigma))
+        sz, sb = depth * range_sigma, 2.0 / focal
+        j = np.array([[1.0, 0.0], [-math.tan(b), -depth / math.cos(b) ** 2]])
+        seen.append(i), zs.append([depth, -depth * math.tan(b)]), rs.append(j @ np.diag([sz**2, sb**2]) @ j.T)
+        hs.append(heights[i] * (1 + rng.normal(0, 0.04)) * depth / x)
+    sigma = np.array(hs) * math.hypot(math.sqrt(2) * 0.02, range_sigma)
+    return seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2), (np.array(hs), sigma)
+
+
+def crossing(seed, p_detect, people=16, frames=200, depth=False):
     """Pairs walking across the view in opposite directions, passing 0.6 m apart in depth."""
     rng = np.random.default_rng(seed)
     starts, velocities = [], []
     for _ in range(people // 2):
-        depth = rng.uniform(6.0, 14.0)
+        x = rng.uniform(6.0, 14.0)
         for side in (-1, 1):
             v = np.array([rng.normal(0, 0.1), -side * rng.uniform(1.1, 1.5)])
-            starts.append(np.array([depth + 0.3 * side, 0.0]) - v * rng.uniform(3, 8)), velocities.append(v)
-    return straight_scene(rng, starts, velocities, p_detect, frames)
+            starts.append(np.array([x + 0.3 * side, 0.0]) - v * rng.uniform(3, 8)), velocities.append(v)
+    return straight_scene(rng, starts, velocities, p_detect, frames, depth)
 
 
-def straight_scene(rng, starts, velocities, p_detect, frames):
-    """(truth, seen, observations, covariances) per frame of people walking from `starts` at `velocities`."""
+def observed(rng, pos, factor, p_detect, depth):
+    """A frame's (truth, seen, observations, covariances[, heights]): size-prior or depth-sensor ones."""
+    if depth:
+        return (pos, *observe_depth(rng, pos, 1.7 * factor, p_detect))
+    return (pos, *observe(rng, pos, factor, p_detect))
+
+
+def straight_scene(rng, starts, velocities, p_detect, frames, depth=False):
+    """Frames (observed()) of people walking from `starts` at `velocities`."""
     factor = rng.normal(1, 0.07, len(starts))
     scene = []
     for k in range(frames):
         pos = np.array(starts) + np.array(velocities) * k * DT
-        seen, zs, rs = observe(rng, pos, factor, p_detect)
-        scene.append((pos, seen, zs, rs))
+        scene.append(observed(rng, pos, factor, p_detect, depth))
     return scene
 
 
-def turning(seed, p_detect, people=16, frames=200):
+def turning(seed, p_detect, people=16, frames=200, depth=False):
     """People in an 11 x 10 m area who turn, stop and start."""
     rng = np.random.default_rng(seed)
     pos = np.column_stack([rng.uniform(5, 14, people), rng.uniform(-4, 4, people)])
@@ -91,24 +116,23 @@ def turning(seed, p_detect, people=16, frames=200):
         pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
         heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
-        seen, zs, rs = observe(rng, pos, factor, p_detect)
-        scene.append((pos.copy(), seen, zs, rs))
+        scene.append(observed(rng, pos.copy(), factor, p_detect, depth))
     return scene
 
 
-def groups(seed, p_detect, people=16, frames=200):
+def groups(seed, p_detect, people=16, frames=200, depth=False):
     """Groups of 2-4 people walking abreast 0.6-0.8 m apart; groups walk across the view both ways."""
     rng = np.random.default_rng(seed)
     starts, velocities = [], []
     while len(starts) < people:
         size = min(int(rng.integers(2, 5)), people - len(starts))
-        depth, side = rng.uniform(6.0, 14.0), rng.choice([-1, 1])
+        x, side = rng.uniform(6.0, 14.0), rng.choice([-1, 1])
         speed, gap = rng.uniform(1.0, 1.5), rng.uniform(0.6, 0.8)
         v = np.array([rng.normal(0, 0.05), -side * speed])
-        origin = np.array([depth, side * rng.uniform(3, 9)])
+        origin = np.array([x, side * rng.uniform(3, 9)])
         for member in range(size):
             starts.append(origin + [(member - (size - 1) / 2) * gap, 0.0]), velocities.append(v)
-    return straight_scene(rng, starts, velocities, p_detect, frames)
+    return straight_scene(rng, starts, velocities, p_detect, frames, depth)
 
 
 class PlainKalman:
@@ -122,7 +146,7 @@ class PlainKalman:
         self.x, self.p = np.zeros((0, 4)), np.zeros((0, 4, 4))
         self.ids, self.hits, self.missed, self.next_id = np.zeros(0, int), np.zeros(0, int), np.zeros(0, int), 0
 
-    def update(self, zs, rs):
+    def update(self, zs, rs, size=None):
         self.x, self.p = self.x @ self.f.T, self.f @ self.p @ self.f.T + self.q
         matched_tracks, matched_obs = np.zeros(len(self.x), bool), np.zeros(len(zs), bool)
         if len(self.x) and len(zs):
@@ -160,9 +184,11 @@ def rangefuse_tracker(**options):
     tracker = rf.Tracker(**options)
     frame = {"t": 0}
 
-    def step(zs, rs, scores=None):
+    def step(zs, rs, size=None, scores=None):
+        height, sigma = (None, None) if size is None else size
         obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
-                              (len(zs), 1)), scores=scores), ground=zs, cov=rs)  # fmt: skip
+                              (len(zs), 1)), scores=scores), ground=zs, cov=rs, height=height,
+                              height_sigma=sigma)  # fmt: skip
         tracker.update(obs, t=frame["t"] * DT)
         frame["t"] += 1
         shown = [t for t in tracker.active() if t.state != "tentative"]
@@ -175,7 +201,7 @@ def nearest(max_distance):
     tracker = rf.NearestNeighbourTracker(max_distance=max_distance)
     frame = {"t": 0}
 
-    def step(zs, rs):
+    def step(zs, rs, size=None):
         obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
                               (len(zs), 1))), ground=zs)  # fmt: skip
         ids = tracker.update(obs, t=frame["t"] * DT)
@@ -190,7 +216,7 @@ def norfair_tracker(threshold):
 
     tracker = norfair.Tracker(distance_function="euclidean", distance_threshold=threshold)
 
-    def step(zs, rs):
+    def step(zs, rs, size=None):
         tracked = tracker.update([norfair.Detection(points=z[None]) for z in zs])
         return [t.id for t in tracked], np.array([t.estimate[0] for t in tracked]).reshape(-1, 2)
 
@@ -201,12 +227,12 @@ def score(mm, scene, make, oracle=False):
     acc = mm.MOTAccumulator(auto_id=True)
     step = None if oracle else make()
     elapsed = 0.0
-    for pos, seen, zs, rs in scene:
+    for pos, seen, zs, rs, *size in scene:
         if oracle:
             ids, xy = seen, zs
         else:
             start = time.perf_counter()
-            ids, xy = step(zs, rs)
+            ids, xy = step(zs, rs, *size)
             elapsed += time.perf_counter() - start
         acc.update(list(range(len(pos))), ids, mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2))
     summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"], name="run")
@@ -260,7 +286,27 @@ def main():
         runs = [with_scores(make_scene(seed, 1.0), seed) for seed in range(3)]
         for label, idf1, switches, mota in scored_runs(mm, runs):
             print(f"  {label:<32} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
+    size_cue(mm, have_norfair)
     update_times()
+
+
+def size_cue(mm, have_norfair):
+    """The size cue's effect: the same scenes seen by a depth sensor, whose observations carry heights."""
+    print("\nseen by a depth sensor (3 % range noise), people 1.7 m +- 7 %: the size cue (Observations.height)")
+    scenes = {"crossing": (crossing, 1.0), "turning": (turning, 1.0), "groups": (groups, 1.0),
+              "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
+    for name, (make_scene, p_detect) in scenes.items():
+        runs = [make_scene(seed, p_detect, depth=True) for seed in range(3)]
+        rows = [best_of(mm, runs, [("rf.Tracker()", rangefuse_tracker)]),
+                best_of(mm, runs, [("rf.Tracker(size_cue=False)", lambda: rangefuse_tracker(size_cue=False))]),
+                best_of(mm, runs, [("plain numpy Kalman", lambda: PlainKalman().update)])]  # fmt: skip
+        if have_norfair:
+            rows.append(best_of(mm, runs, [(f"norfair threshold {d}", lambda d=d: norfair_tracker(d))
+                                           for d in (0.5, 1.0, 2.0)]))  # fmt: skip
+        rows.append(("oracle (true ids)", *np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)))
+        print(f"\n{name}, depth sensor")
+        for label, idf1, switches, mota, _ in rows:
+            print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
 
 
 def with_scores(scene, seed, low_share=0.2, clutter=3):
@@ -291,7 +337,9 @@ def scored_runs(mm, runs):
     makers = [("rf.Tracker(), every detection", lambda: (lambda step: lambda zs, rs, sc: step(zs, rs))(
                   rangefuse_tracker())),
               ("rf.Tracker(), scores >= 0.5", high_only(rangefuse_tracker)),
-              ("rf.Tracker(score_threshold=0.5)", lambda: rangefuse_tracker(score_threshold=0.5)),
+              ("rf.Tracker(score_threshold=0.5)",
+               lambda: (lambda step: lambda zs, rs, sc: step(zs, rs, scores=sc))(
+                   rangefuse_tracker(score_threshold=0.5))),
               ("plain numpy Kalman, >= 0.5", high_only(lambda: PlainKalman().update))]  # fmt: skip
     try:
         import norfair  # noqa: F401

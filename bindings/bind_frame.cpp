@@ -163,7 +163,7 @@ void fuse_boxes(const Camera& camera, const FrameData& f, const FusionGate<doubl
 
 // One frame's columns as Observations hold them.
 struct Columns {
-  std::vector<double> depth, bearing, range, x, y, cov, depth_sigma, bearing_sigma;
+  std::vector<double> depth, bearing, range, x, y, cov, depth_sigma, bearing_sigma, height, height_sigma;
   std::vector<std::uint8_t> valid;
   std::vector<std::int64_t> sources, ids;
   bool sigmas{false}, fused{false};
@@ -177,6 +177,8 @@ struct Columns {
         cov(4 * n),
         depth_sigma(n),
         bearing_sigma(n),
+        height(n),
+        height_sigma(n),
         valid(n),
         sources(n),
         ids(n, -1) {}
@@ -195,6 +197,30 @@ struct Columns {
     for (int k = 0; k < 4; ++k) cov[4 * i + k] = ok ? entries[k] : nan;
   }
 };
+
+// The physical height of the object of a row (depth z, range r, row-major
+// ground covariance cov) and its sigma, from the ideal box's height
+// (rangers.hpp, object_height, with the default box noise); NaN when invalid.
+template <class Camera>
+std::pair<double, double> row_height(const Camera& camera, const Box<double>& box, double z, double r,
+                                     const double* cov) {
+  const double range_variance = major_variance(Cov2<double>{cov[0], (cov[1] + cov[2]) / 2, cov[3]});
+  const ObjectHeight<double> h = object_height(ideal_box(camera, box).height(), z, r, range_variance, focal_y(camera),
+                                               default_pixel_sigma<double>, default_box_sigma<double>);
+  return {h.height, std::sqrt(h.variance)};
+}
+
+// Each row's height and sigma where `measured(i)`: its range did not come from
+// the box's height alone (a size prior's height is its prior); NaN elsewhere.
+template <class Camera, class F>
+void fill_heights(const Camera& camera, const std::vector<Box<double>>& boxes, F&& measured, Columns* out) {
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const bool known = out->valid[i] && measured(i);
+    const auto [h, sigma] = known ? row_height(camera, boxes[i], out->depth[i], out->range[i], &out->cov[4 * i])
+                                  : std::pair{nan_v<double>, nan_v<double>};
+    out->height[i] = h, out->height_sigma[i] = sigma;
+  }
+}
 
 struct FramePlan {
   std::vector<RangerPlan> rangers;
@@ -231,6 +257,10 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
     present.push_back(&measured[k].estimates), index.push_back(k);
   }
   const std::size_t n = f.boxes.size();
+  std::int64_t size_bits = 0;  // the size priors' bits in the sources mask
+  for (std::size_t k = 0; k < plan.rangers.size(); ++k) {
+    if (std::holds_alternative<SizePriorPlan>(plan.rangers[k])) size_bits |= std::int64_t{1} << plan.positions[k];
+  }
   if (plan.fused) {
     std::vector<Fused<double>> fused;
     fuse_boxes(camera, f, plan.gate, present, &fused);
@@ -253,12 +283,16 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
       out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }
   }
+  const bool size_prior_alone = !plan.fused && size_bits != 0;
+  fill_heights(
+      camera, f.boxes,
+      [&](std::size_t i) { return plan.fused ? (out->sources[i] & ~size_bits) != 0 : !size_prior_alone; }, out);
   if (pose) to_world(*pose, out);
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
-  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), second_pass, n, t, fallback_variance,
-                              out->ids.data());
+  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), second_pass, out->height.data(),
+                              out->height_sigma.data(), n, t, fallback_variance, out->ids.data());
 }
 
 // ---- Python side ----
@@ -438,7 +472,38 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
   out["bearing_sigma"] = c.sigmas ? py::object(column(c.bearing_sigma, {n})) : py::object(py::none());
   out["sources"] = c.fused ? py::object(column(c.sources, {n})) : py::object(py::none());
   out["track_id"] = column(c.ids, {n});
+  out["height"] = column(c.height, {n}), out["height_sigma"] = column(c.height_sigma, {n});
   return out;
+}
+
+// (height, height_sigma) (N,) of rows as Observations hold them (depth, range,
+// cov (N, 2, 2)), NaN where `measured` is false or the row invalid: the
+// compiled frame path's fill_heights, for the Python path.
+py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj, py::handle range_obj,
+                            py::handle cov_obj, py::handle measured_obj) {
+  const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+  const std::size_t n = boxes.size();
+  using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Contiguous depth(as_float64_array(depth_obj, "depth")), range(as_float64_array(range_obj, "range"));
+  const Contiguous cov(as_float64_array(cov_obj, "cov"));
+  const py::array_t<bool, py::array::c_style | py::array::forcecast> measured(
+      py::reinterpret_borrow<py::object>(measured_obj));
+  if (static_cast<std::size_t>(depth.size()) != n || static_cast<std::size_t>(range.size()) != n ||
+      static_cast<std::size_t>(cov.size()) != 4 * n || static_cast<std::size_t>(measured.size()) != n) {
+    throw py::value_error("depth, range, cov (N, 2, 2) and measured must have one row per box");
+  }
+  Columns c(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    c.depth[i] = depth.data()[i], c.range[i] = range.data()[i];
+    std::copy(cov.data() + 4 * i, cov.data() + 4 * i + 4, c.cov.begin() + static_cast<std::ptrdiff_t>(4 * i));
+    c.valid[i] = std::isfinite(c.depth[i]) && std::isfinite(c.range[i]);
+  }
+  with_camera(camera_obj, [&](const auto& camera) {
+    fill_heights(camera, boxes, [&](std::size_t i) { return measured.data()[i]; }, &c);
+    return 0;
+  });
+  const auto rows = static_cast<py::ssize_t>(n);
+  return py::make_tuple(column(c.height, {rows}), column(c.height_sigma, {rows}));
 }
 
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
@@ -484,6 +549,10 @@ void bind_frame(py::module_& m) {
   m.def("_process_frame", &process_frame_py, py::arg("rangers"), py::arg("positions"), py::arg("gate"),
         py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("pose"), py::arg("tracker"),
         py::arg("t"), py::arg("fallback_variance"), py::arg("second_pass") = py::none());
+  m.def("_object_heights", &object_heights_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("range"),
+        py::arg("cov"), py::arg("measured"));
+  m.attr("DEFAULT_PIXEL_SIGMA") = default_pixel_sigma<double>;  // box-edge noise defaults (uncertainty.hpp)
+  m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
         "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");
   m.def("chi2_z", py::vectorize([](double x, int dof) { return chi2_z(x, dof); }), py::arg("statistic"), py::arg("dof"),

@@ -74,6 +74,18 @@ PositionObservation<double> observation(const double* xy, const double* cov, std
   return {xy[0], xy[1], fallback_variance, 0.0, fallback_variance, source};
 }
 
+// A (N,) float column from Python, or None.
+using Column = py::array_t<double, py::array::c_style | py::array::forcecast>;
+Column optional_column(py::handle obj, const char* name, py::ssize_t n) {
+  if (obj.is_none()) return Column();
+  Column column(as_float64_array(obj, name));
+  if (column.ndim() != 1 || column.shape(0) != n) {
+    throw py::value_error(std::string(name) + " must have shape (N,) with N = " + std::to_string(n) + ", got " +
+                          shape_text(column));
+  }
+  return column;
+}
+
 // (times (K,), positions (K, 2)) of a track's history.
 py::tuple history_arrays(const TrackHistory& h) {
   const auto k = static_cast<py::ssize_t>(h.points.size());
@@ -98,9 +110,10 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
 }
 
 // update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None,
-// second_pass (N,) bool or None) -> track id per row (-1: not tracked).
+// second_pass (N,) bool or None, height and height_sigma (N,) or None) -> track id per row (-1: not tracked).
 py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::handle cov_obj, double t,
-                                 double fallback_variance, py::handle sources_obj, py::handle second_pass_obj) {
+                                 double fallback_variance, py::handle sources_obj, py::handle second_pass_obj,
+                                 py::handle height_obj, py::handle height_sigma_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -122,6 +135,11 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
     }
   }
   const SecondPass second_pass(second_pass_obj, n);
+  const Column height = optional_column(height_obj, "height", n);
+  const Column height_sigma = optional_column(height_sigma_obj, "height_sigma", n);
+  if (height_obj.is_none() != height_sigma_obj.is_none()) {
+    throw py::value_error("height and height_sigma go together: pass both or neither");
+  }
   if (static_cast<std::size_t>(n) > tracker.capacity()) {
     throw py::value_error(std::to_string(n) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker.capacity()) + " per update; build it with a larger capacity=");
@@ -132,6 +150,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
     py::gil_scoped_release release;
     status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(),
                                  sources_obj.is_none() ? nullptr : sources.data(), second_pass.data(),
+                                 height_obj.is_none() ? nullptr : height.data(),
+                                 height_sigma_obj.is_none() ? nullptr : height_sigma.data(),
                                  static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
   }
   raise_if_failed(status);
@@ -140,7 +160,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
 
 // The live tracks as arrays, oldest (lowest id) first: id (K,), state (K,) as
 // 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy), P (K, 4, 4)
-// and the manoeuvring model's probability (K,).
+// the manoeuvring model's probability (K,), and the height (m) and its sigma (K,), NaN unknown.
 py::tuple tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
@@ -154,7 +174,7 @@ py::tuple tracks(const PyTracker& tracker) {
   py::array_t<std::uint8_t> state(k);
   py::array_t<double> x({k, py::ssize_t{4}});
   py::array_t<double> cov({k, py::ssize_t{4}, py::ssize_t{4}});
-  py::array_t<double> manoeuvre(k);
+  py::array_t<double> manoeuvre(k), height(k), height_sigma(k);
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackView<double>& v = views[static_cast<std::size_t>(i)];
     id.mutable_data()[i] = v.id;
@@ -163,8 +183,9 @@ py::tuple tracks(const PyTracker& tracker) {
     xi[0] = v.x, xi[1] = v.y, xi[2] = v.vx, xi[3] = v.vy;
     std::copy(v.p, v.p + 16, cov.mutable_data() + 16 * i);
     manoeuvre.mutable_data()[i] = v.manoeuvre_probability;
+    height.mutable_data()[i] = v.height, height_sigma.mutable_data()[i] = std::sqrt(v.height_var);
   }
-  return py::make_tuple(id, state, x, cov, manoeuvre);
+  return py::make_tuple(id, state, x, cov, manoeuvre, height, height_sigma);
 }
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
@@ -229,8 +250,10 @@ py::tuple get_state(const PyTracker& tracker) {
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
   py::array_t<double> model_x({k, py::ssize_t{2}, py::ssize_t{4}});
   py::array_t<double> model_p({k, py::ssize_t{2}, py::ssize_t{4}, py::ssize_t{4}}), mu({k, py::ssize_t{2}});
+  py::array_t<double> height({k, py::ssize_t{2}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
+    height.mutable_data()[2 * i] = r.height, height.mutable_data()[2 * i + 1] = r.height_var;
     std::copy(&r.model_x[0][0], &r.model_x[0][0] + 8, model_x.mutable_data() + 8 * i);
     std::copy(&r.model_p[0][0], &r.model_p[0][0] + 32, model_p.mutable_data() + 32 * i);
     std::copy(r.mu, r.mu + 2, mu.mutable_data() + 2 * i);
@@ -245,12 +268,13 @@ py::tuple get_state(const PyTracker& tracker) {
   for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
   py::list noise;
   for (const NoiseSource<double>& n : core.noise_sources()) noise.append(noise_tuple(n));
-  const py::tuple options = py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed,
-                                           o.initial_speed_sigma, o.tentative_misses, o.adapt_noise, o.noise_window,
-                                           o.noise_scale_min, o.noise_scale_max, o.manoeuvre_sigma, o.manoeuvre_rate);
-  return py::make_tuple(3, options, tracker.capacity(), tracker.keep_history(),
+  const py::tuple options =
+      py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
+                     o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max,
+                     o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue);
+  return py::make_tuple(4, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed, noise, model_x, model_p, mu);
+                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -270,6 +294,7 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   } else {
     options.manoeuvre_sigma = 0.0;  // saved before the IMM existed: one model, as it ran
   }
+  options.size_cue = o.size() > 13 && o[13].cast<bool>();  // saved before the size cue: without it, as it ran
   return options;
 }
 
@@ -299,10 +324,22 @@ void restore_models(const py::tuple& state, std::vector<TrackRecord<double>>& re
   }
 }
 
+// The heights (height, variance) of a version-4 state into its records (older: unknown).
+void restore_heights(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles height(state[18]);
+  if (height.size() != 2 * static_cast<py::ssize_t>(records.size())) {
+    throw py::value_error("tracker state: the track arrays differ in length");
+  }
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    records[i].height = height.data()[2 * i], records[i].height_var = height.data()[2 * i + 1];
+  }
+}
+
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
   if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
-        (version == 3 && state.size() == 18))) {
+        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 19))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
@@ -331,7 +368,8 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
     std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
     std::copy(p.data() + 16 * i, p.data() + 16 * i + 16, r.p);
   }
-  if (version == 3) restore_models(state, records);
+  if (version >= 3) restore_models(state, records);
+  if (version >= 4) restore_heights(state, records);
   std::vector<FinishedHistory> finished;
   for (const auto& [id, h] : histories_from(state[12].cast<py::list>())) finished.push_back({id, h});
   std::vector<NoiseSource<double>> noise;
@@ -378,14 +416,17 @@ std::vector<TrackView<double>> PyTracker::views() const {
 }
 
 Status PyTracker::update_rows(const double* xy, const double* cov, const std::int64_t* sources,
-                              const std::uint8_t* second_pass, std::size_t n, double t, double fallback_variance,
-                              std::int64_t* ids) {
+                              const std::uint8_t* second_pass, const double* height, const double* height_sigma,
+                              std::size_t n, double t, double fallback_variance, std::int64_t* ids) {
   const std::lock_guard<std::mutex> lock(mutex_);
   observations_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto source = static_cast<std::uint32_t>(sources ? sources[i] : 0);
     observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, source, fallback_variance);
     observations_[i].second_pass = second_pass && second_pass[i];
+    if (height && height_sigma) {
+      observations_[i].height = height[i], observations_[i].height_var = height_sigma[i] * height_sigma[i];
+    }
   }
   const Status status = core_->update(observations_.data(), n, t, ids);
   if (status != Status::ok) return status;
@@ -423,19 +464,22 @@ void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(m, "_KalmanTracker", "The C++ IMM Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
                        double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history, int tentative_misses,
-                       bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate) {
+                       bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate,
+                       bool size_cue) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
              o.tentative_misses = tentative_misses, o.adapt_noise = adapt_noise, o.noise_window = noise_window;
-             o.manoeuvre_sigma = manoeuvre_sigma, o.manoeuvre_rate = manoeuvre_rate;
+             o.manoeuvre_sigma = manoeuvre_sigma, o.manoeuvre_rate = manoeuvre_rate, o.size_cue = size_cue;
              return std::make_unique<PyTracker>(o, capacity, keep_history);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
            py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
-           py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"))
+           py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"),
+           py::arg("size_cue") = true)
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
-           py::arg("sources") = py::none(), py::arg("second_pass") = py::none())
+           py::arg("sources") = py::none(), py::arg("second_pass") = py::none(), py::arg("height") = py::none(),
+           py::arg("height_sigma") = py::none())
       .def("consistency", &consistency)
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)

@@ -74,9 +74,11 @@ class PyTracker {
   // tracked. sources (n,) is each row's source mask (its noise adapts per
   // mask), or null for one unnamed source. second_pass (n,) marks the rows
   // matched only to tracks the others left, never starting one (low-score
-  // detections), or is null for none.
+  // detections), or is null for none. height and height_sigma (n,) are each
+  // row's physical height and its sigma (m; NaN unknown: the size cue), or null.
   Status update_rows(const double* xy, const double* cov, const std::int64_t* sources, const std::uint8_t* second_pass,
-                     std::size_t n, double t, double fallback_variance, std::int64_t* ids);
+                     const double* height, const double* height_sigma, std::size_t n, double t,
+                     double fallback_variance, std::int64_t* ids);
 
   std::size_t capacity() const { return core_->capacity(); }
   std::size_t keep_history() const { return keep_history_; }

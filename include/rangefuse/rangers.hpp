@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "rangefuse/box.hpp"
 #include "rangefuse/camera.hpp"
@@ -105,6 +106,38 @@ Estimate<S> depth_map_estimate(const DepthMapNoise<S>& p, const Mount<S>& camera
                                const BoxRay<S>& ray, S z, S mad, S samples, S inefficiency) noexcept {
   const S sigma = depth_map_sigma(z, mad, samples, inefficiency, p.z2_coefficient, p.relative_sigma);
   return ray_estimate(camera_mount, ray, z, sigma, ray_bearing_sigma(ray, box, p.pixel_sigma, p.box_sigma));
+}
+
+// The physical height of an object standing in a box: its estimate (m) and variance (m^2).
+template <class S>
+struct ObjectHeight {
+  S height, variance;
+};
+
+// The height H = h z / f_y of an object whose ideal box is h px high at z-depth
+// z (m), for a camera of focal length f_y (px), and its variance to first
+// order, var_H / H^2 = 2 sigma_e^2 / h^2 + var_r / r^2: the box's two edges of
+// sigma_e = box_edge_sigma(pixel_sigma, box_sigma, h) each, and the range r's
+// variance var_r (the ground covariance's major eigenvalue for a camera
+// ranger: the line of sight). NaN for a box or range that does not give one.
+template <class S>
+ObjectHeight<S> object_height(S box_height_px, S depth, S range, S range_variance, S focal_y, S pixel_sigma,
+                              S box_sigma) noexcept {
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  const bool ok = box_height_px > S(0) && depth > S(0) && range > S(0) && range_variance >= S(0) && focal_y > S(0);
+  if (!ok) return {nan, nan};
+  const S height = box_height_px * (depth / focal_y);
+  const S edge = box_edge_sigma(pixel_sigma, box_sigma, box_height_px) / box_height_px;
+  const S relative = range_variance / range / range;
+  const S variance = height * height * (S(2) * edge * edge + relative);
+  if (!std::isfinite(height) || !std::isfinite(variance) || !(variance > S(0))) return {nan, nan};
+  return {height, variance};
+}
+
+// The larger eigenvalue of a 2x2 covariance: (a + c) / 2 + hypot((a - c) / 2, b).
+template <class S>
+S major_variance(const Cov2<S>& c) noexcept {
+  return (c.xx + c.yy) / S(2) + std::hypot((c.xx - c.yy) / S(2), c.xy);
 }
 
 // Pixels per box the depth map's spread reads (about; a power-of-two grid step).

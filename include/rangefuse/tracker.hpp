@@ -39,6 +39,17 @@
 // than tentative_misses misses in all (its confirmation window: a missed
 // detection does not end a track about to be confirmed).
 //
+// Physical size (size_cue): an observation may carry the object's height H
+// (m, e.g. rangers.hpp's object_height: box height times range) and its
+// variance. Each track keeps a height estimate, a random walk of
+// height_drift m/sqrt(s) corrected by a scalar Kalman filter, and the
+// association cost of a pair with both heights known gains
+// min((H_z - H_t)^2 / (var_z + var_t), gate): a cue that tells two people of
+// different heights apart at the same place, capped so that an occluded
+// (short) box never forbids its true track. A height that far from the
+// track's (beyond the cap) does not correct it. A person's height persists;
+// DeepSORT and ByteTrack do not use it.
+//
 // Measurement-noise adaptation (covariance matching, adapt_noise): per source
 // (an observation's `source` mask) the tracker learns two scales s_1, s_2 of
 // the ranger's covariance R = l_1 u_1 u_1^T + l_2 u_2 u_2^T along its
@@ -86,7 +97,12 @@ struct TrackerOptions {
   bool adapt_noise{true};                              // learn each source's noise scale (above)
   int noise_window{200};                               // pairs: the effective window of the means
   T noise_scale_min{T(1)}, noise_scale_max{T(1e4)};    // bounds of a learnt variance scale
+  bool size_cue{true};                                 // associate on the observations' heights too
 };
+
+// m/sqrt(s): how fast a track's height may drift (posture, box fit).
+template <class T>
+constexpr T height_drift = T(0.02);
 
 // Pairs a source is seen in before its learnt scale is used.
 constexpr int noise_min_pairs = 30;
@@ -108,13 +124,17 @@ struct NoiseSource {
 // A position observation with its covariance [[xx, xy], [xy, yy]] and the
 // mask of the sources that measured it (its noise adapts per mask). A
 // second-pass observation (ByteTrack's low-score detection) is matched only
-// to the tracks the others left unmatched, and never starts a track.
+// to the tracks the others left unmatched, and never starts a track. height
+// and height_var are the object's physical height (m) and its variance, NaN
+// when unknown (the size cue, above).
 template <class T>
 struct PositionObservation {
   T x, y;
   T xx, xy, yy;
   std::uint32_t source{0};
   bool second_pass{false};
+  T height{std::numeric_limits<T>::quiet_NaN()};
+  T height_var{std::numeric_limits<T>::quiet_NaN()};
 };
 
 template <class T>
@@ -124,6 +144,7 @@ struct TrackView {
   T x, y, vx, vy;
   T p[16];                    // row-major 4x4 state covariance
   T manoeuvre_probability{};  // mu of the manoeuvring model (0 without IMM)
+  T height{}, height_var{};   // the physical height (m) and its variance; NaN unknown
 };
 
 // A live track's whole filter state, for saving and restoring a tracker.
@@ -139,6 +160,7 @@ struct TrackRecord {
   T model_x[2][4];
   T model_p[2][16];
   T mu[2];
+  T height{std::numeric_limits<T>::quiet_NaN()}, height_var{std::numeric_limits<T>::quiet_NaN()};  // NaN: unknown
 };
 
 // The tracker's clock and id counter, for saving and restoring it.
@@ -244,7 +266,7 @@ class KalmanTracker {
     for (std::size_t k = 0; k < Capacity; ++k) {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
-      TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0)};
+      TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0), s.height, s.height_var};
       for (int j = 0; j < 16; ++j) v.p[j] = s.p[j];
       f(v);
     }
@@ -270,7 +292,7 @@ class KalmanTracker {
     for (std::size_t k = 0; k < Capacity; ++k) {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
-      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}, {}, {}, {}};
+      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}, {}, {}, {}, s.height, s.height_var};
       copy(s.x, s.p, r.x, r.p);
       for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
       f(r);
@@ -284,7 +306,7 @@ class KalmanTracker {
     for (std::size_t i = 0; i < n; ++i) {
       const TrackRecord<T>& r = records[i];
       if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
-          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu)) {
+          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu) || !valid_height(r.height, r.height_var)) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -298,6 +320,7 @@ class KalmanTracker {
       const TrackRecord<T>& r = records[i];
       slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
       slot.tentative_missed = r.tentative_missed;
+      slot.height = r.height, slot.height_var = r.height_var;
       copy(r.x, r.p, slot.x, slot.p);
       const bool fresh = r.mu[0] == T(0) && r.mu[1] == T(0);
       const T total = r.mu[0] + r.mu[1];
@@ -327,6 +350,7 @@ class KalmanTracker {
     T p[16]{};
     Gaussian model[2]{};
     T mu[2]{T(0.5), T(0.5)};
+    T height{std::numeric_limits<T>::quiet_NaN()}, height_var{std::numeric_limits<T>::quiet_NaN()};
   };
 
   bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
@@ -334,6 +358,37 @@ class KalmanTracker {
   static void copy(const T* x, const T* p, T* x_out, T* p_out) noexcept {
     for (int k = 0; k < 4; ++k) x_out[k] = x[k];
     for (int k = 0; k < 16; ++k) p_out[k] = p[k];
+  }
+
+  // Both NaN (unknown), or a finite height with a positive finite variance.
+  static bool valid_height(T height, T variance) noexcept {
+    return (std::isnan(height) && std::isnan(variance)) || (std::isfinite(height) && is_positive_finite(variance));
+  }
+
+  static bool has_height(const PositionObservation<T>& z) noexcept {
+    return std::isfinite(z.height) && is_positive_finite(z.height_var);
+  }
+
+  // The size cue's cost of the pair: (H_z - H_t)^2 / (var_z + var_t), at most
+  // the gate; 0 when either height is unknown or the cue is off.
+  T size_cost(const Slot& s, const PositionObservation<T>& z) const noexcept {
+    if (!options_.size_cue || !has_height(z) || std::isnan(s.height)) return T(0);
+    const T d = z.height - s.height, cost = d * d / (z.height_var + s.height_var);
+    return cost < gate_ ? cost : gate_;
+  }
+
+  // Corrects the track's height by the observation's (a scalar Kalman update)
+  // unless the two disagree beyond the cap; a track without one takes it.
+  void correct_height(Slot& s, const PositionObservation<T>& z) const noexcept {
+    if (!has_height(z)) return;
+    if (std::isnan(s.height)) {
+      s.height = z.height, s.height_var = z.height_var;
+      return;
+    }
+    const T total = s.height_var + z.height_var, d = z.height - s.height;
+    if (!(d * d < gate_ * total)) return;
+    s.height += s.height_var / total * d;
+    s.height_var = s.height_var * (z.height_var / total);
   }
 
   // Finite, non-negative, and either both zero or of a positive sum.
@@ -487,6 +542,10 @@ class KalmanTracker {
   // prediction of each model and their mixture (the header's equations).
   void predict(Slot& s, T dt, T switch_probability) const noexcept {
     if (dt == T(0)) return;
+    if (!std::isnan(s.height)) {
+      const T grown = s.height_var + height_drift<T> * height_drift<T> * dt;
+      if (std::isfinite(grown)) s.height_var = grown;
+    }
     if (!imm()) return predict_model(s.x, s.p, dt, options_.accel_sigma);
     mix_models(s, switch_probability);
     predict_model(s.model[0].x, s.model[0].p, dt, options_.accel_sigma);
@@ -669,7 +728,7 @@ class KalmanTracker {
     T res[2], s_inv[3];
     if (!innovation(s.x, s.p, z, res, s_inv)) return forbidden;
     const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
-    return d2 <= gate_ ? d2 : forbidden;
+    return d2 <= gate_ ? d2 + size_cost(s, z) : forbidden;
   }
 
   // Union-find over tracks (0, rows) and observations (rows, rows + n), with path halving.
@@ -719,6 +778,7 @@ class KalmanTracker {
       if (ok) weigh_modes(s, l);
       combine_models(s);
     }
+    correct_height(s, z);
     ++s.hits;
     s.missed = 0;
   }
@@ -875,6 +935,7 @@ class KalmanTracker {
       const T v2 = options_.initial_speed_sigma * options_.initial_speed_sigma;
       s.p[0] = z.xx, s.p[1] = s.p[4] = z.xy, s.p[5] = z.yy, s.p[10] = s.p[15] = v2;
       for (Gaussian& m : s.model) copy(s.x, s.p, m.x, m.p);
+      if (has_height(z)) s.height = z.height, s.height_var = z.height_var;
       s.state = options_.n_init <= 1 ? TrackState::confirmed : TrackState::tentative;
       return s.id;
     }

@@ -120,6 +120,15 @@ Cov2<S> outer(const Point2<S>& v, S s) noexcept {
 template <class S>
 constexpr S mad_to_sigma = S(1.4826);
 
+// Box-edge noise defaults (per edge): pixel_sigma 1 px and box_sigma 0.02 of
+// the box height, from OpenCV's HOG detections on vtest.avi
+// (examples/box_noise.py): the per-edge SD about each tracklet's local line is
+// 0.018-0.028 of the height on 128-390 px boxes.
+template <class S>
+constexpr S default_pixel_sigma = S(1);
+template <class S>
+constexpr S default_box_sigma = S(0.02);
+
 // The noise of one box edge, in pixels: a fixed pixel_sigma and a part that
 // grows with the box, box_sigma times its height h (detector and annotation
 // jitter scale with the object, as DeepSORT's 1/20 of the height), in quadrature.

@@ -321,6 +321,18 @@ def linear_sum_assignment(
     cost_matrix: ArrayLike, maximize: bool = False
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]: ...
 def chi2_cdf(x: ArrayLike, dof: int) -> Any: ...
+def _object_heights(
+    camera: PinholeCamera | FovCamera,
+    boxes: ArrayLike,
+    depth: ArrayLike,
+    range: ArrayLike,
+    cov: ArrayLike,
+    measured: ArrayLike,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+
+DEFAULT_PIXEL_SIGMA: float
+DEFAULT_BOX_SIGMA: float
+
 def chi2_quantile(probability: ArrayLike, dof: int) -> Any: ...
 def chi2_z(statistic: ArrayLike, dof: int) -> Any: ...
 def fit_camera(
@@ -420,6 +432,7 @@ class _KalmanTracker:
         noise_window: int,
         manoeuvre_sigma: float,
         manoeuvre_rate: float,
+        size_cue: bool = True,
     ) -> None: ...
     def update(
         self,
@@ -429,11 +442,21 @@ class _KalmanTracker:
         fallback_variance: float,
         sources: ArrayLike | None = None,
         second_pass: ArrayLike | None = None,
+        height: ArrayLike | None = None,
+        height_sigma: ArrayLike | None = None,
     ) -> NDArray[np.int64]: ...
     def consistency(self) -> list[tuple[int, int, float, tuple[float, float]]]: ...
     def tracks(
         self,
-    ) -> tuple[NDArray[np.int64], NDArray[np.uint8], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]: ...
+    ) -> tuple[
+        NDArray[np.int64],
+        NDArray[np.uint8],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+        NDArray[np.float64],
+    ]: ...
     def histories(self, min_length: int = 1) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]: ...
     def take_finished(self) -> list[tuple[int, int, NDArray[np.float64], NDArray[np.float64]]]: ...
     @property

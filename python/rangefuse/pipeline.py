@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import rangers
-from ._core import Pose2D, _process_frame
+from ._core import Pose2D, _object_heights, _process_frame
 from .detections import Detections
 from .fusion import Fusion
 from .ros import OBJECT_DETECTED, object_message
@@ -30,13 +30,20 @@ class Observations:
     ranger's noise model (None when it has none), ``depth_sigma`` and
     ``bearing_sigma`` the standard deviations it gave; ``sources`` says which
     rangers contributed (a bit per ranger of a Fusion, named in ``source_names``).
+    ``height`` and ``height_sigma`` are each object's physical height and its
+    sigma (m): the box height times the depth over fy, with the box's default
+    edge noise and the range's variance (the covariance's major axis). They
+    are NaN where the range came from the box height itself (a SizePrior
+    alone, or a fused row only the size prior measured), and None for
+    Observations built by hand; a Tracker associates on them (its size cue).
     ``frame`` is "base", or "world" when Pipeline.process was given a pose:
     x, y and cov are then in the world (odom) frame, depth, bearing and range
     still relative to the camera.
     """
 
     def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None, cov=None,
-                 depth_sigma=None, bearing_sigma=None, sources=None, source_names=None):  # fmt: skip
+                 depth_sigma=None, bearing_sigma=None, sources=None, source_names=None, height=None,
+                 height_sigma=None):  # fmt: skip
         n = len(detections)
         self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
@@ -64,6 +71,8 @@ class Observations:
         self.bearing_sigma = None if bearing_sigma is None else finite_or_nan(bearing_sigma, n)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
         self.source_names = source_names
+        self.height = None if height is None else finite_or_nan(height, n)
+        self.height_sigma = None if height_sigma is None else finite_or_nan(height_sigma, n)
         self.frame = "base"
 
     def move_to_world(self, pose) -> None:
@@ -245,13 +254,37 @@ class Pipeline:
 
     def python_frame(self, detections: Detections, depth, scan, t) -> Observations:
         m = rangers.measure(self.ranger, self.camera, detections, depth=depth, scan=scan)
-        return Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground,
-                            cov=m.cov(self.camera, detections.xyxy), depth_sigma=m.depth_sigma,
-                            bearing_sigma=m.bearing_sigma, sources=getattr(m, "sources", None),
-                            source_names=getattr(m, "source_names", None))  # fmt: skip
+        obs = Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground,
+                           cov=m.cov(self.camera, detections.xyxy), depth_sigma=m.depth_sigma,
+                           bearing_sigma=m.bearing_sigma, sources=getattr(m, "sources", None),
+                           source_names=getattr(m, "source_names", None))  # fmt: skip
+        if obs.cov is not None:
+            measured = measured_without_size(self.ranger, obs.sources, len(obs))
+            obs.height, obs.height_sigma = _object_heights(self.camera, detections.xyxy, obs.depth, obs.range,
+                                                           obs.cov, measured)  # fmt: skip
+        return obs
 
     def __repr__(self) -> str:
         return f"Pipeline(camera={self.camera!r}, ranger={self.ranger!r})"
+
+
+def measured_without_size(ranger, sources, n: int) -> np.ndarray:
+    """(N,) bool: rows whose range does not come from the box height alone (the frame path's rule).
+
+    A ranger declares that its range comes from the box height with
+    ``range_from_box_height = True`` (SizePrior does); in a Fusion, the rows
+    only such rangers measured.
+    """
+    if isinstance(ranger, Fusion):
+        size_bits = sum(1 << k for k, r in enumerate(ranger.rangers) if from_box_height(r))
+        if sources is None:
+            return np.full(n, size_bits == 0)
+        return (np.asarray(sources, dtype=np.int64) & ~size_bits) != 0
+    return np.full(n, not from_box_height(ranger))
+
+
+def from_box_height(ranger) -> bool:
+    return bool(getattr(ranger, "range_from_box_height", False))
 
 
 def compiled_plans(ranger, camera, depth, scan):

@@ -134,10 +134,14 @@ class SizePrior:
     sqrt(2) sigma_e, so sigma_Z / Z = sqrt((sigma_H / H)^2 + (sigma_h / h)^2)
     (first-order propagation of Z = fy H / h); the bearing reads the centre
     column, sigma_e / sqrt(2), through the camera model.
+
+    Its range comes from the box height (``range_from_box_height``), so its
+    observations carry no physical height for a tracker's size cue.
     """
 
     needs: tuple[str, ...] = ()
     noise_parameters = ("height_sigma", "pixel_sigma", "box_sigma")  # what rf.fit_noise fits
+    range_from_box_height = True  # its observations' height is its prior (Observations.height)
 
     def __init__(self, real_height: float = 1.7, *, height_sigma: float = 0.07,
                  pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,

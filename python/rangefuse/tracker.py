@@ -142,7 +142,9 @@ class TrackEstimate:
     ``position`` and ``velocity`` are ground-frame 2-vectors (units and units/s),
     ``position_cov`` and ``velocity_cov`` their 2x2 covariances (of the IMM's
     mixture); ``manoeuvre_probability`` is the probability of the manoeuvring
-    model (0 with ``manoeuvre_sigma=0``); ``t`` (K,) and
+    model (0 with ``manoeuvre_sigma=0``); ``height`` and ``height_sigma`` the
+    object's physical height and its sigma (m, the size cue; NaN when no
+    observation gave one); ``t`` (K,) and
     ``xy`` (K, 2) hold the times and observed positions last assigned to it (at
     most the tracker's ``keep_history``), oldest first.
     """
@@ -154,6 +156,8 @@ class TrackEstimate:
     position_cov: np.ndarray
     velocity_cov: np.ndarray
     manoeuvre_probability: float = 0.0
+    height: float = math.nan
+    height_sigma: float = math.nan
     t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
@@ -226,6 +230,16 @@ class Tracker:
     the tracks the other rows left unmatched, and never start a track, as
     ByteTrack does. An occluded person's weak detection then keeps the track,
     and clutter starts none. Rows without a score (NaN) count as high.
+
+    Physical size (``size_cue``, default on): where the observations carry
+    ``height`` and ``height_sigma`` (metres: the box height times the range,
+    which Pipeline fills wherever the range does not come from the box height
+    itself, i.e. not for a SizePrior alone), each track keeps a height
+    estimate, and a pair's association cost gains (H_obs - H_track)^2 / (var_obs
+    + var_track), capped at the gate so that an occluded (short) box never
+    rules its track out. Two people of different heights who meet at one place
+    and bearing then keep their identities. ``size_cue=False`` associates on
+    position alone.
 
     Each observation's
     covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
@@ -302,12 +316,14 @@ class Tracker:
         manoeuvre_sigma: float = 10.0,
         manoeuvre_rate: float = 1.0,
         score_threshold: float | None = None,
+        size_cue: bool = True,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
                   "tentative_misses": tentative_misses, "noise_window": noise_window}  # fmt: skip
-        if not isinstance(adapt_noise, (bool, np.bool_)):
-            raise TypeError(f"adapt_noise must be True or False, got {adapt_noise!r}")
+        for name, flag in (("adapt_noise", adapt_noise), ("size_cue", size_cue)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise TypeError(f"{name} must be True or False, got {flag!r}")
         for name, value in counts.items():
             check_count(name, value)
         checks = {
@@ -361,11 +377,12 @@ class Tracker:
         self.adapt_noise, self.noise_window = bool(adapt_noise), int(noise_window)
         self.manoeuvre_sigma, self.manoeuvre_rate = float(manoeuvre_sigma), float(manoeuvre_rate)
         self.score_threshold = None if score_threshold is None else float(score_threshold)
+        self.size_cue = bool(size_cue)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
-            self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate,
+            self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate, self.size_cue,
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._last_finished: list[FinishedTrack] = []  # deleted by the last update
@@ -378,6 +395,7 @@ class Tracker:
         return state
 
     def __setstate__(self, state: dict) -> None:
+        state.setdefault("size_cue", False)  # saved before the size cue: it ran without
         self.__dict__.update(state)
         self._lock = threading.RLock()
 
@@ -395,7 +413,10 @@ class Tracker:
         xy = np.where(np.asarray(observations.valid)[:, None], observations.xy, np.nan)
         cov, sources = getattr(observations, "cov", None), getattr(observations, "sources", None)
         second_pass = self.second_pass(getattr(observations, "score", None))
-        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass)
+        height, height_sigma = getattr(observations, "height", None), getattr(observations, "height_sigma", None)
+        if height is None or height_sigma is None:
+            height = height_sigma = None
+        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass, height, height_sigma)
         observations.track_id = ids
         return ids
 
@@ -473,13 +494,14 @@ class Tracker:
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), oldest first, with their filtered estimates."""
         with self._lock:
-            ids, states, x, p, manoeuvre = self._core.tracks()
+            ids, states, x, p, manoeuvre, height, height_sigma = self._core.tracks()
             history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
             times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
             estimate = (x[k, :2].copy(), x[k, 2:].copy(), p[k, :2, :2].copy(), p[k, 2:, 2:].copy())
-            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, float(manoeuvre[k]), times, points))
+            size = float(height[k]), float(height_sigma[k])
+            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, float(manoeuvre[k]), *size, times, points))
         return out
 
     def finished(self) -> list[FinishedTrack]:

@@ -23,6 +23,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import _core
+
 SensorModel = Callable[[np.ndarray], np.ndarray]
 
 
@@ -125,12 +127,10 @@ def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None
     return np.abs(plus - minus) * edge_sigma(boxes, pixel_sigma, box_sigma) / math.sqrt(2)
 
 
-# Box-edge noise defaults (per edge): pixel_sigma 1 px and box_sigma 0.02 of the box
-# height, from OpenCV's HOG detections on vtest.avi (examples/box_noise.py): the
-# per-edge SD about each tracklet's local line is 0.018-0.028 of the height on
-# 128-390 px boxes.
-DEFAULT_PIXEL_SIGMA = 1.0
-DEFAULT_BOX_SIGMA = 0.02
+# Box-edge noise defaults (per edge), uncertainty.hpp's: pixel_sigma 1 px and
+# box_sigma 0.02 of the box height, measured on real detections (examples/box_noise.py).
+DEFAULT_PIXEL_SIGMA: float = _core.DEFAULT_PIXEL_SIGMA
+DEFAULT_BOX_SIGMA: float = _core.DEFAULT_BOX_SIGMA
 
 
 def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, boxes=None) -> np.ndarray:

@@ -413,3 +413,46 @@ TEST_CASE("an IMM of two equal models is the constant-velocity filter; a turn ra
   CHECK(mu_turn > 3 * mu_straight);
   CHECK(tracks_of(a)[0].manoeuvre_probability == 0.0);
 }
+
+TEST_CASE("the size cue follows heights where positions cannot tell, and its height is a scalar Kalman filter",
+          "[tracker]") {
+  // Two people standing 4 cm apart across a 0.3 m range spread, 1.50 and 1.90 m tall. Then the
+  // observations' positions swap by a hair while their heights stay: the cue follows the heights.
+  const auto observe = [](double y_first, double y_second, double h_first, double h_second) {
+    std::array<PositionObservation<double>, 2> z{};
+    z[0] = {10.0, y_first, 0.09, 0.0, 0.0004}, z[1] = {10.0, y_second, 0.09, 0.0, 0.0004};
+    z[0].height = h_first, z[1].height = h_second;
+    z[0].height_var = z[1].height_var = 0.01;
+    return z;
+  };
+  for (const bool cue : {false, true}) {
+    TrackerOptions<double> o;
+    o.size_cue = cue;
+    auto tracker = KalmanTracker<4, 4, double>::create(o).value;
+    std::int64_t ids[2];
+    for (int k = 0; k < 3; ++k) {
+      const auto z = observe(0.0, 0.04, 1.5, 1.9);
+      REQUIRE(tracker.update(z.data(), 2, 0.1 * k, ids) == Status::ok);
+    }
+    REQUIRE(ids[0] == 0);
+    REQUIRE(ids[1] == 1);
+    const auto z = observe(0.035, 0.005, 1.5, 1.9);  // the 1.5 m person is now at y = 0.035
+    REQUIRE(tracker.update(z.data(), 2, 0.3, ids) == Status::ok);
+    CHECK(ids[0] == (cue ? 0 : 1));
+    const auto views = tracks_of(tracker);
+    REQUIRE(views.size() == 2);
+    // Three observations of 1.5 m, variance 0.01 each, and the random walk between them:
+    // the scalar filter's posterior, computed here.
+    double h = 1.5, var = 0.01;
+    for (int k = 1; k < 4; ++k) {
+      var += rangefuse::height_drift<double> * rangefuse::height_drift<double> * 0.1;
+      const double gain = var / (var + 0.01);
+      h += gain * (1.5 - h), var *= 1 - gain;
+    }
+    const TrackView<double>& first = views[0].id == 0 ? views[0] : views[1];
+    if (cue) {
+      CHECK(first.height == Approx(h).epsilon(1e-12));
+      CHECK(first.height_var == Approx(var).epsilon(1e-12));
+    }
+  }
+}

@@ -57,7 +57,10 @@ PositionObservation<double> observation(Reader& in) {
   const double xx = in.magnitude(-12, 300), yy = kind < 40 ? xx : in.magnitude(-12, 300);
   const double rho = kind < 120 ? 0.0 : in.in(-1.2, 1.2);  // |rho| > 1: indefinite, must be refused
   const auto source = static_cast<std::uint32_t>(in.take<std::uint8_t>() % 11);  // more masks than adapt
-  return {x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy, source};
+  PositionObservation<double> z{x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy, source};
+  const std::uint8_t size = in.take<std::uint8_t>();  // the size cue: none, any height, any variance
+  if (size >= 64) z.height = in.in(-5, 5), z.height_var = size < 200 ? in.magnitude(-12, 300) : in.in(-1, 1);
+  return z;
 }
 
 }  // namespace
@@ -72,6 +75,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   o.adapt_noise = adapt % 2 == 0, o.noise_window = 1 + adapt % 50;
   const std::uint8_t motion = in.take<std::uint8_t>();  // IMM or one model, its noise and switch rate
   o.manoeuvre_sigma = motion < 32 ? 0.0 : in.magnitude(-3, 3), o.manoeuvre_rate = in.magnitude(-3, 2);
+  o.size_cue = motion % 2 == 0;
   static Tracker tracker;  // large: not on the stack
   require(tracker.reset(o) == Status::ok);
   double t = 0;
@@ -96,6 +100,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t j = 0; j < count; ++j) require(live[j] != v.id);
       live[count++] = v.id;
       require(positive_definite(v.p));
+      require((std::isnan(v.height) && std::isnan(v.height_var)) ||
+              (std::isfinite(v.height) && std::isfinite(v.height_var) && v.height_var > 0));
     });
     require(count == tracker.size());
     std::size_t sources = 0;

@@ -31,6 +31,7 @@ class Plugin:
 
     def __init__(self, ranger):
         self.ranger, self.needs = ranger, ranger.needs
+        self.range_from_box_height = getattr(ranger, "range_from_box_height", False)
 
     def measure(self, camera, detections, depth=None, scan=None):
         return self.ranger.measure(camera, detections, depth=depth, scan=scan)
@@ -73,7 +74,8 @@ def rangers_under_test():
     }
 
 
-COLUMNS = ("depth", "bearing", "range", "x", "y", "valid", "cov", "depth_sigma", "bearing_sigma", "sources")
+COLUMNS = ("depth", "bearing", "range", "x", "y", "valid", "cov", "depth_sigma", "bearing_sigma", "sources", "height",
+           "height_sigma")  # fmt: skip
 
 
 @pytest.mark.parametrize("camera", [PLAIN, MOUNTED, DISTORTED, FOV], ids=["plain", "mounted", "distorted", "fov"])

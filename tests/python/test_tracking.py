@@ -171,7 +171,7 @@ def test_association_is_scipys_optimal_assignment_on_the_gated_mahalanobis_costs
     for step in range(12):
         z = people + 0.2 * step * DT + rng.normal(0, 0.25, people.shape)
         z = z[rng.permutation(len(z))[: len(z) - rng.integers(0, 5)]]  # some people missed
-        ids_before, _, x, p, _ = tracker._core.tracks()
+        ids_before, _, x, p = tracker._core.tracks()[:4]
         ids = tracker.update(frame(z, cov[: len(z)], t=step * DT))
         if not len(ids_before):
             continue
@@ -927,3 +927,103 @@ def test_to_ros_reports_zeds_tracking_state_when_asked():
             assert gone["pose"]["pose"]["position"]["x"] == 4.1 and gone["pose"]["covariance"] == [0.0] * 36
             assert gone["header"]["stamp"] == {"sec": 0, "nanosec": 300_000_000}
     assert states == [[(0, "off")], [(0, "ok")], [(0, "searching")], [(0, "terminated")], []]
+
+
+# --- the size cue ----------------------------------------------------------------
+
+HEIGHTS = (1.55, 1.90)
+
+
+def meeting_pair(seed, frames=60, range_sigma=0.3, bearing_sigma=0.02):
+    """Two people of HEIGHTS on one line of sight who meet at 9 m at t = 2.5 s and walk back.
+
+    Observations as a depth sensor gives them: range noise range_sigma (m),
+    lateral noise bearing_sigma (m), and each frame's height the box height
+    (3 % jitter) times the measured range, with its sigma from both.
+    """
+    rng = np.random.default_rng(seed)
+    cov = np.array([np.diag([range_sigma**2, bearing_sigma**2])] * 2)
+    for k in range(frames):
+        t = k * DT
+        walked = min(t, 2.5) - max(t - 2.5, 0.0)
+        x = np.array([6 + 1.2 * walked, 12 - 1.2 * walked])
+        measured = x + rng.normal(0, range_sigma, 2)
+        height = np.array(HEIGHTS) * (1 + rng.normal(0, 0.03, 2)) * measured / x
+        observations = frame(np.column_stack([measured, rng.normal(0, bearing_sigma, 2)]), cov, t)
+        observations.height, observations.height_sigma = height, height * np.hypot(0.03, range_sigma / x)
+        yield observations
+
+
+def identities_kept(tracker, frames) -> bool:
+    """Whether each person keeps the track they had before the meeting until the end."""
+    ids = np.array([tracker.update(f) for f in frames])
+    return bool((ids[30:] == ids[20]).all())
+
+
+def test_the_size_cue_keeps_two_people_of_different_heights_who_meet_and_turn_back():
+    """Position and velocity alone predict that they pass through each other; only their heights tell.
+
+    Measured over 20 seeds: 0 kept without the cue, 16 with it.
+    """
+    kept = {
+        cue: sum(identities_kept(rf.Tracker(size_cue=cue), meeting_pair(seed)) for seed in range(20))
+        for cue in (False, True)
+    }
+    assert kept[False] <= 4 and kept[True] >= 14, kept
+    tracker = rf.Tracker()
+    identities_kept(tracker, meeting_pair(0))
+    for track, true_height in zip(tracker.active(), HEIGHTS):
+        assert abs(track.height - true_height) < 4 * track.height_sigma + 0.02 and track.height_sigma < 0.05
+
+
+def test_the_size_cue_changes_nothing_without_heights_and_pickles_mid_stream():
+    import pickle
+
+    plain, cued = rf.Tracker(size_cue=False), rf.Tracker()
+    for f in meeting_pair(3):
+        positions_only = frame(f.xy, f.cov, f.t)
+        assert np.array_equal(plain.update(positions_only), cued.update(positions_only))
+    assert all(math.isnan(t.height) for t in cued.active())
+    frames = list(meeting_pair(1))
+    tracker = rf.Tracker()
+    for f in frames[:25]:
+        tracker.update(f)
+    twin = pickle.loads(pickle.dumps(tracker))
+    assert [(t.height, t.height_sigma) for t in twin.active()] == [(t.height, t.height_sigma) for t in tracker.active()]
+    for f in frames[25:]:
+        assert np.array_equal(twin.update(f), tracker.update(f))
+    assert [(t.id, t.height) for t in twin.active()] == [(t.id, t.height) for t in tracker.active()]
+    with pytest.raises(ValueError, match="height"):
+        rf.Tracker()._core.update(np.zeros((2, 2)), None, 0.0, 0.25, None, None, np.ones(2), None)
+    with pytest.raises(TypeError, match="size_cue"):
+        rf.Tracker(size_cue="yes")
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["one-call", "python"])
+def test_observations_heights_are_the_box_height_times_depth_over_fy(compiled):
+    """Observations.height = h Z / fy, sigma from two edges of the default box noise and the range variance (numpy)."""
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    z = np.array([4.0, 7.0, 11.0])
+    u = np.array([200.0, 330.0, 450.0])
+    h = camera.fy * np.array([1.6, 1.75, 1.9]) / z
+    boxes = np.column_stack([u - 0.2 * h, 240 - 0.6 * h, u + 0.2 * h, 240 + 0.4 * h])
+    depth = np.full((480, 640), 30.0, np.float32)
+    for k in np.argsort(-z):
+        x1, y1, x2, y2 = np.round(boxes[k]).astype(int)
+        depth[y1:y2, x1:x2] = z[k]
+    sensor = rf.uncertainty.proportional(0.02) if compiled else (lambda d: 0.02 * d)  # a callable: the Python path
+    ranger = rf.DepthMap(sensor=sensor)
+    obs = rf.Pipeline(camera, ranger).process(detections=boxes, depth=depth)
+    box_h = boxes[:, 3] - boxes[:, 1]
+    np.testing.assert_allclose(obs.height, box_h * obs.depth / camera.fy, rtol=1e-12)
+    edge = np.hypot(rf.uncertainty.DEFAULT_PIXEL_SIGMA, rf.uncertainty.DEFAULT_BOX_SIGMA * box_h) / box_h
+    range_var = np.linalg.eigvalsh(obs.cov)[:, 1]
+    expected = obs.height * np.sqrt(2 * edge**2 + range_var / obs.range**2)
+    np.testing.assert_allclose(obs.height_sigma, expected, rtol=1e-9)
+    np.testing.assert_allclose(obs.height, [1.6, 1.75, 1.9], rtol=0.02)
+    size_only = rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes)
+    assert np.isnan(size_only.height).all() and np.isnan(size_only.height_sigma).all()
+    fused = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), ranger])).process(detections=boxes, depth=depth)
+    assert np.isfinite(fused.height).all()  # the depth map measured every row
+    fused_size_only = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), ranger])).process(detections=boxes)
+    assert np.isnan(fused_size_only.height).all()  # no depth map this frame: the size prior alone
