@@ -37,7 +37,7 @@ constexpr float kFrameSeconds = 0.1f;
 
 std::uint16_t depth_mm[kHeight * kWidth];           // the frame's depth image
 float scan_ranges[LaserScan<float>::hokuyo_beams];  // the frame's LIDAR scan
-// A uint16 median selects by radix over 256-bin histograms: 3 KB of counters,
+// A uint16 median selects by radix over 256-bin histograms: 5 KB of counters,
 // not a copy of the box (box_depth_scratch_size says so at run time below).
 std::uint32_t scratch_counts[detail::radix_counters];
 

@@ -371,3 +371,51 @@ TEST_CASE("the statistics table has one row per statistic and the median's ineff
   CHECK(rangefuse::statistic_samples<double>(Statistic::mean, 40) == 40.0);
   CHECK(rangefuse::statistic_samples<double>(Statistic::mean, 0) == 1.0);
 }
+
+TEST_CASE("uint16 order statistics match brute force across buckets, limits and strides", "[box_depth]") {
+  // Values over the whole type (zero holes, runs at a bucket's edges, the top value), so the
+  // radix select's buckets, the limits that cut them and a strided view all matter.
+  std::mt19937 rng(17);
+  const int rows = 40, cols = 60;
+  std::vector<std::uint16_t> map(static_cast<std::size_t>(rows * cols));
+  std::uniform_int_distribution<int> any(0, 65535), edge(-3, 3), pick(0, 9);
+  for (std::uint16_t& v : map) {
+    const int k = pick(rng);
+    const int near_edge = 256 * (1 + pick(rng)) + edge(rng);
+    v = static_cast<std::uint16_t>(k == 0 ? 0 : k == 1 ? 65535 : k < 5 ? near_edge : any(rng));
+  }
+  const double limits[][2] = {{-1e300, 1e300}, {300, 1e300}, {4096, 70000}, {255, 2050}, {257, 65534}, {1, 1}};
+  for (const auto& limit : limits) {
+    for (const int stride : {1, 2}) {
+      const auto image = ImageView<std::uint16_t>::create(map.data(), rows, cols / stride, cols, stride);
+      REQUIRE(image.ok());
+      const Box<double> box{3.0, 2.0, cols / stride - 4.0, rows - 1.0};
+      std::vector<double> s;
+      for (int r = 0; r < rows; ++r) {
+        for (int c = 0; c < cols / stride; ++c) {
+          const double x = c + 0.5, y = r + 0.5, d = map[static_cast<std::size_t>(r * cols + c * stride)];
+          const bool inside = x >= box.x1 && x < box.x2 && y >= box.y1 && y < box.y2;
+          if (inside && d > 0 && d >= limit[0] && d <= limit[1]) s.push_back(d);
+        }
+      }
+      std::sort(s.begin(), s.end());
+      BoxDepthOptions o;
+      o.valid_min = limit[0], o.valid_max = limit[1];
+      const auto need =
+          rangefuse::box_depth_scratch_size<std::uint16_t>(rangefuse::max_box_pixels(image.value, &box, 1, o), o);
+      std::vector<std::uint32_t> counts(need.counts);
+      const BoxDepthScratch<std::uint16_t> scratch{nullptr, 0, counts.data(), counts.size()};
+      for (const double q : {0.0, 12.5, 50.0, 90.0, 100.0}) {
+        o.stat = Statistic::percentile, o.q = q;
+        DepthValue out{};
+        REQUIRE(rangefuse::box_depth(image.value, &box, 1, o, scratch, &out) == Status::ok);
+        CHECK(out.count == s.size());
+        if (s.empty()) {
+          CHECK(std::isnan(out.value));
+        } else {
+          CHECK(out.value == numpy_percentile(s, q));
+        }
+      }
+    }
+  }
+}

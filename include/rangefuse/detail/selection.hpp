@@ -497,18 +497,24 @@ Selection<std::uint8_t, S> histogram_select(const ImageView<std::uint8_t>& image
   return s;
 }
 
-// Counters a uint16 order statistic needs: the high-byte histogram, the
-// low-byte histograms of the bucket holding rank k and of the next bucket, and
-// one the other buckets' pixels are counted into unread (so the second pass
-// needs no branch).
-constexpr std::size_t radix_counters = 4 * 256;
+// A uint16 order statistic selects among the offsets w = v - lo of the valid
+// values v (lo the least valid value), whose order is theirs, in two passes:
+// - pass 1 histograms each pixel's w-bucket, bits 8-16 of the 32-bit w: 0-255
+//   for v >= lo, 256-511 for v < lo (w wraps, setting bit 16), so that only
+//   an upper limit below the type's top needs a test per pixel;
+// - pass 2 histograms the low bytes of the map-value buckets (v >> 8) that
+//   the w-buckets of ranks k and k + 1 span (two each, unless lo is a
+//   multiple of 256), each pixel through a per-bucket address: one load.
+// Counters: pass 1's 512; pass 2's four histograms and one the other
+// buckets' pixels are counted into unread (so it needs no branch).
+constexpr std::size_t radix_counters = 5 * 256;
 
-// Adds add(v) to counts[index(v)] for every pixel v of the box; contiguous
-// rows by pointer. Plain loops over plain function objects: -Os keeps them
-// inline, where a lambda per pixel becomes a call.
-template <class Index, class Add>
-void count_pixels(const ImageView<std::uint16_t>& image, const PixelRange& r, std::uint32_t* counts, Index index,
-                  Add add) noexcept {
+// Adds add(v) to counter(v) for every pixel v of the box; contiguous rows by
+// pointer. Plain loops over plain function objects, kept out of line: -Os
+// then gives the loop the registers it needs, where inlined it spills.
+template <class Counter, class Add>
+[[gnu::noinline]] void count_pixels(const ImageView<std::uint16_t>& image, const PixelRange& r, Counter counter,
+                                    Add add) noexcept {
   if (r.empty()) return;
   const std::ptrdiff_t width = r.col_end - r.col_begin, step = image.col_stride;
   for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
@@ -517,71 +523,118 @@ void count_pixels(const ImageView<std::uint16_t>& image, const PixelRange& r, st
       const std::uint16_t* const end = p + width;
       do {
         const std::uint32_t v = *p++;
-        counts[index(v)] += add(v);
+        counter(v) += add(v);
       } while (p != end);
     } else {
-      for (std::ptrdiff_t c = 0; c < width; ++c) counts[index(p[c * step])] += add(p[c * step]);
+      for (std::ptrdiff_t c = 0; c < width; ++c) counter(p[c * step]) += add(p[c * step]);
     }
   }
 }
 
-struct HighByte {
-  std::size_t operator()(std::uint32_t v) const noexcept { return v >> 8; }
+// Pass 1's counter of v: the w-bucket (v - lo) >> 8 for v >= lo, 256 or above for v < lo.
+struct OffsetBucket {
+  std::uint32_t* counts;
+  std::uint32_t lo;
+  std::uint32_t& operator()(std::uint32_t v) const noexcept { return counts[((v - lo) >> 8) & 0x1ffu]; }
 };
 
-// 1 for lo <= v <= hi, as one unsigned comparison: v - lo wraps above hi - lo below lo.
+// 1 for w = v - lo <= span, as one unsigned comparison: v - lo wraps above span below lo.
 struct InRange {
   std::uint32_t lo, span;
   std::uint32_t operator()(std::uint32_t v) const noexcept { return (v - lo) <= span ? 1u : 0u; }
-};
-
-// The counter of v's low byte in the histogram its bucket's slot names.
-struct SlotOfBucket {
-  const std::uint8_t* slot;
-  std::size_t operator()(std::uint32_t v) const noexcept { return (std::size_t{slot[v >> 8]} << 8) | (v & 0xffu); }
 };
 
 struct One {
   std::uint32_t operator()(std::uint32_t) const noexcept { return 1u; }
 };
 
-// Histograms the high bytes of the valid pixels; returns the valid count.
-// lo <= v <= hi as one unsigned comparison: v - lo wraps above hi - lo below lo.
-inline std::size_t high_byte_histogram(const ImageView<std::uint16_t>& image, const PixelRange& r,
-                                       const ValidRange<std::uint16_t>& valid, std::uint32_t* high) noexcept {
-  if (valid.hi < valid.lo) return 0;
-  count_pixels(image, r, high, HighByte{}, InRange{valid.lo, std::uint32_t{valid.hi} - valid.lo});
-  std::size_t n = 0;
-  for (std::size_t b = 0; b < 256; ++b) n += high[b];
-  return n;
-}
-
-// Zeroes the counts of a bucket's low bytes whose value (bucket << 8 | low)
-// lies outside the valid range: the second pass counts every pixel.
-inline void drop_invalid(std::uint32_t* low, std::size_t bucket, const ValidRange<std::uint16_t>& valid) noexcept {
-  if ((bucket << 8) >= valid.lo && ((bucket << 8) | 0xffu) <= valid.hi) return;  // the whole bucket is valid
-  for (std::size_t j = 0; j < 256; ++j) {
-    const std::size_t v = (bucket << 8) | j;
-    if (v < valid.lo || v > valid.hi) low[j] = 0;
+// Pass 2's counter of v: at address base[v >> 8] + 4 v, which is its low
+// byte's counter in the histogram of its bucket's slot (set_slot).
+struct SlotOfBucket {
+  const std::uintptr_t* base;
+  std::uint32_t& operator()(std::uint32_t v) const noexcept {
+    return *reinterpret_cast<std::uint32_t*>(base[v >> 8] + v * sizeof(std::uint32_t));
   }
+};
+
+// Pass 2's slots: the map-value buckets whose low bytes are histogrammed
+// (at most four, in counts + 256 * slot), every other bucket up to
+// top_bucket (the highest any pixel holds) into the last.
+class BucketSlots {
+ public:
+  BucketSlots(std::uint32_t* counts, std::size_t top_bucket) noexcept : counts_(counts) {
+    std::fill(slot_, slot_ + 256, unused);
+    const std::uintptr_t rest = address(unused);
+    for (std::size_t b = 0; b <= top_bucket; ++b) base_[b] = rest - b * 256 * sizeof(std::uint32_t);
+  }
+  // Gives the buckets of the values lo + first ... lo + first + 255 (first a
+  // multiple of 256) slots of their own.
+  void add_w_bucket(std::uint32_t lo, std::uint32_t first) noexcept {
+    for (std::uint32_t v : {lo + first, lo + first + 255}) {
+      const std::uint32_t b = v >> 8;
+      if (b < 256 && slot_[b] == unused) set(b, used_++);
+    }
+  }
+  SlotOfBucket counter() const noexcept { return {base_}; }
+  // Pixels of value v counted in pass 2.
+  std::uint32_t count(std::uint32_t v) const noexcept {
+    return counts_[256 * std::size_t{slot_[v >> 8]} + (v & 0xffu)];
+  }
+
+ private:
+  static constexpr std::uint8_t unused = 4;
+  std::uintptr_t address(std::uint8_t slot) const noexcept {
+    return reinterpret_cast<std::uintptr_t>(counts_ + 256 * std::size_t{slot});
+  }
+  // Bucket b's histogram in slot `slot`, zeroed: base + 4 v is then the counter of v's low byte.
+  void set(std::size_t bucket, std::uint8_t slot) noexcept {
+    slot_[bucket] = slot;
+    std::fill(counts_ + 256 * std::size_t{slot}, counts_ + 256 * std::size_t{slot} + 256, 0u);
+    base_[bucket] = address(slot) - bucket * 256 * sizeof(std::uint32_t);
+  }
+  std::uint32_t* counts_;
+  std::uintptr_t base_[256];
+  std::uint8_t slot_[256];
+  std::uint8_t used_{0};
+};
+
+// The values of w-bucket `bucket` (lo + 256 bucket + j, j < 256, up to hi)
+// of ranks `within` and within + 1 among them; the second is hi + 1 when
+// the bucket has no more.
+inline OrderPair<std::uint32_t> order_pair_in_w_bucket(const BucketSlots& slots, std::uint32_t lo, std::uint32_t hi,
+                                                       std::size_t bucket, std::size_t within) noexcept {
+  const std::uint32_t first = lo + 256 * static_cast<std::uint32_t>(bucket);
+  const std::uint32_t last = first + 255 < hi ? first + 255 : hi;
+  std::size_t seen = 0;
+  std::uint32_t v = first;
+  for (;; ++v) {  // the bucket holds more than `within` values: the scan stops by `last`
+    seen += slots.count(v);
+    if (seen > within || v == last) break;
+  }
+  if (seen > within + 1) return {v, v};
+  std::uint32_t next = v + 1;
+  while (next <= last && slots.count(next) == 0) ++next;
+  return {v, next <= last ? next : hi + 1};
 }
 
-// The k-th and (k+1)-th valid values of a uint16 box by a two-pass radix
-// select: a 256-bin histogram of the high bytes finds the bucket of rank k, a
-// second pass histograms the low bytes of that bucket and the next non-empty
-// one (each pixel into the histogram its bucket's slot names; invalid values
-// are dropped from the two afterwards). Exact, with radix_counters counters
-// and no copy of the box.
+// The k-th and (k+1)-th valid values of a uint16 box by the two-pass radix
+// select above: exact, with radix_counters counters and no copy of the box.
 template <class S, class RankOf>
 Selection<std::uint16_t, S> radix_select(const ImageView<std::uint16_t>& image, const PixelRange& r,
                                          const ValidRange<std::uint16_t>& valid, RankOf&& rank_of,
                                          std::uint32_t* counts) noexcept {
-  std::uint32_t* high = counts;
-  std::uint32_t* low = counts + 256;       // slot 1: the bucket of rank k
-  std::uint32_t* low_next = counts + 512;  // slot 2: the next non-empty bucket; counts + 768: slot 3, the rest
-  std::fill(high, high + 256, 0u);
   Selection<std::uint16_t, S> s;
-  s.n = high_byte_histogram(image, r, valid, high);
+  if (valid.hi < valid.lo) return s;
+  const std::uint32_t lo = valid.lo, hi = valid.hi;
+  std::uint32_t* high = counts;
+  std::fill(high, high + 512, 0u);
+  if (hi == 0xffffu) {
+    count_pixels(image, r, OffsetBucket{high, lo}, One{});
+  } else {
+    count_pixels(image, r, OffsetBucket{high, lo}, InRange{lo, hi - lo});
+  }
+  std::size_t top = 0;  // the highest non-empty w-bucket
+  for (std::size_t b = 0; b < 256; ++b) s.n += high[b], top = high[b] ? b : top;
   if (s.n == 0) return s;
   s.rank = rank_of(s.n);
   const std::size_t k = s.rank.k;
@@ -589,27 +642,22 @@ Selection<std::uint16_t, S> radix_select(const ImageView<std::uint16_t>& image, 
   while (before + high[bucket] <= k) before += high[bucket++];
   std::size_t next_bucket = bucket + 1;
   while (next_bucket < 256 && high[next_bucket] == 0) ++next_bucket;
-  std::uint8_t slot[256];
-  std::fill(slot, slot + 256, std::uint8_t{3});
-  slot[bucket] = 1;
-  if (next_bucket < 256) slot[next_bucket] = 2;
-  std::fill(low, low + 512, 0u);  // slot 3's counts are never read
-  count_pixels(image, r, counts, SlotOfBucket{slot}, One{});
-  drop_invalid(low, bucket, valid);
-  if (next_bucket < 256) drop_invalid(low_next, next_bucket, valid);
-  const std::size_t within = k - before;
-  std::size_t kth_low = 0, next_low = 0;
-  histogram_order_pair(low, 256, within, &kth_low, &next_low);
-  const auto kth = static_cast<std::uint16_t>((bucket << 8) | kth_low);
+  // Without an upper limit every pixel is below lo or in a counted w-bucket: none above top's values.
+  const std::uint32_t top_value =
+      hi == 0xffffu ? std::min(hi, lo + 256 * static_cast<std::uint32_t>(top) + 255) : 0xffffu;
+  BucketSlots slots(counts, top_value >> 8);  // pass 1's counts are read no more
+  slots.add_w_bucket(lo, 256 * static_cast<std::uint32_t>(bucket));
+  if (next_bucket < 256) slots.add_w_bucket(lo, 256 * static_cast<std::uint32_t>(next_bucket));
+  count_pixels(image, r, slots.counter(), One{});
+  const OrderPair<std::uint32_t> in_bucket = order_pair_in_w_bucket(slots, lo, hi, bucket, k - before);
+  const auto kth = static_cast<std::uint16_t>(in_bucket.kth);
   s.pair = {kth, kth};
   if (k + 1 >= s.n) return s;
-  if (within + 1 < high[bucket]) {
-    s.pair.next = static_cast<std::uint16_t>((bucket << 8) | next_low);
+  if (in_bucket.next <= hi) {
+    s.pair.next = static_cast<std::uint16_t>(in_bucket.next);
     return s;
   }
-  std::size_t first = 0;
-  while (low_next[first] == 0) ++first;  // next_bucket is non-empty: k + 1 < n
-  s.pair.next = static_cast<std::uint16_t>((next_bucket << 8) | first);
+  s.pair.next = static_cast<std::uint16_t>(order_pair_in_w_bucket(slots, lo, hi, next_bucket, 0).kth);
   return s;
 }
 
