@@ -373,21 +373,29 @@ def update_times(frames=50):
         rs = np.broadcast_to(np.diag([0.04, 0.01]), (n, 2, 2)).copy()
         frames_xy = [grid + velocity * k * DT + rng.normal(0, 0.1, (n, 2)) for k in range(frames)]
         tracker = rf.Tracker(capacity=1024)
-        core = tracker._core  # the compiled update itself: arrays in, ids out
+        core = rf.Tracker(capacity=1024)._core  # the compiled update itself: arrays in, ids out
         plain = PlainKalman()
-        ours, theirs = [], []
+        ours, through_python, theirs = [], [], []
         for k, xy in enumerate(frames_xy):  # each tracker's stream on its own, as users run it
             start = time.perf_counter()
             ids = core.update(xy, rs, k * DT, 0.25)
             ours.append(time.perf_counter() - start)
+        boxes = rf.Detections(np.tile([1.0, 1, 2, 2], (n, 1)))
+        for k, xy in enumerate(frames_xy):
+            obs = rf.Observations(xy[:, 0], -np.arctan2(xy[:, 1], xy[:, 0]), boxes, t=k * DT, ground=xy, cov=rs)
+            start = time.perf_counter()
+            tracker.update(obs)
+            through_python.append(time.perf_counter() - start)
+        assert np.array_equal(obs.track_id, ids)  # the same update either way
         for xy in frames_xy:
             start = time.perf_counter()
             plain.update(xy, rs)
             theirs.append(time.perf_counter() - start)
         assert len(set(ids.tolist())) == n and (ids >= 0).all()  # every person tracked, none shared
         ours_us, theirs_us = 1e6 * np.median(ours[10:]), 1e6 * np.median(theirs[10:])
-        print(f"  {n:5d} tracks: rf.Tracker {ours_us:8.1f} us, plain numpy Kalman {theirs_us:9.1f} us: "
-              f"{theirs_us / ours_us:.1f}x (1 core = all cores)")  # fmt: skip
+        python_us = 1e6 * np.median(through_python[10:])
+        print(f"  {n:5d} tracks: rf.Tracker {ours_us:8.1f} us (Tracker.update {python_us:.1f} us), plain numpy "
+              f"Kalman {theirs_us:9.1f} us: {theirs_us / ours_us:.1f}x (1 core = all cores)")  # fmt: skip
 
 
 if __name__ == "__main__":

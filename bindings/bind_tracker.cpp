@@ -198,6 +198,22 @@ py::dict histories(const PyTracker& tracker, std::size_t min_length) {
   return out;
 }
 
+// Each row's track state after the last update, for track ids (N,): 0
+// tentative, 1 confirmed, 2 coasting, 3 none (-1, or a track no longer live).
+py::array_t<std::uint8_t> row_states(const PyTracker& tracker, py::handle ids_obj) {
+  using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
+  const Ints ids(py::reinterpret_borrow<py::object>(ids_obj));
+  py::array_t<std::uint8_t> out(ids.size());
+  std::uint8_t* state = out.mutable_data();
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::map<std::int64_t, TrackHistory>& live = tracker.histories();
+  for (py::ssize_t i = 0; i < ids.size(); ++i) {
+    const auto it = live.find(ids.data()[i]);
+    state[i] = it == live.end() ? std::uint8_t{3} : static_cast<std::uint8_t>(it->second.state);
+  }
+  return out;
+}
+
 py::tuple finished_tuple(const FinishedHistory& f) {
   const py::tuple arrays = history_arrays(f.history);
   return py::make_tuple(f.id, static_cast<int>(f.history.state), arrays[0], arrays[1]);
@@ -484,6 +500,7 @@ void bind_tracker(py::module_& m) {
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)
       .def("take_finished", &take_finished)
+      .def("row_states", &row_states, py::arg("ids"))
       .def_property_readonly("gate_d2", &PyTracker::gate)
       .def_property_readonly("capacity", &PyTracker::capacity)
       .def_property_readonly("keep_history", &PyTracker::keep_history)

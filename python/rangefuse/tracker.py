@@ -20,6 +20,7 @@ from ._core import _KalmanTracker, linear_sum_assignment
 from .ros import OBJECT_TRACKED, object_message
 
 STATES = ("tentative", "confirmed", "coasting")
+ROW_STATES = np.array([*STATES, None], object)  # by _KalmanTracker.row_states' codes
 
 VELOCITY_WINDOW = 10
 
@@ -454,10 +455,7 @@ class Tracker:
 
     def set_track_states(self, observations) -> None:
         """observations.track_state: each row's track state after the update (None where not tracked)."""
-        ids, states = self._core.tracks()[:2]
-        state_of = dict(zip(ids.tolist(), (STATES[s] for s in states.tolist())))
-        rows = np.asarray(observations.track_id)
-        observations.track_state = np.array([state_of.get(int(i)) for i in rows.tolist()] + [None], object)[:-1]
+        observations.track_state = ROW_STATES[self._core.row_states(observations.track_id)]
 
     def update_time(self, observations, t) -> float:
         """The time of the next update (seconds); a ValueError when there is none and no dt."""

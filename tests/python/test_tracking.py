@@ -581,7 +581,7 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
     spawn = rng.random(100_000) < 0.1
     noise = rng.normal(0, 0.1, (4096, slots, 2))
     tracemalloc.start()
-    chunk, seconds, memory = 10_000, [], {}
+    chunk, block, seconds, memory = 10_000, 1_000, [], {}
     start = time.perf_counter()
     for k in range(100_000):
         if spawn[k] and (frames_left <= 0).any():
@@ -592,14 +592,17 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
         frames_left -= 1
         seen = frames_left > 0
         tracker.update(frame((position + noise[k % 4096])[seen]), t=k * DT)
-        if (k + 1) % chunk == 0:
+        if (k + 1) % block == 0:
             now = time.perf_counter()
             seconds.append(now - start)
             start = now
+        if (k + 1) % chunk == 0:
             memory[k + 1] = tracemalloc.get_traced_memory()[0]
     tracemalloc.stop()
     growth = memory[100_000] - memory[20_000]
-    early, late = seconds[1] / chunk, seconds[-1] / chunk
+    # The quickest block of each chunk: a loaded machine slows some blocks, never speeds one up.
+    per_chunk = chunk // block
+    early, late = min(seconds[per_chunk : 2 * per_chunk]) / block, min(seconds[-per_chunk:]) / block
     kb = {k: round(v / 1e3) for k, v in memory.items()}
     print(f"\nsoak: traced memory {kb[20_000]} kB after 2e4 updates, {kb[100_000]} kB after 1e5; "
           f"{early * 1e6:.1f} us per update at 1-2e4, {late * 1e6:.1f} at 9e4-1e5 (under tracemalloc)")  # fmt: skip
