@@ -460,7 +460,7 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
       locate(camera, &f);
       s = run_frame(plan, camera, f, pose, tracker, second_pass.data(), t, fallback_variance, &c);
     }
-    raise_if_failed(s);
+    if (s != Status::too_late) raise_if_failed(s);  // a refused late update: ids -1, the tracker counts it
     return 0;
   });
   const auto n = static_cast<py::ssize_t>(f.boxes.size());

@@ -3,6 +3,7 @@
 // keeps the finished tracks it was handed and the callback. The state pickles
 // (py::pickle): options, clock, every live track's filter state and history.
 #include <algorithm>
+#include <iterator>
 #include <string>
 #include <tuple>
 
@@ -14,41 +15,45 @@ namespace {
 template <std::size_t Capacity>
 class SizedTracker final : public AnyTracker {
  public:
-  Status reset(const TrackerOptions<double>& o) override { return core_.reset(o); }
+  Status reset(const TrackerOptions<double>& o, double max_delay) override { return core_.reset(o, max_delay); }
   Status update(const PositionObservation<double>* z, std::size_t n, double t, std::int64_t* ids) override {
     return core_.update(z, n, t, ids);
   }
-  std::size_t size() const override { return core_.size(); }
+  std::size_t size() const override { return filter().size(); }
   void views(TrackView<double>* out) const override {
     std::size_t k = 0;
-    core_.for_each([&](const TrackView<double>& v) { out[k++] = v; });
+    filter().for_each([&](const TrackView<double>& v) { out[k++] = v; });
   }
   std::vector<TrackRecord<double>> records() const override {
     std::vector<TrackRecord<double>> out;
-    core_.for_each_record([&](const TrackRecord<double>& r) { out.push_back(r); });
+    filter().for_each_record([&](const TrackRecord<double>& r) { out.push_back(r); });
     return out;
   }
   Status restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock) override {
     return core_.restore(records.data(), records.size(), clock);
   }
-  TrackerClock<double> clock() const override { return core_.clock(); }
+  TrackerClock<double> clock() const override { return filter().clock(); }
   std::vector<NoiseSource<double>> noise_sources() const override {
     std::vector<NoiseSource<double>> out;
-    core_.for_each_noise_source([&](const NoiseSource<double>& n) { out.push_back(n); });
+    filter().for_each_noise_source([&](const NoiseSource<double>& n) { out.push_back(n); });
     return out;
   }
   Status restore_noise(const std::vector<NoiseSource<double>>& sources) override {
     return core_.restore_noise(sources.data(), sources.size());
   }
   void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const override {
-    core_.for_each_state(f);
+    filter().for_each_state(f);
   }
-  const TrackerOptions<double>& options() const override { return core_.options(); }
-  double gate() const override { return core_.gate(); }
+  const TrackerOptions<double>& options() const override { return filter().options(); }
+  double gate() const override { return filter().gate(); }
   std::size_t capacity() const override { return Capacity; }
+  double max_delay() const override { return core_.max_delay(); }
+  std::uint32_t late() const override { return core_.late(); }
+  std::uint32_t refused() const override { return core_.refused(); }
 
  private:
-  KalmanTracker<Capacity, Capacity, double> core_;
+  const KalmanTracker<Capacity, Capacity, double>& filter() const { return core_.tracker(); }
+  ReorderingTracker<Capacity, Capacity, kept_updates, double> core_;
 };
 
 std::unique_ptr<AnyTracker> make_tracker(std::size_t capacity) {
@@ -154,7 +159,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
                                  height_sigma_obj.is_none() ? nullptr : height_sigma.data(),
                                  static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
   }
-  raise_if_failed(status);
+  if (status != Status::too_late) raise_if_failed(status);  // refused late: ids -1, counted in refused
   return ids;
 }
 
@@ -290,7 +295,7 @@ py::tuple get_state(const PyTracker& tracker) {
                      o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue);
   return py::make_tuple(4, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height);
+                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height, core.max_delay());
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -355,11 +360,12 @@ void restore_heights(const py::tuple& state, std::vector<TrackRecord<double>>& r
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
   if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
-        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 19))) {
+        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
+  const double max_delay = version >= 4 ? state[19].cast<double>() : 0.0;  // older: no late updates
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
-                                             state[3].cast<std::size_t>());
+                                             state[3].cast<std::size_t>(), max_delay);
   const py::tuple clock_values = state[4].cast<py::tuple>();
   const TrackerClock<double> clock{clock_values[0].cast<double>(), clock_values[1].cast<bool>(),
                                    clock_values[2].cast<std::uint32_t>()};
@@ -408,11 +414,11 @@ SecondPass::SecondPass(py::handle obj, py::ssize_t n) : obj_(obj) {
   mask_ = py::array_t < std::uint8_t, py::array::c_style | py::array::forcecast > (array);
 }
 
-PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history)
+PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history, double max_delay)
     : keep_history_(keep_history) {
   if (capacity < 1) throw py::value_error("capacity must be >= 1, got " + std::to_string(capacity));
   core_ = make_tracker(static_cast<std::size_t>(capacity));
-  raise_if_failed(core_->reset(o));
+  raise_if_failed(core_->reset(o, max_delay));
 }
 
 void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
@@ -445,13 +451,16 @@ Status PyTracker::update_rows(const double* xy, const double* cov, const std::in
     }
   }
   const Status status = core_->update(observations_.data(), n, t, ids);
+  if (status == Status::too_late) std::fill(ids, ids + n, std::int64_t{-1});
   if (status != Status::ok) return status;
   for (std::size_t i = 0; i < n; ++i) {
     if (ids[i] < 0) continue;
     TrackHistory& h = histories_[ids[i]];
     if (keep_history_ == 0) continue;
     if (h.points.size() == keep_history_) h.points.pop_front();
-    h.points.push_back({t, xy[2 * i], xy[2 * i + 1]});
+    auto at = h.points.end();  // a late update's point goes where its time puts it
+    while (at != h.points.begin() && std::prev(at)->t > t) --at;
+    h.points.insert(at, {t, xy[2 * i], xy[2 * i + 1]});
   }
   retire_deleted();
   return Status::ok;
@@ -476,23 +485,29 @@ void PyTracker::retire_deleted() {
   }
 }
 
+// Late updates re-filtered in (or refused), under the tracker's lock.
+std::uint32_t late_count(const PyTracker& tracker, bool refused) {
+  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  return refused ? tracker.core().refused() : tracker.core().late();
+}
+
 void bind_tracker(py::module_& m) {
   py::class_<PyTracker>(m, "_KalmanTracker", "The C++ IMM Kalman tracker behind rangefuse.Tracker (tracker.hpp).")
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
                        double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history, int tentative_misses,
-                       bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate,
-                       bool size_cue) {
+                       bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate, bool size_cue,
+                       double max_delay) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
              o.tentative_misses = tentative_misses, o.adapt_noise = adapt_noise, o.noise_window = noise_window;
              o.manoeuvre_sigma = manoeuvre_sigma, o.manoeuvre_rate = manoeuvre_rate, o.size_cue = size_cue;
-             return std::make_unique<PyTracker>(o, capacity, keep_history);
+             return std::make_unique<PyTracker>(o, capacity, keep_history, max_delay);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
            py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
            py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"),
-           py::arg("size_cue") = true)
+           py::arg("size_cue") = true, py::arg("max_delay") = 0.0)
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
            py::arg("sources") = py::none(), py::arg("second_pass") = py::none(), py::arg("height") = py::none(),
            py::arg("height_sigma") = py::none())
@@ -502,6 +517,9 @@ void bind_tracker(py::module_& m) {
       .def("take_finished", &take_finished)
       .def("row_states", &row_states, py::arg("ids"))
       .def_property_readonly("gate_d2", &PyTracker::gate)
+      .def_property_readonly("max_delay", [](const PyTracker& t) { return t.core().max_delay(); })
+      .def_property_readonly("late", [](const PyTracker& t) { return late_count(t, false); })
+      .def_property_readonly("refused", [](const PyTracker& t) { return late_count(t, true); })
       .def_property_readonly("capacity", &PyTracker::capacity)
       .def_property_readonly("keep_history", &PyTracker::keep_history)
       .def(py::pickle(&get_state, &set_state));

@@ -34,7 +34,7 @@ class SecondPass {
 class AnyTracker {
  public:
   virtual ~AnyTracker() = default;
-  virtual Status reset(const TrackerOptions<double>& o) = 0;
+  virtual Status reset(const TrackerOptions<double>& o, double max_delay) = 0;
   virtual Status update(const PositionObservation<double>* z, std::size_t n, double t, std::int64_t* ids) = 0;
   virtual std::size_t size() const = 0;
   virtual void views(TrackView<double>* out) const = 0;
@@ -47,7 +47,13 @@ class AnyTracker {
   virtual const TrackerOptions<double>& options() const = 0;
   virtual double gate() const = 0;
   virtual std::size_t capacity() const = 0;
+  virtual double max_delay() const = 0;
+  virtual std::uint32_t late() const = 0;     // late updates re-filtered in
+  virtual std::uint32_t refused() const = 0;  // late updates refused (Status::too_late)
 };
+
+// Updates a Python tracker keeps to re-filter late ones from (tracker.hpp, ReorderingTracker).
+constexpr std::size_t kept_updates = 16;
 
 // One observed point of a track: time (s) and ground position.
 struct HistoryPoint {
@@ -67,7 +73,7 @@ struct FinishedHistory {
 
 class PyTracker {
  public:
-  PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history);
+  PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history, double max_delay);
 
   // xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
   // not symmetric positive definite get fallback_variance * I. NaN rows are not

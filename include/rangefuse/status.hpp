@@ -87,6 +87,7 @@ enum class Status : std::uint8_t {
   too_many_sources,
   invalid_tracker_state,
   invalid_pose,
+  too_late,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -127,6 +128,9 @@ constexpr const char* status_message(Status status) noexcept {
       return "a fusion takes at most 8 rangers";
     case Status::invalid_tracker_state:
       return "tracker state: at most capacity tracks with distinct ids below next_id, states 0-2, a finite time";
+    case Status::too_late:
+      return "t is earlier than the last update's by more than max_delay, or than the updates kept to re-filter: "
+             "refused and counted";
     case Status::invalid_pose:
       return "pose: x, y and yaw (radians) must be finite, and cov a symmetric 3x3 covariance of (x, y, yaw) "
              "with finite entries and a non-negative diagonal";

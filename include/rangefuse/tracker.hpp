@@ -355,6 +355,43 @@ class KalmanTracker {
 
   bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
 
+ public:
+  // The filter's whole state (tracks, clock, noise adaptation) without the
+  // update's scratch: what save() keeps and load() puts back, so that a
+  // ReorderingTracker can re-filter from an earlier update.
+  struct State {
+    std::array<Slot, Capacity> slots{};
+    std::array<bool, Capacity> alive{};
+    T time{0};
+    bool started{false};
+    std::uint32_t next_id{0};
+    std::array<NoiseSource<T>, max_noise_sources> noise{};
+    std::size_t noise_count{0};
+  };
+
+  // Copies the state into s (the live tracks only: time grows with them, not with Capacity).
+  void save(State& s) const noexcept {
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      s.alive[k] = alive_[k];
+      if (alive_[k]) s.slots[k] = slots_[k];
+    }
+    s.time = time_, s.started = started_, s.next_id = next_id_;
+    for (std::size_t k = 0; k < noise_count_; ++k) s.noise[k] = noise_[k];
+    s.noise_count = noise_count_;
+  }
+
+  // Puts back a state save() kept (with the same options).
+  void load(const State& s) noexcept {
+    for (std::size_t k = 0; k < Capacity; ++k) {
+      alive_[k] = s.alive[k];
+      if (s.alive[k]) slots_[k] = s.slots[k];
+    }
+    time_ = s.time, started_ = s.started, next_id_ = s.next_id;
+    for (std::size_t k = 0; k < s.noise_count; ++k) noise_[k] = s.noise[k];
+    noise_count_ = s.noise_count;
+  }
+
+ private:
   static void copy(const T* x, const T* p, T* x_out, T* p_out) noexcept {
     for (int k = 0; k < 4; ++k) x_out[k] = x[k];
     for (int k = 0; k < 16; ++k) p_out[k] = p[k];
@@ -993,6 +1030,138 @@ class KalmanTracker {
     bool kept{false};
   };
   std::array<PairTerms, MaxObservations> pairs_{};
+};
+
+// Out-of-sequence updates by re-filtering (Bar-Shalom, Chen and Mallick,
+// "One-step solution for the multistep out-of-sequence-measurement problem
+// in tracking", 2004, discuss the alternatives): the tracker keeps its last
+// Frames updates, each with the state before it. An update earlier than the
+// last (a LIDAR scan that arrives after the next camera frame) goes back to
+// the state before the first kept update later than it, applies itself and
+// then the later ones again, in time order: the result is the one the updates
+// would have given in order, exactly. An update more than max_delay seconds
+// before the last one, or before the state of the oldest kept update, is
+// refused (Status::too_late) and counted, never applied out of order.
+// Heap-free: Frames states and Frames x MaxObservations observations inside.
+template <std::size_t Capacity, std::size_t MaxObservations, std::size_t Frames, class T>
+class ReorderingTracker {
+  static_assert(Frames >= 1, "keep at least one update to re-filter from");
+
+ public:
+  using Tracker = KalmanTracker<Capacity, MaxObservations, T>;
+
+  // Options as KalmanTracker's, and max_delay (s, >= 0; 0 refuses every late update).
+  Status reset(const TrackerOptions<T>& o, T max_delay) noexcept {
+    if (!(max_delay >= T(0)) || !std::isfinite(max_delay)) return Status::invalid_tracker_options;
+    const Status status = tracker_.reset(o);
+    if (status != Status::ok) return status;
+    max_delay_ = max_delay, first_ = 0, count_ = 0, late_ = 0, refused_ = 0;
+    return Status::ok;
+  }
+
+  // KalmanTracker::update at time t, in or out of sequence (above). ids get
+  // the late update's track ids; the updates applied again keep theirs.
+  Status update(const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
+    if (n > MaxObservations) return Status::too_many_observations;
+    if (!std::isfinite(t)) return Status::invalid_time;
+    const TrackerClock<T> clock = tracker_.clock();
+    if (!clock.started || t >= clock.time) return append(z, n, t, ids);
+    std::size_t later = 0;  // the first kept update later than t (the last one is: t < its time)
+    while (later < count_ && at(later).t <= t) ++later;
+    const bool kept = later < count_ && (!at(later).before.started || t >= at(later).before.time);
+    if (t < clock.time - max_delay_ || !kept) {
+      ++refused_;
+      return Status::too_late;
+    }
+    ++late_;
+    return insert(later, z, n, t, ids);
+  }
+
+  const Tracker& tracker() const noexcept { return tracker_; }
+  T max_delay() const noexcept { return max_delay_; }
+  std::uint32_t late() const noexcept { return late_; }        // late updates applied
+  std::uint32_t refused() const noexcept { return refused_; }  // late updates refused
+
+  // KalmanTracker::restore and restore_noise; the kept updates are dropped
+  // (a restored tracker re-filters only from its restored state on).
+  Status restore(const TrackRecord<T>* records, std::size_t n, const TrackerClock<T>& clock) noexcept {
+    count_ = 0;
+    return tracker_.restore(records, n, clock);
+  }
+  Status restore_noise(const NoiseSource<T>* sources, std::size_t n) noexcept {
+    count_ = 0;
+    return tracker_.restore_noise(sources, n);
+  }
+
+ private:
+  struct Frame {
+    T t;
+    std::size_t n;
+    std::array<PositionObservation<T>, MaxObservations> z;
+    typename Tracker::State before;
+  };
+
+  Frame& at(std::size_t k) noexcept { return frames_[(first_ + k) % Frames]; }
+
+  // Keeps the update (the oldest kept one gives way when Frames are kept) and
+  // applies it; with max_delay 0 nothing is kept (no copy of the state).
+  Status append(const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
+    if (max_delay_ == T(0)) return tracker_.update(z, n, t, ids);
+    if (count_ == Frames) first_ = (first_ + 1) % Frames, --count_;
+    Frame& f = at(count_);
+    tracker_.save(f.before);
+    const Status status = tracker_.update(z, n, t, ids);
+    if (status != Status::ok) return status;  // not kept: it changed nothing
+    f.t = t, f.n = n;
+    for (std::size_t i = 0; i < n; ++i) f.z[i] = z[i];
+    ++count_;
+    return Status::ok;
+  }
+
+  // Goes back to the state before kept update `later`, applies the late one
+  // there and the kept ones after it again. With Frames kept, the oldest
+  // gives way: the late one itself when it is the oldest.
+  Status insert(std::size_t later, const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
+    tracker_.load(at(later).before);
+    if (count_ == Frames && later == 0) {
+      const Status status = tracker_.update(z, n, t, ids);
+      return status == Status::ok ? refilter(0) : status;
+    }
+    if (count_ == Frames) first_ = (first_ + 1) % Frames, --count_, --later;
+    for (std::size_t k = count_; k > later; --k) move_frame(k - 1, k);
+    ++count_;
+    Frame& f = at(later);
+    f.t = t, f.n = n;
+    for (std::size_t i = 0; i < n; ++i) f.z[i] = z[i];
+    tracker_.save(f.before);
+    const Status status = tracker_.update(z, n, t, ids);
+    return status == Status::ok ? refilter(later + 1) : status;
+  }
+
+  // Applies the kept updates from `from` on again, each keeping the state before it.
+  Status refilter(std::size_t from) noexcept {
+    for (std::size_t k = from; k < count_; ++k) {
+      Frame& g = at(k);
+      tracker_.save(g.before);
+      const Status status = tracker_.update(g.z.data(), g.n, g.t, scratch_ids_.data());
+      if (status != Status::ok) return status;
+    }
+    return Status::ok;
+  }
+
+  void move_frame(std::size_t from, std::size_t to) noexcept {
+    Frame& a = at(from);
+    Frame& b = at(to);
+    b.t = a.t, b.n = a.n;
+    for (std::size_t i = 0; i < a.n; ++i) b.z[i] = a.z[i];  // `before` is saved again by the re-run
+  }
+
+  Tracker tracker_;
+  std::array<Frame, Frames> frames_{};
+  std::array<std::int64_t, MaxObservations> scratch_ids_{};
+  std::size_t first_{0}, count_{0};
+  T max_delay_{0};
+  std::uint32_t late_{0}, refused_{0};
 };
 
 }  // namespace RANGEFUSE_ISA_NAMESPACE

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import threading
+import warnings
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -261,10 +262,24 @@ class Tracker:
     costs bounded memory and time. ``capacity`` bounds the live tracks and the
     observations per update (64, 256 or 1024 are built).
 
-    Times: each update's ``t`` (or ``observations.t``), non-decreasing. Without
-    times, ``dt`` (seconds between updates) must be given; the update then
-    comes ``dt`` after the previous one. Without either, update refuses with a
-    ValueError rather than guess a frame rate.
+    Times: each update's ``t`` (or ``observations.t``). Without times, ``dt``
+    (seconds between updates) must be given; the update then comes ``dt``
+    after the previous one. Without either, update refuses with a ValueError
+    rather than guess a frame rate.
+
+    Late updates (sensors that do not fire together, messages that arrive out
+    of order): an update up to ``max_delay`` seconds (default 0.5) earlier
+    than the latest one is re-filtered in. The tracker keeps its last 16
+    updates, each with the state before it, goes back to the state before the
+    first later one, applies the late update and the later ones again in time
+    order, and ends exactly where the updates in order would have (the late
+    update's ids are returned; the ones applied again keep those they were
+    given). An update later than that, or before the oldest kept update, is
+    refused: every id is -1, ``refused_updates`` counts it and a
+    RuntimeWarning says so, but it is never applied out of order.
+    ``late_updates`` counts the ones re-filtered in. ``max_delay=0`` refuses
+    every late update and keeps none (keeping them copies the live tracks'
+    state at each update: about a tenth of an update's time).
 
     The covariance update is the Joseph form, kept symmetric and positive
     definite for any time gap and any finite observation variances.
@@ -287,7 +302,7 @@ class Tracker:
 
     Thread safety: a Tracker may be shared between threads; its updates (and
     those of Pipelines holding it) are serialised by a lock, in the order the
-    threads take it. Their times must still not go back (a ValueError otherwise).
+    threads take it; an update whose time comes before another's is a late one (above).
     A Tracker pickles and deep-copies mid-stream (``on_finished`` must then be
     picklable too); the copy continues with identical ids, states and positions.
 
@@ -318,6 +333,7 @@ class Tracker:
         manoeuvre_rate: float = 1.0,
         score_threshold: float | None = None,
         size_cue: bool = True,
+        max_delay: float = 0.5,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
@@ -364,6 +380,11 @@ class Tracker:
                 isinstance(score_threshold, (int, float)) and math.isfinite(score_threshold),
                 "a finite detector score (e.g. 0.5), or None",
             )  # fmt: skip
+        checks["max_delay"] = (
+            max_delay,
+            isinstance(max_delay, (int, float)) and math.isfinite(max_delay) and max_delay >= 0,
+            "seconds >= 0 (0: refuse every late update)",
+        )  # fmt: skip
         if dt is not None:
             checks["dt"] = (dt, isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0, "seconds > 0, or None")
         for name, (value, ok, rule) in checks.items():
@@ -384,6 +405,7 @@ class Tracker:
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
             self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate, self.size_cue,
+            float(max_delay),
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._last_finished: list[FinishedTrack] = []  # deleted by the last update
@@ -427,6 +449,21 @@ class Tracker:
             return None
         return np.asarray(scores, dtype=np.float64) < self.score_threshold
 
+    @property
+    def max_delay(self) -> float:
+        """Seconds an update may come before the latest one and still be re-filtered in."""
+        return self._core.max_delay
+
+    @property
+    def late_updates(self) -> int:
+        """Updates that came late (within max_delay) and were re-filtered in."""
+        return self._core.late
+
+    @property
+    def refused_updates(self) -> int:
+        """Updates that came too late (beyond max_delay or the kept updates): refused, not applied."""
+        return self._core.refused
+
     def consistency(self) -> dict[int, NoiseConsistency]:
         """{source mask: NoiseConsistency} for every source seen (0: observations without ``sources``)."""
         with self._lock:
@@ -442,9 +479,14 @@ class Tracker:
         """
         with self._lock:
             time = self.update_time(observations, t)
+            refused = self._core.refused
             result = run(time)
             self._frame += 1
-            self._last_time = time
+            self._last_time = time if self._last_time is None else max(self._last_time, time)
+            if self._core.refused > refused:
+                warnings.warn(f"Tracker: an update at t={time} is more than max_delay={self._core.max_delay} s "
+                              f"before the latest (t={self._last_time}) or before the updates kept: refused, "
+                              f"not applied (refused_updates counts it)", RuntimeWarning, stacklevel=3)  # fmt: skip
             self.set_track_states(result if observations is None else observations)
             errors = self.hand_over_finished()
         if errors:

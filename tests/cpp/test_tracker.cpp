@@ -456,3 +456,53 @@ TEST_CASE("the size cue follows heights where positions cannot tell, and its hei
     }
   }
 }
+
+TEST_CASE("late updates re-filter to exactly the in-order result, and too late ones are refused", "[tracker]") {
+  // Two sensors at 10 Hz, 50 ms apart: the second's updates arrive after the first's next one.
+  using Reordering = rangefuse::ReorderingTracker<16, 16, 8, double>;
+  static Reordering in_order, late;  // large: not on the stack
+  TrackerOptions<double> o;
+  REQUIRE(in_order.reset(o, 0.5) == Status::ok);
+  REQUIRE(late.reset(o, 0.5) == Status::ok);
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  const auto frame = [&](double t) {
+    std::vector<PositionObservation<double>> z;
+    for (int person = 0; person < 4; ++person) {
+      z.push_back(at(3.0 + person + 0.8 * t + noise(rng), -2.0 + 1.3 * person - 0.4 * t + noise(rng), 0.05));
+    }
+    return z;
+  };
+  std::int64_t ids[16], late_ids[16];
+  std::vector<PositionObservation<double>> held;
+  double held_t = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    const double camera_t = 0.1 * k, scan_t = camera_t + 0.05;
+    const auto camera = frame(camera_t), scan = frame(scan_t);
+    REQUIRE(in_order.update(camera.data(), camera.size(), camera_t, ids) == Status::ok);
+    REQUIRE(in_order.update(scan.data(), scan.size(), scan_t, ids) == Status::ok);
+    REQUIRE(late.update(camera.data(), camera.size(), camera_t, late_ids) == Status::ok);
+    if (!held.empty()) REQUIRE(late.update(held.data(), held.size(), held_t, late_ids) == Status::ok);
+    held = scan, held_t = scan_t;  // delivered after the next camera frame
+  }
+  REQUIRE(late.update(held.data(), held.size(), held_t, late_ids) == Status::ok);
+  CHECK(late.late() == 39);
+  const auto a = tracks_of(in_order.tracker()), b = tracks_of(late.tracker());
+  REQUIRE(a.size() == 4);
+  REQUIRE(a.size() == b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    CHECK(a[i].id == b[i].id);
+    for (int j = 0; j < 16; ++j) CHECK(a[i].p[j] == b[i].p[j]);
+    CHECK(a[i].x == b[i].x);
+    CHECK(a[i].vy == b[i].vy);
+  }
+  // More than max_delay late, or before the oldest kept update: refused, counted, nothing changed.
+  const auto z = frame(3.0);
+  CHECK(late.update(z.data(), z.size(), 3.9 - 0.6, late_ids) == Status::too_late);
+  CHECK(late.update(z.data(), z.size(), 3.9 - 0.45, late_ids) == Status::too_late);  // 8 updates kept: 3.55 on
+  CHECK(late.refused() == 2);
+  const auto c = tracks_of(late.tracker());
+  for (std::size_t i = 0; i < a.size(); ++i) CHECK(c[i].x == b[i].x);
+  CHECK(late.update(z.data(), z.size(), 3.62, late_ids) == Status::ok);  // within the kept updates
+  CHECK(late.late() == 40);
+}

@@ -2,10 +2,11 @@
 // with random observations (NaN, huge and tiny variances from 1e-12 to 1e300,
 // correlated and indefinite covariances) and gaps from 0 to 1e10 s. Checks,
 // beyond ASan and UBSan: every update at a non-decreasing time succeeds; the
-// ids of one update are distinct and belong to live tracks; live tracks never
+// ids of one update are distinct and (in sequence) belong to live tracks; live tracks never
 // exceed the capacity and their ids are distinct; every live track's
 // covariance is finite, symmetric and positive definite; a refused time
-// changes nothing.
+// changes nothing. The updates go through a ReorderingTracker: an earlier
+// time is re-filtered in (ok) or refused (too_late) by its max_delay.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -13,8 +14,8 @@
 #include "fuzz_input.hpp"
 #include "rangefuse/tracker.hpp"
 
-using rangefuse::KalmanTracker;
 using rangefuse::PositionObservation;
+using rangefuse::ReorderingTracker;
 using rangefuse::Status;
 using rangefuse::TrackerOptions;
 using rangefuse::TrackView;
@@ -24,7 +25,7 @@ using rangefuse::fuzz::require;
 namespace {
 
 constexpr std::size_t capacity = 8;
-using Tracker = KalmanTracker<capacity, capacity, double>;
+using Tracker = ReorderingTracker<capacity, capacity, 4, double>;
 
 // P finite and symmetric, with positive variances and positive LDL^T pivots
 // of its correlation matrix (scaled: no product overflows at 1e300).
@@ -76,23 +77,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t motion = in.take<std::uint8_t>();  // IMM or one model, its noise and switch rate
   o.manoeuvre_sigma = motion < 32 ? 0.0 : in.magnitude(-3, 3), o.manoeuvre_rate = in.magnitude(-3, 2);
   o.size_cue = motion % 2 == 0;
-  static Tracker tracker;  // large: not on the stack
-  require(tracker.reset(o) == Status::ok);
+  static Tracker reordering;  // large: not on the stack
+  const double max_delay = in.take<std::uint8_t>() < 64 ? 0.0 : in.magnitude(-3, 3);
+  require(reordering.reset(o, max_delay) == Status::ok);
+  const auto& tracker = reordering.tracker();
   double t = 0;
   PositionObservation<double> z[capacity];
   std::int64_t ids[capacity];
   while (in.size > 4) {
     const std::uint8_t gap = in.take<std::uint8_t>();
-    if (gap == 255) {  // a time in the past is refused and changes nothing
-      const std::size_t before = tracker.size();
-      if (t > 0) require(tracker.update(z, 0, t - 1, ids) == Status::invalid_time);
-      require(tracker.size() == before);
-      continue;
-    }
-    t += gap < 16 ? 0.0 : std::pow(10.0, -6.0 + 16.0 * (gap - 16) / 238.0);
+    const bool late = gap >= 240;  // an earlier time: re-filtered in, or refused and changing nothing
+    const double when = late ? t - std::pow(10.0, -4.0 + (gap - 240) / 3.0) : t;
+    if (!late) t += gap < 16 ? 0.0 : std::pow(10.0, -6.0 + 16.0 * (gap - 16) / 224.0);
     const std::size_t n = in.take<std::uint8_t>() % (capacity + 1);
     for (std::size_t i = 0; i < n; ++i) z[i] = observation(in);
-    require(tracker.update(z, n, t, ids) == Status::ok);
+    const std::size_t before = tracker.size();
+    const std::uint32_t refused = reordering.refused();
+    const Status status = reordering.update(z, n, late ? when : t, ids);
+    require(status == Status::ok || (late && status == Status::too_late));
+    if (status == Status::too_late) {
+      require(tracker.size() == before && reordering.refused() == refused + 1);
+      continue;
+    }
     std::uint32_t live[capacity];
     std::size_t count = 0;
     tracker.for_each([&](const TrackView<double>& v) {
@@ -113,9 +119,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     require(sources <= rangefuse::max_noise_sources);
     for (std::size_t i = 0; i < n; ++i) {
       if (ids[i] < 0) continue;
-      bool alive = false;
+      bool alive = false;  // a late update's track may end in the updates applied after it again
       for (std::size_t j = 0; j < count; ++j) alive = alive || live[j] == ids[i];
-      require(alive);
+      require(alive || late);
       for (std::size_t j = 0; j < i; ++j) require(ids[j] != ids[i]);
     }
   }

@@ -225,8 +225,12 @@ def test_bad_arguments_are_refused_with_their_names():
     with pytest.raises(ValueError, match="capacity"):
         tracker.update(frame(np.ones((65, 2))), t=0.0)
     tracker.update(frame([[1.0, 1.0]]), t=1.0)
-    with pytest.raises(ValueError, match="earlier"):
-        tracker.update(frame([[1.0, 1.0]]), t=0.5)
+    assert tracker.update(frame([[1.0, 1.0]]), t=0.5).tolist() == [0] and tracker.late_updates == 1  # re-filtered
+    with pytest.warns(RuntimeWarning, match="refused"):  # beyond max_delay: never applied out of order
+        assert tracker.update(frame([[1.0, 1.0]]), t=0.2).tolist() == [-1]
+    for name, value in (("t", math.nan), ("t", math.inf)):
+        with pytest.raises(ValueError, match="finite"):
+            tracker.update(frame([[1.0, 1.0]]), **{name: value})
     with pytest.raises(ValueError, match="capacity must be at most 1024"):
         rf.Tracker(capacity=5000)
     ids = rf.Tracker().update(frame([[np.nan, 1.0], [2.0, 2.0]]), t=0.0)  # an invalid row is not tracked
@@ -582,7 +586,7 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
     noise = rng.normal(0, 0.1, (4096, slots, 2))
     tracemalloc.start()
     chunk, block, seconds, memory = 10_000, 1_000, [], {}
-    start = time.perf_counter()
+    start = time.process_time()
     for k in range(100_000):
         if spawn[k] and (frames_left <= 0).any():
             i = int(np.argmin(frames_left))
@@ -593,14 +597,14 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
         seen = frames_left > 0
         tracker.update(frame((position + noise[k % 4096])[seen]), t=k * DT)
         if (k + 1) % block == 0:
-            now = time.perf_counter()
+            now = time.process_time()
             seconds.append(now - start)
             start = now
         if (k + 1) % chunk == 0:
             memory[k + 1] = tracemalloc.get_traced_memory()[0]
     tracemalloc.stop()
     growth = memory[100_000] - memory[20_000]
-    # The quickest block of each chunk: a loaded machine slows some blocks, never speeds one up.
+    # CPU time, and the quickest block of each chunk: other processes on the machine slow blocks, never speed one up.
     per_chunk = chunk // block
     early, late = min(seconds[per_chunk : 2 * per_chunk]) / block, min(seconds[-per_chunk:]) / block
     kb = {k: round(v / 1e3) for k, v in memory.items()}
@@ -1030,3 +1034,56 @@ def test_observations_heights_are_the_box_height_times_depth_over_fy(compiled):
     assert np.isfinite(fused.height).all()  # the depth map measured every row
     fused_size_only = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), ranger])).process(detections=boxes)
     assert np.isnan(fused_size_only.height).all()  # no depth map this frame: the size prior alone
+
+
+# --- late updates ------------------------------------------------------------------
+
+
+def two_sensor_frames(seed, frames=30):
+    """(camera frame, scan frame) pairs of two walkers: the scan 50 ms after each camera frame."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(frames):
+        pair = []
+        for t in (DT * k, DT * k + 0.05):
+            xy = [[3 + 0.8 * t, 1 - 0.3 * t], [6 - 0.5 * t, -1 + 0.2 * t]] + rng.normal(0, 0.05, (2, 2))
+            pair.append(frame(xy, np.diag([0.01, 0.01])[None].repeat(2, 0), t))
+        out.append(pair)
+    return out
+
+
+@pytest.mark.parametrize("compiled", [False, True], ids=["Tracker.update", "one-call Pipeline"])
+def test_a_scan_that_arrives_after_the_next_camera_frame_gives_the_in_order_result(compiled):
+    """Re-filtering: each scan delivered after the next camera frame; the tracks end bit for bit as in order."""
+    in_order, late = rf.Tracker(), rf.Tracker()
+    held = None
+    for camera, scan in two_sensor_frames(4):
+        in_order.update(camera), in_order.update(scan)
+        late.update(camera)
+        if held is not None:
+            assert (late.update(held) >= 0).all()
+        held = scan
+    late.update(held)
+    assert late.late_updates == 29 and late.refused_updates == 0
+    assert tracker_state(late) == tracker_state(in_order)
+    times = late.trajectories()[0][0]
+    assert np.all(np.diff(times) > 0) and len(times) == 60  # late points sit where their time puts them
+    with pytest.warns(RuntimeWarning, match="max_delay"):
+        ids = late.update(two_sensor_frames(5, 1)[0][0], t=2.9 - 0.6)
+    assert (ids == -1).all() and late.refused_updates == 1 and tracker_state(late) == tracker_state(in_order)
+    with pytest.raises(ValueError, match="max_delay"):
+        rf.Tracker(max_delay=-1)
+    strict = rf.Tracker(max_delay=0)  # keeps no updates: every late one is refused
+    strict.update(frame([[1.0, 1.0]]), t=1.0)
+    with pytest.warns(RuntimeWarning, match="refused"):
+        assert strict.update(frame([[1.0, 1.0]]), t=0.999).tolist() == [-1]
+    if compiled:  # the one-call frame path refuses the same way, without raising
+        camera = rf.PinholeCamera.from_fov(640, 480, 70)
+        pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker(max_delay=0.2))
+        person = np.array([[300.0, 150, 340, 330]])
+        for k in range(5):
+            pipeline.process(detections=person + k, t=0.1 * k)
+        assert pipeline.process(detections=person + 2.5, t=0.25).track_id.tolist() == [0]
+        with pytest.warns(RuntimeWarning, match="refused"):
+            assert pipeline.process(detections=person, t=0.1).track_id.tolist() == [-1]
+        assert pipeline.tracker.late_updates == 1 and pipeline.tracker.refused_updates == 1
