@@ -144,7 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--annotate",
         default=None,
         metavar="FILE",
-        help="also write the video with boxes, track ids and ranges drawn (.mp4 or .avi)",
+        help="also write the video with boxes, track ids and ranges drawn (rf.plot.annotate): .mp4 (H.264 where "
+        "OpenCV has it, else mp4v, said so) or .avi (MJPG)",
     )
     video.add_argument(
         "--max-range",

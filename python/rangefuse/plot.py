@@ -154,3 +154,95 @@ def covariance(truth, estimate, *, n_std=2.0, ax=None, title="Truth against esti
     ax.legend(loc="upper left")
     ax.set_title(title)
     return ax
+
+
+# --- annotated frames (OpenCV) ---------------------------------------------------
+
+LABEL_FONT_SCALE = 0.5
+DASH_PX, GAP_PX = 8, 6  # a tentative track's dashed box
+UNTRACKED_BGR = (160, 160, 160)
+
+
+def annotate(frame, observations, tracker=None, camera=None) -> np.ndarray:
+    """A copy of `frame` (BGR, as OpenCV reads it) with each detection's box, track id and range.
+
+    A colour per track. A confirmed track's box is solid, a tentative one's
+    dashed with "?" after its id, and a row no track took is grey. Each label
+    sits on a filled background above its box (inside it at the top of the
+    frame), always wholly inside the frame. Given the `tracker` and the
+    `camera` (a PinholeCamera), coasting tracks (not detected this frame) are
+    drawn too: a dashed circle at their predicted ground point seen through
+    the camera, labelled "coasting" (observations in the base frame only).
+    Needs OpenCV.
+    """
+    from .video import require_cv2
+
+    cv2 = require_cv2()
+    out = np.ascontiguousarray(frame).copy()
+    ids = np.asarray(observations.track_id)
+    states = getattr(observations, "track_state", None)
+    for i, box in enumerate(np.asarray(observations.xyxy, dtype=np.float64)):
+        if not np.isfinite(box).all():
+            continue
+        track, state = int(ids[i]), None if states is None else states[i]
+        colour = track_bgr(cv2, track)
+        x1, y1, x2, y2 = (int(round(v)) for v in box)
+        if state == "tentative":
+            dashed_rectangle(cv2, out, (x1, y1), (x2, y2), colour)
+        else:
+            cv2.rectangle(out, (x1, y1), (x2, y2), colour, 2 if track >= 0 else 1)
+        distance = f"{observations.range[i]:.1f} m" if observations.valid[i] else "no range"
+        name = f"#{track}{'?' if state == 'tentative' else ''} " if track >= 0 else ""
+        draw_label(cv2, out, name + distance, x1, y1, colour)
+    projects = hasattr(camera, "project")  # a PinholeCamera (an FovCamera has no lens model to project with)
+    if tracker is not None and projects and getattr(observations, "frame", "base") == "base":
+        draw_coasting(cv2, out, tracker, camera)
+    return out
+
+
+def track_bgr(cv2, track: int) -> tuple:
+    """A bright colour per track id (hue steps of 47 of OpenCV's 180), grey for no track."""
+    if track < 0:
+        return UNTRACKED_BGR
+    hsv = np.uint8([[[(track * 47) % 180, 200, 255]]])
+    return tuple(int(c) for c in cv2.cvtColor(hsv, cv2.COLOR_HSV2BGR)[0, 0])
+
+
+def dashed_rectangle(cv2, image, top_left, bottom_right, colour) -> None:
+    (x1, y1), (x2, y2) = top_left, bottom_right
+    for a, b in (((x1, y1), (x2, y1)), ((x2, y1), (x2, y2)), ((x2, y2), (x1, y2)), ((x1, y2), (x1, y1))):
+        length = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+        for start in range(0, length, DASH_PX + GAP_PX):
+            end = min(start + DASH_PX, length)
+            p = [round(a[k] + (b[k] - a[k]) * start / length) for k in (0, 1)]
+            q = [round(a[k] + (b[k] - a[k]) * end / length) for k in (0, 1)]
+            cv2.line(image, tuple(p), tuple(q), colour, 2)
+
+
+def draw_label(cv2, image, text: str, x: int, y: int, colour) -> None:
+    """text on a filled box of `colour` just above (x, y), moved inside the image where it would leave it."""
+    font = cv2.FONT_HERSHEY_SIMPLEX
+    (width, height), baseline = cv2.getTextSize(text, font, LABEL_FONT_SCALE, 1)
+    box_w, box_h = width + 6, height + baseline + 6
+    rows, cols = image.shape[:2]
+    left = int(np.clip(x, 0, max(cols - box_w, 0)))
+    top = int(np.clip(y - box_h, 0, max(rows - box_h, 0)))
+    cv2.rectangle(image, (left, top), (left + box_w - 1, top + box_h - 1), colour, -1)
+    ink = (0, 0, 0) if sum(colour) > 380 else (255, 255, 255)  # dark text on light colours
+    cv2.putText(image, text, (left + 3, top + 3 + height), font, LABEL_FONT_SCALE, ink, 1, cv2.LINE_AA)
+
+
+def draw_coasting(cv2, image, tracker, camera) -> None:
+    """Each coasting track's predicted ground point through the camera: a dashed circle and its id."""
+    for track in tracker.active():
+        if track.state != "coasting":
+            continue
+        body = camera.mount.from_base([[track.position[0], track.position[1], 0.0]])[0]
+        u, v = camera.project([[-body[1], -body[2], body[0]]])[0]  # optical frame: x right, y down, z forward
+        if not (np.isfinite(u) and np.isfinite(v)):
+            continue
+        colour = track_bgr(cv2, track.id)
+        centre = (int(round(u)), int(round(v)))
+        for start in range(0, 360, 40):
+            cv2.ellipse(image, centre, (12, 12), 0, start, start + 22, colour, 2)
+        draw_label(cv2, image, f"#{track.id} coasting", centre[0] - 12, centre[1] - 14, colour)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import importlib
 import math
@@ -166,7 +167,9 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         from tqdm import tqdm
 
         indices = tqdm(indices, total=count, unit="frame", desc="rangefuse video")
-    writer = open_writer(annotate, fps, width, height)
+    writer, note = open_writer(annotate, fps, width, height)
+    if note:
+        result.warnings.append(note)
     for index in indices:
         ok, frame = capture.read()
         if not ok:
@@ -177,7 +180,7 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
         states = {track.id: track.state for track in tracker.active()}
         result.confirmed.update(i for i, state in states.items() if state == "confirmed")
         if writer is not None:
-            writer.write(annotate_frame(frame, observations, ids))
+            writer.write(plot.annotate(frame, observations, tracker, camera))
         for i in np.flatnonzero(observations.valid):
             result.rows.append((index, t, int(ids[i]), states.get(int(ids[i]), ""), observations.bearing[i],
                                 observations.range[i], observations.x[i], observations.y[i]))  # fmt: skip
@@ -207,34 +210,47 @@ def implausible_ranges(result: VideoResult, ranger, pitch_deg) -> list[str]:
             f"{ranger.max_range:g} m are dropped)"]  # fmt: skip
 
 
+# Codecs to try per extension, best first: H.264 plays in browsers and editors;
+# OpenCV's PyPI wheels have no H.264 encoder, so .mp4 falls back to mp4v.
+CODECS = {".avi": ("MJPG",), ".mp4": ("avc1", "mp4v")}
+
+
+@contextlib.contextmanager
+def quiet_opencv(cv2):
+    """OpenCV's own log silenced for the block (where the build has cv2.utils.logging)."""
+    logging = getattr(getattr(cv2, "utils", None), "logging", None)
+    if logging is None:
+        yield
+        return
+    level = logging.getLogLevel()
+    logging.setLogLevel(logging.LOG_LEVEL_SILENT)
+    try:
+        yield
+    finally:
+        logging.setLogLevel(level)
+
+
 def open_writer(path, fps, width, height):
-    """An OpenCV VideoWriter for --annotate: MJPG in .avi, mp4v in .mp4."""
+    """(an OpenCV VideoWriter for --annotate, a note or None): H.264 in .mp4 where OpenCV has it, MJPG in .avi."""
     if not path:
-        return None
+        return None, None
     cv2 = require_cv2()
-    codecs = {".avi": "MJPG", ".mp4": "mp4v"}
     extension = os.path.splitext(path)[1].lower()
-    if extension not in codecs:
+    if extension not in CODECS:
         raise ValueError(f"--annotate must name an .mp4 or .avi file, got {path!r}")
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*codecs[extension]), fps, (width, height))
-    if not writer.isOpened():
+    for codec in CODECS[extension]:
+        with quiet_opencv(cv2):  # a missing encoder is expected: the note below says so
+            writer = cv2.VideoWriter(path, cv2.VideoWriter_fourcc(*codec), fps, (width, height))
+        if writer.isOpened():
+            break
+    else:
         raise OSError(f"cannot write the annotated video {path}")
-    return writer
-
-
-def annotate_frame(frame, observations, ids):
-    """The frame with each detection's box, track id and range drawn (a colour per track)."""
-    cv2 = require_cv2()
-    out = frame.copy()
-    for i, (x1, y1, x2, y2) in enumerate(observations.xyxy.round().astype(int)):
-        track = int(ids[i])
-        hue = (track * 47) % 180 if track >= 0 else 0
-        colour = cv2.cvtColor(np.uint8([[[hue, 200, 255 if track >= 0 else 0]]]), cv2.COLOR_HSV2BGR)[0, 0].tolist()
-        cv2.rectangle(out, (x1, y1), (x2, y2), colour, 2)
-        label = f"#{track} {observations.range[i]:.1f} m" if observations.valid[i] else "no range"
-        cv2.putText(out, label, (x1, max(12, y1 - 4)), cv2.FONT_HERSHEY_SIMPLEX, 0.45, colour, 1, cv2.LINE_AA)
-    return out
+    note = None
+    if extension == ".mp4" and codec != "avc1":
+        note = (f"{path} is MPEG-4 Part 2 (mp4v): this OpenCV has no H.264 encoder, so some browsers and editors "
+                f"cannot play it; convert it with: ffmpeg -i {path} -c:v libx264 -pix_fmt yuv420p out.mp4")  # fmt: skip
+    return writer, note
 
 
 def write_outputs(result: VideoResult, out_dir: str) -> list[str]:
