@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import rangers
@@ -203,17 +205,30 @@ class Pipeline:
         self.camera, self.ranger, self.detector, self.depth = camera, ranger, detector, depth
         self.tracker = tracker
 
-    def process(self, image=None, *, detections=None, depth=None, scan=None, t=None, pose=None) -> Observations:
+    def process(self, image=None, *, detections=None, depth=None, scan=None, t=None, pose=None, scan_t=None,
+                scan_pose=None) -> Observations:  # fmt: skip
         """Observations of one frame: detect (or take detections), range, fuse, and track.
 
         ``pose`` (an rf.Pose2D: the base frame in the world, e.g. from odometry)
         puts the observations in the world frame, their covariance including
         the pose's, so that a tracker tracks in the world frame while the
         platform moves; ``obs.frame`` then says "world" (else "base").
+
+        ``scan_t``: the scan's own time, when it differs from the camera's
+        ``t`` (sensors do not fire together; a walker moves 7.5 cm in 50 ms).
+        Estimates are fused only at one time, so the rangers that read the scan
+        (LaserSector) then measure on their own at ``scan_t`` and the others at
+        ``t``: the returned Observations are the camera rangers' at ``t``, and
+        ``obs.scan_observations`` the scan's at ``scan_t``. The tracker takes
+        both, each at its time (a later one first is re-filtered in, see
+        Tracker's max_delay). With ``pose``, ``scan_pose`` is the base frame's
+        pose at ``scan_t``.
         """
         if pose is not None and not isinstance(pose, Pose2D):
             raise TypeError(f"pose must be an rf.Pose2D (the base frame in the world) or None, got "
                             f"{type(pose).__name__}; from ROS odometry: rf.Pose2D.from_odometry(msg)")  # fmt: skip
+        if scan_t is not None and scan is not None and scan_t != t:
+            return self.process_scan_apart(image, detections, depth, scan, t, pose, scan_t, scan_pose)
         if detections is None:
             if self.detector is None:
                 raise ValueError("pass detections= or build the Pipeline with a detector")
@@ -233,6 +248,54 @@ class Pipeline:
         if tracker is not None:
             tracker.update(observations, t)
         return observations
+
+    def process_scan_apart(self, image, detections, depth, scan, t, pose, scan_t, scan_pose) -> Observations:
+        """process() with the scan at its own time: the camera rangers at t, the scan's at scan_t."""
+        if t is None:
+            raise ValueError("scan_t is the scan's time apart from the camera's: pass the camera's t= too")
+        if not (isinstance(scan_t, (int, float)) and math.isfinite(scan_t)):
+            raise ValueError(f"scan_t must be a finite time in seconds, got {scan_t!r}")
+        if pose is not None and scan_pose is None:
+            raise ValueError("with pose= and scan_t=, pass scan_pose= too: the base frame's pose at scan_t")
+        camera_part, scan_part = self.split_by_time()
+        if detections is None:
+            if self.detector is None:
+                raise ValueError("pass detections= or build the Pipeline with a detector")
+            detections = self.detector(image)
+
+        def at_camera_time() -> Observations:
+            return camera_part.process(image, detections=detections, depth=depth, t=t, pose=pose)
+
+        def at_scan_time() -> Observations:
+            return scan_part.process(detections=detections, scan=scan, t=scan_t, pose=scan_pose)
+
+        if scan_part is None:  # no ranger reads the scan: one time
+            return at_camera_time()
+        if camera_part is None:
+            return at_scan_time()
+        if scan_t < t:  # in time order
+            scan_observations, observations = at_scan_time(), at_camera_time()
+        else:
+            observations, scan_observations = at_camera_time(), at_scan_time()
+        observations.scan_observations = scan_observations
+        return observations
+
+    def split_by_time(self):
+        """(Pipeline of the rangers that do not read the scan, Pipeline of those that do), either None
+        when empty; the same tracker, camera, detector and depth source."""
+        members = self.ranger.rangers if isinstance(self.ranger, Fusion) else [self.ranger]
+        key = [self.ranger, self.tracker, self.camera, *members]
+        cached = getattr(self, "_split", None)
+        if cached is None or len(cached[0]) != len(key) or any(a is not b for a, b in zip(cached[0], key)):
+            gate = getattr(self.ranger, "gate", 0.997)
+            parts = []
+            for group in ([r for r in members if "scan" not in rangers.needs(r)],
+                          [r for r in members if "scan" in rangers.needs(r)]):  # fmt: skip
+                ranger = None if not group else group[0] if len(group) == 1 else Fusion(group, gate=gate)
+                parts.append(None if ranger is None else Pipeline(self.camera, ranger, self.detector, self.depth,
+                                                                  self.tracker))  # fmt: skip
+            self._split = (key, parts[0], parts[1])
+        return self._split[1], self._split[2]
 
     def compiled_frame(self, plans, detections: Detections, depth, scan, t, pose=None) -> Observations:
         """The frame in one compiled call (bind_frame.cpp)."""

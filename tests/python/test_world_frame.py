@@ -183,3 +183,51 @@ def test_bad_poses_are_refused_and_poses_pickle():
                                                                                      pose=(1.0, 2.0, 0.3))  # fmt: skip
     pose = rf.Pose2D(1.0, 2.0, 0.3, cov=POSE_COV)
     assert pickle.loads(pickle.dumps(pose)) == pose and "Pose2D(x=1.0" in repr(pose)
+
+
+# --- each sensor at its own time ---------------------------------------------------
+
+
+def approaching_walker_bias(scan_t_apart: bool, frames: int = 40) -> float:
+    """Mean x error over the last half of a track of a walker approaching at 1.5 m/s, its scans 50 ms after
+    each camera frame: the track's x against the truth at the time of the tracker's last update."""
+    from rangefuse import synthetic
+
+    camera = synthetic.camera()
+    tracker = rf.Tracker()
+    pipeline = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), rf.LaserSector()]), tracker=tracker)
+    errors = []
+    for k in range(frames):
+        t, scan_t = 0.1 * k, 0.1 * k + 0.05
+        boxes = synthetic.people_boxes(camera, [[12.0 - 1.5 * t, 0.5]])
+        ranges = synthetic.scan_ranges([[12.0 - 1.5 * scan_t, 0.5]], seed=k)
+        scan = rf.LaserScan(ranges, math.radians(-134.75), math.radians(0.25), 0.1, 30.0)
+        obs = pipeline.process(detections=boxes, scan=scan, t=t, scan_t=scan_t if scan_t_apart else None)
+        if scan_t_apart:
+            assert obs.t == t and obs.scan_observations.t == scan_t and obs.sources is None  # the camera's alone
+        (track,) = tracker.active()
+        errors.append(track.position[0] - (12.0 - 1.5 * (scan_t if scan_t_apart else t)))
+    return float(np.mean(errors[frames // 2 :]))
+
+
+def test_a_scan_at_its_own_time_removes_the_walkers_50_ms_lead():
+    """Fusing a scan 50 ms later as if it were the camera's puts a 1.5 m/s walker 7.5 cm ahead (measured 10.2 cm
+    with the rangers' own 2.7 cm); with scan_t each is tracked at its time and only the rangers' bias is left."""
+    together, apart = approaching_walker_bias(False), approaching_walker_bias(True)
+    assert together < -0.08 and abs(apart) < 0.045
+    assert abs((apart - together) - 1.5 * 0.05) < 0.015
+
+
+def test_scan_t_needs_the_cameras_time_and_a_pose_at_its_own_time():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    pipeline = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(), rf.LaserSector()]), tracker=rf.Tracker())
+    scan = rf.LaserScan(np.full(1080, 10.0), math.radians(-134.75), math.radians(0.25), 0.1, 30.0)
+    boxes = np.array([[300.0, 150, 340, 330]])
+    with pytest.raises(ValueError, match="t="):
+        pipeline.process(detections=boxes, scan=scan, scan_t=0.05)
+    with pytest.raises(ValueError, match="scan_pose"):
+        pipeline.process(detections=boxes, scan=scan, t=0.0, scan_t=0.05, pose=rf.Pose2D(0, 0, 0))
+    with pytest.raises(ValueError, match="scan_t"):
+        pipeline.process(detections=boxes, scan=scan, t=0.0, scan_t=math.nan)
+    obs = pipeline.process(detections=boxes, scan=scan, t=0.0, scan_t=0.0)  # one time: fused as before
+    assert obs.sources is not None and not hasattr(obs, "scan_observations")
