@@ -13,9 +13,11 @@ Subscribes (topic names are ROS parameters of the same name, remappable):
   vision_msgs is importable;
 - ``depth`` (sensor_msgs/Image, 32FC1 in metres or 16UC1 in millimetres, the
   REP-118 encodings), ``scan`` (sensor_msgs/LaserScan) and ``odom``
-  (nav_msgs/Odometry): the latest of each is used with the next frame. With
+  (nav_msgs/Odometry): the latest of each is used with the next frame; a
+  scan once only, measured at its own stamp (``scan_t``: the tracker takes
+  it at that time, re-filtering it in when it is older than the frame). With
   odometry, observations and tracks are in its world frame (``header.frame_id``,
-  usually odom).
+  usually odom), the latest odometry standing for both times.
 
 Publishes, for every frame, at the frame's stamp:
 
@@ -184,6 +186,8 @@ class FrameRunner:
     What the node and ``rangefuse bag`` share; no ROS import. ``process``
     returns the frame's Observations, or None (with the reason in ``skipped``)
     before a CameraInfo, or while a lone ranger's data has not arrived.
+    Each scan is used once, at its own stamp (Pipeline.process's scan_t),
+    with the latest odometry as the pose at both times.
     """
 
     def __init__(self, ranger=None, tracker=None):
@@ -191,6 +195,7 @@ class FrameRunner:
         self.tracker = tracker if tracker is not None else Tracker()
         self.camera = self.pipeline = None
         self.depth = self.scan = self.pose = None
+        self.scan_t = None
         self.world_frame = "odom"
         self.frames = 0
         self.skipped = ""
@@ -204,7 +209,7 @@ class FrameRunner:
         self.depth = image_array(msg)
 
     def on_scan(self, msg) -> None:
-        self.scan = ros_shapes.scan_from_ros(msg)
+        self.scan, self.scan_t = ros_shapes.scan_from_ros(msg), stamp_seconds(msg.header.stamp)
 
     def on_odometry(self, msg) -> None:
         self.pose, self.world_frame = ros_shapes.pose_from_odometry(msg), msg.header.frame_id or "odom"
@@ -224,6 +229,9 @@ class FrameRunner:
                 self.skipped = f"waiting for {sorted(needs)}: frame skipped"
                 return None
             data = {key: value for key, value in data.items() if key in needs}
+        if data.get("scan") is not None:
+            data.update(scan_t=self.scan_t, scan_pose=self.pose)
+            self.scan = None  # measured once, at its own time
         obs = self.pipeline.process(detections=detections, t=stamp_seconds(stamp), pose=self.pose, **data)
         self.frames += 1
         return obs

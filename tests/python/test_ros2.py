@@ -204,3 +204,32 @@ def test_the_tracker_comes_from_the_nodes_parameters(ros):
     tracker = node.runner.tracker
     assert (tracker.manoeuvre_sigma, tracker.score_threshold, tracker.n_init) == (0.0, 0.4, 1)
     node.destroy_node()
+
+
+def scan_message(seconds):
+    from sensor_msgs.msg import LaserScan
+
+    msg = LaserScan(angle_min=-math.pi / 2, angle_max=math.pi / 2, range_min=0.1, range_max=30.0)
+    msg.angle_increment = math.pi / 720
+    msg.ranges = [8.0] * 721
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(seconds), round((seconds % 1) * 1e9)
+    return msg
+
+
+def test_each_scan_is_measured_once_at_its_own_stamp():
+    """The node's FrameRunner passes a scan's stamp as scan_t, and uses each scan for one frame only."""
+    require_module("sensor_msgs")
+    from rangefuse.ros2 import FrameRunner
+
+    runner = FrameRunner(rf.Fusion([rf.SizePrior(), rf.LaserSector()]))
+    runner.on_camera_info(camera_info())
+    stamps = []
+    for k in range(6):
+        if k % 2 == 0:  # a scan every other camera frame, 50 ms after it
+            runner.on_scan(scan_message(100.05 + 0.1 * k))
+        obs = runner.process(BOXES, image(k).header.stamp)
+        scan_obs = getattr(obs, "scan_observations", None)
+        stamps.append(None if scan_obs is None else round(scan_obs.t, 6))
+        assert obs.t == pytest.approx(100 + 0.1 * k)
+    assert stamps == [100.05, None, 100.25, None, 100.45, None]
+    assert runner.tracker.refused_updates == 0 and runner.tracker.late_updates == 0
