@@ -230,7 +230,11 @@ struct FramePlan {
 };
 
 // Rows of valid observations from the base frame to the world frame of `pose`.
-void to_world(const Pose2D<double>& pose, Columns* out) {
+// A frame's pose: the base frame in the world, planar or full.
+using WorldPose = std::variant<Pose2D<double>, Pose3D<double>>;
+
+template <class Pose>
+void to_world(const Pose& pose, Columns* out) {
   for (std::size_t i = 0; i < out->valid.size(); ++i) {
     if (!out->valid[i]) continue;
     const Point2<double> q{out->x[i], out->y[i]}, w = pose.to_world(q);
@@ -244,7 +248,7 @@ void to_world(const Pose2D<double>& pose, Columns* out) {
 // Every ranger with data, the fusion (of a Fusion plan), the world frame (of
 // a pose) and the tracker update; no Python.
 template <class Camera>
-Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, const Pose2D<double>* pose,
+Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f, const WorldPose* pose,
                  PyTracker* tracker, const std::uint8_t* second_pass, double t, double fallback_variance,
                  Columns* out) {
   std::vector<Measured> measured(plan.rangers.size());
@@ -287,7 +291,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   fill_heights(
       camera, f.boxes,
       [&](std::size_t i) { return plan.fused ? (out->sources[i] & ~size_bits) != 0 : !size_prior_alone; }, out);
-  if (pose) to_world(*pose, out);
+  if (pose) std::visit([out](const auto& p) { to_world(p, out); }, *pose);
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
@@ -446,7 +450,13 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
     if (!plan.fused || has_data(r, f)) check_data(r, f);
   }
   PyTracker* tracker = tracker_obj.is_none() ? nullptr : &py::cast<PyTracker&>(tracker_obj);
-  const Pose2D<double>* pose = pose_obj.is_none() ? nullptr : &py::cast<const Pose2D<double>&>(pose_obj);
+  WorldPose world_pose;
+  if (py::isinstance<Pose3D<double>>(pose_obj)) {
+    world_pose = py::cast<const Pose3D<double>&>(pose_obj);
+  } else if (!pose_obj.is_none()) {
+    world_pose = py::cast<const Pose2D<double>&>(pose_obj);
+  }
+  const WorldPose* pose = pose_obj.is_none() ? nullptr : &world_pose;
   if (tracker && f.boxes.size() > tracker->capacity()) {
     throw py::value_error(std::to_string(f.boxes.size()) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker->capacity()) + " per update; build it with a larger capacity=");

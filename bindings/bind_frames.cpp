@@ -62,8 +62,30 @@ PoseD pose_from(py::handle x, py::handle y, py::handle yaw, py::handle cov_obj) 
   return unwrap(PoseD::create(values[0], values[1], values[2], c));
 }
 
+using Pose3 = Pose3D<double>;
+
+Pose3 pose3_from(py::handle x, py::handle y, py::handle z, py::handle roll, py::handle pitch, py::handle yaw,
+                 py::handle cov_obj) {
+  const double v[6] = {as_real(x, "x"),       as_real(y, "y"),         as_real(z, "z"),
+                       as_real(roll, "roll"), as_real(pitch, "pitch"), as_real(yaw, "yaw")};
+  if (cov_obj.is_none()) return unwrap(Pose3::create(v[0], v[1], v[2], v[3], v[4], v[5]));
+  const Rows cov(cov_obj, "cov", 6, "of the 6x6 covariance of (x, y, z, roll, pitch, yaw)");
+  if (cov.single() || cov.size() != 6) {
+    throw py::value_error(
+        "cov must have shape (6, 6): the covariance of (x, y, z, roll, pitch, yaw) as ROS's "
+        "PoseWithCovariance orders it, got " +
+        std::to_string(cov.size()) + " rows");
+  }
+  double c[36];
+  for (py::ssize_t r = 0; r < 6; ++r) {
+    for (py::ssize_t k = 0; k < 6; ++k) c[6 * r + k] = cov.at(r, k);
+  }
+  return unwrap(Pose3::create(v[0], v[1], v[2], v[3], v[4], v[5], c));
+}
+
 // (xy (N, 2), cov (N, 2, 2) or None) of base-frame points in the world.
-py::tuple pose_to_world(const PoseD& pose, py::handle xy_obj, py::handle cov_obj) {
+template <class Pose>
+py::tuple pose_to_world(const Pose& pose, py::handle xy_obj, py::handle cov_obj) {
   const Rows xy(xy_obj, "xy", 2, "[x, y] in the base frame");
   const auto n = xy.size();
   FlatArray cov;
@@ -87,6 +109,12 @@ py::tuple pose_to_world(const PoseD& pose, py::handle xy_obj, py::handle cov_obj
   return py::make_tuple(out_xy, cov_obj.is_none() ? py::object(py::none()) : py::object(out_cov));
 }
 
+py::array_t<double> pose3_cov(const Pose3& pose) {
+  py::array_t<double> out({6, 6});
+  std::copy(pose.cov, pose.cov + 36, out.mutable_data());
+  return out;
+}
+
 py::array_t<double> pose_cov(const PoseD& pose) {
   py::array_t<double> out({3, 3});
   std::copy(pose.cov, pose.cov + 9, out.mutable_data());
@@ -105,7 +133,55 @@ the sensitivity of a world point to (x, y, yaw) (uncertainty.hpp).
 
 }  // namespace
 
+constexpr const char* pose3_doc =
+    R"doc(The base frame's full pose in the world (odom) frame: a platform that rolls and pitches.
+
+Pose3D(x=0, y=0, z=0, roll=0, pitch=0, yaw=0, cov=None): position and
+orientation R = Rz(yaw) Ry(pitch) Rx(roll) (radians, REP-103's fixed axes, as
+Mount's), as ROS's odom -> base_link; cov is the 6x6 covariance of (x, y, z,
+roll, pitch, yaw) in PoseWithCovariance's order (None: exactly known). A
+base-frame ground point (a, b) (on the base's z = 0 plane) is R (a, b, 0) + (x,
+y, z) in the world, whose (x, y) is its world ground position; its covariance
+A C A^T + J P J^T (uncertainty.hpp). With roll = pitch = 0 it equals the Pose2D
+of (x, y, yaw), to rounding. Pipeline.process(..., pose=...) takes either.
+)doc";
+
 void bind_frames(py::module_& m) {
+  py::class_<Pose3>(m, "Pose3D", pose3_doc)
+      .def(py::init(&pose3_from), py::arg("x") = 0.0, py::arg("y") = 0.0, py::arg("z") = 0.0, py::arg("roll") = 0.0,
+           py::arg("pitch") = 0.0, py::arg("yaw") = 0.0, py::arg("cov") = py::none())
+      .def_property_readonly("x", [](const Pose3& p) { return p.orientation.x; })
+      .def_property_readonly("y", [](const Pose3& p) { return p.orientation.y; })
+      .def_property_readonly("z", [](const Pose3& p) { return p.orientation.z; })
+      .def_property_readonly(
+          "roll", [](const Pose3& p) { return p.orientation.roll; }, "Radians.")
+      .def_property_readonly(
+          "pitch", [](const Pose3& p) { return p.orientation.pitch; }, "Radians.")
+      .def_property_readonly(
+          "yaw", [](const Pose3& p) { return p.orientation.yaw; }, "Radians.")
+      .def_property_readonly("cov", &pose3_cov, "The 6x6 covariance of (x, y, z, roll, pitch, yaw).")
+      .def("to_world", &pose_to_world<Pose3>, py::arg("xy"), py::arg("cov") = py::none(),
+           "(xy (N, 2), cov (N, 2, 2) or None) of base-frame ground points in the world frame.")
+      .def("__eq__",
+           [](const Pose3& a, const Pose3& b) {
+             const Mount<double>&u = a.orientation, &v = b.orientation;
+             return u.x == v.x && u.y == v.y && u.z == v.z && u.roll == v.roll && u.pitch == v.pitch &&
+                    u.yaw == v.yaw && std::equal(a.cov, a.cov + 36, b.cov);
+           })
+      .def("__repr__",
+           [](const Pose3& p) {
+             const Mount<double>& o = p.orientation;
+             const bool exact = std::all_of(p.cov, p.cov + 36, [](double v) { return v == 0; });
+             std::string text = py::str("Pose3D(x={!r}, y={!r}, z={!r}, roll={!r}, pitch={!r}, yaw={!r}")
+                                    .format(o.x, o.y, o.z, o.roll, o.pitch, o.yaw);
+             return text + (exact ? ")" : ", cov=...)");
+           })
+      .def(py::pickle(
+          [](const Pose3& p) {
+            const Mount<double>& o = p.orientation;
+            return py::make_tuple(o.x, o.y, o.z, o.roll, o.pitch, o.yaw, pose3_cov(p));
+          },
+          [](const py::tuple& t) { return pose3_from(t[0], t[1], t[2], t[3], t[4], t[5], t[6]); }));
   py::class_<PoseD>(m, "Pose2D", pose_doc)
       .def(py::init(&pose_from), py::arg("x") = 0.0, py::arg("y") = 0.0, py::arg("yaw") = 0.0,
            py::arg("cov") = py::none())
@@ -113,7 +189,7 @@ void bind_frames(py::module_& m) {
       .def_readonly("y", &PoseD::y)
       .def_readonly("yaw", &PoseD::yaw, "Radians, counter-clockwise from the world's x axis.")
       .def_property_readonly("cov", &pose_cov, "The 3x3 covariance of (x, y, yaw).")
-      .def("to_world", &pose_to_world, py::arg("xy"), py::arg("cov") = py::none(),
+      .def("to_world", &pose_to_world<PoseD>, py::arg("xy"), py::arg("cov") = py::none(),
            "(xy (N, 2), cov (N, 2, 2) or None) of base-frame ground points in the world frame.")
       .def("__eq__",
            [](const PoseD& a, const PoseD& b) {

@@ -132,8 +132,9 @@ constexpr const char* status_message(Status status) noexcept {
       return "t is earlier than the last update's by more than max_delay, or than the updates kept to re-filter: "
              "refused and counted";
     case Status::invalid_pose:
-      return "pose: x, y and yaw (radians) must be finite, and cov a symmetric 3x3 covariance of (x, y, yaw) "
-             "with finite entries and a non-negative diagonal";
+      return "pose: its position and angles (radians) must be finite, and cov a symmetric covariance with finite "
+             "entries and a non-negative diagonal: 3x3 of (x, y, yaw) for a Pose2D, 6x6 of (x, y, z, roll, pitch, "
+             "yaw) for a Pose3D";
     case Status::invalid_mount:
       return "a mount's x, y, z (position) and roll, pitch, yaw (radians) must be finite";
     case Status::invalid_fx:

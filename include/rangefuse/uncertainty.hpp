@@ -56,6 +56,24 @@ struct Cov2 {
   S quadratic(const Point2<S>& v) const noexcept { return v.x * (xx * v.x + xy * v.y) + v.y * (xy * v.x + yy * v.y); }
 };
 
+// Whether the n x n row-major cov is a covariance: finite, symmetric to
+// 1e-9 of its largest entry, with a non-negative diagonal.
+template <class S>
+bool valid_pose_covariance(const S* cov, int n) noexcept {
+  S scale = S(0);
+  for (int k = 0; k < n * n; ++k) {
+    if (!std::isfinite(cov[k])) return false;
+    scale = std::fabs(cov[k]) > scale ? std::fabs(cov[k]) : scale;
+  }
+  for (int r = 0; r < n; ++r) {
+    if (!(cov[r * n + r] >= S(0))) return false;
+    for (int c = r + 1; c < n; ++c) {
+      if (std::fabs(cov[r * n + c] - cov[c * n + r]) > S(1e-9) * scale) return false;
+    }
+  }
+  return true;
+}
+
 // The base frame's pose in the world (odom) frame, as REP-105's odom ->
 // base_link: position (x, y), heading yaw (radians, counter-clockwise from
 // the world's x axis) and the covariance of (x, y, yaw), row-major. A
@@ -72,17 +90,7 @@ struct Pose2D {
     p.x = x, p.y = y, p.yaw = yaw;
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(yaw)) return {p, Status::invalid_pose};
     if (!cov) return {p, Status::ok};
-    S scale = S(0);
-    for (int k = 0; k < 9; ++k) {
-      if (!std::isfinite(cov[k])) return {p, Status::invalid_pose};
-      scale = std::fabs(cov[k]) > scale ? std::fabs(cov[k]) : scale;
-    }
-    for (int r = 0; r < 3; ++r) {
-      if (!(cov[r * 3 + r] >= S(0))) return {p, Status::invalid_pose};
-      for (int c = r + 1; c < 3; ++c) {
-        if (std::fabs(cov[r * 3 + c] - cov[c * 3 + r]) > S(1e-9) * scale) return {p, Status::invalid_pose};
-      }
-    }
+    if (!valid_pose_covariance(cov, 3)) return {p, Status::invalid_pose};
     for (int k = 0; k < 9; ++k) p.cov[k] = cov[k];
     return {p, Status::ok};
   }
@@ -105,6 +113,60 @@ struct Pose2D {
     out.xx += p[0] + S(2) * gx * p[2] + gx * gx * p[8];
     out.xy += p[1] + gx * p[5] + gy * p[2] + gx * gy * p[8];
     out.yy += p[4] + S(2) * gy * p[5] + gy * gy * p[8];
+    return out;
+  }
+};
+
+// The base frame's full pose in the world (odom) frame, for a platform that
+// rolls and pitches (a slope, a boat, a legged robot): position (x, y, z),
+// orientation R = Rz(yaw) Ry(pitch) Rx(roll) (REP-103's fixed axes, as Mount's)
+// and the 6x6 covariance of (x, y, z, roll, pitch, yaw), row-major, in ROS's
+// PoseWithCovariance order. A ground point q = (a, b) of the base frame (on its
+// z = 0 plane) is R (a, b, 0) + (x, y, z) in the world; its world ground
+// position is that point's (x, y), and its covariance A C A^T + J P J^T with A
+// the top-left 2x2 of R and J the 2x6 sensitivity of that position to the
+// pose: [I | 0] for the position, (r2 b, r5 b) for roll, (cos yaw, sin yaw) w
+// for pitch (w = r6 a + r7 b, the point's height in the world before the
+// translation) and (-(r3 a + r4 b), r0 a + r1 b) for yaw. With roll and pitch
+// 0 it is Pose2D, to rounding.
+template <class S>
+struct Pose3D {
+  Mount<S> orientation{};  // x, y, z, roll, pitch, yaw and R
+  S cov[36]{};
+
+  static Result<Pose3D> create(S x, S y, S z, S roll, S pitch, S yaw, const S* cov = nullptr) noexcept {
+    Pose3D p;
+    const Result<Mount<S>> m = Mount<S>::create(x, y, z, roll, pitch, yaw);
+    p.orientation = m.value;
+    if (!m.ok()) return {p, Status::invalid_pose};
+    if (!cov) return {p, Status::ok};
+    if (!valid_pose_covariance(cov, 6)) return {p, Status::invalid_pose};
+    for (int k = 0; k < 36; ++k) p.cov[k] = cov[k];
+    return {p, Status::ok};
+  }
+
+  Point2<S> to_world(const Point2<S>& q) const noexcept {
+    const S* r = orientation.r;
+    return {orientation.x + r[0] * q.x + r[1] * q.y, orientation.y + r[3] * q.x + r[4] * q.y};
+  }
+
+  // The covariance in the world of a base-frame point q with covariance m.
+  Cov2<S> to_world(const Point2<S>& q, const Cov2<S>& m) const noexcept {
+    const S* r = orientation.r;
+    // A m A^T, A = [[r0, r1], [r3, r4]]
+    const S a0 = r[0] * m.xx + r[1] * m.xy, a1 = r[0] * m.xy + r[1] * m.yy;  // first row of A m
+    const S b0 = r[3] * m.xx + r[4] * m.xy, b1 = r[3] * m.xy + r[4] * m.yy;  // second row
+    Cov2<S> out{a0 * r[0] + a1 * r[1], a0 * r[3] + a1 * r[4], b0 * r[3] + b1 * r[4]};
+    // J P J^T over (x, y, z, roll, pitch, yaw); z does not move the ground position
+    const S w = r[6] * q.x + r[7] * q.y;
+    const S jx[6] = {S(1), S(0), S(0), r[2] * q.y, std::cos(orientation.yaw) * w, -(r[3] * q.x + r[4] * q.y)};
+    const S jy[6] = {S(0), S(1), S(0), r[5] * q.y, std::sin(orientation.yaw) * w, r[0] * q.x + r[1] * q.y};
+    for (int i = 0; i < 6; ++i) {
+      for (int k = 0; k < 6; ++k) {
+        const S c = cov[i * 6 + k];
+        out.xx += jx[i] * c * jx[k], out.xy += jx[i] * c * jy[k], out.yy += jy[i] * c * jy[k];
+      }
+    }
     return out;
   }
 };

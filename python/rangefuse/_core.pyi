@@ -35,6 +35,35 @@ class Pose2D:
 
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float: ...
 
+class Pose3D:
+    def __init__(
+        self,
+        x: float = 0.0,
+        y: float = 0.0,
+        z: float = 0.0,
+        roll: float = 0.0,
+        pitch: float = 0.0,
+        yaw: float = 0.0,
+        cov: ArrayLike | None = None,
+    ) -> None: ...
+    @property
+    def x(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def z(self) -> float: ...
+    @property
+    def roll(self) -> float: ...
+    @property
+    def pitch(self) -> float: ...
+    @property
+    def yaw(self) -> float: ...
+    @property
+    def cov(self) -> NDArray[np.float64]: ...
+    def to_world(
+        self, xy: ArrayLike, cov: ArrayLike | None = None
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
+
 class Mount:
     x: float
     y: float

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from . import rangers
-from ._core import Pose2D, _object_heights, _process_frame
+from ._core import Pose2D, Pose3D, _object_heights, _process_frame
 from .detections import Detections
 from .fusion import Fusion
 from .ros import OBJECT_DETECTED, object_message
@@ -209,7 +209,8 @@ class Pipeline:
                 scan_pose=None) -> Observations:  # fmt: skip
         """Observations of one frame: detect (or take detections), range, fuse, and track.
 
-        ``pose`` (an rf.Pose2D: the base frame in the world, e.g. from odometry)
+        ``pose`` (an rf.Pose2D, or an rf.Pose3D for a platform that rolls and
+        pitches: the base frame in the world, e.g. from odometry)
         puts the observations in the world frame, their covariance including
         the pose's, so that a tracker tracks in the world frame while the
         platform moves; ``obs.frame`` then says "world" (else "base").
@@ -224,9 +225,11 @@ class Pipeline:
         Tracker's max_delay). With ``pose``, ``scan_pose`` is the base frame's
         pose at ``scan_t``.
         """
-        if pose is not None and not isinstance(pose, Pose2D):
-            raise TypeError(f"pose must be an rf.Pose2D (the base frame in the world) or None, got "
-                            f"{type(pose).__name__}; from ROS odometry: rf.Pose2D.from_odometry(msg)")  # fmt: skip
+        for name, value in (("pose", pose), ("scan_pose", scan_pose)):
+            if value is not None and not isinstance(value, (Pose2D, Pose3D)):
+                raise TypeError(f"{name} must be an rf.Pose2D or rf.Pose3D (the base frame in the world) or "
+                                f"None, got {type(value).__name__}; from ROS odometry: "
+                                f"rf.Pose2D.from_odometry(msg)")  # fmt: skip
         if scan_t is not None and scan is not None and scan_t != t:
             return self.process_scan_apart(image, detections, depth, scan, t, pose, scan_t, scan_pose)
         if detections is None:

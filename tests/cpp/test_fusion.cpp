@@ -170,3 +170,45 @@ TEST_CASE("a pose moves ground points and their covariance to the world, in floa
   CHECK(rangefuse::Pose2D<double>::create(0.0, 0.0, 0.0, bad).status == rangefuse::Status::invalid_pose);
   CHECK(rangefuse::Pose2D<double>::create(std::nan(""), 0.0, 0.0).status == rangefuse::Status::invalid_pose);
 }
+
+TEST_CASE("a full pose tilts ground points into the world as Rz Ry Rx does, in float too", "[fusion]") {
+  // Reference: the three rotations multiplied here, and central differences in the 6 pose parameters.
+  const double pose6[6] = {2.0, -1.0, 0.4, 0.08, -0.15, 0.9};
+  double cov[36] = {};
+  for (int k = 0; k < 6; ++k) cov[7 * k] = 0.01 * (k + 1);
+  cov[1] = cov[6] = 0.004, cov[5 * 6 + 3] = cov[3 * 6 + 5] = 0.002;
+  const auto pose = rangefuse::Pose3D<double>::create(pose6[0], pose6[1], pose6[2], pose6[3], pose6[4], pose6[5], cov);
+  REQUIRE(pose.ok());
+  const rangefuse::Point2<double> q{9.0, 3.0};
+  const auto world = [&](const double* p) {
+    const double cr = std::cos(p[3]), sr = std::sin(p[3]), cp = std::cos(p[4]), sp = std::sin(p[4]);
+    const double cy = std::cos(p[5]), sy = std::sin(p[5]);
+    // Rx (a, b, 0), then Ry, then Rz
+    const double x1 = q.x, y1 = cr * q.y, z1 = sr * q.y;
+    const double x2 = cp * x1 + sp * z1, y2 = y1;
+    return rangefuse::Point2<double>{p[0] + cy * x2 - sy * y2, p[1] + sy * x2 + cy * y2};
+  };
+  double j[2][6];
+  for (int k = 0; k < 6; ++k) {
+    double up[6], down[6];
+    for (int i = 0; i < 6; ++i) up[i] = down[i] = pose6[i];
+    up[k] += 1e-6, down[k] -= 1e-6;
+    const auto a = world(up), b = world(down);
+    j[0][k] = (a.x - b.x) / 2e-6, j[1][k] = (a.y - b.y) / 2e-6;
+  }
+  double expected[2][2] = {};  // q's own covariance is zero here: the pose's part alone
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int k = 0; k < 6; ++k)
+        for (int l = 0; l < 6; ++l) expected[a][b] += j[a][k] * cov[6 * k + l] * j[b][l];
+  const auto got = pose.value.to_world(q, rangefuse::Cov2<double>{0.0, 0.0, 0.0});
+  CHECK(got.xx == Approx(expected[0][0]).epsilon(1e-7));
+  CHECK(got.xy == Approx(expected[0][1]).epsilon(1e-7));
+  CHECK(got.yy == Approx(expected[1][1]).epsilon(1e-7));
+  CHECK(pose.value.to_world(q).x == Approx(world(pose6).x).epsilon(1e-14));
+  CHECK(pose.value.to_world(q).y == Approx(world(pose6).y).epsilon(1e-14));
+  const auto posef = rangefuse::Pose3D<float>::create(2.0f, -1.0f, 0.4f, 0.08f, -0.15f, 0.9f).value;
+  CHECK(posef.to_world(rangefuse::Point2<float>{9.0f, 3.0f}).x == Approx(world(pose6).x).epsilon(1e-5));
+  cov[1] = 0.5;  // not symmetric
+  CHECK(rangefuse::Pose3D<double>::create(0, 0, 0, 0, 0, 0, cov).status == rangefuse::Status::invalid_pose);
+}

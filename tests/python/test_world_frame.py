@@ -231,3 +231,61 @@ def test_scan_t_needs_the_cameras_time_and_a_pose_at_its_own_time():
         pipeline.process(detections=boxes, scan=scan, t=0.0, scan_t=math.nan)
     obs = pipeline.process(detections=boxes, scan=scan, t=0.0, scan_t=0.0)  # one time: fused as before
     assert obs.sources is not None and not hasattr(obs, "scan_observations")
+
+
+# --- a platform that rolls and pitches ----------------------------------------------
+
+POSE6 = np.array([2.0, -1.0, 0.4, 0.08, -0.15, 0.9])  # x, y, z, roll, pitch, yaw
+A6 = np.random.default_rng(6).normal(size=(6, 6)) * 0.05
+POSE6_COV = A6 @ A6.T + np.diag([0.01, 0.01, 0.02, 1e-4, 2e-4, 3e-4])
+
+
+def world_ground_point(pose6, q):
+    """scipy's rotation: R = Rz(yaw) Ry(pitch) Rx(roll) ('xyz', extrinsic) of (a, b, 0), translated; its (x, y)."""
+    r = Rotation.from_euler("xyz", pose6[3:]).as_matrix()
+    return (r @ np.array([q[0], q[1], 0.0]) + pose6[:3])[:2]
+
+
+def test_pose3d_is_scipys_rotation_and_its_first_order_covariance():
+    rng = np.random.default_rng(7)
+    pose = rf.Pose3D(*POSE6, cov=POSE6_COV)
+    points = rng.uniform(-15, 15, (40, 2))
+    a = rng.normal(size=(40, 2, 2)) * 0.2
+    cov = a @ a.transpose(0, 2, 1) + 0.01 * np.eye(2)
+    xy, world_cov = pose.to_world(points, cov)
+    np.testing.assert_allclose(xy, [world_ground_point(POSE6, q) for q in points], rtol=1e-13, atol=1e-12)
+    h = 1e-6
+    for q, m, got in zip(points, cov, world_cov):  # central differences in the point and in the pose
+        jq = np.column_stack([(world_ground_point(POSE6, q + h * e) - world_ground_point(POSE6, q - h * e)) / (2 * h)
+                              for e in np.eye(2)])  # fmt: skip
+        jp = np.column_stack([(world_ground_point(POSE6 + h * e, q) - world_ground_point(POSE6 - h * e, q)) / (2 * h)
+                              for e in np.eye(6)])  # fmt: skip
+        np.testing.assert_allclose(got, jq @ m @ jq.T + jp @ POSE6_COV @ jp.T, rtol=1e-7, atol=1e-10)
+
+
+def test_a_level_pose3d_is_the_pose2d_and_both_paths_take_it():
+    level_cov = np.zeros((6, 6))
+    level_cov[np.ix_([0, 1, 5], [0, 1, 5])] = POSE_COV
+    level = rf.Pose3D(3.0, -1.0, 0.2, 0.0, 0.0, 0.7, cov=level_cov)
+    planar = rf.Pose2D(3.0, -1.0, 0.7, cov=POSE_COV)
+    points, cov = np.array([[5.0, 1.0], [9.0, -2.0]]), np.array([np.diag([0.2, 0.01])] * 2)
+    for a, b in zip(level.to_world(points, cov), planar.to_world(points, cov)):
+        np.testing.assert_allclose(a, b, rtol=1e-14, atol=1e-15)  # the same transform, summed in another order
+    camera = rf.PinholeCamera.from_fov(640, 480, 70).with_mount(rf.Mount(x=0.2, z=1.0))
+    boxes = np.array([[300.0, 150, 340, 330], [100, 200, 120, 260]])
+    tilted = rf.Pose3D(*POSE6, cov=POSE6_COV)
+    compiled = rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes, pose=tilted)
+    python = rf.Pipeline(camera, rf.GroundPlane()).process(detections=boxes, pose=tilted)  # the Python path
+    for obs, ranger in ((compiled, rf.SizePrior()), (python, rf.GroundPlane())):
+        base = rf.Pipeline(camera, ranger).process(detections=boxes)
+        xy, world_cov = tilted.to_world(base.xy, base.cov)
+        np.testing.assert_allclose(obs.xy, xy, rtol=1e-12)
+        np.testing.assert_allclose(obs.cov, world_cov, rtol=1e-12)
+        assert obs.frame == "world"
+    assert pickle.loads(pickle.dumps(tilted)) == tilted and "Pose3D(x=2.0" in repr(tilted)
+    with pytest.raises(ValueError, match="6x6 covariance"):
+        rf.Pose3D(cov=np.eye(3))
+    with pytest.raises(ValueError, match="pose"):
+        rf.Pose3D(cov=-np.eye(6))
+    with pytest.raises(TypeError, match="Pose3D"):
+        rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes, pose=(1, 2, 3))
