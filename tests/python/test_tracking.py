@@ -576,16 +576,21 @@ def test_kalman_defaults_beat_nearest_neighbour_on_crossing_pedestrians():
 # --- endless streams ----------------------------------------------------------------
 
 
-def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
+def test_memory_and_work_per_update_stay_flat_over_1e5_updates():
+    """What an update holds and walks stays bounded: traced memory, live tracks, kept points and finished tracks.
+
+    The time per update is printed, not asserted (benchmarks measure speed): on this
+    shared VM even CPU time varies 2x between chunks of identical work.
+    """
     rng = np.random.default_rng(11)
-    tracker = rf.Tracker(keep_finished=200)
+    tracker = rf.Tracker(keep_finished=200, keep_history=50)
     slots = 12  # people in view at most; each walks for 2-20 s, then leaves
     position, velocity = np.zeros((slots, 2)), np.zeros((slots, 2))
     frames_left = np.zeros(slots, np.int64)
     spawn = rng.random(100_000) < 0.1
     noise = rng.normal(0, 0.1, (4096, slots, 2))
     tracemalloc.start()
-    chunk, block, seconds, memory = 10_000, 1_000, [], {}
+    chunk, memory, points, live, seconds = 10_000, {}, {}, [], []
     start = time.process_time()
     for k in range(100_000):
         if spawn[k] and (frames_left <= 0).any():
@@ -596,23 +601,22 @@ def test_memory_and_time_per_update_stay_flat_over_1e5_updates():
         frames_left -= 1
         seen = frames_left > 0
         tracker.update(frame((position + noise[k % 4096])[seen]), t=k * DT)
-        if (k + 1) % block == 0:
+        if (k + 1) % chunk == 0:
             now = time.process_time()
             seconds.append(now - start)
-            start = now
-        if (k + 1) % chunk == 0:
             memory[k + 1] = tracemalloc.get_traced_memory()[0]
+            points[k + 1] = sum(len(t) for t, _ in tracker.trajectories().values())
+            live.append(len(tracker.active()))
+            start = time.process_time()
     tracemalloc.stop()
-    growth = memory[100_000] - memory[20_000]
-    # CPU time, and the quickest block of each chunk: other processes on the machine slow blocks, never speed one up.
-    per_chunk = chunk // block
-    early, late = min(seconds[per_chunk : 2 * per_chunk]) / block, min(seconds[-per_chunk:]) / block
     kb = {k: round(v / 1e3) for k, v in memory.items()}
-    print(f"\nsoak: traced memory {kb[20_000]} kB after 2e4 updates, {kb[100_000]} kB after 1e5; "
-          f"{early * 1e6:.1f} us per update at 1-2e4, {late * 1e6:.1f} at 9e4-1e5 (under tracemalloc)")  # fmt: skip
-    assert growth < 50_000, memory
-    assert late < 1.5 * early, seconds
-    assert len(tracker.finished()) == 200 and len(tracker.active()) <= 3 * slots
+    print(f"\nsoak: traced memory {kb[20_000]} kB after 2e4 updates, {kb[100_000]} kB after 1e5; kept points "
+          f"{points[20_000]} and {points[100_000]}; CPU {1e6 * seconds[1] / chunk:.1f} us per update at 1-2e4, "
+          f"{1e6 * seconds[-1] / chunk:.1f} at 9e4-1e5 (under tracemalloc)")  # fmt: skip
+    assert memory[100_000] - memory[20_000] < 50_000, memory
+    # every kept point belongs to a live track (at most keep_history each) or a kept finished one
+    assert max(points.values()) <= (max(live) + 200) * 50, points
+    assert len(tracker.finished()) == 200 and max(live) <= 3 * slots
 
 
 def test_observations_to_ros_carry_the_covariance():
