@@ -502,18 +502,19 @@ py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::han
       static_cast<std::size_t>(cov.size()) != 4 * n || static_cast<std::size_t>(measured.size()) != n) {
     throw py::value_error("depth, range, cov (N, 2, 2) and measured must have one row per box");
   }
-  Columns c(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    c.depth[i] = depth.data()[i], c.range[i] = range.data()[i];
-    std::copy(cov.data() + 4 * i, cov.data() + 4 * i + 4, c.cov.begin() + static_cast<std::ptrdiff_t>(4 * i));
-    c.valid[i] = std::isfinite(c.depth[i]) && std::isfinite(c.range[i]);
-  }
+  const auto rows = static_cast<py::ssize_t>(n);
+  py::array_t<double> height(rows), sigma(rows);
   with_camera(camera_obj, [&](const auto& camera) {
-    fill_heights(camera, boxes, [&](std::size_t i) { return measured.data()[i]; }, &c);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double z = depth.data()[i], r = range.data()[i];
+      const bool known = measured.data()[i] && std::isfinite(z) && std::isfinite(r);
+      const auto [h, s] =
+          known ? row_height(camera, boxes[i], z, r, cov.data() + 4 * i) : std::pair{nan_v<double>, nan_v<double>};
+      height.mutable_data()[i] = h, sigma.mutable_data()[i] = s;
+    }
     return 0;
   });
-  const auto rows = static_cast<py::ssize_t>(n);
-  return py::make_tuple(column(c.height, {rows}), column(c.height_sigma, {rows}));
+  return py::make_tuple(height, sigma);
 }
 
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
