@@ -202,12 +202,7 @@ void bind_frames(py::module_& m) {
              return text + (exact ? ")" : ", cov=...)");
            })
       .def_static(
-          "from_odometry",
-          [](py::handle msg) {
-            // Reading ROS messages is the Python package's job (rangefuse.ros); this binds it as the class's own.
-            return py::module_::import("rangefuse.ros").attr("pose_from_odometry")(msg);
-          },
-          py::arg("msg"),
+          "from_odometry", ros_reader("pose_from_odometry"), py::arg("msg"),
           "From nav_msgs/Odometry or geometry_msgs/PoseWithCovariance[Stamped] (a message or a dict): x, y, the "
           "yaw of the orientation and the (x, y, yaw) block of the covariance, as rangefuse.ros.pose_from_odometry.")
       .def(py::pickle([](const PoseD& p) { return py::make_tuple(p.x, p.y, p.yaw, pose_cov(p)); },

@@ -151,15 +151,9 @@ range_min, range_max : float
 )doc")
       .def(py::init(&make_scan), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
            py::arg("range_min") = 0.0, py::arg("range_max") = std::numeric_limits<double>::infinity())
-      .def_static(
-          "from_ros",
-          [](py::handle msg) {
-            // Reading ROS messages is the Python package's job (rangefuse.ros); this binds it as the class's own.
-            return py::module_::import("rangefuse.ros").attr("scan_from_ros")(msg);
-          },
-          py::arg("msg"),
-          "From sensor_msgs/LaserScan (ROS 1 or 2; a message or a dict): ranges, angle_min, angle_increment, "
-          "range_min and range_max, as rangefuse.ros.scan_from_ros reads them.")
+      .def_static("from_ros", ros_reader("scan_from_ros"), py::arg("msg"),
+                  "From sensor_msgs/LaserScan (ROS 1 or 2; a message or a dict): ranges, angle_min, angle_increment, "
+                  "range_min and range_max, as rangefuse.ros.scan_from_ros reads them.")
       .def_static("hokuyo_utm30lx", &make_hokuyo, py::arg("ranges"), py::arg("range_min") = 0.0,
                   py::arg("range_max") = std::numeric_limits<double>::infinity(),
                   R"doc(The Hokuyo UTM-30LX layout of the Trajectories paper (eq. 9).

@@ -298,4 +298,10 @@ void bind_assignment(py::module_& m);
 void bind_tracker(py::module_& m);
 void bind_frame(py::module_& m);
 
+// A static method reading a ROS message through rangefuse.ros.<reader> (reading
+// messages is the Python package's job; this binds it as the class's own).
+inline auto ros_reader(const char* reader) {
+  return [reader](py::handle msg) { return py::module_::import("rangefuse.ros").attr(reader)(msg); };
+}
+
 }  // namespace rangefuse::bindings
