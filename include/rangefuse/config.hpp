@@ -6,8 +6,20 @@
 // for another instruction set defines it (e.g. isa_avx2) before any rangefuse
 // header, so that its inline functions get names of their own and the linker
 // never merges them with another build's. Code names rangefuse::X either way.
+//
+// RANGEFUSE_PREFETCH(address): a read-prefetch hint on hosts with a data cache
+// (x86 and AArch64 under GCC or Clang); nothing elsewhere, so a Cortex-M build
+// executes no extra instruction. Defining it beforehand overrides the choice.
 #pragma once
 
 #ifndef RANGEFUSE_ISA_NAMESPACE
 #define RANGEFUSE_ISA_NAMESPACE isa_default
+#endif
+
+#ifndef RANGEFUSE_PREFETCH
+#if defined(__GNUC__) && (defined(__x86_64__) || defined(__i386__) || defined(__aarch64__))
+#define RANGEFUSE_PREFETCH(address) __builtin_prefetch((address), 0, 3)
+#else
+#define RANGEFUSE_PREFETCH(address) ((void)(address))
+#endif
 #endif

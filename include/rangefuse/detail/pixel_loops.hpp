@@ -85,12 +85,32 @@ ValidRange<T> valid_range_of(S lo_limit, S hi_limit) noexcept {
   }
 }
 
+// Rows ahead of the current one whose first cache lines are prefetched, and how
+// many 64-byte lines of each. A box's rows lie a whole image row apart, each on
+// a page of its own, so the hardware prefetcher does not follow them; a short
+// row is all latency unless it is requested early.
+constexpr std::ptrdiff_t prefetch_rows_ahead = 6;
+constexpr std::ptrdiff_t prefetch_lines_per_row = 4;
+
+template <class T>
+void prefetch_row(const T* first, std::ptrdiff_t count, std::ptrdiff_t step) noexcept {
+  const char* begin = reinterpret_cast<const char*>(first);
+  const std::ptrdiff_t bytes = count * step * static_cast<std::ptrdiff_t>(sizeof(T));
+  const std::ptrdiff_t lines = std::min(prefetch_lines_per_row, (bytes + 63) / 64);
+  for (std::ptrdiff_t line = 0; line < lines; ++line) RANGEFUSE_PREFETCH(begin + 64 * line);
+}
+
 // Calls row_fn(pointer to the first pixel, count, column stride) for each row of r.
 template <class T, class RowFn>
 void for_each_row(const ImageView<T>& image, const PixelRange& r, RowFn&& row_fn) noexcept {
   if (r.empty()) return;
+  const std::ptrdiff_t count = r.col_end - r.col_begin, step = image.col_stride;
+  const auto first = [&](std::ptrdiff_t row) { return image.row(row) + r.col_begin * step; };
+  const std::ptrdiff_t warm_end = std::min(r.row_end, r.row_begin + prefetch_rows_ahead);
+  for (std::ptrdiff_t row = r.row_begin; row < warm_end; ++row) prefetch_row(first(row), count, step);
   for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
-    row_fn(image.row(row) + r.col_begin * image.col_stride, r.col_end - r.col_begin, image.col_stride);
+    if (row + prefetch_rows_ahead < r.row_end) prefetch_row(first(row + prefetch_rows_ahead), count, step);
+    row_fn(first(row), count, step);
   }
 }
 
