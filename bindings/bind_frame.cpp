@@ -199,13 +199,13 @@ struct Columns {
 };
 
 // The physical height of the object of a row (depth z, range r, row-major
-// ground covariance cov) and its sigma, from the ideal box's height
+// ground covariance cov) and its sigma, from its ideal box's height
 // (rangers.hpp, object_height, with the default box noise); NaN when invalid.
 template <class Camera>
-std::pair<double, double> row_height(const Camera& camera, const Box<double>& box, double z, double r,
+std::pair<double, double> row_height(const Camera& camera, const Box<double>& ideal, double z, double r,
                                      const double* cov) {
   const double range_variance = major_variance(Cov2<double>{cov[0], (cov[1] + cov[2]) / 2, cov[3]});
-  const ObjectHeight<double> h = object_height(ideal_box(camera, box).height(), z, r, range_variance, focal_y(camera),
+  const ObjectHeight<double> h = object_height(ideal.height(), z, r, range_variance, focal_y(camera),
                                                default_pixel_sigma<double>, default_box_sigma<double>);
   return {h.height, std::sqrt(h.variance)};
 }
@@ -213,10 +213,10 @@ std::pair<double, double> row_height(const Camera& camera, const Box<double>& bo
 // Each row's height and sigma where `measured(i)`: its range did not come from
 // the box's height alone (a size prior's height is its prior); NaN elsewhere.
 template <class Camera, class F>
-void fill_heights(const Camera& camera, const std::vector<Box<double>>& boxes, F&& measured, Columns* out) {
-  for (std::size_t i = 0; i < boxes.size(); ++i) {
+void fill_heights(const Camera& camera, const std::vector<BoxRay<double>>& rays, F&& measured, Columns* out) {
+  for (std::size_t i = 0; i < rays.size(); ++i) {
     const bool known = out->valid[i] && measured(i);
-    const auto [h, sigma] = known ? row_height(camera, boxes[i], out->depth[i], out->range[i], &out->cov[4 * i])
+    const auto [h, sigma] = known ? row_height(camera, rays[i].ideal, out->depth[i], out->range[i], &out->cov[4 * i])
                                   : std::pair{nan_v<double>, nan_v<double>};
     out->height[i] = h, out->height_sigma[i] = sigma;
   }
@@ -289,7 +289,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   }
   const bool size_prior_alone = !plan.fused && size_bits != 0;
   fill_heights(
-      camera, f.boxes,
+      camera, f.rays,
       [&](std::size_t i) { return plan.fused ? (out->sources[i] & ~size_bits) != 0 : !size_prior_alone; }, out);
   if (pose) std::visit([out](const auto& p) { to_world(p, out); }, *pose);
   if (!tracker) return Status::ok;
@@ -508,8 +508,8 @@ py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::han
     for (std::size_t i = 0; i < n; ++i) {
       const double z = depth.data()[i], r = range.data()[i];
       const bool known = measured.data()[i] && std::isfinite(z) && std::isfinite(r);
-      const auto [h, s] =
-          known ? row_height(camera, boxes[i], z, r, cov.data() + 4 * i) : std::pair{nan_v<double>, nan_v<double>};
+      const auto [h, s] = known ? row_height(camera, ideal_box(camera, boxes[i]), z, r, cov.data() + 4 * i)
+                                : std::pair{nan_v<double>, nan_v<double>};
       height.mutable_data()[i] = h, sigma.mutable_data()[i] = s;
     }
     return 0;

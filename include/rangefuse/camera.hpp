@@ -28,6 +28,14 @@ T vfov_from_aspect(T hfov, T width, T height) noexcept {
   return T(2) * std::atan(std::tan(hfov / T(2)) * height / width);
 }
 
+// A raw box's ideal (undistorted) box, and the box_bearing of the raw box
+// moved by -shift, 0 and +shift px along u.
+template <class T>
+struct BoxBearings {
+  Box<T> ideal;
+  T minus, centre, plus;
+};
+
 // The FPV-to-BEV paper's linear mapping ("Angle" equation):
 // bearing(u) = hfov/2 * (u - width/2) / (width/2). Exact at the centre and the
 // edges; a pinhole camera differs in between.
@@ -61,6 +69,14 @@ struct FovCamera {
 
   // The ray through the box centre.
   Point3<T> box_ray(const Box<T>& box) const noexcept { return ray(box.center_x(), box.center_y()); }
+
+  // Without a lens model the ideal box is the box: these are the pinhole's
+  // interface for undistorting a box once and reading its bearings and ray.
+  BoxBearings<T> box_bearings(const Box<T>& box, T shift) const noexcept {
+    return {box, box_bearing({box.x1 - shift, box.y1, box.x2 - shift, box.y2}), box_bearing(box),
+            box_bearing({box.x1 + shift, box.y1, box.x2 + shift, box.y2})};
+  }
+  Point3<T> ideal_box_ray(const Box<T>& ideal) const noexcept { return box_ray(ideal); }
 };
 
 // Pinhole intrinsics in rangefuse pixel coordinates, with optional lens
@@ -122,10 +138,10 @@ struct PinholeCamera {
   Normalized<T> ideal_normalized(T u, T v) const noexcept { return {(u - cx) / fx, (v - cy) / fy}; }
 
   // Raw pixel -> the ideal (undistorted) pixel of the same K.
-  Point2<T> undistort_pixel(T u, T v) const noexcept {
-    const Normalized<T> n = normalized(u, v);
-    return finite_point({fx * n.x + cx, fy * n.y + cy});
-  }
+  Point2<T> undistort_pixel(T u, T v) const noexcept { return ideal_pixel(normalized(u, v)); }
+
+  // Normalised coordinates -> the ideal pixel (K), NaN unless finite.
+  Point2<T> ideal_pixel(const Normalized<T>& n) const noexcept { return finite_point({fx * n.x + cx, fy * n.y + cy}); }
 
   // Ideal pixel -> the raw pixel the lens images it at.
   Point2<T> distort_pixel(T u, T v) const noexcept {
@@ -148,22 +164,36 @@ struct PinholeCamera {
   // raw box (corners and box_edge_samples points per side); NaN if any of them
   // is outside the valid field. Without distortion, the box itself.
   Box<T> undistort_box(const Box<T>& box) const noexcept {
-    if (!box.well_formed()) return {nan_v<T>, nan_v<T>, nan_v<T>, nan_v<T>};
+    if (!box.well_formed()) return nan_box();
     if (distortion.is_identity()) return box;
-    Box<T> hull{std::numeric_limits<T>::infinity(), std::numeric_limits<T>::infinity(),
-                -std::numeric_limits<T>::infinity(), -std::numeric_limits<T>::infinity()};
-    const T nan = nan_v<T>;
-    for (int i = 0; i < box_edge_samples; ++i) {
-      const T f = static_cast<T>(i) / static_cast<T>(box_edge_samples - 1);
-      const T u = box.x1 + f * (box.x2 - box.x1), v = box.y1 + f * (box.y2 - box.y1);
-      const Point2<T> edge[4] = {undistort_pixel(u, box.y1), undistort_pixel(u, box.y2), undistort_pixel(box.x1, v),
-                                 undistort_pixel(box.x2, v)};
-      for (const Point2<T>& p : edge) {
-        if (!std::isfinite(p.x) || !std::isfinite(p.y)) return {nan, nan, nan, nan};
-        hull = {std::fmin(hull.x1, p.x), std::fmin(hull.y1, p.y), std::fmax(hull.x2, p.x), std::fmax(hull.y2, p.y)};
-      }
+    Hull hull;
+    for_each_edge_point(box, [&](T u, T v) { hull.add(undistort_pixel(u, v)); });
+    return hull.box();
+  }
+
+  // box_bearing of the raw box moved by -shift, 0 and +shift px along u, and
+  // the unmoved box's undistort_box, undistorting its edge points once. A move
+  // of (shift, 0) moves every edge point's preimage; the moved hull's u-extent
+  // is attained by the points whose preimages lie near the unmoved extremes
+  // (within twice the extreme's own displacement), whose moved preimages start
+  // Newton's method from the unmoved ones (Distortion::undistort_near).
+  BoxBearings<T> box_bearings(const Box<T>& box, T shift) const noexcept {
+    const Box<T> minus{box.x1 - shift, box.y1, box.x2 - shift, box.y2},
+        plus{box.x1 + shift, box.y1, box.x2 + shift, box.y2};
+    if (!box.well_formed() || distortion.is_identity()) {
+      return {undistort_box(box), box_bearing(minus), box_bearing(box), box_bearing(plus)};
     }
-    return hull;
+    EdgePreimages edges;
+    Hull hull;
+    for_each_edge_point(box, [&](T u, T v) {
+      const Normalized<T> raw = ideal_normalized(u, v), pre = distortion.undistort(raw).point;
+      edges.raw[edges.count] = raw, edges.pre[edges.count++] = pre;
+      hull.add(ideal_pixel(pre));
+    });
+    const Box<T> ideal = hull.box();
+    if (!ideal.well_formed()) return {ideal, nan_v<T>, nan_v<T>, nan_v<T>};
+    const T step = shift / fx;  // the move in normalised coordinates
+    return {ideal, moved_bearing(edges, -step), ideal_box_bearing(ideal), moved_bearing(edges, step)};
   }
 
   // The raw bottom-centre pixel ((x1 + x2)/2, y2), where an upright object meets
@@ -174,13 +204,24 @@ struct PinholeCamera {
   T box_bearing(const Box<T>& box) const noexcept {
     if (!box.well_formed()) return nan_v<T>;
     if (distortion.is_identity()) return bearing(box.center_x());
-    return std::atan((undistort_box(box).center_x() - cx) / fx);
+    return ideal_box_bearing(undistort_box(box));
+  }
+
+  // Bearing of the centre of an ideal box (undistort_box's result); NaN for an inverted or non-finite one.
+  T ideal_box_bearing(const Box<T>& ideal) const noexcept {
+    return ideal.well_formed() ? std::atan((ideal.center_x() - cx) / fx) : nan_v<T>;
   }
 
   // The ray (z = 1) through the centre of the undistorted box.
   Point3<T> box_ray(const Box<T>& box) const noexcept {
     if (distortion.is_identity()) return ray(box.center_x(), box.center_y());
-    const Box<T> ideal = undistort_box(box);
+    return ideal_box_ray(undistort_box(box));
+  }
+
+  // The ray (z = 1) through the centre of an ideal box (undistort_box's
+  // result); NaN for an inverted or non-finite one.
+  Point3<T> ideal_box_ray(const Box<T>& ideal) const noexcept {
+    if (!ideal.well_formed()) return {nan_v<T>, nan_v<T>, nan_v<T>};
     const Normalized<T> n = ideal_normalized(ideal.center_x(), ideal.center_y());
     return {n.x, n.y, T(1)};
   }
@@ -223,6 +264,64 @@ struct PinholeCamera {
     if (!is_positive_finite(depth)) return {nan_v<T>, nan_v<T>, nan_v<T>};
     const Point3<T> r = ray(u, v);
     return {finite_or_nan(r.x * depth), finite_or_nan(r.y * depth), depth};
+  }
+
+ private:
+  static Box<T> nan_box() noexcept { return {nan_v<T>, nan_v<T>, nan_v<T>, nan_v<T>}; }
+
+  // The axis-aligned hull of ideal pixels; NaN once any of them is not finite.
+  struct Hull {
+    Box<T> hull{std::numeric_limits<T>::infinity(), std::numeric_limits<T>::infinity(),
+                -std::numeric_limits<T>::infinity(), -std::numeric_limits<T>::infinity()};
+    bool finite = true;
+    void add(const Point2<T>& p) noexcept {
+      finite = finite && std::isfinite(p.x) && std::isfinite(p.y);
+      hull = {std::fmin(hull.x1, p.x), std::fmin(hull.y1, p.y), std::fmax(hull.x2, p.x), std::fmax(hull.y2, p.y)};
+    }
+    Box<T> box() const noexcept { return finite ? hull : nan_box(); }
+  };
+
+  // A raw box's edge points (normalised, before undistortion) and their preimages.
+  struct EdgePreimages {
+    Normalized<T> raw[4 * box_edge_samples], pre[4 * box_edge_samples];
+    int count = 0;
+  };
+
+  // The x of edge point i's preimage with the raw point moved by `step` along x.
+  T moved_x(const EdgePreimages& e, int i, T step) const noexcept {
+    return distortion.undistort_near({e.raw[i].x + step, e.raw[i].y}, e.pre[i]).point.x;
+  }
+
+  // The moved hull's extreme x (lowest for sign -1, highest for +1): the moved
+  // x of every point whose preimage lies within twice the extreme's displacement of it.
+  T moved_extreme(const EdgePreimages& e, T step, T sign) const noexcept {
+    int extreme = 0;
+    for (int i = 1; i < e.count; ++i) extreme = sign * e.pre[i].x > sign * e.pre[extreme].x ? i : extreme;
+    T best = moved_x(e, extreme, step);
+    const T margin = T(2) * std::fabs(best - e.pre[extreme].x);
+    for (int i = 0; i < e.count; ++i) {
+      if (i == extreme || !(sign * (e.pre[extreme].x - e.pre[i].x) <= margin)) continue;
+      const T x = moved_x(e, i, step);
+      best = sign * x > sign * best || std::isnan(x) ? x : best;
+    }
+    return best;
+  }
+
+  // box_bearing of the raw box moved by `step` (normalised) along u: the
+  // arctangent of its ideal centre's normalised x.
+  T moved_bearing(const EdgePreimages& e, T step) const noexcept {
+    const T lo = moved_extreme(e, step, T(-1)), hi = moved_extreme(e, step, T(1));
+    return std::atan((lo + hi) / T(2));
+  }
+
+  // Calls visit(u, v) for the raw box's corners and box_edge_samples points per side.
+  template <class Visit>
+  static void for_each_edge_point(const Box<T>& box, Visit&& visit) noexcept {
+    for (int i = 0; i < box_edge_samples; ++i) {
+      const T f = static_cast<T>(i) / static_cast<T>(box_edge_samples - 1);
+      const T u = box.x1 + f * (box.x2 - box.x1), v = box.y1 + f * (box.y2 - box.y1);
+      visit(u, box.y1), visit(u, box.y2), visit(box.x1, v), visit(box.x2, v);
+    }
   }
 };
 

@@ -103,6 +103,18 @@ struct Distortion {
     return model == DistortionModel::equidistant ? undistort_fisheye(q) : undistort_radial_tangential(q);
   }
 
+  // undistort(q), with Newton's method started from `near`: the preimage of a
+  // point close to q, inside the field. A few steps then reach the same root;
+  // when they do not converge, undistort(q) from scratch.
+  Undistorted<T> undistort_near(Normalized<T> q, Normalized<T> near) const noexcept {
+    if (!std::isfinite(q.x) || !std::isfinite(q.y)) return failed();
+    if (!active) return {q, true};
+    const bool usable = std::isfinite(near.x) && std::isfinite(near.y) && in_field(near);
+    if (model == DistortionModel::equidistant || !usable) return undistort(q);
+    const Undistorted<T> warm = newton_from(near, q);
+    return warm.converged ? warm : undistort(q);
+  }
+
   // Whether the undistorted point p lies in the valid field.
   bool in_field(Normalized<T> p) const noexcept {
     if (!active) return true;
@@ -269,16 +281,20 @@ struct Distortion {
   Undistorted<T> newton_from(Normalized<T> p, Normalized<T> q) const noexcept {
     const T p1 = k[2], p2 = k[3];
     for (int it = 0; it < 40; ++it) {
-      const Normalized<T> d = distort(p);
-      const T ex = d.x - q.x, ey = d.y - q.y;
-      const T r2 = p.x * p.x + p.y * p.y, radial = radial_factor(r2), slope = radial_slope(r2);
+      // distort(p) - q and its Jacobian [a b; b e], from one radial factor and slope.
+      const T r2 = p.x * p.x + p.y * p.y, inverse_den = T(1) / denominator(r2);
+      const T num = T(1) + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+      const T dnum = k[0] + r2 * (T(2) * k[1] + T(3) * k[4] * r2), dden = k[5] + r2 * (T(2) * k[6] + T(3) * k[7] * r2);
+      const T radial = num * inverse_den, slope = (dnum - radial * dden) * inverse_den;  // radial' = d radial / d r^2
+      const T ex = p.x * radial + T(2) * p1 * p.x * p.y + p2 * (r2 + T(2) * p.x * p.x) - q.x;
+      const T ey = p.y * radial + p1 * (r2 + T(2) * p.y * p.y) + T(2) * p2 * p.x * p.y - q.y;
       const T a = radial + T(2) * p.x * p.x * slope + T(2) * p1 * p.y + T(6) * p2 * p.x;
       const T b = T(2) * p.x * p.y * slope + T(2) * p1 * p.x + T(2) * p2 * p.y;
-      const T c = b;
       const T e = radial + T(2) * p.y * p.y * slope + T(6) * p1 * p.y + T(2) * p2 * p.x;
-      const T det = a * e - b * c;
+      const T det = a * e - b * b;
       if (!(det > T(0)) || !std::isfinite(det)) return failed();  // folded over: outside the field
-      T dx = (e * ex - b * ey) / det, dy = (a * ey - c * ex) / det;
+      const T inverse_det = T(1) / det;
+      T dx = (e * ex - b * ey) * inverse_det, dy = (a * ey - b * ex) * inverse_det;
       for (int halve = 0; halve < 40 && !in_field({p.x - dx, p.y - dy}); ++halve) dx /= T(2), dy /= T(2);
       p = {p.x - dx, p.y - dy};
       const T scale = T(1) + std::fabs(p.x) + std::fabs(p.y);

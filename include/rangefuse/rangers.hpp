@@ -86,12 +86,12 @@ Estimate<S> ray_estimate(const Mount<S>& camera_mount, const BoxRay<S>& ray, S z
   return e;
 }
 
-// The size prior Z = fy H / h (Trajectories paper, eqs. 1-3) on the ideal box's height.
+// The size prior Z = fy H / h (Trajectories paper, eqs. 1-3) on the ideal box's height;
+// ray is box_ray(camera, box).
 template <class Camera, class S>
 Estimate<S> size_prior_estimate(const SizePriorParams<S>& p, const Camera& camera, const Box<S>& box,
                                 const BoxRay<S>& ray) noexcept {
-  const Box<S> ideal = ideal_box(camera, box);
-  const S h = ideal.y2 - ideal.y1;
+  const S h = ray.ideal.y2 - ray.ideal.y1;
   const S z = distance_from_size(focal_y(camera), p.real_height, h);
   const S edge = box_edge_sigma(p.pixel_sigma, p.box_sigma, box.height());
   const S bearing_sigma = bearing_sigma_of_step(ray.bearing_step, edge);

@@ -232,12 +232,16 @@ S depth_map_sigma(S z, S mad, S samples, S inefficiency, S z2_coefficient, S rel
 }
 
 // |d bearing| for a one-pixel shift of the box (a central difference of the
-// camera's box_bearing): the bearing's noise per pixel of the box's centre.
+// camera's box_bearing over moves of -0.5 and +0.5 px): the bearing's noise
+// per pixel of the box's centre.
+template <class S>
+S bearing_step_of(const BoxBearings<S>& b) noexcept {
+  return std::fabs(b.plus - b.minus);
+}
+
 template <class Camera, class S>
 S box_bearing_step(const Camera& camera, const Box<S>& box) noexcept {
-  const S plus = camera.box_bearing(Box<S>{box.x1 + S(0.5), box.y1, box.x2 + S(0.5), box.y2});
-  const S minus = camera.box_bearing(Box<S>{box.x1 - S(0.5), box.y1, box.x2 - S(0.5), box.y2});
-  return std::fabs(plus - minus);
+  return bearing_step_of(camera.box_bearings(box, S(0.5)));
 }
 
 // sigma of a box's bearing for edge_sigma on each vertical edge: the centre
@@ -261,22 +265,24 @@ template <class S>
 struct BoxRay {
   S bearing, bearing_step;
   bool mounted;
+  Box<S> ideal;       // the camera's undistort_box (the box itself without a lens model)
   Point3<S> optical;  // the camera's box_ray: the centre's ray in the optical frame, z = 1
   Point2<S> origin, per_depth, per_bearing;
 };
 
 template <class Camera, class S>
 BoxRay<S> box_ray(const Camera& camera, const Box<S>& box) noexcept {
-  const S b = camera.box_bearing(box);
+  const BoxBearings<S> view = camera.box_bearings(box, S(0.5));
+  const S b = view.centre;
   const S c = std::cos(b);
   const S slope = -S(1) / (c * c);  // d(-tan b) / db
   const Mount<S>& m = camera.mount;
-  const S step = box_bearing_step(camera, box);
-  if (m.is_identity()) return {b, step, false, {}, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
-  const Point3<S> r = camera.box_ray(box);
+  const S step = bearing_step_of(view);
+  if (m.is_identity()) return {b, step, false, view.ideal, {}, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
+  const Point3<S> r = camera.ideal_box_ray(view.ideal);
   const Point3<S> unit = m.to_base(optical_to_body(r));  // box_to_base at z-depth 1
   const Point3<S> turn = m.rotate(Point3<S>{S(0), slope, S(0)});
-  return {b, step, true, r, {m.x, m.y}, {unit.x - m.x, unit.y - m.y}, {turn.x, turn.y}};
+  return {b, step, true, view.ideal, r, {m.x, m.y}, {unit.x - m.x, unit.y - m.y}, {turn.x, turn.y}};
 }
 
 // The ground position at z-depth z on a box's ray (NaN unless z is positive and

@@ -177,6 +177,43 @@ def test_undistortion_never_answers_outside_the_brute_force_field(seed):
     np.testing.assert_allclose(camera.distort_points(ideal[ok]), uv[ok], rtol=0, atol=1e-6)
 
 
+def box_edge_points(boxes, samples=9):
+    """The corners and `samples` points per side of each box (x1, y1, x2, y2), as the bearing of a box reads them."""
+    f = np.linspace(0, 1, samples)
+    x1, y1, x2, y2 = (boxes[:, k : k + 1] for k in range(4))
+    u, v = x1 + f * (x2 - x1), y1 + f * (y2 - y1)
+    us = np.concatenate([u, u, np.broadcast_to(x1, u.shape), np.broadcast_to(x2, u.shape)], axis=1)
+    vs = np.concatenate([np.broadcast_to(y1, u.shape), np.broadcast_to(y2, u.shape), v, v], axis=1)
+    return np.stack([us, vs], axis=2)
+
+
+@pytest.mark.parametrize("model", ["plumb_bob", "rational_polynomial"])
+@pytest.mark.parametrize("seed", range(3))
+def test_bearing_sigma_through_a_lens_is_opencvs_central_difference(model, seed):
+    """A box's bearing sigma is the central difference of its bearing over a move of -0.5 and +0.5 px
+    (times the edge sigma / sqrt 2): here each moved box's bearing comes from OpenCV's undistortion of its
+    edge points, the atan of its hull's centre."""
+    cv2 = require_module("cv2")
+    rng = np.random.default_rng(100 + seed)
+    dist = MODELS[model](rng)
+    camera = rf.PinholeCamera.from_opencv(K, 1280, 720, dist=dist, model=model)
+    x1, y1 = rng.uniform(0, 1100, 60), rng.uniform(0, 500, 60)
+    boxes = np.column_stack([x1, y1, x1 + rng.uniform(8, 180, 60), y1 + rng.uniform(20, 220, 60)])
+
+    def opencv_bearing(moved):
+        points = box_edge_points(moved).reshape(-1, 2)
+        ideal = cv2_undistort(cv2, points - 0.5, dist, model).reshape(len(moved), -1, 2) + 0.5
+        centre = (ideal[:, :, 0].min(axis=1) + ideal[:, :, 0].max(axis=1)) / 2
+        return np.arctan((centre - 0.5 - K[0, 2]) / K[0, 0])
+
+    shift = np.array([0.5, 0, 0.5, 0])
+    step = np.abs(opencv_bearing(boxes + shift) - opencv_bearing(boxes - shift))
+    pixel_sigma = 2.0
+    obs = rf.Pipeline(camera, rf.SizePrior(1.7, pixel_sigma=pixel_sigma, box_sigma=0.0)).process(detections=boxes)
+    np.testing.assert_allclose(obs.bearing_sigma, step * pixel_sigma / math.sqrt(2), rtol=1e-9)
+    np.testing.assert_array_equal(obs.bearing, camera.box_bearing(boxes))
+
+
 def test_bad_distortion_arguments():
     with pytest.raises(ValueError, match="plumb_bob takes 4 or 5"):
         rf.PinholeCamera(500, 500, 320, 240, dist=[0.1, 0.2, 0.0])
