@@ -176,6 +176,10 @@ void bind_frames(py::module_& m) {
                                     .format(o.x, o.y, o.z, o.roll, o.pitch, o.yaw);
              return text + (exact ? ")" : ", cov=...)");
            })
+      .def_static("from_odometry", ros_reader("pose3d_from_odometry"), py::arg("msg"),
+                  "From nav_msgs/Odometry or geometry_msgs/PoseWithCovariance[Stamped] (a message or a dict): the "
+                  "position, the roll, pitch and yaw of the orientation (rpy_from_quaternion) and the whole 6x6 "
+                  "covariance, as rangefuse.ros.pose3d_from_odometry.")
       .def(py::pickle(
           [](const Pose3& p) {
             const Mount<double>& o = p.orientation;
@@ -211,6 +215,15 @@ void bind_frames(py::module_& m) {
       "yaw_from_quaternion", [](double x, double y, double z, double w) { return yaw_from_quaternion(x, y, z, w); },
       py::arg("x"), py::arg("y"), py::arg("z"), py::arg("w"),
       "The yaw (radians) of a unit quaternion (x, y, z, w), as tf2's getYaw: atan2(2(wz + xy), 1 - 2(y^2 + z^2)).");
+  m.def(
+      "rpy_from_quaternion",
+      [](double x, double y, double z, double w) {
+        const RollPitchYaw<double> a = rpy_from_quaternion(x, y, z, w);
+        return py::make_tuple(a.roll, a.pitch, a.yaw);
+      },
+      py::arg("x"), py::arg("y"), py::arg("z"), py::arg("w"),
+      "(roll, pitch, yaw) in radians of a unit quaternion (x, y, z, w), as tf2's Matrix3x3::getRPY: R = Rz(yaw) "
+      "Ry(pitch) Rx(roll). At pitch +-pi/2 yaw is 0 and roll carries the rotation about the vertical.");
   py::class_<MountD>(m, "Mount", mount_doc)
       .def(py::init([](py::handle x, py::handle y, py::handle z, py::handle roll, py::handle pitch, py::handle yaw) {
              return unwrap(MountD::create(as_real(x, "x"), as_real(y, "y"), as_real(z, "z"), as_real(roll, "roll"),

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 
 #include "rangefuse/config.hpp"
 #include "rangefuse/point.hpp"
@@ -81,6 +82,29 @@ struct Mount {
 template <class T>
 T yaw_from_quaternion(T x, T y, T z, T w) noexcept {
   return std::atan2(T(2) * (w * z + x * y), T(1) - T(2) * (y * y + z * z));
+}
+
+// Roll, pitch and yaw (radians) with R = Rz(yaw) Ry(pitch) Rx(roll).
+template <class T>
+struct RollPitchYaw {
+  T roll, pitch, yaw;
+};
+
+// The roll, pitch and yaw of the unit quaternion (x, y, z, w), as tf2's
+// Matrix3x3::getRPY, from its rotation matrix r: pitch = atan2(-r20,
+// hypot(r00, r10)), yaw = atan2(r10, r00), roll = atan2(r21, r22). At pitch
+// +-pi/2 only roll - yaw (or roll + yaw) is defined, and near it the two
+// angles carry the entries' rounding over cos(pitch): below sqrt(epsilon),
+// yaw is 0 and roll = atan2(-r12, r11), which rebuild R to about that much.
+template <class T>
+RollPitchYaw<T> rpy_from_quaternion(T x, T y, T z, T w) noexcept {
+  const T r00 = T(1) - T(2) * (y * y + z * z), r10 = T(2) * (x * y + w * z), r20 = T(2) * (x * z - w * y);
+  const T r21 = T(2) * (y * z + w * x), r22 = T(1) - T(2) * (x * x + y * y);
+  const T cos_pitch = std::hypot(r00, r10), pitch = std::atan2(-r20, cos_pitch);
+  if (cos_pitch > std::sqrt(std::numeric_limits<T>::epsilon()))
+    return {std::atan2(r21, r22), pitch, std::atan2(r10, r00)};
+  const T r11 = T(1) - T(2) * (x * x + z * z), r12 = T(2) * (y * z - w * x);
+  return {std::atan2(-r12, r11), pitch, T(0)};
 }
 
 // The optical frame (x right, y down, z forward) in a camera's body frame.

@@ -34,6 +34,7 @@ class Pose2D:
     def from_odometry(msg: object) -> Pose2D: ...
 
 def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float: ...
+def rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]: ...
 
 class Pose3D:
     def __init__(
@@ -63,6 +64,8 @@ class Pose3D:
     def to_world(
         self, xy: ArrayLike, cov: ArrayLike | None = None
     ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]: ...
+    @staticmethod
+    def from_odometry(msg: object) -> Pose3D: ...
 
 class Mount:
     x: float

@@ -184,16 +184,8 @@ def object_message(object_id, detection_level, position, position_cov, frame_id,
     }
 
 
-def pose_from_odometry(msg):
-    """An rf.Pose2D from a nav_msgs/Odometry (or geometry_msgs PoseWithCovariance[Stamped]) message or dict.
-
-    Reads ``pose.pose.position`` (x, y), the yaw of ``pose.pose.orientation``
-    (as tf2's getYaw) and the (x, y, yaw) block of the 6x6 row-major
-    ``pose.covariance`` (rows and columns 0, 1, 5); a missing covariance is
-    zero. The pose is that of ``child_frame_id`` (base_link) in ``header.frame_id`` (odom).
-    """
-    from ._core import Pose2D, yaw_from_quaternion
-
+def _pose_with_covariance(msg):
+    """(position, quaternion [x, y, z, w], 6x6 covariance or None) of an Odometry or PoseWithCovariance[Stamped]."""
     with_cov = msg  # PoseWithCovariance: pose (with position) and covariance; Odometry wraps one in .pose
     for _ in range(2):
         pose = _field(with_cov, "pose")
@@ -210,6 +202,37 @@ def pose_from_odometry(msg):
         full = np.asarray(covariance, dtype=np.float64)
         if full.size != 36:
             raise ValueError(f"pose.covariance must have 36 entries (6x6 row-major), got {full.size}")
-        cov = full.reshape(6, 6)[np.ix_([0, 1, 5], [0, 1, 5])]
-    yaw = yaw_from_quaternion(*q)
-    return Pose2D(float(_field(position, "x")), float(_field(position, "y")), yaw, cov)
+        cov = full.reshape(6, 6)
+    return position, q, cov
+
+
+def pose_from_odometry(msg):
+    """An rf.Pose2D from a nav_msgs/Odometry (or geometry_msgs PoseWithCovariance[Stamped]) message or dict.
+
+    Reads ``pose.pose.position`` (x, y), the yaw of ``pose.pose.orientation``
+    (as tf2's getYaw) and the (x, y, yaw) block of the 6x6 row-major
+    ``pose.covariance`` (rows and columns 0, 1, 5); a missing covariance is
+    zero. The pose is that of ``child_frame_id`` (base_link) in ``header.frame_id`` (odom).
+    """
+    from ._core import Pose2D, yaw_from_quaternion
+
+    position, q, cov = _pose_with_covariance(msg)
+    planar = None if cov is None else cov[np.ix_([0, 1, 5], [0, 1, 5])]
+    return Pose2D(float(_field(position, "x")), float(_field(position, "y")), yaw_from_quaternion(*q), planar)
+
+
+def pose3d_from_odometry(msg):
+    """An rf.Pose3D from a nav_msgs/Odometry (or geometry_msgs PoseWithCovariance[Stamped]) message or dict.
+
+    Reads the position (x, y, z), the roll, pitch and yaw of the orientation
+    (rf.rpy_from_quaternion, as tf2's getRPY) and the whole 6x6 row-major
+    covariance of (x, y, z, roll, pitch, yaw); a missing covariance is zero.
+    Wheel odometry often marks z, roll and pitch as unobserved with variances
+    such as 1e6: a Pose3D propagates them into every world position, so a
+    planar robot takes Pose2D.from_odometry instead.
+    """
+    from ._core import Pose3D, rpy_from_quaternion
+
+    position, q, cov = _pose_with_covariance(msg)
+    xyz = (float(_field(position, name, default=0.0, required=name != "z")) for name in ("x", "y", "z"))
+    return Pose3D(*xyz, *rpy_from_quaternion(*q), cov)

@@ -167,6 +167,35 @@ def test_odometry_messages_as_ros_shapes_them():
         rf.Pose2D.from_odometry(bad)
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_pose3d_from_odometry_is_scipys_rotation_and_the_whole_covariance(seed):
+    """Roll, pitch and yaw against scipy's intrinsic ZYX angles (ROS RPY), random and at gimbal lock; the
+    position's z and the 6x6 covariance as the message holds them."""
+    rng = np.random.default_rng(seed)
+    angles = [rng.uniform(-3, 3), rng.uniform(-1.4, 1.4), rng.uniform(-3, 3)]  # yaw, pitch, roll
+    quaternion = Rotation.from_euler("ZYX", angles).as_quat()
+    noise = rng.normal(size=(6, 6))
+    covariance = noise @ noise.T * 1e-3
+    msg = {"pose": {"pose": {"position": {"x": 1.0, "y": -2.0, "z": 0.4},
+                             "orientation": dict(zip("xyzw", quaternion.tolist()))},
+                    "covariance": covariance.ravel().tolist()}}  # fmt: skip
+    pose = rf.Pose3D.from_odometry(msg)
+    assert (pose.x, pose.y, pose.z) == (1.0, -2.0, 0.4)
+    np.testing.assert_allclose([pose.yaw, pose.pitch, pose.roll], angles, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(pose.cov, covariance, rtol=0, atol=1e-15)
+    for pitch in (math.pi / 2, -math.pi / 2, math.pi / 2 - 1e-9, -math.pi / 2 + 3e-8):  # at and near gimbal lock
+        locked = Rotation.from_euler("ZYX", [0.7, pitch, -0.3])
+        roll, pitch_out, yaw = rf.rpy_from_quaternion(*locked.as_quat())
+        rebuilt = Rotation.from_euler("ZYX", [yaw, pitch_out, roll])
+        np.testing.assert_allclose(rebuilt.as_matrix(), locked.as_matrix(), rtol=0, atol=1e-7)
+    turned = dict(zip("xyzw", Rotation.from_euler("z", 0.5).as_quat().tolist()))
+    planar = {"pose": {"pose": {"position": {"x": 3.0, "y": 4.0}, "orientation": turned}}}
+    level = rf.Pose3D.from_odometry(planar)
+    assert level.z == 0.0 and level.yaw == pytest.approx(rf.Pose2D.from_odometry(planar).yaw, abs=1e-15)
+    with pytest.raises(ValueError, match="unit quaternion"):
+        rf.Pose3D.from_odometry({"pose": {"position": {"x": 0, "y": 0}, "orientation": dict(turned, w=3.0)}})
+
+
 def test_bad_poses_are_refused_and_poses_pickle():
     with pytest.raises(ValueError, match="finite"):
         rf.Pose2D(math.nan, 0.0, 0.0)
