@@ -206,6 +206,16 @@ void bind_frames(py::module_& m) {
              return text + (exact ? ")" : ", cov=...)");
            })
       .def_static(
+          "interpolate",
+          [](const PoseD& a, const PoseD& b, py::handle fraction) {
+            const double f = as_real(fraction, "fraction");
+            if (!(f >= 0.0 && f <= 1.0)) throw py::value_error("fraction must lie in [0, 1] (0: a, 1: b)");
+            return interpolate(a, b, f);
+          },
+          py::arg("a"), py::arg("b"), py::arg("fraction"),
+          "The pose `fraction` of the way from a to b: x, y and the covariance linearly, the yaw along the shorter "
+          "turn. Between odometry at t_a and t_b, fraction = (t - t_a) / (t_b - t_a).")
+      .def_static(
           "from_odometry", ros_reader("pose_from_odometry"), py::arg("msg"),
           "From nav_msgs/Odometry or geometry_msgs/PoseWithCovariance[Stamped] (a message or a dict): x, y, the "
           "yaw of the orientation and the (x, y, yaw) block of the covariance, as rangefuse.ros.pose_from_odometry.")

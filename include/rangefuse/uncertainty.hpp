@@ -117,6 +117,20 @@ struct Pose2D {
   }
 };
 
+// The pose a fraction f of the way from a (f = 0) to b (f = 1): position and
+// covariance linearly (a mix of two covariances stays positive semi-definite),
+// yaw along the shorter turn, (b.yaw - a.yaw) wrapped to [-pi, pi]. Between
+// two odometry messages, f = (t - t_a) / (t_b - t_a); f outside [0, 1]
+// extrapolates.
+template <class S>
+Pose2D<S> interpolate(const Pose2D<S>& a, const Pose2D<S>& b, S f) noexcept {
+  const S turn = std::remainder(b.yaw - a.yaw, S(2) * pi_v<S>);
+  Pose2D<S> p;
+  p.x = a.x + f * (b.x - a.x), p.y = a.y + f * (b.y - a.y), p.yaw = a.yaw + f * turn;
+  for (int k = 0; k < 9; ++k) p.cov[k] = a.cov[k] + f * (b.cov[k] - a.cov[k]);
+  return p;
+}
+
 // The base frame's full pose in the world (odom) frame, for a platform that
 // rolls and pitches (a slope, a boat, a legged robot): position (x, y, z),
 // orientation R = Rz(yaw) Ry(pitch) Rx(roll) (REP-103's fixed axes, as Mount's)

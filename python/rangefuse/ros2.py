@@ -17,7 +17,9 @@ Subscribes (topic names are ROS parameters of the same name, remappable):
   scan once only, measured at its own stamp (``scan_t``: the tracker takes
   it at that time, re-filtering it in when it is older than the frame). With
   odometry, observations and tracks are in its world frame (``header.frame_id``,
-  usually odom), the latest odometry standing for both times.
+  usually odom), with the pose at each time (the frame's, the scan's)
+  interpolated between the odometry messages around it (``rf.Pose2D.interpolate``;
+  the nearest message outside them: no extrapolation).
 
 Publishes, for every frame, at the frame's stamp:
 
@@ -45,6 +47,7 @@ Requires the ``ros2`` extra (rclpy and the message packages from PyPI).
 from __future__ import annotations
 
 import argparse
+import bisect
 import json
 import math
 import sys
@@ -55,6 +58,7 @@ import numpy as np
 
 from . import metrics
 from . import ros as ros_shapes
+from ._core import Pose2D
 from .detections import Detections
 from .fusion import Fusion
 from .pipeline import Pipeline
@@ -186,16 +190,21 @@ class FrameRunner:
     What the node and ``rangefuse bag`` share; no ROS import. ``process``
     returns the frame's Observations, or None (with the reason in ``skipped``)
     before a CameraInfo, or while a lone ranger's data has not arrived.
-    Each scan is used once, at its own stamp (Pipeline.process's scan_t),
-    with the latest odometry as the pose at both times.
+    Each scan is used once, at its own stamp (Pipeline.process's scan_t).
+    The pose at a time is interpolated between the odometry messages around
+    it (the last ``odometry_kept``, by stamp), or the nearest one outside them.
     """
+
+    odometry_kept = 256  # 2.5 s of 100 Hz odometry
 
     def __init__(self, ranger=None, tracker=None):
         self.ranger = ranger if ranger is not None else SizePrior()
         self.tracker = tracker if tracker is not None else Tracker()
         self.camera = self.pipeline = None
-        self.depth = self.scan = self.pose = None
+        self.depth = self.scan = None
         self.scan_t = None
+        self.pose_stamps: list[float] = []  # increasing, with the poses in the same order
+        self.poses: list[Pose2D] = []
         self.world_frame = "odom"
         self.frames = 0
         self.skipped = ""
@@ -212,11 +221,25 @@ class FrameRunner:
         self.scan, self.scan_t = ros_shapes.scan_from_ros(msg), stamp_seconds(msg.header.stamp)
 
     def on_odometry(self, msg) -> None:
-        self.pose, self.world_frame = ros_shapes.pose_from_odometry(msg), msg.header.frame_id or "odom"
+        stamp = stamp_seconds(msg.header.stamp)
+        k = bisect.bisect_right(self.pose_stamps, stamp)
+        self.pose_stamps.insert(k, stamp), self.poses.insert(k, ros_shapes.pose_from_odometry(msg))
+        del self.pose_stamps[: -self.odometry_kept], self.poses[: -self.odometry_kept]
+        self.world_frame = msg.header.frame_id or "odom"
+
+    def pose_at(self, t: float) -> Pose2D | None:
+        """The odometry pose at time t (None before any odometry)."""
+        if not self.poses:
+            return None
+        k = bisect.bisect_left(self.pose_stamps, t)
+        if k == 0 or k == len(self.poses):
+            return self.poses[min(k, len(self.poses) - 1)]
+        t_a, t_b = self.pose_stamps[k - 1], self.pose_stamps[k]
+        return Pose2D.interpolate(self.poses[k - 1], self.poses[k], (t - t_a) / (t_b - t_a))
 
     @property
     def frame_id(self) -> str:
-        return self.world_frame if self.pose is not None else "base_link"
+        return self.world_frame if self.poses else "base_link"
 
     def process(self, detections, stamp):
         if self.pipeline is None:
@@ -229,10 +252,11 @@ class FrameRunner:
                 self.skipped = f"waiting for {sorted(needs)}: frame skipped"
                 return None
             data = {key: value for key, value in data.items() if key in needs}
+        t = stamp_seconds(stamp)
         if data.get("scan") is not None:
-            data.update(scan_t=self.scan_t, scan_pose=self.pose)
+            data.update(scan_t=self.scan_t, scan_pose=self.pose_at(self.scan_t))
             self.scan = None  # measured once, at its own time
-        obs = self.pipeline.process(detections=detections, t=stamp_seconds(stamp), pose=self.pose, **data)
+        obs = self.pipeline.process(detections=detections, t=t, pose=self.pose_at(t), **data)
         self.frames += 1
         return obs
 
@@ -305,7 +329,8 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
 
         @property
         def pose(self):
-            return self.runner.pose
+            """The newest odometry pose by stamp (None before any)."""
+            return self.runner.poses[-1] if self.runner.poses else None
 
         def on_image(self, msg):
             self.process(self.detector(image_array(msg)), msg.header)

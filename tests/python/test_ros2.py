@@ -233,3 +233,52 @@ def test_each_scan_is_measured_once_at_its_own_stamp():
         assert obs.t == pytest.approx(100 + 0.1 * k)
     assert stamps == [100.05, None, 100.25, None, 100.45, None]
     assert runner.tracker.refused_updates == 0 and runner.tracker.late_updates == 0
+
+
+def stamped_odometry(seconds, x, yaw):
+    msg = odometry(0)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(seconds), round((seconds % 1) * 1e9)
+    msg.pose.pose.position.x = x
+    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+    return msg
+
+
+def test_the_pose_at_a_frame_and_at_a_scan_is_interpolated_between_odometry():
+    """Odometry at 100.0 s and 100.1 s (x 0 -> 0.1 m, yaw 0 -> 0.2 rad), received out of order: a frame at
+    100.05 s is placed with the pose halfway, a scan at 100.08 s with the pose 80 % of the way, and a frame
+    after the last message with that message."""
+    require_module("nav_msgs")
+    from rangefuse.ros2 import FrameRunner
+
+    runner = FrameRunner(rf.Fusion([rf.SizePrior(), rf.LaserSector()]))
+    runner.on_camera_info(camera_info())
+    runner.on_odometry(stamped_odometry(100.1, 0.1, 0.2))
+    runner.on_odometry(stamped_odometry(100.0, 0.0, 0.0))
+    runner.on_scan(scan_message(100.08))
+    frame = image(0)
+    frame.header.stamp.nanosec = 50_000_000
+    obs = runner.process(BOXES, frame.header.stamp)
+    scan = rf.ros.scan_from_ros(scan_message(100.08))
+    in_base = {
+        "camera": rf.Pipeline(runner.camera, rf.SizePrior()).process(detections=BOXES).xy,
+        "scan": rf.Pipeline(runner.camera, rf.LaserSector()).process(detections=BOXES, scan=scan).xy,
+    }
+    cov = np.diag([0.01, 0.01, 1e-4])
+    for observed, part, x, yaw in ((obs, "camera", 0.05, 0.1), (obs.scan_observations, "scan", 0.08, 0.16)):
+        expected, _ = rf.Pose2D(x, 0.0, yaw, cov=cov).to_world(in_base[part])
+        np.testing.assert_allclose(observed.xy, expected, rtol=0, atol=1e-9)
+    late = runner.process(BOXES, image(3).header.stamp)  # 100.3 s: the last message's pose, not extrapolated
+    expected, _ = rf.Pose2D(0.1, 0.0, 0.2, cov=cov).to_world(in_base["camera"])
+    np.testing.assert_allclose(late.xy, expected, rtol=0, atol=1e-9)
+
+
+def test_pose2d_interpolate_turns_the_short_way_and_mixes_covariances():
+    a = rf.Pose2D(1.0, 2.0, 3.1, cov=np.diag([0.01, 0.02, 1e-3]))
+    b = rf.Pose2D(3.0, -2.0, -3.1, cov=np.diag([0.03, 0.02, 3e-3]))
+    mid = rf.Pose2D.interpolate(a, b, 0.25)
+    turn = 2 * math.pi - 6.2  # from 3.1 rad through pi to -3.1 rad
+    assert (mid.x, mid.y) == (1.5, 1.0) and math.remainder(mid.yaw - (3.1 + 0.25 * turn), 2 * math.pi) == 0.0
+    np.testing.assert_allclose(mid.cov, np.diag([0.015, 0.02, 1.5e-3]), rtol=1e-15)
+    assert rf.Pose2D.interpolate(a, b, 0.0) == a
+    with pytest.raises(ValueError, match="fraction must lie in"):
+        rf.Pose2D.interpolate(a, b, 1.5)
