@@ -12,7 +12,6 @@ from . import datasets, depth_sources, metrics, plot, presets, synthetic, uncert
 from ._core import (
     BoxDepthStatistic,
     FovCamera,
-    InversePixelProjection,
     LaserScan,
     LinearModel,
     Mount,
@@ -58,7 +57,7 @@ from .detections import Detections
 from .fusion import Fusion
 from .noise_fit import NoiseReport, fit_noise
 from .pipeline import Observations, Pipeline
-from .rangers import DepthMap, GroundPlane, LaserSector, Measurement, Ranger, SizePrior
+from .rangers import DepthMap, GroundPlane, InversePixelProjection, LaserSector, Measurement, Ranger, SizePrior
 from .tracker import CallbackError, FinishedTrack, NearestNeighbourTracker, NoiseConsistency, Tracker, TrackEstimate
 
 # RANGEFUSE_ISA=baseline|avx2|avx512 pins box_depth's kernels (default: the widest this CPU runs).

@@ -10,8 +10,6 @@ from typing import Any, Literal, NamedTuple, overload
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rangefuse.rangers import Measurement
-
 __version__: str
 
 Scalar = float | int | np.floating[Any] | np.integer[Any]
@@ -192,12 +190,6 @@ class InversePixelProjection:
     k1: float
     k2: float
     k3: float
-    needs: tuple[str, ...]  # the Ranger protocol, attached by rangefuse.rangers
-    height_sigma: float  # the noise model (rangefuse.rangers), settable per instance
-    pixel_sigma: float
-    box_sigma: float
-    noise_parameters: tuple[str, ...]  # what rf.fit_noise fits
-    def measure(self, camera: object, detections: object, depth: object = None, scan: object = None) -> Measurement: ...
     def __init__(self, k1: float = 800.0, k2: float = 7500.0, k3: float = 1300.0) -> None: ...
     def diagonal(self, boxes: ArrayLike) -> Array: ...
     def forward(self, boxes: ArrayLike) -> Array: ...

@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._core import FovCamera, InversePixelProjection, Mount, PinholeCamera, bev_from_camera, distance_from_size
+from ._core import FovCamera, Mount, PinholeCamera, bev_from_camera, distance_from_size
+from .rangers import InversePixelProjection
 from .synthetic import (
     CAMERA_HEIGHT_M,
     HFOV_DEG,

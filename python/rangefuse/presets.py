@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from ._core import InversePixelProjection, LaserScan, LinearModel, Polynomial
+from ._core import LaserScan, LinearModel, Polynomial
+from .rangers import InversePixelProjection
 
 
 def fpv_to_bev_projection() -> InversePixelProjection:

@@ -17,8 +17,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from . import uncertainty
-from ._core import FovCamera, InversePixelProjection, Mount, _measure, _RangerPlan, box_depth
+from . import _core, uncertainty
+from ._core import FovCamera, Mount, _measure, _RangerPlan, box_depth
 
 
 class Measurement:
@@ -464,46 +464,64 @@ class GroundPlane:
         return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression}, max_range={self.max_range})"
 
 
-def _pixel_projection_measure(self, camera, detections, depth=None, scan=None) -> Measurement:
-    """The FPV-to-BEV paper's inverse pixel projection as a Ranger.
+class InversePixelProjection(_core.InversePixelProjection):
+    """The FPV-to-BEV paper's inverse pixel projection (eqs. 1-4) as a Ranger.
 
-    It brings its own bearing, atan(x / K3), and reads K2 / h as the slant distance,
-    so its z-depth is the paper's forward distance and its ground position
-    (forward, -lateral) in the camera's level frame; a camera mount then places
-    that in the base frame (the camera's intrinsics are unused).
+    The compiled formulas (``diagonal``, ``forward``, ``lateral``, ``bearing``,
+    ``locate``, ``fit``) with a noise model: its distance K2 / h is a size
+    prior, so it takes SizePrior's (``height_sigma`` the relative spread of
+    K2 over objects, ``pixel_sigma`` and ``box_sigma`` the box edges' noise),
+    settable per instance, by keyword or attribute, and kept by pickle. Its
+    range comes from the box height (``range_from_box_height``), so its rows
+    carry no measured height.
     """
-    boxes = detections.xyxy
-    n = len(boxes)
-    forward, lateral = (np.asarray(v, dtype=np.float64).reshape(n) for v in self.locate(boxes))
-    ground = None
-    mount = getattr(camera, "mount", None)
-    bearing = np.asarray(self.bearing(boxes), dtype=np.float64).reshape(n)
-    # Noise model: like the size prior's (K2 / h is a size prior): top and bottom edges on the box height h.
-    box_sigma = getattr(self, "box_sigma", uncertainty.DEFAULT_BOX_SIGMA)
-    edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, box_sigma)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        height_px = boxes[:, 3] - boxes[:, 1]
-        depth_sigma = forward * np.hypot(self.height_sigma, math.sqrt(2) * edge / height_px)
-    bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing,
-                                              box_sigma=box_sigma)  # fmt: skip
-    cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
-    if mount is not None and not mount.is_identity and n:
-        ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
-        turn = mount.rotation[:2, :2]
-        cov = turn @ cov @ turn.T
-    return Measurement(forward, bearing, ground=ground, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma,
-                       ground_cov=cov)  # fmt: skip
 
+    needs: tuple[str, ...] = ()
+    noise_parameters = ("height_sigma", "pixel_sigma", "box_sigma")  # what rf.fit_noise fits
+    range_from_box_height = True
 
-# InversePixelProjection (compiled) joins the Ranger protocol. Its distance is a
-# size prior (K2 / h): the same noise model and defaults, settable per instance
-# (ipp.height_sigma = 0.05) or for all.
-InversePixelProjection.needs = ()
-InversePixelProjection.measure = _pixel_projection_measure
-InversePixelProjection.height_sigma = 0.07
-InversePixelProjection.pixel_sigma = uncertainty.DEFAULT_PIXEL_SIGMA
-InversePixelProjection.box_sigma = uncertainty.DEFAULT_BOX_SIGMA
-InversePixelProjection.noise_parameters = ("height_sigma", "pixel_sigma", "box_sigma")
+    def __init__(self, k1: float = 800.0, k2: float = 7500.0, k3: float = 1300.0, *, height_sigma: float = 0.07,
+                 pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
+                 box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA):  # fmt: skip
+        super().__init__(k1, k2, k3)
+        self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
+        self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
+        self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
+
+    @classmethod
+    def fit(cls, boxes, distances, lateral=None, k1: float = 800.0, k3: float = 1300.0) -> InversePixelProjection:
+        """Least-squares constants from measured boxes (the compiled ``fit``), with the default noise model."""
+        fitted = _core.InversePixelProjection.fit(boxes, distances, lateral, k1=k1, k3=k3)
+        return cls(fitted.k1, fitted.k2, fitted.k3)
+
+    def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+        """Each box's forward distance, bearing and their noise.
+
+        It brings its own bearing, atan(x / K3), and reads K2 / h as the slant distance,
+        so its z-depth is the paper's forward distance and its ground position
+        (forward, -lateral) in the camera's level frame; a camera mount then places
+        that in the base frame (the camera's intrinsics are unused).
+        """
+        boxes = detections.xyxy
+        n = len(boxes)
+        forward, lateral = (np.asarray(v, dtype=np.float64).reshape(n) for v in self.locate(boxes))
+        ground = None
+        mount = getattr(camera, "mount", None)
+        bearing = np.asarray(self.bearing(boxes), dtype=np.float64).reshape(n)
+        # Noise model: like the size prior's (K2 / h is a size prior): top and bottom edges on the box height h.
+        edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, self.box_sigma)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            height_px = boxes[:, 3] - boxes[:, 1]
+            depth_sigma = forward * np.hypot(self.height_sigma, math.sqrt(2) * edge / height_px)
+        bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing,
+                                                  box_sigma=self.box_sigma)  # fmt: skip
+        cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
+        if mount is not None and not mount.is_identity and n:
+            ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
+            turn = mount.rotation[:2, :2]
+            cov = turn @ cov @ turn.T
+        return Measurement(forward, bearing, ground=ground, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma,
+                           ground_cov=cov)  # fmt: skip
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:

@@ -203,6 +203,15 @@ def test_pixel_projection_noise_is_a_size_prior_set_per_instance():
         edge = np.hypot(2.0, 0.02 * h)  # pixel_sigma 2 and the default box_sigma 0.02 on each edge
         np.testing.assert_allclose(m.depth_sigma, m.depth * np.hypot(0.05, math.sqrt(2) * edge / h), rtol=1e-12)
     assert rf.InversePixelProjection(800.0, 7500.0, 1300.0).height_sigma == 0.07
+    by_keyword = rf.InversePixelProjection(height_sigma=0.05, pixel_sigma=2.0)
+    np.testing.assert_allclose(by_keyword.measure(CAMERA, rf.Detections(boxes)).depth_sigma, m.depth_sigma, rtol=1e-12)
+    # A ranger in Python over the compiled formulas; the compiled class itself is left as it was bound.
+    assert "measure" not in vars(rf._core.InversePixelProjection)
+    fitted = rf.InversePixelProjection.fit(boxes, ipp.diagonal(boxes))
+    assert isinstance(fitted, rf.InversePixelProjection) and fitted.k2 == pytest.approx(7500.0, rel=1e-12)
+    # Its K2 / h is a size prior: the rows' range comes from the box height, so they carry no measured height.
+    obs = rf.Pipeline(CAMERA, ipp).process(detections=boxes)
+    assert obs.valid.all() and np.isnan(obs.height).all()
 
 
 # --- box noise that grows with the box, on data that does not follow the model --------
