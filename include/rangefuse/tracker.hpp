@@ -216,11 +216,10 @@ class KalmanTracker {
     const T dt = started_ ? t - time_ : T(0);
     time_ = t, started_ = true;
     const T switch_probability = (T(1) - std::exp(T(-2) * options_.manoeuvre_rate * dt)) / T(2);
-    for (std::size_t k = 0; k < Capacity; ++k) {
-      if (alive_[k]) predict(slots_[k], dt, switch_probability);
+    for (std::size_t k = 0; k < Capacity; ++k) {  // a dead slot's fields are never read: left untouched
+      if (alive_[k]) predict(slots_[k], dt, switch_probability), slots_[k].matched = false;
     }
     for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
-    for (std::size_t k = 0; k < Capacity; ++k) slots_[k].matched = false;
     associate(scaled_.data(), n, ids, false);
     associate(scaled_.data(), n, ids, true);  // low-score observations, to the tracks left
     for (std::size_t i = 0; i < n; ++i) {
