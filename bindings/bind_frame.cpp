@@ -224,7 +224,8 @@ void fill_heights(const Camera& camera, const std::vector<BoxRay<double>>& rays,
 
 struct FramePlan {
   std::vector<RangerPlan> rangers;
-  std::vector<int> positions;  // ranger k's bit in the sources mask
+  std::vector<int> positions;       // ranger k's bit in the sources mask
+  std::int64_t box_height_bits{0};  // the bits of the rangers that range by box height (1: such a lone ranger)
   bool fused{false};
   FusionGate<double> gate{};
 };
@@ -261,10 +262,6 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
     present.push_back(&measured[k].estimates), index.push_back(k);
   }
   const std::size_t n = f.boxes.size();
-  std::int64_t size_bits = 0;  // the size priors' bits in the sources mask
-  for (std::size_t k = 0; k < plan.rangers.size(); ++k) {
-    if (std::holds_alternative<SizePriorPlan>(plan.rangers[k])) size_bits |= std::int64_t{1} << plan.positions[k];
-  }
   if (plan.fused) {
     std::vector<Fused<double>> fused;
     fuse_boxes(camera, f, plan.gate, present, &fused);
@@ -287,10 +284,9 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
       out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }
   }
-  const bool size_prior_alone = !plan.fused && size_bits != 0;
   fill_heights(
       camera, f.rays,
-      [&](std::size_t i) { return plan.fused ? (out->sources[i] & ~size_bits) != 0 : !size_prior_alone; }, out);
+      [&](std::size_t i) { return range_beyond_box_height(plan.fused, out->sources[i], plan.box_height_bits); }, out);
   if (pose) std::visit([out](const auto& p) { to_world(p, out); }, *pose);
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
@@ -434,13 +430,14 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
 py::dict process_frame_py(const py::list& rangers, const std::vector<int>& positions, py::handle gate_obj,
                           py::handle camera_obj, py::handle boxes, py::handle depth, py::handle scan,
                           py::handle pose_obj, py::handle tracker_obj, double t, double fallback_variance,
-                          py::handle second_pass_obj) {
+                          py::handle second_pass_obj, std::int64_t box_height_bits) {
   FramePlan plan;
   for (py::handle r : rangers) plan.rangers.push_back(py::cast<const PyRangerPlan&>(r).plan);
   if (plan.rangers.empty()) throw py::value_error("a frame needs at least one ranger");
   if (plan.rangers.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
   if (positions.size() != plan.rangers.size()) throw py::value_error("positions must name each ranger's bit");
   plan.positions = positions;
+  plan.box_height_bits = box_height_bits;
   plan.fused = !gate_obj.is_none();
   if (plan.fused) plan.gate = py::cast<const PyFusionGate&>(gate_obj).gate;
   py::object owner;
@@ -487,27 +484,30 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
 }
 
 // (height, height_sigma) (N,) of rows as Observations hold them (depth, range,
-// cov (N, 2, 2)), NaN where `measured` is false or the row invalid: the
-// compiled frame path's fill_heights, for the Python path.
+// cov (N, 2, 2), sources (N,) for a fusion's rows, None for a lone ranger's),
+// NaN where the range came from the box height alone (range_beyond_box_height)
+// or the row is invalid: the compiled frame path's fill_heights, for the Python path.
 py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj, py::handle range_obj,
-                            py::handle cov_obj, py::handle measured_obj) {
+                            py::handle cov_obj, py::handle sources_obj, std::int64_t box_height_bits) {
   const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
   const std::size_t n = boxes.size();
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous depth(as_float64_array(depth_obj, "depth")), range(as_float64_array(range_obj, "range"));
   const Contiguous cov(as_float64_array(cov_obj, "cov"));
-  const py::array_t<bool, py::array::c_style | py::array::forcecast> measured(
-      py::reinterpret_borrow<py::object>(measured_obj));
+  const bool fused = !sources_obj.is_none();
+  const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> sources(
+      fused ? py::reinterpret_borrow<py::object>(sources_obj) : py::object(py::array_t<std::int64_t>(0)));
   if (static_cast<std::size_t>(depth.size()) != n || static_cast<std::size_t>(range.size()) != n ||
-      static_cast<std::size_t>(cov.size()) != 4 * n || static_cast<std::size_t>(measured.size()) != n) {
-    throw py::value_error("depth, range, cov (N, 2, 2) and measured must have one row per box");
+      static_cast<std::size_t>(cov.size()) != 4 * n || (fused && static_cast<std::size_t>(sources.size()) != n)) {
+    throw py::value_error("depth, range, cov (N, 2, 2) and sources (or None) must have one row per box");
   }
   const auto rows = static_cast<py::ssize_t>(n);
   py::array_t<double> height(rows), sigma(rows);
   with_camera(camera_obj, [&](const auto& camera) {
     for (std::size_t i = 0; i < n; ++i) {
       const double z = depth.data()[i], r = range.data()[i];
-      const bool known = measured.data()[i] && std::isfinite(z) && std::isfinite(r);
+      const bool beyond = range_beyond_box_height(fused, fused ? sources.data()[i] : 0, box_height_bits);
+      const bool known = beyond && std::isfinite(z) && std::isfinite(r);
       const auto [h, s] = known ? row_height(camera, ideal_box(camera, boxes[i]), z, r, cov.data() + 4 * i)
                                 : std::pair{nan_v<double>, nan_v<double>};
       height.mutable_data()[i] = h, sigma.mutable_data()[i] = s;
@@ -559,9 +559,9 @@ void bind_frame(py::module_& m) {
   m.def("_fuse", &fuse_py, py::arg("gate"), py::arg("camera"), py::arg("boxes"), py::arg("sources"));
   m.def("_process_frame", &process_frame_py, py::arg("rangers"), py::arg("positions"), py::arg("gate"),
         py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("scan"), py::arg("pose"), py::arg("tracker"),
-        py::arg("t"), py::arg("fallback_variance"), py::arg("second_pass") = py::none());
+        py::arg("t"), py::arg("fallback_variance"), py::arg("second_pass"), py::arg("box_height_bits"));
   m.def("_object_heights", &object_heights_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("range"),
-        py::arg("cov"), py::arg("measured"));
+        py::arg("cov"), py::arg("sources"), py::arg("box_height_bits"));
   m.attr("DEFAULT_PIXEL_SIGMA") = default_pixel_sigma<double>;  // box-edge noise defaults (uncertainty.hpp)
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),

@@ -108,6 +108,15 @@ Estimate<S> depth_map_estimate(const DepthMapNoise<S>& p, const Mount<S>& camera
   return ray_estimate(camera_mount, ray, z, sigma, ray_bearing_sigma(ray, box, p.pixel_sigma, p.box_sigma));
 }
 
+// Whether a row's range came from more than its box's height (and so gives the
+// object's height): a fused row (sources, its rangers' mask) when a ranger
+// outside box_height_bits, the rangers ranging by box height (a size prior),
+// took part in it; a lone ranger's row when it is not such a ranger
+// (box_height_bits 0).
+inline bool range_beyond_box_height(bool fused, std::int64_t sources, std::int64_t box_height_bits) noexcept {
+  return fused ? (sources & ~box_height_bits) != 0 : box_height_bits == 0;
+}
+
 // The physical height of an object standing in a box: its estimate (m) and variance (m^2).
 template <class S>
 struct ObjectHeight {

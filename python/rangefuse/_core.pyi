@@ -353,7 +353,8 @@ def _object_heights(
     depth: ArrayLike,
     range: ArrayLike,
     cov: ArrayLike,
-    measured: ArrayLike,
+    sources: ArrayLike | None,
+    box_height_bits: int,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
 
 DEFAULT_PIXEL_SIGMA: float
@@ -534,9 +535,10 @@ def _process_frame(
     boxes: ArrayLike,
     depth: Any,
     scan: LaserScan | None,
-    pose: Pose2D | None,
+    pose: Pose2D | Pose3D | None,
     tracker: _KalmanTracker | None,
     t: float,
     fallback_variance: float,
-    second_pass: ArrayLike | None = None,
+    second_pass: ArrayLike | None,
+    box_height_bits: int,
 ) -> dict[str, Any]: ...

@@ -305,11 +305,12 @@ class Pipeline:
         positions, plan_list, gate = plans
         tracker = self.tracker
         names = getattr(self.ranger, "source_names", None) if gate is not None else None
+        height_bits = box_height_bits(self.ranger)
 
         def run(frame_t: float, core=None, fallback_variance: float = 0.0) -> Observations:
             second_pass = None if tracker is None else tracker.second_pass(detections.scores)
             columns = _process_frame(plan_list, positions, gate, self.camera, detections.xyxy, depth, scan, pose,
-                                     core, frame_t, fallback_variance, second_pass)  # fmt: skip
+                                     core, frame_t, fallback_variance, second_pass, height_bits)  # fmt: skip
             obs = Observations.from_columns(columns, detections, t=t, source_names=names)
             obs.frame = "base" if pose is None else "world"
             return obs
@@ -325,32 +326,24 @@ class Pipeline:
                            bearing_sigma=m.bearing_sigma, sources=getattr(m, "sources", None),
                            source_names=getattr(m, "source_names", None))  # fmt: skip
         if obs.cov is not None:
-            measured = measured_without_size(self.ranger, obs.sources, len(obs))
+            sources = obs.sources if isinstance(self.ranger, Fusion) else None
             obs.height, obs.height_sigma = _object_heights(self.camera, detections.xyxy, obs.depth, obs.range,
-                                                           obs.cov, measured)  # fmt: skip
+                                                           obs.cov, sources, box_height_bits(self.ranger))  # fmt: skip
         return obs
 
     def __repr__(self) -> str:
         return f"Pipeline(camera={self.camera!r}, ranger={self.ranger!r})"
 
 
-def measured_without_size(ranger, sources, n: int) -> np.ndarray:
-    """(N,) bool: rows whose range does not come from the box height alone (the frame path's rule).
+def box_height_bits(ranger) -> int:
+    """The sources-mask bits of the rangers whose range comes from the box height (1: such a lone ranger).
 
-    A ranger declares that its range comes from the box height with
-    ``range_from_box_height = True`` (SizePrior does); in a Fusion, the rows
-    only such rangers measured.
+    A ranger declares that with ``range_from_box_height = True`` (SizePrior and
+    InversePixelProjection do); its rows then give no object height
+    (rangers.hpp, range_beyond_box_height, applies the rule on both paths).
     """
-    if isinstance(ranger, Fusion):
-        size_bits = sum(1 << k for k, r in enumerate(ranger.rangers) if from_box_height(r))
-        if sources is None:
-            return np.full(n, size_bits == 0)
-        return (np.asarray(sources, dtype=np.int64) & ~size_bits) != 0
-    return np.full(n, not from_box_height(ranger))
-
-
-def from_box_height(ranger) -> bool:
-    return bool(getattr(ranger, "range_from_box_height", False))
+    members = ranger.rangers if isinstance(ranger, Fusion) else [ranger]
+    return sum(1 << k for k, r in enumerate(members) if getattr(r, "range_from_box_height", False))
 
 
 def compiled_plans(ranger, camera, depth, scan):
