@@ -8,10 +8,15 @@
 // fusion (fusion.hpp) gives the REP-103 ground position and its covariance,
 // which the Kalman tracker takes as its measurement noise (tracker.hpp:
 // constant velocity, chi-square gate, optimal assignment, track states).
-// Beside it, a streaming PolyFitAccumulator of the lateral position (velocity
-// from the fitted derivative). Everything runs in float, with no heap.
+// The camera rides a moving base: each frame's odometry pose (Pose2D,
+// uncertainty.hpp) takes the fused position and its covariance into the world
+// (odom) frame, where the tracker runs, so the robot's own motion does not
+// appear as the person's. Beside it, a streaming PolyFitAccumulator of the
+// lateral world position (velocity from the fitted derivative). Everything
+// runs in float, with no heap.
 //
-// The scene is synthetic with known truth: one person walks across the view.
+// The scene is synthetic with known truth: one person walks across the view
+// while the robot drives forward at 0.3 m/s and turns right at 0.1 rad/s.
 // Exits non-zero if the estimates stray from the truth.
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
@@ -45,7 +50,20 @@ struct Person {
   float x, y;  // ground truth, metres, REP-103
 };
 
-Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }
+Person truth_at(int frame) { return {6.0f - 0.05f * frame, 1.5f - 0.1f * frame}; }  // in the world
+
+// The base's odometry pose at a frame: 0.3 m/s forward along the world x, turning at -0.1 rad/s.
+Pose2D<float> base_at(int frame) {
+  const float t = kFrameSeconds * static_cast<float>(frame);
+  const float cov[9] = {1e-4f, 0.0f, 0.0f, 0.0f, 1e-4f, 0.0f, 0.0f, 0.0f, 1e-5f};
+  return Pose2D<float>::create(0.3f * t, 0.0f, -0.1f * t, cov).value;
+}
+
+// A world point in the base frame: R(-yaw) (p - position).
+Person in_base(const Pose2D<float>& base, const Person& p) {
+  const float c = std::cos(base.yaw), s = std::sin(base.yaw), dx = p.x - base.x, dy = p.y - base.y;
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
 
 // Renders the person's box, depth and scan returns; returns the box.
 Box<float> render(const PinholeCamera<float>& camera, const Person& p) {
@@ -83,7 +101,8 @@ int main() {
   float worst = 0.0f;
   for (int frame = 0; frame < kFrames; ++frame) {
     const Person truth = truth_at(frame);
-    const Box<float> box = render(camera.value, truth);
+    const Pose2D<float> base = base_at(frame);
+    const Box<float> box = render(camera.value, in_base(base, truth));
     const auto image = ImageView<std::uint16_t>::contiguous(depth_mm, kHeight, kWidth);
     const auto scan = LaserScan<float>::hokuyo_utm30lx(scan_ranges, LaserScan<float>::hokuyo_beams, 0.1f, 30.0f);
     BasicDepthValue<float> median{};
@@ -108,11 +127,13 @@ int main() {
     const Fused<float> fused =
         fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value.mount, ray, z); });
     if (fused.sources != 7u) return 1;  // the three agree on this scene
-    track.value.add(kFrameSeconds * frame, fused.xy.y);
-    const PositionObservation<float> seen{fused.xy.x, fused.xy.y, fused.cov.xx, fused.cov.xy, fused.cov.yy};
+    const Point2<float> world = base.to_world(fused.xy);
+    const Cov2<float> world_cov = base.to_world(fused.xy, fused.cov);  // the fusion's and the pose's
+    track.value.add(kFrameSeconds * frame, world.y);
+    const PositionObservation<float> seen{world.x, world.y, world_cov.xx, world_cov.xy, world_cov.yy};
     std::int64_t id = -1;
     if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
-    worst = std::fmax(worst, std::hypot(fused.xy.x - truth.x, fused.xy.y - truth.y));
+    worst = std::fmax(worst, std::hypot(world.x - truth.x, world.y - truth.y));
   }
   if (track.value.solve() != Status::ok) return 1;
   const float t_end = kFrameSeconds * (kFrames - 1);
@@ -121,7 +142,7 @@ int main() {
   tracker.value.for_each([&](const TrackView<float>& v) { person = v; });
   const bool confirmed = tracker.value.size() == 1 && person.state == TrackState::confirmed;
   std::printf(
-      "worst fused ground error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
+      "from a moving base, worst fused world error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
       "Kalman track %s, velocity (%.3f, %.3f) m/s (truth (-0.500, -1.000))\n",
       static_cast<double>(worst), static_cast<double>(lateral_speed), confirmed ? "confirmed" : "lost",
       static_cast<double>(person.vx), static_cast<double>(person.vy));
