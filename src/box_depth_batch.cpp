@@ -21,6 +21,26 @@ ImageView<T> view_of(const DepthImage& d) noexcept {
 // selection against a few of waking a pooled thread).
 constexpr std::size_t pixels_per_worker = std::size_t{1} << 16;
 
+// Scratch of at most this many elements stays with its thread between calls.
+constexpr std::size_t kept_scratch_elements = std::size_t{1} << 22;
+
+// n elements of scratch for the calling thread. A fresh buffer per call costs
+// page faults and a fill on every call, and on several threads the faults
+// serialise on the process's memory map; so each thread keeps its buffer
+// (up to kept_scratch_elements) and grows it when a call needs more. `spare`
+// holds a larger one for this call only.
+template <class E>
+E* thread_scratch(std::size_t n, std::vector<E>* spare) {
+  thread_local std::vector<E> kept;
+  if (n <= kept.size()) return kept.data();
+  if (n <= kept_scratch_elements) {
+    kept.resize(n);
+    return kept.data();
+  }
+  spare->resize(n);
+  return spare->data();
+}
+
 // The options as the kernel builds receive them, field by field.
 JobOptions job_options(const BoxDepthOptions& o) noexcept {
   static_assert(sizeof(BoxDepthOptions) == sizeof(JobOptions), "JobOptions holds every field of BoxDepthOptions");
@@ -76,20 +96,22 @@ Status run(const DepthImage& d, const Box<double>* boxes, std::size_t count, con
       const ScratchSize mad = box_depth_scratch_size<T>(most, spread->options);
       need = {std::max(need.values, mad.values), std::max(need.counts, mad.counts)};
     }
-    std::vector<T> sv(need.values);
-    std::vector<std::uint32_t> sc(need.counts);
+    std::vector<T> spare_values;
+    std::vector<std::uint32_t> spare_counts;
+    T* const sv = thread_scratch(need.values, &spare_values);
+    std::uint32_t* const sc = thread_scratch(need.counts, &spare_counts);
     if (!spread) {
-      status[w] = static_cast<Status>(kernel(job_of(d, boxes + begin, end - begin, o, sv.data(), sv.size(), sc.data(),
-                                                    sc.size(), values + begin, counts + begin)));
+      status[w] = static_cast<Status>(kernel(
+          job_of(d, boxes + begin, end - begin, o, sv, need.values, sc, need.counts, values + begin, counts + begin)));
       return;
     }
     std::int64_t ignored = 0;
     for (std::size_t i = begin; i < end && status[w] == Status::ok; ++i) {
       status[w] = static_cast<Status>(
-          kernel(job_of(d, boxes + i, 1, o, sv.data(), sv.size(), sc.data(), sc.size(), values + i, counts + i)));
+          kernel(job_of(d, boxes + i, 1, o, sv, need.values, sc, need.counts, values + i, counts + i)));
       if (status[w] != Status::ok) break;
-      status[w] = static_cast<Status>(kernel(job_of(d.every(spread->steps[i]), boxes + i, 1, spread->options, sv.data(),
-                                                    sv.size(), sc.data(), sc.size(), spread->mad + i, &ignored)));
+      status[w] = static_cast<Status>(kernel(job_of(d.every(spread->steps[i]), boxes + i, 1, spread->options, sv,
+                                                    need.values, sc, need.counts, spread->mad + i, &ignored)));
     }
   });
   for (const Status st : status) {
