@@ -39,6 +39,18 @@ target_compile_options(rangefuse_header_check PRIVATE ${RANGEFUSE_STRICT_FLAGS} 
 
 add_subdirectory(firmware)
 
+# The examples and the float instantiations compile at -O3 with -Werror, as a
+# Release build of the examples compiles them (the optimiser's warnings).
+get_target_property(_rf_eigen_include_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+list(GET _rf_eigen_include_dirs 0 _rf_eigen_include_dir)
+string(JOIN "|" _rf_optimised_list ${PROJECT_SOURCE_DIR}/examples/firmware_pipeline.cpp
+       ${PROJECT_SOURCE_DIR}/examples/locate_people.cpp ${CMAKE_CURRENT_SOURCE_DIR}/firmware/instantiate.cpp)
+add_test(NAME optimised_examples_werror
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                 -DEIGEN_DIR=${_rf_eigen_include_dir} "-DSOURCES=${_rf_optimised_list}"
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/optimised_check
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/optimised_check.cmake)
+
 add_test(NAME consumer_find_package
          COMMAND ${CMAKE_COMMAND} -DRANGEFUSE_BUILD_DIR=${PROJECT_BINARY_DIR}
                  -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer

@@ -624,15 +624,15 @@ class KalmanTracker {
   // The moment-matched mixture of the two models at weights (a, b), a + b = 1:
   // x = a x_0 + b x_1 and sum_m w_m (P_m + (x_m - x)(x_m - x)^T), which for two
   // is a P_0 + b P_1 + a b d d^T with d = x_1 - x_0 (symmetric by construction).
-  static void mixture(const Gaussian (&models)[2], T a, T b, T out_x[4], T out_p[16]) noexcept {
+  static void mixture(const Gaussian& m0, const Gaussian& m1, T a, T b, T out_x[4], T out_p[16]) noexcept {
     T d[4];
-    for (int k = 0; k < 4; ++k) d[k] = models[1].x[k] - models[0].x[k];
-    for (int k = 0; k < 4; ++k) out_x[k] = models[0].x[k] + b * d[k];
+    for (int k = 0; k < 4; ++k) d[k] = m1.x[k] - m0.x[k];
+    for (int k = 0; k < 4; ++k) out_x[k] = m0.x[k] + b * d[k];
     const T ab = a * b;
     for (int r = 0; r < 4; ++r) {
       for (int c = r; c < 4; ++c) {
         const int k = r * 4 + c;
-        out_p[k] = out_p[c * 4 + r] = a * models[0].p[k] + b * models[1].p[k] + ab * d[r] * d[c];
+        out_p[k] = out_p[c * 4 + r] = a * m0.p[k] + b * m1.p[k] + ab * d[r] * d[c];
       }
     }
   }
@@ -651,7 +651,7 @@ class KalmanTracker {
         continue;
       }
       const T from_quiet = (j == 0 ? stay : switch_probability) * s.mu[0] / c[j];
-      mixture(s.model, from_quiet, T(1) - from_quiet, x[j], p[j]);
+      mixture(s.model[0], s.model[1], from_quiet, T(1) - from_quiet, x[j], p[j]);
     }
     for (int j = 0; j < 2; ++j) copy(x[j], p[j], s.model[j].x, s.model[j].p), s.mu[j] = c[j];
   }
@@ -659,7 +659,7 @@ class KalmanTracker {
   // The track's estimate: the mixture of its models at their probabilities,
   // repaired where rounding lost a pivot (a b d d^T may dwarf the rest).
   static void combine_models(Slot& s) noexcept {
-    mixture(s.model, s.mu[0], s.mu[1], s.x, s.p);
+    mixture(s.model[0], s.model[1], s.mu[0], s.mu[1], s.x, s.p);
     make_positive_definite(s.p);
   }
 
