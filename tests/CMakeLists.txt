@@ -40,16 +40,20 @@ target_compile_options(rangefuse_header_check PRIVATE ${RANGEFUSE_STRICT_FLAGS} 
 add_subdirectory(firmware)
 
 # The examples and the float instantiations compile at -O3 with -Werror, as a
-# Release build of the examples compiles them (the optimiser's warnings).
+# Release build of the examples compiles them: the warnings that need the
+# optimiser's flow analysis (-Warray-bounds, -Wmaybe-uninitialized) appear
+# only there, not in the -fsyntax-only strict check below.
 get_target_property(_rf_eigen_include_dirs Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 list(GET _rf_eigen_include_dirs 0 _rf_eigen_include_dir)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/optimised_check)
 string(JOIN "|" _rf_optimised_list ${PROJECT_SOURCE_DIR}/examples/firmware_pipeline.cpp
        ${PROJECT_SOURCE_DIR}/examples/locate_people.cpp ${CMAKE_CURRENT_SOURCE_DIR}/firmware/instantiate.cpp)
+string(JOIN "|" _rf_optimised_flags -std=c++17 -O3 -DNDEBUG -Wall -Wextra -Werror -fno-exceptions -fno-rtti -c -o
+       ${CMAKE_CURRENT_BINARY_DIR}/optimised_check/check.o)
 add_test(NAME optimised_examples_werror
-         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
-                 -DEIGEN_DIR=${_rf_eigen_include_dir} "-DSOURCES=${_rf_optimised_list}"
-                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/optimised_check
-                 -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/optimised_check.cmake)
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} "-DFLAGS=${_rf_optimised_flags}"
+                 -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DEIGEN_DIR=${_rf_eigen_include_dir}
+                 "-DSOURCES=${_rf_optimised_list}" -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/compile_check.cmake)
 
 add_test(NAME consumer_find_package
          COMMAND ${CMAKE_COMMAND} -DRANGEFUSE_BUILD_DIR=${PROJECT_BINARY_DIR}
@@ -65,11 +69,14 @@ if(RANGEFUSE_CLANGXX)
   list(GET _rf_eigen_dirs 0 _rf_eigen_dir)
   set(_rf_strict_sources ${_rf_header_tus} ${CMAKE_CURRENT_SOURCE_DIR}/firmware/instantiate.cpp
                          ${CMAKE_CURRENT_SOURCE_DIR}/strict/instantiate_eigen_layer.cpp)
-  string(REPLACE ";" "|" _rf_strict_list "${_rf_strict_sources}")  # clang_check.cmake splits on |
+  string(REPLACE ";" "|" _rf_strict_list "${_rf_strict_sources}")  # compile_check.cmake splits on |
+  # clang's -Wconversion includes sign conversion, and -Wall warns on bitwise bool operations.
+  string(JOIN "|" _rf_strict_flags -std=c++17 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Werror -fno-exceptions
+         -fno-rtti -fsyntax-only)
   add_test(NAME strict_clang_headers
-           COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
-                   -DEIGEN_DIR=${_rf_eigen_dir} "-DSOURCES=${_rf_strict_list}"
-                   -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/clang_check.cmake)
+           COMMAND ${CMAKE_COMMAND} -DCXX=${RANGEFUSE_CLANGXX} "-DFLAGS=${_rf_strict_flags}"
+                   -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DEIGEN_DIR=${_rf_eigen_dir}
+                   "-DSOURCES=${_rf_strict_list}" -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/compile_check.cmake)
   add_test(NAME fuzz_box_depth
            COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX} -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_box_depth.cpp
                    -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/fuzz
