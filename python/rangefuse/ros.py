@@ -234,5 +234,6 @@ def pose3d_from_odometry(msg):
     from ._core import Pose3D, rpy_from_quaternion
 
     position, q, cov = _pose_with_covariance(msg)
-    xyz = (float(_field(position, name, default=0.0, required=name != "z")) for name in ("x", "y", "z"))
-    return Pose3D(*xyz, *rpy_from_quaternion(*q), cov)
+    x, y = float(_field(position, "x")), float(_field(position, "y"))
+    z = float(_field(position, "z", default=0.0, required=False))  # a dict may leave it out
+    return Pose3D(x, y, z, *rpy_from_quaternion(*q), cov)

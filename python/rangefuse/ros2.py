@@ -223,8 +223,10 @@ class FrameRunner:
     def on_odometry(self, msg) -> None:
         stamp = stamp_seconds(msg.header.stamp)
         k = bisect.bisect_right(self.pose_stamps, stamp)
-        self.pose_stamps.insert(k, stamp), self.poses.insert(k, ros_shapes.pose_from_odometry(msg))
-        del self.pose_stamps[: -self.odometry_kept], self.poses[: -self.odometry_kept]
+        self.pose_stamps.insert(k, stamp)
+        self.poses.insert(k, ros_shapes.pose_from_odometry(msg))
+        del self.pose_stamps[: -self.odometry_kept]
+        del self.poses[: -self.odometry_kept]
         self.world_frame = msg.header.frame_id or "odom"
 
     def pose_at(self, t: float) -> Pose2D | None:
