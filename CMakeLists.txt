@@ -8,6 +8,14 @@ project(rangefuse VERSION ${_rf_version} LANGUAGES CXX)
 
 include(GNUInstallDirs)
 
+# Where ccache is installed, files compiled before (by an earlier pip install .
+# or a test build in another directory) come from its cache;
+# -DCMAKE_CXX_COMPILER_LAUNCHER= turns it off.
+find_program(RANGEFUSE_CCACHE ccache)
+if(RANGEFUSE_CCACHE AND NOT DEFINED CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${RANGEFUSE_CCACHE}")
+endif()
+
 if(CMAKE_SOURCE_DIR STREQUAL PROJECT_SOURCE_DIR)
   set(_rf_top_level ON)
 else()

@@ -1,9 +1,33 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
-pybind11_add_module(_core MODULE module.cpp common.cpp bind_box.cpp bind_frames.cpp bind_camera.cpp bind_ranging.cpp
-                    bind_polar.cpp bind_scan.cpp bind_box_depth.cpp bind_fit.cpp bind_trajectory.cpp bind_metrics.cpp
-                    bind_assignment.cpp bind_tracker.cpp bind_frame.cpp)
+# The Eigen fits take about half the compile time; they build as one unity
+# translation unit and the other bindings as another, one per core of a small
+# machine. Parsing pybind11 and Eigen once per group instead of once per file
+# halves `pip install .` on 2 cores. The files of a group share one anonymous
+# namespace, so each file's helpers need names of their own: a clash is a
+# compile error or, between overloads, a silent change of callee.
+set(_rf_fit_bindings bind_fit.cpp bind_trajectory.cpp)
+set(_rf_other_bindings
+    module.cpp
+    common.cpp
+    bind_box.cpp
+    bind_frames.cpp
+    bind_camera.cpp
+    bind_ranging.cpp
+    bind_polar.cpp
+    bind_scan.cpp
+    bind_box_depth.cpp
+    bind_metrics.cpp
+    bind_assignment.cpp
+    bind_tracker.cpp
+    bind_frame.cpp)
+pybind11_add_module(_core MODULE ${_rf_other_bindings} ${_rf_fit_bindings})
+if(NOT CMAKE_VERSION VERSION_LESS 3.18)
+  set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(${_rf_fit_bindings} PROPERTIES UNITY_GROUP eigen_fits)
+  set_source_files_properties(${_rf_other_bindings} PROPERTIES UNITY_GROUP bindings)
+endif()
 # The engine (src/): thread pool, batch scheduler and the kernels per instruction set.
 target_link_libraries(_core PRIVATE rangefuse::rangefuse rangefuse_engine)
 target_compile_options(_core PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-trapping-math -Wall -Wextra>)

@@ -15,7 +15,7 @@ py::object per_box(const Ipp& model, py::handle boxes) {
   return map_boxes_to_values(as_boxes(boxes, "boxes"), [&model](const Box<double>& b) { return (model.*Method)(b); });
 }
 
-py::tuple locate(const Ipp& model, py::handle boxes) {
+py::tuple locate_boxes(const Ipp& model, py::handle boxes) {
   return py::make_tuple(per_box<&Ipp::forward>(model, boxes), per_box<&Ipp::lateral>(model, boxes));
 }
 
@@ -70,7 +70,7 @@ k3 : float
       .def("lateral", &per_box<&Ipp::lateral>, py::arg("boxes"),
            "Lateral distance per box, positive right (eq. 4 read as forward * x / k3).")
       .def("bearing", &per_box<&Ipp::bearing>, py::arg("boxes"), "Bearing atan(x / k3) in radians, positive right.")
-      .def("locate", &locate, py::arg("boxes"), "(forward, lateral) per box, as two arrays.")
+      .def("locate", &locate_boxes, py::arg("boxes"), "(forward, lateral) per box, as two arrays.")
       .def_static("fit", &fit_ipp, py::arg("boxes"), py::arg("distances"), py::arg("lateral") = py::none(),
                   py::arg("k1") = 800.0, py::arg("k3") = 1300.0,
                   R"doc(Least-squares calibration of the constants from measured boxes.

@@ -27,5 +27,10 @@ if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "bootstrap: pip install '.[$extras]' with $("$PYTHON" --version)"
+# scikit-build-core's build runs one compile per core (ninja); make and cmake --build read this.
+export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
+echo "bootstrap: pip install '.[$extras]' with $("$PYTHON" --version): fetches the Python packages and compiles" \
+  "the C++ extension on $CMAKE_BUILD_PARALLEL_LEVEL cores, about a minute on 2 (quiet until it is done)"
+start=$SECONDS
 "$PYTHON" -m pip install --quiet --disable-pip-version-check ".[$extras]"
+echo "bootstrap: installed in $((SECONDS - start)) s"

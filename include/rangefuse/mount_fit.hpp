@@ -279,7 +279,11 @@ Eigen::Matrix<T, 3, 3> ground_homography(const std::vector<Point2<T>>& foot, con
     a.row(r) << -g(0), -g(1), -1, 0, 0, 0, f(0) * g(0), f(0) * g(1), f(0);
     a.row(r + 1) << 0, 0, 0, -g(0), -g(1), -1, f(1) * g(0), f(1) * g(1), f(1);
   }
-  const Eigen::JacobiSVD<Eigen::Matrix<T, Eigen::Dynamic, 9>> svd(a, Eigen::ComputeFullV);
+  // A = QR has A's right singular vectors in R's; the 9 x 9 SVD of R needs
+  // no preconditioner.
+  const Eigen::HouseholderQR<Eigen::Matrix<T, Eigen::Dynamic, 9>> qr(a);
+  const Eigen::Matrix<T, 9, 9> r = qr.matrixQR().template topRows<9>().template triangularView<Eigen::Upper>();
+  const Eigen::JacobiSVD<Eigen::Matrix<T, 9, 9>, Eigen::NoQRPreconditioner> svd(r, Eigen::ComputeFullV);
   const Eigen::Matrix<T, 9, 1> h = svd.matrixV().col(8);
   M3 hn;
   hn << h(0), h(1), h(2), h(3), h(4), h(5), h(6), h(7), h(8);
@@ -311,7 +315,7 @@ Eigen::Matrix<T, 6, 1> pose_from_homography(const Eigen::Matrix<T, 3, 3>& H, T f
   if (lambda * m.row(2).dot(Eigen::Matrix<T, 3, 1>(ground_mean.x, ground_mean.y, 1)) < T(0)) lambda = -lambda;
   M3 r;
   r.col(0) = lambda * m.col(0), r.col(1) = lambda * m.col(1), r.col(2) = r.col(0).cross(r.col(1));
-  const Eigen::JacobiSVD<M3> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<M3, Eigen::NoQRPreconditioner> svd(r, Eigen::ComputeFullU | Eigen::ComputeFullV);
   M3 u = svd.matrixU();
   if ((u * svd.matrixV().transpose()).determinant() < T(0)) u.col(2) = -u.col(2);
   const M3 world_to_optical = u * svd.matrixV().transpose();
@@ -411,7 +415,9 @@ Status fit_camera(const Point2<T>* foot, const Point2<T>* ground, std::size_t n,
   const auto p = best.size();
   Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic> cov =
       ok && dof > T(0)
-          ? Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>((J.transpose() * J).inverse() * (r.squaredNorm() / dof))
+          ? Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>(
+                (J.transpose() * J).ldlt().solve(Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Identity(p, p)) *
+                (r.squaredNorm() / dof))
           : Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Constant(p, p, nan_v<T>);
   for (int i = 0; i < 49; ++i) out->cov[i] = T(0);
   for (Eigen::Index i = 0; i < p; ++i) {
