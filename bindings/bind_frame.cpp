@@ -21,6 +21,7 @@
 #include "rangefuse/ranging.hpp"
 #include "rangefuse/scan.hpp"
 #include "rangefuse/uncertainty.hpp"
+#include "thread_pool.hpp"
 #include "tracker_binding.hpp"
 
 namespace rangefuse::bindings {
@@ -44,6 +45,17 @@ struct DepthMapPlan {
 
 using RangerPlan = std::variant<SizePriorPlan, DepthMapPlan, LaserSectorPlan>;
 
+// The threads a frame may use: the fewest any of its DepthMap rangers was
+// given (threads=), or the default (all cores, or RANGEFUSE_NUM_THREADS) when
+// none reads a depth map. Needs the GIL (the default can warn).
+std::size_t frame_threads(const std::vector<RangerPlan>& rangers) {
+  std::size_t threads = 0;
+  for (const RangerPlan& r : rangers) {
+    if (const auto* d = std::get_if<DepthMapPlan>(&r)) threads = threads ? std::min(threads, d->threads) : d->threads;
+  }
+  return threads ? threads : as_threads(py::none());
+}
+
 // A frame's data as the rangers read it; rays[i] is box i's geometry (locate()).
 struct FrameData {
   std::vector<Box<double>> boxes;
@@ -52,12 +64,29 @@ struct FrameData {
   std::vector<BoxRay<double>> rays;
 };
 
+// Whether a box's ray costs undistorting it (tens of Newton solves, microseconds).
+bool undistorts(const Pinhole& camera) { return !camera.distortion.is_identity(); }
+bool undistorts(const Fov&) { return false; }
+
+// Boxes per task of a threaded locate(): a few tens of microseconds of work each.
+constexpr std::size_t boxes_per_locate_task = 8;
+
 // Each box's ray, bearing and bearing step, once per frame for every ranger and
-// the fusion (with lens distortion each costs undistorting the box).
+// the fusion; on `threads` threads when the lens must be undistorted.
 template <class Camera>
-void locate(const Camera& camera, FrameData* f) {
-  f->rays.resize(f->boxes.size());
-  for (std::size_t i = 0; i < f->boxes.size(); ++i) f->rays[i] = box_ray(camera, f->boxes[i]);
+void locate(const Camera& camera, std::size_t threads, FrameData* f) {
+  const std::size_t n = f->boxes.size();
+  f->rays.resize(n);
+  const auto locate_task = [&](std::size_t task) {
+    const std::size_t end = std::min(n, (task + 1) * boxes_per_locate_task);
+    for (std::size_t i = task * boxes_per_locate_task; i < end; ++i) f->rays[i] = box_ray(camera, f->boxes[i]);
+  };
+  const std::size_t tasks = (n + boxes_per_locate_task - 1) / boxes_per_locate_task;
+  if (threads > 1 && tasks > 1 && undistorts(camera)) {
+    engine::parallel_for(tasks, threads, locate_task);
+  } else {
+    for (std::size_t task = 0; task < tasks; ++task) locate_task(task);
+  }
 }
 
 // One ranger's results for every box: the estimates the fusion takes, and the
@@ -346,12 +375,13 @@ py::tuple measure_py(const PyRangerPlan& p, py::handle camera_obj, py::handle bo
   DepthImage image{};
   FrameData f = frame_data(boxes, depth, scan, &owner, &image);
   check_data(p.plan, f);
+  const std::size_t threads = frame_threads({p.plan});
   Measured m;
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
       py::gil_scoped_release release;
-      locate(camera, &f);
+      locate(camera, threads, &f);
       s = measure_any(p.plan, camera, f, &m);
     }
     raise_if_failed(s);
@@ -409,9 +439,10 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
   std::vector<const std::vector<Estimate<double>>*> pointers;
   for (const auto& s : sources) pointers.push_back(&s);
   std::vector<Fused<double>> fused;
+  const std::size_t threads = as_threads(py::none());
   with_camera(camera_obj, [&](const auto& camera) {
     py::gil_scoped_release release;
-    locate(camera, &f);
+    locate(camera, threads, &f);
     fuse_boxes(camera, f, g.gate, pointers, &fused);
     return 0;
   });
@@ -460,11 +491,12 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
   }
   const SecondPass second_pass(second_pass_obj, static_cast<py::ssize_t>(f.boxes.size()));
   Columns c(f.boxes.size());
+  const std::size_t threads = frame_threads(plan.rangers);
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
       py::gil_scoped_release release;
-      locate(camera, &f);
+      locate(camera, threads, &f);
       s = run_frame(plan, camera, f, pose, tracker, second_pass.data(), t, fallback_variance, &c);
     }
     if (s != Status::too_late) raise_if_failed(s);  // a refused late update: ids -1, the tracker counts it

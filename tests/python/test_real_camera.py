@@ -187,6 +187,31 @@ def box_edge_points(boxes, samples=9):
     return np.stack([us, vs], axis=2)
 
 
+def opencv_box_bearing(cv2, boxes, dist, model):
+    """Each box's bearing as OpenCV gives it: the atan of the centre of its undistorted edge points' hull."""
+    points = box_edge_points(boxes).reshape(-1, 2)
+    ideal = cv2_undistort(cv2, points - 0.5, dist, model).reshape(len(boxes), -1, 2) + 0.5
+    centre = (ideal[:, :, 0].min(axis=1) + ideal[:, :, 0].max(axis=1)) / 2
+    return np.arctan((centre - 0.5 - K[0, 2]) / K[0, 0])
+
+
+@pytest.mark.parametrize("threads", [1, 3])
+def test_a_threaded_frame_undistorts_every_box_as_opencv(threads):
+    """The frame undistorts its boxes on the DepthMap's threads (tasks of 8 boxes): each of 101 boxes,
+    the last task short, gets OpenCV's bearing and a depth-map range along its own ray."""
+    cv2 = require_module("cv2")
+    rng = np.random.default_rng(7)
+    dist = MODELS["plumb_bob"](rng)
+    camera = rf.PinholeCamera.from_opencv(K, 1280, 720, dist=dist)
+    x1, y1 = rng.uniform(0, 1100, 101), rng.uniform(0, 500, 101)
+    boxes = np.column_stack([x1, y1, x1 + rng.uniform(8, 180, 101), y1 + rng.uniform(20, 220, 101)])
+    depth = np.full((720, 1280), 6.0, np.float32)
+    obs = rf.Pipeline(camera, rf.DepthMap(threads=threads)).process(detections=boxes, depth=depth)
+    bearing = opencv_box_bearing(cv2, boxes, dist, "plumb_bob")
+    np.testing.assert_allclose(obs.bearing, bearing, rtol=1e-9)
+    np.testing.assert_allclose(obs.range, 6.0 / np.cos(bearing), rtol=1e-9)
+
+
 @pytest.mark.parametrize("model", ["plumb_bob", "rational_polynomial"])
 @pytest.mark.parametrize("seed", range(3))
 def test_bearing_sigma_through_a_lens_is_opencvs_central_difference(model, seed):
@@ -200,14 +225,9 @@ def test_bearing_sigma_through_a_lens_is_opencvs_central_difference(model, seed)
     x1, y1 = rng.uniform(0, 1100, 60), rng.uniform(0, 500, 60)
     boxes = np.column_stack([x1, y1, x1 + rng.uniform(8, 180, 60), y1 + rng.uniform(20, 220, 60)])
 
-    def opencv_bearing(moved):
-        points = box_edge_points(moved).reshape(-1, 2)
-        ideal = cv2_undistort(cv2, points - 0.5, dist, model).reshape(len(moved), -1, 2) + 0.5
-        centre = (ideal[:, :, 0].min(axis=1) + ideal[:, :, 0].max(axis=1)) / 2
-        return np.arctan((centre - 0.5 - K[0, 2]) / K[0, 0])
-
     shift = np.array([0.5, 0, 0.5, 0])
-    step = np.abs(opencv_bearing(boxes + shift) - opencv_bearing(boxes - shift))
+    right, left = (opencv_box_bearing(cv2, boxes + d, dist, model) for d in (shift, -shift))
+    step = np.abs(right - left)
     pixel_sigma = 2.0
     obs = rf.Pipeline(camera, rf.SizePrior(1.7, pixel_sigma=pixel_sigma, box_sigma=0.0)).process(detections=boxes)
     np.testing.assert_allclose(obs.bearing_sigma, step * pixel_sigma / math.sqrt(2), rtol=1e-9)
