@@ -202,6 +202,7 @@ class KalmanTracker {
     time_ = T(0), started_ = false, next_id_ = 0;
     for (Slot& slot : slots_) slot = Slot{};
     alive_.fill(false);
+    slots_in_use_ = 0;
     noise_count_ = 0;
     return Status::ok;
   }
@@ -216,7 +217,7 @@ class KalmanTracker {
     const T dt = started_ ? t - time_ : T(0);
     time_ = t, started_ = true;
     const T switch_probability = (T(1) - std::exp(T(-2) * options_.manoeuvre_rate * dt)) / T(2);
-    for (std::size_t k = 0; k < Capacity; ++k) {  // a dead slot's fields are never read: left untouched
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {  // a dead slot's fields are never read: left untouched
       if (alive_[k]) predict(slots_[k], dt, switch_probability), slots_[k].matched = false;
     }
     for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
@@ -255,14 +256,14 @@ class KalmanTracker {
 
   std::size_t size() const noexcept {
     std::size_t live = 0;
-    for (const bool a : alive_) live += a;
+    for (std::size_t k = 0; k < slots_in_use_; ++k) live += alive_[k];
     return live;
   }
 
   // Calls f(TrackView) for every live track.
   template <class F>
   void for_each(F&& f) const noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
       TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0), s.height, s.height_var};
@@ -274,7 +275,7 @@ class KalmanTracker {
   // Calls f(id, state) for every live track, in slot order.
   template <class F>
   void for_each_state(F&& f) const noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (alive_[k]) f(slots_[k].id, slots_[k].state);
     }
   }
@@ -288,7 +289,7 @@ class KalmanTracker {
   // Calls f(TrackRecord) for every live track, in slot order.
   template <class F>
   void for_each_record(F&& f) const noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
       TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}, {}, {}, {}, s.height, s.height_var};
@@ -314,6 +315,7 @@ class KalmanTracker {
     }
     for (Slot& slot : slots_) slot = Slot{};
     for (std::size_t k = 0; k < Capacity; ++k) alive_[k] = k < n;
+    slots_in_use_ = n;
     for (std::size_t i = 0; i < n; ++i) {
       Slot& slot = slots_[i];
       const TrackRecord<T>& r = records[i];
@@ -366,14 +368,16 @@ class KalmanTracker {
     std::uint32_t next_id{0};
     std::array<NoiseSource<T>, max_noise_sources> noise{};
     std::size_t noise_count{0};
+    std::size_t slots_in_use{0};  // alive[k] is read only below it
   };
 
   // Copies the state into s (the live tracks only: time grows with them, not with Capacity).
   void save(State& s) const noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       s.alive[k] = alive_[k];
       if (alive_[k]) s.slots[k] = slots_[k];
     }
+    s.slots_in_use = slots_in_use_;
     s.time = time_, s.started = started_, s.next_id = next_id_;
     for (std::size_t k = 0; k < noise_count_; ++k) s.noise[k] = noise_[k];
     s.noise_count = noise_count_;
@@ -381,10 +385,12 @@ class KalmanTracker {
 
   // Puts back a state save() kept (with the same options).
   void load(const State& s) noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
-      alive_[k] = s.alive[k];
-      if (s.alive[k]) slots_[k] = s.slots[k];
+    const std::size_t bound = std::max(slots_in_use_, s.slots_in_use);
+    for (std::size_t k = 0; k < bound; ++k) {
+      alive_[k] = k < s.slots_in_use && s.alive[k];
+      if (alive_[k]) slots_[k] = s.slots[k];
     }
+    slots_in_use_ = s.slots_in_use;
     time_ = s.time, started_ = s.started, next_id_ = s.next_id;
     for (std::size_t k = 0; k < s.noise_count; ++k) noise_[k] = s.noise[k];
     noise_count_ = s.noise_count;
@@ -677,7 +683,7 @@ class KalmanTracker {
   // One pass: the unmatched tracks and the observations of that pass.
   void associate(const PositionObservation<T>* z, std::size_t n, std::int64_t* ids, bool second_pass) noexcept {
     std::size_t rows = 0;
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (alive_[k] && !slots_[k].matched) live_[rows++] = k;
     }
     if (rows == 0 || n == 0) return;
@@ -964,6 +970,7 @@ class KalmanTracker {
     for (std::size_t k = 0; k < Capacity; ++k) {
       if (alive_[k]) continue;
       alive_[k] = true;
+      slots_in_use_ = std::max(slots_in_use_, k + 1);
       Slot& s = slots_[k];
       s = Slot{};
       s.matched = true, s.id = next_id_++, s.hits = 1;
@@ -979,7 +986,7 @@ class KalmanTracker {
   }
 
   void age() noexcept {
-    for (std::size_t k = 0; k < Capacity; ++k) {
+    for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (!alive_[k]) continue;
       Slot& s = slots_[k];
       if (s.matched) {
@@ -997,6 +1004,7 @@ class KalmanTracker {
       }
       s.state = TrackState::coasting;
     }
+    while (slots_in_use_ > 0 && !alive_[slots_in_use_ - 1]) --slots_in_use_;
   }
 
   TrackerOptions<T> options_{};
@@ -1006,6 +1014,9 @@ class KalmanTracker {
   std::uint32_t next_id_{0};
   std::array<Slot, Capacity> slots_{};
   std::array<bool, Capacity> alive_{};  // which slots hold a track (apart: scanned every update)
+  // Every live track's slot is below it (new tracks take the lowest free
+  // slot): the scans of an update read slots_in_use_ slots, not Capacity.
+  std::size_t slots_in_use_{0};
   std::array<std::size_t, Capacity> live_{};
   std::array<T, Capacity * MaxObservations> cost_{};
   std::array<T, detail::assignment_workspace_size(Capacity, MaxObservations).values> values_{};
