@@ -1,8 +1,10 @@
-"""mypy over the documented usage: the README's Python snippets (--strict), examples/*.py and tests/typing/.
+"""mypy over the documented usage: the README's Python snippets and tests/typing/strict_usage.py (--strict),
+examples/*.py and the rest of tests/typing/.
 
-Each README snippet becomes a module; names a snippet uses without defining
-(its inputs: `depth`, `boxes`, a model...) are declared `Any` first, so mypy
-checks rangefuse's side of every call. Exits with mypy's status.
+Each README snippet becomes a module. `np` and `rf` are imported as the first
+snippet imports them; the other names a snippet uses without defining (its
+inputs: `depth`, `boxes`, a model...) are declared `Any` first, so mypy checks
+rangefuse's side of every call. Exits with mypy's status.
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import sys
 import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
+IMPORTS = {"np": "numpy", "rf": "rangefuse"}
 
 
 def free_names(tree: ast.AST) -> list[str]:
@@ -37,7 +40,11 @@ def readme_modules(out: pathlib.Path) -> list[pathlib.Path]:
     paths = []
     for k, block in enumerate(re.findall(r"```python\n(.*?)```", text, re.S)):
         tree = ast.parse(block)
-        prelude = "from typing import Any\n" + "".join(f"{name}: Any = None\n" for name in free_names(tree))
+        names = free_names(tree)
+        # np and rf are what every snippet means by them; the other inputs are the user's.
+        imports = [f"import {IMPORTS[name]} as {name}\n" for name in names if name in IMPORTS]
+        inputs = [f"{name}: Any = None\n" for name in names if name not in IMPORTS]
+        prelude = "from typing import Any\n" + "".join(imports + inputs)
         path = out / f"readme_snippet_{k}.py"
         path.write_text(prelude + block)
         paths.append(path)
@@ -48,8 +55,10 @@ def main() -> int:
     mypy = [sys.executable, "-m", "mypy", "--ignore-missing-imports", "--no-incremental"]
     with tempfile.TemporaryDirectory() as tmp:
         snippets = readme_modules(pathlib.Path(tmp))
-        strict = subprocess.run([*mypy, "--strict", *map(str, snippets)]).returncode  # as a user's typed code
-    files = sorted((ROOT / "examples").glob("*.py")) + sorted((ROOT / "tests" / "typing").glob("*.py"))
+        strict_files = [*map(str, snippets), str(ROOT / "tests" / "typing" / "strict_usage.py")]
+        strict = subprocess.run([*mypy, "--strict", *strict_files]).returncode  # as a user's typed code
+    typing_files = [p for p in sorted((ROOT / "tests" / "typing").glob("*.py")) if p.name != "strict_usage.py"]
+    files = sorted((ROOT / "examples").glob("*.py")) + typing_files
     rest = subprocess.run([*mypy, "--check-untyped-defs", *map(str, files)]).returncode
     return strict or rest
 

@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
+from numpy.typing import NDArray
 
 from . import rangers
-from ._core import Pose2D, Pose3D, _object_heights, _process_frame
+from ._core import FovCamera, LaserScan, PinholeCamera, Pose2D, Pose3D, _object_heights, _process_frame
 from .detections import Detections
 from .fusion import Fusion
 from .ros import OBJECT_DETECTED, object_message
 from .tracker import Tracker
+
+if TYPE_CHECKING:
+    import pandas
 
 COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", "xyxy")
 
@@ -42,6 +47,27 @@ class Observations:
     x, y and cov are then in the world (odom) frame, depth, bearing and range
     still relative to the camera.
     """
+
+    depth: NDArray[np.float64]
+    bearing: NDArray[np.float64]
+    range: NDArray[np.float64]
+    x: NDArray[np.float64]
+    y: NDArray[np.float64]
+    valid: NDArray[np.bool_]
+    class_id: NDArray[np.int64]
+    score: NDArray[np.float64]
+    xyxy: NDArray[np.float64]
+    t: float | None
+    track_id: NDArray[np.int64]
+    track_state: NDArray[np.object_]
+    cov: NDArray[np.float64] | None
+    depth_sigma: NDArray[np.float64] | None
+    bearing_sigma: NDArray[np.float64] | None
+    sources: NDArray[np.int64] | None
+    source_names: list[str] | None
+    height: NDArray[np.float64] | None
+    height_sigma: NDArray[np.float64] | None
+    frame: str
 
     def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None, cov=None,
                  depth_sigma=None, bearing_sigma=None, sources=None, source_names=None, height=None,
@@ -152,7 +178,7 @@ class Observations:
             for i in np.flatnonzero(self.valid)
         ]
 
-    def to_pandas(self):
+    def to_pandas(self) -> pandas.DataFrame:
         """A pandas DataFrame of to_records() (pandas is optional)."""
         try:
             import pandas as pd
@@ -191,7 +217,9 @@ class Pipeline:
     their Python ``measure`` / ``update``, with the same results.
     """
 
-    def __init__(self, camera, ranger, detector=None, depth=None, tracker=None):
+    def __init__(self, camera: PinholeCamera | FovCamera, ranger: rangers.Ranger,
+                 detector: Callable[[Any], Any] | None = None, depth: Callable[[Any], Any] | None = None,
+                 tracker: Tracker | None = None) -> None:  # fmt: skip
         if not hasattr(camera, "box_bearing"):
             raise TypeError(f"camera must be an rf.PinholeCamera or rf.FovCamera, got {type(camera).__name__}")
         if not hasattr(ranger, "measure"):
@@ -205,8 +233,9 @@ class Pipeline:
         self.camera, self.ranger, self.detector, self.depth = camera, ranger, detector, depth
         self.tracker = tracker
 
-    def process(self, image=None, *, detections=None, depth=None, scan=None, t=None, pose=None, scan_t=None,
-                scan_pose=None) -> Observations:  # fmt: skip
+    def process(self, image: Any = None, *, detections: Any = None, depth: Any = None, scan: LaserScan | None = None,
+                t: float | None = None, pose: Pose2D | Pose3D | None = None, scan_t: float | None = None,
+                scan_pose: Pose2D | Pose3D | None = None) -> Observations:  # fmt: skip
         """Observations of one frame: detect (or take detections), range, fuse, and track.
 
         ``pose`` (an rf.Pose2D, or an rf.Pose3D for a platform that rolls and

@@ -7,13 +7,23 @@ Ground positions are REP-103 (x forward, y left), so a point (x, y) is drawn at
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
 
 from . import metrics
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def _axes(ax):
+    from ._core import PinholeCamera
+    from .pipeline import Observations
+    from .tracker import Tracker
+
+
+def _axes(ax: Axes | None) -> Axes:
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -21,7 +31,7 @@ def _axes(ax):
     return ax
 
 
-def _finish(ax, title):
+def _finish(ax: Axes, title: str | None) -> Axes:
     ax.set_xlabel("right of camera (m)")
     ax.set_ylabel("forward (m)")
     ax.set_aspect("equal", adjustable="box")
@@ -31,7 +41,7 @@ def _finish(ax, title):
     return ax
 
 
-def fov_wedge(ax, hfov: float, reach: float, **style):
+def fov_wedge(ax: Axes, hfov: float, reach: float, **style: Any) -> None:
     """The camera at the origin and its horizontal field of view (radians) out to `reach`."""
     half = hfov / 2
     style = {"color": "0.6", "lw": 1, "label": "field of view", **style}
@@ -39,7 +49,15 @@ def fov_wedge(ax, hfov: float, reach: float, **style):
     ax.plot([0], [0], marker="^", color="black", ms=9, ls="none", label="camera")
 
 
-def bev(xy, *, truth=None, hfov=None, ax=None, labels=None, title="Bird's-eye view"):
+def bev(
+    xy: ArrayLike | Observations,
+    *,
+    truth: ArrayLike | None = None,
+    hfov: float | None = None,
+    ax: Axes | None = None,
+    labels: Iterable[object] | None = None,
+    title: str | None = "Bird's-eye view",
+) -> Axes:
     """Ground positions (N, 2) (or Observations) on the forward-up map, with the FOV wedge when hfov is given."""
     ax = _axes(ax)
     xy = np.asarray(xy.xy if hasattr(xy, "xy") else xy, dtype=float).reshape(-1, 2)
@@ -59,7 +77,7 @@ def bev(xy, *, truth=None, hfov=None, ax=None, labels=None, title="Bird's-eye vi
     return _finish(ax, title)
 
 
-def covariance_ellipses(ax, xy, cov, n_sigma: float = 2.0, **style):
+def covariance_ellipses(ax: Axes, xy: ArrayLike, cov: ArrayLike, n_sigma: float = 2.0, **style: Any) -> Axes:
     """n_sigma ellipses of ground covariances (N, 2, 2) around positions (N, 2), drawn forward-up."""
     from matplotlib.patches import Ellipse
 
@@ -74,14 +92,14 @@ def covariance_ellipses(ax, xy, cov, n_sigma: float = 2.0, **style):
     return ax
 
 
-def track_colour(index: int):
+def track_colour(index: int) -> tuple[float, float, float, float]:
     """A qualitative colour per track: tab20's 20 hues, so tracks listed next to each other never share one."""
     import matplotlib
 
     return matplotlib.colormaps["tab20"](index % 20)
 
 
-def fit_axes(ax, points: list[np.ndarray], margin: float = 0.08):
+def fit_axes(ax: Axes, points: list[np.ndarray], margin: float = 0.08) -> None:
     """Axes around the data (drawn forward-up) and the camera at the origin, not around a wide FOV wedge."""
     finite = [p[np.isfinite(p).all(axis=1)] for p in points if len(p)]
     finite = [p for p in finite if len(p)]
@@ -94,7 +112,9 @@ def fit_axes(ax, points: list[np.ndarray], margin: float = 0.08):
     ax.set_ylim(forward.min() - margin * span, forward.max() + margin * span)
 
 
-def trajectories(tracks, *, smoothed=None, hfov=None, ax=None, title="Trajectories: raw and smoothed", labels=True):
+def trajectories(tracks: Mapping[int, tuple[ArrayLike, ArrayLike]], *, smoothed: Mapping[int, ArrayLike] | None = None,
+                 hfov: float | None = None, ax: Axes | None = None,
+                 title: str | None = "Trajectories: raw and smoothed", labels: bool = True) -> Axes:  # fmt: skip
     """Raw tracks {id: (t, xy)} as dots and, when given, smoothed tracks {id: xy} as lines.
 
     Each track has its own colour and (with ``labels``) its id written at its last
@@ -133,7 +153,14 @@ def trajectories(tracks, *, smoothed=None, hfov=None, ax=None, title="Trajectori
     return finished
 
 
-def covariance(truth, estimate, *, n_std=2.0, ax=None, title="Truth against estimate"):
+def covariance(
+    truth: ArrayLike,
+    estimate: ArrayLike,
+    *,
+    n_std: float = 2.0,
+    ax: Axes | None = None,
+    title: str | None = "Truth against estimate",
+) -> Axes:
     """Scatter of estimate against truth with their covariance ellipse (FPV-to-BEV paper, Fig. 9)."""
     from matplotlib.patches import Ellipse
 
@@ -163,7 +190,9 @@ DASH_PX, GAP_PX = 8, 6  # a tentative track's dashed box
 UNTRACKED_BGR = (160, 160, 160)
 
 
-def annotate(frame, observations, tracker=None, camera=None) -> np.ndarray:
+def annotate(
+    frame: ArrayLike, observations: Observations, tracker: Tracker | None = None, camera: PinholeCamera | None = None
+) -> NDArray[np.uint8]:
     """A copy of `frame` (BGR, as OpenCV reads it) with each detection's box, track id and range.
 
     A colour per track. A confirmed track's box is solid, a tentative one's

@@ -89,7 +89,10 @@ def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
 class Ranger(Protocol):
     """What a Pipeline needs of a ranger: the frame data it reads, and a measure method."""
 
-    needs: tuple[str, ...]
+    @property
+    def needs(self) -> tuple[str, ...]:
+        """The frame data it reads: "depth", "scan" (or none: the boxes alone)."""
+        ...
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement: ...
 
