@@ -329,15 +329,18 @@ inline constexpr CompressTable compress_table{};
 
 // The block pass with AVX2: 8 floats compared at once; the bracketed values
 // are appended by a lane permutation from compress_table and a full store.
+// The last count % 8 values take a masked load (no byte past p + count is
+// read), so a narrow box's rows need no scalar, branching tail.
 inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
                                  Bracket<float>& b, float* inside) noexcept {
   const __m256 lo = _mm256_set1_ps(b.lo), hi = _mm256_set1_ps(b.hi);
   const __m256 valid_lo = _mm256_set1_ps(valid.lo), valid_hi = _mm256_set1_ps(valid.hi);
   std::size_t n_below = 0, n_above = 0, n_inside = b.inside;
-  std::ptrdiff_t j = 0;
-  for (; j + 8 <= count; j += 8) {
-    const __m256 v = _mm256_loadu_ps(p + j);
-    const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(v, valid_lo, _CMP_GE_OQ), _mm256_cmp_ps(v, valid_hi, _CMP_LE_OQ));
+  // Counts and appends the lanes of v set in `lanes`.
+  const auto pass = [&](__m256 v, __m256 lanes) {
+    const __m256 in_range =
+        _mm256_and_ps(_mm256_cmp_ps(v, valid_lo, _CMP_GE_OQ), _mm256_cmp_ps(v, valid_hi, _CMP_LE_OQ));
+    const __m256 ok = _mm256_and_ps(lanes, in_range);
     const __m256 under = _mm256_and_ps(ok, _mm256_cmp_ps(v, lo, _CMP_LT_OQ));
     const __m256 over = _mm256_and_ps(ok, _mm256_cmp_ps(v, hi, _CMP_GT_OQ));
     const __m256 in = _mm256_andnot_ps(_mm256_or_ps(under, over), ok);
@@ -347,19 +350,16 @@ inline void partition_block_pass(const float* p, std::ptrdiff_t count, const Val
     const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(compress_table.lanes[mask]));
     _mm256_storeu_ps(inside + n_inside, _mm256_permutevar8x32_ps(v, order));
     n_inside += static_cast<std::size_t>(__builtin_popcount(mask));
+  };
+  const __m256 every_lane = _mm256_castsi256_ps(_mm256_set1_epi32(-1));
+  std::ptrdiff_t j = 0;
+  for (; j + 8 <= count; j += 8) pass(_mm256_loadu_ps(p + j), every_lane);
+  if (j < count) {
+    const __m256i tail =
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(static_cast<int>(count - j)), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+    pass(_mm256_maskload_ps(p + j, tail), _mm256_castsi256_ps(tail));
   }
   b.below += n_below, b.above += n_above, b.inside = n_inside;
-  for (; j < count; ++j) {
-    const float v = p[j];
-    if (!valid.contains(v)) continue;
-    if (below(v, b.lo)) {
-      ++b.below;
-    } else if (below(b.hi, v)) {
-      ++b.above;
-    } else {
-      inside[b.inside++] = v;
-    }
-  }
 }
 #else
 constexpr std::ptrdiff_t partition_slack = 0;
