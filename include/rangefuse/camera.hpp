@@ -283,7 +283,7 @@ struct PinholeCamera {
 
   // A raw box's edge points (normalised, before undistortion) and their preimages.
   struct EdgePreimages {
-    Normalized<T> raw[4 * box_edge_samples], pre[4 * box_edge_samples];
+    Normalized<T> raw[4 * (box_edge_samples - 1)], pre[4 * (box_edge_samples - 1)];
     int count = 0;
   };
 
@@ -314,13 +314,16 @@ struct PinholeCamera {
     return std::atan((lo + hi) / T(2));
   }
 
-  // Calls visit(u, v) for the raw box's corners and box_edge_samples points per side.
+  // Calls visit(u, v) once for each of the raw box's 4 * (box_edge_samples - 1)
+  // edge points: box_edge_samples per side, corners included (the top and
+  // bottom rows visit them; the sides only their inner points).
   template <class Visit>
   static void for_each_edge_point(const Box<T>& box, Visit&& visit) noexcept {
     for (int i = 0; i < box_edge_samples; ++i) {
       const T f = static_cast<T>(i) / static_cast<T>(box_edge_samples - 1);
       const T u = box.x1 + f * (box.x2 - box.x1), v = box.y1 + f * (box.y2 - box.y1);
-      visit(u, box.y1), visit(u, box.y2), visit(box.x1, v), visit(box.x2, v);
+      visit(u, box.y1), visit(u, box.y2);
+      if (i > 0 && i < box_edge_samples - 1) visit(box.x1, v), visit(box.x2, v);
     }
   }
 };
