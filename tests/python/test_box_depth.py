@@ -565,3 +565,26 @@ def test_box_depth_bad_boxes_give_nan_and_zero_counts():
 def test_box_depth_empty_and_zero_size_maps():
     values, counts = rf.box_depth(np.zeros((0, 0), np.float32), [[0, 0, 5, 5]], return_counts=True)
     assert np.isnan(values).all() and counts[0] == 0
+
+
+# Found by probing from outside (formerly test_regressions.py, items 11 and 12, and the new user's paper cuts)
+
+
+def test_overflowing_statistics_are_nan_not_inf():
+    big = np.full((4, 4), 1e300)
+    value, count = rf.box_depth(big, [0, 0, 4, 4], "mode", bin_width=1e-10, return_counts=True)
+    assert np.isnan(value) and count == 16  # no bin index exists for 1e300 / 1e-10
+    assert np.isnan(rf.box_depth(big, [0, 0, 4, 4], "mean", scale=1e10))
+
+
+def test_masked_arrays_honour_their_masks():
+    d = np.ma.masked_array(np.arange(1.0, 17.0).reshape(4, 4), mask=False)
+    d.mask[0, :] = True  # the first row is "no data"
+    assert rf.box_depth(d, [0, 0, 4, 4], "mean") == pytest.approx(np.mean(np.arange(5.0, 17.0)))
+    assert rf.box_depth(d, [0, 0, 4, 4], "min") == 5.0
+    d8 = np.ma.masked_array(np.arange(1, 17, dtype=np.uint8).reshape(4, 4), mask=np.eye(4, dtype=bool))
+    assert rf.box_depth(d8, [0, 0, 4, 4], "median") == np.ma.median(d8)
+
+
+def test_an_empty_box_list_gives_an_empty_result():
+    assert rf.box_depth(np.ones((4, 4), np.float32), []).shape == (0,)  # as an empty (0, 4) array

@@ -2,6 +2,7 @@
 
 import math
 import pickle
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -142,3 +143,28 @@ def test_strided_and_integer_inputs_are_read_without_surprises():
     assert camera.bearing(np.float32(320)) == 0.0
     fortran = np.asfortranarray(RNG.uniform(0, 640, (4, 5)))
     np.testing.assert_allclose(camera.bearing(fortran), np.arctan((fortran - 320) / 700), rtol=1e-14)
+
+
+# Found by probing from outside (formerly test_regressions.py, items 11 and 12, and the new user's paper cuts)
+
+
+def test_a_point_at_vanishing_depth_projects_to_nan_not_inf():
+    camera = rf.PinholeCamera(500, 500, 320, 240, 640, 480)
+    assert np.isnan(camera.project(np.array([[1.0, 1.0, 1e-320]]))).all()
+    np.testing.assert_allclose(camera.project(np.array([[1.0, 1.0, 2.0]])), [[570.0, 490.0]])
+
+
+def test_camera_info_as_a_dict_and_a_clear_error():
+    k = [500.0, 0, 319.5, 0, 510.0, 239.5, 0, 0, 1]
+    camera = rf.PinholeCamera.from_camera_info({"k": k, "width": 640, "height": 480})
+    assert (camera.fx, camera.cx, camera.cy, camera.width) == (500.0, 320.0, 240.0, 640)
+    with pytest.raises(ValueError, match="none of the fields"):
+        rf.PinholeCamera.from_camera_info({"width": 640, "height": 480})
+    with pytest.raises(ValueError, match="none of the fields"):
+        rf.PinholeCamera.from_camera_info(SimpleNamespace(width=640))
+
+
+def test_the_fov_cameras_message_names_the_python_default():
+    # The core's messages are neutral; the binding says "None" where Python users pass None.
+    with pytest.raises(ValueError, match="or None to derive it"):
+        rf.FovCamera(640, 480, 60, vfov_deg=200)

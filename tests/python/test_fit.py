@@ -158,3 +158,27 @@ def test_ipp_fit_recovers_the_constants_from_synthetic_boxes():
     only_k2 = rf.InversePixelProjection.fit(boxes, diagonal * (1 + RNG.normal(0, 0.01, 80)))
     assert only_k2.k2 == pytest.approx(5200.0, rel=0.01)
     assert (only_k2.k1, only_k2.k3) == (800.0, 1300.0)
+
+
+# select_degree's information criteria, found by probing from outside (formerly test_regressions.py, item 2)
+
+
+@pytest.mark.parametrize("method", ["aic", "bic"])
+def test_information_criteria_do_not_pick_the_interpolating_polynomial(method):
+    t = np.linspace(0, 1, 8)
+    picks = []
+    for seed in range(100):
+        y = 2 * t + np.random.default_rng(seed).normal(0, 0.05, t.size)
+        picks.append(rf.select_degree(t, y, method=method))
+    assert max(picks) <= t.size - 3  # at least two residual degrees of freedom
+    assert np.mean(np.array(picks) == 1) >= 0.85, np.bincount(picks)
+
+
+@pytest.mark.parametrize("method", ["aic", "bic"])
+def test_information_criteria_still_find_a_true_quadratic(method):
+    t = np.linspace(0, 1, 12)
+    picks = [
+        rf.select_degree(t, 2 * t - 3 * t**2 + np.random.default_rng(s).normal(0, 0.05, t.size), method=method)
+        for s in range(100)
+    ]
+    assert np.mean(np.array(picks) == 2) >= 0.8, np.bincount(picks)

@@ -141,3 +141,16 @@ def test_bad_metric_input():
         M.binned_mae([1.0], [1.0], edges=(5, 1))
     assert np.isnan(M.mae([np.nan], [1.0]))
     assert M.mae([], [], return_count=True)[1] == 0
+
+
+# Found by probing from outside (formerly test_regressions.py, items 4 and 12)
+
+
+def test_delta_ratio_counts_impossible_estimates_as_misses():
+    assert rf.metrics.delta_ratio([1, 1], [1, -5]) == 0.5
+    assert rf.metrics.delta_ratio([1, 1, 1], [1, 0, np.inf], return_count=True) == (pytest.approx(1 / 3), 3)
+
+
+def test_masked_truth_is_left_out():
+    truth = np.ma.masked_array([1.0, 2.0, 3.0], mask=[False, True, False])
+    assert rf.metrics.mae(truth, [1.5, 100.0, 3.5], return_count=True) == (0.5, 2)

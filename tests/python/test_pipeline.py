@@ -188,3 +188,68 @@ def test_reprs_say_what_they_hold_and_supervision_names_work():
     assert repr(rf.Detections([[0, 0, 1, 1]] * 2)) == "Detections(2 boxes)"
     obs = rf.Pipeline(CAMERA, rf.SizePrior()).process(detections=rf.Detections([[10.0, 10, 50, 90]], scores=[0.7]))
     assert obs.confidence.tolist() == [0.7] and obs.tracker_id.tolist() == [-1]
+
+
+# Detections and DepthMap, found by probing from outside (formerly test_regressions.py, items 5 and 12, and
+# the new user's paper cuts)
+
+CAMERA_640 = rf.PinholeCamera.from_fov(640, 480, hfov_deg=60)
+
+
+@pytest.mark.parametrize("columns", [5, 6])
+def test_detections_refuses_detector_arrays_and_points_at_coerce(columns):
+    array = np.column_stack([[[0, 0, 10, 20], [5, 5, 15, 30]], [[0.9, 2.0], [0.9, 2.0]]])[:, :columns]
+    with pytest.raises(ValueError, match=r"Detections\.coerce"):
+        rf.Detections(array)
+    det = rf.Detections.coerce(array)
+    np.testing.assert_array_equal(det.xyxy, array[:, :4])
+    np.testing.assert_array_equal(det.scores, [0.9, 0.9])
+    with pytest.raises(ValueError, match=r"shape \(N, 4\)"):
+        rf.Detections(np.zeros(8))  # two boxes' worth of numbers, but not boxes
+    with pytest.raises(ValueError, match=r"shape \(N, 4\)"):
+        rf.Detections(np.zeros((2, 2, 4)))
+
+
+def test_nan_class_ids_are_unknown_not_int64_min():
+    det = rf.Detections([[0, 0, 1, 1], [0, 0, 2, 2]], class_ids=[np.nan, 3.0])
+    assert det.class_ids.tolist() == [-1, 3]
+    with pytest.raises(ValueError, match="whole numbers"):
+        rf.Detections([[0, 0, 1, 1]], class_ids=[2.5])
+
+
+def test_coerce_takes_one_box_as_detections_does():
+    np.testing.assert_array_equal(rf.Detections.coerce([1, 2, 3, 4]).xyxy, rf.Detections([1, 2, 3, 4]).xyxy)
+    det = rf.Detections.coerce([1, 2, 3, 4, 0.5, 7])
+    assert det.scores.tolist() == [0.5] and det.class_ids.tolist() == [7]
+
+
+def test_depth_map_without_camera_size_is_an_error_not_a_silent_skip():
+    camera = rf.PinholeCamera(500, 500, 320, 240)  # no width, height
+    det = rf.Detections([[10, 10, 50, 50]])
+    depth = np.full((240, 320), 2.0, np.float32)
+    with pytest.raises(ValueError, match="no image size"):
+        rf.DepthMap().measure(camera, det, depth=depth)
+    z, _ = rf.DepthMap(boxes_size=(640, 480)).measure(camera, det, depth=depth)  # said explicitly: fine
+    assert z.tolist() == [2.0]
+
+
+def test_depth_map_honours_a_masked_map():
+    depth, _ = rf.DepthMap("min").measure(
+        CAMERA_640,
+        rf.Detections([[0, 0, 640, 480]]),
+        depth=np.ma.masked_less(np.linspace(1, 2, 640 * 480).reshape(480, 640), 1.5),
+    )
+    assert depth[0] >= 1.5
+
+
+def test_depth_map_errors_early_and_prints_its_settings():
+    with pytest.raises(ValueError, match="DepthMap\\('medain'"):
+        rf.DepthMap("medain")
+    with pytest.raises(ValueError, match="q"):
+        rf.DepthMap("percentile")  # q missing: said at construction, not at the first frame
+    assert repr(rf.DepthMap("percentile", q=10)) == "DepthMap(stat='percentile', scale=1.0, relative_sigma=0.05, q=10)"
+    assert "**{}" not in repr(rf.DepthMap())
+
+
+def test_a_tracker_prints_its_settings_not_its_address():
+    assert "object at 0x" not in repr(rf.Tracker())

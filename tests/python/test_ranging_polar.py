@@ -114,3 +114,13 @@ def test_depth_helpers_keep_shape_and_dtype_rules():
     s = RNG.uniform(0, 1, 100)
     np.testing.assert_allclose(rf.disp_to_depth(s, 0.5, 80), 1 / (1 / 80 + (2 - 1 / 80) * s), rtol=1e-14)
     assert np.isnan(rf.disp_to_depth([-0.1, 1.1, np.nan])).all()
+
+
+# Found by probing from outside (formerly test_regressions.py, item 11)
+
+
+def test_overflowing_ranges_are_nan_not_inf():
+    assert np.isnan(rf.depth_from_disparity(5e-324, 700, 0.1))
+    assert np.isnan(rf.distance_from_size(900, 1.7, 5e-324))
+    assert np.isnan(rf.focal_from_reference(1e300, 1e-300, 1e10))
+    assert np.isnan(rf.InversePixelProjection().diagonal([0, 0, 10, 5e-321]))

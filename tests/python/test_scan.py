@@ -1,6 +1,9 @@
 """LaserScan against ROS laser_geometry's projection formulas."""
 
+import math
 import pickle
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -96,3 +99,67 @@ def test_empty_scan():
     assert points.shape == (0, 2) and valid.shape == (0,)
     r, a = scan.nearest_in_sector(-1.0, 1.0)
     assert np.isnan(r) and np.isnan(a)
+
+
+# LaserSector and LaserScan, found by probing from outside (formerly test_regressions.py, items 6 to 9 and 12)
+
+CAMERA_640 = rf.PinholeCamera.from_fov(640, 480, hfov_deg=60)
+
+
+def rear_scene(clockwise):
+    """A 360-beam scan with one return 4 m away at -3.10 rad, just past the seam from +pi."""
+    step = math.radians(1.0)
+    start, increment = (math.pi - step / 2, -step) if clockwise else (-math.pi + step / 2, step)
+    angles = start + np.arange(360) * increment
+    ranges = np.full(360, np.inf)
+    beam = int(np.argmin(np.abs(angles - (-3.10))))
+    ranges[beam] = 4.0
+    return rf.LaserScan(ranges, start, increment, range_max=30.0), angles[beam]
+
+
+@pytest.mark.parametrize("clockwise", [False, True])
+def test_rear_camera_sees_a_return_past_the_seam(clockwise):
+    scan, angle = rear_scene(clockwise)
+    # A camera looking backwards (yaw pi). The return at scan angle a sits at camera
+    # bearing pi - a (positive right), wrapped: for a = -3.10, bearing -0.0416 rad.
+    bearing = math.remainder(math.pi - angle, 2 * math.pi)
+    u = CAMERA_640.cx + CAMERA_640.fx * math.tan(bearing)
+    boxes = rf.Detections([[u - 30, 100, u + 30, 300]])
+    depth, _ = rf.LaserSector(mount_yaw=math.pi).measure(CAMERA_640, boxes, scan=scan)
+    # The forward (z) depth of a 4 m return at that bearing: 4 cos(bearing).
+    assert depth[0] == pytest.approx(4.0 * math.cos(bearing), rel=1e-9)
+
+
+def test_one_inverted_box_is_nan_and_the_others_are_ranged():
+    scan = rf.LaserScan(np.full(181, 5.0), -math.pi / 2, math.radians(1.0))
+    boxes = rf.Detections([[300, 100, 340, 300], [340, 100, 300, 300], [np.nan, 0, 10, 10], [100, 50, 200, 400]])
+    depth, bearing = rf.LaserSector().measure(CAMERA_640, boxes, scan=scan)
+    assert np.isnan(depth[1]) and np.isnan(depth[2])
+    assert np.isfinite(depth[[0, 3]]).all()
+    obs = rf.Pipeline(CAMERA_640, rf.LaserSector()).process(detections=boxes, scan=scan)
+    assert obs.valid.tolist() == [True, False, False, True]
+
+
+def test_range_max_is_no_return_as_in_ros():
+    scan = rf.LaserScan([1.0, 30.0, 0.1, 0.05], 0.0, 0.1, range_min=0.1, range_max=30.0)
+    assert scan.to_cartesian()[1].tolist() == [True, False, True, False]
+    r, _ = scan.nearest_in_sector(0.05, 0.15)  # beam 1 holds range_max only
+    assert np.isnan(r)
+
+
+def test_huge_sector_angles_return_at_once():
+    """Angles far beyond a turn (1e20 rad) must not hang: a bounded number of sector copies (a hang detector)."""
+    code = (
+        "import math, numpy as np, rangefuse as rf\n"
+        "scan = rf.LaserScan(np.full(360, 5.0), -math.pi, math.radians(1.0))\n"
+        "for lo in (1e20, -1e20, 1e300):\n"
+        "    scan.nearest_in_sector(lo, lo + 0.2)\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+    scan = rf.LaserScan(np.full(360, 5.0), -math.pi, math.radians(1.0))
+    assert scan.nearest_in_sector(7.0 * 2 * math.pi + 0.1, 7.0 * 2 * math.pi + 0.3)[0] == 5.0  # 7 turns on
+
+
+def test_a_masked_scan_has_no_return_where_masked():
+    scan = rf.LaserScan(np.ma.masked_array([1.0, 2.0], mask=[True, False]), 0.0, 0.1)
+    assert scan.to_cartesian()[1].tolist() == [False, True]

@@ -1,5 +1,7 @@
 """Trajectory smoothing (Trajectories paper, section 6.3) with gaps, timestamps and degree selection."""
 
+import pickle
+
 import numpy as np
 import pytest
 from numpy.polynomial import Polynomial as NpPolynomial
@@ -71,3 +73,41 @@ def test_bad_trajectory_input():
         rf.smooth_trajectory(t, np.full_like(xy, np.nan))
     with pytest.raises(TypeError, match="degree"):
         rf.smooth_trajectory(t, xy, degree=2.5)
+
+
+# Short tracks and pickling, found by probing from outside (formerly test_regressions.py, item 3 and the
+# new user's paper cuts)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3, 4])
+@pytest.mark.parametrize("method", ["cv", "aic", "bic"])
+def test_short_tracks_smooth_with_the_documented_fallback(n, method):
+    rng = np.random.default_rng(n)
+    t = np.arange(n, dtype=float) * 0.1
+    xy = np.column_stack([1 + 2 * t, 3 - t]) + rng.normal(0, 0.01, (n, 2))
+    tr = rf.smooth_trajectory(t, xy, method=method)
+    assert tr.xy.shape == (n, 2) and np.isfinite(tr.xy).all()
+    if n == 1:
+        assert tr.degree == (0, 0)
+        np.testing.assert_allclose(tr.xy, xy)
+    for axis, degree in enumerate(tr.degree):
+        assert degree <= max(0, n - 1)
+        expected = NpPolynomial.fit(t, xy[:, axis], degree)(t) if n > 1 else xy[:, axis]
+        np.testing.assert_allclose(tr.xy[:, axis], expected, rtol=1e-9, atol=1e-12)
+    if n == 2:
+        assert tr.degree == (1, 1)  # a line through both points
+
+
+def test_short_track_with_gaps_and_one_time():
+    """Two samples at the same time (and a missed detection) leave a constant, not an error."""
+    tr = rf.smooth_trajectory([0.0, 0.0, np.nan], [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    assert tr.degree == (0, 0)
+    np.testing.assert_allclose(tr.xy[:2], [[2.0, 3.0], [2.0, 3.0]])
+
+
+def test_a_trajectory_pickles_and_prints_what_it_holds():
+    tr = rf.smooth_trajectory([0.0, 1.0, 2.0], [[0, 0], [1, 1], [2, 2.1]])
+    clone = pickle.loads(pickle.dumps(tr))
+    np.testing.assert_array_equal(clone.xy, tr.xy)
+    assert clone.degree == tr.degree and clone.mode == tr.mode
+    assert repr(tr).startswith("Trajectory(3 samples")
