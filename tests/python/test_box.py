@@ -81,3 +81,41 @@ def test_box_inputs_of_any_layout():
         np.testing.assert_array_equal(rf.shrink_boxes(variant, 0.5), rf.shrink_boxes(boxes, 0.5))
     np.testing.assert_allclose(rf.shrink_boxes(as_float32, 0.5), rf.shrink_boxes(as_float32.astype(float), 0.5))
     assert rf.shrink_boxes(np.empty((0, 4)), 0.5).shape == (0, 4)
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("shape", [(3,), (5,), (2, 3), (2, 5), (2, 2, 4), ()])
+def test_boxes_of_the_wrong_shape(shape):
+    boxes = np.zeros(shape)
+    with pytest.raises(ValueError, match=r"boxes must have shape \(N, 4\)"):
+        rf.shrink_boxes(boxes, 0.5)
+    with pytest.raises(ValueError, match="boxes"):
+        rf.InversePixelProjection().diagonal(boxes)
+    with pytest.raises(ValueError, match="boxes"):
+        rf.FovCamera(640, 480, 60).box_bearing(boxes)
+
+
+def test_nan_and_inverted_boxes_give_nan_not_errors():
+    boxes = [[NAN, 0, 10, 10], [10, 10, 0, 0], [0, 0, INF, 10]]
+    assert np.isnan(rf.InversePixelProjection().forward(boxes)).all()
+    assert np.isnan(rf.shrink_boxes(boxes, 0.5)).all()
+    assert np.isnan(rf.iou(boxes, [0, 0, 10, 10])).all()
+
+
+@pytest.mark.parametrize("factor", [0.0, -0.5, NAN, INF])
+def test_bad_shrink_factor(factor):
+    with pytest.raises(ValueError, match="factor"):
+        rf.shrink_boxes([0, 0, 10, 10], factor)
+
+
+def test_bad_sizes_for_scale_boxes():
+    with pytest.raises(ValueError, match="from_size"):
+        rf.scale_boxes([0, 0, 1, 1], (0, 10), (5, 5))
+    with pytest.raises(ValueError, match="to_size"):
+        rf.scale_boxes([0, 0, 1, 1], (10, 10), (5, -5))
+    with pytest.raises(ValueError, match="from_size"):
+        rf.scale_boxes([0, 0, 1, 1], (10, 10, 3), (5, 5))

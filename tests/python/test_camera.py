@@ -168,3 +168,81 @@ def test_the_fov_cameras_message_names_the_python_default():
     # The core's messages are neutral; the binding says "None" where Python users pass None.
     with pytest.raises(ValueError, match="or None to derive it"):
         rf.FovCamera(640, 480, 60, vfov_deg=200)
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("hfov", [0.0, -30.0, 180.0, 200.0, NAN, INF])
+def test_bad_fov(hfov):
+    for make in (rf.FovCamera, rf.PinholeCamera.from_fov):
+        with pytest.raises(ValueError, match="hfov_deg"):
+            make(640, 480, hfov)
+
+
+@pytest.mark.parametrize("vfov", [0.0, -1.0, 180.0, INF])
+def test_bad_vfov(vfov):
+    with pytest.raises(ValueError, match="vfov_deg"):
+        rf.FovCamera(640, 480, 60, vfov)
+
+
+@pytest.mark.parametrize("size", [0.0, -640.0, NAN, INF])
+def test_bad_image_size(size):
+    with pytest.raises(ValueError, match="width"):
+        rf.FovCamera(size, 480, 60)
+    with pytest.raises(ValueError, match="height"):
+        rf.PinholeCamera.from_fov(640, size, 60)
+    with pytest.raises(ValueError, match="width"):
+        rf.clip_boxes([0, 0, 1, 1], size, 10)
+
+
+@pytest.mark.parametrize("focal", [0.0, -500.0, NAN, INF])
+def test_bad_focal_length(focal):
+    with pytest.raises(ValueError, match="fx"):
+        rf.PinholeCamera(focal, 500, 320, 240)
+    with pytest.raises(ValueError, match="fy"):
+        rf.PinholeCamera(500, focal, 320, 240)
+    with pytest.raises(ValueError, match="focal_px"):
+        rf.depth_from_disparity([1.0], focal, 0.1)
+    with pytest.raises(ValueError, match="fx"):
+        rf.PinholeCamera.from_matrix([[focal, 0, 1], [0, 1, 1], [0, 0, 1]])
+
+
+def test_bad_matrices():
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_opencv(np.eye(4))
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_matrix([[500, 2, 320], [0, 500, 240], [0, 0, 1]])  # skew
+    with pytest.raises(ValueError, match="K"):
+        rf.PinholeCamera.from_matrix([500, 0, 320])
+
+
+def test_bad_principal_point():
+    with pytest.raises(ValueError, match="cx"):
+        rf.PinholeCamera(500, 500, NAN, 240)
+
+
+def test_unknown_image_size_for_fov():
+    camera = rf.PinholeCamera(500, 500, 320, 240)
+    assert camera.width is None
+    with pytest.raises(ValueError, match="width="):
+        _ = camera.hfov
+
+
+def test_ideal_camera_pixel_maps_give_nan_for_non_finite_input():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    for method in (camera.undistort_points, camera.distort_points):
+        out = method([[INF, 10.0], [10.0, -INF], [NAN, 1.0]])
+        assert np.isnan(out).all(), method
+    assert np.isnan(camera.undistort_boxes([[0, 0, INF, 10]])).all()
+    assert np.isnan(camera.box_bearing([[0, 0, INF, 10]])).all()
+
+
+def test_an_inverted_box_has_no_bearing_on_any_camera():
+    inverted = [[40.0, 10, 20, 30]]
+    ideal = rf.PinholeCamera.from_fov(640, 480, 70)
+    distorted = rf.PinholeCamera(500, 500, 320, 240, 640, 480, dist=[0.1, 0.01, 0, 0])
+    for camera in (ideal, distorted, rf.FovCamera(640, 480, 70)):
+        assert np.isnan(camera.box_bearing(inverted)).all(), camera

@@ -182,3 +182,40 @@ def test_information_criteria_still_find_a_true_quadratic(method):
         for s in range(100)
     ]
     assert np.mean(np.array(picks) == 2) >= 0.8, np.bincount(picks)
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+
+def test_fit_bad_input():
+    x = np.linspace(0, 1, 5)
+    with pytest.raises(ValueError, match="degree must be smaller"):
+        rf.fit_polynomial(x, x, 5)
+    with pytest.raises(ValueError, match="degree must be smaller"):
+        rf.fit_polynomial(np.ones(10), np.arange(10.0), 1)  # one distinct x
+    with pytest.raises(ValueError, match="degree must be >= 0"):
+        rf.fit_polynomial(x, x, -1)
+    with pytest.raises(ValueError, match="same length"):
+        rf.fit_polynomial(x, x[:4], 1)
+    with pytest.raises(ValueError, match="weights must be finite and >= 0"):
+        rf.fit_polynomial(x, x, 1, weights=[1, 1, -1, 1, 1])
+    with pytest.raises(ValueError, match="too few"):
+        rf.fit_polynomial([], [], 0)
+    with pytest.raises(ValueError, match="too few"):
+        rf.fit_polynomial([np.nan, np.nan], [1.0, 2.0], 0)
+    with pytest.raises(TypeError, match="degree must be an int"):
+        rf.fit_polynomial(x, x, 1.5)
+    with pytest.raises(ValueError, match="method"):
+        rf.select_degree(x, x, method="loo")
+    with pytest.raises(ValueError, match="more rows|too few"):
+        rf.fit_linear(np.ones((2, 3)), np.ones(2))
+    with pytest.raises(ValueError, match="degenerate"):
+        rf.fit_linear(np.ones((10, 2)), np.arange(10.0))
+    with pytest.raises(ValueError, match="at least 2 points"):
+        rf.fit_scale_shift(np.ones(3), np.full(3, np.nan))
+    with pytest.raises(ValueError, match="constant"):
+        rf.fit_scale_shift(np.ones(5), np.arange(1.0, 6.0))
+    with pytest.raises(ValueError, match="same shape"):
+        rf.fit_scale_shift(np.ones(5), np.ones(4))
+    with pytest.raises(ValueError, match="space"):
+        rf.fit_scale_shift(np.arange(5.0), np.arange(1.0, 6.0), space="log")

@@ -253,3 +253,14 @@ def test_depth_map_errors_early_and_prints_its_settings():
 
 def test_a_tracker_prints_its_settings_not_its_address():
     assert "object at 0x" not in repr(rf.Tracker())
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+
+def test_ragged_boxes_get_a_rangefuse_message():
+    camera = rf.PinholeCamera.from_fov(64, 48, 60)
+    with pytest.raises(ValueError, match="rows of equal length"):
+        rf.Pipeline(camera, rf.SizePrior()).process(detections=[[0, 0, 1, 1], [0, 0, 1]])
+    with pytest.raises(ValueError, match="xyxy must be rows of equal length"):
+        rf.Detections([[0, 0, 1, 1], [0, 0, 1]])

@@ -124,3 +124,26 @@ def test_overflowing_ranges_are_nan_not_inf():
     assert np.isnan(rf.distance_from_size(900, 1.7, 5e-324))
     assert np.isnan(rf.focal_from_reference(1e300, 1e-300, 1e10))
     assert np.isnan(rf.InversePixelProjection().diagonal([0, 0, 10, 5e-321]))
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+
+
+def test_bad_ipp_constants():
+    with pytest.raises(ValueError, match="k2"):
+        rf.InversePixelProjection(800, 0, 1300)
+    with pytest.raises(ValueError, match="k3"):
+        rf.InversePixelProjection(800, 7500, -1)
+    with pytest.raises(ValueError, match="k1"):
+        rf.InversePixelProjection(NAN, 7500, 1300)
+
+
+def test_bad_depth_ranges():
+    with pytest.raises(ValueError, match="baseline"):
+        rf.depth_from_disparity(1.0, 700.0, 0.0)
+    with pytest.raises(ValueError, match="min_depth"):
+        rf.disp_to_depth(0.5, min_depth=0.0)
+    with pytest.raises(ValueError, match="min_depth must be smaller"):
+        rf.disp_to_depth(0.5, min_depth=10.0, max_depth=1.0)

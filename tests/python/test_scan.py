@@ -163,3 +163,37 @@ def test_huge_sector_angles_return_at_once():
 def test_a_masked_scan_has_no_return_where_masked():
     scan = rf.LaserScan(np.ma.masked_array([1.0, 2.0], mask=[True, False]), 0.0, 0.1)
     assert scan.to_cartesian()[1].tolist() == [False, True]
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("increment", [0.0, NAN, INF, -INF])
+def test_bad_scan_increment(increment):
+    with pytest.raises(ValueError, match="angle_increment"):
+        rf.LaserScan([1.0, 2.0], 0.0, increment)
+
+
+def test_bad_scan_limits_and_shapes():
+    with pytest.raises(ValueError, match="range_min must be smaller"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_min=5.0, range_max=1.0)
+    with pytest.raises(ValueError, match="range_min"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_min=-1.0)
+    with pytest.raises(ValueError, match="range_max"):
+        rf.LaserScan([1.0], 0.0, 0.1, range_max=NAN)
+    with pytest.raises(ValueError, match="ranges must be one-dimensional"):
+        rf.LaserScan(np.ones((2, 3)), 0.0, 0.1)
+    with pytest.raises(ValueError, match="1080"):
+        rf.LaserScan.hokuyo_utm30lx(np.ones(1000))
+    scan = rf.LaserScan([1.0, 2.0, 3.0], 0.0, 0.1)
+    with pytest.raises(TypeError, match="angle_lo"):
+        scan.nearest_in_sector("a", 0.1)
+
+
+def test_nan_inf_negative_scan_ranges_are_invalid_beams():
+    scan = rf.LaserScan([NAN, INF, -INF, -1.0, 2.0], 0.0, 0.1)
+    points, valid = scan.to_cartesian()
+    np.testing.assert_array_equal(valid, [False, False, False, False, True])
+    assert np.isfinite(points[4]).all() and np.isnan(points[:4]).all()

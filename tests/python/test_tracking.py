@@ -1091,3 +1091,19 @@ def test_a_scan_that_arrives_after_the_next_camera_frame_gives_the_in_order_resu
         with pytest.warns(RuntimeWarning, match="refused"):
             assert pipeline.process(detections=person, t=0.1).track_id.tolist() == [-1]
         assert pipeline.tracker.late_updates == 1 and pipeline.tracker.refused_updates == 1
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+NAN, INF = float("nan"), float("inf")
+
+
+@pytest.mark.parametrize("stamp", [INF, -INF, NAN, 1e20, 2.0**31, -(2.0**31) - 1])
+def test_ros_stamps_outside_int32_seconds_are_refused(stamp):
+    tracker = rf.Tracker()
+    tracker.update(SimpleNamespace(xy=np.array([[1.0, 2.0]]), valid=np.array([True]), cov=None, t=0.0, track_id=None))
+    with pytest.raises(ValueError, match="stamp"):
+        tracker.to_ros(stamp=stamp)
+    with pytest.raises(TypeError, match="stamp"):
+        tracker.to_ros(stamp="now")
+    assert tracker.to_ros(stamp=2.0**31 - 1)[0]["header"]["stamp"]["sec"] == 2**31 - 1

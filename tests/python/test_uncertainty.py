@@ -266,3 +266,12 @@ def test_the_box_noise_measurement_recovers_a_known_jitter():
     residuals, heights = example["edge_residuals"](example["tracklets"](frames))
     assert len(residuals) > 2000
     assert np.std(residuals / heights) == pytest.approx(0.02, rel=0.1)
+
+
+# Bad input: a ValueError or TypeError naming the argument, or NaN (formerly test_bad_input.py)
+
+
+@pytest.mark.parametrize("args", [(5e-324, 0.1), (500.0, 5e-324), (1e300, 1e300, 1e-300)])
+def test_sensor_models_refuse_parameters_that_underflow_or_overflow(args):
+    with pytest.raises(ValueError, match="stereo"):
+        rf.uncertainty.stereo(*args)
