@@ -163,6 +163,14 @@ class TrackEstimate:
     t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
+    def __repr__(self) -> str:
+        x, y = self.position
+        vx, vy = self.velocity
+        sx, sy = np.sqrt(np.diag(self.position_cov))
+        return (f"TrackEstimate(id={self.id}, state={self.state!r}, position=({x:.3f}, {y:.3f}) +- ({sx:.3f}, "
+                f"{sy:.3f}), velocity=({vx:.3f}, {vy:.3f}), manoeuvre_probability={self.manoeuvre_probability:.3f}, "
+                f"height={self.height:.3f}, {len(self.t)} points)")  # fmt: skip
+
 
 @dataclass
 class FinishedTrack:

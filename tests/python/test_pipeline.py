@@ -190,6 +190,22 @@ def test_reprs_say_what_they_hold_and_supervision_names_work():
     assert obs.confidence.tolist() == [0.7] and obs.tracker_id.tolist() == [-1]
 
 
+def test_a_track_prints_on_one_short_line():
+    """Issue 21: a TrackEstimate printed its arrays over five lines. Now one line: the estimate to the mm, its
+    sigmas, and how many points its history holds (not the points)."""
+    tracker = rf.Tracker()
+    for k in range(30):
+        obs = rf.Observations([5.0], [0.0], rf.Detections([[1.0, 1, 2, 2]]), t=k * 0.1,
+                              ground=[[5.0 + 0.1 * k, -2.0]], cov=[np.eye(2) * 0.01])  # fmt: skip
+        tracker.update(obs)
+    track = tracker.active()[0]
+    text = repr(track)
+    sigma = math.sqrt(track.position_cov[0, 0])
+    assert "\n" not in text and len(text) < 200, text
+    assert f"position=({track.position[0]:.3f}, -2.000) +- ({sigma:.3f}," in text
+    assert "state='confirmed'" in text and text.endswith("30 points)")
+
+
 # Detections and DepthMap, found by probing from outside (formerly test_regressions.py, items 5 and 12, and
 # the new user's paper cuts)
 
