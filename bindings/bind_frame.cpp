@@ -596,6 +596,10 @@ void bind_frame(py::module_& m) {
         py::arg("cov"), py::arg("sources"), py::arg("box_height_bits"));
   m.attr("DEFAULT_PIXEL_SIGMA") = default_pixel_sigma<double>;  // box-edge noise defaults (uncertainty.hpp)
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
+  m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)
+  m.def(
+      "_focal_y", [](py::handle camera) { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },
+      py::arg("camera"), "fy in pixels; for a FovCamera, the pinhole fy of the same vertical FOV (rangers.hpp).");
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
         "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");
   m.def("chi2_z", py::vectorize([](double x, int dof) { return chi2_z(x, dof); }), py::arg("statistic"), py::arg("dof"),

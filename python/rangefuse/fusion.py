@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import rangers
-from ._core import _fuse, _FusionGate, chi2_cdf, chi2_quantile, chi2_z
+from ._core import MAX_FUSION_SOURCES, _fuse, _FusionGate, chi2_cdf, chi2_quantile, chi2_z
 from .rangers import Measurement
 
 __all__ = ["Fusion", "chi2_cdf", "chi2_quantile", "chi2_z"]
@@ -44,8 +44,8 @@ class Fusion:
     def __init__(self, rangers_: list, gate: float = 0.997):
         if not rangers_:
             raise ValueError("Fusion needs at least one ranger")
-        if len(rangers_) > 8:
-            raise ValueError(f"Fusion takes at most 8 rangers, got {len(rangers_)}")
+        if len(rangers_) > MAX_FUSION_SOURCES:
+            raise ValueError(f"Fusion takes at most {MAX_FUSION_SOURCES} rangers, got {len(rangers_)}")
         if not 0 < gate < 1:
             raise ValueError(f"gate must be a probability in (0, 1), e.g. 0.997; got {gate!r}")
         self.rangers, self.gate = list(rangers_), float(gate)

@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from . import _core, uncertainty
-from ._core import FovCamera, Mount, _measure, _RangerPlan, box_depth
+from ._core import Mount, _focal_y, _measure, _RangerPlan, box_depth
 
 
 class Measurement:
@@ -106,10 +106,8 @@ def compiled_measure(plan, camera, detections, depth=None, scan=None) -> Measure
 
 
 def focal_y(camera) -> float:
-    """fy in pixels; for a FovCamera, the pinhole fy with the same vertical FOV."""
-    if isinstance(camera, FovCamera):
-        return (camera.height / 2) / math.tan(camera.vfov / 2)
-    return camera.fy
+    """fy in pixels; for a FovCamera, the pinhole fy with the same vertical FOV (rangers.hpp's focal_y)."""
+    return _focal_y(camera)
 
 
 def bearings(camera, boxes: np.ndarray) -> np.ndarray:

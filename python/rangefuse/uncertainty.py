@@ -158,16 +158,6 @@ def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, b
     return jac @ noise @ jac.transpose(0, 2, 1)
 
 
-def polar_cov(r, a, range_sigma, angle_sigma) -> np.ndarray:
-    """(N, 2, 2) covariance of the point (r cos a, r sin a) for noise (range_sigma, angle_sigma) on (r, a)."""
-    r, a = np.asarray(r, dtype=np.float64), np.asarray(a, dtype=np.float64)
-    c, s = np.cos(a), np.sin(a)
-    jac = np.stack([np.stack([c, -r * s], axis=1), np.stack([s, r * c], axis=1)], axis=1)
-    noise = np.zeros((len(r), 2, 2))
-    noise[:, 0, 0], noise[:, 1, 1] = np.broadcast_to(range_sigma, r.shape) ** 2, angle_sigma**2
-    return jac @ noise @ jac.transpose(0, 2, 1)
-
-
 def along_across_cov(points_xy, origin_xy, along_sigma, across_sigma) -> np.ndarray:
     """(N, 2, 2) covariance with sigma along the horizontal line from origin to each point, and across it."""
     d = np.asarray(points_xy, dtype=np.float64) - np.asarray(origin_xy, dtype=np.float64)

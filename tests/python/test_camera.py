@@ -246,3 +246,13 @@ def test_an_inverted_box_has_no_bearing_on_any_camera():
     distorted = rf.PinholeCamera(500, 500, 320, 240, 640, 480, dist=[0.1, 0.01, 0, 0])
     for camera in (ideal, distorted, rf.FovCamera(640, 480, 70)):
         assert np.isnan(camera.box_bearing(inverted)).all(), camera
+
+
+def test_an_fov_cameras_focal_length_in_y_is_the_pinholes_of_its_vertical_fov():
+    """The rangers read fy through the compiled focal_y: for a FovCamera, (height / 2) / tan(vfov / 2)."""
+    from rangefuse import rangers
+
+    for camera in (rf.FovCamera(640, 480, 60), rf.FovCamera(1280, 720, 90, vfov_deg=50)):
+        assert rangers.focal_y(camera) == pytest.approx((camera.height / 2) / math.tan(camera.vfov / 2), rel=1e-15)
+    pinhole = rf.PinholeCamera(500.0, 510.0, 320, 240, 640, 480)
+    assert rangers.focal_y(pinhole) == 510.0

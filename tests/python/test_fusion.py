@@ -234,3 +234,13 @@ def test_the_fusion_at_the_defaults_is_never_worse_than_its_better_ranger_on_unm
         fused = run(rf.Fusion(order))
         assert fused[0] <= 1.2 * min(size[0], dmap[0]), (fused, size, dmap)
         assert 1.0 <= fused[1] <= 3.5 and fused[2] >= 0.8, fused
+
+
+def test_a_fusion_takes_at_most_eight_rangers_as_documented():
+    """The cap is the compiled fusion's (fusion.hpp max_fusion_sources), read by Python, not written again."""
+    boxes = rf.Detections([[600.0, 200, 680, 500]])
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+    eight = rf.Pipeline(camera, rf.Fusion([rf.SizePrior(1.6 + 0.02 * k) for k in range(8)])).process(detections=boxes)
+    assert eight.valid.all() and eight.source_names == ["SizePrior"] * 8
+    with pytest.raises(ValueError, match="at most 8 rangers, got 9"):
+        rf.Fusion([rf.SizePrior()] * 9)
