@@ -549,6 +549,42 @@ py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::han
   return py::make_tuple(height, sigma);
 }
 
+// The (N, 2, 2) covariance of each row's ground point at z-depth depth[i] for
+// sigmas depth_sigma[i] and bearing_sigma[i] (uncertainty.hpp ray_cov): on box
+// i's ray through a mounted camera, else on the level ray at bearing[i].
+py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
+                               py::handle bearing_obj, py::handle depth_sigma_obj, py::handle bearing_sigma_obj) {
+  const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
+  const FlatArray depth_sigma = as_flat(depth_sigma_obj, "depth_sigma");
+  const FlatArray bearing_sigma = as_flat(bearing_sigma_obj, "bearing_sigma");
+  const auto n = static_cast<std::size_t>(depth.size());
+  if (bearing.size() != depth.size() || depth_sigma.size() != depth.size() || bearing_sigma.size() != depth.size()) {
+    throw py::value_error("depth, bearing, depth_sigma and bearing_sigma must have one value per row");
+  }
+  const bool mounted =
+      !camera_obj.is_none() && with_camera(camera_obj, [](const auto& c) { return !c.mount.is_identity(); });
+  std::vector<BoxRay<double>> rays(n);
+  if (mounted) {
+    const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+    if (boxes.size() != n) {
+      throw py::value_error("boxes must have one row per depth: through a mounted camera each ray is its box's");
+    }
+    with_camera(camera_obj, [&](const auto& camera) {
+      for (std::size_t i = 0; i < n; ++i) rays[i] = box_ray(camera, boxes[i]);
+      return 0;
+    });
+  } else {
+    for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
+  }
+  py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}, py::ssize_t{2}});
+  double* o = out.mutable_data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Cov2<double> c = ray_cov(rays[i], depth.data()[i], depth_sigma.data()[i], bearing_sigma.data()[i]);
+    o[4 * i] = c.xx, o[4 * i + 1] = o[4 * i + 2] = c.xy, o[4 * i + 3] = c.yy;
+  }
+  return out;
+}
+
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
                             double pixel_sigma, double box_sigma, py::handle threads) {
   DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
@@ -596,6 +632,8 @@ void bind_frame(py::module_& m) {
         py::arg("cov"), py::arg("sources"), py::arg("box_height_bits"));
   m.attr("DEFAULT_PIXEL_SIGMA") = default_pixel_sigma<double>;  // box-edge noise defaults (uncertainty.hpp)
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
+  m.def("_ray_cov", &ray_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"),
+        py::arg("depth_sigma"), py::arg("bearing_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)
   m.def(
       "_focal_y", [](py::handle camera) { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },

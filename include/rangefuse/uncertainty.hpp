@@ -284,6 +284,14 @@ struct BoxRay {
   Point2<S> origin, per_depth, per_bearing;
 };
 
+// The ray at bearing b (radians, positive right) of an unmounted camera, in
+// its level frame: x = Z, y = -Z tan b. Its bearing step and boxes are unknown (NaN).
+template <class S>
+BoxRay<S> level_ray(S b) noexcept {
+  const S c = std::cos(b), nan = nan_v<S>;
+  return {b, nan, false, {nan, nan, nan, nan}, {}, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), -S(1) / (c * c)}};
+}
+
 template <class Camera, class S>
 BoxRay<S> box_ray(const Camera& camera, const Box<S>& box) noexcept {
   const BoxBearings<S> view = camera.box_bearings(box, S(0.5));
@@ -292,7 +300,11 @@ BoxRay<S> box_ray(const Camera& camera, const Box<S>& box) noexcept {
   const S slope = -S(1) / (c * c);  // d(-tan b) / db
   const Mount<S>& m = camera.mount;
   const S step = bearing_step_of(view);
-  if (m.is_identity()) return {b, step, false, view.ideal, {}, {S(0), S(0)}, {S(1), -std::tan(b)}, {S(0), slope}};
+  if (m.is_identity()) {
+    BoxRay<S> level = level_ray(b);
+    level.bearing_step = step, level.ideal = view.ideal;
+    return level;
+  }
   const Point3<S> r = camera.ideal_box_ray(view.ideal);
   const Point3<S> unit = m.to_base(optical_to_body(r));  // box_to_base at z-depth 1
   const Point3<S> turn = m.rotate(Point3<S>{S(0), slope, S(0)});

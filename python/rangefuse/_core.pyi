@@ -348,6 +348,14 @@ def linear_sum_assignment(
 ) -> tuple[NDArray[np.int64], NDArray[np.int64]]: ...
 def chi2_cdf(x: ArrayLike, dof: int) -> Any: ...
 def _focal_y(camera: PinholeCamera | FovCamera) -> float: ...
+def _ray_cov(
+    camera: PinholeCamera | FovCamera | None,
+    boxes: ArrayLike | None,
+    depth: ArrayLike,
+    bearing: ArrayLike,
+    depth_sigma: ArrayLike,
+    bearing_sigma: ArrayLike,
+) -> NDArray[np.float64]: ...
 def _object_heights(
     camera: PinholeCamera | FovCamera,
     boxes: ArrayLike,

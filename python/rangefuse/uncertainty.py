@@ -137,25 +137,20 @@ def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, b
     """(N, 2, 2) covariance of the ground position on the ray at z-depth Z and bearing b.
 
     In the camera's level frame x = Z and y = -Z tan b, so the Jacobian with
-    respect to (Z, b) is [[1, 0], [-tan b, -Z / cos^2 b]]. With a camera mount the
-    body-frame derivatives are rotated into the base frame (the ray's vertical
-    slope comes from the box centre), and the (x, y) block is kept.
+    respect to (Z, b) is [[1, 0], [-tan b, -Z / cos^2 b]]. With a camera mount
+    the ray is each box centre's (``boxes`` then needed), its body-frame
+    derivatives rotated into the base frame, and the (x, y) block is kept. The
+    compiled rangers' own propagation (uncertainty.hpp ray_cov).
     """
-    z, b = np.asarray(depth, dtype=np.float64), np.asarray(bearing, dtype=np.float64)
-    sz, sb = np.asarray(depth_sigma, dtype=np.float64), np.asarray(bearing_sigma, dtype=np.float64)
-    n = len(z)
-    d_depth = np.column_stack([np.ones(n), -np.tan(b), np.zeros(n)])  # body frame, per unit z-depth
-    d_bearing = np.column_stack([np.zeros(n), -z / np.cos(b) ** 2, np.zeros(n)])
-    mount = getattr(camera, "mount", None)
-    if mount is not None and not mount.is_identity and n:
-        boxes = np.asarray(boxes, dtype=np.float64).reshape(n, 4)
-        origin = np.array([mount.x, mount.y, mount.z])
-        d_depth = np.asarray(camera.box_to_base(boxes, np.ones(n))).reshape(n, 3) - origin
-        d_bearing = d_bearing @ mount.rotation.T
-    jac = np.stack([d_depth[:, :2], d_bearing[:, :2]], axis=2)  # (N, 2 ground, 2 measured)
-    noise = np.zeros((n, 2, 2))
-    noise[:, 0, 0], noise[:, 1, 1] = sz**2, sb**2
-    return jac @ noise @ jac.transpose(0, 2, 1)
+    values = [np.asarray(v, dtype=np.float64) for v in (depth, bearing, depth_sigma, bearing_sigma)]
+    try:
+        columns = np.broadcast_arrays(*values)
+    except ValueError:
+        shapes = ", ".join(str(v.shape) for v in values)
+        raise ValueError(f"depth, bearing, depth_sigma and bearing_sigma must broadcast to one value per row, "
+                         f"got shapes {shapes}") from None  # fmt: skip
+    z, b, sz, sb = (np.ascontiguousarray(c).reshape(-1) for c in columns)
+    return _core._ray_cov(camera, boxes, z, b, sz, sb)
 
 
 def along_across_cov(points_xy, origin_xy, along_sigma, across_sigma) -> np.ndarray:

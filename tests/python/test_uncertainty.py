@@ -275,3 +275,67 @@ def test_the_box_noise_measurement_recovers_a_known_jitter():
 def test_sensor_models_refuse_parameters_that_underflow_or_overflow(args):
     with pytest.raises(ValueError, match="stereo"):
         rf.uncertainty.stereo(*args)
+
+
+# A ranger's (depth, bearing, sigmas) through the compiled propagation ------------------------
+
+
+def numpy_ray_cov(z, b, sz, sb, camera=None, boxes=None):
+    """J diag(sz^2, sb^2) J^T for the ground point on the ray, written out in numpy: in the level frame
+    x = Z, y = -Z tan b; through a mount the box centre's ray at unit depth and the rotated d/db."""
+    n = len(z)
+    d_depth = np.column_stack([np.ones(n), -np.tan(b), np.zeros(n)])
+    d_bearing = np.column_stack([np.zeros(n), -z / np.cos(b) ** 2, np.zeros(n)])
+    if camera is not None and not camera.mount.is_identity:
+        m = camera.mount
+        d_depth = np.asarray(camera.box_to_base(boxes, np.ones(n))).reshape(n, 3) - [m.x, m.y, m.z]
+        d_bearing = d_bearing @ m.rotation.T
+    jac = np.stack([d_depth[:, :2], d_bearing[:, :2]], axis=2)
+    return jac @ (np.eye(2) * np.stack([sz**2, sb**2], axis=1)[:, None, :]) @ jac.transpose(0, 2, 1)
+
+
+@pytest.mark.parametrize("mounted", [False, True])
+def test_depth_bearing_cov_is_the_jacobian_propagation(mounted):
+    rng = np.random.default_rng(5)
+    n = 50
+    z, b = rng.uniform(2, 30, n), rng.uniform(-0.5, 0.5, n)
+    sz, sb = rng.uniform(0.01, 1, n), rng.uniform(1e-4, 1e-2, n)
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70)
+    if mounted:
+        camera = camera.with_mount(rf.Mount(x=0.3, y=-0.1, z=1.4, pitch=0.1, yaw=0.05))
+    u = camera.cx + camera.fx * np.tan(b)
+    boxes = np.column_stack([u - 20, np.full(n, 200.0), u + 20, np.full(n, 500.0)])
+    b = camera.box_bearing(boxes)
+    ours = rf.uncertainty.depth_bearing_cov(z, b, sz, sb, camera, boxes)
+    np.testing.assert_allclose(ours, numpy_ray_cov(z, b, sz, sb, camera, boxes), rtol=1e-12, atol=1e-18)
+    with pytest.raises(ValueError, match="one value per row"):
+        rf.uncertainty.depth_bearing_cov(z, b[:3], sz, sb)
+
+
+class PluginSizePrior:
+    """A user's ranger: the size prior's depth, bearing and sigmas, with no covariance of its own."""
+
+    needs = ()
+
+    def measure(self, camera, detections, depth=None, scan=None):
+        m = rf.SizePrior(1.7).measure(camera, detections)
+        return rf.rangers.Measurement(m.depth, m.bearing, depth_sigma=m.depth_sigma, bearing_sigma=m.bearing_sigma)
+
+
+def test_a_plug_in_rangers_sigmas_go_through_the_built_in_propagation_and_fusion():
+    """Issue 20: a plug-in ranger's (depth, bearing, sigmas) take the compiled ray covariance, alone and fused with
+    a built-in ranger, so its rows equal the built-in SizePrior's."""
+    camera = rf.PinholeCamera.from_fov(1280, 720, 70).with_mount(rf.Mount(z=1.4, pitch=0.12))
+    rng = np.random.default_rng(8)
+    x1, y1 = rng.uniform(0, 1100, 20), rng.uniform(100, 300, 20)
+    boxes = np.column_stack([x1, y1, x1 + rng.uniform(30, 80, 20), y1 + rng.uniform(120, 300, 20)])
+    depth = np.full((720, 1280), 6.0, np.float32) * rng.uniform(0.9, 1.1, (720, 1280)).astype(np.float32)
+    for ours, builtin in (
+        (PluginSizePrior(), rf.SizePrior(1.7)),
+        (rf.Fusion([PluginSizePrior(), rf.DepthMap()]), rf.Fusion([rf.SizePrior(1.7), rf.DepthMap()])),
+    ):
+        a = rf.Pipeline(camera, ours).process(detections=boxes, depth=depth)
+        b = rf.Pipeline(camera, builtin).process(detections=boxes, depth=depth)
+        np.testing.assert_array_equal(a.valid, b.valid)
+        np.testing.assert_allclose(a.xy, b.xy, rtol=1e-12)
+        np.testing.assert_allclose(a.cov, b.cov, rtol=1e-9, atol=1e-15)
