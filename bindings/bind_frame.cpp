@@ -585,6 +585,22 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
   return out;
 }
 
+// Each box's bearing sigma for edges of hypot(pixel_sigma, box_sigma * h) px
+// (rangers.hpp ray_bearing_sigma, the compiled rangers' own).
+py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes_obj, double pixel_sigma,
+                                         double box_sigma) {
+  const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+  py::array_t<double> out(static_cast<py::ssize_t>(boxes.size()));
+  double* o = out.mutable_data();
+  with_camera(camera_obj, [&](const auto& camera) {
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      o[i] = ray_bearing_sigma(box_ray(camera, boxes[i]), boxes[i], pixel_sigma, box_sigma);
+    }
+    return 0;
+  });
+  return out;
+}
+
 PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
                             double pixel_sigma, double box_sigma, py::handle threads) {
   DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
@@ -634,6 +650,8 @@ void bind_frame(py::module_& m) {
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
   m.def("_ray_cov", &ray_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"),
         py::arg("depth_sigma"), py::arg("bearing_sigma"));
+  m.def("_box_bearing_sigma", &box_bearing_sigma_py, py::arg("camera"), py::arg("boxes"), py::arg("pixel_sigma"),
+        py::arg("box_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)
   m.def(
       "_focal_y", [](py::handle camera) { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },

@@ -114,13 +114,15 @@ def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None
     """sigma of each box's bearing (radians) for the edge sigma on each vertical edge: |d bearing / du| sigma / sqrt(2).
 
     The edge sigma is hypot(pixel_sigma, box_sigma * h). The derivative is a
-    central difference of ``bearing_of(boxes)`` (default: the camera's
-    ``box_bearing``) over a one-pixel shift of the box.
+    central difference of ``bearing_of(boxes)`` over a one-pixel shift of the
+    box; by default, of the camera's ``box_bearing``, as the compiled rangers
+    take it (rangers.hpp ray_bearing_sigma).
     """
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     if not len(boxes) or (pixel_sigma == 0 and box_sigma == 0):
         return np.zeros(len(boxes))
-    bearing_of = camera.box_bearing if bearing_of is None else bearing_of
+    if bearing_of is None:
+        return _core._box_bearing_sigma(camera, boxes, pixel_sigma, box_sigma)
     step = np.array([0.5, 0.0, 0.5, 0.0])
     plus = np.asarray(bearing_of(boxes + step), dtype=np.float64).reshape(-1)
     minus = np.asarray(bearing_of(boxes - step), dtype=np.float64).reshape(-1)

@@ -339,3 +339,20 @@ def test_a_plug_in_rangers_sigmas_go_through_the_built_in_propagation_and_fusion
         np.testing.assert_array_equal(a.valid, b.valid)
         np.testing.assert_allclose(a.xy, b.xy, rtol=1e-12)
         np.testing.assert_allclose(a.cov, b.cov, rtol=1e-9, atol=1e-15)
+
+
+@pytest.mark.parametrize("dist", [None, [-0.28, 0.07, 1e-4, -2e-4, 0.0]])
+def test_bearing_sigma_is_the_central_difference_of_the_box_bearing(dist):
+    """The default bearing sigma is the compiled rangers' (ray_bearing_sigma); here the central difference of
+    camera.box_bearing over a 1 px shift, times the edge sigma hypot(pixel_sigma, box_sigma h) over sqrt(2)."""
+    camera = rf.PinholeCamera(900.0, 900.0, 640.0, 360.0, 1280, 720, dist=dist)
+    rng = np.random.default_rng(13)
+    x1, y1 = rng.uniform(0, 1100, 40), rng.uniform(0, 400, 40)
+    boxes = np.column_stack([x1, y1, x1 + rng.uniform(10, 150, 40), y1 + rng.uniform(30, 300, 40)])
+    shift = np.array([0.5, 0.0, 0.5, 0.0])
+    step = np.abs(camera.box_bearing(boxes + shift) - camera.box_bearing(boxes - shift))
+    edge = np.hypot(2.0, 0.01 * (boxes[:, 3] - boxes[:, 1]))
+    ours = rf.uncertainty.bearing_sigma(camera, boxes, 2.0, box_sigma=0.01)
+    np.testing.assert_allclose(ours, step * edge / math.sqrt(2), rtol=1e-9)
+    custom = rf.uncertainty.bearing_sigma(camera, boxes, 2.0, bearing_of=lambda b: 2 * camera.box_bearing(b))
+    np.testing.assert_allclose(custom, 2 * step * 2.0 / math.sqrt(2), rtol=1e-12)
