@@ -561,20 +561,18 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
   if (bearing.size() != depth.size() || depth_sigma.size() != depth.size() || bearing_sigma.size() != depth.size()) {
     throw py::value_error("depth, bearing, depth_sigma and bearing_sigma must have one value per row");
   }
-  const bool mounted =
-      !camera_obj.is_none() && with_camera(camera_obj, [](const auto& c) { return !c.mount.is_identity(); });
   std::vector<BoxRay<double>> rays(n);
-  if (mounted) {
-    const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
-    if (boxes.size() != n) {
-      throw py::value_error("boxes must have one row per depth: through a mounted camera each ray is its box's");
-    }
+  for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
+  if (!camera_obj.is_none()) {
     with_camera(camera_obj, [&](const auto& camera) {
+      if (camera.mount.is_identity()) return 0;
+      const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+      if (boxes.size() != n) {
+        throw py::value_error("boxes must have one row per depth: through a mounted camera each ray is its box's");
+      }
       for (std::size_t i = 0; i < n; ++i) rays[i] = box_ray(camera, boxes[i]);
       return 0;
     });
-  } else {
-    for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
   }
   py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}, py::ssize_t{2}});
   double* o = out.mutable_data();
@@ -586,7 +584,7 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
 }
 
 // Each box's bearing sigma for edges of hypot(pixel_sigma, box_sigma * h) px
-// (rangers.hpp ray_bearing_sigma, the compiled rangers' own).
+// (uncertainty.hpp box_bearing_sigma: the rangers' ray_bearing_sigma without the rest of the ray).
 py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes_obj, double pixel_sigma,
                                          double box_sigma) {
   const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
@@ -594,7 +592,7 @@ py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes
   double* o = out.mutable_data();
   with_camera(camera_obj, [&](const auto& camera) {
     for (std::size_t i = 0; i < boxes.size(); ++i) {
-      o[i] = ray_bearing_sigma(box_ray(camera, boxes[i]), boxes[i], pixel_sigma, box_sigma);
+      o[i] = box_bearing_sigma(camera, boxes[i], pixel_sigma, box_sigma);
     }
     return 0;
   });

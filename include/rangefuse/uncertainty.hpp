@@ -265,9 +265,11 @@ S bearing_sigma_of_step(S bearing_step, S edge_sigma) noexcept {
   return edge_sigma == S(0) ? S(0) : bearing_step * edge_sigma / std::sqrt(S(2));
 }
 
+// sigma of a raw box's bearing for edges of box_edge_sigma(pixel_sigma, box_sigma, h).
 template <class Camera, class S>
-S box_bearing_sigma(const Camera& camera, const Box<S>& box, S pixel_sigma) noexcept {
-  return pixel_sigma == S(0) ? S(0) : bearing_sigma_of_step(box_bearing_step(camera, box), pixel_sigma);
+S box_bearing_sigma(const Camera& camera, const Box<S>& box, S pixel_sigma, S box_sigma) noexcept {
+  const S edge = box_edge_sigma(pixel_sigma, box_sigma, box.height());
+  return edge == S(0) ? S(0) : bearing_sigma_of_step(box_bearing_step(camera, box), edge);
 }
 
 // The ground point at z-depth Z on the ray through a box centre, to first order
@@ -285,7 +287,7 @@ struct BoxRay {
 };
 
 // The ray at bearing b (radians, positive right) of an unmounted camera, in
-// its level frame: x = Z, y = -Z tan b. Its bearing step and boxes are unknown (NaN).
+// its level frame: x = Z, y = -Z tan b. Its bearing step and ideal box are unknown (NaN).
 template <class S>
 BoxRay<S> level_ray(S b) noexcept {
   const S c = std::cos(b), nan = nan_v<S>;

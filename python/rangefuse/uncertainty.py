@@ -116,7 +116,7 @@ def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None
     The edge sigma is hypot(pixel_sigma, box_sigma * h). The derivative is a
     central difference of ``bearing_of(boxes)`` over a one-pixel shift of the
     box; by default, of the camera's ``box_bearing``, as the compiled rangers
-    take it (rangers.hpp ray_bearing_sigma).
+    take it (uncertainty.hpp box_bearing_sigma).
     """
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
     if not len(boxes) or (pixel_sigma == 0 and box_sigma == 0):

@@ -44,7 +44,7 @@ template float chi2_quantile<float>(float, int) noexcept;
 template float size_prior_sigma<float>(float, float, float, float) noexcept;
 template float box_edge_sigma<float>(float, float, float) noexcept;
 template float depth_map_sigma<float>(float, float, float, float, float, float) noexcept;
-template float box_bearing_sigma<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
+template float box_bearing_sigma<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&, float,
                                                               float) noexcept;
 template Cov2<float> polar_cov<float>(float, float, float, float) noexcept;
 template Cov2<float> rotate_cov<float>(const Mount<float>&, const Cov2<float>&) noexcept;
