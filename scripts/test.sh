@@ -14,8 +14,10 @@ cmake --build "$build" --parallel 2
 ctest --test-dir "$build" --output-on-failure --parallel 2
 
 # pytest exits 5 when it collects nothing: that is a failure here, not a pass.
+# bootstrap.sh dev installed every optional dependency, so a test that would
+# skip for lack of one fails instead (tests/python/conftest.py).
 set +e
-"$PYTHON" -m pytest tests/python -q
+RANGEFUSE_REQUIRE_ALL_TESTS=1 "$PYTHON" -m pytest tests/python -q
 status=$?
 set -e
 if ((status == 5)); then

@@ -52,17 +52,17 @@ def test_a_cpp_consumer_of_the_eigen_layer_builds_from_the_wheel(tmp_path):
 
 
 def test_a_missing_optional_dependency_fails_in_ci_and_skips_only_elsewhere(tmp_path):
-    """conftest's require_module and require_or_skip: CI=true turns every would-be skip into a failure."""
+    """conftest's require_module and require_or_skip: CI=true, or make test's RANGEFUSE_REQUIRE_ALL_TESTS=1,
+    turns every would-be skip into a failure."""
     shutil.copy(pathlib.Path(__file__).with_name("conftest.py"), tmp_path / "conftest.py")
     (tmp_path / "test_optional.py").write_text(
         "from conftest import require_module, require_or_skip\n"
         "def test_module():\n    require_module('rangefuse_no_such_module')\n"
         "def test_data():\n    require_or_skip(False, 'no such data')\n"
     )
-    for ci, outcome in (("true", "2 failed"), (None, "2 skipped")):
-        env = {k: v for k, v in os.environ.items() if k != "CI"}
-        if ci:
-            env["CI"] = ci
+    cases = ({"CI": "true"}, "2 failed"), ({"RANGEFUSE_REQUIRE_ALL_TESTS": "1"}, "2 failed"), ({}, "2 skipped")
+    for strict, outcome in cases:
+        env = {k: v for k, v in os.environ.items() if k not in ("CI", "RANGEFUSE_REQUIRE_ALL_TESTS")} | strict
         done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tmp_path)],
                               capture_output=True, text=True, env=env, cwd=tmp_path)  # fmt: skip
         assert outcome in done.stdout, done.stdout[-2000:]
