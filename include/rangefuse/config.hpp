@@ -10,6 +10,11 @@
 // RANGEFUSE_PREFETCH(address): a read-prefetch hint on hosts with a data cache
 // (x86 and AArch64 under GCC or Clang); nothing elsewhere, so a Cortex-M build
 // executes no extra instruction. Defining it beforehand overrides the choice.
+//
+// RANGEFUSE_RESTRICT: a pointer qualifier promising that what the pointer
+// writes is reached through no other pointer of the function (__restrict
+// under GCC, Clang and MSVC; nothing elsewhere), so that stores through it
+// need not reload the other operands.
 #pragma once
 
 #ifndef RANGEFUSE_ISA_NAMESPACE
@@ -21,5 +26,13 @@
 #define RANGEFUSE_PREFETCH(address) __builtin_prefetch((address), 0, 3)
 #else
 #define RANGEFUSE_PREFETCH(address) ((void)(address))
+#endif
+#endif
+
+#ifndef RANGEFUSE_RESTRICT
+#if defined(__GNUC__) || defined(_MSC_VER)
+#define RANGEFUSE_RESTRICT __restrict
+#else
+#define RANGEFUSE_RESTRICT
 #endif
 #endif

@@ -224,7 +224,7 @@ class KalmanTracker {
     associate(scaled_.data(), n, ids, false);
     associate(scaled_.data(), n, ids, true);  // low-score observations, to the tracks left
     for (std::size_t i = 0; i < n; ++i) {
-      if (ids[i] < 0 && usable(scaled_[i]) && !scaled_[i].second_pass) ids[i] = start(scaled_[i]);
+      if (ids[i] < 0 && usable_[i] && !scaled_[i].second_pass) ids[i] = start(scaled_[i]);
     }
     age();
     fold_pairs(n);
@@ -371,12 +371,11 @@ class KalmanTracker {
     std::size_t slots_in_use{0};  // alive[k] is read only below it
   };
 
-  // Copies the state into s (the live tracks only: time grows with them, not with Capacity).
+  // Copies the state into s: the slots in use, in one block (dead ones too:
+  // their fields are never read), so time grows with them, not with Capacity.
   void save(State& s) const noexcept {
-    for (std::size_t k = 0; k < slots_in_use_; ++k) {
-      s.alive[k] = alive_[k];
-      if (alive_[k]) s.slots[k] = slots_[k];
-    }
+    std::copy(alive_.begin(), alive_.begin() + slots_in_use_, s.alive.begin());
+    std::copy(slots_.begin(), slots_.begin() + slots_in_use_, s.slots.begin());
     s.slots_in_use = slots_in_use_;
     s.time = time_, s.started = started_, s.next_id = next_id_;
     for (std::size_t k = 0; k < noise_count_; ++k) s.noise[k] = noise_[k];
@@ -385,11 +384,9 @@ class KalmanTracker {
 
   // Puts back a state save() kept (with the same options).
   void load(const State& s) noexcept {
-    const std::size_t bound = std::max(slots_in_use_, s.slots_in_use);
-    for (std::size_t k = 0; k < bound; ++k) {
-      alive_[k] = k < s.slots_in_use && s.alive[k];
-      if (alive_[k]) slots_[k] = s.slots[k];
-    }
+    std::copy(s.alive.begin(), s.alive.begin() + s.slots_in_use, alive_.begin());
+    std::fill(alive_.begin() + s.slots_in_use, alive_.begin() + std::max(slots_in_use_, s.slots_in_use), false);
+    std::copy(s.slots.begin(), s.slots.begin() + s.slots_in_use, slots_.begin());
     slots_in_use_ = s.slots_in_use;
     time_ = s.time, started_ = s.started, next_id_ = s.next_id;
     for (std::size_t k = 0; k < s.noise_count; ++k) noise_[k] = s.noise[k];
@@ -473,10 +470,12 @@ class KalmanTracker {
 
   // Observation i with its source's scales applied (the axes are kept for the
   // pair statistics, which are kept with adaptation off too); as given when
-  // adaptation is off or its covariance unusable.
+  // adaptation is off or its covariance unusable. usable_[i] says whether it
+  // is usable, as given and so as scaled (an unusable scaling is not applied).
   PositionObservation<T> scaled(const PositionObservation<T>& z, std::size_t i) noexcept {
     noise_of_[i] = max_noise_sources;
-    if (!usable(z)) return z;
+    usable_[i] = usable(z);
+    if (!usable_[i]) return z;
     const Axes a = principal_axes(z);
     if (!(a.l2 > T(0)) || !std::isfinite(a.ux + a.uy)) return z;
     axes_[i] = a;
@@ -497,13 +496,12 @@ class KalmanTracker {
   // (the track itself without IMM): the mixture's covariance grows with the
   // manoeuvre probability, which a too-confident source raises, and would
   // explain the source's excess noise away as manoeuvres. The NIS is the
-  // mixture's, as gated.
-  void record_innovation(const Slot& s, const PositionObservation<T>& z, std::size_t c) noexcept {
+  // mixture's, as gated: `gated_nis` when the gate kept it (else NaN).
+  void record_innovation(const Slot& s, const PositionObservation<T>& z, std::size_t c, T gated_nis) noexcept {
     if (noise_of_[c] == max_noise_sources || s.hits < 2) return;
-    T res[2], s_inv[3];
-    if (!innovation(s.x, s.p, z, res, s_inv)) return;
     PairTerms& pair = pairs_[c];
-    pair.nis = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+    pair.nis = gated_nis;
+    if (std::isnan(gated_nis) && !nis(s, z, &pair.nis)) return;
     const T* x = imm() ? s.model[0].x : s.x;
     const T* p = imm() ? s.model[0].p : s.p;
     const Axes& a = axes_[c];
@@ -596,7 +594,7 @@ class KalmanTracker {
   }
 
   // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
-  static void predict_model(T x[4], T p[16], T dt, T accel_sigma) noexcept {
+  static void predict_model(T* RANGEFUSE_RESTRICT x, T* RANGEFUSE_RESTRICT p, T dt, T accel_sigma) noexcept {
     x[0] += dt * x[2], x[1] += dt * x[3];
     T fp[16];
     for (int c = 0; c < 4; ++c) {
@@ -630,7 +628,8 @@ class KalmanTracker {
   // The moment-matched mixture of the two models at weights (a, b), a + b = 1:
   // x = a x_0 + b x_1 and sum_m w_m (P_m + (x_m - x)(x_m - x)^T), which for two
   // is a P_0 + b P_1 + a b d d^T with d = x_1 - x_0 (symmetric by construction).
-  static void mixture(const Gaussian& m0, const Gaussian& m1, T a, T b, T out_x[4], T out_p[16]) noexcept {
+  static void mixture(const Gaussian& m0, const Gaussian& m1, T a, T b, T* RANGEFUSE_RESTRICT out_x,
+                      T* RANGEFUSE_RESTRICT out_p) noexcept {
     T d[4];
     for (int k = 0; k < 4; ++k) d[k] = m1.x[k] - m0.x[k];
     for (int k = 0; k < 4; ++k) out_x[k] = m0.x[k] + b * d[k];
@@ -699,7 +698,7 @@ class KalmanTracker {
       const std::size_t* end = begin + usable_count;
       for (const std::size_t* c = std::lower_bound(begin, end, s.x[0] - reach, x_below);
            c != end && z[*c].x <= s.x[0] + reach; ++c) {
-        if (pair_cost(s, z[*c], forbidden) < forbidden) unite(r, rows + *c);
+        if (pair_cost(s, z[*c], forbidden, &gated_nis_[*c]) < forbidden) unite(r, rows + *c);
       }
     }
     const std::size_t clusters = group_by_cluster(rows, n);
@@ -712,7 +711,7 @@ class KalmanTracker {
     std::size_t m = 0;
     widest_observation_ = T(0);
     for (std::size_t c = 0; c < n; ++c) {
-      if (!usable(z[c]) || z[c].second_pass != second_pass) continue;
+      if (!usable_[c] || z[c].second_pass != second_pass) continue;
       by_x_[m++] = c;
       widest_observation_ = std::max(widest_observation_, z[c].xx + z[c].yy);
     }
@@ -753,24 +752,33 @@ class KalmanTracker {
       if (j < 0 || !(block[i * nc + static_cast<std::size_t>(j)] < forbidden)) continue;
       Slot& s = slots_[live_[row_order_[r0 + i]]];
       const std::size_t c = col_order_[c0 + static_cast<std::size_t>(j)];
-      record_innovation(s, z[c], c);
+      record_innovation(s, z[c], c, nr == 1 && nc == 1 ? gated_nis_[c] : std::numeric_limits<T>::quiet_NaN());
       correct(s, z[c]);
       s.matched = true;
       ids[c] = s.id;
     }
   }
 
-  // The squared Mahalanobis distance of the innovation, or `forbidden` outside
-  // the gates. Most pairs are refused before S is inverted: d^2 >= |r|^2 /
-  // lambda_max(S) >= |r|^2 / trace(S).
-  T pair_cost(const Slot& s, const PositionObservation<T>& z, T forbidden) const noexcept {
+  // The squared Mahalanobis distance d^2 = r^T S^-1 r of the innovation into
+  // *d2; false when S is not positive definite.
+  static bool nis(const Slot& s, const PositionObservation<T>& z, T* d2) noexcept {
+    T res[2], s_inv[3];
+    if (!innovation(s.x, s.p, z, res, s_inv)) return false;
+    *d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
+    return true;
+  }
+
+  // The pair's cost, d^2 and the size cue's, or `forbidden` outside the
+  // gates; an allowed pair's d^2 goes to *gated_nis. Most pairs are refused
+  // before S is inverted: d^2 >= |r|^2 / lambda_max(S) >= |r|^2 / trace(S).
+  T pair_cost(const Slot& s, const PositionObservation<T>& z, T forbidden, T* gated_nis = nullptr) const noexcept {
     const T dx = z.x - s.x[0], dy = z.y - s.x[1], e2 = dx * dx + dy * dy;
     const T trace = s.p[0] + s.p[5] + z.xx + z.yy;
     if (!(e2 <= options_.max_distance * options_.max_distance) || e2 > gate_ * trace) return forbidden;
-    T res[2], s_inv[3];
-    if (!innovation(s.x, s.p, z, res, s_inv)) return forbidden;
-    const T d2 = res[0] * (s_inv[0] * res[0] + s_inv[1] * res[1]) + res[1] * (s_inv[1] * res[0] + s_inv[2] * res[1]);
-    return d2 <= gate_ ? d2 + size_cost(s, z) : forbidden;
+    T d2;
+    if (!nis(s, z, &d2) || !(d2 <= gate_)) return forbidden;
+    if (gated_nis) *gated_nis = d2;
+    return d2 + size_cost(s, z);
   }
 
   // Union-find over tracks (0, rows) and observations (rows, rows + n), with path halving.
@@ -848,7 +856,8 @@ class KalmanTracker {
   // with A = I - K H: A's position block I - P_pp S^-1 is R S^-1, its velocity
   // rows [-K_v, I]. l gets the innovation's likelihood terms; false (and x,
   // P kept) when S is not positive definite.
-  static bool correct_model(T x[4], T p[16], const PositionObservation<T>& z, Likelihood& l) noexcept {
+  static bool correct_model(T* RANGEFUSE_RESTRICT x, T* RANGEFUSE_RESTRICT p, const PositionObservation<T>& z,
+                            Likelihood& l) noexcept {
     T res[2], si[3];
     if (!innovation(x, p, z, res, si)) return false;
     l.d2 = res[0] * (si[0] * res[0] + si[1] * res[1]) + res[1] * (si[1] * res[0] + si[2] * res[1]);
@@ -861,8 +870,9 @@ class KalmanTracker {
     }
     for (int row = 0; row < 4; ++row) x[row] += k[row * 2] * res[0] + k[row * 2 + 1] * res[1];
     // A's first two columns (a[r][0], a[r][1]); its other entries are those of I.
-    const T a[4][2] = {{z.xx * si[0] + z.xy * si[1], z.xx * si[1] + z.xy * si[2]},
-                       {z.xy * si[0] + z.yy * si[1], z.xy * si[1] + z.yy * si[2]},
+    const T rxx = z.xx, rxy = z.xy, ryy = z.yy;
+    const T a[4][2] = {{rxx * si[0] + rxy * si[1], rxx * si[1] + rxy * si[2]},
+                       {rxy * si[0] + ryy * si[1], rxy * si[1] + ryy * si[2]},
                        {-k[4], -k[5]},
                        {-k[6], -k[7]}};
     T ap[16];  // A P
@@ -874,7 +884,7 @@ class KalmanTracker {
       }
     }
     for (int row = 0; row < 4; ++row) {  // A P A^T + K R K^T, upper triangle
-      const T kr0 = k[row * 2] * z.xx + k[row * 2 + 1] * z.xy, kr1 = k[row * 2] * z.xy + k[row * 2 + 1] * z.yy;
+      const T kr0 = k[row * 2] * rxx + k[row * 2 + 1] * rxy, kr1 = k[row * 2] * rxy + k[row * 2 + 1] * ryy;
       for (int col = row; col < 4; ++col) {
         const T sum = kr0 * k[col * 2] + kr1 * k[col * 2 + 1] + ap[row * 4] * a[col][0] + ap[row * 4 + 1] * a[col][1];
         p[row * 4 + col] = col < 2 ? sum : sum + ap[row * 4 + col];
@@ -892,10 +902,10 @@ class KalmanTracker {
   // eps^(2/3) (3.7e-11 in double, 2.4e-5 in float) is one that rounding
   // cannot lose again: correlations stay below 1 - 5e-10 (double).
   static constexpr T pivot_floor = std::numeric_limits<T>::digits > 30 ? T(1e-9) : T(1e-3);
-  // The least pivot, relative to its diagonal entry, that the fast check on P
-  // itself accepts. Small earlier pivots d amplify rounding in later ones by
-  // up to eps / d, so the fast check keeps a margin over pivot_floor that no
-  // such error reaches; below it, the correlation matrix is factored.
+  // The least ratio of each leading minor of P to the product of its diagonal
+  // entries that the fast check accepts (it bounds every pivot of the
+  // correlation matrix from below). Its margin over pivot_floor is far above
+  // the check's rounding; below it, the correlation matrix is factored.
   static constexpr T fast_pivot_floor = std::numeric_limits<T>::digits > 30 ? T(1e-6) : T(1e-2);
 
   // Makes the symmetric P positive definite where rounding left it indefinite:
@@ -919,22 +929,31 @@ class KalmanTracker {
     for (int attempt = 0; attempt < 4 && floor_pivots(p, floor / T(2), floor * T(1024)); ++attempt) floor *= T(1024);
   }
 
-  // Whether P's own LDL^T pivots are finite and above fast_pivot_floor times
-  // its diagonal: then it is positive definite and left as it is. (The 4x4
-  // factorisation written out: it runs up to six times per track and update.)
+  // Whether the symmetric P passes a sufficient test of having every LDL^T
+  // pivot of its correlation matrix above fast_pivot_floor: then it is
+  // positive definite and left as it is. With D_k the product of P's first k
+  // diagonal entries and M_k its k-th leading minor, M_k >= f D_k for every k
+  // gives pivot_k = (M_k / D_k) / (M_{k-1} / D_{k-1}) >= f, since M_{k-1} <=
+  // D_{k-1} (Hadamard). With every p_ij^2 <= p_ii p_jj (checked), each minor
+  // is a sum of products of at most D_k in magnitude, so its rounding error
+  // is about 100 eps D_k, far below f D_k. No division: it runs up to six
+  // times per track and update. A matrix it refuses (also one whose D_4
+  // overflows or underflows) goes to the factorisation.
   static bool pivots_positive(const T p[16]) noexcept {
-    const auto kept = [](T pivot, T diagonal) { return pivot >= fast_pivot_floor * diagonal && std::isfinite(pivot); };
-    const T d0 = p[0];
-    if (!kept(d0, p[0])) return false;
-    const T i0 = T(1) / d0, l10 = p[4] * i0, l20 = p[8] * i0, l30 = p[12] * i0;
-    const T d1 = p[5] - l10 * l10 * d0;
-    if (!kept(d1, p[5])) return false;
-    const T i1 = T(1) / d1, l21 = (p[9] - l20 * l10 * d0) * i1, l31 = (p[13] - l30 * l10 * d0) * i1;
-    const T d2 = p[10] - l20 * l20 * d0 - l21 * l21 * d1;
-    if (!kept(d2, p[10])) return false;
-    const T l32 = (p[14] - l30 * l20 * d0 - l31 * l21 * d1) / d2;
-    const T d3 = p[15] - l30 * l30 * d0 - l31 * l31 * d1 - l32 * l32 * d2;
-    return kept(d3, p[15]);
+    const T a = p[0], b = p[1], c = p[2], d = p[3], e = p[5], f = p[6], g = p[7], h = p[10], i = p[11], j = p[15];
+    if (!(a > T(0) && e > T(0) && h > T(0) && j > T(0))) return false;
+    const T d2 = a * e, d3 = d2 * h, d4 = d3 * j;
+    if (!(d4 >= std::numeric_limits<T>::min() && d4 <= std::numeric_limits<T>::max())) return false;
+    // 2x2 minors of rows 0-1 (s) and of rows 2-3 (t), by their two columns.
+    const T s01 = a * e - b * b, s02 = a * f - c * b, s03 = a * g - d * b;
+    const T s12 = b * f - c * e, s13 = b * g - d * e, s23 = c * g - d * f;
+    const T t01 = c * g - f * d, t02 = c * i - h * d, t03 = c * j - i * d;
+    const T t12 = f * i - h * g, t13 = f * j - i * g, t23 = h * j - i * i;
+    const T m3 = c * s12 - f * s02 + h * s01;
+    const T m4 = s01 * t23 - s02 * t13 + s03 * t12 + s12 * t03 - s13 * t02 + s23 * t01;
+    const T floor = fast_pivot_floor;  // each test below is evaluated: `&` and no branch
+    const bool bounded = (c * c <= a * h) & (d * d <= a * j) & (f * f <= e * h) & (g * g <= e * j) & (t23 >= T(0));
+    return bounded & (s01 >= floor * d2) & (m3 >= floor * d3) & (m4 >= floor * d4);
   }
 
   // One factorisation of P's correlation matrix whose pivots below `below`
@@ -1033,6 +1052,7 @@ class KalmanTracker {
   std::array<NoiseSource<T>, max_noise_sources> noise_{};
   std::size_t noise_count_{0};
   std::array<PositionObservation<T>, MaxObservations> scaled_{};
+  std::array<bool, MaxObservations> usable_{};
   std::array<Axes, MaxObservations> axes_{};
   std::array<std::size_t, MaxObservations> noise_of_{};
   struct PairTerms {
@@ -1040,6 +1060,9 @@ class KalmanTracker {
     bool kept{false};
   };
   std::array<PairTerms, MaxObservations> pairs_{};
+  // Each observation's d^2 to the last track whose gate kept it: in a cluster
+  // of one track and one observation, that pair's NIS.
+  std::array<T, MaxObservations> gated_nis_{};
 };
 
 // Out-of-sequence updates by re-filtering (Bar-Shalom, Chen and Mallick,
