@@ -41,8 +41,8 @@ class SizedTracker final : public AnyTracker {
   Status restore_noise(const std::vector<NoiseSource<double>>& sources) override {
     return core_.restore_noise(sources.data(), sources.size());
   }
-  void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const override {
-    filter().for_each_state(f);
+  void live_states(std::vector<LiveTrack>* out) const override {
+    filter().for_each_state([out](std::uint32_t id, TrackState state) { out->push_back({id, state}); });
   }
   const TrackerOptions<double>& options() const override { return filter().options(); }
   double gate() const override { return filter().gate(); }
@@ -211,10 +211,9 @@ py::array_t<std::uint8_t> row_states(const PyTracker& tracker, py::handle ids_ob
   py::array_t<std::uint8_t> out(ids.size());
   std::uint8_t* state = out.mutable_data();
   const std::lock_guard<std::mutex> lock(tracker.mutex());
-  const std::map<std::int64_t, TrackHistory>& live = tracker.histories();
   for (py::ssize_t i = 0; i < ids.size(); ++i) {
-    const auto it = live.find(ids.data()[i]);
-    state[i] = it == live.end() ? std::uint8_t{3} : static_cast<std::uint8_t>(it->second.state);
+    const TrackHistory* h = find_history(tracker.histories(), ids.data()[i]);
+    state[i] = h ? static_cast<std::uint8_t>(h->state) : std::uint8_t{3};
   }
   return out;
 }
@@ -319,12 +318,25 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   return options;
 }
 
-std::map<std::int64_t, TrackHistory> histories_from(const py::list& rows) {
-  std::map<std::int64_t, TrackHistory> out;
+// Saved (id, state, t, xy) rows, in the order saved (oldest track first).
+std::vector<FinishedHistory> histories_from(const py::list& rows) {
+  std::vector<FinishedHistory> out;
   for (py::handle row : rows) {
     const py::tuple r = row.cast<py::tuple>();
-    out[r[0].cast<std::int64_t>()] = history_from(r[1], r[2], r[3]);
+    out.push_back({r[0].cast<std::int64_t>(), history_from(r[1], r[2], r[3])});
   }
+  return out;
+}
+
+// Live histories by id (the last of any repeated id kept).
+Histories live_histories_from(const py::list& rows) {
+  Histories out;
+  for (FinishedHistory& f : histories_from(rows)) out.emplace_back(f.id, std::move(f.history));
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto last_of_each = [](const auto& a, const auto& b) { return a.first == b.first; };
+  std::reverse(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end(), last_of_each), out.end());
+  std::reverse(out.begin(), out.end());
   return out;
 }
 
@@ -392,13 +404,12 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   }
   if (version >= 3) restore_models(state, records);
   if (version >= 4) restore_heights(state, records);
-  std::vector<FinishedHistory> finished;
-  for (const auto& [id, h] : histories_from(state[12].cast<py::list>())) finished.push_back({id, h});
+  std::vector<FinishedHistory> finished = histories_from(state[12].cast<py::list>());
   std::vector<NoiseSource<double>> noise;
   if (version >= 2) {
     for (py::handle n : state[14].cast<py::list>()) noise.push_back(noise_from(n.cast<py::tuple>()));
   }
-  tracker->restore(records, clock, noise, histories_from(state[11].cast<py::list>()), std::move(finished));
+  tracker->restore(records, clock, noise, live_histories_from(state[11].cast<py::list>()), std::move(finished));
   return tracker;
 }
 
@@ -422,7 +433,7 @@ PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std:
 }
 
 void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-                        const std::vector<NoiseSource<double>>& noise, std::map<std::int64_t, TrackHistory> histories,
+                        const std::vector<NoiseSource<double>>& noise, Histories histories,
                         std::vector<FinishedHistory> finished) {
   const std::lock_guard<std::mutex> lock(mutex_);
   raise_if_failed(core_->restore(records, clock));
@@ -455,7 +466,7 @@ Status PyTracker::update_rows(const double* xy, const double* cov, const std::in
   if (status != Status::ok) return status;
   for (std::size_t i = 0; i < n; ++i) {
     if (ids[i] < 0) continue;
-    TrackHistory& h = histories_[ids[i]];
+    TrackHistory& h = history_of(ids[i]);
     if (keep_history_ == 0) continue;
     if (h.points.size() == keep_history_) h.points.pop_front();
     auto at = h.points.end();  // a late update's point goes where its time puts it
@@ -466,23 +477,41 @@ Status PyTracker::update_rows(const double* xy, const double* cov, const std::in
   return Status::ok;
 }
 
+const TrackHistory* find_history(const Histories& h, std::int64_t id) {
+  const auto it = std::lower_bound(h.begin(), h.end(), id, [](const auto& e, std::int64_t v) { return e.first < v; });
+  return it != h.end() && it->first == id ? &it->second : nullptr;
+}
+
+// Track id's history, made empty where it has none; a new track's id is
+// above every other, so it joins at the end.
+TrackHistory& PyTracker::history_of(std::int64_t id) {
+  if (histories_.empty() || histories_.back().first < id) return histories_.emplace_back(id, TrackHistory{}).second;
+  const auto below = [](const auto& e, std::int64_t v) { return e.first < v; };
+  const auto it = std::lower_bound(histories_.begin(), histories_.end(), id, below);
+  if (it != histories_.end() && it->first == id) return it->second;
+  return histories_.emplace(it, id, TrackHistory{})->second;  // an id re-issued by re-filtering
+}
+
 // Histories of tracks no longer live become finished (oldest track first), with the state they last had.
 // A merge of the live tracks, sorted by id, with the histories, kept by id.
 void PyTracker::retire_deleted() {
   live_.clear();
-  core_->for_each_state([this](std::uint32_t id, TrackState state) { live_.push_back({id, state}); });
-  std::sort(live_.begin(), live_.end(), [](const LiveTrack& a, const LiveTrack& b) { return a.id < b.id; });
+  core_->live_states(&live_);
+  const auto by_id = [](const LiveTrack& a, const LiveTrack& b) { return a.id < b.id; };
+  if (!std::is_sorted(live_.begin(), live_.end(), by_id)) std::sort(live_.begin(), live_.end(), by_id);
   auto live = live_.begin();
-  for (auto it = histories_.begin(); it != histories_.end();) {
-    while (live != live_.end() && live->id < it->first) ++live;
-    if (live != live_.end() && live->id == it->first) {
-      it->second.state = live->state;
-      ++it;
+  auto kept = histories_.begin();
+  for (auto& entry : histories_) {
+    while (live != live_.end() && live->id < entry.first) ++live;
+    if (live != live_.end() && live->id == entry.first) {
+      entry.second.state = live->state;
+      if (&*kept != &entry) *kept = std::move(entry);
+      ++kept;
       continue;
     }
-    finished_.push_back({it->first, std::move(it->second)});
-    it = histories_.erase(it);
+    finished_.push_back({entry.first, std::move(entry.second)});
   }
+  histories_.erase(kept, histories_.end());
 }
 
 // Late updates re-filtered in (or refused), under the tracker's lock.

@@ -9,10 +9,9 @@
 
 #include <cstdint>
 #include <deque>
-#include <functional>
-#include <map>
 #include <memory>
 #include <mutex>
+#include <utility>
 #include <vector>
 
 #include "common.hpp"
@@ -31,6 +30,12 @@ class SecondPass {
   py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> mask_;
 };
 
+// A live track's id and state.
+struct LiveTrack {
+  std::int64_t id;
+  TrackState state;
+};
+
 class AnyTracker {
  public:
   virtual ~AnyTracker() = default;
@@ -43,7 +48,7 @@ class AnyTracker {
   virtual TrackerClock<double> clock() const = 0;
   virtual std::vector<NoiseSource<double>> noise_sources() const = 0;
   virtual Status restore_noise(const std::vector<NoiseSource<double>>& sources) = 0;
-  virtual void for_each_state(const std::function<void(std::uint32_t, TrackState)>& f) const = 0;
+  virtual void live_states(std::vector<LiveTrack>* out) const = 0;  // appends each live track's id and state
   virtual const TrackerOptions<double>& options() const = 0;
   virtual double gate() const = 0;
   virtual std::size_t capacity() const = 0;
@@ -65,6 +70,12 @@ struct TrackHistory {
   std::deque<HistoryPoint> points;
   TrackState state{TrackState::tentative};
 };
+
+// The live tracks' histories, sorted by id (new tracks, of new ids, join at the end).
+using Histories = std::vector<std::pair<std::int64_t, TrackHistory>>;
+
+// The history of track id in h, or null.
+const TrackHistory* find_history(const Histories& h, std::int64_t id);
 
 struct FinishedHistory {
   std::int64_t id;
@@ -92,28 +103,25 @@ class PyTracker {
   std::mutex& mutex() const { return mutex_; }
 
   // These need the mutex held (mutex()).
-  const std::map<std::int64_t, TrackHistory>& histories() const { return histories_; }
+  const Histories& histories() const { return histories_; }
   std::vector<FinishedHistory> take_finished() { return std::move(finished_); }
   std::vector<TrackView<double>> views() const;
   const AnyTracker& core() const { return *core_; }
   // Replaces the whole state (as saved by core(), histories() and the pending finished tracks).
   void restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-               const std::vector<NoiseSource<double>>& noise, std::map<std::int64_t, TrackHistory> histories,
+               const std::vector<NoiseSource<double>>& noise, Histories histories,
                std::vector<FinishedHistory> finished);
   const std::vector<FinishedHistory>& pending_finished() const { return finished_; }
 
  private:
   void retire_deleted();
+  TrackHistory& history_of(std::int64_t id);
 
   std::unique_ptr<AnyTracker> core_;
   std::size_t keep_history_;
-  std::map<std::int64_t, TrackHistory> histories_;  // by id: oldest track first
+  Histories histories_;  // by id: oldest track first
   std::vector<FinishedHistory> finished_;
   std::vector<PositionObservation<double>> observations_;
-  struct LiveTrack {
-    std::int64_t id;
-    TrackState state;
-  };
   std::vector<LiveTrack> live_;  // scratch of retire_deleted
   mutable std::mutex mutex_;
 };
