@@ -1,8 +1,9 @@
 // The built-in rangers (size prior, depth map, laser sector), their fusion and
-// the tracker update in C++: `_measure` is one ranger's Measurement, `_fuse`
+// the tracker update for Python: `_measure` is one ranger's Measurement, `_fuse`
 // fuses estimates a Python Fusion gathered, and `_process_frame` runs a whole
 // frame (every ranger, the fusion, the tracker) in one call with the GIL
-// released. The noise models are uncertainty.hpp's, the fusion fusion.hpp's.
+// released. The frame's arithmetic is frame.hpp's; here are the arrays, the
+// threads and the depth map's reads (box_depth_batch).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -16,6 +17,7 @@
 #include "box_depth_args.hpp"
 #include "common.hpp"
 #include "rangefuse/camera.hpp"
+#include "rangefuse/frame.hpp"
 #include "rangefuse/fusion.hpp"
 #include "rangefuse/rangers.hpp"
 #include "rangefuse/ranging.hpp"
@@ -64,10 +66,6 @@ struct FrameData {
   std::vector<BoxRay<double>> rays;
 };
 
-// Whether a box's ray costs undistorting it (tens of Newton solves, microseconds).
-bool undistorts(const Pinhole& camera) { return !camera.distortion.is_identity(); }
-bool undistorts(const Fov&) { return false; }
-
 // Boxes per task of a threaded locate(): a few tens of microseconds of work each.
 constexpr std::size_t boxes_per_locate_task = 8;
 
@@ -79,10 +77,10 @@ void locate(const Camera& camera, std::size_t threads, FrameData* f) {
   f->rays.resize(n);
   const auto locate_task = [&](std::size_t task) {
     const std::size_t end = std::min(n, (task + 1) * boxes_per_locate_task);
-    for (std::size_t i = task * boxes_per_locate_task; i < end; ++i) f->rays[i] = box_ray(camera, f->boxes[i]);
+    locate_boxes(camera, f->boxes.data(), task * boxes_per_locate_task, end, f->rays.data());
   };
   const std::size_t tasks = (n + boxes_per_locate_task - 1) / boxes_per_locate_task;
-  if (threads > 1 && tasks > 1 && undistorts(camera)) {
+  if (threads > 1 && tasks > 1 && locate_undistorts(camera)) {
     engine::parallel_for(tasks, threads, locate_task);
   } else {
     for (std::size_t task = 0; task < tasks; ++task) locate_task(task);
@@ -110,9 +108,7 @@ void fill_bearings(const FrameData& f, Measured* m) {
 template <class Camera>
 Status measure(const SizePriorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
   m->estimates.resize(f.boxes.size());
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
-    m->estimates[i] = size_prior_estimate(p, camera, f.boxes[i], f.rays[i]);
-  }
+  size_prior_estimates(p, camera, f.boxes.data(), f.rays.data(), f.boxes.size(), m->estimates.data());
   fill_bearings(f, m);
   return Status::ok;
 }
@@ -128,9 +124,7 @@ SpreadRequest spread_request(const DepthMapPlan& p, const FrameData& f, std::vec
   o.boxes_height = given ? p.options.boxes_height : static_cast<double>(f.depth->rows);
   const double share = static_cast<double>(f.depth->rows * f.depth->cols) / (o.boxes_width * o.boxes_height);
   steps->resize(f.boxes.size());
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
-    (*steps)[i] = spread_step(f.boxes[i], o.boxes_width, o.boxes_height, share);
-  }
+  spread_steps(f.boxes.data(), f.boxes.size(), o.boxes_width, o.boxes_height, share, steps->data());
   return {o, steps->data(), mad};
 }
 
@@ -144,14 +138,9 @@ Status measure(const DepthMapPlan& p, const Camera& camera, const FrameData& f, 
   const SpreadRequest spread = spread_request(p, f, &steps, mad.data());
   const Status s = box_depth_batch(*f.depth, f.boxes.data(), n, o, p.threads, z.data(), counts.data(), &spread);
   if (s != Status::ok) return s;
-  const double inefficiency = statistic_inefficiency<double>(o.stat);
   m->estimates.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double samples =
-        statistic_samples<double>(o.stat, static_cast<std::size_t>(std::max<std::int64_t>(counts[i], 0)));
-    m->estimates[i] =
-        depth_map_estimate(p.noise, camera.mount, f.boxes[i], f.rays[i], z[i], mad[i], samples, inefficiency);
-  }
+  depth_map_estimates(p.noise, o.stat, camera, f.boxes.data(), f.rays.data(), z.data(), mad.data(), counts.data(), n,
+                      m->estimates.data());
   fill_bearings(f, m);
   return Status::ok;
 }
@@ -160,8 +149,7 @@ template <class Camera>
 Status measure(const LaserSectorPlan& p, const Camera& camera, const FrameData& f, Measured* m) {
   m->on_ray = false;
   m->estimates.resize(f.boxes.size());
-  for (std::size_t i = 0; i < f.boxes.size(); ++i)
-    m->estimates[i] = laser_sector_estimate(p, camera, *f.scan, f.boxes[i]);
+  laser_sector_estimates(p, camera, *f.scan, f.boxes.data(), f.boxes.size(), m->estimates.data());
   fill_bearings(f, m);
   return Status::ok;
 }
@@ -177,17 +165,14 @@ Status measure_any(const RangerPlan& plan, const Camera& camera, const FrameData
   return std::visit([&](const auto& p) { return measure(p, camera, f, m); }, plan);
 }
 
-// Fuses estimates[k][i] over the sources k for each box i.
+// Fuses (*sources[k])[i] over the sources k for each box i (frame.hpp, fuse_boxes).
 template <class Camera>
-void fuse_boxes(const Camera& camera, const FrameData& f, const FusionGate<double>& gate,
+void fuse_frame(const Camera& camera, const FrameData& f, const FusionGate<double>& gate,
                 const std::vector<const std::vector<Estimate<double>>*>& sources, std::vector<Fused<double>>* out) {
   out->resize(f.boxes.size());
-  Estimate<double> row[max_fusion_sources];
-  for (std::size_t i = 0; i < f.boxes.size(); ++i) {
-    for (std::size_t k = 0; k < sources.size(); ++k) row[k] = (*sources[k])[i];
-    const BoxRay<double>& ray = f.rays[i];
-    (*out)[i] = fuse(row, sources.size(), gate, ray, [&](double z) { return ray_point(camera.mount, ray, z); });
-  }
+  const Estimate<double>* arrays[max_fusion_sources];
+  for (std::size_t k = 0; k < sources.size(); ++k) arrays[k] = sources[k]->data();
+  fuse_boxes(camera, gate, arrays, sources.size(), f.rays.data(), f.boxes.size(), out->data());
 }
 
 // One frame's columns as Observations hold them.
@@ -212,30 +197,23 @@ struct Columns {
         sources(n),
         ids(n, -1) {}
 
-  // Row i from a ground position and covariance; invalid rows are NaN.
-  // A row whose range or covariance would overflow is invalid too: never inf.
-  void set(std::size_t i, double z, double b, const Point2<double>& xy, const Cov2<double>& c) {
-    const double r = z / std::cos(b);
-    const bool ok = std::isfinite(z) && z > 0 && std::isfinite(b) && std::isfinite(xy.x) && std::isfinite(xy.y) &&
-                    std::isfinite(r) && c.finite();
-    const double nan = nan_v<double>;
-    depth[i] = z, bearing[i] = b, valid[i] = ok;
-    range[i] = ok ? r : nan;
-    x[i] = ok ? xy.x : nan, y[i] = ok ? xy.y : nan;
-    const double entries[4] = {c.xx, c.xy, c.xy, c.yy};
-    for (int k = 0; k < 4; ++k) cov[4 * i + k] = ok ? entries[k] : nan;
+  // Row i (frame.hpp, observation_row: invalid rows are NaN).
+  void set(std::size_t i, const ObservationRow<double>& r) {
+    depth[i] = r.depth, bearing[i] = r.bearing, range[i] = r.range, x[i] = r.x, y[i] = r.y, valid[i] = r.valid;
+    const double entries[4] = {r.cov.xx, r.cov.xy, r.cov.xy, r.cov.yy};
+    for (int k = 0; k < 4; ++k) cov[4 * i + k] = entries[k];
+  }
+  ObservationRow<double> row(std::size_t i) const {  // as set() left it: cov[4i + 1] == cov[4i + 2]
+    const double* c = cov.data() + 4 * i;
+    return {depth[i], bearing[i], range[i], x[i], y[i], {c[0], c[1], c[3]}, valid[i] != 0};
   }
 };
 
-// The physical height of the object of a row (depth z, range r, row-major
-// ground covariance cov) and its sigma, from its ideal box's height
-// (rangers.hpp, object_height, with the default box noise); NaN when invalid.
+// A row's object height and its sigma (frame.hpp, row_height); NaN when unknown.
 template <class Camera>
-std::pair<double, double> row_height(const Camera& camera, const Box<double>& ideal, double z, double r,
-                                     const double* cov) {
-  const double range_variance = major_variance(Cov2<double>{cov[0], (cov[1] + cov[2]) / 2, cov[3]});
-  const ObjectHeight<double> h = object_height(ideal.height(), z, r, range_variance, focal_y(camera),
-                                               default_pixel_sigma<double>, default_box_sigma<double>);
+std::pair<double, double> height_and_sigma(const Camera& camera, const Box<double>& ideal,
+                                           const ObservationRow<double>& row) {
+  const ObjectHeight<double> h = row_height(camera, ideal, row);
   return {h.height, std::sqrt(h.variance)};
 }
 
@@ -245,8 +223,8 @@ template <class Camera, class F>
 void fill_heights(const Camera& camera, const std::vector<BoxRay<double>>& rays, F&& measured, Columns* out) {
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const bool known = out->valid[i] && measured(i);
-    const auto [h, sigma] = known ? row_height(camera, rays[i].ideal, out->depth[i], out->range[i], &out->cov[4 * i])
-                                  : std::pair{nan_v<double>, nan_v<double>};
+    const auto [h, sigma] =
+        known ? height_and_sigma(camera, rays[i].ideal, out->row(i)) : std::pair{nan_v<double>, nan_v<double>};
     out->height[i] = h, out->height_sigma[i] = sigma;
   }
 }
@@ -266,12 +244,9 @@ using WorldPose = std::variant<Pose2D<double>, Pose3D<double>>;
 template <class Pose>
 void to_world(const Pose& pose, Columns* out) {
   for (std::size_t i = 0; i < out->valid.size(); ++i) {
-    if (!out->valid[i]) continue;
-    const Point2<double> q{out->x[i], out->y[i]}, w = pose.to_world(q);
-    double* c = out->cov.data() + 4 * i;
-    const Cov2<double> world = pose.to_world(q, {c[0], c[1], c[3]});
-    out->x[i] = w.x, out->y[i] = w.y;
-    c[0] = world.xx, c[1] = c[2] = world.xy, c[3] = world.yy;
+    ObservationRow<double> r = out->row(i);
+    row_to_world(pose, &r);
+    out->set(i, r);
   }
 }
 
@@ -293,22 +268,20 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   const std::size_t n = f.boxes.size();
   if (plan.fused) {
     std::vector<Fused<double>> fused;
-    fuse_boxes(camera, f, plan.gate, present, &fused);
+    fuse_frame(camera, f, plan.gate, present, &fused);
     out->fused = true;
+    int positions[max_fusion_sources];
+    for (std::size_t j = 0; j < index.size(); ++j) positions[j] = plan.positions[index[j]];
     for (std::size_t i = 0; i < n; ++i) {
-      std::int64_t sources = 0;
-      for (std::size_t j = 0; j < index.size(); ++j) {
-        sources |= std::int64_t{(fused[i].sources >> j) & 1u} << plan.positions[index[j]];
-      }
-      out->sources[i] = sources;
-      out->set(i, fused[i].depth, f.rays[i].bearing, fused[i].xy, fused[i].cov);
+      out->sources[i] = frame_sources(fused[i].sources, positions, index.size());
+      out->set(i, observation_row(fused[i].depth, f.rays[i].bearing, fused[i].xy, fused[i].cov));
     }
   } else {
     const Measured& m = measured.front();
     out->sigmas = m.on_ray;
     for (std::size_t i = 0; i < n; ++i) {
       const Estimate<double>& e = m.estimates[i];
-      out->set(i, e.depth, m.bearing[i], e.xy, e.cov);
+      out->set(i, observation_row(e.depth, m.bearing[i], e.xy, e.cov));
       out->depth_sigma[i] = std::isfinite(e.depth_sigma) ? e.depth_sigma : nan_v<double>;
       out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }
@@ -443,7 +416,7 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
   with_camera(camera_obj, [&](const auto& camera) {
     py::gil_scoped_release release;
     locate(camera, threads, &f);
-    fuse_boxes(camera, f, g.gate, pointers, &fused);
+    fuse_frame(camera, f, g.gate, pointers, &fused);
     return 0;
   });
   const auto n = static_cast<py::ssize_t>(f.boxes.size());
@@ -540,8 +513,10 @@ py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::han
       const double z = depth.data()[i], r = range.data()[i];
       const bool beyond = range_beyond_box_height(fused, fused ? sources.data()[i] : 0, box_height_bits);
       const bool known = beyond && std::isfinite(z) && std::isfinite(r);
-      const auto [h, s] = known ? row_height(camera, ideal_box(camera, boxes[i]), z, r, cov.data() + 4 * i)
-                                : std::pair{nan_v<double>, nan_v<double>};
+      const double* c = cov.data() + 4 * i;
+      const double nan = nan_v<double>;
+      const ObservationRow<double> row{z, nan, r, nan, nan, {c[0], (c[1] + c[2]) / 2, c[3]}, true};
+      const auto [h, s] = known ? height_and_sigma(camera, ideal_box(camera, boxes[i]), row) : std::pair{nan, nan};
       height.mutable_data()[i] = h, sigma.mutable_data()[i] = s;
     }
     return 0;

@@ -5,12 +5,13 @@
 // scan. For each box, three rangers with their noise models (uncertainty.hpp):
 // the size prior, the median depth with an RGB-D sensor's sigma_Z = k Z^2, and
 // the LIDAR's nearest return in the box's bearing span; their chi-square gated
-// fusion (fusion.hpp) gives the REP-103 ground position and its covariance,
+// fusion (frame.hpp, as the Python pipeline's one-call frame runs them) gives
+// the REP-103 ground position and its covariance,
 // which the Kalman tracker takes as its measurement noise (tracker.hpp:
 // constant velocity, chi-square gate, optimal assignment, track states).
 // The camera rides a moving base: each frame's odometry pose (Pose2D,
-// uncertainty.hpp) takes the fused position and its covariance into the world
-// (odom) frame, where the tracker runs, so the robot's own motion does not
+// uncertainty.hpp) takes the fused row and its covariance into the world
+// (odom) frame (frame.hpp, row_to_world), where the tracker runs, so the robot's own motion does not
 // appear as the person's. Beside it, a streaming PolyFitAccumulator of the
 // lateral world position (velocity from the fitted derivative). Everything
 // runs in float, with no heap.
@@ -20,6 +21,7 @@
 // Exits non-zero if the estimates stray from the truth.
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
+#include <rangefuse/frame.hpp>
 #include <rangefuse/fusion.hpp>
 #include <rangefuse/polar.hpp>
 #include <rangefuse/poly_accumulator.hpp>
@@ -112,28 +114,34 @@ int main() {
     if (need.values != 0 || need.counts > sizeof(scratch_counts) / sizeof(scratch_counts[0])) return 1;
     const BoxDepthScratch<std::uint16_t> s{nullptr, 0, scratch_counts, need.counts};
     if (box_depth(image.value, &box, 1, options, s, &median) != Status::ok) return 1;
-    // The three rangers of rangers.hpp, as the Python pipeline runs them: a 1.7 m person with
-    // box edges of a pixel and 2 % of the height, the median with an RGB-D sensor's
-    // sigma_Z = 0.004 Z^2, and the LIDAR (at the camera) with 3 cm range noise.
-    const BoxRay<float> ray = box_ray(camera.value, box);
+    // The three rangers of frame.hpp, as the Python pipeline's frame runs them: a 1.7 m person
+    // with box edges of a pixel and 2 % of the height, the median with an RGB-D sensor's
+    // sigma_Z = 0.004 Z^2 (the box is one surface: a spread MAD of 0), and the LIDAR (at the
+    // camera) with 3 cm range noise.
+    BoxRay<float> ray;
+    locate_boxes(camera.value, &box, 0, 1, &ray);
     const SizePriorParams<float> size_prior{1.7f, 0.07f, 1.0f, 0.02f};
     const DepthMapNoise<float> depth_noise{0.004f, 0.0f, 1.0f, 0.02f};
     const LaserSectorParams<float> lidar{Mount<float>{}, 0.03f, 0.3f};
-    const auto n = static_cast<float>(median.count);
-    Estimate<float> rangers[3] = {
-        size_prior_estimate(size_prior, camera.value, box, ray),
-        depth_map_estimate(depth_noise, camera.value.mount, box, ray, median.value, 0.0f, n, 1.0f),
-        laser_sector_estimate(lidar, camera.value, scan.value, box)};
-    const Fused<float> fused =
-        fuse(rangers, 3, gate.value, ray, [&](float z) { return ray_point(camera.value.mount, ray, z); });
+    const float no_spread = 0.0f;
+    const std::int64_t count = median.count;
+    Estimate<float> rangers[3];
+    size_prior_estimates(size_prior, camera.value, &box, &ray, 1, &rangers[0]);
+    depth_map_estimates(depth_noise, options.stat, camera.value, &box, &ray, &median.value, &no_spread, &count, 1,
+                        &rangers[1]);
+    laser_sector_estimates(lidar, camera.value, scan.value, &box, 1, &rangers[2]);
+    const Estimate<float>* sources[3] = {&rangers[0], &rangers[1], &rangers[2]};
+    Fused<float> fused;
+    fuse_boxes(camera.value, gate.value, sources, 3, &ray, 1, &fused);
     if (fused.sources != 7u) return 1;  // the three agree on this scene
-    const Point2<float> world = base.to_world(fused.xy);
-    const Cov2<float> world_cov = base.to_world(fused.xy, fused.cov);  // the fusion's and the pose's
-    track.value.add(kFrameSeconds * frame, world.y);
-    const PositionObservation<float> seen{world.x, world.y, world_cov.xx, world_cov.xy, world_cov.yy};
+    ObservationRow<float> row = observation_row(fused.depth, ray.bearing, fused.xy, fused.cov);
+    row_to_world(base, &row);  // the fusion's covariance and the pose's
+    if (!row.valid) return 1;
+    track.value.add(kFrameSeconds * frame, row.y);
+    const PositionObservation<float> seen{row.x, row.y, row.cov.xx, row.cov.xy, row.cov.yy};
     std::int64_t id = -1;
     if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
-    worst = std::fmax(worst, std::hypot(world.x - truth.x, world.y - truth.y));
+    worst = std::fmax(worst, std::hypot(row.x - truth.x, row.y - truth.y));
   }
   if (track.value.solve() != Status::ok) return 1;
   const float t_end = kFrameSeconds * (kFrames - 1);

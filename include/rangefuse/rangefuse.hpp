@@ -20,6 +20,7 @@
 #include "rangefuse/camera.hpp"
 #include "rangefuse/config.hpp"
 #include "rangefuse/distortion.hpp"
+#include "rangefuse/frame.hpp"
 #include "rangefuse/frames.hpp"
 #include "rangefuse/fusion.hpp"
 #include "rangefuse/image_view.hpp"

@@ -1,5 +1,5 @@
 // The geometry core in float (cameras with lens distortion, mounts, ranging,
-// polar, scans, the noise models, the rangers and the fusion, the Kalman tracker and its
+// polar, scans, the noise models, the rangers, the frame and the fusion, the Kalman tracker and its
 // assignment, box_depth with float
 // boxes, options and results on uint8, uint16 and float maps, every statistic):
 // on a Cortex-M4F it must run on the single-precision FPU with no soft-double
@@ -8,6 +8,7 @@
 #include "rangefuse/camera.hpp"
 #include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/distortion.hpp"
+#include "rangefuse/frame.hpp"
 #include "rangefuse/frames.hpp"
 #include "rangefuse/fusion.hpp"
 #include "rangefuse/polar.hpp"
@@ -79,6 +80,22 @@ template Estimate<float> laser_sector_estimate<FovCamera<float>, float>(const La
                                                                         const LaserScan<float>&,
                                                                         const Box<float>&) noexcept;
 template std::ptrdiff_t spread_step<float>(const Box<float>&, float, float, float) noexcept;
+template void locate_boxes<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>*, std::size_t,
+                                                        std::size_t, BoxRay<float>*) noexcept;
+template void depth_map_estimates<PinholeCamera<float>, float>(const DepthMapNoise<float>&, Statistic,
+                                                               const PinholeCamera<float>&, const Box<float>*,
+                                                               const BoxRay<float>*, const float*, const float*,
+                                                               const std::int64_t*, std::size_t,
+                                                               Estimate<float>*) noexcept;
+template void fuse_boxes<PinholeCamera<float>, float>(const PinholeCamera<float>&, const FusionGate<float>&,
+                                                      const Estimate<float>* const*, std::size_t, const BoxRay<float>*,
+                                                      std::size_t, Fused<float>*) noexcept;
+template void spread_steps<float>(const Box<float>*, std::size_t, float, float, float, std::ptrdiff_t*) noexcept;
+template ObservationRow<float> observation_row<float>(float, float, const Point2<float>&, const Cov2<float>&) noexcept;
+template void row_to_world<Pose2D<float>, float>(const Pose2D<float>&, ObservationRow<float>*) noexcept;
+template void row_to_world<Pose3D<float>, float>(const Pose3D<float>&, ObservationRow<float>*) noexcept;
+template ObjectHeight<float> row_height<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
+                                                                     const ObservationRow<float>&) noexcept;
 template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,
                                                      std::ptrdiff_t, bool, detail::AssignmentWorkspace<float>,
                                                      std::ptrdiff_t*) noexcept;

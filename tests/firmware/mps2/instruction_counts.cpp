@@ -12,6 +12,7 @@
 // are reported).
 #include <rangefuse/box_depth.hpp>
 #include <rangefuse/camera.hpp>
+#include <rangefuse/frame.hpp>
 #include <rangefuse/fusion.hpp>
 #include <rangefuse/rangers.hpp>
 #include <rangefuse/ranging.hpp>
@@ -113,18 +114,24 @@ int main() {
   const Box<float> person{140.0f, 60.0f, 180.0f, 180.0f};
   start = now();
   if (box_depth(image.value, &person, 1, options, scratch, &median) != Status::ok) return 1;
-  // The rangers of rangers.hpp, as examples/firmware_pipeline.cpp runs them.
-  const BoxRay<float> ray = box_ray(camera.value, person);
+  // The rangers and the fusion of frame.hpp, as examples/firmware_pipeline.cpp runs them.
+  BoxRay<float> ray;
+  locate_boxes(camera.value, &person, 0, 1, &ray);
   const SizePriorParams<float> size_prior{1.7f, 0.07f, 1.0f, 0.02f};
   const DepthMapNoise<float> depth_noise{0.004f, 0.0f, 1.0f, 0.02f};
   const LaserSectorParams<float> lidar{Mount<float>{}, 0.03f, 0.3f};
-  Estimate<float> e[3] = {size_prior_estimate(size_prior, camera.value, person, ray),
-                          depth_map_estimate(depth_noise, camera.value.mount, person, ray, median.value, 0.0f,
-                                             static_cast<float>(median.count), 1.0f),
-                          laser_sector_estimate(lidar, camera.value, scan.value, person)};
-  const Fused<float> fused =
-      fuse(e, 3, gate.value, ray, [&](float zz) { return ray_point(camera.value.mount, ray, zz); });
-  const PositionObservation<float> seen{fused.xy.x, fused.xy.y, fused.cov.xx, fused.cov.xy, fused.cov.yy};
+  const float no_spread = 0.0f;
+  const std::int64_t count = median.count;
+  Estimate<float> e[3];
+  size_prior_estimates(size_prior, camera.value, &person, &ray, 1, &e[0]);
+  depth_map_estimates(depth_noise, options.stat, camera.value, &person, &ray, &median.value, &no_spread, &count, 1,
+                      &e[1]);
+  laser_sector_estimates(lidar, camera.value, scan.value, &person, 1, &e[2]);
+  const Estimate<float>* sources[3] = {&e[0], &e[1], &e[2]};
+  Fused<float> fused;
+  fuse_boxes(camera.value, gate.value, sources, 3, &ray, 1, &fused);
+  const ObservationRow<float> row = observation_row(fused.depth, ray.bearing, fused.xy, fused.cov);
+  const PositionObservation<float> seen{row.x, row.y, row.cov.xx, row.cov.xy, row.cov.yy};
   std::int64_t id = -1;
   if (tracker.value.update(&seen, 1, 0.0f, &id) != Status::ok) return 1;
   const double frame = ticks_since(start) * per_tick;

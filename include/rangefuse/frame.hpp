@@ -1,0 +1,153 @@
+// A frame of the built-in rangers, box by box: each box's ray, each ranger's
+// estimates, their fusion and the rows of observations (valid, range, the
+// ground position and its covariance, in the base or the world frame), with
+// each row's object height and the source mask the tracker adapts its noise
+// by. The one-call frame path of the Python bindings and the firmware example
+// both run these.
+//
+// Heap-free and templated on the scalar: every array is the caller's, of n
+// boxes (sources: of source_count arrays of n). Reading the depth map (the
+// box statistic and the spread's MAD, box_depth.hpp) and any threading are
+// the caller's too: depth_map_estimates takes their results.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "rangefuse/box.hpp"
+#include "rangefuse/box_depth.hpp"
+#include "rangefuse/camera.hpp"
+#include "rangefuse/config.hpp"
+#include "rangefuse/fusion.hpp"
+#include "rangefuse/rangers.hpp"
+#include "rangefuse/scan.hpp"
+#include "rangefuse/uncertainty.hpp"
+
+namespace rangefuse {
+inline namespace RANGEFUSE_ISA_NAMESPACE {
+
+// Whether a box's ray costs undistorting it (tens of Newton solves, microseconds):
+// worth spreading over threads.
+template <class S>
+bool locate_undistorts(const PinholeCamera<S>& camera) noexcept {
+  return !camera.distortion.is_identity();
+}
+template <class S>
+bool locate_undistorts(const FovCamera<S>&) noexcept {
+  return false;
+}
+
+// rays[i] = box_ray(camera, boxes[i]) for i in [begin, end): each box's ray,
+// bearing and bearing step, once per frame for every ranger and the fusion.
+template <class Camera, class S>
+void locate_boxes(const Camera& camera, const Box<S>* boxes, std::size_t begin, std::size_t end,
+                  BoxRay<S>* rays) noexcept {
+  for (std::size_t i = begin; i < end; ++i) rays[i] = box_ray(camera, boxes[i]);
+}
+
+// The size prior's estimate of each box.
+template <class Camera, class S>
+void size_prior_estimates(const SizePriorParams<S>& p, const Camera& camera, const Box<S>* boxes,
+                          const BoxRay<S>* rays, std::size_t n, Estimate<S>* out) noexcept {
+  for (std::size_t i = 0; i < n; ++i) out[i] = size_prior_estimate(p, camera, boxes[i], rays[i]);
+}
+
+// The depth map's estimate of each box from what box_depth read there: the
+// statistic `stat`'s value z[i] over counts[i] valid pixels (negative: none)
+// and the MAD of its spread samples, mad[i] (NaN: none).
+template <class Camera, class S>
+void depth_map_estimates(const DepthMapNoise<S>& p, Statistic stat, const Camera& camera, const Box<S>* boxes,
+                         const BoxRay<S>* rays, const S* z, const S* mad, const std::int64_t* counts, std::size_t n,
+                         Estimate<S>* out) noexcept {
+  const S inefficiency = statistic_inefficiency<S>(stat);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t valid = counts[i] > 0 ? static_cast<std::size_t>(counts[i]) : 0;
+    const S samples = statistic_samples<S>(stat, valid);
+    out[i] = depth_map_estimate(p, camera.mount, boxes[i], rays[i], z[i], mad[i], samples, inefficiency);
+  }
+}
+
+// The step of each box's spread grid (spread_step) on a map whose boxes are
+// in a frame of boxes_width x boxes_height px, the map holding map_share of
+// that frame's pixels.
+template <class S>
+void spread_steps(const Box<S>* boxes, std::size_t n, S boxes_width, S boxes_height, S map_share,
+                  std::ptrdiff_t* steps) noexcept {
+  for (std::size_t i = 0; i < n; ++i) steps[i] = spread_step(boxes[i], boxes_width, boxes_height, map_share);
+}
+
+// The laser sector's estimate of each box.
+template <class Camera, class S>
+void laser_sector_estimates(const LaserSectorParams<S>& p, const Camera& camera, const LaserScan<S>& scan,
+                            const Box<S>* boxes, std::size_t n, Estimate<S>* out) noexcept {
+  for (std::size_t i = 0; i < n; ++i) out[i] = laser_sector_estimate(p, camera, scan, boxes[i]);
+}
+
+// out[i] = the gated fusion of sources[k][i] over the source_count sources
+// (at most max_fusion_sources), each box's point on its own ray.
+template <class Camera, class S>
+void fuse_boxes(const Camera& camera, const FusionGate<S>& gate, const Estimate<S>* const* sources,
+                std::size_t source_count, const BoxRay<S>* rays, std::size_t n, Fused<S>* out) noexcept {
+  Estimate<S> row[max_fusion_sources];
+  const std::size_t count = source_count < max_fusion_sources ? source_count : max_fusion_sources;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t k = 0; k < count; ++k) row[k] = sources[k][i];
+    const BoxRay<S>& ray = rays[i];
+    out[i] = fuse(row, count, gate, ray, [&](S z) { return ray_point(camera.mount, ray, z); });
+  }
+}
+
+// A fused row's sources as the frame names them: bit j of the fusion's mask
+// (the j-th ranger that had data) becomes bit positions[j].
+inline std::int64_t frame_sources(std::uint32_t fused_mask, const int* positions, std::size_t count) noexcept {
+  std::int64_t sources = 0;
+  for (std::size_t j = 0; j < count; ++j) sources |= std::int64_t{(fused_mask >> j) & 1u} << positions[j];
+  return sources;
+}
+
+// One row of observations: z-depth and bearing as measured, and, when valid,
+// the range, the ground position and its covariance; NaN otherwise.
+template <class S>
+struct ObservationRow {
+  S depth, bearing, range, x, y;
+  Cov2<S> cov;
+  bool valid;
+};
+
+// The row of a ground position and covariance. It is valid when z > 0 and
+// every value, the range z / cos(bearing) included, is finite: never inf.
+template <class S>
+ObservationRow<S> observation_row(S z, S bearing, const Point2<S>& xy, const Cov2<S>& cov) noexcept {
+  const S range = z / std::cos(bearing);
+  const bool ok = std::isfinite(z) && z > S(0) && std::isfinite(bearing) && std::isfinite(xy.x) &&
+                  std::isfinite(xy.y) && std::isfinite(range) && cov.finite();
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  if (!ok) return {z, bearing, nan, nan, nan, {nan, nan, nan}, false};
+  return {z, bearing, range, xy.x, xy.y, cov, true};
+}
+
+// A valid row's position and covariance in the world frame of `pose` (a
+// Pose2D or Pose3D of the base, uncertainty.hpp), the pose's own covariance
+// included; an invalid row is left as it is.
+template <class Pose, class S>
+void row_to_world(const Pose& pose, ObservationRow<S>* row) noexcept {
+  if (!row->valid) return;
+  const Point2<S> base{row->x, row->y};
+  const Point2<S> world = pose.to_world(base);
+  row->cov = pose.to_world(base, row->cov);
+  row->x = world.x, row->y = world.y;
+}
+
+// The physical height of a valid row's object (rangers.hpp, object_height)
+// from its ideal box, at the default box noise, with the row's range variance
+// the major eigenvalue of its ground covariance (the line of sight).
+template <class Camera, class S>
+ObjectHeight<S> row_height(const Camera& camera, const Box<S>& ideal, const ObservationRow<S>& row) noexcept {
+  return object_height(ideal.height(), row.depth, row.range, major_variance(row.cov), focal_y(camera),
+                       default_pixel_sigma<S>, default_box_sigma<S>);
+}
+
+}  // namespace RANGEFUSE_ISA_NAMESPACE
+}  // namespace rangefuse
