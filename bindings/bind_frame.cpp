@@ -322,13 +322,14 @@ FrameData frame_data(py::handle boxes, py::handle depth, py::handle scan, py::ob
   return f;
 }
 
+// The errors of a ranger without its data (also raised by the Python rangers: _core.MISSING_DEPTH, MISSING_SCAN).
+constexpr const char* missing_depth =
+    "DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline";
+constexpr const char* missing_scan = "LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()";
+
 void check_data(const RangerPlan& plan, const FrameData& f) {
-  if (std::holds_alternative<DepthMapPlan>(plan) && !f.depth) {
-    throw py::value_error("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline");
-  }
-  if (std::holds_alternative<LaserSectorPlan>(plan) && !f.scan) {
-    throw py::value_error("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()");
-  }
+  if (std::holds_alternative<DepthMapPlan>(plan) && !f.depth) throw py::value_error(missing_depth);
+  if (std::holds_alternative<LaserSectorPlan>(plan) && !f.scan) throw py::value_error(missing_scan);
   if (const auto* d = std::get_if<DepthMapPlan>(&plan)) raise_if_failed(check_options(*f.depth, d->options));
 }
 
@@ -626,6 +627,8 @@ void bind_frame(py::module_& m) {
   m.def("_box_bearing_sigma", &box_bearing_sigma_py, py::arg("camera"), py::arg("boxes"), py::arg("pixel_sigma"),
         py::arg("box_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)
+  m.attr("MISSING_DEPTH") = missing_depth;
+  m.attr("MISSING_SCAN") = missing_scan;
   m.def(
       "_focal_y", [](py::handle camera) { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },
       py::arg("camera"), "fy in pixels; for a FovCamera, the pinhole fy of the same vertical FOV (rangers.hpp).");

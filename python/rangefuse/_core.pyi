@@ -372,6 +372,8 @@ def _object_heights(
 DEFAULT_PIXEL_SIGMA: float
 DEFAULT_BOX_SIGMA: float
 MAX_FUSION_SOURCES: int
+MISSING_DEPTH: str
+MISSING_SCAN: str
 
 def chi2_quantile(probability: ArrayLike, dof: int) -> Any: ...
 def chi2_z(statistic: ArrayLike, dof: int) -> Any: ...

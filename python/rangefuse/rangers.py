@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from . import _core, uncertainty
-from ._core import Mount, _focal_y, _measure, _RangerPlan, box_depth
+from ._core import MISSING_DEPTH, MISSING_SCAN, Mount, _focal_y, _measure, _RangerPlan, box_depth
 
 
 class Measurement:
@@ -256,7 +256,7 @@ class DepthMap:
 
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
         if depth is None:
-            raise ValueError("DepthMap needs a depth map: pass depth= to process() or a depth source to Pipeline")
+            raise ValueError(MISSING_DEPTH)
         depth = np.asanyarray(depth)  # a masked array keeps its mask: masked pixels are "no data"
         m = compiled_measure(self.plan(camera, depth), camera, detections, depth=depth)
         if not self.compiled:  # a sensor model of your own, in quadrature with the pixels' spread
@@ -364,7 +364,7 @@ class LaserSector:
 
     def check(self, camera, scan) -> None:
         if scan is None:
-            raise ValueError("LaserSector needs a scan: pass scan= (an rf.LaserScan) to process()")
+            raise ValueError(MISSING_SCAN)
         if self.legacy and not camera.mount.is_identity:
             raise ValueError("mount_yaw/lateral_offset describe the scanner in the camera's frame; with a camera "
                              "mount, give the scanner's rf.Mount instead")  # fmt: skip
