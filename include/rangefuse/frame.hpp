@@ -49,8 +49,8 @@ void locate_boxes(const Camera& camera, const Box<S>* boxes, std::size_t begin, 
 
 // The size prior's estimate of each box.
 template <class Camera, class S>
-void size_prior_estimates(const SizePriorParams<S>& p, const Camera& camera, const Box<S>* boxes,
-                          const BoxRay<S>* rays, std::size_t n, Estimate<S>* out) noexcept {
+void size_prior_estimates(const SizePriorParams<S>& p, const Camera& camera, const Box<S>* boxes, const BoxRay<S>* rays,
+                          std::size_t n, Estimate<S>* out) noexcept {
   for (std::size_t i = 0; i < n; ++i) out[i] = size_prior_estimate(p, camera, boxes[i], rays[i]);
 }
 

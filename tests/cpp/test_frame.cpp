@@ -33,10 +33,10 @@ TEST_CASE("a row's range is z / cos(bearing), and a row with anything non-finite
   CHECK(row.cov.xy == 0.01);
   const double inf = std::numeric_limits<double>::infinity();
   const ObservationRow<double> bad[] = {
-      rangefuse::observation_row(0.0, 0.1, Point2<double>{0.0, 0.0}, {0.1, 0.0, 0.1}),    // z must be > 0
-      rangefuse::observation_row(4.0, not_a_number, Point2<double>{4.0, 0.0}, {0.1, 0.0, 0.1}),    // no bearing
-      rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {inf, 0.0, 0.1}),    // an inf variance
-      rangefuse::observation_row(1e308, 1.5, Point2<double>{1e308, 0.0}, {0.1, 0.0, 0.1}),  // the range overflows
+      rangefuse::observation_row(0.0, 0.1, Point2<double>{0.0, 0.0}, {0.1, 0.0, 0.1}),           // z must be > 0
+      rangefuse::observation_row(4.0, not_a_number, Point2<double>{4.0, 0.0}, {0.1, 0.0, 0.1}),  // no bearing
+      rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {inf, 0.0, 0.1}),           // an inf variance
+      rangefuse::observation_row(1e308, 1.5, Point2<double>{1e308, 0.0}, {0.1, 0.0, 0.1}),       // the range overflows
   };
   for (const ObservationRow<double>& r : bad) {
     CHECK_FALSE(r.valid);
@@ -80,7 +80,8 @@ TEST_CASE("a row goes into the world as R p + t with covariance R C R^T plus the
 }
 
 TEST_CASE("the frame's loops give each box what the one-box functions give it", "[frame]") {
-  const Box<double> boxes[3] = {{300.0, 100.0, 340.0, 220.0}, {100.0, 150.0, 130.0, 230.0}, {500.0, 90.0, 560.0, 260.0}};
+  const Box<double> boxes[3] = {
+      {300.0, 100.0, 340.0, 220.0}, {100.0, 150.0, 130.0, 230.0}, {500.0, 90.0, 560.0, 260.0}};
   BoxRay<double> rays[3];
   rays[0].bearing = 42.0;
   rangefuse::locate_boxes(camera, boxes, 1, 3, rays);
@@ -93,7 +94,7 @@ TEST_CASE("the frame's loops give each box what the one-box functions give it", 
   Estimate<double> e[3];
   rangefuse::depth_map_estimates(noise, rangefuse::Statistic::median, camera, boxes, rays, z, mad, counts, 3, e);
   const double inefficiency = std::sqrt(std::acos(-1.0) / 2);  // the median's, for Gaussian pixels
-  const double samples[3] = {400.0, 0.0, 900.0};                 // a negative count: no pixel
+  const double samples[3] = {400.0, 0.0, 900.0};               // a negative count: no pixel
   for (int i = 0; i < 3; ++i) {
     const Estimate<double> one =
         rangefuse::depth_map_estimate(noise, camera.mount, boxes[i], rays[i], z[i], mad[i], samples[i], inefficiency);
