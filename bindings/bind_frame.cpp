@@ -559,6 +559,83 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
   return out;
 }
 
+// (N, 2) ground points at z-depth depth[i] on each box's ray through a mounted
+// camera, else on the level ray at bearing[i] (uncertainty.hpp, ray_point).
+py::array_t<double> ground_points_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
+                                     py::handle bearing_obj) {
+  const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
+  const auto n = static_cast<std::size_t>(depth.size());
+  if (bearing.size() != depth.size()) throw py::value_error("depth and bearing must have one value per row");
+  std::vector<BoxRay<double>> rays(n);
+  for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
+  Mount<double> mount;
+  if (!camera_obj.is_none()) {
+    with_camera(camera_obj, [&](const auto& camera) {
+      if (camera.mount.is_identity() || n == 0) return 0;
+      const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+      if (boxes.size() != n) throw py::value_error("boxes must have one row per depth");
+      locate_boxes(camera, boxes.data(), 0, n, rays.data());
+      mount = camera.mount;
+      return 0;
+    });
+  }
+  py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}});
+  double* o = out.mutable_data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2<double> p = ray_point(mount, rays[i], depth.data()[i]);
+    o[2 * i] = p.x, o[2 * i + 1] = p.y;
+  }
+  return out;
+}
+
+// (valid, range, x, y, cov or None) of rows of depth, bearing, ground xy (N, 2)
+// and cov (N, 2, 2) or None (frame.hpp, observation_row); a valid row keeps its
+// cov as given, an invalid one is NaN.
+py::tuple observation_rows_py(py::handle depth_obj, py::handle bearing_obj, py::handle xy_obj, py::handle cov_obj) {
+  const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
+  const FlatArray xy = as_flat(xy_obj, "xy");
+  const bool has_cov = !cov_obj.is_none();
+  const FlatArray cov = has_cov ? as_flat(cov_obj, "cov") : FlatArray();
+  const auto n = static_cast<std::size_t>(depth.size());
+  if (bearing.size() != depth.size() || static_cast<std::size_t>(xy.size()) != 2 * n ||
+      (has_cov && static_cast<std::size_t>(cov.size()) != 4 * n)) {
+    throw py::value_error("depth, bearing, xy (N, 2) and cov (N, 2, 2) or None must have one row each");
+  }
+  const auto rows = static_cast<py::ssize_t>(n);
+  py::array_t<bool> valid(rows);
+  py::array_t<double> range(rows), x(rows), y(rows);
+  py::array_t<double> cov_out(has_cov ? std::vector<py::ssize_t>{rows, 2, 2} : std::vector<py::ssize_t>{0});
+  for (std::size_t i = 0; i < n; ++i) {
+    const double* c = has_cov ? cov.data() + 4 * i : nullptr;
+    const Cov2<double> given = c ? Cov2<double>{c[0], c[1], c[3]} : Cov2<double>{0.0, 0.0, 0.0};
+    const Point2<double> p{xy.data()[2 * i], xy.data()[2 * i + 1]};
+    const ObservationRow<double> row = observation_row(depth.data()[i], bearing.data()[i], p, given);
+    const bool ok = row.valid && (!c || std::isfinite(c[2]));  // the lower entry, as given, finite too
+    const double nan = nan_v<double>;
+    valid.mutable_data()[i] = ok;
+    range.mutable_data()[i] = ok ? row.range : nan, x.mutable_data()[i] = ok ? row.x : nan;
+    y.mutable_data()[i] = ok ? row.y : nan;
+    for (std::size_t k = 0; c && k < 4; ++k) cov_out.mutable_data()[4 * i + k] = ok ? c[k] : nan;
+  }
+  return py::make_tuple(valid, range, x, y, has_cov ? py::object(cov_out) : py::object(py::none()));
+}
+
+// Each fused mask (N,) with bit j as bit positions[j] (frame.hpp, frame_sources).
+py::array_t<std::int64_t> frame_sources_py(py::handle mask_obj, const std::vector<int>& positions) {
+  const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> mask(
+      py::reinterpret_borrow<py::object>(mask_obj));
+  if (positions.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
+  for (int p : positions) {
+    if (p < 0 || p > 62) throw py::value_error("positions must be bit numbers in [0, 62]");
+  }
+  py::array_t<std::int64_t> out(mask.size());
+  for (py::ssize_t i = 0; i < mask.size(); ++i) {
+    const auto bits = static_cast<std::uint32_t>(mask.data()[i]);
+    out.mutable_data()[i] = frame_sources(bits, positions.data(), positions.size());
+  }
+  return out;
+}
+
 // Each box's bearing sigma for edges of hypot(pixel_sigma, box_sigma * h) px
 // (uncertainty.hpp box_bearing_sigma: the rangers' ray_bearing_sigma without the rest of the ray).
 py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes_obj, double pixel_sigma,
@@ -624,6 +701,9 @@ void bind_frame(py::module_& m) {
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
   m.def("_ray_cov", &ray_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"),
         py::arg("depth_sigma"), py::arg("bearing_sigma"));
+  m.def("_ground_points", &ground_points_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"));
+  m.def("_observation_rows", &observation_rows_py, py::arg("depth"), py::arg("bearing"), py::arg("xy"), py::arg("cov"));
+  m.def("_frame_sources", &frame_sources_py, py::arg("mask"), py::arg("positions"));
   m.def("_box_bearing_sigma", &box_bearing_sigma_py, py::arg("camera"), py::arg("boxes"), py::arg("pixel_sigma"),
         py::arg("box_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)

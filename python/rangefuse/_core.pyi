@@ -359,6 +359,15 @@ def _ray_cov(
     depth_sigma: ArrayLike,
     bearing_sigma: ArrayLike,
 ) -> NDArray[np.float64]: ...
+def _ground_points(
+    camera: PinholeCamera | FovCamera | None, boxes: ArrayLike, depth: ArrayLike, bearing: ArrayLike
+) -> NDArray[np.float64]: ...
+def _observation_rows(
+    depth: ArrayLike, bearing: ArrayLike, xy: ArrayLike, cov: ArrayLike | None
+) -> tuple[
+    NDArray[np.bool_], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64], NDArray[np.float64] | None
+]: ...
+def _frame_sources(mask: ArrayLike, positions: list[int]) -> NDArray[np.int64]: ...
 def _object_heights(
     camera: PinholeCamera | FovCamera,
     boxes: ArrayLike,

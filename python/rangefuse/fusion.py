@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import rangers
-from ._core import MAX_FUSION_SOURCES, _fuse, _FusionGate, chi2_cdf, chi2_quantile, chi2_z
+from ._core import MAX_FUSION_SOURCES, _frame_sources, _fuse, _FusionGate, chi2_cdf, chi2_quantile, chi2_z
 from .rangers import Measurement
 
 __all__ = ["Fusion", "chi2_cdf", "chi2_quantile", "chi2_z"]
@@ -91,7 +91,7 @@ class Fusion:
             index.append(k)
         depth_out, xy, cov, mask = _fuse(self.compiled_gate(), camera, boxes, sources)
         result = Measurement(depth_out, rangers.bearings(camera, boxes), ground=xy, ground_cov=cov)
-        result.sources = remap_bits(mask, index)
+        result.sources = _frame_sources(mask, index)  # bit j of the fusion as the Fusion's bit index[j]
         result.source_names = self.source_names
         return result
 
@@ -106,11 +106,3 @@ def estimate_arrays(m: Measurement, camera, boxes: np.ndarray, cov: np.ndarray) 
     on_ray = not own_position and m.depth_sigma is not None and m.bearing_sigma is not None
     xy = rangers.ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
     return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov)
-
-
-def remap_bits(mask: np.ndarray, index: list[int]) -> np.ndarray:
-    """Bit j of mask (the j-th present ranger) as bit index[j] (its place in the Fusion's list)."""
-    out = np.zeros(len(mask), np.int64)
-    for j, k in enumerate(index):
-        out |= ((mask >> j) & 1) << k
-    return out

@@ -9,7 +9,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import rangers
-from ._core import FovCamera, LaserScan, PinholeCamera, Pose2D, Pose3D, _object_heights, _process_frame
+from ._core import (
+    FovCamera,
+    LaserScan,
+    PinholeCamera,
+    Pose2D,
+    Pose3D,
+    _object_heights,
+    _observation_rows,
+    _process_frame,
+)
 from .detections import Detections
 from .fusion import Fusion
 from .ros import OBJECT_DETECTED, object_message
@@ -75,25 +84,18 @@ class Observations:
         n = len(detections)
         self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
-        self.valid = np.isfinite(self.depth) & (self.depth > 0) & np.isfinite(self.bearing)
-        with np.errstate(invalid="ignore", over="ignore"):
-            self.range = np.where(self.valid, self.depth / np.cos(self.bearing), np.nan)
         xy = rangers.ground_positions(self.depth, self.bearing, detections.xyxy, camera, ground)
-        # A row whose range or covariance overflowed is invalid too: never inf.
-        self.valid &= np.isfinite(xy).all(axis=1) & np.isfinite(self.range)
         if cov is not None:
-            self.valid &= np.isfinite(np.asarray(cov, dtype=np.float64)).all(axis=(1, 2))
-        self.range = np.where(self.valid, self.range, np.nan)
-        self.x = np.where(self.valid, xy[:, 0], np.nan)
-        self.y = np.where(self.valid, xy[:, 1], np.nan)
+            cov = np.asarray(cov, dtype=np.float64).reshape(n, 2, 2)
+        # The compiled frame's rows (frame.hpp, observation_row): valid when every value, the range and the
+        # covariance included, is finite and the depth positive; NaN otherwise, never inf.
+        self.valid, self.range, self.x, self.y, cov = _observation_rows(self.depth, self.bearing, xy, cov)
         self.class_id = detections.class_ids
         self.score = detections.scores
         self.xyxy = detections.xyxy
         self.t = t
         self.track_id = np.full(n, -1, np.int64)
         self.track_state = np.full(n, None, object)
-        if cov is not None:
-            cov = np.where(self.valid[:, None, None], np.asarray(cov, dtype=np.float64), np.nan)
         self.cov = cov
         self.depth_sigma = None if depth_sigma is None else finite_or_nan(depth_sigma, n)
         self.bearing_sigma = None if bearing_sigma is None else finite_or_nan(bearing_sigma, n)

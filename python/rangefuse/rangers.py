@@ -18,7 +18,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from . import _core, uncertainty
-from ._core import MISSING_DEPTH, MISSING_SCAN, Mount, _focal_y, _measure, _RangerPlan, box_depth
+from ._core import MISSING_DEPTH, MISSING_SCAN, Mount, _focal_y, _ground_points, _measure, _RangerPlan, box_depth
 
 
 class Measurement:
@@ -76,13 +76,14 @@ class Measurement:
 
 
 def ground_positions(depth, bearing, boxes, camera, ground) -> np.ndarray:
-    """(N, 2) ground positions: the ranger's own, or the box-centre ray at each z-depth through the camera's mount."""
+    """(N, 2) ground positions: the ranger's own, or the box's ray at each z-depth through the camera's mount.
+
+    The ray's point is the compiled rangers' (uncertainty.hpp, ray_point): the
+    level ray at the bearing, or each box's ray through a mounted camera.
+    """
     if ground is not None:
         return np.asarray(ground, dtype=np.float64).reshape(-1, 2)
-    if camera is not None and len(boxes) and not camera.mount.is_identity:
-        return np.asarray(camera.box_to_base(boxes, depth)).reshape(-1, 3)[:, :2]
-    with np.errstate(invalid="ignore"):
-        return np.column_stack([depth, -depth * np.tan(bearing)])
+    return _ground_points(camera, boxes, depth, bearing)
 
 
 @runtime_checkable
