@@ -148,6 +148,25 @@ def test_invalid_boxes_become_invalid_observations():
     assert np.isnan(obs.x).all() and np.isnan(obs.range).all()
 
 
+def test_observations_built_in_python_follow_the_row_rules_and_refuse_wrong_shapes():
+    # Hand-computed rows: range = z / cos(b), ground (z, -z tan b) on a plain camera; a row with any
+    # non-finite value or z <= 0 is invalid and NaN (issue 20: these rules are frame.hpp's, not numpy's).
+    boxes = rf.Detections(np.tile([10.0, 10, 20, 40], (4, 1)))
+    cov = np.broadcast_to(np.diag([0.1, 0.2]), (4, 2, 2)).copy()
+    cov[2, 1, 0] = np.inf  # the lower entry alone
+    obs = rf.Observations([4.0, -1.0, 5.0, 6.0], [0.3, 0.0, 0.1, np.nan], boxes, camera=CAMERA, cov=cov)
+    assert obs.valid.tolist() == [True, False, False, False]
+    assert obs.range[0] == pytest.approx(4.0 / np.cos(0.3), rel=1e-15)
+    np.testing.assert_allclose([obs.x[0], obs.y[0]], [4.0, -4.0 * np.tan(0.3)], rtol=1e-15)
+    assert np.isnan(obs.cov[1:]).all() and np.isnan(obs.x[1:]).all() and np.isnan(obs.range[1:]).all()
+    np.testing.assert_array_equal(obs.cov[0], cov[0])
+    with pytest.raises(ValueError, match="one row each"):
+        rf.Observations([4.0, 5.0], [0.0, 0.0], rf.Detections(np.tile([10.0, 10, 20, 40], (2, 1))),
+                        ground=np.zeros((3, 2)))  # fmt: skip
+    with pytest.raises(ValueError, match="positions"):
+        rf._core._frame_sources(np.array([1, 2]), [0, 63])
+
+
 def test_tracker_follows_two_people_through_a_miss():
     tracker = rf.Tracker(max_distance=1.0, max_missed=2)
     pipeline = rf.Pipeline(CAMERA, rf.SizePrior())
