@@ -7,6 +7,7 @@
 #include <string>
 #include <tuple>
 
+#include "rangefuse/frame.hpp"
 #include "tracker_binding.hpp"
 
 namespace rangefuse::bindings {
@@ -62,21 +63,6 @@ std::unique_ptr<AnyTracker> make_tracker(std::size_t capacity) {
   if (capacity <= 1024) return std::make_unique<SizedTracker<1024>>();
   throw py::value_error("capacity must be at most 1024 live tracks (and observations per update), got " +
                         std::to_string(capacity));
-}
-
-// Whether the 2x2 cov (row-major) is symmetric, to rounding, and positive definite (scaled, so no overflow).
-bool symmetric_positive_definite(const double* cov) {
-  const double xx = cov[0], yy = cov[3], scale = std::max(std::fabs(xx), std::fabs(yy));
-  if (!(xx > 0 && yy > 0 && std::isfinite(scale))) return false;
-  if (!(std::fabs(cov[1] - cov[2]) <= 1e-9 * scale)) return false;
-  const double a = xx / scale, b = (cov[1] + cov[2]) / (2 * scale), c = yy / scale;
-  return a * c - b * b > 0;
-}
-
-PositionObservation<double> observation(const double* xy, const double* cov, std::uint32_t source,
-                                        double fallback_variance) {
-  if (cov && symmetric_positive_definite(cov)) return {xy[0], xy[1], cov[0], (cov[1] + cov[2]) / 2, cov[3], source};
-  return {xy[0], xy[1], fallback_variance, 0.0, fallback_variance, source};
 }
 
 // A (N,) float column from Python, or None.
@@ -455,7 +441,8 @@ Status PyTracker::update_rows(const double* xy, const double* cov, const std::in
   observations_.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto source = static_cast<std::uint32_t>(sources ? sources[i] : 0);
-    observations_[i] = observation(xy + 2 * i, cov ? cov + 4 * i : nullptr, source, fallback_variance);
+    const double* row_cov = cov ? cov + 4 * i : nullptr;
+    observations_[i] = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, source, fallback_variance);
     observations_[i].second_pass = second_pass && second_pass[i];
     if (height && height_sigma) {
       observations_[i].height = height[i], observations_[i].height_var = height_sigma[i] * height_sigma[i];

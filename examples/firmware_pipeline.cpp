@@ -138,7 +138,7 @@ int main() {
     row_to_world(base, &row);  // the fusion's covariance and the pose's
     if (!row.valid) return 1;
     track.value.add(kFrameSeconds * frame, row.y);
-    const PositionObservation<float> seen{row.x, row.y, row.cov.xx, row.cov.xy, row.cov.yy};
+    const PositionObservation<float> seen = tracker_observation(row, 0u, 0.25f);
     std::int64_t id = -1;
     if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
     worst = std::fmax(worst, std::hypot(row.x - truth.x, row.y - truth.y));

@@ -1,9 +1,9 @@
 // A frame of the built-in rangers, box by box: each box's ray, each ranger's
 // estimates, their fusion and the rows of observations (valid, range, the
 // ground position and its covariance, in the base or the world frame), with
-// each row's object height and the source mask the tracker adapts its noise
-// by. The one-call frame path of the Python bindings and the firmware example
-// both run these.
+// each row's object height, the source mask the tracker adapts its noise by,
+// and the tracker's observation of a row. The one-call frame path of the
+// Python bindings and the firmware example both run these.
 //
 // Heap-free and templated on the scalar: every array is the caller's, of n
 // boxes (sources: of source_count arrays of n). Reading the depth map (the
@@ -23,6 +23,7 @@
 #include "rangefuse/fusion.hpp"
 #include "rangefuse/rangers.hpp"
 #include "rangefuse/scan.hpp"
+#include "rangefuse/tracker.hpp"
 #include "rangefuse/uncertainty.hpp"
 
 namespace rangefuse {
@@ -147,6 +148,36 @@ template <class Camera, class S>
 ObjectHeight<S> row_height(const Camera& camera, const Box<S>& ideal, const ObservationRow<S>& row) noexcept {
   return object_height(ideal.height(), row.depth, row.range, major_variance(row.cov), focal_y(camera),
                        default_pixel_sigma<S>, default_box_sigma<S>);
+}
+
+// Whether a row-major 2x2 covariance is symmetric (to a relative 1e-9 in
+// double, 1e-5 in float) and positive definite; scaled, so nothing overflows.
+template <class S>
+bool symmetric_positive_definite(const S* cov) noexcept {
+  const S tolerance = std::numeric_limits<S>::digits > 30 ? S(1e-9) : S(1e-5);
+  const S xx = cov[0], yy = cov[3], scale = std::fabs(xx) > std::fabs(yy) ? std::fabs(xx) : std::fabs(yy);
+  if (!(xx > S(0) && yy > S(0) && std::isfinite(scale))) return false;
+  if (!(std::fabs(cov[1] - cov[2]) <= tolerance * scale)) return false;
+  const S a = xx / scale, b = (cov[1] + cov[2]) / (S(2) * scale), c = yy / scale;
+  return a * c - b * b > S(0);
+}
+
+// The tracker's observation at (x, y) with the row-major covariance cov (null:
+// none) from noise source `source`: cov when it is symmetric positive
+// definite, else fallback_variance on both axes (never a covariance the
+// filter cannot invert). A non-finite position is kept: the tracker skips it.
+template <class S>
+PositionObservation<S> tracker_observation(S x, S y, const S* cov, std::uint32_t source, S fallback_variance) noexcept {
+  if (cov && symmetric_positive_definite(cov)) return {x, y, cov[0], (cov[1] + cov[2]) / S(2), cov[3], source};
+  return {x, y, fallback_variance, S(0), fallback_variance, source};
+}
+
+// The tracker's observation of a row (invalid rows are NaN: not tracked).
+template <class S>
+PositionObservation<S> tracker_observation(const ObservationRow<S>& row, std::uint32_t source,
+                                           S fallback_variance) noexcept {
+  const S cov[4] = {row.cov.xx, row.cov.xy, row.cov.xy, row.cov.yy};
+  return tracker_observation(row.x, row.y, cov, source, fallback_variance);
 }
 
 }  // namespace RANGEFUSE_ISA_NAMESPACE

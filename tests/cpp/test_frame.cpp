@@ -120,3 +120,24 @@ TEST_CASE("the frame's loops give each box what the one-box functions give it", 
   CHECK(fused[1].sources == 1u);  // the depth map read nothing there: the size prior alone
   CHECK(fused[0].sources == 3u);
 }
+
+TEST_CASE("the tracker takes a row's covariance only when it is symmetric positive definite", "[frame]") {
+  const double pd[4] = {0.04, 0.01, 0.01, 0.09}, indefinite[4] = {0.04, 0.1, 0.1, 0.09};
+  const double asymmetric[4] = {0.04, 0.01, 0.02, 0.09}, rounded[4] = {0.04, 0.01, 0.01 + 1e-12, 0.09};
+  const auto kept = rangefuse::tracker_observation(1.0, 2.0, pd, 3u, 0.25);
+  CHECK(kept.xx == 0.04);
+  CHECK(kept.xy == 0.01);
+  CHECK(kept.yy == 0.09);
+  CHECK(kept.source == 3u);
+  CHECK(rangefuse::tracker_observation(1.0, 2.0, rounded, 0u, 0.25).xy == Approx(0.01).epsilon(1e-9));
+  for (const double* refused : {indefinite, asymmetric, static_cast<const double*>(nullptr)}) {
+    const auto z = rangefuse::tracker_observation(1.0, 2.0, refused, 0u, 0.25);
+    CHECK(z.xx == 0.25);  // 0.04 * 0.09 < 0.1^2, an asymmetry of 1e-2, or none: the fallback
+    CHECK(z.xy == 0.0);
+    CHECK(z.yy == 0.25);
+  }
+  const ObservationRow<double> row = rangefuse::observation_row(4.0, 0.0, Point2<double>{4.0, 0.0}, {0.04, 0.0, 0.09});
+  const auto from_row = rangefuse::tracker_observation(row, 1u, 0.25);
+  CHECK(from_row.x == 4.0);
+  CHECK(from_row.yy == 0.09);
+}

@@ -94,6 +94,8 @@ template void spread_steps<float>(const Box<float>*, std::size_t, float, float, 
 template ObservationRow<float> observation_row<float>(float, float, const Point2<float>&, const Cov2<float>&) noexcept;
 template void row_to_world<Pose2D<float>, float>(const Pose2D<float>&, ObservationRow<float>*) noexcept;
 template void row_to_world<Pose3D<float>, float>(const Pose3D<float>&, ObservationRow<float>*) noexcept;
+template PositionObservation<float> tracker_observation<float>(const ObservationRow<float>&, std::uint32_t,
+                                                               float) noexcept;
 template ObjectHeight<float> row_height<PinholeCamera<float>, float>(const PinholeCamera<float>&, const Box<float>&,
                                                                      const ObservationRow<float>&) noexcept;
 template Status detail::linear_sum_assignment<float>(const float*, std::size_t, std::size_t, std::ptrdiff_t,

@@ -131,7 +131,7 @@ int main() {
   Fused<float> fused;
   fuse_boxes(camera.value, gate.value, sources, 3, &ray, 1, &fused);
   const ObservationRow<float> row = observation_row(fused.depth, ray.bearing, fused.xy, fused.cov);
-  const PositionObservation<float> seen{row.x, row.y, row.cov.xx, row.cov.xy, row.cov.yy};
+  const PositionObservation<float> seen = tracker_observation(row, 0u, 0.25f);
   std::int64_t id = -1;
   if (tracker.value.update(&seen, 1, 0.0f, &id) != Status::ok) return 1;
   const double frame = ticks_since(start) * per_tick;
