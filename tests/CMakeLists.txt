@@ -21,6 +21,15 @@ endif()
 rangefuse_add_engine(rangefuse_engine_tests ${_rf_sanitize})
 target_link_libraries(rangefuse_tests PRIVATE rangefuse::rangefuse rangefuse_engine_tests Catch2::Catch2WithMain)
 include(Catch)
+# Catch2 v2's discovery splits a test name at ';' into tests that match
+# nothing and pass without running: refuse such names.
+file(GLOB _rf_catch_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cpp/*.cpp")
+foreach(source IN LISTS _rf_catch_sources)
+  file(STRINGS "${source}" _rf_semicolon_names REGEX "TEST_CASE\\(\"[^\"]*;")
+  if(_rf_semicolon_names)
+    message(FATAL_ERROR "${source}: a TEST_CASE name holds ';', which ctest would split: ${_rf_semicolon_names}")
+  endif()
+endforeach()
 catch_discover_tests(rangefuse_tests TEST_PREFIX "cpp: ")
 
 # Every core header compiles on its own, strictly, without exceptions or RTTI.

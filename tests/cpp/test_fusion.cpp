@@ -64,7 +64,7 @@ TEST_CASE("two consistent ray estimates fuse by inverse variance, a lone one is 
   CHECK(alone.cov.yy == e[1].cov.yy);
 }
 
-TEST_CASE("a failing pair keeps the wider estimate (the first listed on a tie); unusable ones are left out",
+TEST_CASE("a failing pair keeps the wider estimate (the first listed on a tie), and unusable ones are left out",
           "[fusion]") {
   const auto camera = PinholeCamera<float>::from_fov(640, 480, 1.2217305f);
   REQUIRE(camera.ok());

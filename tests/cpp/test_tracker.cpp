@@ -385,7 +385,7 @@ TEST_CASE("IMM steps equal the textbook IMM equations (Bar-Shalom et al. 11.6.6)
   }
 }
 
-TEST_CASE("an IMM of two equal models is the constant-velocity filter; a turn raises mu", "[tracker][imm]") {
+TEST_CASE("an IMM of two equal models is the constant-velocity filter, and a turn raises mu", "[tracker][imm]") {
   TrackerOptions<double> cv, same;
   cv.manoeuvre_sigma = 0.0, same.manoeuvre_sigma = same.accel_sigma;
   auto a = KalmanTracker<4, 4, double>::create(cv).value, b = KalmanTracker<4, 4, double>::create(same).value;
