@@ -525,9 +525,29 @@ py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::han
   return py::make_tuple(height, sigma);
 }
 
+// Each row's ray: box i's through a mounted camera (its mount into *mount),
+// else the level ray at bearing[i] (camera None or unmounted; *mount left as is).
+std::vector<BoxRay<double>> row_rays(py::handle camera_obj, py::handle boxes_obj, const FlatArray& bearing,
+                                     Mount<double>* mount) {
+  const auto n = static_cast<std::size_t>(bearing.size());
+  std::vector<BoxRay<double>> rays(n);
+  for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
+  if (camera_obj.is_none() || n == 0) return rays;
+  with_camera(camera_obj, [&](const auto& camera) {
+    if (camera.mount.is_identity()) return 0;
+    const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+    if (boxes.size() != n) {
+      throw py::value_error("boxes must have one row per depth: through a mounted camera each ray is its box's");
+    }
+    locate_boxes(camera, boxes.data(), 0, n, rays.data());
+    *mount = camera.mount;
+    return 0;
+  });
+  return rays;
+}
+
 // The (N, 2, 2) covariance of each row's ground point at z-depth depth[i] for
-// sigmas depth_sigma[i] and bearing_sigma[i] (uncertainty.hpp ray_cov): on box
-// i's ray through a mounted camera, else on the level ray at bearing[i].
+// sigmas depth_sigma[i] and bearing_sigma[i] (uncertainty.hpp ray_cov) on its row_rays ray.
 py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
                                py::handle bearing_obj, py::handle depth_sigma_obj, py::handle bearing_sigma_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
@@ -537,19 +557,8 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
   if (bearing.size() != depth.size() || depth_sigma.size() != depth.size() || bearing_sigma.size() != depth.size()) {
     throw py::value_error("depth, bearing, depth_sigma and bearing_sigma must have one value per row");
   }
-  std::vector<BoxRay<double>> rays(n);
-  for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
-  if (!camera_obj.is_none()) {
-    with_camera(camera_obj, [&](const auto& camera) {
-      if (camera.mount.is_identity()) return 0;
-      const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
-      if (boxes.size() != n) {
-        throw py::value_error("boxes must have one row per depth: through a mounted camera each ray is its box's");
-      }
-      for (std::size_t i = 0; i < n; ++i) rays[i] = box_ray(camera, boxes[i]);
-      return 0;
-    });
-  }
+  Mount<double> unused;
+  const std::vector<BoxRay<double>> rays = row_rays(camera_obj, boxes_obj, bearing, &unused);
   py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}, py::ssize_t{2}});
   double* o = out.mutable_data();
   for (std::size_t i = 0; i < n; ++i) {
@@ -559,26 +568,14 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
   return out;
 }
 
-// (N, 2) ground points at z-depth depth[i] on each box's ray through a mounted
-// camera, else on the level ray at bearing[i] (uncertainty.hpp, ray_point).
+// (N, 2) ground points at z-depth depth[i] on each row's row_rays ray (uncertainty.hpp, ray_point).
 py::array_t<double> ground_points_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
                                      py::handle bearing_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
   const auto n = static_cast<std::size_t>(depth.size());
   if (bearing.size() != depth.size()) throw py::value_error("depth and bearing must have one value per row");
-  std::vector<BoxRay<double>> rays(n);
-  for (std::size_t i = 0; i < n; ++i) rays[i] = level_ray(bearing.data()[i]);
   Mount<double> mount;
-  if (!camera_obj.is_none()) {
-    with_camera(camera_obj, [&](const auto& camera) {
-      if (camera.mount.is_identity() || n == 0) return 0;
-      const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
-      if (boxes.size() != n) throw py::value_error("boxes must have one row per depth");
-      locate_boxes(camera, boxes.data(), 0, n, rays.data());
-      mount = camera.mount;
-      return 0;
-    });
-  }
+  const std::vector<BoxRay<double>> rays = row_rays(camera_obj, boxes_obj, bearing, &mount);
   py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}});
   double* o = out.mutable_data();
   for (std::size_t i = 0; i < n; ++i) {

@@ -86,8 +86,9 @@ void laser_sector_estimates(const LaserSectorParams<S>& p, const Camera& camera,
   for (std::size_t i = 0; i < n; ++i) out[i] = laser_sector_estimate(p, camera, scan, boxes[i]);
 }
 
-// out[i] = the gated fusion of sources[k][i] over the source_count sources
-// (at most max_fusion_sources), each box's point on its own ray.
+// out[i] = the gated fusion of sources[k][i] over the source_count sources,
+// each box's point on its own ray (sources past max_fusion_sources are
+// ignored, as fuse ignores them).
 template <class Camera, class S>
 void fuse_boxes(const Camera& camera, const FusionGate<S>& gate, const Estimate<S>* const* sources,
                 std::size_t source_count, const BoxRay<S>* rays, std::size_t n, Fused<S>* out) noexcept {
