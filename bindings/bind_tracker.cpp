@@ -314,15 +314,15 @@ std::vector<FinishedHistory> histories_from(const py::list& rows) {
   return out;
 }
 
-// Live histories by id (the last of any repeated id kept).
+// Live histories by id; a repeated id is a corrupt state.
 Histories live_histories_from(const py::list& rows) {
   Histories out;
   for (FinishedHistory& f : histories_from(rows)) out.emplace_back(f.id, std::move(f.history));
-  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  const auto last_of_each = [](const auto& a, const auto& b) { return a.first == b.first; };
-  std::reverse(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end(), last_of_each), out.end());
-  std::reverse(out.begin(), out.end());
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  const auto same_id = [](const auto& a, const auto& b) { return a.first == b.first; };
+  if (std::adjacent_find(out.begin(), out.end(), same_id) != out.end()) {
+    throw py::value_error("tracker state: a live track's history is saved twice");
+  }
   return out;
 }
 

@@ -1107,3 +1107,15 @@ def test_ros_stamps_outside_int32_seconds_are_refused(stamp):
     with pytest.raises(TypeError, match="stamp"):
         tracker.to_ros(stamp="now")
     assert tracker.to_ros(stamp=2.0**31 - 1)[0]["header"]["stamp"]["sec"] == 2**31 - 1
+
+
+def test_a_state_with_a_live_history_saved_twice_is_refused():
+    # The live histories are kept by id (bind_tracker.cpp); a state naming one id twice is corrupt,
+    # never silently merged.
+    tracker = rf.Tracker()
+    for k in range(3):
+        tracker._core.update(np.array([[5.0, 0.0], [8.0, 1.0]]) + 0.1 * k, None, 0.1 * k, 0.25)
+    state = list(tracker._core.__getstate__())
+    state[11] = [*state[11], state[11][0]]
+    with pytest.raises(ValueError, match="saved twice"):
+        type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(state))
