@@ -35,20 +35,31 @@ DT = 0.1
 MATCH_METRES = 2.0
 
 
-def observe(rng, pos, height_factor, p_detect, focal=1000.0):
-    """Size-prior observations (N, 2) and covariances (N, 2, 2) of the people at `pos`, and who was seen."""
-    seen, zs, rs = [], [], []
+def observe(rng, pos, height_factor, p_detect, focal=1000.0, boxes=False):
+    """Size-prior observations (N, 2) and covariances (N, 2, 2) of the people at `pos`, and who was seen.
+
+    With boxes=True also the detector boxes (N, 4) they were ranged from: a camera 1.5 m above the
+    ground, principal point (640, 360), the box as tall as the size prior saw it, 0.5 m wide
+    (scaled with the person), centred on the measured bearing, its bottom and sides off by 2 px.
+    """
+    seen, zs, rs, xyxy = [], [], [], []
     for i, (x, y) in enumerate(pos):
         if rng.random() > p_detect:
             continue
         bearing = -math.atan2(y, x)
-        depth = focal * 1.7 / (focal * 1.7 * height_factor[i] / x * (1 + rng.normal(0, 0.04)))
+        box_height = focal * 1.7 * height_factor[i] / x * (1 + rng.normal(0, 0.04))
+        depth = focal * 1.7 / box_height
         sb = 2.0 / focal
         b = bearing + rng.normal(0, sb)
         sz = depth * math.hypot(0.07, 0.04)
         j = np.array([[1.0, 0.0], [-math.tan(b), -depth / math.cos(b) ** 2]])
         seen.append(i), zs.append([depth, -depth * math.tan(b)]), rs.append(j @ np.diag([sz**2, sb**2]) @ j.T)
-    return seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2)
+        if boxes:
+            u, bottom = 640 + focal * math.tan(b), 360 + focal * 1.5 / x + rng.normal(0, 2.0)
+            half = focal * 0.25 * height_factor[i] / x + rng.normal(0, 1.0)
+            xyxy.append([u - half, bottom - box_height, u + half, bottom])
+    out = seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2)
+    return (*out, np.array(xyxy).reshape(-1, 4)) if boxes else out
 
 
 def observe_depth(rng, pos, heights, p_detect, focal=1000.0, range_sigma=0.03):
@@ -70,7 +81,7 @@ def observe_depth(rng, pos, heights, p_detect, focal=1000.0, range_sigma=0.03):
     return seen, np.array(zs).reshape(-1, 2), np.array(rs).reshape(-1, 2, 2), (np.array(hs), sigma)
 
 
-def crossing(seed, p_detect, people=16, frames=200, depth=False):
+def crossing(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
     """Pairs walking across the view in opposite directions, passing 0.6 m apart in depth."""
     rng = np.random.default_rng(seed)
     starts, velocities = [], []
@@ -79,27 +90,27 @@ def crossing(seed, p_detect, people=16, frames=200, depth=False):
         for side in (-1, 1):
             v = np.array([rng.normal(0, 0.1), -side * rng.uniform(1.1, 1.5)])
             starts.append(np.array([x + 0.3 * side, 0.0]) - v * rng.uniform(3, 8)), velocities.append(v)
-    return straight_scene(rng, starts, velocities, p_detect, frames, depth)
+    return straight_scene(rng, starts, velocities, p_detect, frames, depth, boxes)
 
 
-def observed(rng, pos, factor, p_detect, depth):
-    """A frame's (truth, seen, observations, covariances[, heights]): size-prior or depth-sensor ones."""
+def observed(rng, pos, factor, p_detect, depth, boxes=False):
+    """A frame's (truth, seen, observations, covariances[, heights or boxes]): size-prior or depth-sensor ones."""
     if depth:
         return (pos, *observe_depth(rng, pos, 1.7 * factor, p_detect))
-    return (pos, *observe(rng, pos, factor, p_detect))
+    return (pos, *observe(rng, pos, factor, p_detect, boxes=boxes))
 
 
-def straight_scene(rng, starts, velocities, p_detect, frames, depth=False):
+def straight_scene(rng, starts, velocities, p_detect, frames, depth=False, boxes=False):
     """Frames (observed()) of people walking from `starts` at `velocities`."""
     factor = rng.normal(1, 0.07, len(starts))
     scene = []
     for k in range(frames):
         pos = np.array(starts) + np.array(velocities) * k * DT
-        scene.append(observed(rng, pos, factor, p_detect, depth))
+        scene.append(observed(rng, pos, factor, p_detect, depth, boxes))
     return scene
 
 
-def turning(seed, p_detect, people=16, frames=200, depth=False):
+def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
     """People in an 11 x 10 m area who turn, stop and start."""
     rng = np.random.default_rng(seed)
     pos = np.column_stack([rng.uniform(5, 14, people), rng.uniform(-4, 4, people)])
@@ -116,11 +127,11 @@ def turning(seed, p_detect, people=16, frames=200, depth=False):
         pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
         heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
-        scene.append(observed(rng, pos.copy(), factor, p_detect, depth))
+        scene.append(observed(rng, pos.copy(), factor, p_detect, depth, boxes))
     return scene
 
 
-def groups(seed, p_detect, people=16, frames=200, depth=False):
+def groups(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
     """Groups of 2-4 people walking abreast 0.6-0.8 m apart; groups walk across the view both ways."""
     rng = np.random.default_rng(seed)
     starts, velocities = [], []
@@ -132,7 +143,7 @@ def groups(seed, p_detect, people=16, frames=200, depth=False):
         origin = np.array([x, side * rng.uniform(3, 9)])
         for member in range(size):
             starts.append(origin + [(member - (size - 1) / 2) * gap, 0.0]), velocities.append(v)
-    return straight_scene(rng, starts, velocities, p_detect, frames, depth)
+    return straight_scene(rng, starts, velocities, p_detect, frames, depth, boxes)
 
 
 class PlainKalman:
@@ -184,11 +195,11 @@ def rangefuse_tracker(**options):
     tracker = rf.Tracker(**options)
     frame = {"t": 0}
 
-    def step(zs, rs, size=None, scores=None):
+    def step(zs, rs, size=None, scores=None, boxes=None):
         height, sigma = (None, None) if size is None else size
-        obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(np.tile([1.0, 1, 2, 2],
-                              (len(zs), 1)), scores=scores), ground=zs, cov=rs, height=height,
-                              height_sigma=sigma)  # fmt: skip
+        xyxy = np.tile([1.0, 1, 2, 2], (len(zs), 1)) if boxes is None else boxes
+        obs = rf.Observations(zs[:, 0], -np.arctan2(zs[:, 1], zs[:, 0]), rf.Detections(xyxy, scores=scores),
+                              ground=zs, cov=rs, height=height, height_sigma=sigma)  # fmt: skip
         tracker.update(obs, t=frame["t"] * DT)
         frame["t"] += 1
         shown = [t for t in tracker.active() if t.state != "tentative"]
@@ -287,6 +298,7 @@ def main():
         for label, idf1, switches, mota in scored_runs(mm, runs):
             print(f"  {label:<32} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
     size_cue(mm, have_norfair)
+    overlap_cue(mm)
     update_times()
 
 
@@ -305,6 +317,25 @@ def size_cue(mm, have_norfair):
                                            for d in (0.5, 1.0, 2.0)]))  # fmt: skip
         rows.append(("oracle (true ids)", *np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)))
         print(f"\n{name}, depth sensor")
+        for label, idf1, switches, mota, _ in rows:
+            print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
+
+
+def overlap_cue(mm):
+    """The overlap cue's effect: the size-prior scenes with the boxes the observations came from."""
+    print("\nthe overlap cue (iou_weight) on the size-prior scenes, with their detector boxes")
+    scenes = {"crossing": (crossing, 1.0), "turning": (turning, 1.0), "turning, 20 % missed": (turning, 0.8),
+              "groups": (groups, 1.0), "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
+
+    def with_boxes(**options):
+        return lambda: (lambda step: lambda zs, rs, boxes: step(zs, rs, boxes=boxes))(rangefuse_tracker(**options))
+
+    for name, (make_scene, p_detect) in scenes.items():
+        runs = [make_scene(seed, p_detect, boxes=True) for seed in range(3)]
+        rows = [best_of(mm, runs, [("rf.Tracker()", with_boxes())])]
+        rows += [best_of(mm, runs, [(f"rf.Tracker(iou_weight={w})", with_boxes(iou_weight=w))]) for w in (1, 4)]
+        rows.append(("oracle (true ids)", *np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)))
+        print(f"\n{name}, with boxes")
         for label, idf1, switches, mota, _ in rows:
             print(f"  {label:<28} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
 

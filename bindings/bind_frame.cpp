@@ -293,8 +293,14 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
   if (!tracker) return Status::ok;
   std::vector<double> xy(2 * n);
   for (std::size_t i = 0; i < n; ++i) xy[2 * i] = out->x[i], xy[2 * i + 1] = out->y[i];
-  return tracker->update_rows(xy.data(), out->cov.data(), out->sources.data(), second_pass, out->height.data(),
-                              out->height_sigma.data(), n, t, fallback_variance, out->ids.data());
+  std::vector<double> boxes(4 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Box<double>& b = f.boxes[i];
+    boxes[4 * i] = b.x1, boxes[4 * i + 1] = b.y1, boxes[4 * i + 2] = b.x2, boxes[4 * i + 3] = b.y2;
+  }
+  const TrackerRows rows{xy.data(),          out->cov.data(),          out->sources.data(), second_pass,
+                         out->height.data(), out->height_sigma.data(), boxes.data()};
+  return tracker->update_rows(rows, n, t, fallback_variance, out->ids.data());
 }
 
 // ---- Python side ----

@@ -101,10 +101,11 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
 }
 
 // update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None,
-// second_pass (N,) bool or None, height and height_sigma (N,) or None) -> track id per row (-1: not tracked).
+// second_pass (N,) bool or None, height and height_sigma (N,) or None, boxes (N, 4) or None)
+// -> track id per row (-1: not tracked).
 py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::handle cov_obj, double t,
                                  double fallback_variance, py::handle sources_obj, py::handle second_pass_obj,
-                                 py::handle height_obj, py::handle height_sigma_obj) {
+                                 py::handle height_obj, py::handle height_sigma_obj, py::handle boxes_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -131,6 +132,14 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
   if (height_obj.is_none() != height_sigma_obj.is_none()) {
     throw py::value_error("height and height_sigma go together: pass both or neither");
   }
+  Contiguous boxes;
+  if (!boxes_obj.is_none()) {
+    boxes = Contiguous(as_float64_array(boxes_obj, "boxes"));
+    if (boxes.ndim() != 2 || boxes.shape(0) != n || boxes.shape(1) != 4) {
+      throw py::value_error("boxes must have shape (N, 4) with N = " + std::to_string(n) +
+                            " ([x1, y1, x2, y2] pixels per row), got " + shape_text(boxes));
+    }
+  }
   if (static_cast<std::size_t>(n) > tracker.capacity()) {
     throw py::value_error(std::to_string(n) + " observations exceed the tracker's capacity of " +
                           std::to_string(tracker.capacity()) + " per update; build it with a larger capacity=");
@@ -139,11 +148,15 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
   Status status = Status::ok;
   {
     py::gil_scoped_release release;
-    status = tracker.update_rows(xy.data(), cov_obj.is_none() ? nullptr : cov.data(),
-                                 sources_obj.is_none() ? nullptr : sources.data(), second_pass.data(),
-                                 height_obj.is_none() ? nullptr : height.data(),
-                                 height_sigma_obj.is_none() ? nullptr : height_sigma.data(),
-                                 static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
+    const auto given = [](py::handle obj, const auto& array) { return obj.is_none() ? nullptr : array.data(); };
+    const TrackerRows rows{xy.data(),
+                           given(cov_obj, cov),
+                           given(sources_obj, sources),
+                           second_pass.data(),
+                           given(height_obj, height),
+                           given(height_sigma_obj, height_sigma),
+                           given(boxes_obj, boxes)};
+    status = tracker.update_rows(rows, static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
   }
   if (status != Status::too_late) raise_if_failed(status);  // refused late: ids -1, counted in refused
   return ids;
@@ -151,7 +164,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
 
 // The live tracks as arrays, oldest (lowest id) first: id (K,), state (K,) as
 // 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy), P (K, 4, 4)
-// the manoeuvring model's probability (K,), and the height (m) and its sigma (K,), NaN unknown.
+// the manoeuvring model's probability (K,), the height (m) and its sigma (K,),
+// and the predicted box (K, 4) (pixels), NaN unknown.
 py::tuple tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
@@ -165,7 +179,7 @@ py::tuple tracks(const PyTracker& tracker) {
   py::array_t<std::uint8_t> state(k);
   py::array_t<double> x({k, py::ssize_t{4}});
   py::array_t<double> cov({k, py::ssize_t{4}, py::ssize_t{4}});
-  py::array_t<double> manoeuvre(k), height(k), height_sigma(k);
+  py::array_t<double> manoeuvre(k), height(k), height_sigma(k), box({k, py::ssize_t{4}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackView<double>& v = views[static_cast<std::size_t>(i)];
     id.mutable_data()[i] = v.id;
@@ -175,8 +189,10 @@ py::tuple tracks(const PyTracker& tracker) {
     std::copy(v.p, v.p + 16, cov.mutable_data() + 16 * i);
     manoeuvre.mutable_data()[i] = v.manoeuvre_probability;
     height.mutable_data()[i] = v.height, height_sigma.mutable_data()[i] = std::sqrt(v.height_var);
+    double* b = box.mutable_data() + 4 * i;
+    b[0] = v.box.x1, b[1] = v.box.y1, b[2] = v.box.x2, b[3] = v.box.y2;
   }
-  return py::make_tuple(id, state, x, cov, manoeuvre, height, height_sigma);
+  return py::make_tuple(id, state, x, cov, manoeuvre, height, height_sigma, box);
 }
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
@@ -244,6 +260,18 @@ NoiseSource<double> noise_from(const py::tuple& v) {
           {v[7].cast<double>(), v[8].cast<double>()}};
 }
 
+// A record's box state as box_state_size values: the box, its edges' rates and its age.
+constexpr py::ssize_t box_state_size = 9;
+void box_state_to(const TrackRecord<double>& r, double* out) {
+  const Box<double>& b = r.box;
+  const Box<double>& v = r.box_rate;
+  const double values[box_state_size] = {b.x1, b.y1, b.x2, b.y2, v.x1, v.y1, v.x2, v.y2, r.box_age};
+  std::copy(values, values + box_state_size, out);
+}
+void box_state_from(const double* in, TrackRecord<double>& r) {
+  r.box = {in[0], in[1], in[2], in[3]}, r.box_rate = {in[4], in[5], in[6], in[7]}, r.box_age = in[8];
+}
+
 // The whole state as picklable values (see set_state).
 py::tuple get_state(const PyTracker& tracker) {
   const std::lock_guard<std::mutex> lock(tracker.mutex());
@@ -256,10 +284,11 @@ py::tuple get_state(const PyTracker& tracker) {
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
   py::array_t<double> model_x({k, py::ssize_t{2}, py::ssize_t{4}});
   py::array_t<double> model_p({k, py::ssize_t{2}, py::ssize_t{4}, py::ssize_t{4}}), mu({k, py::ssize_t{2}});
-  py::array_t<double> height({k, py::ssize_t{2}});
+  py::array_t<double> height({k, py::ssize_t{2}}), box({k, py::ssize_t{box_state_size}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
     height.mutable_data()[2 * i] = r.height, height.mutable_data()[2 * i + 1] = r.height_var;
+    box_state_to(r, box.mutable_data() + box_state_size * i);
     std::copy(&r.model_x[0][0], &r.model_x[0][0] + 8, model_x.mutable_data() + 8 * i);
     std::copy(&r.model_p[0][0], &r.model_p[0][0] + 32, model_p.mutable_data() + 32 * i);
     std::copy(r.mu, r.mu + 2, mu.mutable_data() + 2 * i);
@@ -277,10 +306,11 @@ py::tuple get_state(const PyTracker& tracker) {
   const py::tuple options =
       py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
                      o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max,
-                     o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue);
-  return py::make_tuple(4, options, tracker.capacity(), tracker.keep_history(),
+                     o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue, o.iou_weight);
+  return py::make_tuple(5, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height, core.max_delay());
+                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height, core.max_delay(),
+                        box);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -300,7 +330,8 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   } else {
     options.manoeuvre_sigma = 0.0;  // saved before the IMM existed: one model, as it ran
   }
-  options.size_cue = o.size() > 13 && o[13].cast<bool>();  // saved before the size cue: without it, as it ran
+  options.size_cue = o.size() > 13 && o[13].cast<bool>();           // saved before the size cue: without it, as it ran
+  options.iou_weight = o.size() > 14 ? o[14].cast<double>() : 0.0;  // saved before the overlap cue: off
   return options;
 }
 
@@ -355,10 +386,21 @@ void restore_heights(const py::tuple& state, std::vector<TrackRecord<double>>& r
   }
 }
 
+// The box state of a version-5 state into its records (older: unknown).
+void restore_boxes(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles box(state[20]);
+  if (box.size() != box_state_size * static_cast<py::ssize_t>(records.size())) {
+    throw py::value_error("tracker state: the track arrays differ in length");
+  }
+  for (std::size_t i = 0; i < records.size(); ++i) box_state_from(box.data() + box_state_size * i, records[i]);
+}
+
 std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
   if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
-        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20))) {
+        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20) ||
+        (version == 5 && state.size() == 21))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   const double max_delay = version >= 4 ? state[19].cast<double>() : 0.0;  // older: no late updates
@@ -390,6 +432,7 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   }
   if (version >= 3) restore_models(state, records);
   if (version >= 4) restore_heights(state, records);
+  if (version >= 5) restore_boxes(state, records);
   std::vector<FinishedHistory> finished = histories_from(state[12].cast<py::list>());
   std::vector<NoiseSource<double>> noise;
   if (version >= 2) {
@@ -434,19 +477,20 @@ std::vector<TrackView<double>> PyTracker::views() const {
   return out;
 }
 
-Status PyTracker::update_rows(const double* xy, const double* cov, const std::int64_t* sources,
-                              const std::uint8_t* second_pass, const double* height, const double* height_sigma,
-                              std::size_t n, double t, double fallback_variance, std::int64_t* ids) {
+Status PyTracker::update_rows(const TrackerRows& rows, std::size_t n, double t, double fallback_variance,
+                              std::int64_t* ids) {
   const std::lock_guard<std::mutex> lock(mutex_);
   observations_.resize(n);
+  const double* xy = rows.xy;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto source = static_cast<std::uint32_t>(sources ? sources[i] : 0);
-    const double* row_cov = cov ? cov + 4 * i : nullptr;
-    observations_[i] = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, source, fallback_variance);
-    observations_[i].second_pass = second_pass && second_pass[i];
-    if (height && height_sigma) {
-      observations_[i].height = height[i], observations_[i].height_var = height_sigma[i] * height_sigma[i];
-    }
+    const auto source = static_cast<std::uint32_t>(rows.sources ? rows.sources[i] : 0);
+    const double* row_cov = rows.cov ? rows.cov + 4 * i : nullptr;
+    PositionObservation<double>& z = observations_[i];
+    z = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, source, fallback_variance);
+    z.second_pass = rows.second_pass && rows.second_pass[i];
+    if (rows.height && rows.height_sigma)
+      z.height = rows.height[i], z.height_var = rows.height_sigma[i] * rows.height_sigma[i];
+    if (rows.boxes) z.box = {rows.boxes[4 * i], rows.boxes[4 * i + 1], rows.boxes[4 * i + 2], rows.boxes[4 * i + 3]};
   }
   const Status status = core_->update(observations_.data(), n, t, ids);
   if (status == Status::too_late) std::fill(ids, ids + n, std::int64_t{-1});
@@ -512,21 +556,22 @@ void bind_tracker(py::module_& m) {
       .def(py::init([](double accel_sigma, double gate, double max_distance, int n_init, int max_missed,
                        double initial_speed_sigma, py::ssize_t capacity, std::size_t keep_history, int tentative_misses,
                        bool adapt_noise, int noise_window, double manoeuvre_sigma, double manoeuvre_rate, bool size_cue,
-                       double max_delay) {
+                       double max_delay, double iou_weight) {
              TrackerOptions<double> o;
              o.accel_sigma = accel_sigma, o.gate_probability = gate, o.max_distance = max_distance;
              o.n_init = n_init, o.max_missed = max_missed, o.initial_speed_sigma = initial_speed_sigma;
              o.tentative_misses = tentative_misses, o.adapt_noise = adapt_noise, o.noise_window = noise_window;
              o.manoeuvre_sigma = manoeuvre_sigma, o.manoeuvre_rate = manoeuvre_rate, o.size_cue = size_cue;
+             o.iou_weight = iou_weight;
              return std::make_unique<PyTracker>(o, capacity, keep_history, max_delay);
            }),
            py::arg("accel_sigma"), py::arg("gate"), py::arg("max_distance"), py::arg("n_init"), py::arg("max_missed"),
            py::arg("initial_speed_sigma"), py::arg("capacity"), py::arg("keep_history"), py::arg("tentative_misses"),
            py::arg("adapt_noise"), py::arg("noise_window"), py::arg("manoeuvre_sigma"), py::arg("manoeuvre_rate"),
-           py::arg("size_cue") = true, py::arg("max_delay") = 0.0)
+           py::arg("size_cue") = true, py::arg("max_delay") = 0.0, py::arg("iou_weight") = 0.0)
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
            py::arg("sources") = py::none(), py::arg("second_pass") = py::none(), py::arg("height") = py::none(),
-           py::arg("height_sigma") = py::none())
+           py::arg("height_sigma") = py::none(), py::arg("boxes") = py::none())
       .def("consistency", &consistency)
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)

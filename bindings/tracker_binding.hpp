@@ -82,20 +82,31 @@ struct FinishedHistory {
   TrackHistory history;
 };
 
+// The columns of n observation rows for PyTracker::update_rows; null: not given.
+// xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
+// not symmetric positive definite get the fallback variance * I. NaN rows are
+// not tracked. sources (n,) is each row's source mask (its noise adapts per
+// mask), or null for one unnamed source. second_pass (n,) marks the rows
+// matched only to tracks the others left, never starting one (low-score
+// detections). height and height_sigma (n,) are each row's physical height
+// and its sigma (m; NaN unknown: the size cue); boxes (n, 4) its detector box
+// [x1, y1, x2, y2] (pixels; NaN unknown: the overlap cue).
+struct TrackerRows {
+  const double* xy;
+  const double* cov{nullptr};
+  const std::int64_t* sources{nullptr};
+  const std::uint8_t* second_pass{nullptr};
+  const double* height{nullptr};
+  const double* height_sigma{nullptr};
+  const double* boxes{nullptr};
+};
+
 class PyTracker {
  public:
   PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std::size_t keep_history, double max_delay);
 
-  // xy (n, 2) and cov (n, 2, 2) row-major, or cov null; rows whose covariance is
-  // not symmetric positive definite get fallback_variance * I. NaN rows are not
-  // tracked. sources (n,) is each row's source mask (its noise adapts per
-  // mask), or null for one unnamed source. second_pass (n,) marks the rows
-  // matched only to tracks the others left, never starting one (low-score
-  // detections), or is null for none. height and height_sigma (n,) are each
-  // row's physical height and its sigma (m; NaN unknown: the size cue), or null.
-  Status update_rows(const double* xy, const double* cov, const std::int64_t* sources, const std::uint8_t* second_pass,
-                     const double* height, const double* height_sigma, std::size_t n, double t,
-                     double fallback_variance, std::int64_t* ids);
+  // Tracks the n rows at time t (TrackerRows); ids (n,) gets each row's track id, or -1.
+  Status update_rows(const TrackerRows& rows, std::size_t n, double t, double fallback_variance, std::int64_t* ids);
 
   std::size_t capacity() const { return core_->capacity(); }
   std::size_t keep_history() const { return keep_history_; }

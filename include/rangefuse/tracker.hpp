@@ -50,6 +50,17 @@
 // track's (beyond the cap) does not correct it. A person's height persists;
 // DeepSORT and ByteTrack do not use it.
 //
+// Image-plane overlap (iou_weight > 0): an observation may carry its
+// detector box (pixels). Each track predicts its box with an alpha-beta
+// filter of every edge (alpha 1, beta box_rate_gain: the edges move at a rate
+// r, and a matched box b measured after `age` seconds gives
+// r <- r + beta (b - b_pred) / age and then b_pred = b), and the cost of a
+// pair with both boxes known gains iou_weight (1 - IoU(b_pred, b)): at most
+// iou_weight, so a box cut by occlusion never forbids its track. The boxes
+// live in one camera's image; a track seen by another camera, or by a camera
+// that turned, loses the cue until its box is measured again (a wrong
+// prediction costs at most iou_weight).
+//
 // Measurement-noise adaptation (covariance matching, adapt_noise): per source
 // (an observation's `source` mask) the tracker learns two scales s_1, s_2 of
 // the ranger's covariance R = l_1 u_1 u_1^T + l_2 u_2 u_2^T along its
@@ -74,6 +85,7 @@
 #include <cstdint>
 #include <limits>
 
+#include "rangefuse/box.hpp"
 #include "rangefuse/config.hpp"
 #include "rangefuse/detail/assignment.hpp"
 #include "rangefuse/status.hpp"
@@ -98,11 +110,20 @@ struct TrackerOptions {
   int noise_window{200};                               // pairs: the effective window of the means
   T noise_scale_min{T(1)}, noise_scale_max{T(1e4)};    // bounds of a learnt variance scale
   bool size_cue{true};                                 // associate on the observations' heights too
+  T iou_weight{T(0)};                                  // cost of no overlap of the boxes; 0: the cue is off
 };
 
 // m/sqrt(s): how fast a track's height may drift (posture, box fit).
 template <class T>
 constexpr T height_drift = T(0.02);
+
+// The largest iou_weight (it keeps every assignment's total cost finite).
+template <class T>
+constexpr T max_iou_weight = T(1e6);
+
+// The beta of each track's alpha-beta filter of its box edges (above).
+template <class T>
+constexpr T box_rate_gain = T(0.5);
 
 // Pairs a source is seen in before its learnt scale is used.
 constexpr int noise_min_pairs = 30;
@@ -126,7 +147,8 @@ struct NoiseSource {
 // second-pass observation (ByteTrack's low-score detection) is matched only
 // to the tracks the others left unmatched, and never starts a track. height
 // and height_var are the object's physical height (m) and its variance, NaN
-// when unknown (the size cue, above).
+// when unknown (the size cue, above). box is the detector's box (pixels),
+// NaN when unknown (the overlap cue).
 template <class T>
 struct PositionObservation {
   T x, y;
@@ -135,6 +157,7 @@ struct PositionObservation {
   bool second_pass{false};
   T height{std::numeric_limits<T>::quiet_NaN()};
   T height_var{std::numeric_limits<T>::quiet_NaN()};
+  Box<T> box{nan_box<T>()};
 };
 
 template <class T>
@@ -145,6 +168,7 @@ struct TrackView {
   T p[16];                    // row-major 4x4 state covariance
   T manoeuvre_probability{};  // mu of the manoeuvring model (0 without IMM)
   T height{}, height_var{};   // the physical height (m) and its variance; NaN unknown
+  Box<T> box{nan_box<T>()};   // the box predicted to the tracker's time (pixels); NaN unknown
 };
 
 // A live track's whole filter state, for saving and restoring a tracker.
@@ -161,6 +185,11 @@ struct TrackRecord {
   T model_p[2][16];
   T mu[2];
   T height{std::numeric_limits<T>::quiet_NaN()}, height_var{std::numeric_limits<T>::quiet_NaN()};  // NaN: unknown
+  // The box predicted to the tracker's time (NaN: unknown), its edges' rates
+  // (pixels/s) and the seconds since it was last measured.
+  Box<T> box{nan_box<T>()};
+  Box<T> box_rate{};
+  T box_age{0};
 };
 
 // The tracker's clock and id counter, for saving and restoring it.
@@ -177,12 +206,12 @@ class KalmanTracker {
   static Status check_options(const TrackerOptions<T>& o) noexcept {
     const bool imm =
         std::isfinite(o.manoeuvre_sigma) && o.manoeuvre_sigma >= T(0) && is_positive_finite(o.manoeuvre_rate);
-    const bool ok = imm && is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) &&
-                    o.gate_probability < T(1) && !std::isnan(o.max_distance) && o.max_distance > T(0) &&
-                    o.n_init >= 1 && o.max_missed >= 0 && o.tentative_misses >= 0 &&
-                    is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
-                    is_positive_finite(o.noise_scale_min) && is_positive_finite(o.noise_scale_max) &&
-                    o.noise_scale_min <= T(1) && o.noise_scale_max >= T(1);
+    const bool ok =
+        imm && is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
+        !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
+        o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
+        is_positive_finite(o.noise_scale_min) && is_positive_finite(o.noise_scale_max) && o.noise_scale_min <= T(1) &&
+        o.noise_scale_max >= T(1) && o.iou_weight >= T(0) && o.iou_weight <= max_iou_weight<T>;
     return ok ? Status::ok : Status::invalid_tracker_options;
   }
 
@@ -267,6 +296,7 @@ class KalmanTracker {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
       TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0), s.height, s.height_var};
+      v.box = s.box;
       for (int j = 0; j < 16; ++j) v.p[j] = s.p[j];
       f(v);
     }
@@ -292,7 +322,10 @@ class KalmanTracker {
     for (std::size_t k = 0; k < slots_in_use_; ++k) {
       if (!alive_[k]) continue;
       const Slot& s = slots_[k];
-      TrackRecord<T> r{s.id, s.state, s.hits, s.missed, s.tentative_missed, {}, {}, {}, {}, {}, s.height, s.height_var};
+      TrackRecord<T> r{};
+      r.id = s.id, r.state = s.state, r.hits = s.hits, r.missed = s.missed, r.tentative_missed = s.tentative_missed;
+      r.height = s.height, r.height_var = s.height_var;
+      r.box = s.box, r.box_rate = s.box_rate, r.box_age = s.box_age;
       copy(s.x, s.p, r.x, r.p);
       for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
       f(r);
@@ -306,7 +339,8 @@ class KalmanTracker {
     for (std::size_t i = 0; i < n; ++i) {
       const TrackRecord<T>& r = records[i];
       if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
-          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu) || !valid_height(r.height, r.height_var)) {
+          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu) || !valid_height(r.height, r.height_var) ||
+          !valid_box_state(r)) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -322,6 +356,7 @@ class KalmanTracker {
       slot.id = r.id, slot.state = r.state, slot.hits = r.hits, slot.missed = r.missed;
       slot.tentative_missed = r.tentative_missed;
       slot.height = r.height, slot.height_var = r.height_var;
+      slot.box = r.box, slot.box_rate = r.box_rate, slot.box_age = r.box_age;
       copy(r.x, r.p, slot.x, slot.p);
       const bool fresh = r.mu[0] == T(0) && r.mu[1] == T(0);
       const T total = r.mu[0] + r.mu[1];
@@ -352,6 +387,9 @@ class KalmanTracker {
     Gaussian model[2]{};
     T mu[2]{T(0.5), T(0.5)};
     T height{std::numeric_limits<T>::quiet_NaN()}, height_var{std::numeric_limits<T>::quiet_NaN()};
+    Box<T> box{nan_box<T>()};  // predicted to the tracker's time; NaN: unknown
+    Box<T> box_rate{};         // pixels/s of each edge
+    T box_age{0};              // seconds since the box was measured
   };
 
   bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
@@ -428,6 +466,54 @@ class KalmanTracker {
     if (!(d * d < gate_ * total)) return;
     s.height += s.height_var / total * d;
     s.height_var = s.height_var * (z.height_var / total);
+  }
+
+  static bool has_box(const Box<T>& b) noexcept { return b.well_formed() && b.area() > T(0); }
+  static bool finite_edges(const Box<T>& b) noexcept {
+    return std::isfinite(b.x1) && std::isfinite(b.y1) && std::isfinite(b.x2) && std::isfinite(b.y2);
+  }
+
+  // Unknown (every edge NaN) or a box of positive area, with finite rates and a finite age >= 0.
+  static bool valid_box_state(const TrackRecord<T>& r) noexcept {
+    const bool unknown = std::isnan(r.box.x1) && std::isnan(r.box.y1) && std::isnan(r.box.x2) && std::isnan(r.box.y2);
+    return finite_edges(r.box_rate) && std::isfinite(r.box_age) && r.box_age >= T(0) && (unknown || has_box(r.box));
+  }
+
+  // The overlap cue's cost of the pair: iou_weight (1 - IoU) of the track's
+  // predicted box and the observation's; 0 when either is unknown or the cue off.
+  T overlap_cost(const Slot& s, const PositionObservation<T>& z) const noexcept {
+    if (!(options_.iou_weight > T(0)) || !has_box(z.box) || !has_box(s.box)) return T(0);
+    return options_.iou_weight * (T(1) - iou(s.box, z.box));
+  }
+
+  // The alpha-beta correction of the track's box by the observation's (the
+  // header's equations); a track without one takes it, at rest.
+  static void correct_box(Slot& s, const PositionObservation<T>& z) noexcept {
+    if (!has_box(z.box)) return;
+    if (has_box(s.box) && s.box_age > T(0)) {
+      const T gain = box_rate_gain<T> / s.box_age;
+      Box<T>& v = s.box_rate;
+      const Box<T> rate{v.x1 + gain * (z.box.x1 - s.box.x1), v.y1 + gain * (z.box.y1 - s.box.y1),
+                        v.x2 + gain * (z.box.x2 - s.box.x2), v.y2 + gain * (z.box.y2 - s.box.y2)};
+      if (finite_edges(rate)) v = rate;
+    } else if (!has_box(s.box)) {
+      s.box_rate = Box<T>{};
+    }
+    s.box = z.box, s.box_age = T(0);
+  }
+
+  // The box moved at its rates over dt; a prediction that leaves the scalar's
+  // range or folds the box over is forgotten (the cue waits for the next box).
+  static void predict_box(Slot& s, T dt) noexcept {
+    if (!has_box(s.box)) return;
+    const Box<T>& v = s.box_rate;
+    const Box<T> moved{s.box.x1 + v.x1 * dt, s.box.y1 + v.y1 * dt, s.box.x2 + v.x2 * dt, s.box.y2 + v.y2 * dt};
+    const T age = s.box_age + dt;
+    if (has_box(moved) && std::isfinite(age)) {
+      s.box = moved, s.box_age = age;
+    } else {
+      s.box = nan_box<T>(), s.box_rate = Box<T>{}, s.box_age = T(0);
+    }
   }
 
   // Finite, non-negative, and either both zero or of a positive sum.
@@ -582,6 +668,7 @@ class KalmanTracker {
   // prediction of each model and their mixture (the header's equations).
   void predict(Slot& s, T dt, T switch_probability) const noexcept {
     if (dt == T(0)) return;
+    predict_box(s, dt);
     if (!std::isnan(s.height)) {
       const T grown = s.height_var + height_drift<T> * height_drift<T> * dt;
       if (std::isfinite(grown)) s.height_var = grown;
@@ -686,8 +773,9 @@ class KalmanTracker {
       if (alive_[k] && !slots_[k].matched) live_[rows++] = k;
     }
     if (rows == 0 || n == 0) return;
-    // Gated-out pairs cost more than any allowed assignment: they are refused afterwards.
-    const T forbidden = gate_ * T(4) * static_cast<T>(rows + n) + T(1);
+    // Gated-out pairs cost more than any allowed assignment (a pair costs at
+    // most 2 gate + iou_weight): they are refused afterwards.
+    const T forbidden = (T(2) * gate_ + options_.iou_weight) * T(2) * static_cast<T>(rows + n) + T(1);
     for (std::size_t k = 0; k < rows + n; ++k) parent_[k] = k;
     const std::size_t usable_count = sort_usable_by_x(z, n, second_pass);
     const auto x_below = [z](std::size_t c, T x) { return z[c].x < x; };
@@ -768,7 +856,7 @@ class KalmanTracker {
     return true;
   }
 
-  // The pair's cost, d^2 and the size cue's, or `forbidden` outside the
+  // The pair's cost, d^2 and the size and overlap cues', or `forbidden` outside the
   // gates; an allowed pair's d^2 goes to *gated_nis. Most pairs are refused
   // before S is inverted: d^2 >= |r|^2 / lambda_max(S) >= |r|^2 / trace(S).
   T pair_cost(const Slot& s, const PositionObservation<T>& z, T forbidden, T* gated_nis = nullptr) const noexcept {
@@ -778,7 +866,7 @@ class KalmanTracker {
     T d2;
     if (!nis(s, z, &d2) || !(d2 <= gate_)) return forbidden;
     if (gated_nis) *gated_nis = d2;
-    return d2 + size_cost(s, z);
+    return d2 + size_cost(s, z) + overlap_cost(s, z);
   }
 
   // Union-find over tracks (0, rows) and observations (rows, rows + n), with path halving.
@@ -829,6 +917,7 @@ class KalmanTracker {
       combine_models(s);
     }
     correct_height(s, z);
+    correct_box(s, z);
     ++s.hits;
     s.missed = 0;
   }
@@ -998,6 +1087,7 @@ class KalmanTracker {
       s.p[0] = z.xx, s.p[1] = s.p[4] = z.xy, s.p[5] = z.yy, s.p[10] = s.p[15] = v2;
       for (Gaussian& m : s.model) copy(s.x, s.p, m.x, m.p);
       if (has_height(z)) s.height = z.height, s.height_var = z.height_var;
+      if (has_box(z.box)) s.box = z.box;
       s.state = options_.n_init <= 1 ? TrackState::confirmed : TrackState::tentative;
       return s.id;
     }

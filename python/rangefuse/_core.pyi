@@ -485,6 +485,7 @@ class _KalmanTracker:
         manoeuvre_rate: float,
         size_cue: bool = True,
         max_delay: float = 0.0,
+        iou_weight: float = 0.0,
     ) -> None: ...
     def update(
         self,
@@ -496,6 +497,7 @@ class _KalmanTracker:
         second_pass: ArrayLike | None = None,
         height: ArrayLike | None = None,
         height_sigma: ArrayLike | None = None,
+        boxes: ArrayLike | None = None,
     ) -> NDArray[np.int64]: ...
     def consistency(self) -> list[tuple[int, int, float, tuple[float, float]]]: ...
     def tracks(
@@ -503,6 +505,7 @@ class _KalmanTracker:
     ) -> tuple[
         NDArray[np.int64],
         NDArray[np.uint8],
+        NDArray[np.float64],
         NDArray[np.float64],
         NDArray[np.float64],
         NDArray[np.float64],

@@ -146,7 +146,9 @@ class TrackEstimate:
     mixture); ``manoeuvre_probability`` is the probability of the manoeuvring
     model (0 with ``manoeuvre_sigma=0``); ``height`` and ``height_sigma`` the
     object's physical height and its sigma (m, the size cue; NaN when no
-    observation gave one); ``t`` (K,) and
+    observation gave one); ``box`` the track's box [x1, y1, x2, y2] predicted
+    to the tracker's time (pixels, the overlap cue; NaN when no observation
+    gave one); ``t`` (K,) and
     ``xy`` (K, 2) hold the times and observed positions last assigned to it (at
     most the tracker's ``keep_history``), oldest first.
     """
@@ -160,6 +162,7 @@ class TrackEstimate:
     manoeuvre_probability: float = 0.0
     height: float = math.nan
     height_sigma: float = math.nan
+    box: np.ndarray = field(default_factory=lambda: np.full(4, np.nan), repr=False)
     t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
     xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
@@ -250,6 +253,16 @@ class Tracker:
     rules its track out. Two people of different heights who meet at one place
     and bearing then keep their identities. ``size_cue=False`` associates on
     position alone.
+
+    Image-plane overlap (``iou_weight``, default 0: off): each track predicts
+    its detector box (``observations.xyxy``) with an alpha-beta filter of each
+    edge (the edges' rates learnt from the boxes matched, at gain 0.5), and a
+    pair's association cost gains ``iou_weight`` * (1 - IoU) of the predicted
+    and the observed box: at most ``iou_weight``, so a box cut by occlusion
+    never rules its track out. The boxes are one camera's: tracks seen by
+    several cameras, or from a camera that turns fast, should leave it off.
+    docs/methods.md gives what it changes on the tracking benchmark (little:
+    the ground position already holds the box's bearing and size).
 
     Each observation's
     covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
@@ -342,6 +355,7 @@ class Tracker:
         score_threshold: float | None = None,
         size_cue: bool = True,
         max_delay: float = 0.5,
+        iou_weight: float = 0.0,
     ):
         counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
                   "keep_history": keep_history, "capacity": capacity,
@@ -388,6 +402,11 @@ class Tracker:
                 isinstance(score_threshold, (int, float)) and math.isfinite(score_threshold),
                 "a finite detector score (e.g. 0.5), or None",
             )  # fmt: skip
+        checks["iou_weight"] = (
+            iou_weight,
+            isinstance(iou_weight, (int, float)) and 0 <= iou_weight <= 1e6,
+            "a weight in [0, 1e6] (the cost of boxes that do not overlap; 0: the cue is off)",
+        )  # fmt: skip
         checks["max_delay"] = (
             max_delay,
             isinstance(max_delay, (int, float)) and math.isfinite(max_delay) and max_delay >= 0,
@@ -408,12 +427,13 @@ class Tracker:
         self.manoeuvre_sigma, self.manoeuvre_rate = float(manoeuvre_sigma), float(manoeuvre_rate)
         self.score_threshold = None if score_threshold is None else float(score_threshold)
         self.size_cue = bool(size_cue)
+        self.iou_weight = float(iou_weight)
         self.on_finished = on_finished
         self._core = _KalmanTracker(
             self.accel_sigma, self.gate, self.max_distance, self.n_init, self.max_missed,
             float(initial_speed_sigma), int(capacity), int(keep_history), int(tentative_misses),
             self.adapt_noise, self.noise_window, self.manoeuvre_sigma, self.manoeuvre_rate, self.size_cue,
-            float(max_delay),
+            float(max_delay), self.iou_weight,
         )  # fmt: skip
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._last_finished: list[FinishedTrack] = []  # deleted by the last update
@@ -427,6 +447,7 @@ class Tracker:
 
     def __setstate__(self, state: dict) -> None:
         state.setdefault("size_cue", False)  # saved before the size cue: it ran without
+        state.setdefault("iou_weight", 0.0)  # saved before the overlap cue: it ran without
         self.__dict__.update(state)
         self._lock = threading.RLock()
 
@@ -447,7 +468,9 @@ class Tracker:
         height, height_sigma = getattr(observations, "height", None), getattr(observations, "height_sigma", None)
         if height is None or height_sigma is None:
             height = height_sigma = None
-        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass, height, height_sigma)
+        boxes = getattr(observations, "xyxy", None)
+        ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass, height, height_sigma,
+                                boxes)  # fmt: skip
         observations.track_id = ids
         return ids
 
@@ -542,14 +565,15 @@ class Tracker:
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), oldest first, with their filtered estimates."""
         with self._lock:
-            ids, states, x, p, manoeuvre, height, height_sigma = self._core.tracks()
+            ids, states, x, p, manoeuvre, height, height_sigma, box = self._core.tracks()
             history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
             times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
             estimate = (x[k, :2].copy(), x[k, 2:].copy(), p[k, :2, :2].copy(), p[k, 2:, 2:].copy())
             size = float(height[k]), float(height_sigma[k])
-            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, float(manoeuvre[k]), *size, times, points))
+            cues = (float(manoeuvre[k]), *size, box[k].copy())
+            out.append(TrackEstimate(track_id, STATES[states[k]], *estimate, *cues, times, points))
         return out
 
     def finished(self) -> list[FinishedTrack]:

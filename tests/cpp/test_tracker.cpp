@@ -457,6 +457,46 @@ TEST_CASE("the size cue follows heights where positions cannot tell, and its hei
   }
 }
 
+TEST_CASE("the overlap cue follows boxes where positions cannot tell, and predicts each edge alpha-beta", "[tracker]") {
+  // Two people 4 cm apart in the ground estimate, whose boxes do not overlap (a size prior
+  // cannot place them, their boxes can). The positions then swap by a hair, the boxes stay.
+  using Box = rangefuse::Box<double>;
+  const auto observe = [](double y_first, double y_second, double shift) {
+    std::array<PositionObservation<double>, 2> z{};
+    z[0] = {10.0, y_first, 0.09, 0.0, 0.0004}, z[1] = {10.0, y_second, 0.09, 0.0, 0.0004};
+    z[0].box = Box{100.0 + shift, 50.0, 160.0, 230.0}, z[1].box = Box{400.0, 60.0, 450.0, 210.0};
+    return z;
+  };
+  for (const double weight : {0.0, 4.0}) {
+    TrackerOptions<double> o;
+    o.iou_weight = weight;
+    auto tracker = KalmanTracker<4, 4, double>::create(o).value;
+    std::int64_t ids[2];
+    for (int k = 0; k < 3; ++k) {
+      const auto z = observe(0.0, 0.04, 10.0 * k);  // the first box's left edge moves 100 px/s
+      REQUIRE(tracker.update(z.data(), 2, 0.1 * k, ids) == Status::ok);
+    }
+    REQUIRE(ids[0] == 0);
+    REQUIRE(ids[1] == 1);
+    // Edge x1 at 100, 110, 120 px (0.1 s apart): rate 0.5 * 10 / 0.1 = 50 px/s, then
+    // 50 + 0.5 * (120 - (110 + 5)) / 0.1 = 75 px/s; predicted 0.1 s on: 120 + 7.5.
+    auto z = observe(0.035, 0.005, 30.0);
+    REQUIRE(tracker.update(z.data(), 0, 0.3, ids) == Status::ok);  // predict only
+    const auto views = tracks_of(tracker);
+    REQUIRE(views.size() == 2);
+    const TrackView<double>& first = views[0].id == 0 ? views[0] : views[1];
+    CHECK(first.box.x1 == Approx(127.5).epsilon(1e-12));
+    CHECK(first.box.x2 == Approx(160.0).epsilon(1e-12));
+    REQUIRE(tracker.update(z.data(), 2, 0.4, ids) == Status::ok);
+    CHECK(ids[0] == (weight > 0 ? 0 : 1));
+  }
+  TrackerOptions<double> bad;
+  bad.iou_weight = -1.0;
+  CHECK(KalmanTracker<4, 4, double>::check_options(bad) == Status::invalid_tracker_options);
+  bad.iou_weight = std::nan("");
+  CHECK(KalmanTracker<4, 4, double>::check_options(bad) == Status::invalid_tracker_options);
+}
+
 TEST_CASE("late updates re-filter to exactly the in-order result, and too late ones are refused", "[tracker]") {
   // Two sensors at 10 Hz, 50 ms apart: the second's updates arrive after the first's next one.
   using Reordering = rangefuse::ReorderingTracker<16, 16, 8, double>;

@@ -61,6 +61,11 @@ PositionObservation<double> observation(Reader& in) {
   PositionObservation<double> z{x, y, xx, rho * std::sqrt(xx) * std::sqrt(yy), yy, source};
   const std::uint8_t size = in.take<std::uint8_t>();  // the size cue: none, any height, any variance
   if (size >= 64) z.height = in.in(-5, 5), z.height_var = size < 200 ? in.magnitude(-12, 300) : in.in(-1, 1);
+  const std::uint8_t box = in.take<std::uint8_t>();  // the overlap cue: none, any box (inverted, empty, far)
+  if (box >= 64) {
+    const double x1 = in.in(-1e4, 1e4), y1 = in.in(-1e4, 1e4);
+    z.box = {x1, y1, box < 128 ? x1 : x1 + in.in(-10, 1e3), box < 240 ? y1 + in.in(-10, 1e3) : std::nan("")};
+  }
   return z;
 }
 
@@ -77,6 +82,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::uint8_t motion = in.take<std::uint8_t>();  // IMM or one model, its noise and switch rate
   o.manoeuvre_sigma = motion < 32 ? 0.0 : in.magnitude(-3, 3), o.manoeuvre_rate = in.magnitude(-3, 2);
   o.size_cue = motion % 2 == 0;
+  o.iou_weight = motion % 4 < 2 ? 0.0 : in.magnitude(-3, 5);
   static Tracker reordering;  // large: not on the stack
   const double max_delay = in.take<std::uint8_t>() < 64 ? 0.0 : in.magnitude(-3, 3);
   require(reordering.reset(o, max_delay) == Status::ok);
@@ -108,6 +114,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       require(positive_definite(v.p));
       require((std::isnan(v.height) && std::isnan(v.height_var)) ||
               (std::isfinite(v.height) && std::isfinite(v.height_var) && v.height_var > 0));
+      const rangefuse::Box<double>& b = v.box;
+      require((std::isnan(b.x1) && std::isnan(b.y1) && std::isnan(b.x2) && std::isnan(b.y2)) ||
+              (b.well_formed() && b.area() > 0));
     });
     require(count == tracker.size());
     std::size_t sources = 0;

@@ -1119,3 +1119,102 @@ def test_a_state_with_a_live_history_saved_twice_is_refused():
     state[11] = [*state[11], state[11][0]]
     with pytest.raises(ValueError, match="saved twice"):
         type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(state))
+
+
+# --- the overlap cue -------------------------------------------------------------
+
+
+def child_before_adult(seed, frames=80, jitter_px=2.0):
+    """Boxes of a 1.2 m child at 6 m in front of a 1.8 m adult at 9 m, on one line of sight.
+
+    Camera 1000 px focal, principal point (640, 360), 1.5 m above flat ground.
+    Both boxes are 200 px tall, so a 1.7 m size prior ranges both at 8.5 m:
+    their ground positions coincide, while the adult's box stands 83 px higher.
+    The line of sight sweeps at 0.1 rad/s; every edge jitters by jitter_px.
+    Yields (t, boxes (2, 4): child then adult).
+    """
+    rng = np.random.default_rng(seed)
+    for k in range(frames):
+        bearing = -0.3 + 0.1 * k * DT
+        u = 640 + 1000 * math.tan(bearing)
+        rows = []
+        for depth, height in ((6.0, 1.2), (9.0, 1.8)):
+            bottom = 360 + 1000 * 1.5 / depth
+            half_width = 1000 * 0.25 / depth
+            rows.append([u - half_width, bottom - 1000 * height / depth, u + half_width, bottom])
+        yield k * DT, np.array(rows) + rng.normal(0, jitter_px, (2, 4))
+
+
+def kept_share(pipeline, frames) -> float:
+    """The share of frames in which the child's box keeps the child's first track."""
+    ids = np.array([pipeline.process(detections=boxes, t=t).track_id for t, boxes in frames])
+    return float(np.mean(ids[5:, 0] == ids[4, 0]))
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_overlap_cue_keeps_a_child_in_front_of_an_adult(compiled):
+    """A size prior puts both at one place (their boxes are equally tall); only the boxes tell them apart.
+
+    Measured over 10 seeds: the child keeps its track in 0.50 of the frames on
+    average without the cue (the pairing is a coin toss), 1.00 with iou_weight=4.
+    """
+    camera = rf.PinholeCamera(1000.0, 1000.0, 640.0, 360.0, 1280, 720)
+
+    class Plugin:  # a ranger of your own: the frame runs through Python
+        needs = ()
+
+        def measure(self, camera, detections, depth=None, scan=None):
+            return rf.SizePrior().measure(camera, detections)
+
+    def share(weight, seed):
+        ranger = rf.SizePrior() if compiled else Plugin()
+        return kept_share(rf.Pipeline(camera, ranger, tracker=rf.Tracker(iou_weight=weight)), child_before_adult(seed))
+
+    without = np.mean([share(0.0, seed) for seed in range(10)])
+    with_cue = np.mean([share(4.0, seed) for seed in range(10)])
+    assert without < 0.8 and with_cue > 0.97, (without, with_cue)
+
+
+def test_the_overlap_cue_predicts_boxes_pickles_and_refuses_bad_weights():
+    import pickle
+
+    camera = rf.PinholeCamera(1000.0, 1000.0, 640.0, 360.0, 1280, 720)
+    frames = list(child_before_adult(2))
+    pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker(iou_weight=4.0))
+    for t, boxes in frames[:30]:
+        pipeline.process(detections=boxes, t=t)
+    twin = pickle.loads(pickle.dumps(pipeline))
+    assert [t.box.tolist() for t in twin.tracker.active()] == [t.box.tolist() for t in pipeline.tracker.active()]
+    for t, boxes in frames[30:]:
+        a, b = pipeline.process(detections=boxes, t=t), twin.process(detections=boxes, t=t)
+        assert np.array_equal(a.track_id, b.track_id)
+    # The predicted box follows the boxes: within the jitter of the last one, moved by its rate.
+    last = frames[-1][1]
+    for track in pipeline.tracker.active():
+        assert np.abs(track.box - last).sum(axis=1).min() < 4 * 4 * 2.0, track.box
+    for bad in (-1.0, math.nan, 1e7):
+        with pytest.raises(ValueError, match="iou_weight"):
+            rf.Tracker(iou_weight=bad)
+    with pytest.raises(ValueError, match="boxes"):
+        rf.Tracker()._core.update(np.zeros((2, 2)), None, 0.0, 0.25, boxes=np.zeros((2, 3)))
+
+
+def test_a_state_saved_before_the_overlap_cue_loads_and_a_corrupt_box_state_is_refused():
+    tracker = rf.Tracker(iou_weight=4.0)
+    for k in range(3):
+        boxes = np.array([[100.0, 50, 160, 230], [400, 60, 450, 210]]) + k
+        tracker._core.update(np.array([[5.0, 0.0], [8.0, 1.0]]) + 0.1 * k, None, 0.1 * k, 0.25, boxes=boxes)
+    state = list(tracker._core.__getstate__())
+    assert state[0] == 5 and state[20].shape == (2, 9)
+    np.testing.assert_allclose(state[20][0, :4], [102.0, 52, 162, 232])  # the last box, predicted 0 s on
+    np.testing.assert_allclose(state[20][0, 8], 0.0)
+    old = type(tracker._core).__new__(type(tracker._core))
+    old.__setstate__((4, state[1][:14], *state[2:20]))  # a version-4 state: no box state, no iou_weight
+    assert np.isnan(old.tracks()[7]).all()
+    for corrupt in ([100.0, 50, 90, 230, 0, 0, 0, 0, 0], [100.0, 50, 160, 230, 0, 0, 0, 0, -1.0],
+                    [np.nan, 50, 160, 230, 0, 0, 0, 0, 0], [100.0, 50, 160, 230, np.inf, 0, 0, 0, 0]):  # fmt: skip
+        bad = [*state]
+        bad[20] = state[20].copy()
+        bad[20][0] = corrupt
+        with pytest.raises(ValueError, match="tracker state"):
+            type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(bad))
