@@ -318,3 +318,127 @@ def test_a_level_pose3d_is_the_pose2d_and_both_paths_take_it():
         rf.Pose3D(cov=-np.eye(6))
     with pytest.raises(TypeError, match="Pose3D"):
         rf.Pipeline(camera, rf.SizePrior()).process(detections=boxes, pose=(1, 2, 3))
+
+
+# --- a robot that drives at 1 m/s and weaves at 30 deg/s ------------------------------
+
+WEAVE_RATE, WEAVE_SEGMENT = math.radians(30), 1.5  # rad/s, and seconds per turn
+
+
+def weaving_pose(t):
+    """The odometry (x, y, yaw) at t of a robot driving at 1 m/s whose yaw rate switches between
+    +30 and -30 deg/s every 1.5 s (yaw between 0 and 45 deg): arcs integrated in closed form."""
+    x = y = yaw = start = 0.0
+    while start < t - 1e-12:
+        tau = min(WEAVE_SEGMENT, t - start)
+        w = WEAVE_RATE if round(start / WEAVE_SEGMENT) % 2 == 0 else -WEAVE_RATE
+        x += (math.sin(yaw + w * tau) - math.sin(yaw)) / w
+        y -= (math.cos(yaw + w * tau) - math.cos(yaw)) / w
+        yaw, start = yaw + w * tau, start + tau
+    return x, y, yaw
+
+
+WALKER_VELOCITY = np.array([[0.0, 1.2], [-0.3, -1.1]])  # m/s, in the world
+
+
+def weaving_scene(seed, frames=80):
+    """Four people standing 12-20 m ahead and two walking, seen from the weaving robot (odometry exact).
+
+    Yields (t, pose, the people in the base frame (6, 2), which are in the camera's +-40 deg view, and
+    the people in the world (6, 2)); people 4 and 5 walk at WALKER_VELOCITY."""
+    rng = np.random.default_rng(seed)
+    standing = np.column_stack([rng.uniform(12, 20, 4), rng.uniform(2, 10, 4)])
+    start = np.array([[14.0, -2.0], [18.0, 12.0]])
+    for k in range(frames):
+        t = 0.1 * k
+        x, y, yaw = weaving_pose(t)
+        world = np.vstack([standing, start + WALKER_VELOCITY * t])
+        c, s = math.cos(yaw), math.sin(yaw)
+        base = (world - [x, y]) @ np.array([[c, -s], [s, c]])
+        yield t, rf.Pose2D(x, y, yaw), base, np.abs(np.arctan2(base[:, 1], base[:, 0])) < math.radians(40), world
+
+
+WEAVE_CAMERA = rf.PinholeCamera.from_fov(1280, 720, 90)
+
+
+def person_boxes(base, rng, camera_height=1.5, height=1.7):
+    """Boxes of 1.7 m people 0.5 m wide at base-frame ground points, from a level camera 1.5 m up,
+    each edge off by 1 px (a size prior at the true height: the range is off only by the box's noise)."""
+    right, forward = -base[:, 1], base[:, 0]
+    top = WEAVE_CAMERA.project(np.column_stack([right, np.full(len(base), camera_height - height), forward]))
+    bottom = WEAVE_CAMERA.project(np.column_stack([right, np.full(len(base), camera_height), forward]))
+    half = 0.25 * WEAVE_CAMERA.fx / forward
+    boxes = np.column_stack([top[:, 0] - half, top[:, 1], bottom[:, 0] + half, bottom[:, 1]])
+    return boxes + rng.standard_normal(boxes.shape)
+
+
+def standing_tracks(seed, with_pose):
+    """(share of each standing person's detections on their most common track, speed of each standing
+    person's last track) through SizePrior() on the compiled path."""
+    rng = np.random.default_rng(100 + seed)
+    pipeline = rf.Pipeline(WEAVE_CAMERA, rf.SizePrior(), tracker=rf.Tracker())
+    ids: dict[int, list[int]] = {}
+    for t, pose, base, seen, _ in weaving_scene(seed):
+        who = np.flatnonzero(seen)
+        obs = pipeline.process(detections=person_boxes(base[seen], rng), t=t, pose=pose if with_pose else None)
+        for person, track in zip(who.tolist(), obs.track_id.tolist()):
+            ids.setdefault(person, []).append(track)
+    last = {track.id: track for track in pipeline.tracker.active()}
+    kept = [max(map(ids[i].count, set(ids[i]))) / len(ids[i]) for i in range(4)]
+    speeds = [float(np.hypot(*last[ids[i][-1]].velocity)) for i in range(4) if ids[i][-1] in last]
+    return kept, speeds
+
+
+def test_a_robot_weaving_at_30_deg_per_s_sees_standing_people_stand_in_the_world_frame():
+    """Measured over 6 seeds: with the pose every standing person keeps one track for at least 98.6 %
+    of their detections and ends at 0.00-0.22 m/s; without it (the base frame) their tracks break
+    (16-81 % kept) and the fastest of the four ends at 1.3-8 m/s."""
+    for seed in range(6):
+        kept, speeds = standing_tracks(seed, with_pose=True)
+        assert min(kept) >= 0.9 and len(speeds) == 4 and max(speeds) < 0.25, (seed, kept, speeds)
+        kept, speeds = standing_tracks(seed, with_pose=False)
+        assert min(kept) < 0.9 and max(speeds) > 1.0, (seed, kept, speeds)
+
+
+class WhiteNoiseRanger:
+    """A plug-in ranger that places each person at their base-frame position plus white noise of
+    `sigma` m, and says so in its covariance (the Python path)."""
+
+    needs = ()
+    sigma = 0.1
+    current: np.ndarray = np.zeros((0, 2))
+
+    def measure(self, camera, detections, depth=None, scan=None):
+        xy = self.current
+        cov = np.broadcast_to(np.eye(2) * self.sigma**2, (len(xy), 2, 2))
+        return rf.rangers.Measurement(xy[:, 0], -np.arctan2(xy[:, 1], xy[:, 0]), ground=xy, ground_cov=cov)
+
+
+def test_walkers_seen_from_the_weaving_robot_get_their_velocity_within_its_covariance():
+    """After 3 s, every frame's confirmed walker tracks: the world velocity's error against its
+    covariance. Measured over 6 seeds (98-100 track-frames each): velocity NEES 0.29-0.50 per seed
+    (the IMM's manoeuvre model keeps the velocity covariance wide), position NEES 1.3-1.7, a median
+    speed error of 0.22-0.32 m/s (the default accel_sigma of 1 m/s^2 lets the velocity follow 0.1 m
+    of noise). Pessimistic, never
+    overconfident: the tracker compensates the robot's motion."""
+    velocity_nees, position_nees, speed_error = [], [], []
+    for seed in range(6):
+        rng = np.random.default_rng(200 + seed)
+        ranger = WhiteNoiseRanger()
+        pipeline = rf.Pipeline(WEAVE_CAMERA, ranger, tracker=rf.Tracker())
+        for t, pose, base, seen, world in weaving_scene(seed):
+            who = np.flatnonzero(seen)
+            ranger.current = base[seen] + rng.normal(0, ranger.sigma, (len(who), 2))
+            obs = pipeline.process(detections=np.tile([600.0, 300, 680, 500], (len(who), 1)), t=t, pose=pose)
+            row = dict(zip(obs.track_id.tolist(), who.tolist()))
+            for track in pipeline.tracker.active():
+                person = row.get(track.id, -1)
+                if t < 3.0 or track.state != "confirmed" or person < 4:
+                    continue
+                e, q = track.velocity - WALKER_VELOCITY[person - 4], track.position - world[person]
+                velocity_nees.append(e @ np.linalg.solve(track.velocity_cov, e))
+                position_nees.append(q @ np.linalg.solve(track.position_cov, q))
+                speed_error.append(float(np.hypot(*e)))
+    assert len(velocity_nees) >= 500
+    assert 0.2 < np.mean(velocity_nees) < 2.5 and 1.0 < np.mean(position_nees) < 2.5
+    assert np.median(speed_error) < 0.4
