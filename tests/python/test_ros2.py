@@ -282,3 +282,24 @@ def test_pose2d_interpolate_turns_the_short_way_and_mixes_covariances():
     assert rf.Pose2D.interpolate(a, b, 0.0) == a
     with pytest.raises(ValueError, match="fraction must lie in"):
         rf.Pose2D.interpolate(a, b, 1.5)
+
+
+def test_detection_arrays_become_pixel_boxes_with_their_best_score():
+    """vision_msgs/Detection2DArray, shaped as its Python messages are (vision_msgs is on neither
+    registry, so duck-typed): a bbox is a centre and a size in pixels (Humble and later put the centre
+    in center.position, older releases in center itself); a detection's score is its best hypothesis's."""
+    from types import SimpleNamespace as Msg
+
+    from rangefuse.ros2 import boxes_from_detection_array
+
+    def hypothesis(score):
+        return Msg(hypothesis=Msg(class_id="person", score=score))
+
+    humble = Msg(center=Msg(position=Msg(x=320.0, y=240.0), theta=0.0), size_x=40.0, size_y=100.0)
+    foxy = Msg(center=Msg(x=100.5, y=50.0, theta=0.0), size_x=21.0, size_y=60.0)
+    message = Msg(detections=[Msg(bbox=humble, results=[hypothesis(0.4), hypothesis(0.9)]),
+                              Msg(bbox=foxy, results=[])])  # fmt: skip
+    detections = boxes_from_detection_array(message)
+    np.testing.assert_array_equal(detections.xyxy, [[300.0, 190, 340, 290], [90, 20, 111, 80]])
+    np.testing.assert_array_equal(detections.scores, [0.9, 1.0])
+    assert boxes_from_detection_array(Msg(detections=[])).xyxy.shape == (0, 4)
