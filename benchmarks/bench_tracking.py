@@ -1,9 +1,11 @@
 """Tracking quality and speed against peers, on the same observations and covariances.
 
 Scenes (simulated, seeded; 10 Hz): people crossing in straight lines, people
-who turn (up to 1.6 rad/s) and stop and start (1.5 m/s^2), and groups of two to
-four walking side by side 0.6-0.8 m apart, groups crossing groups; each with
-every detection seen and with 20 % missed. Each person's height differs from the
+who turn (up to 1.6 rad/s, also when they turn back at the area's edges) and
+stop and start (1.5 m/s^2), the same people turning back at the edges at once
+(up to 180 degrees in a frame: a stress test beyond 90 deg/s), and groups of
+two to four walking side by side 0.6-0.8 m apart, groups crossing groups; each
+with every detection seen and with 20 % missed. Each person's height differs from the
 size prior's (a range bias per person), box heights jitter by 4 %, bearings by
 2 px; the covariances are the size prior's own.
 
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import math
 import time
+from functools import partial
 
 import numpy as np
 from scipy.optimize import linear_sum_assignment
@@ -110,8 +113,10 @@ def straight_scene(rng, starts, velocities, p_detect, frames, depth=False, boxes
     return scene
 
 
-def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
-    """People in an 11 x 10 m area who turn, stop and start."""
+def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False, reversals=False):
+    """People in an 11 x 10 m area who turn (up to 1.6 rad/s, about 90 deg/s), stop and start; one who
+    leaves the area turns back towards its centre at 1.6 rad/s. With reversals=True they turn back at
+    once instead (a heading change of up to 180 deg in one frame: beyond the scene's 90 deg/s)."""
     rng = np.random.default_rng(seed)
     pos = np.column_stack([rng.uniform(5, 14, people), rng.uniform(-4, 4, people)])
     heading, speed = rng.uniform(-np.pi, np.pi, people), rng.uniform(1.0, 1.5, people)
@@ -123,10 +128,17 @@ def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
         stop = rng.random(people) < 0.01
         target = np.where(stop, np.where(target > 0, 0.0, rng.uniform(1.0, 1.5, people)), target)
         speed = speed + np.clip(target - speed, -1.5 * DT, 1.5 * DT)
-        heading = heading + turn * DT
-        pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+        inward = np.arctan2(-pos[:, 1], 9.5 - pos[:, 0])
         out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
-        heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
+        if reversals:
+            heading = heading + turn * DT
+            pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
+            out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
+            heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
+        else:
+            back = np.clip(np.angle(np.exp(1j * (inward - heading))), -1.6 * DT, 1.6 * DT)
+            heading = np.where(out, heading + back, heading + turn * DT)
+            pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         scene.append(observed(rng, pos.copy(), factor, p_detect, depth, boxes))
     return scene
 
@@ -270,8 +282,10 @@ def main():
     except ImportError:
         have_norfair = False
     print(f"rangefuse {rf.__version__}: mean over 3 seeds of 16 people, 200 frames at 10 Hz")
+    reversing = partial(turning, reversals=True)
     scenes = {"crossing": (crossing, 1.0), "crossing, 20 % missed": (crossing, 0.8), "turning": (turning, 1.0),
-              "turning, 20 % missed": (turning, 0.8), "groups": (groups, 1.0),
+              "turning, 20 % missed": (turning, 0.8), "turning back at once at the edges": (reversing, 1.0),
+              "turning back at once, 20 % missed": (reversing, 0.8), "groups": (groups, 1.0),
               "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
     for name, (make_scene, p_detect) in scenes.items():
         runs = [make_scene(seed, p_detect) for seed in range(3)]
