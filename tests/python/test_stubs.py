@@ -25,25 +25,7 @@ def runtime_params(obj):
     """Parameter names from pybind11's signature line(s), one list per overload."""
     if inspect.isfunction(obj):  # a Python-level addition such as from_camera_info
         return [[name for name in inspect.signature(obj).parameters if name != "self"]]
-    doc = obj.__doc__ or ""
-    name = obj.__name__
-    signatures = re.findall(rf"^(?:\d+\. )?{re.escape(name)}\((.*)\) ->", doc, flags=re.M)
-    result = []
-    for signature in signatures:
-        depth, current, params = 0, "", []
-        for ch in signature:
-            depth += ch in "([{"
-            depth -= ch in ")]}"
-            if ch == "," and depth == 0:
-                params.append(current)
-                current = ""
-            else:
-                current += ch
-        if current.strip():
-            params.append(current)
-        names = [p.split(":")[0].split("=")[0].strip() for p in params]
-        result.append([n for n in names if n not in ("self", "*", "/")])
-    return result
+    return [[name for name, _, _ in params] for params, _ in runtime_signatures(obj)]
 
 
 def split_top_level(text):
