@@ -488,8 +488,9 @@ Status PyTracker::update_rows(const TrackerRows& rows, std::size_t n, double t, 
     PositionObservation<double>& z = observations_[i];
     z = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, source, fallback_variance);
     z.second_pass = rows.second_pass && rows.second_pass[i];
-    if (rows.height && rows.height_sigma)
+    if (rows.height && rows.height_sigma) {
       z.height = rows.height[i], z.height_var = rows.height_sigma[i] * rows.height_sigma[i];
+    }
     if (rows.boxes) z.box = {rows.boxes[4 * i], rows.boxes[4 * i + 1], rows.boxes[4 * i + 2], rows.boxes[4 * i + 3]};
   }
   const Status status = core_->update(observations_.data(), n, t, ids);

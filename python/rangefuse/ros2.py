@@ -38,8 +38,9 @@ Publishes, for every frame, at the frame's stamp:
 Tracker parameters (when no Tracker is passed in): ``tracker.accel_sigma``
 (1.0), ``tracker.manoeuvre_sigma`` (10.0; 0 for one constant-velocity model),
 ``tracker.gate`` (0.997), ``tracker.n_init`` (3), ``tracker.max_missed`` (5)
-and ``tracker.score_threshold`` (0.0: off; detections scoring below it take
-only the tracks the others left), as ``rf.Tracker`` takes them.
+``tracker.score_threshold`` (0.0: off; detections scoring below it take
+only the tracks the others left) and ``tracker.iou_weight`` (0.0: off; the
+image-plane overlap cue), as ``rf.Tracker`` takes them.
 
 Requires the ``ros2`` extra (rclpy and the message packages from PyPI).
 """
@@ -264,7 +265,7 @@ class FrameRunner:
 
 
 TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
-                      "score_threshold": 0.0}  # fmt: skip
+                      "score_threshold": 0.0, "iou_weight": 0.0}  # fmt: skip
 
 
 def diagnostics(tracker: Tracker, stamp: float, milliseconds: float) -> str:

@@ -197,12 +197,13 @@ def test_the_tracker_comes_from_the_nodes_parameters(ros):
     node = ros2.create_node(lambda image: BOXES, rf.SizePrior())
     tracker = node.runner.tracker
     assert (tracker.accel_sigma, tracker.manoeuvre_sigma, tracker.score_threshold) == (1.0, 10.0, None)
+    assert tracker.iou_weight == 0.0
     node.destroy_node()
     overrides = [Parameter("tracker.manoeuvre_sigma", value=0.0), Parameter("tracker.score_threshold", value=0.4),
-                 Parameter("tracker.n_init", value=1)]  # fmt: skip
+                 Parameter("tracker.n_init", value=1), Parameter("tracker.iou_weight", value=4.0)]  # fmt: skip
     node = ros2.create_node(lambda image: BOXES, rf.SizePrior(), parameter_overrides=overrides)
     tracker = node.runner.tracker
-    assert (tracker.manoeuvre_sigma, tracker.score_threshold, tracker.n_init) == (0.0, 0.4, 1)
+    assert (tracker.manoeuvre_sigma, tracker.score_threshold, tracker.n_init, tracker.iou_weight) == (0.0, 0.4, 1, 4.0)
     node.destroy_node()
 
 
