@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import pathlib
+import shutil
 import sys
 from collections.abc import Sequence
 
@@ -58,9 +60,11 @@ def _bag(args: argparse.Namespace) -> int:
 
     try:
         topics = dict(_role_topic(text) for text in args.topic)
-        rows, runner = bag.run(args.path, load_detector(args.detector), make_ranger(args.ranger, args.real_height),
-                               topics)  # fmt: skip
-        written = bag.write_csv(rows, args.out)
+        detector, ranger = load_detector(args.detector), make_ranger(args.ranger, args.real_height)
+        out = pathlib.Path(args.out)
+        rows, runner = _bag_to(out, lambda tracks: bag.run(args.path, detector, ranger, topics, tracks=tracks,
+                                                            progress=not args.quiet))  # fmt: skip
+        written = bag.write_csv(rows, out)
     except (FileNotFoundError, ValueError, ImportError) as error:
         print(f"rangefuse bag: {error}", file=sys.stderr)
         return 2
@@ -68,8 +72,24 @@ def _bag(args: argparse.Namespace) -> int:
         print(f"rangefuse bag: {error.strerror or error}", file=sys.stderr)
         return 2
     print(f"{runner.frames} frames, {len(rows)} observations, {len(runner.tracker.trajectories())} tracks")
-    print(f"wrote {written}")
+    print(f"wrote {written} and the tracks' messages to {out / 'tracks'}")
     return 0
+
+
+def _bag_to(out: pathlib.Path, run):
+    """run(tracks) with a new rosbag2 out/tracks; an error leaves none behind."""
+    from . import bag
+
+    tracks = out / "tracks"
+    if tracks.exists():
+        raise ValueError(f"{str(tracks)!r} exists: remove it or choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        with bag.TrackBag(tracks) as writer:
+            return run(writer)
+    except BaseException:
+        shutil.rmtree(tracks, ignore_errors=True)
+        raise
 
 
 def _role_topic(text: str) -> tuple[str, str]:
@@ -165,7 +185,9 @@ def build_parser() -> argparse.ArgumentParser:
     bag.add_argument("--topic", action="append", default=[], metavar="ROLE=NAME",
                      help="a topic's name for camera_info, image, depth, scan or odom (defaults: /camera_info, "
                           "/image, /depth, /scan, /odom)")  # fmt: skip
-    bag.add_argument("--out", default="rangefuse-bag", help="output folder (default: %(default)s)")
+    bag.add_argument("--out", default="rangefuse-bag",
+                     help="folder for observations.csv and the rosbag2 'tracks' (default: %(default)s)")  # fmt: skip
+    bag.add_argument("--quiet", action="store_true", help="no progress bar")
     bag.set_defaults(run=_bag)
     return parser
 

@@ -159,20 +159,29 @@ def track_markers(tracks, ended: Sequence[int], header):
     return MarkerArray(markers=markers)
 
 
+def track_pose_values(track) -> tuple[float, float, float, list[float]]:
+    """A track's pose as tracks/poses and tracks/pose carry it: x, y, the heading of its velocity
+    (0 at rest) and the row-major 6x6 covariance with the (x, y) block filled."""
+    speed = track.velocity
+    heading = math.atan2(speed[1], speed[0]) if np.hypot(*speed) > 0 else 0.0
+    covariance = [float(v) for v in ros_shapes.covariance_36(track.position_cov)]
+    return float(track.position[0]), float(track.position[1]), heading, covariance
+
+
 def track_poses(tracks, header):
     """PoseArray of the live tracks, and a PoseWithCovarianceStamped per track."""
     from geometry_msgs.msg import Pose, PoseArray, PoseWithCovarianceStamped
 
     array, each = PoseArray(header=header), []
     for track in tracks:
+        x, y, heading, covariance = track_pose_values(track)
         pose = Pose()
-        pose.position.x, pose.position.y = float(track.position[0]), float(track.position[1])
-        speed = track.velocity
-        pose.orientation = yaw_quaternion(math.atan2(speed[1], speed[0]) if np.hypot(*speed) > 0 else 0.0)
+        pose.position.x, pose.position.y = x, y
+        pose.orientation = yaw_quaternion(heading)
         array.poses.append(pose)
         stamped = PoseWithCovarianceStamped(header=header)
         stamped.pose.pose = pose
-        stamped.pose.covariance = [float(v) for v in ros_shapes.covariance_36(track.position_cov)]
+        stamped.pose.covariance = covariance
         each.append(stamped)
     return array, each
 

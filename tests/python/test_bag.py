@@ -90,16 +90,47 @@ def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch):
         rows = list(csv.DictReader(f))
     camera = rf.PinholeCamera(500.0, 500.0, 320.0, 240.0, 640, 480)
     pipeline = rf.Pipeline(camera, rf.SizePrior(), tracker=rf.Tracker())
-    expected = []
+    expected, tracks = [], []
     detect = __import__("bag_detector").make()
     for k, pose in enumerate(poses):
         obs = pipeline.process(detections=detect(None), t=100 + k * 0.1, pose=pose)
         expected += [(k, int(obs.track_id[i]), obs.x[i], obs.y[i], obs.cov[i, 0, 0]) for i in range(len(obs))]
+        tracks.append([t for t in pipeline.tracker.active() if t.state != "tentative"])
     assert len(rows) == len(expected) == 24
     for row, (k, track_id, x, y, var) in zip(rows, expected):
         assert int(row["frame"]) == k and int(row["track_id"]) == track_id and row["frame_id"] == "odom"
         assert float(row["x"]) == pytest.approx(x, rel=1e-12) and float(row["y"]) == pytest.approx(y, rel=1e-12)
         assert float(row["cov_xx"]) == pytest.approx(var, rel=1e-12)
+    arrays, each = read_tracks(tmp_path / "out" / "tracks")
+    assert len(arrays) == len(poses) and len(each) == sum(map(len, tracks)) > 0
+    stamps = [100 * 10**9 + k * 100_000_000 for k in range(len(poses))]
+    assert [ns for ns, _ in arrays] == stamps
+    for (ns, array), live in zip(arrays, tracks):
+        assert array.header.frame_id == "odom" and array.header.stamp.sec * 10**9 + array.header.stamp.nanosec == ns
+        got = [(p.position.x, p.position.y) for p in array.poses]
+        np.testing.assert_allclose(got, [t.position for t in live], rtol=1e-12)
+    flat = [t for live in tracks for t in live]
+    for (_, stamped), track in zip(each, flat):
+        cov = np.asarray(stamped.pose.covariance).reshape(6, 6)
+        np.testing.assert_allclose(cov[:2, :2], track.position_cov, rtol=1e-12)
+        vx, vy = track.velocity
+        q = stamped.pose.pose.orientation
+        assert math.atan2(2 * q.w * q.z, 1 - 2 * q.z**2) == pytest.approx(math.atan2(vy, vx), abs=1e-12)
+    # Again into the same --out: the tracks bag is not overwritten, and nothing is left half-written.
+    assert main(["bag", "walk", "--detector", "bag_detector:make", "--out", "out", "--quiet"]) == 2
+
+
+def read_tracks(path):
+    """([(ns, PoseArray)], [(ns, PoseWithCovarianceStamped)]) of a tracks bag, in time order."""
+    from rosbags.highlevel import AnyReader
+    from rosbags.typesys import Stores, get_typestore
+
+    arrays, each = [], []
+    with AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE)) as reader:
+        for connection, ns, raw in reader.messages():
+            message = reader.deserialize(raw, connection.msgtype)
+            (arrays if connection.topic == "/tracks/poses" else each).append((ns, message))
+    return arrays, each
 
 
 def test_bad_bags_and_topics_exit_2_with_one_line(tmp_path, monkeypatch, capsys):
@@ -110,6 +141,7 @@ def test_bad_bags_and_topics_exit_2_with_one_line(tmp_path, monkeypatch, capsys)
     monkeypatch.chdir(tmp_path)
     assert main(["bag", "missing", "--detector", "bag_detector:make"]) == 2
     assert "no bag at 'missing'" in capsys.readouterr().err
+    assert not (tmp_path / "rangefuse-bag" / "tracks").exists()  # a failed run leaves no tracks bag
     assert main(["bag", "walk", "--detector", "bag_detector:make", "--topic", "image=/camera/image_raw"]) == 2
     assert "no topic '/camera/image_raw'" in capsys.readouterr().err
     assert main(["bag", "walk", "--detector", "bag_detector:make", "--topic", "lidar"]) == 2
