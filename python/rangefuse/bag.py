@@ -120,13 +120,15 @@ def run(
     *,
     tracks: TrackBag | None = None,
     progress: bool = False,
+    slop: float = 0.1,
 ) -> tuple[list[dict], FrameRunner]:
     """The observation rows of every image of the bag, and the runner (its tracker holds the tracks);
-    each frame's tracks also go to `tracks` when given. `progress` shows a bar of the messages read."""
+    each frame's tracks also go to `tracks` when given. `progress` shows a bar of the messages read;
+    `slop` is FrameRunner's (s)."""
     path = pathlib.Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no bag at {str(path)!r}")
-    runner = FrameRunner(ranger)
+    runner = FrameRunner(ranger, slop=slop)
     handlers = {"camera_info": runner.on_camera_info, "depth": runner.on_depth, "scan": runner.on_scan,
                 "odom": runner.on_odometry}  # fmt: skip
     rows = []

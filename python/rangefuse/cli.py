@@ -63,7 +63,7 @@ def _bag(args: argparse.Namespace) -> int:
         detector, ranger = load_detector(args.detector), make_ranger(args.ranger, args.real_height)
         out = pathlib.Path(args.out)
         rows, runner = _bag_to(out, lambda tracks: bag.run(args.path, detector, ranger, topics, tracks=tracks,
-                                                            progress=not args.quiet))  # fmt: skip
+                                                            progress=not args.quiet, slop=args.slop))  # fmt: skip
         written = bag.write_csv(rows, out)
     except (FileNotFoundError, ValueError, ImportError) as error:
         print(f"rangefuse bag: {error}", file=sys.stderr)
@@ -99,6 +99,16 @@ def _role_topic(text: str) -> tuple[str, str]:
     if role not in TOPICS or not topic:
         raise ValueError(f"--topic must be ROLE=NAME with ROLE one of {', '.join(TOPICS)}, got {text!r}")
     return role, topic
+
+
+def _at_least_zero(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (value >= 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be finite and >= 0, got {text}")
+    return value
 
 
 def _positive(kind, upper=None):
@@ -187,6 +197,8 @@ def build_parser() -> argparse.ArgumentParser:
                           "/image, /depth, /scan, /odom)")  # fmt: skip
     bag.add_argument("--out", default="rangefuse-bag",
                      help="folder for observations.csv and the rosbag2 'tracks' (default: %(default)s)")  # fmt: skip
+    bag.add_argument("--slop", type=_at_least_zero, default=0.1,
+                     help="seconds a depth image or scan may be from a frame (default: %(default)s)")  # fmt: skip
     bag.add_argument("--quiet", action="store_true", help="no progress bar")
     bag.set_defaults(run=_bag)
     return parser

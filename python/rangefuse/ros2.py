@@ -13,9 +13,12 @@ Subscribes (topic names are ROS parameters of the same name, remappable):
   vision_msgs is importable;
 - ``depth`` (sensor_msgs/Image, 32FC1 in metres or 16UC1 in millimetres, the
   REP-118 encodings), ``scan`` (sensor_msgs/LaserScan) and ``odom``
-  (nav_msgs/Odometry): the latest of each is used with the next frame; a
-  scan once only, measured at its own stamp (``scan_t``: the tracker takes
-  it at that time, re-filtering it in when it is older than the frame). With
+  (nav_msgs/Odometry): the latest of each is used with the next frame when
+  its stamp is within ``slop`` seconds of the frame's (a ROS parameter,
+  default 0.1, as message_filters' approximate-time slop; farther, the frame
+  runs without it, or waits when its lone ranger needs it); a scan once
+  only, measured at its own stamp (``scan_t``: the tracker takes it at that
+  time, re-filtering it in when it is older than the frame). With
   odometry, observations and tracks are in its world frame (``header.frame_id``,
   usually odom), with the pose at each time (the frame's, the scan's)
   interpolated between the odometry messages around it (``rf.Pose2D.interpolate``;
@@ -200,19 +203,25 @@ class FrameRunner:
     What the node and ``rangefuse bag`` share; no ROS import. ``process``
     returns the frame's Observations, or None (with the reason in ``skipped``)
     before a CameraInfo, or while a lone ranger's data has not arrived.
-    Each scan is used once, at its own stamp (Pipeline.process's scan_t).
-    The pose at a time is interpolated between the odometry messages around
-    it (the last ``odometry_kept``, by stamp), or the nearest one outside them.
+    A depth image or scan is used with a frame only when its stamp is within
+    ``slop`` seconds of the frame's. Each scan is used once, at its own stamp
+    (Pipeline.process's scan_t). The pose at a time is interpolated between
+    the odometry messages around it (the last ``odometry_kept``, by stamp),
+    or the nearest one outside them.
     """
 
     odometry_kept = 256  # 2.5 s of 100 Hz odometry
 
-    def __init__(self, ranger=None, tracker=None):
+    def __init__(self, ranger=None, tracker=None, slop: float = 0.1):
+        if not (isinstance(slop, (int, float)) and math.isfinite(slop) and slop >= 0):
+            raise ValueError(f"slop must be seconds >= 0 (how far a depth image or scan may be from a frame), "
+                             f"got {slop!r}")  # fmt: skip
         self.ranger = ranger if ranger is not None else SizePrior()
         self.tracker = tracker if tracker is not None else Tracker()
+        self.slop = float(slop)
         self.camera = self.pipeline = None
         self.depth = self.scan = None
-        self.scan_t = None
+        self.depth_t = self.scan_t = None
         self.pose_stamps: list[float] = []  # increasing, with the poses in the same order
         self.poses: list[Pose2D] = []
         self.world_frame = "odom"
@@ -225,7 +234,7 @@ class FrameRunner:
             self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
 
     def on_depth(self, msg) -> None:
-        self.depth = image_array(msg)
+        self.depth, self.depth_t = image_array(msg), stamp_seconds(msg.header.stamp)
 
     def on_scan(self, msg) -> None:
         self.scan, self.scan_t = ros_shapes.scan_from_ros(msg), stamp_seconds(msg.header.stamp)
@@ -257,20 +266,27 @@ class FrameRunner:
         if self.pipeline is None:
             self.skipped = "no camera_info yet: frame skipped"
             return None
-        data = {"depth": self.depth, "scan": self.scan}
+        t = stamp_seconds(stamp)
+        data = {
+            "depth": self.synchronised(self.depth, self.depth_t, t),
+            "scan": self.synchronised(self.scan, self.scan_t, t),
+        }
         if not isinstance(self.ranger, Fusion):  # a Fusion uses what is present; a ranger only its own
             needs = set(getattr(self.ranger, "needs", ()))
             if any(data[n] is None for n in needs):
-                self.skipped = f"waiting for {sorted(needs)}: frame skipped"
+                self.skipped = f"waiting for {sorted(needs)} within slop {self.slop} s of the frame: frame skipped"
                 return None
             data = {key: value for key, value in data.items() if key in needs}
-        t = stamp_seconds(stamp)
         if data.get("scan") is not None:
             data.update(scan_t=self.scan_t, scan_pose=self.pose_at(self.scan_t))
             self.scan = None  # measured once, at its own time
         obs = self.pipeline.process(detections=detections, t=t, pose=self.pose_at(t), **data)
         self.frames += 1
         return obs
+
+    def synchronised(self, value, value_t, t: float):
+        """value, when its stamp value_t is within slop of the frame's time t; else None."""
+        return value if value is not None and abs(value_t - t) <= self.slop else None
 
 
 TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
@@ -304,7 +320,8 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             super().__init__(node_name, parameter_overrides=parameter_overrides or [])
             topics = {name: self.declare_parameter(name, name).value
                       for name in ("camera_info", "image", "detections", "depth", "scan", "odom")}  # fmt: skip
-            self.runner = FrameRunner(ranger, tracker if tracker is not None else self.tracker_from_parameters())
+            slop = self.declare_parameter("slop", 0.1).value
+            self.runner = FrameRunner(ranger, tracker if tracker is not None else self.tracker_from_parameters(), slop)
             self.detector = detector
             self.create_subscription(CameraInfo, topics["camera_info"], self.runner.on_camera_info, 10)
             self.create_subscription(Image, topics["depth"], self.runner.on_depth, 10)

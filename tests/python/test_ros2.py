@@ -197,13 +197,15 @@ def test_the_tracker_comes_from_the_nodes_parameters(ros):
     node = ros2.create_node(lambda image: BOXES, rf.SizePrior())
     tracker = node.runner.tracker
     assert (tracker.accel_sigma, tracker.manoeuvre_sigma, tracker.score_threshold) == (1.0, 10.0, None)
-    assert tracker.iou_weight == 0.0
+    assert tracker.iou_weight == 0.0 and node.runner.slop == 0.1
     node.destroy_node()
     overrides = [Parameter("tracker.manoeuvre_sigma", value=0.0), Parameter("tracker.score_threshold", value=0.4),
-                 Parameter("tracker.n_init", value=1), Parameter("tracker.iou_weight", value=4.0)]  # fmt: skip
+                 Parameter("tracker.n_init", value=1), Parameter("tracker.iou_weight", value=4.0),
+                 Parameter("slop", value=0.05)]  # fmt: skip
     node = ros2.create_node(lambda image: BOXES, rf.SizePrior(), parameter_overrides=overrides)
     tracker = node.runner.tracker
     assert (tracker.manoeuvre_sigma, tracker.score_threshold, tracker.n_init, tracker.iou_weight) == (0.0, 0.4, 1, 4.0)
+    assert node.runner.slop == 0.05
     node.destroy_node()
 
 
@@ -304,3 +306,44 @@ def test_detection_arrays_become_pixel_boxes_with_their_best_score():
     np.testing.assert_array_equal(detections.xyxy, [[300.0, 190, 340, 290], [90, 20, 111, 80]])
     np.testing.assert_array_equal(detections.scores, [0.9, 1.0])
     assert boxes_from_detection_array(Msg(detections=[])).xyxy.shape == (0, 4)
+
+
+def depth_message(seconds, metres=6.0):
+    from sensor_msgs.msg import Image
+
+    msg = Image(height=480, width=640, encoding="32FC1", step=640 * 4)
+    msg.data = np.full((480, 640), metres, np.float32).tobytes()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(seconds), round((seconds % 1) * 1e9)
+    return msg
+
+
+def test_a_depth_image_or_scan_farther_than_the_slop_is_not_used_with_a_frame():
+    """Approximate-time synchronisation: a depth image 0.25 s from the frame (slop 0.1 s) is not
+    measured; a lone DepthMap waits (the frame is skipped, saying why), a Fusion ranges with the size
+    prior alone; with slop=0.3 the same depth is used. A scan outside the slop waits for a nearer frame."""
+    require_module("sensor_msgs")
+    from rangefuse.ros2 import FrameRunner
+
+    lone = FrameRunner(rf.DepthMap())
+    lone.on_camera_info(camera_info())
+    lone.on_depth(depth_message(99.75))
+    assert lone.process(BOXES, image(0).header.stamp) is None and "slop 0.1 s" in lone.skipped
+    lone.on_depth(depth_message(100.05))
+    np.testing.assert_allclose(lone.process(BOXES, image(0).header.stamp).depth, 6.0)
+    fused = FrameRunner(rf.Fusion([rf.SizePrior(), rf.DepthMap()]))
+    fused.on_camera_info(camera_info())
+    fused.on_depth(depth_message(99.75))
+    alone = rf.Pipeline(fused.camera, rf.SizePrior()).process(detections=BOXES).depth
+    np.testing.assert_allclose(fused.process(BOXES, image(0).header.stamp).depth, alone, rtol=1e-12)
+    wide = FrameRunner(rf.Fusion([rf.SizePrior(), rf.DepthMap()]), slop=0.3)
+    wide.on_camera_info(camera_info())
+    wide.on_depth(depth_message(99.75))
+    assert not np.allclose(wide.process(BOXES, image(0).header.stamp).depth, alone)
+    scans = FrameRunner(rf.Fusion([rf.SizePrior(), rf.LaserSector()]))
+    scans.on_camera_info(camera_info())
+    scans.on_scan(scan_message(100.35))
+    assert getattr(scans.process(BOXES, image(0).header.stamp), "scan_observations", None) is None  # 0.35 s off
+    assert scans.process(BOXES, image(3).header.stamp).scan_observations.t == pytest.approx(100.35)
+    for bad in (-0.1, math.nan, math.inf, "0.1"):
+        with pytest.raises(ValueError, match="slop"):
+            FrameRunner(slop=bad)
