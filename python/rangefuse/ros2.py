@@ -38,6 +38,13 @@ Publishes, for every frame, at the frame's stamp:
   mean normalised innovation squared, 2 when the noise is honest, and the
   noise scales in use).
 
+Ranger, camera and frame parameters: ``ranger`` (size_prior, depth_map,
+fusion or lidar; default size_prior, or ``--ranger``), ``real_height`` (the
+size prior's object height, 1.7 m, or ``--real-height``),
+``camera.rectified`` (False: the boxes are in the raw image, CameraInfo's K
+and D; True: in image_proc's rectified image, its P) and ``base_frame``
+(base_link: the frame_id of what is published before any odometry).
+
 Tracker parameters (when no Tracker is passed in): ``tracker.accel_sigma``
 (1.0), ``tracker.manoeuvre_sigma`` (10.0; 0 for one constant-velocity model),
 ``tracker.gate`` (0.997), ``tracker.n_init`` (3), ``tracker.max_missed`` (5)
@@ -191,7 +198,7 @@ def track_poses(tracks, header):
 
 def make_ranger(name: str, real_height: float):
     if name not in RANGERS:
-        raise ValueError(f"--ranger must be one of {', '.join(RANGERS)}, got {name!r}")
+        raise ValueError(f"ranger (--ranger, or the ROS parameter) must be one of {', '.join(RANGERS)}, got {name!r}")
     return {"size_prior": lambda: SizePrior(real_height), "depth_map": DepthMap,
             "fusion": lambda: Fusion([SizePrior(real_height), DepthMap(), LaserSector()]),
             "lidar": LaserSector}[name]()  # fmt: skip
@@ -212,13 +219,16 @@ class FrameRunner:
 
     odometry_kept = 256  # 2.5 s of 100 Hz odometry
 
-    def __init__(self, ranger=None, tracker=None, slop: float = 0.1):
+    def __init__(
+        self, ranger=None, tracker=None, slop: float = 0.1, rectified: bool = False, base_frame: str = "base_link"
+    ):
         if not (isinstance(slop, (int, float)) and math.isfinite(slop) and slop >= 0):
             raise ValueError(f"slop must be seconds >= 0 (how far a depth image or scan may be from a frame), "
                              f"got {slop!r}")  # fmt: skip
         self.ranger = ranger if ranger is not None else SizePrior()
         self.tracker = tracker if tracker is not None else Tracker()
         self.slop = float(slop)
+        self.rectified, self.base_frame = bool(rectified), str(base_frame)
         self.camera = self.pipeline = None
         self.depth = self.scan = None
         self.depth_t = self.scan_t = None
@@ -229,7 +239,7 @@ class FrameRunner:
         self.skipped = ""
 
     def on_camera_info(self, msg) -> None:
-        camera = ros_shapes.camera_from_camera_info(msg)
+        camera = ros_shapes.camera_from_camera_info(msg, rectified=self.rectified)
         if self.camera is None or repr(camera) != repr(self.camera):
             self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
 
@@ -260,7 +270,7 @@ class FrameRunner:
 
     @property
     def frame_id(self) -> str:
-        return self.world_frame if self.poses else "base_link"
+        return self.world_frame if self.poses else self.base_frame
 
     def process(self, detections, stamp):
         if self.pipeline is None:
@@ -320,8 +330,13 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             super().__init__(node_name, parameter_overrides=parameter_overrides or [])
             topics = {name: self.declare_parameter(name, name).value
                       for name in ("camera_info", "image", "detections", "depth", "scan", "odom")}  # fmt: skip
-            slop = self.declare_parameter("slop", 0.1).value
-            self.runner = FrameRunner(ranger, tracker if tracker is not None else self.tracker_from_parameters(), slop)
+            self.runner = FrameRunner(
+                ranger if ranger is not None else self.ranger_from_parameters(),
+                tracker if tracker is not None else self.tracker_from_parameters(),
+                self.declare_parameter("slop", 0.1).value,
+                self.declare_parameter("camera.rectified", False).value,
+                self.declare_parameter("base_frame", "base_link").value,
+            )
             self.detector = detector
             self.create_subscription(CameraInfo, topics["camera_info"], self.runner.on_camera_info, 10)
             self.create_subscription(Image, topics["depth"], self.runner.on_depth, 10)
@@ -341,6 +356,10 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
             self.diagnostics = self.create_publisher(String, "tracks/diagnostics", 10)
             self.live: set[int] = set()
+
+        def ranger_from_parameters(self):
+            name = self.declare_parameter("ranger", "size_prior").value
+            return make_ranger(name, self.declare_parameter("real_height", 1.7).value)
 
         def tracker_from_parameters(self) -> Tracker:
             values = {name: self.declare_parameter("tracker." + name, default).value
@@ -396,8 +415,8 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m rangefuse.ros2", description=__doc__.split("\n\n")[0])
     parser.add_argument("--detector", help="module:factory returning image -> boxes (else vision_msgs detections)")
-    parser.add_argument("--ranger", default="size_prior", choices=RANGERS)
-    parser.add_argument("--real-height", type=float, default=1.7, help="the size prior's object height (m)")
+    parser.add_argument("--ranger", choices=RANGERS, help="the ranger (default: the ROS parameter ranger, size_prior)")
+    parser.add_argument("--real-height", type=float, help="the size prior's object height (m; default 1.7)")
     return parser
 
 
@@ -408,14 +427,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         from .video import load_detector
 
         detector = load_detector(args.detector) if args.detector else None
-        ranger = make_ranger(args.ranger, args.real_height)
+        make_ranger(args.ranger or "size_prior", args.real_height or 1.7)  # refuses bad ones before ROS starts
     except (ImportError, ValueError) as error:
         print(f"rangefuse.ros2: {error}", file=sys.stderr)
         return 2
     import rclpy
+    from rclpy.parameter import Parameter
 
     rclpy.init(args=ros_args)
-    node = create_node(detector, ranger)
+    given = {"ranger": args.ranger, "real_height": args.real_height}
+    overrides = [Parameter(name, value=value) for name, value in given.items() if value is not None]
+    try:
+        node = create_node(detector, parameter_overrides=overrides)
+    except ValueError as error:  # a bad ROS parameter (ranger, real_height, slop, tracker.*)
+        print(f"rangefuse.ros2: {error}", file=sys.stderr)
+        rclpy.shutdown()
+        return 2
     try:
         rclpy.spin(node)
     except KeyboardInterrupt:

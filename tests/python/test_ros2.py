@@ -347,3 +347,28 @@ def test_a_depth_image_or_scan_farther_than_the_slop_is_not_used_with_a_frame():
     for bad in (-0.1, math.nan, math.inf, "0.1"):
         with pytest.raises(ValueError, match="slop"):
             FrameRunner(slop=bad)
+
+
+def test_the_ranger_camera_and_frames_come_from_the_nodes_parameters(ros):
+    from rclpy.parameter import Parameter
+
+    from rangefuse import ros2
+
+    node = ros2.create_node(lambda image: BOXES)
+    runner = node.runner
+    assert isinstance(runner.ranger, rf.SizePrior) and runner.ranger.real_height == 1.7
+    assert (runner.rectified, runner.frame_id) == (False, "base_link")
+    node.destroy_node()
+    overrides = [Parameter("ranger", value="fusion"), Parameter("real_height", value=1.5),
+                 Parameter("camera.rectified", value=True), Parameter("base_frame", value="robot")]  # fmt: skip
+    node = ros2.create_node(lambda image: BOXES, parameter_overrides=overrides)
+    runner = node.runner
+    assert isinstance(runner.ranger, rf.Fusion) and runner.ranger.rangers[0].real_height == 1.5
+    info = camera_info()
+    info.p = [480.0, 0.0, 310.0, 0.0, 0.0, 480.0, 230.0, 0.0, 0.0, 0.0, 1.0, 0.0]  # the rectified model differs
+    runner.on_camera_info(info)
+    # P's principal point in rangefuse's pixel coordinates: ROS's pixel centres are integers, ours + 0.5
+    assert (runner.camera.fx, runner.camera.cx) == (480.0, 310.5) and runner.frame_id == "robot"
+    node.destroy_node()
+    with pytest.raises(ValueError, match="ranger"):
+        ros2.create_node(lambda image: BOXES, parameter_overrides=[Parameter("ranger", value="sonar")])
