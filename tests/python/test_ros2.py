@@ -372,3 +372,137 @@ def test_the_ranger_camera_and_frames_come_from_the_nodes_parameters(ros):
     node.destroy_node()
     with pytest.raises(ValueError, match="ranger"):
         ros2.create_node(lambda image: BOXES, parameter_overrides=[Parameter("ranger", value="sonar")])
+
+
+# --- the node on all five inputs, against the truth -------------------------------------
+
+PEOPLE = np.array([[8.0, 1.0], [10.0, -1.5]])  # standing in the odom frame (m)
+
+
+def robot_at(k):
+    """The robot's odometry pose at frame k: 0.5 m/s forward, turning at 0.2 rad/s."""
+    return 0.05 * k, 0.0, 0.02 * k
+
+
+def people_in_base(k):
+    x, y, yaw = robot_at(k)
+    c, s = math.cos(yaw), math.sin(yaw)
+    return (PEOPLE - [x, y]) @ np.array([[c, -s], [s, c]])
+
+
+def true_boxes(k):
+    """The people's boxes (1.7 m tall, 0.5 m wide, feet 1.5 m below the camera) through camera_info()'s K."""
+    base = people_in_base(k)
+    forward, right = base[:, 0], -base[:, 1]
+    u = 320.0 + 500.0 * right / forward  # rangefuse pixel coordinates: ROS's cx 319.5 + 0.5
+    top, bottom, half = 240.0 - 500.0 * 0.2 / forward, 240.0 + 500.0 * 1.5 / forward, 500.0 * 0.25 / forward
+    return np.column_stack([u - half, top, u + half, bottom])
+
+
+def depth_image(k, rng):
+    """32FC1 metres: each person's box at its z-depth (1 % noise per pixel), the background at 30 m."""
+    from sensor_msgs.msg import Image
+
+    depth = np.full((480, 640), 30.0, np.float32)
+    for (x1, y1, x2, y2), z in sorted(zip(true_boxes(k), people_in_base(k)[:, 0]), key=lambda b: -b[1]):
+        rows, cols = slice(max(int(y1), 0), int(y2)), slice(max(int(x1), 0), int(x2))
+        depth[rows, cols] = z * (1 + 0.01 * rng.standard_normal(depth[rows, cols].shape))
+    msg = Image(height=480, width=640, encoding="32FC1", step=640 * 4, data=depth.tobytes())
+    msg.header.stamp = image(k).header.stamp
+    return msg
+
+
+LEGS = 0.06  # m: the radius of a person's legs together, as a 2D LIDAR at shin height sees them
+
+
+def laser_scan(k, seconds):
+    """A scan from the base frame's origin, returns on LEGS circles around the people, 30 m elsewhere."""
+    msg = scan_message(seconds)
+    angles = msg.angle_min + msg.angle_increment * np.arange(len(msg.ranges))
+    ranges = np.full(len(angles), 30.0)
+    for cx, cy in people_in_base(k):  # the nearer root of |r (cos a, sin a) - c| = LEGS
+        along = cx * np.cos(angles) + cy * np.sin(angles)
+        closest2 = cx**2 + cy**2 - along**2
+        hit = (closest2 <= LEGS**2) & (along > 0)
+        ranges = np.where(hit, np.minimum(ranges, along - np.sqrt(np.maximum(LEGS**2 - closest2, 0))), ranges)
+    msg.ranges = ranges.tolist()
+    return msg
+
+
+def test_the_node_tracks_people_from_camera_depth_scan_and_odometry_against_the_truth(ros):
+    """A robot driving and turning past two people standing still: CameraInfo, images, 32FC1 depth,
+    LaserScans 20 ms after each frame and odometry, published over DDS to the node (Fusion of the size
+    prior, the depth map and the LIDAR). Its tracks in odom must be where the people stand, inside their
+    published covariance."""
+    from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from sensor_msgs.msg import CameraInfo, Image, LaserScan
+    from std_msgs.msg import String
+
+    from rangefuse import ros2
+
+    frames, rng = 15, np.random.default_rng(5)
+    detected = []
+
+    def detector(frame):
+        detected.append(len(detected))
+        return true_boxes(detected[-1])
+
+    node = ros2.create_node(detector, parameter_overrides=[Parameter("ranger", value="fusion")])
+    probe = ros.create_node("truth_probe")
+    kinds = {"camera_info": CameraInfo, "image": Image, "depth": Image, "scan": LaserScan, "odom": Odometry}
+    publishers = {name: probe.create_publisher(kind, name, 10) for name, kind in kinds.items()}
+    received = {"poses": [], "pose": [], "diagnostics": []}
+    probe.create_subscription(PoseArray, "tracks/poses", received["poses"].append, 50)
+    probe.create_subscription(PoseWithCovarianceStamped, "tracks/pose", received["pose"].append, 100)
+    probe.create_subscription(String, "tracks/diagnostics", received["diagnostics"].append, 50)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    executor.add_node(probe)
+
+    def spin_until(done, limit=400):
+        for _ in range(limit):
+            executor.spin_once(timeout_sec=0.01)
+            if done():
+                return
+        raise AssertionError(f"timed out: {len(received['poses'])} frames received, {node.frames} processed")
+
+    try:
+        publishers["camera_info"].publish(camera_info())
+        spin_until(lambda: node.camera is not None)
+        for k in range(frames):
+            t = 100 + 0.1 * k
+            x, y, yaw = robot_at(k)
+            publishers["odom"].publish(stamped_odometry(t, x, yaw))
+            publishers["depth"].publish(depth_image(k, rng))
+            publishers["scan"].publish(laser_scan(k, t + 0.02))
+            spin_until(lambda k=k: node.runner.depth_t is not None and abs(node.runner.depth_t - (100 + 0.1 * k)) < 1e-6
+                       and node.runner.scan is not None)  # fmt: skip
+            publishers["image"].publish(image(k))
+            spin_until(lambda k=k: len(received["poses"]) == k + 1)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.01)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        probe.destroy_node()
+
+    last = received["poses"][-1]
+    assert last.header.frame_id == "odom" and len(last.poses) == 2
+    stamp = (last.header.stamp.sec, last.header.stamp.nanosec)
+    each = [m for m in received["pose"] if (m.header.stamp.sec, m.header.stamp.nanosec) == stamp]
+    assert len(each) == 2
+    errors, nees = [], []
+    for message in each:
+        p = message.pose.pose.position
+        truth = PEOPLE[np.argmin(np.hypot(*(PEOPLE - [p.x, p.y]).T))]
+        e = np.array([p.x, p.y]) - truth
+        cov = np.asarray(message.pose.covariance).reshape(6, 6)[:2, :2]
+        errors.append(float(np.hypot(*e))), nees.append(float(e @ np.linalg.solve(cov, e)))
+        assert errors[-1] < 0.1 and nees[-1] < 13.8, (e, cov)  # chi-square 2 dof, 0.999
+        assert np.sqrt(cov[0, 0]) < 0.1  # the LIDAR's and the depth's precision, not the size prior's
+    latencies = [json.loads(m.data)["processing_ms"] for m in received["diagnostics"]]
+    print(f"\nnode, five inputs: {frames} frames; track errors {np.round(errors, 3)} m, NEES {np.round(nees, 2)}; "
+          f"processing {np.median(latencies):.2f} ms per frame (median)")  # fmt: skip
