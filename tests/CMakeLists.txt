@@ -64,6 +64,15 @@ add_test(NAME optimised_examples_werror
                  -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DEIGEN_DIR=${_rf_eigen_include_dir}
                  "-DSOURCES=${_rf_optimised_list}" -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/compile_check.cmake)
 
+# The firmware example built and run natively at -O2, -O3 and -Os, as users
+# build it (the tests' Debug build with sanitizers can hide what the optimiser
+# changes).
+add_test(NAME optimised_firmware_pipeline_runs
+         COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include
+                 -DSOURCE=${PROJECT_SOURCE_DIR}/examples/firmware_pipeline.cpp
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/optimised_run "-DLEVELS=-O2|-O3|-Os"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/strict/run_optimised.cmake)
+
 add_test(NAME consumer_find_package
          COMMAND ${CMAKE_COMMAND} -DRANGEFUSE_BUILD_DIR=${PROJECT_BINARY_DIR}
                  -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer

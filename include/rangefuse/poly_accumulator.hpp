@@ -66,11 +66,16 @@ class PolyFitAccumulator {
       for (int k = 0; k < i; ++k) s -= l[i][k] * z[k];
       z[i] = s / l[i][i];
     }
+    // Back-substitution into a local, then published: with the stores to coef_
+    // read back inside this loop, GCC 12.2 at -O2 (x86-64) dropped them, and
+    // derivative() alone then read zeros (tests: optimised_firmware_pipeline_runs).
+    T c[terms];
     for (int i = terms; i-- > 0;) {
       T s = z[i];
-      for (int k = i + 1; k < terms; ++k) s -= l[k][i] * coef_[k];
-      coef_[i] = s / l[i][i];
+      for (int k = i + 1; k < terms; ++k) s -= l[k][i] * c[k];
+      c[i] = s / l[i][i];
     }
+    for (int i = 0; i < terms; ++i) coef_[i] = c[i];
     solved_ = true;
     return Status::ok;
   }
