@@ -13,8 +13,11 @@
 // uncertainty.hpp) takes the fused row and its covariance into the world
 // (odom) frame (frame.hpp, row_to_world), where the tracker runs, so the robot's own motion does not
 // appear as the person's. Beside it, a streaming PolyFitAccumulator of the
-// lateral world position (velocity from the fitted derivative). Everything
-// runs in float, with no heap.
+// lateral world position (velocity from the fitted derivative). Every fifth
+// frame's observation arrives late, after the next frame's (a message held up
+// on a bus): the re-filtering tracker (tracker.hpp, ReorderingTracker) takes
+// it at its own time and ends exactly where a tracker fed in order does.
+// Everything runs in float, with no heap.
 //
 // The scene is synthetic with known truth: one person walks across the view
 // while the robot drives forward at 0.3 m/s and turns right at 0.1 rad/s.
@@ -95,9 +98,15 @@ int main() {
   auto track = PolyFitAccumulator<2, float>::create(0.0f, kFrameSeconds * (kFrames - 1));
   TrackerOptions<float> tracking;
   tracking.accel_sigma = 0.5f;
-  auto tracker = KalmanTracker<4, 4, float>::create(tracking);
+  // In order, and with every fifth frame's observation delivered after the next frame's.
+  static ReorderingTracker<4, 4, 4, float> in_order, late;  // static: their kept updates are not for the stack
+  const float max_delay = 0.25f;
   const auto gate = FusionGate<float>::create(0.997f);  // chi-square thresholds, computed once
-  if (!camera.ok() || !track.ok() || !tracker.ok() || !gate.ok()) return 1;
+  if (!camera.ok() || !track.ok() || !gate.ok()) return 1;
+  if (in_order.reset(tracking, max_delay) != Status::ok || late.reset(tracking, max_delay) != Status::ok) return 1;
+  PositionObservation<float> held{};
+  float held_t = -1.0f;                 // < 0: nothing held
+  unsigned delivered_late = 0;          // held messages delivered after a later frame's
   BasicBoxDepthOptions<float> options;  // boxes, options and results in float: no double arithmetic
   options.scale = 0.001f;               // millimetres to metres
   float worst = 0.0f;
@@ -139,21 +148,39 @@ int main() {
     if (!row.valid) return 1;
     track.value.add(kFrameSeconds * frame, row.y);
     const PositionObservation<float> seen = tracker_observation(row, 0u, 0.25f);
+    const float t = kFrameSeconds * static_cast<float>(frame);
     std::int64_t id = -1;
-    if (tracker.value.update(&seen, 1, kFrameSeconds * frame, &id) != Status::ok || id != 0) return 1;
+    if (in_order.update(&seen, 1, t, &id) != Status::ok || id != 0) return 1;
+    if (frame % 5 == 4) {
+      held = seen, held_t = t;  // this frame's message is held up until after the next frame's
+    } else {
+      if (late.update(&seen, 1, t, &id) != Status::ok || id != 0) return 1;
+      if (held_t >= 0.0f && (late.update(&held, 1, held_t, &id) != Status::ok || id != 0)) return 1;
+      delivered_late += held_t >= 0.0f;
+      held_t = -1.0f;
+    }
     worst = std::fmax(worst, std::hypot(row.x - truth.x, row.y - truth.y));
   }
   if (track.value.solve() != Status::ok) return 1;
   const float t_end = kFrameSeconds * (kFrames - 1);
   const float lateral_speed = track.value.derivative(t_end);  // truth: -0.1 m per frame = -1 m/s
-  TrackView<float> person{};
-  tracker.value.for_each([&](const TrackView<float>& v) { person = v; });
-  const bool confirmed = tracker.value.size() == 1 && person.state == TrackState::confirmed;
+  std::int64_t last_id = -1;  // the last frame's held message arrives after the scene's end
+  if (held_t >= 0.0f && (late.update(&held, 1, held_t, &last_id) != Status::ok || last_id != 0)) return 1;
+  TrackView<float> person{}, refiltered{};
+  in_order.tracker().for_each([&](const TrackView<float>& v) { person = v; });
+  late.tracker().for_each([&](const TrackView<float>& v) { refiltered = v; });
+  bool same = late.tracker().size() == 1 && refiltered.x == person.x && refiltered.y == person.y &&
+              refiltered.vx == person.vx && refiltered.vy == person.vy;
+  for (int k = 0; k < 16; ++k) same = same && refiltered.p[k] == person.p[k];
+  const bool confirmed = in_order.tracker().size() == 1 && person.state == TrackState::confirmed;
   std::printf(
       "from a moving base, worst fused world error %.3f m; fitted lateral speed %.3f m/s (truth -1.000); "
-      "Kalman track %s, velocity (%.3f, %.3f) m/s (truth (-0.500, -1.000))\n",
+      "Kalman track %s, velocity (%.3f, %.3f) m/s (truth (-0.500, -1.000)); %u late observations "
+      "re-filtered, the track %s the in-order one\n",
       static_cast<double>(worst), static_cast<double>(lateral_speed), confirmed ? "confirmed" : "lost",
-      static_cast<double>(person.vx), static_cast<double>(person.vy));
+      static_cast<double>(person.vx), static_cast<double>(person.vy), static_cast<unsigned>(late.late()),
+      same ? "bit for bit" : "differs from");
   const bool kalman_ok = confirmed && std::fabs(person.vx + 0.5f) < 0.1f && std::fabs(person.vy + 1.0f) < 0.1f;
-  return worst < 0.2f && std::fabs(lateral_speed + 1.0f) < 0.05f && kalman_ok ? 0 : 1;
+  const bool late_ok = same && late.late() == delivered_late && delivered_late > 0 && late.refused() == 0;
+  return worst < 0.2f && std::fabs(lateral_speed + 1.0f) < 0.05f && kalman_ok && late_ok ? 0 : 1;
 }
