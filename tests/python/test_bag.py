@@ -1,4 +1,4 @@
-"""rangefuse bag: a rosbag2 written with rosbags (real messages, CDR-serialised), run offline.
+"""rangefuse bag: rosbag2 (sqlite3 and mcap) and ROS 1 bags written with rosbags (real messages), run offline.
 
 Reference: the same frames, camera and odometry through rf.Pipeline
 directly; the CLI's rows must equal them.
@@ -30,29 +30,45 @@ def make():
 """
 
 
-def write_bag(path, frames=12):
+def write_bag(path, frames=12, storage="sqlite3"):
+    """A bag of a walk: CameraInfo, odometry and images, as rosbag2 ("sqlite3" or "mcap", CDR) or as
+    a ROS 1 bag ("ros1", at path.bag). Returns the odometry poses and the bag's path."""
     require_module("rosbags")
-    from rosbags.rosbag2 import Writer
     from rosbags.typesys import Stores, get_typestore
 
-    ts = get_typestore(Stores.ROS2_HUMBLE)
+    ros1 = storage == "ros1"
+    ts = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
     T = ts.types
 
     def header(ns, frame_id):
-        return T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9),
-                                        frame_id=frame_id)  # fmt: skip
+        stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+        return T["std_msgs/msg/Header"](seq=0, stamp=stamp, frame_id=frame_id) if ros1 else \
+            T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame_id)  # fmt: skip
 
     roi = T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False)
+    p = np.array([500.0, 0, 319.5, 0, 0, 500.0, 239.5, 0, 0, 0, 1, 0])
+    calibration = {"d": np.zeros(5), "k": np.array(K), "r": np.eye(3).ravel(), "p": p}
+    if ros1:  # ROS 1 spells the calibration arrays in capitals
+        calibration = {key.upper(): value for key, value in calibration.items()}
     info = T["sensor_msgs/msg/CameraInfo"](header=header(0, "camera"), height=480, width=640,
-                                           distortion_model="plumb_bob", d=np.zeros(5), k=np.array(K),
-                                           r=np.eye(3).ravel(), p=np.array([500.0, 0, 319.5, 0, 0, 500.0, 239.5, 0, 0,
-                                                                            0, 1, 0]),
-                                           binning_x=0, binning_y=0, roi=roi)  # fmt: skip
+                                           distortion_model="plumb_bob", binning_x=0, binning_y=0, roi=roi,
+                                           **calibration)  # fmt: skip
+    serialize = ts.serialize_ros1 if ros1 else ts.serialize_cdr
     poses = []
-    with Writer(path, version=8) as writer:
+    if ros1:
+        from rosbags.rosbag1 import Writer
+
+        path = path.with_suffix(".bag")
+        writer = Writer(path)
+    else:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+        writer = Writer(path, version=8, storage_plugin=plugin)
+    with writer:
         kinds = {"/camera_info": info.__msgtype__, "/image": "sensor_msgs/msg/Image", "/odom": "nav_msgs/msg/Odometry"}
         connections = {topic: writer.add_connection(topic, kind, typestore=ts) for topic, kind in kinds.items()}
-        writer.write(connections["/camera_info"], 1, ts.serialize_cdr(info, info.__msgtype__))
+        writer.write(connections["/camera_info"], 1, serialize(info, info.__msgtype__))
         for k in range(frames):
             ns = 100 * 10**9 + k * 100_000_000
             yaw = 0.02 * k
@@ -70,22 +86,23 @@ def write_bag(path, frames=12):
                                                                 covariance=np.zeros(36))  # fmt: skip
             odom = T["nav_msgs/msg/Odometry"](header=header(ns - 1000, "odom"), child_frame_id="base_link", pose=pose,
                                               twist=twist)  # fmt: skip
-            writer.write(connections["/odom"], ns - 1000, ts.serialize_cdr(odom, odom.__msgtype__))
+            writer.write(connections["/odom"], ns - 1000, serialize(odom, odom.__msgtype__))
             pixels = np.zeros(640 * 480, np.uint8)
             image = T["sensor_msgs/msg/Image"](header=header(ns, "camera"), height=480, width=640, encoding="mono8",
                                                is_bigendian=0, step=640, data=pixels)  # fmt: skip
-            writer.write(connections["/image"], ns, ts.serialize_cdr(image, image.__msgtype__))
+            writer.write(connections["/image"], ns, serialize(image, image.__msgtype__))
             poses.append(rf.Pose2D(0.05 * k, 0.0, yaw, cov=np.diag([0.01, 0.01, 1e-4])))
-    return poses
+    return poses, path
 
 
-def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch):
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap", "ros1"])
+def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch, storage):
     from rangefuse.cli import main
 
-    poses = write_bag(tmp_path / "walk")
+    poses, bag = write_bag(tmp_path / "walk", storage=storage)
     (tmp_path / "bag_detector.py").write_text(DETECTOR)
     monkeypatch.chdir(tmp_path)
-    assert main(["bag", "walk", "--detector", "bag_detector:make", "--out", "out"]) == 0
+    assert main(["bag", bag.name, "--detector", "bag_detector:make", "--out", "out"]) == 0
     with open(tmp_path / "out" / "observations.csv") as f:
         rows = list(csv.DictReader(f))
     camera = rf.PinholeCamera(500.0, 500.0, 320.0, 240.0, 640, 480)
@@ -117,7 +134,7 @@ def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch):
         q = stamped.pose.pose.orientation
         assert math.atan2(2 * q.w * q.z, 1 - 2 * q.z**2) == pytest.approx(math.atan2(vy, vx), abs=1e-12)
     # Again into the same --out: the tracks bag is not overwritten, and nothing is left half-written.
-    assert main(["bag", "walk", "--detector", "bag_detector:make", "--out", "out", "--quiet"]) == 2
+    assert main(["bag", bag.name, "--detector", "bag_detector:make", "--out", "out", "--quiet"]) == 2
 
 
 def read_tracks(path):
