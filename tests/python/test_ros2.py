@@ -67,13 +67,51 @@ def moving_boxes(k):
     return BOXES + [[-2 * k, 0, -2 * k, 0], [2 * k, 0, 2 * k, 0]]
 
 
+class NodeProbe:
+    """A probe node beside the node under test, on one executor: it publishes the inputs
+    (`publish`: topic -> message type) and records the node's tracks/poses, tracks/pose,
+    tracks/markers and tracks/diagnostics in `received`."""
+
+    def __init__(self, ros, node, name: str, publish: dict):
+        from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
+        from rclpy.executors import SingleThreadedExecutor
+        from std_msgs.msg import String
+        from visualization_msgs.msg import MarkerArray
+
+        self.node, self.probe = node, ros.create_node(name)
+        self.publishers = {topic: self.probe.create_publisher(kind, topic, 10) for topic, kind in publish.items()}
+        self.received = {"poses": [], "pose": [], "markers": [], "diagnostics": []}
+        for key, kind, depth in (("poses", PoseArray, 50), ("pose", PoseWithCovarianceStamped, 100),
+                                 ("markers", MarkerArray, 50), ("diagnostics", String, 50)):  # fmt: skip
+            self.probe.create_subscription(kind, f"tracks/{key}", self.received[key].append, depth)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(node)
+        self.executor.add_node(self.probe)
+
+    def publish(self, topic: str, message) -> None:
+        self.publishers[topic].publish(message)
+
+    def spin_until(self, done, limit=400) -> None:
+        for _ in range(limit):
+            self.executor.spin_once(timeout_sec=0.01)
+            if done():
+                return
+        raise AssertionError(f"timed out: {len(self.received['poses'])} frames received, {self.node.frames} processed")
+
+    def settle(self) -> None:
+        """Lets the last frame's per-track messages arrive."""
+        for _ in range(20):
+            self.executor.spin_once(timeout_sec=0.01)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self.probe.destroy_node()
+
+
 def test_the_node_publishes_what_the_pipeline_computes(ros):
-    from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
     from sensor_msgs.msg import CameraInfo, Image
-    from std_msgs.msg import String
-    from visualization_msgs.msg import MarkerArray
 
     from rangefuse import ros2
 
@@ -87,39 +125,19 @@ def test_the_node_publishes_what_the_pipeline_computes(ros):
         return boxes_by_stamp[k]
 
     node = ros2.create_node(detector, rf.SizePrior(), rf.Tracker(n_init=2))
-    probe = ros.create_node("probe")
-    publishers = {name: probe.create_publisher(kind, name, 10)
-                  for name, kind in (("camera_info", CameraInfo), ("image", Image), ("odom", Odometry))}  # fmt: skip
-    received = {"poses": [], "pose": [], "markers": [], "diagnostics": []}
-    probe.create_subscription(PoseArray, "tracks/poses", received["poses"].append, 50)
-    probe.create_subscription(PoseWithCovarianceStamped, "tracks/pose", received["pose"].append, 100)
-    probe.create_subscription(MarkerArray, "tracks/markers", received["markers"].append, 50)
-    probe.create_subscription(String, "tracks/diagnostics", received["diagnostics"].append, 50)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    executor.add_node(probe)
-
-    def spin_until(done, limit=400):
-        for _ in range(limit):
-            executor.spin_once(timeout_sec=0.01)
-            if done():
-                return
-        raise AssertionError(f"timed out: {len(received['poses'])} frames received, {node.frames} processed")
-
+    probe = NodeProbe(ros, node, "probe", {"camera_info": CameraInfo, "image": Image, "odom": Odometry})
+    received = probe.received
     try:
-        publishers["camera_info"].publish(camera_info())
-        spin_until(lambda: node.camera is not None)
+        probe.publish("camera_info", camera_info())
+        probe.spin_until(lambda: node.camera is not None)
         for k in range(frames):
-            publishers["odom"].publish(odometry(k))
-            spin_until(lambda k=k: node.pose is not None and abs(node.pose.x - 0.05 * k) < 1e-12)
-            publishers["image"].publish(image(k))
-            spin_until(lambda k=k: len(received["poses"]) == k + 1)
-        for _ in range(20):  # let the per-track messages of the last frame arrive
-            executor.spin_once(timeout_sec=0.01)
+            probe.publish("odom", odometry(k))
+            probe.spin_until(lambda k=k: node.pose is not None and abs(node.pose.x - 0.05 * k) < 1e-12)
+            probe.publish("image", image(k))
+            probe.spin_until(lambda k=k: len(received["poses"]) == k + 1)
+        probe.settle()
     finally:
-        executor.shutdown()
-        node.destroy_node()
-        probe.destroy_node()
+        probe.close()
 
     # The same frames through the library.
     camera = rf.PinholeCamera.from_camera_info(camera_info())
@@ -434,12 +452,9 @@ def test_the_node_tracks_people_from_camera_depth_scan_and_odometry_against_the_
     LaserScans 20 ms after each frame and odometry, published over DDS to the node (Fusion of the size
     prior, the depth map and the LIDAR). Its tracks in odom must be where the people stand, inside their
     published covariance."""
-    from geometry_msgs.msg import PoseArray, PoseWithCovarianceStamped
     from nav_msgs.msg import Odometry
-    from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from sensor_msgs.msg import CameraInfo, Image, LaserScan
-    from std_msgs.msg import String
 
     from rangefuse import ros2
 
@@ -451,43 +466,25 @@ def test_the_node_tracks_people_from_camera_depth_scan_and_odometry_against_the_
         return true_boxes(detected[-1])
 
     node = ros2.create_node(detector, parameter_overrides=[Parameter("ranger", value="fusion")])
-    probe = ros.create_node("truth_probe")
     kinds = {"camera_info": CameraInfo, "image": Image, "depth": Image, "scan": LaserScan, "odom": Odometry}
-    publishers = {name: probe.create_publisher(kind, name, 10) for name, kind in kinds.items()}
-    received = {"poses": [], "pose": [], "diagnostics": []}
-    probe.create_subscription(PoseArray, "tracks/poses", received["poses"].append, 50)
-    probe.create_subscription(PoseWithCovarianceStamped, "tracks/pose", received["pose"].append, 100)
-    probe.create_subscription(String, "tracks/diagnostics", received["diagnostics"].append, 50)
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    executor.add_node(probe)
-
-    def spin_until(done, limit=400):
-        for _ in range(limit):
-            executor.spin_once(timeout_sec=0.01)
-            if done():
-                return
-        raise AssertionError(f"timed out: {len(received['poses'])} frames received, {node.frames} processed")
-
+    probe = NodeProbe(ros, node, "truth_probe", kinds)
+    received = probe.received
     try:
-        publishers["camera_info"].publish(camera_info())
-        spin_until(lambda: node.camera is not None)
+        probe.publish("camera_info", camera_info())
+        probe.spin_until(lambda: node.camera is not None)
         for k in range(frames):
             t = 100 + 0.1 * k
             x, y, yaw = robot_at(k)
-            publishers["odom"].publish(stamped_odometry(t, x, yaw))
-            publishers["depth"].publish(depth_image(k, rng))
-            publishers["scan"].publish(laser_scan(k, t + 0.02))
-            spin_until(lambda k=k: node.runner.depth_t is not None and abs(node.runner.depth_t - (100 + 0.1 * k)) < 1e-6
-                       and node.runner.scan is not None)  # fmt: skip
-            publishers["image"].publish(image(k))
-            spin_until(lambda k=k: len(received["poses"]) == k + 1)
-        for _ in range(20):
-            executor.spin_once(timeout_sec=0.01)
+            probe.publish("odom", stamped_odometry(t, x, yaw))
+            probe.publish("depth", depth_image(k, rng))
+            probe.publish("scan", laser_scan(k, t + 0.02))
+            probe.spin_until(lambda t=t: node.runner.depth_t is not None and abs(node.runner.depth_t - t) < 1e-6
+                             and node.runner.scan is not None)  # fmt: skip
+            probe.publish("image", image(k))
+            probe.spin_until(lambda k=k: len(received["poses"]) == k + 1)
+        probe.settle()
     finally:
-        executor.shutdown()
-        node.destroy_node()
-        probe.destroy_node()
+        probe.close()
 
     last = received["poses"][-1]
     assert last.header.frame_id == "odom" and len(last.poses) == 2
