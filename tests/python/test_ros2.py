@@ -327,10 +327,11 @@ def test_detection_arrays_become_pixel_boxes_with_their_best_score():
 
 
 def depth_message(seconds, metres=6.0):
+    """A 32FC1 depth image (metres) stamped `seconds`: `metres` everywhere, or the (480, 640) array given."""
     from sensor_msgs.msg import Image
 
-    msg = Image(height=480, width=640, encoding="32FC1", step=640 * 4)
-    msg.data = np.full((480, 640), metres, np.float32).tobytes()
+    depth = np.broadcast_to(np.asarray(metres, np.float32), (480, 640))
+    msg = Image(height=480, width=640, encoding="32FC1", step=640 * 4, data=np.ascontiguousarray(depth).tobytes())
     msg.header.stamp.sec, msg.header.stamp.nanosec = int(seconds), round((seconds % 1) * 1e9)
     return msg
 
@@ -418,16 +419,12 @@ def true_boxes(k):
 
 
 def depth_image(k, rng):
-    """32FC1 metres: each person's box at its z-depth (1 % noise per pixel), the background at 30 m."""
-    from sensor_msgs.msg import Image
-
+    """Frame k's depth image: each person's box at its z-depth (1 % noise per pixel), the background at 30 m."""
     depth = np.full((480, 640), 30.0, np.float32)
     for (x1, y1, x2, y2), z in sorted(zip(true_boxes(k), people_in_base(k)[:, 0]), key=lambda b: -b[1]):
         rows, cols = slice(max(int(y1), 0), int(y2)), slice(max(int(x1), 0), int(x2))
         depth[rows, cols] = z * (1 + 0.01 * rng.standard_normal(depth[rows, cols].shape))
-    msg = Image(height=480, width=640, encoding="32FC1", step=640 * 4, data=depth.tobytes())
-    msg.header.stamp = image(k).header.stamp
-    return msg
+    return depth_message(100 + 0.1 * k, depth)
 
 
 LEGS = 0.06  # m: the radius of a person's legs together, as a 2D LIDAR at shin height sees them

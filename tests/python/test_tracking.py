@@ -836,18 +836,21 @@ def test_count_arguments_refuse_non_integers_with_a_type_error(name, value):
         rf.Tracker(**{name: value})
 
 
+class PythonSizePrior:
+    """A ranger of your own that measures as rf.SizePrior does: its frames run through the Python path."""
+
+    needs = ()
+
+    def measure(self, camera, detections, depth=None, scan=None):
+        return rf.SizePrior().measure(camera, detections)
+
+
 @pytest.mark.parametrize("compiled", [True, False])
 def test_observations_carry_each_rows_track_state(compiled):
     """obs.track_state per row, on the one-call path and the Python path (a plug-in ranger)."""
     camera = rf.PinholeCamera.from_fov(640, 480, 70)
 
-    class Plugin:  # a ranger of your own: the frame runs through Python
-        needs = ()
-
-        def measure(self, camera, detections, depth=None, scan=None):
-            return rf.SizePrior().measure(camera, detections)
-
-    pipeline = rf.Pipeline(camera, rf.SizePrior() if compiled else Plugin(), tracker=rf.Tracker(n_init=2))
+    pipeline = rf.Pipeline(camera, rf.SizePrior() if compiled else PythonSizePrior(), tracker=rf.Tracker(n_init=2))
     boxes = np.array([[100.0, 100, 140, 260], [400, 120, 440, 280], [np.nan, 0, 1, 1]])
     first = pipeline.process(detections=boxes, t=0.0)
     assert first.track_state.tolist() == ["tentative", "tentative", None]
@@ -1160,14 +1163,8 @@ def test_the_overlap_cue_keeps_a_child_in_front_of_an_adult(compiled):
     """
     camera = rf.PinholeCamera(1000.0, 1000.0, 640.0, 360.0, 1280, 720)
 
-    class Plugin:  # a ranger of your own: the frame runs through Python
-        needs = ()
-
-        def measure(self, camera, detections, depth=None, scan=None):
-            return rf.SizePrior().measure(camera, detections)
-
     def share(weight, seed):
-        ranger = rf.SizePrior() if compiled else Plugin()
+        ranger = rf.SizePrior() if compiled else PythonSizePrior()
         return kept_share(rf.Pipeline(camera, ranger, tracker=rf.Tracker(iou_weight=weight)), child_before_adult(seed))
 
     without = np.mean([share(0.0, seed) for seed in range(10)])

@@ -73,16 +73,17 @@ def people_and_drive(frames=60, seed=3):
 
 class BaseFrameRanger:
     """A plug-in ranger that locates each box's object itself (the Python path): it reads positions from its
-    `current` attribute, one per box."""
+    `current` attribute, one per box, and gives each the covariance sigma^2 I (sigma in m)."""
 
     needs = ()
+    sigma = 0.05
     current: np.ndarray = np.zeros((0, 2))
 
     def measure(self, camera, detections, depth=None, scan=None):
         xy = self.current
         depth = xy[:, 0]
         bearing = -np.arctan2(xy[:, 1], xy[:, 0])
-        cov = np.broadcast_to(np.eye(2) * 0.0025, (len(xy), 2, 2))
+        cov = np.broadcast_to(np.eye(2) * self.sigma**2, (len(xy), 2, 2))
         return rf.rangers.Measurement(depth, bearing, ground=xy, ground_cov=cov)
 
 
@@ -400,20 +401,6 @@ def test_a_robot_weaving_at_30_deg_per_s_sees_standing_people_stand_in_the_world
         assert min(kept) < 0.9 and max(speeds) > 1.0, (seed, kept, speeds)
 
 
-class WhiteNoiseRanger:
-    """A plug-in ranger that places each person at their base-frame position plus white noise of
-    `sigma` m, and says so in its covariance (the Python path)."""
-
-    needs = ()
-    sigma = 0.1
-    current: np.ndarray = np.zeros((0, 2))
-
-    def measure(self, camera, detections, depth=None, scan=None):
-        xy = self.current
-        cov = np.broadcast_to(np.eye(2) * self.sigma**2, (len(xy), 2, 2))
-        return rf.rangers.Measurement(xy[:, 0], -np.arctan2(xy[:, 1], xy[:, 0]), ground=xy, ground_cov=cov)
-
-
 def test_walkers_seen_from_the_weaving_robot_get_their_velocity_within_its_covariance():
     """After 3 s, every frame's confirmed walker tracks: the world velocity's error against its
     covariance. Measured over 6 seeds (98-100 track-frames each): velocity NEES 0.29-0.50 per seed
@@ -424,7 +411,8 @@ def test_walkers_seen_from_the_weaving_robot_get_their_velocity_within_its_covar
     velocity_nees, position_nees, speed_error = [], [], []
     for seed in range(6):
         rng = np.random.default_rng(200 + seed)
-        ranger = WhiteNoiseRanger()
+        ranger = BaseFrameRanger()
+        ranger.sigma = 0.1  # white noise of 0.1 m, as its covariance says
         pipeline = rf.Pipeline(WEAVE_CAMERA, ranger, tracker=rf.Tracker())
         for t, pose, base, seen, world in weaving_scene(seed):
             who = np.flatnonzero(seen)
