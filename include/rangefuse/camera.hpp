@@ -166,9 +166,7 @@ struct PinholeCamera {
   Box<T> undistort_box(const Box<T>& box) const noexcept {
     if (!box.well_formed()) return nan_box();
     if (distortion.is_identity()) return box;
-    Hull hull;
-    for_each_edge_point(box, [&](T u, T v) { hull.add(undistort_pixel(u, v)); });
-    return hull.box();
+    return edge_preimages(box).hull(*this);
   }
 
   // box_bearing of the raw box moved by -shift, 0 and +shift px along u, and
@@ -183,17 +181,12 @@ struct PinholeCamera {
     if (!box.well_formed() || distortion.is_identity()) {
       return {undistort_box(box), box_bearing(minus), box_bearing(box), box_bearing(plus)};
     }
-    EdgePreimages edges;
-    Hull hull;
-    for_each_edge_point(box, [&](T u, T v) {
-      const Normalized<T> raw = ideal_normalized(u, v), pre = distortion.undistort(raw).point;
-      edges.raw[edges.count] = raw, edges.pre[edges.count++] = pre;
-      hull.add(ideal_pixel(pre));
-    });
-    const Box<T> ideal = hull.box();
+    const EdgePreimages edges = edge_preimages(box);
+    const Box<T> ideal = edges.hull(*this);
     if (!ideal.well_formed()) return {ideal, nan_v<T>, nan_v<T>, nan_v<T>};
-    const T step = shift / fx;  // the move in normalised coordinates
-    return {ideal, moved_bearing(edges, -step), ideal_box_bearing(ideal), moved_bearing(edges, step)};
+    const MovedExtremes moved = moved_extremes(edges, shift / fx);  // the move in normalised coordinates
+    return {ideal, std::atan((moved.x[0] + moved.x[1]) / T(2)), ideal_box_bearing(ideal),
+            std::atan((moved.x[2] + moved.x[3]) / T(2))};
   }
 
   // The raw bottom-centre pixel ((x1 + x2)/2, y2), where an upright object meets
@@ -283,36 +276,83 @@ struct PinholeCamera {
 
   // A raw box's edge points (normalised, before undistortion) and their preimages.
   struct EdgePreimages {
-    Normalized<T> raw[4 * (box_edge_samples - 1)], pre[4 * (box_edge_samples - 1)];
+    static constexpr int capacity = 4 * (box_edge_samples - 1);
+    Normalized<T> raw[capacity], pre[capacity];
     int count = 0;
+
+    // The axis-aligned hull of the preimages in ideal pixels; NaN if any is.
+    Box<T> hull(const PinholeCamera& camera) const noexcept {
+      Hull h;
+      for (int i = 0; i < count; ++i) h.add(camera.ideal_pixel(pre[i]));
+      return h.box();
+    }
   };
 
-  // The x of edge point i's preimage with the raw point moved by `step` along x.
-  T moved_x(const EdgePreimages& e, int i, T step) const noexcept {
-    return distortion.undistort_near({e.raw[i].x + step, e.raw[i].y}, e.pre[i]).point.x;
+  // The edge points of a raw box and their preimages, undistorted together.
+  EdgePreimages edge_preimages(const Box<T>& box) const noexcept {
+    EdgePreimages e;
+    for_each_edge_point(box, [&](T u, T v) { e.raw[e.count++] = ideal_normalized(u, v); });
+    Undistorted<T> pre[EdgePreimages::capacity];
+    distortion.undistort_all(e.raw, pre, static_cast<std::size_t>(e.count));
+    for (int i = 0; i < e.count; ++i) e.pre[i] = pre[i].point;
+    return e;
   }
 
-  // The moved hull's extreme x (lowest for sign -1, highest for +1): the moved
-  // x of every point whose preimage lies within twice the extreme's displacement of it.
-  T moved_extreme(const EdgePreimages& e, T step, T sign) const noexcept {
-    int extreme = 0;
-    for (int i = 1; i < e.count; ++i) extreme = sign * e.pre[i].x > sign * e.pre[extreme].x ? i : extreme;
-    T best = moved_x(e, extreme, step);
-    const T margin = T(2) * std::fabs(best - e.pre[extreme].x);
-    for (int i = 0; i < e.count; ++i) {
-      if (i == extreme || !(sign * (e.pre[extreme].x - e.pre[i].x) <= margin)) continue;
-      const T x = moved_x(e, i, step);
-      best = sign * x > sign * best || std::isnan(x) ? x : best;
+  // The hull's extreme x after the raw box moves by `step` along x
+  // (normalised), for the four moves: x[0] lowest and x[1] highest for -step,
+  // x[2] and x[3] for +step. The point whose preimage is the unmoved extreme is
+  // moved first; the extreme is then the most extreme moved x among it and the
+  // points whose preimages lie within twice its displacement of it.
+  struct MovedExtremes {
+    T x[4];
+  };
+
+  MovedExtremes moved_extremes(const EdgePreimages& e, T step) const noexcept {
+    int low = 0, high = 0;
+    for (int i = 1; i < e.count; ++i) {
+      low = e.pre[i].x < e.pre[low].x ? i : low;
+      high = e.pre[i].x > e.pre[high].x ? i : high;
     }
-    return best;
+    const int extreme[4] = {low, high, low, high};
+    const T sign[4] = {T(-1), T(1), T(-1), T(1)}, move[4] = {-step, -step, step, step};
+    MovedPoints batch;
+    for (int m = 0; m < 4; ++m) batch.add(e, extreme[m], move[m], m);
+    MovedExtremes out{};
+    batch.undistort(distortion, [&](int m, T x) { out.x[m] = x; });
+    T margin[4];
+    for (int m = 0; m < 4; ++m) margin[m] = T(2) * std::fabs(out.x[m] - e.pre[extreme[m]].x);
+    const auto keep = [&](int m, T x) { out.x[m] = sign[m] * x > sign[m] * out.x[m] || std::isnan(x) ? x : out.x[m]; };
+    batch.count = 0;
+    for (int m = 0; m < 4; ++m) {
+      const T at = e.pre[extreme[m]].x;
+      for (int i = 0; i < e.count; ++i) {
+        if (i == extreme[m] || !(sign[m] * (at - e.pre[i].x) <= margin[m])) continue;
+        if (batch.count == MovedPoints::capacity) batch.undistort(distortion, keep), batch.count = 0;
+        batch.add(e, i, move[m], m);
+      }
+    }
+    batch.undistort(distortion, keep);
+    return out;
   }
 
-  // box_bearing of the raw box moved by `step` (normalised) along u: the
-  // arctangent of its ideal centre's normalised x.
-  T moved_bearing(const EdgePreimages& e, T step) const noexcept {
-    const T lo = moved_extreme(e, step, T(-1)), hi = moved_extreme(e, step, T(1));
-    return std::atan((lo + hi) / T(2));
-  }
+  // Edge points moved along x, undistorted together from their unmoved preimages.
+  struct MovedPoints {
+    static constexpr int capacity = EdgePreimages::capacity;
+    Normalized<T> raw[capacity], near[capacity];
+    int tag[capacity];
+    int count = 0;
+
+    void add(const EdgePreimages& e, int i, T step, int t) noexcept {
+      raw[count] = {e.raw[i].x + step, e.raw[i].y}, near[count] = e.pre[i], tag[count++] = t;
+    }
+    // Calls visit(tag, moved x) for each point, in the order added.
+    template <class Visit>
+    void undistort(const Distortion<T>& d, Visit&& visit) const noexcept {
+      Undistorted<T> moved[capacity];
+      d.undistort_all_near(raw, near, moved, static_cast<std::size_t>(count));
+      for (int c = 0; c < count; ++c) visit(tag[c], moved[c].point.x);
+    }
+  };
 
   // Calls visit(u, v) once for each of the raw box's 4 * (box_edge_samples - 1)
   // edge points: box_edge_samples per side, corners included (the top and

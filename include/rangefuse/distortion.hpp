@@ -115,6 +115,55 @@ struct Distortion {
     return warm.converged ? warm : undistort(q);
   }
 
+  // undistort(q[i]) into out[i] for each i < n, with the same arithmetic and
+  // results. The radial-tangential Newton steps of up to newton_lanes points
+  // are interleaved: a point's steps form one chain of dependent divisions, and
+  // independent chains side by side let the processor overlap them.
+  void undistort_all(const Normalized<T>* q, Undistorted<T>* out, std::size_t n) const noexcept {
+    if (!active || model == DistortionModel::equidistant) {
+      for (std::size_t i = 0; i < n; ++i) out[i] = undistort(q[i]);
+      return;
+    }
+    for (std::size_t begin = 0; begin < n; begin += newton_lanes) {
+      const std::size_t lanes = n - begin < newton_lanes ? n - begin : newton_lanes;
+      Normalized<T> start[newton_lanes];
+      for (std::size_t i = 0; i < lanes; ++i) start[i] = newton_start(q[begin + i]);
+      newton_all(start, q + begin, out + begin, lanes);
+      for (std::size_t i = begin; i < begin + lanes; ++i) {
+        if (!std::isfinite(q[i].x) || !std::isfinite(q[i].y)) {
+          out[i] = failed();
+        } else if (!out[i].converged) {
+          out[i] = radial_restart(q[i]);
+        }
+      }
+    }
+  }
+
+  // undistort_near(q[i], near[i]) into out[i] for each i < n, interleaved as undistort_all.
+  void undistort_all_near(const Normalized<T>* q, const Normalized<T>* near, Undistorted<T>* out,
+                          std::size_t n) const noexcept {
+    if (!active || model == DistortionModel::equidistant) {
+      for (std::size_t i = 0; i < n; ++i) out[i] = undistort_near(q[i], near[i]);
+      return;
+    }
+    for (std::size_t begin = 0; begin < n; begin += newton_lanes) {
+      const std::size_t lanes = n - begin < newton_lanes ? n - begin : newton_lanes;
+      Normalized<T> start[newton_lanes];
+      for (std::size_t i = 0; i < lanes; ++i) {
+        const Normalized<T> p = near[begin + i];
+        start[i] = std::isfinite(p.x) && std::isfinite(p.y) && in_field(p) ? p : newton_start(q[begin + i]);
+      }
+      newton_all(start, q + begin, out + begin, lanes);
+      for (std::size_t i = begin; i < begin + lanes; ++i) {
+        if (!std::isfinite(q[i].x) || !std::isfinite(q[i].y)) {
+          out[i] = failed();
+        } else if (!out[i].converged) {
+          out[i] = undistort(q[i]);
+        }
+      }
+    }
+  }
+
   // Whether the undistorted point p lies in the valid field.
   bool in_field(Normalized<T> p) const noexcept {
     if (!active) return true;
@@ -263,44 +312,107 @@ struct Distortion {
   // without tangential terms; the field's edge when q lies beyond the radial
   // image and only the tangential terms can reach it).
   Undistorted<T> undistort_radial_tangential(Normalized<T> q) const noexcept {
-    Normalized<T> p = q;
+    const Undistorted<T> direct = newton_from(newton_start(q), q);
+    return direct.converged ? direct : radial_restart(q);
+  }
+
+  // Where Newton's method starts for q: q itself, pulled inside the field.
+  Normalized<T> newton_start(Normalized<T> q) const noexcept {
     const T q2 = q.x * q.x + q.y * q.y;
-    if (q2 > limit * T(0.98)) {
-      const T pull = std::sqrt(limit * T(0.98) / q2);
-      p = {q.x * pull, q.y * pull};
-    }
-    const Undistorted<T> direct = newton_from(p, q);
-    if (direct.converged) return direct;
-    const T rd = std::sqrt(q2);
+    if (!(q2 > limit * T(0.98))) return q;
+    const T pull = std::sqrt(limit * T(0.98) / q2);
+    return {q.x * pull, q.y * pull};
+  }
+
+  // Newton's method again from the radial preimage of q (see undistort_radial_tangential).
+  Undistorted<T> radial_restart(Normalized<T> q) const noexcept {
+    const T rd = std::sqrt(q.x * q.x + q.y * q.y);
     if (rd == T(0)) return finish(q, q);
     T r = radial_preimage(rd);
     if (!std::isfinite(r)) r = std::isfinite(limit) ? T(0.99) * std::sqrt(limit) : rd;
     return newton_from({q.x * (r / rd), q.y * (r / rd)}, q);
   }
 
-  Undistorted<T> newton_from(Normalized<T> p, Normalized<T> q) const noexcept {
+  static constexpr int newton_iterations = 40;
+  static constexpr std::size_t newton_lanes = 16;
+
+  // Newton's step for distort(p) = q, before it is kept inside the field, and
+  // the Jacobian's determinant: not positive and finite where the map folds
+  // over (outside the field).
+  struct NewtonDelta {
+    T dx, dy, det;
+    bool folded() const noexcept { return !(det > T(0)) || !std::isfinite(det); }
+  };
+
+  NewtonDelta newton_delta(Normalized<T> p, Normalized<T> q) const noexcept {
     const T p1 = k[2], p2 = k[3];
-    for (int it = 0; it < 40; ++it) {
-      // distort(p) - q and its Jacobian [a b; b e], from one radial factor and slope.
-      const T r2 = p.x * p.x + p.y * p.y, inverse_den = T(1) / denominator(r2);
-      const T num = T(1) + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
-      const T dnum = k[0] + r2 * (T(2) * k[1] + T(3) * k[4] * r2), dden = k[5] + r2 * (T(2) * k[6] + T(3) * k[7] * r2);
-      const T radial = num * inverse_den, slope = (dnum - radial * dden) * inverse_den;  // radial' = d radial / d r^2
-      const T ex = p.x * radial + T(2) * p1 * p.x * p.y + p2 * (r2 + T(2) * p.x * p.x) - q.x;
-      const T ey = p.y * radial + p1 * (r2 + T(2) * p.y * p.y) + T(2) * p2 * p.x * p.y - q.y;
-      const T a = radial + T(2) * p.x * p.x * slope + T(2) * p1 * p.y + T(6) * p2 * p.x;
-      const T b = T(2) * p.x * p.y * slope + T(2) * p1 * p.x + T(2) * p2 * p.y;
-      const T e = radial + T(2) * p.y * p.y * slope + T(6) * p1 * p.y + T(2) * p2 * p.x;
-      const T det = a * e - b * b;
-      if (!(det > T(0)) || !std::isfinite(det)) return failed();  // folded over: outside the field
-      const T inverse_det = T(1) / det;
-      T dx = (e * ex - b * ey) * inverse_det, dy = (a * ey - b * ex) * inverse_det;
-      for (int halve = 0; halve < 40 && !in_field({p.x - dx, p.y - dy}); ++halve) dx /= T(2), dy /= T(2);
-      p = {p.x - dx, p.y - dy};
-      const T scale = T(1) + std::fabs(p.x) + std::fabs(p.y);
-      if (std::fabs(dx) + std::fabs(dy) <= tolerance() * scale) return finish(p, q);
+    // distort(p) - q and its Jacobian [a b; b e], from one radial factor and slope.
+    const T r2 = p.x * p.x + p.y * p.y, inverse_den = T(1) / denominator(r2);
+    const T num = T(1) + r2 * (k[0] + r2 * (k[1] + r2 * k[4]));
+    const T dnum = k[0] + r2 * (T(2) * k[1] + T(3) * k[4] * r2), dden = k[5] + r2 * (T(2) * k[6] + T(3) * k[7] * r2);
+    const T radial = num * inverse_den, slope = (dnum - radial * dden) * inverse_den;  // radial' = d radial / d r^2
+    const T ex = p.x * radial + T(2) * p1 * p.x * p.y + p2 * (r2 + T(2) * p.x * p.x) - q.x;
+    const T ey = p.y * radial + p1 * (r2 + T(2) * p.y * p.y) + T(2) * p2 * p.x * p.y - q.y;
+    const T a = radial + T(2) * p.x * p.x * slope + T(2) * p1 * p.y + T(6) * p2 * p.x;
+    const T b = T(2) * p.x * p.y * slope + T(2) * p1 * p.x + T(2) * p2 * p.y;
+    const T e = radial + T(2) * p.y * p.y * slope + T(6) * p1 * p.y + T(2) * p2 * p.x;
+    const T det = a * e - b * b, inverse_det = T(1) / det;
+    return {(e * ex - b * ey) * inverse_det, (a * ey - b * ex) * inverse_det, det};
+  }
+
+  // Moves p by -(dx, dy), the step halved until it stays inside the field;
+  // returns whether the step was within tolerance.
+  bool take_step(Normalized<T>& p, T dx, T dy) const noexcept {
+    for (int halve = 0; halve < 40 && !in_field({p.x - dx, p.y - dy}); ++halve) dx /= T(2), dy /= T(2);
+    p = {p.x - dx, p.y - dy};
+    const T scale = T(1) + std::fabs(p.x) + std::fabs(p.y);
+    return std::fabs(dx) + std::fabs(dy) <= tolerance() * scale;
+  }
+
+  // One step of Newton's method on distort(p) = q; false where the map folds
+  // over. *done: the step was within tolerance.
+  bool newton_step(Normalized<T>& p, Normalized<T> q, bool* done) const noexcept {
+    const NewtonDelta d = newton_delta(p, q);
+    if (d.folded()) return false;
+    *done = take_step(p, d.dx, d.dy);
+    return true;
+  }
+
+  Undistorted<T> newton_from(Normalized<T> p, Normalized<T> q) const noexcept {
+    for (int it = 0; it < newton_iterations; ++it) {
+      bool done = false;
+      if (!newton_step(p, q, &done)) return failed();
+      if (done) break;
     }
     return finish(p, q);
+  }
+
+  // newton_from(start[i], q[i]) into out[i] for each i < n <= newton_lanes,
+  // the points' steps interleaved: each iteration computes every point's step
+  // in one branch-free loop (which vectorises), then takes the steps of the
+  // points still running.
+  void newton_all(const Normalized<T>* start, const Normalized<T>* q, Undistorted<T>* out,
+                  std::size_t n) const noexcept {
+    enum : unsigned char { running, stopped, folded };
+    T x[newton_lanes], y[newton_lanes], qx[newton_lanes], qy[newton_lanes];
+    NewtonDelta d[newton_lanes];
+    unsigned char state[newton_lanes];
+    for (std::size_t i = 0; i < n; ++i) x[i] = start[i].x, y[i] = start[i].y, qx[i] = q[i].x, qy[i] = q[i].y;
+    for (std::size_t i = 0; i < n; ++i) state[i] = running;
+    std::size_t left = n;
+    for (int it = 0; it < newton_iterations && left > 0; ++it) {
+      for (std::size_t i = 0; i < n; ++i) {
+        d[i] = newton_delta({x[i], y[i]}, {qx[i], qy[i]});
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        if (state[i] != running) continue;
+        Normalized<T> p{x[i], y[i]};
+        state[i] = d[i].folded() ? folded : (take_step(p, d[i].dx, d[i].dy) ? stopped : running);
+        x[i] = p.x, y[i] = p.y;
+        left -= state[i] != running;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) out[i] = state[i] == folded ? failed() : finish({x[i], y[i]}, q[i]);
   }
 
   // theta_d(theta) = |q| on [0, limit], where theta_d increases: Newton's

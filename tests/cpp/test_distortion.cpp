@@ -2,9 +2,13 @@
 // distortion inverted by undistort() (a brute-force round trip), the valid
 // field against a brute-force scan of the radial map, and Mount's rotation
 // against its definition R = Rz(yaw) Ry(pitch) Rx(roll) built from elementary
-// rotations here.
+// rotations here. Undistorting many points at once gives each point's own
+// undistort bit for bit, and a box's hull is the hull of its edge points
+// undistorted one by one.
 #include <cmath>
+#include <limits>
 #include <random>
+#include <utility>
 
 #include "catch_compat.hpp"
 #include "rangefuse/camera.hpp"
@@ -39,7 +43,94 @@ void check_round_trip(DistortionModel model, const T* k, std::size_t count, T to
   CHECK(checked > 1000);
 }
 
+template <class T>
+bool same(const rangefuse::Undistorted<T>& a, const rangefuse::Undistorted<T>& b) {
+  const auto equal = [](T x, T y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  return a.converged == b.converged && equal(a.point.x, b.point.x) && equal(a.point.y, b.point.y);
+}
+
+// 37 points (more than two batches of lanes): inside and beyond the field, on
+// the axis, at the centre, NaN and inf; warm starts from the true preimage,
+// from a neighbour's, from outside the field and from NaN.
+template <class T>
+void check_batches(DistortionModel model, const T* k, std::size_t count) {
+  const auto made = Distortion<T>::create(model, k, count);
+  REQUIRE(made.ok());
+  const Distortion<T>& d = made.value;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  constexpr std::size_t n = 37;
+  Normalized<T> q[n], near[n];
+  for (std::size_t i = 0; i < n; ++i) q[i] = {static_cast<T>(u(rng)), static_cast<T>(u(rng) * 0.7)};
+  const T nan = std::numeric_limits<T>::quiet_NaN(), inf = std::numeric_limits<T>::infinity();
+  q[3] = {T(0), T(0)}, q[4] = {nan, T(0.1)}, q[5] = {T(0.2), inf}, q[6] = {T(0.3), T(0)}, q[7] = {T(30), T(-20)};
+  rangefuse::Undistorted<T> all[n], near_all[n];
+  d.undistort_all(q, all, n);
+  int converged = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    INFO("model " << static_cast<int>(model) << ", point " << i << ": " << q[i].x << ", " << q[i].y);
+    CHECK(same(all[i], d.undistort(q[i])));
+    converged += all[i].converged;
+    const Normalized<T> neighbour = all[(i + 1) % n].point;
+    near[i] = i % 4 == 0
+                  ? all[i].point
+                  : (i % 4 == 1 ? neighbour : (i % 4 == 2 ? Normalized<T>{T(9), T(9)} : Normalized<T>{nan, nan}));
+  }
+  CHECK(converged > 10);
+  CHECK(converged < static_cast<int>(n));
+  d.undistort_all_near(q, near, near_all, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    INFO("model " << static_cast<int>(model) << ", point " << i);
+    CHECK(same(near_all[i], d.undistort_near(q[i], near[i])));
+  }
+}
+
 }  // namespace
+
+TEST_CASE("undistorting points together gives each point's own undistort, bit for bit", "[distortion]") {
+  const double plumb[5] = {-0.3, 0.1, 1e-3, -2e-3, -0.02};
+  const double rational[8] = {0, 0, 0, 0, -1.19, -1.93, 0, -0.52};  // a pole of the denominator inside r = 1
+  const double fisheye[4] = {-0.05, 0.01, -2e-3, 5e-4};
+  check_batches<double>(DistortionModel::plumb_bob, plumb, 5);
+  check_batches<double>(DistortionModel::rational_polynomial, rational, 8);
+  check_batches<double>(DistortionModel::equidistant, fisheye, 4);
+  const float plumb_f[5] = {-0.3f, 0.1f, 1e-3f, -2e-3f, -0.02f};
+  check_batches<float>(DistortionModel::plumb_bob, plumb_f, 5);
+}
+
+TEST_CASE("an undistorted box is the hull of its edge points undistorted one by one", "[distortion]") {
+  const double k[5] = {-0.28, 0.07, 1e-4, -2e-4, 0.0};
+  const auto d = Distortion<double>::create(DistortionModel::plumb_bob, k, 5);
+  REQUIRE(d.ok());
+  const auto made = rangefuse::PinholeCamera<double>::create(1371.0, 1371.0, 960.0, 540.0, 1920.0, 1080.0, d.value);
+  REQUIRE(made.ok());
+  const auto& camera = made.value;
+  const rangefuse::Box<double> boxes[3] = {{20, 10, 66, 112}, {900, 500, 1000, 700}, {1500, 300, 1900, 1000}};
+  for (const auto& box : boxes) {
+    double x1 = 1e300, y1 = 1e300, x2 = -1e300, y2 = -1e300;
+    constexpr int samples = 9;  // per side, corners included: PinholeCamera::box_edge_samples
+    for (int i = 0; i < samples; ++i) {
+      const double f = i / double(samples - 1);
+      const double u = box.x1 + f * (box.x2 - box.x1), v = box.y1 + f * (box.y2 - box.y1);
+      for (const auto& [pu, pv] :
+           {std::pair{u, box.y1}, std::pair{u, box.y2}, std::pair{box.x1, v}, std::pair{box.x2, v}}) {
+        const auto p = camera.undistort_pixel(pu, pv);
+        x1 = std::fmin(x1, p.x), y1 = std::fmin(y1, p.y), x2 = std::fmax(x2, p.x), y2 = std::fmax(y2, p.y);
+      }
+    }
+    const auto ideal = camera.undistort_box(box);
+    CHECK(ideal.x1 == x1);
+    CHECK(ideal.y1 == y1);
+    CHECK(ideal.x2 == x2);
+    CHECK(ideal.y2 == y2);
+    const auto bearings = camera.box_bearings(box, 0.5);
+    const rangefuse::Box<double> minus{box.x1 - 0.5, box.y1, box.x2 - 0.5, box.y2},
+        plus{box.x1 + 0.5, box.y1, box.x2 + 0.5, box.y2};
+    CHECK(bearings.minus == Approx(camera.box_bearing(minus)).epsilon(1e-13).margin(1e-15));
+    CHECK(bearings.plus == Approx(camera.box_bearing(plus)).epsilon(1e-13).margin(1e-15));
+    CHECK(bearings.centre == camera.box_bearing(box));
+  }
+}
 
 TEST_CASE("distort then undistort returns the point, every model, double and float", "[distortion]") {
   const double plumb[5] = {-0.3, 0.1, 1e-3, -2e-3, -0.02};

@@ -5,7 +5,9 @@
 // for that, whose radius brackets the input's within a few ulps); for radial models that field is checked
 // against a brute-force scan of the radial map and its denominator (which must
 // stay positive and increasing from the centre out to the answer); a point of
-// the field distorts and undistorts back to itself; distort never gives inf.
+// the field distorts and undistorts back to itself; distort never gives inf;
+// undistort_all and undistort_all_near give each point's undistort and
+// undistort_near bit for bit.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -52,6 +54,25 @@ bool radial_root_near(const Distortion<double>& d, const Normalized<double>& p, 
   return false;
 }
 
+bool same(const rangefuse::Undistorted<double>& a, const rangefuse::Undistorted<double>& b) {
+  const auto equal = [](double x, double y) { return x == y || (std::isnan(x) && std::isnan(y)); };
+  return a.converged == b.converged && equal(a.point.x, b.point.x) && equal(a.point.y, b.point.y);
+}
+
+// The batch forms against one point at a time; each point starts its warm
+// Newton's method from the previous point's preimage.
+void check_batches(const Distortion<double>& d, const Normalized<double>* q, std::size_t n) {
+  rangefuse::Undistorted<double> all[64], near_all[64];
+  Normalized<double> near[64];
+  d.undistort_all(q, all, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    require(same(all[i], d.undistort(q[i])));
+    near[i] = i > 0 ? all[i - 1].point : Normalized<double>{0.0, 0.0};
+  }
+  d.undistort_all_near(q, near, near_all, n);
+  for (std::size_t i = 0; i < n; ++i) require(same(near_all[i], d.undistort_near(q[i], near[i])));
+}
+
 bool close(const Normalized<double>& a, const Normalized<double>& b, double tolerance) {
   return std::fabs(a.x - b.x) + std::fabs(a.y - b.y) <= tolerance * (1 + std::fabs(b.x) + std::fabs(b.y));
 }
@@ -74,8 +95,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!made.ok()) return 0;
   const Distortion<double>& d = made.value;
   const bool radial = d.active && model != DistortionModel::equidistant && k[2] == 0.0 && k[3] == 0.0;
+  Normalized<double> points[64];
+  std::size_t points_count = 0;
   while (in.size >= 10) {
     const Normalized<double> q{in.any(20.0), in.any(20.0)};
+    if (points_count < 64) points[points_count++] = q;
     const auto u = d.undistort(q);
     if (!u.converged) {
       require(std::isnan(u.point.x) && std::isnan(u.point.y));
@@ -95,5 +119,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       require(back.converged && close(back.point, p, 1e-7));
     }
   }
+  check_batches(d, points, points_count);
   return 0;
 }
