@@ -214,10 +214,10 @@ Value<S> median_abs_deviation(const ImageView<T>& image, const PixelRange& r, co
   const Rank<S> rank = median_rank<S>(n);
   const OrderPair<T> middle = introselect_pair(s.values, n, rank.k);
   const S centre = interpolate(static_cast<S>(middle.kth), static_cast<S>(middle.next), rank, true);
-  const auto deviation = [centre](T v) { return std::fabs(static_cast<S>(v) - centre); };
+  const Deviation<T, S> deviation{centre};
   const auto closer = [&](T a, T b) { return deviation(a) < deviation(b); };
   T* v = s.values;
-  select_nth(v, n, rank.k, deviation);
+  select_by_deviation(v, n, rank.k, centre);
   const S kth = deviation(v[rank.k]);
   const S next = rank.k + 1 < n ? deviation(*std::min_element(v + rank.k + 1, v + n, closer)) : kth;
   return {interpolate(kth, next, rank, true), n};

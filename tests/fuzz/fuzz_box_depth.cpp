@@ -1,7 +1,8 @@
 // libFuzzer harness for box_depth: random maps of every dtype and layout,
 // random boxes and options (NaN and inf included). Checks, beyond ASan and
 // UBSan: counts never exceed the box's pixels, a NaN value means count 0 (or an
-// empty trimmed set), order statistics lie between the valid min and max, and
+// empty trimmed set), order statistics lie between the valid min and max, the
+// median, percentile and MAD equal a sort of the valid pixels, and
 // the batch path (split_by_weight into 1-9 worker ranges, each with scratch
 // sized for its own boxes, as the Python binding runs it) equals one call.
 #include <algorithm>
@@ -22,6 +23,13 @@ using rangefuse::fuzz::require;
 
 namespace {
 
+// The median of sorted values by numpy's rule (the mean of the middle pair).
+double sorted_median(const std::vector<double>& v) {
+  const std::size_t n = v.size();
+  const double sum = v[(n - 1) / 2] + v[n / 2];
+  return n % 2 ? v[n / 2] : (std::isfinite(sum) ? sum / 2 : v[(n - 1) / 2] / 2 + v[n / 2] / 2);
+}
+
 // Median and percentile against brute force: sort the valid pixels, then
 // numpy's rules (the mean of the middle pair; 'linear' interpolation), exactly.
 template <class T>
@@ -41,14 +49,34 @@ void check_order_statistic(const rangefuse::ImageView<T>& image, const rangefuse
   const std::size_t n = v.size();
   double want = 0;
   if (median) {
-    const double sum = v[(n - 1) / 2] + v[n / 2];
-    want = n % 2 ? v[n / 2] : (std::isfinite(sum) ? sum / 2 : v[(n - 1) / 2] / 2 + v[n / 2] / 2);
+    want = sorted_median(v);
   } else {
     const double index = static_cast<double>(n - 1) * (o.q / 100.0), k = std::floor(index), t = index - k;
     const double a = v[static_cast<std::size_t>(k)], b = t > 0 ? v[static_cast<std::size_t>(k) + 1] : a;
     want = t == 0 ? a : (t >= 0.5 ? b - (b - a) * (1 - t) : a + (b - a) * t);
   }
   require(out.value == want * o.scale);
+}
+
+// The MAD against brute force: the median of the sorted deviations from the
+// median of the sorted valid pixels, exactly.
+template <class T>
+void check_mad(const rangefuse::ImageView<T>& image, const rangefuse::PixelRange& r,
+               const rangefuse::detail::ValidRange<T>& valid, const rangefuse::BoxDepthOptions& o,
+               const rangefuse::DepthValue& out) {
+  if (o.stat != rangefuse::Statistic::mad) return;
+  std::vector<double> v;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
+      if (valid.contains(image(row, col))) v.push_back(static_cast<double>(image(row, col)));
+    }
+  }
+  require(v.size() == out.count);
+  std::sort(v.begin(), v.end());
+  const double centre = sorted_median(v);
+  for (double& x : v) x = std::fabs(x - centre);
+  std::sort(v.begin(), v.end());
+  require(out.value == sorted_median(v) * o.scale);
 }
 
 template <class T>
@@ -78,6 +106,7 @@ void check_bounds(const rangefuse::ImageView<T>& image, const rangefuse::Box<dou
   }
   require(out.count > 0);
   check_order_statistic(image, r, valid, o, out);
+  check_mad(image, r, valid, o, out);
   const bool ordered = o.stat == rangefuse::Statistic::median || o.stat == rangefuse::Statistic::percentile ||
                        o.stat == rangefuse::Statistic::min || o.stat == rangefuse::Statistic::mean;
   if (!ordered) return;

@@ -122,9 +122,142 @@ K median_of_three(K a, K b, K c) noexcept {
   return std::max(std::min(a, b), std::min(std::max(a, b), c));
 }
 
-// Like std::nth_element(a, a + k, a + n) ordering by key(value); keys without NaN.
-template <class T, class Key = Identity>
-void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
+#if defined(__AVX2__)
+// Lane orders that put the lanes set in an 8-bit mask first and the others
+// after them, each group in lane order: entry m for mask m.
+struct SplitTable {
+  alignas(32) std::int32_t lanes[256][8];
+  constexpr SplitTable() noexcept : lanes{} {
+    for (int m = 0; m < 256; ++m) {
+      int n = 0;
+      for (int bit = 0; bit < 8; ++bit) {
+        if (m & (1 << bit)) lanes[m][n++] = bit;
+      }
+      for (int bit = 0; bit < 8; ++bit) {
+        if (!(m & (1 << bit))) lanes[m][n++] = bit;
+      }
+    }
+  }
+};
+inline constexpr SplitTable split_table{};
+
+// Appends the floats of src[0, count) for which moves_one(v) holds to
+// moved[*n_moved], the others to kept[*n_kept], each in order, 8 at a time:
+// moves(v) is moves_one of each lane of v as a bit mask, and split_table's
+// lane orders put each group first for one full-width store (the buffers
+// have 8 floats of slack). The loads do not wait on the stores, so vectors
+// overlap.
+template <class Moves, class MovesOne>
+void split_into(const float* src, std::size_t count, Moves&& moves, MovesOne&& moves_one, float* moved,
+                std::size_t* n_moved, float* kept, std::size_t* n_kept) noexcept {
+  std::size_t i = 0, m = *n_moved, k = *n_kept;
+  for (; i + 8 <= count; i += 8) {
+    const __m256 v = _mm256_loadu_ps(src + i);
+    const unsigned mask = moves(v);
+    const auto ones = reinterpret_cast<const __m256i*>(split_table.lanes[mask]);
+    const auto others = reinterpret_cast<const __m256i*>(split_table.lanes[~mask & 255u]);
+    _mm256_storeu_ps(moved + m, _mm256_permutevar8x32_ps(v, _mm256_load_si256(ones)));
+    _mm256_storeu_ps(kept + k, _mm256_permutevar8x32_ps(v, _mm256_load_si256(others)));
+    const auto moving = static_cast<std::size_t>(__builtin_popcount(mask));
+    m += moving, k += 8 - moving;
+  }
+  for (; i < count; ++i) {
+    const float v = src[i];
+    moved[m] = v, kept[k] = v;
+    const bool moves_v = moves_one(v);
+    m += moves_v, k += !moves_v;
+  }
+  *n_moved = m, *n_kept = k;
+}
+
+// Moves the floats of a[0, n) for which moves_one(v) holds to its front, in
+// any order, in place; returns where they end. Blocks of split_block values
+// are split into local buffers (split_into) and copied back to the two write
+// ends: the first block from each end is held aside, so each end has room
+// for a block, and each block comes from the end with less room (both ends
+// then keep at least a block's room). What is held aside and the few values
+// left are split last, into the room between the ends.
+constexpr std::size_t split_block = 64;
+
+template <class Moves, class MovesOne>
+std::size_t split_avx2(float* a, std::size_t n, Moves&& moves, MovesOne&& moves_one) noexcept {
+  constexpr std::size_t last_most = 3 * split_block;
+  float moved[last_most + 8], kept[last_most + 8], aside[last_most];
+  std::size_t write_left = 0, write_right = n, count = 0;
+  if (n >= last_most) {
+    std::copy(a, a + split_block, aside);
+    std::copy(a + n - split_block, a + n, aside + split_block);
+    count = 2 * split_block;
+    std::size_t read_left = split_block, read_right = n - split_block;
+    while (read_right - read_left >= split_block) {
+      const bool left = read_left - write_left <= write_right - read_right;
+      const float* block = a + (left ? read_left : read_right - split_block);
+      (left ? read_left : read_right) += left ? split_block : std::size_t(0) - split_block;
+      std::size_t n_moved = 0, n_kept = 0;
+      split_into(block, split_block, moves, moves_one, moved, &n_moved, kept, &n_kept);
+      std::copy(moved, moved + n_moved, a + write_left);
+      std::copy(kept, kept + n_kept, a + write_right - n_kept);
+      write_left += n_moved, write_right -= n_kept;
+    }
+    std::copy(a + read_left, a + read_right, aside + count);
+    count += read_right - read_left;
+  } else {
+    std::copy(a, a + n, aside);
+    count = n;
+  }
+  std::size_t n_moved = 0, n_kept = 0;  // [write_left, write_right) is free and holds count slots
+  split_into(aside, count, moves, moves_one, moved, &n_moved, kept, &n_kept);
+  std::copy(moved, moved + n_moved, a + write_left);
+  std::copy(kept, kept + n_kept, a + write_left + n_moved);
+  return write_left + n_moved;
+}
+
+// partition_below for floats by value, split_avx2's way.
+inline std::size_t partition_below_avx2(float* a, std::size_t n, float pivot, bool or_equal) noexcept {
+  const __m256 p = _mm256_set1_ps(pivot);
+  return split_avx2(
+      a, n,
+      [&](__m256 v) {
+        const __m256 moves = or_equal ? _mm256_cmp_ps(v, p, _CMP_LE_OQ) : _mm256_cmp_ps(v, p, _CMP_LT_OQ);
+        return static_cast<unsigned>(_mm256_movemask_ps(moves));
+      },
+      [&](float v) { return or_equal ? !(pivot < v) : v < pivot; });
+}
+
+// partition_below for floats by their deviation |v - centre| in double, split_avx2's way.
+inline std::size_t partition_deviation_avx2(float* a, std::size_t n, double centre, double pivot,
+                                            bool or_equal) noexcept {
+  const __m256d c = _mm256_set1_pd(centre), p = _mm256_set1_pd(pivot);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const auto moves4 = [&](__m128 half) {
+    const __m256d deviation = _mm256_andnot_pd(sign, _mm256_sub_pd(_mm256_cvtps_pd(half), c));
+    const __m256d moves = or_equal ? _mm256_cmp_pd(deviation, p, _CMP_LE_OQ) : _mm256_cmp_pd(deviation, p, _CMP_LT_OQ);
+    return static_cast<unsigned>(_mm256_movemask_pd(moves));
+  };
+  return split_avx2(
+      a, n, [&](__m256 v) { return moves4(_mm256_castps256_ps128(v)) | moves4(_mm256_extractf128_ps(v, 1)) << 4; },
+      [&](float v) {
+        const double deviation = std::fabs(static_cast<double>(v) - centre);
+        return or_equal ? !(pivot < deviation) : deviation < pivot;
+      });
+}
+#endif
+
+// partition_below ordering by the values themselves, for a selection that
+// needs only the values either side of its k-th, not their order: floats take
+// the vector partition where the build has one.
+template <class T>
+std::size_t partition_values(T* a, std::size_t lo, std::size_t hi, T pivot, bool or_equal) noexcept {
+#if defined(__AVX2__)
+  if constexpr (std::is_same<T, float>::value) return lo + partition_below_avx2(a + lo, hi - lo, pivot, or_equal);
+#endif
+  return partition_below(a, lo, hi, pivot, or_equal, Identity{});
+}
+
+// Like std::nth_element(a, a + k, a + n) ordering by key(value), with
+// partition(a, lo, hi, pivot, or_equal) as partition_below; keys without NaN.
+template <class T, class Key, class Partition>
+void select_nth_with(T* a, std::size_t n, std::size_t k, Key key, Partition&& partition) noexcept {
   std::size_t lo = 0, hi = n, rounds = 8;
   for (std::size_t m = n; m > 1; m /= 2) rounds += 2;
   while (hi - lo > select_small) {
@@ -133,7 +266,7 @@ void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
       return;
     }
     const auto pivot = median_of_three(key(a[lo]), key(a[lo + (hi - lo) / 2]), key(a[hi - 1]));
-    const std::size_t below = partition_below(a, lo, hi, pivot, false, key);
+    const std::size_t below = partition(a, lo, hi, pivot, false);
     if (k < below) {
       hi = below;  // the pivot's value is not below: the range shrinks
       continue;
@@ -142,7 +275,7 @@ void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
       lo = below;
       continue;
     }
-    const std::size_t equal = partition_below(a, lo, hi, pivot, true, key);  // the pivot is the least: split off ties
+    const std::size_t equal = partition(a, lo, hi, pivot, true);  // the pivot is the least: split off ties
     if (k < equal) return;
     lo = equal;
   }
@@ -154,9 +287,49 @@ void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
   }
 }
 
+// Like std::nth_element(a, a + k, a + n) ordering by key(value); keys without NaN.
+template <class T, class Key = Identity>
+void select_nth(T* a, std::size_t n, std::size_t k, Key key = {}) noexcept {
+  select_nth_with(a, n, k, key, [&key](T* v, std::size_t lo, std::size_t hi, auto pivot, bool or_equal) {
+    return partition_below(v, lo, hi, pivot, or_equal, key);
+  });
+}
+
+// select_nth by value, where only the values matter: the k-th lands at a[k]
+// with no greater value before it and no smaller after it, but either side may
+// be in another order than select_nth leaves (sums over them round differently).
+template <class T>
+void select_value(T* a, std::size_t n, std::size_t k) noexcept {
+  select_nth_with(a, n, k, Identity{}, partition_values<T>);
+}
+
+// The deviation |v - centre| of a value, in S, as the MAD orders values.
+template <class T, class S>
+struct Deviation {
+  S centre;
+  S operator()(T v) const noexcept { return std::fabs(static_cast<S>(v) - centre); }
+};
+
+// select_value by deviation from `centre`: the value of the k-th smallest
+// deviation lands at a[k], none of smaller deviation after it, none of larger
+// before it (float maps in double take the vector partition where the build has one).
+template <class T, class S>
+void select_by_deviation(T* a, std::size_t n, std::size_t k, S centre) noexcept {
+  const Deviation<T, S> key{centre};
+#if defined(__AVX2__)
+  if constexpr (std::is_same<T, float>::value && std::is_same<S, double>::value) {
+    select_nth_with(a, n, k, key, [centre](float* v, std::size_t lo, std::size_t hi, double pivot, bool or_equal) {
+      return lo + partition_deviation_avx2(v + lo, hi - lo, centre, pivot, or_equal);
+    });
+    return;
+  }
+#endif
+  select_nth(a, n, k, key);
+}
+
 template <class T>
 OrderPair<T> introselect_pair(T* values, std::size_t n, std::size_t k) noexcept {
-  select_nth(values, n, k);
+  select_value(values, n, k);
   const T kth = values[k];
   const T next = k + 1 < n ? *std::min_element(values + k + 1, values + n) : kth;
   return {kth, next};
@@ -198,9 +371,9 @@ Bracket<T> bracket_from_sample(T* sample, std::size_t n, S p) noexcept {
   const S margin = S(3.5) * std::sqrt(static_cast<S>(n) * std::max(p * (S(1) - p), S(0.01))) + S(2);
   const std::size_t lo = static_cast<std::size_t>(std::max(S(0), position - margin));
   const std::size_t hi = static_cast<std::size_t>(std::min(static_cast<S>(n - 1), position + margin));
-  select_nth(sample, n, lo);
+  select_value(sample, n, lo);
   const T lo_value = sample[lo];
-  select_nth(sample + lo, n - lo, hi - lo);
+  select_value(sample + lo, n - lo, hi - lo);
   return {lo_value, sample[hi]};
 }
 
