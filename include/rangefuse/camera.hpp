@@ -288,13 +288,32 @@ struct PinholeCamera {
     }
   };
 
-  // The edge points of a raw box and their preimages, undistorted together.
+  // The edge points of a raw box and their preimages. The corners are
+  // undistorted first; the other points then together, each from the point
+  // between its side's corners' preimages (the side bows only a little, so a
+  // few Newton steps remain).
   EdgePreimages edge_preimages(const Box<T>& box) const noexcept {
     EdgePreimages e;
     for_each_edge_point(box, [&](T u, T v) { e.raw[e.count++] = ideal_normalized(u, v); });
-    Undistorted<T> pre[EdgePreimages::capacity];
-    distortion.undistort_all(e.raw, pre, static_cast<std::size_t>(e.count));
-    for (int i = 0; i < e.count; ++i) e.pre[i] = pre[i].point;
+    constexpr int inner = 4 * (box_edge_samples - 2);  // raw[2, 2 + inner): top, bottom, left, right at each step
+    const Normalized<T> corner_raw[4] = {e.raw[0], e.raw[1], e.raw[inner + 2], e.raw[inner + 3]};
+    Undistorted<T> corner[4];  // (x1, y1), (x1, y2), (x2, y1), (x2, y2)
+    distortion.undistort_all(corner_raw, corner, 4);
+    const auto between = [&](int a, int b, T f) {
+      const Normalized<T> p = corner[a].point, q = corner[b].point;
+      return Normalized<T>{p.x + f * (q.x - p.x), p.y + f * (q.y - p.y)};
+    };
+    Normalized<T> near[inner];
+    for (int i = 1; i < box_edge_samples - 1; ++i) {
+      const T f = static_cast<T>(i) / static_cast<T>(box_edge_samples - 1);
+      Normalized<T>* at = near + 4 * (i - 1);
+      at[0] = between(0, 2, f), at[1] = between(1, 3, f), at[2] = between(0, 1, f), at[3] = between(2, 3, f);
+    }
+    Undistorted<T> pre[inner];
+    distortion.undistort_all_near(e.raw + 2, near, pre, static_cast<std::size_t>(inner));
+    e.pre[0] = corner[0].point, e.pre[1] = corner[1].point;
+    e.pre[inner + 2] = corner[2].point, e.pre[inner + 3] = corner[3].point;
+    for (int i = 0; i < inner; ++i) e.pre[i + 2] = pre[i].point;
     return e;
   }
 

@@ -361,27 +361,33 @@ struct Distortion {
   }
 
   // Moves p by -(dx, dy), the step halved until it stays inside the field;
-  // returns whether the step was within tolerance.
-  bool take_step(Normalized<T>& p, T dx, T dy) const noexcept {
+  // returns whether p has converged, *last the size of the step before (0 at
+  // first), now of this one. Converged: the step was within tolerance, or it
+  // shrank by 1000 times or more (the quadratic regime, where the next step is
+  // about step^3 / last^2) and that next step would be.
+  bool take_step(Normalized<T>& p, T dx, T dy, T* last) const noexcept {
     for (int halve = 0; halve < 40 && !in_field({p.x - dx, p.y - dy}); ++halve) dx /= T(2), dy /= T(2);
     p = {p.x - dx, p.y - dy};
-    const T scale = T(1) + std::fabs(p.x) + std::fabs(p.y);
-    return std::fabs(dx) + std::fabs(dy) <= tolerance() * scale;
+    const T bound = tolerance() * (T(1) + std::fabs(p.x) + std::fabs(p.y));
+    const T step = std::fabs(dx) + std::fabs(dy), before = *last;
+    *last = step;
+    return step <= bound || (step <= T(1e-3) * before && step * step * step <= bound * before * before);
   }
 
   // One step of Newton's method on distort(p) = q; false where the map folds
   // over. *done: the step was within tolerance.
-  bool newton_step(Normalized<T>& p, Normalized<T> q, bool* done) const noexcept {
+  bool newton_step(Normalized<T>& p, Normalized<T> q, T* last, bool* done) const noexcept {
     const NewtonDelta d = newton_delta(p, q);
     if (d.folded()) return false;
-    *done = take_step(p, d.dx, d.dy);
+    *done = take_step(p, d.dx, d.dy, last);
     return true;
   }
 
   Undistorted<T> newton_from(Normalized<T> p, Normalized<T> q) const noexcept {
+    T last = T(0);
     for (int it = 0; it < newton_iterations; ++it) {
       bool done = false;
-      if (!newton_step(p, q, &done)) return failed();
+      if (!newton_step(p, q, &last, &done)) return failed();
       if (done) break;
     }
     return finish(p, q);
@@ -394,20 +400,18 @@ struct Distortion {
   void newton_all(const Normalized<T>* start, const Normalized<T>* q, Undistorted<T>* out,
                   std::size_t n) const noexcept {
     enum : unsigned char { running, stopped, folded };
-    T x[newton_lanes], y[newton_lanes], qx[newton_lanes], qy[newton_lanes];
+    T x[newton_lanes], y[newton_lanes], qx[newton_lanes], qy[newton_lanes], last[newton_lanes];
     NewtonDelta d[newton_lanes];
     unsigned char state[newton_lanes];
     for (std::size_t i = 0; i < n; ++i) x[i] = start[i].x, y[i] = start[i].y, qx[i] = q[i].x, qy[i] = q[i].y;
-    for (std::size_t i = 0; i < n; ++i) state[i] = running;
+    for (std::size_t i = 0; i < n; ++i) state[i] = running, last[i] = T(0);
     std::size_t left = n;
     for (int it = 0; it < newton_iterations && left > 0; ++it) {
-      for (std::size_t i = 0; i < n; ++i) {
-        d[i] = newton_delta({x[i], y[i]}, {qx[i], qy[i]});
-      }
+      for (std::size_t i = 0; i < n; ++i) d[i] = newton_delta({x[i], y[i]}, {qx[i], qy[i]});
       for (std::size_t i = 0; i < n; ++i) {
         if (state[i] != running) continue;
         Normalized<T> p{x[i], y[i]};
-        state[i] = d[i].folded() ? folded : (take_step(p, d[i].dx, d[i].dy) ? stopped : running);
+        state[i] = d[i].folded() ? folded : (take_step(p, d[i].dx, d[i].dy, &last[i]) ? stopped : running);
         x[i] = p.x, y[i] = p.y;
         left -= state[i] != running;
       }

@@ -4,7 +4,7 @@
 // against its definition R = Rz(yaw) Ry(pitch) Rx(roll) built from elementary
 // rotations here. Undistorting many points at once gives each point's own
 // undistort bit for bit, and a box's hull is the hull of its edge points
-// undistorted one by one.
+// undistorted one by one (to 1e-9 px).
 #include <cmath>
 #include <limits>
 #include <random>
@@ -118,11 +118,11 @@ TEST_CASE("an undistorted box is the hull of its edge points undistorted one by 
         x1 = std::fmin(x1, p.x), y1 = std::fmin(y1, p.y), x2 = std::fmax(x2, p.x), y2 = std::fmax(y2, p.y);
       }
     }
-    const auto ideal = camera.undistort_box(box);
-    CHECK(ideal.x1 == x1);
-    CHECK(ideal.y1 == y1);
-    CHECK(ideal.x2 == x2);
-    CHECK(ideal.y2 == y2);
+    const auto ideal = camera.undistort_box(box);  // its inner edge points start from their corners': 1e-9 px
+    CHECK(ideal.x1 == Approx(x1).margin(1e-9));
+    CHECK(ideal.y1 == Approx(y1).margin(1e-9));
+    CHECK(ideal.x2 == Approx(x2).margin(1e-9));
+    CHECK(ideal.y2 == Approx(y2).margin(1e-9));
     const auto bearings = camera.box_bearings(box, 0.5);
     const rangefuse::Box<double> minus{box.x1 - 0.5, box.y1, box.x2 - 0.5, box.y2},
         plus{box.x1 + 0.5, box.y1, box.x2 + 0.5, box.y2};
