@@ -124,19 +124,9 @@ struct Distortion {
       for (std::size_t i = 0; i < n; ++i) out[i] = undistort(q[i]);
       return;
     }
-    for (std::size_t begin = 0; begin < n; begin += newton_lanes) {
-      const std::size_t lanes = n - begin < newton_lanes ? n - begin : newton_lanes;
-      Normalized<T> start[newton_lanes];
-      for (std::size_t i = 0; i < lanes; ++i) start[i] = newton_start(q[begin + i]);
-      newton_all(start, q + begin, out + begin, lanes);
-      for (std::size_t i = begin; i < begin + lanes; ++i) {
-        if (!std::isfinite(q[i].x) || !std::isfinite(q[i].y)) {
-          out[i] = failed();
-        } else if (!out[i].converged) {
-          out[i] = radial_restart(q[i]);
-        }
-      }
-    }
+    newton_batches(
+        q, out, n, [&](std::size_t i) { return newton_start(q[i]); },
+        [&](std::size_t i) { return radial_restart(q[i]); });
   }
 
   // undistort_near(q[i], near[i]) into out[i] for each i < n, interleaved as undistort_all.
@@ -146,22 +136,11 @@ struct Distortion {
       for (std::size_t i = 0; i < n; ++i) out[i] = undistort_near(q[i], near[i]);
       return;
     }
-    for (std::size_t begin = 0; begin < n; begin += newton_lanes) {
-      const std::size_t lanes = n - begin < newton_lanes ? n - begin : newton_lanes;
-      Normalized<T> start[newton_lanes];
-      for (std::size_t i = 0; i < lanes; ++i) {
-        const Normalized<T> p = near[begin + i];
-        start[i] = std::isfinite(p.x) && std::isfinite(p.y) && in_field(p) ? p : newton_start(q[begin + i]);
-      }
-      newton_all(start, q + begin, out + begin, lanes);
-      for (std::size_t i = begin; i < begin + lanes; ++i) {
-        if (!std::isfinite(q[i].x) || !std::isfinite(q[i].y)) {
-          out[i] = failed();
-        } else if (!out[i].converged) {
-          out[i] = undistort(q[i]);
-        }
-      }
-    }
+    const auto start = [&](std::size_t i) {
+      const Normalized<T> p = near[i];
+      return std::isfinite(p.x) && std::isfinite(p.y) && in_field(p) ? p : newton_start(q[i]);
+    };
+    newton_batches(q, out, n, start, [&](std::size_t i) { return undistort(q[i]); });
   }
 
   // Whether the undistorted point p lies in the valid field.
@@ -391,6 +370,27 @@ struct Distortion {
       if (done) break;
     }
     return finish(p, q);
+  }
+
+  // Newton's method for each q[i] from start(i), newton_all's way in batches
+  // of newton_lanes points; then failed() where q[i] is not finite and
+  // retry(i) where the method did not converge.
+  template <class Start, class Retry>
+  void newton_batches(const Normalized<T>* q, Undistorted<T>* out, std::size_t n, Start&& start,
+                      Retry&& retry) const noexcept {
+    for (std::size_t begin = 0; begin < n; begin += newton_lanes) {
+      const std::size_t lanes = n - begin < newton_lanes ? n - begin : newton_lanes;
+      Normalized<T> from[newton_lanes];
+      for (std::size_t i = 0; i < lanes; ++i) from[i] = start(begin + i);
+      newton_all(from, q + begin, out + begin, lanes);
+      for (std::size_t i = begin; i < begin + lanes; ++i) {
+        if (!std::isfinite(q[i].x) || !std::isfinite(q[i].y)) {
+          out[i] = failed();
+        } else if (!out[i].converged) {
+          out[i] = retry(i);
+        }
+      }
+    }
   }
 
   // newton_from(start[i], q[i]) into out[i] for each i < n <= newton_lanes,

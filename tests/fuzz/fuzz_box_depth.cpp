@@ -30,6 +30,20 @@ double sorted_median(const std::vector<double>& v) {
   return n % 2 ? v[n / 2] : (std::isfinite(sum) ? sum / 2 : v[(n - 1) / 2] / 2 + v[n / 2] / 2);
 }
 
+// The valid pixels of the box in double, sorted.
+template <class T>
+std::vector<double> sorted_valid(const rangefuse::ImageView<T>& image, const rangefuse::PixelRange& r,
+                                 const rangefuse::detail::ValidRange<T>& valid) {
+  std::vector<double> v;
+  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
+    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
+      if (valid.contains(image(row, col))) v.push_back(static_cast<double>(image(row, col)));
+    }
+  }
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
 // Median and percentile against brute force: sort the valid pixels, then
 // numpy's rules (the mean of the middle pair; 'linear' interpolation), exactly.
 template <class T>
@@ -38,14 +52,8 @@ void check_order_statistic(const rangefuse::ImageView<T>& image, const rangefuse
                            const rangefuse::DepthValue& out) {
   const bool median = o.stat == rangefuse::Statistic::median;
   if (!median && o.stat != rangefuse::Statistic::percentile) return;
-  std::vector<double> v;
-  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
-    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
-      if (valid.contains(image(row, col))) v.push_back(static_cast<double>(image(row, col)));
-    }
-  }
+  std::vector<double> v = sorted_valid(image, r, valid);
   require(v.size() == out.count);
-  std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   double want = 0;
   if (median) {
@@ -65,14 +73,8 @@ void check_mad(const rangefuse::ImageView<T>& image, const rangefuse::PixelRange
                const rangefuse::detail::ValidRange<T>& valid, const rangefuse::BoxDepthOptions& o,
                const rangefuse::DepthValue& out) {
   if (o.stat != rangefuse::Statistic::mad) return;
-  std::vector<double> v;
-  for (std::ptrdiff_t row = r.row_begin; row < r.row_end; ++row) {
-    for (std::ptrdiff_t col = r.col_begin; col < r.col_end; ++col) {
-      if (valid.contains(image(row, col))) v.push_back(static_cast<double>(image(row, col)));
-    }
-  }
+  std::vector<double> v = sorted_valid(image, r, valid);
   require(v.size() == out.count);
-  std::sort(v.begin(), v.end());
   const double centre = sorted_median(v);
   for (double& x : v) x = std::fabs(x - centre);
   std::sort(v.begin(), v.end());

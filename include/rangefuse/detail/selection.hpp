@@ -485,23 +485,9 @@ inline void partition_block_pass(const double* p, std::ptrdiff_t count, const Va
 #elif defined(__AVX2__)
 constexpr std::ptrdiff_t partition_slack = 8;
 
-// Lane indices that gather the lanes set in an 8-bit mask to the front
-// (AVX2 has no compress instruction): entry m lists the set bits of m in order.
-struct CompressTable {
-  alignas(32) std::int32_t lanes[256][8];
-  constexpr CompressTable() noexcept : lanes{} {
-    for (int m = 0; m < 256; ++m) {
-      int n = 0;
-      for (int bit = 0; bit < 8; ++bit) {
-        if (m & (1 << bit)) lanes[m][n++] = bit;
-      }
-    }
-  }
-};
-inline constexpr CompressTable compress_table{};
-
 // The block pass with AVX2: 8 floats compared at once; the bracketed values
-// are appended by a lane permutation from compress_table and a full store.
+// are appended by a lane permutation from split_table (AVX2 has no compress
+// instruction; the lanes past the set ones land in the slack) and a full store.
 // The last count % 8 values take a masked load (no byte past p + count is
 // read), so a narrow box's rows need no scalar, branching tail.
 inline void partition_block_pass(const float* p, std::ptrdiff_t count, const ValidRange<float>& valid,
@@ -520,7 +506,7 @@ inline void partition_block_pass(const float* p, std::ptrdiff_t count, const Val
     n_below += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(under))));
     n_above += static_cast<std::size_t>(__builtin_popcount(static_cast<unsigned>(_mm256_movemask_ps(over))));
     const unsigned mask = static_cast<unsigned>(_mm256_movemask_ps(in));
-    const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(compress_table.lanes[mask]));
+    const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(split_table.lanes[mask]));
     _mm256_storeu_ps(inside + n_inside, _mm256_permutevar8x32_ps(v, order));
     n_inside += static_cast<std::size_t>(__builtin_popcount(mask));
   };
