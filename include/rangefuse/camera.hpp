@@ -375,7 +375,9 @@ struct PinholeCamera {
 
   // Calls visit(u, v) once for each of the raw box's 4 * (box_edge_samples - 1)
   // edge points: box_edge_samples per side, corners included (the top and
-  // bottom rows visit them; the sides only their inner points).
+  // bottom rows visit them; the sides only their inner points). The order,
+  // which edge_preimages relies on: (x1, y1), (x1, y2), then at each inner
+  // step the top, bottom, left and right points, then (x2, y1), (x2, y2).
   template <class Visit>
   static void for_each_edge_point(const Box<T>& box, Visit&& visit) noexcept {
     for (int i = 0; i < box_edge_samples; ++i) {

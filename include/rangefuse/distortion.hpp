@@ -354,7 +354,7 @@ struct Distortion {
   }
 
   // One step of Newton's method on distort(p) = q; false where the map folds
-  // over. *done: the step was within tolerance.
+  // over. *done: p has converged (take_step).
   bool newton_step(Normalized<T>& p, Normalized<T> q, T* last, bool* done) const noexcept {
     const NewtonDelta d = newton_delta(p, q);
     if (d.folded()) return false;
