@@ -1,8 +1,11 @@
 """Geometry throughput against the numpy code users write, measured in the same run.
 
 Workloads: bearings and ground positions of 1e6 boxes (pinhole camera,
-triangle-similarity depth, REP-103 x/y), a 1000 x 1000 IoU matrix, and 2D LIDAR
-work on 1080-beam scans (projection to points, 100 nearest-in-sector queries).
+triangle-similarity depth, REP-103 x/y), a 1000 x 1000 IoU matrix, 2D LIDAR
+work on 1080-beam scans (projection to points, 100 nearest-in-sector queries),
+and the undistortion of 100,000 raw pixels of a 1080p lens against OpenCV's
+cv2.undistortPointsIter iterated to convergence (its default cv2.undistortPoints
+stops after 5 fixed-point steps, 0.1 px short at this lens's corners).
 Baselines are the vectorised numpy a competent user writes (one array
 expression over all boxes, or over all scans at once). Prints the best of
 several repeats and the ratio numpy time / rangefuse time; these paths run on
@@ -125,8 +128,33 @@ def bench_scan(scans=200, sectors=100):
     )
 
 
+def bench_undistort(n=100_000):
+    try:
+        import cv2
+    except ImportError:
+        print("undistort_points: OpenCV not installed, skipped")
+        return
+    dist = np.array([-0.28, 0.07, 1e-4, -2e-4, 0.0])
+    fx = 960 / np.tan(np.radians(35))
+    camera = rf.PinholeCamera(fx, fx, 960.0, 540.0, 1920, 1080, dist=dist)
+    uv = RNG.uniform([0, 0], [1920, 1080], (n, 2))
+    k = np.array([[fx, 0, 959.5], [0, fx, 539.5], [0, 0, 1]])  # OpenCV's pixel centres sit at integers
+    criteria = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 500, 1e-16)
+
+    def with_opencv():
+        shifted = (uv - 0.5).reshape(-1, 1, 2)
+        return cv2.undistortPointsIter(shifted, k, dist, None, k, criteria).reshape(-1, 2) + 0.5
+
+    def with_rangefuse(threads):  # one thread: the path is serial
+        return camera.undistort_points(uv)
+
+    np.testing.assert_allclose(with_rangefuse(1), with_opencv(), atol=1e-6)  # px
+    compare(f"undistort_points ({n} px)", with_rangefuse, with_opencv, "cv2.undistortPointsIter")
+
+
 if __name__ == "__main__":
     print(f"rangefuse {rf.__version__}, numpy {np.__version__}; {header()}")
     bench_boxes_to_ground()
     bench_iou()
     bench_scan()
+    bench_undistort()

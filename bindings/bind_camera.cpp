@@ -1,6 +1,8 @@
 // FovCamera and PinholeCamera (camera.hpp).
 #include <pybind11/stl.h>
 
+#include <vector>
+
 #include "common.hpp"
 #include "rangefuse/camera.hpp"
 #include "rangefuse/frames.hpp"
@@ -372,6 +374,21 @@ py::array_t<double> map_pixels(py::handle uv_obj, F&& f) {
   return out;
 }
 
+// Raw pixels (N, 2) to ideal ones, undistorted together (PinholeCamera::undistort_pixels).
+py::array_t<double> undistort_pixels(const Pinhole& c, py::handle uv_obj) {
+  const Rows uv(uv_obj, "uv", 2, "[u, v] in pixels");
+  auto out = uv.make_output<double>(2);
+  std::vector<Point2<double>> raw(static_cast<std::size_t>(uv.size())), ideal(raw.size());
+  for (py::ssize_t i = 0; i < uv.size(); ++i) raw[static_cast<std::size_t>(i)] = {uv.at(i, 0), uv.at(i, 1)};
+  {
+    py::gil_scoped_release release;
+    c.undistort_pixels(raw.data(), ideal.data(), raw.size());
+  }
+  double* o = out.mutable_data();
+  for (std::size_t i = 0; i < ideal.size(); ++i) o[2 * i] = ideal[i].x, o[2 * i + 1] = ideal[i].y;
+  return out;
+}
+
 py::object rays(const Pinhole& c, py::handle u, py::handle v, bool normalize) {
   return map_elementwise<double, 2, 3, true>({u, v}, {"u", "v"}, [&c, normalize](const std::array<double, 2>& in) {
     const Point3<double> r = normalize ? c.unit_ray(in[0], in[1]) : c.ray(in[0], in[1]);
@@ -444,11 +461,7 @@ NaN outside the lens model's valid field.
       .def("box_bearing", &box_bearings<Pinhole>, py::arg("boxes"),
            "Bearing in radians of each raw xyxy box's centre (of the undistorted box); shape (N,) for (N, 4) boxes.")
       .def(
-          "undistort_points",
-          [](const Pinhole& c, py::handle uv) {
-            return map_pixels(uv, [&c](double u, double v) { return c.undistort_pixel(u, v); });
-          },
-          py::arg("uv"),
+          "undistort_points", [](const Pinhole& c, py::handle uv) { return undistort_pixels(c, uv); }, py::arg("uv"),
           R"doc(Raw pixels (N, 2) to ideal (undistorted) pixels of the same K.
 
 Matches cv2.undistortPoints(..., P=K) (cv2.fisheye.undistortPoints) iterated

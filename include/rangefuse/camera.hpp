@@ -140,6 +140,20 @@ struct PinholeCamera {
   // Raw pixel -> the ideal (undistorted) pixel of the same K.
   Point2<T> undistort_pixel(T u, T v) const noexcept { return ideal_pixel(normalized(u, v)); }
 
+  // undistort_pixel(uv[i].x, uv[i].y) into out[i] for each i < n, the same
+  // results with the points undistorted together (Distortion::undistort_all).
+  void undistort_pixels(const Point2<T>* uv, Point2<T>* out, std::size_t n) const noexcept {
+    constexpr std::size_t chunk = 32;
+    Normalized<T> raw[chunk];
+    Undistorted<T> pre[chunk];
+    for (std::size_t begin = 0; begin < n; begin += chunk) {
+      const std::size_t count = n - begin < chunk ? n - begin : chunk;
+      for (std::size_t i = 0; i < count; ++i) raw[i] = ideal_normalized(uv[begin + i].x, uv[begin + i].y);
+      distortion.undistort_all(raw, pre, count);
+      for (std::size_t i = 0; i < count; ++i) out[begin + i] = ideal_pixel(pre[i].point);
+    }
+  }
+
   // Normalised coordinates -> the ideal pixel (K), NaN unless finite.
   Point2<T> ideal_pixel(const Normalized<T>& n) const noexcept { return finite_point({fx * n.x + cx, fy * n.y + cy}); }
 

@@ -98,6 +98,31 @@ TEST_CASE("undistorting points together gives each point's own undistort, bit fo
   check_batches<float>(DistortionModel::plumb_bob, plumb_f, 5);
 }
 
+TEST_CASE("undistorting pixels together gives each pixel's undistort_pixel, bit for bit", "[distortion]") {
+  const double k[5] = {-0.5, 0.0, 1e-4, -2e-4, 0.0};  // the radial map folds at r = 0.82: about 760 px out
+  const auto d = Distortion<double>::create(DistortionModel::plumb_bob, k, 5);
+  REQUIRE(d.ok());
+  const auto made = rangefuse::PinholeCamera<double>::create(1400.0, 1400.0, 960.0, 540.0, 1920.0, 1080.0, d.value);
+  REQUIRE(made.ok());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-400.0, 2300.0), v(-300.0, 1400.0);  // some beyond the field
+  constexpr std::size_t n = 75;                                                 // two chunks and a part
+  rangefuse::Point2<double> raw[n], ideal[n];
+  for (auto& p : raw) p = {u(rng), v(rng)};
+  raw[9] = {std::nan(""), 100.0};
+  made.value.undistort_pixels(raw, ideal, n);
+  int beyond = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto one = made.value.undistort_pixel(raw[i].x, raw[i].y);
+    INFO("pixel " << raw[i].x << ", " << raw[i].y);
+    CHECK((ideal[i].x == one.x || (std::isnan(ideal[i].x) && std::isnan(one.x))));
+    CHECK((ideal[i].y == one.y || (std::isnan(ideal[i].y) && std::isnan(one.y))));
+    beyond += std::isnan(one.x);
+  }
+  CHECK(beyond > 5);
+  CHECK(beyond < 60);
+}
+
 TEST_CASE("an undistorted box is the hull of its edge points undistorted one by one", "[distortion]") {
   const double k[5] = {-0.28, 0.07, 1e-4, -2e-4, 0.0};
   const auto d = Distortion<double>::create(DistortionModel::plumb_bob, k, 5);
