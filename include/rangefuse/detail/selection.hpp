@@ -190,9 +190,12 @@ std::size_t split_avx2(float* a, std::size_t n, Moves&& moves, MovesOne&& moves_
     count = 2 * split_block;
     std::size_t read_left = split_block, read_right = n - split_block;
     while (read_right - read_left >= split_block) {
-      const bool left = read_left - write_left <= write_right - read_right;
-      const float* block = a + (left ? read_left : read_right - split_block);
-      (left ? read_left : read_right) += left ? split_block : std::size_t(0) - split_block;
+      const float* block = nullptr;
+      if (read_left - write_left <= write_right - read_right) {
+        block = a + read_left, read_left += split_block;
+      } else {
+        read_right -= split_block, block = a + read_right;
+      }
       std::size_t n_moved = 0, n_kept = 0;
       split_into(block, split_block, moves, moves_one, moved, &n_moved, kept, &n_kept);
       std::copy(moved, moved + n_moved, a + write_left);
