@@ -16,12 +16,11 @@ at each frame's stamp.
 from __future__ import annotations
 
 import csv
-import math
 import pathlib
 
 import numpy as np
 
-from .ros2 import FrameRunner, image_array, track_pose_values
+from .ros2 import FrameRunner, image_array, published_tracks, track_pose_values, yaw_quaternion_values
 
 TOPICS = {"camera_info": "/camera_info", "image": "/image", "depth": "/depth", "scan": "/scan", "odom": "/odom"}
 COLUMNS = ("t", "frame", "frame_id", "track_id", "track_state", "x", "y", "cov_xx", "cov_xy", "cov_yy")
@@ -92,12 +91,10 @@ class TrackBag:
         header = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=stamp.sec, nanosec=stamp.nanosec),
                                           frame_id=runner.frame_id)  # fmt: skip
         poses, each = [], []
-        for track in runner.tracker.active():
-            if track.state == "tentative":
-                continue
+        for track in published_tracks(runner.tracker):
             x, y, heading, covariance = track_pose_values(track)
-            orientation = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(heading / 2),
-                                                            w=math.cos(heading / 2))  # fmt: skip
+            qx, qy, qz, qw = yaw_quaternion_values(heading)
+            orientation = T["geometry_msgs/msg/Quaternion"](x=qx, y=qy, z=qz, w=qw)
             pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=x, y=y, z=0.0),
                                                orientation=orientation)  # fmt: skip
             poses.append(pose)

@@ -137,10 +137,21 @@ def ellipse_axes(cov: np.ndarray) -> tuple[float, float, float]:
     return float(width[0]), float(height[0]), float(angle[0])
 
 
+def yaw_quaternion_values(yaw: float) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of the rotation by `yaw` (rad) about z."""
+    return 0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2)
+
+
 def yaw_quaternion(yaw: float):
     from geometry_msgs.msg import Quaternion
 
-    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+    x, y, z, w = yaw_quaternion_values(yaw)
+    return Quaternion(x=x, y=y, z=z, w=w)
+
+
+def published_tracks(tracker):
+    """The tracks the node publishes: the confirmed and coasting ones (tentative ones are not yet tracks)."""
+    return [track for track in tracker.active() if track.state != "tentative"]
 
 
 def track_markers(tracks, ended: Sequence[int], header):
@@ -400,7 +411,7 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             from std_msgs.msg import Header
 
             header = Header(stamp=image_header.stamp, frame_id=self.runner.frame_id)
-            tracks = [track for track in self.runner.tracker.active() if track.state != "tentative"]
+            tracks = published_tracks(self.runner.tracker)
             ids = {int(track.id) for track in tracks}
             self.markers.publish(track_markers(tracks, sorted(self.live - ids), header))
             self.live = ids
