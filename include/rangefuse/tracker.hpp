@@ -252,6 +252,11 @@ class KalmanTracker {
     for (std::size_t i = 0; i < n; ++i) ids[i] = -1, scaled_[i] = scaled(z[i], i);
     associate(scaled_.data(), n, ids, false);
     associate(scaled_.data(), n, ids, true);  // low-score observations, to the tracks left
+    if (imm() && dt != T(0)) {
+      for (std::size_t k = 0; k < slots_in_use_; ++k) {
+        if (alive_[k] && !slots_[k].matched) combine_models(slots_[k]);  // its prediction, whole
+      }
+    }
     for (std::size_t i = 0; i < n; ++i) {
       if (ids[i] < 0 && usable_[i] && !scaled_[i].second_pass) ids[i] = start(scaled_[i]);
     }
@@ -650,12 +655,25 @@ class KalmanTracker {
     return finite && inverse2(z.xx, z.xy, z.yy, inv);
   }
 
-  // The inverse [[a, b], [b, c]]^-1 of a positive-definite 2x2 matrix, scaled
-  // by its largest entry so that neither det nor the result overflows; false
-  // when it is not positive definite.
+  // Diagonal entries in [least, most] keep a c and det = a c - b^2 (also when
+  // it cancels to 1e-16 of a c, or 1e-7 in float) normal and finite: an
+  // inverse computed directly, with one division.
+  static constexpr T inverse_direct_least = std::numeric_limits<T>::digits > 30 ? T(1e-100) : T(1e-10);
+  static constexpr T inverse_direct_most = std::numeric_limits<T>::digits > 30 ? T(1e150) : T(1e18);
+
+  // The inverse [[a, b], [b, c]]^-1 of a positive-definite 2x2 matrix, directly
+  // in the common range, else scaled by its largest entry so that neither det
+  // nor the result overflows; false when it is not positive definite.
   static bool inverse2(T a, T b, T c, T out[3]) noexcept {
     if (!(a > T(0) && c > T(0))) return false;
-    const T scale = a > c ? a : c;
+    const T scale = a > c ? a : c, least = a < c ? a : c;
+    if (least >= inverse_direct_least && scale <= inverse_direct_most) {
+      const T det = a * c - b * b;
+      if (!(det > T(0))) return false;
+      const T inv = T(1) / det;
+      out[0] = c * inv, out[1] = -b * inv, out[2] = a * inv;
+      return std::isfinite(out[0]) && std::isfinite(out[1]) && std::isfinite(out[2]);
+    }
     const T as = a / scale, bs = b / scale, cs = c / scale;
     const T det = as * cs - bs * bs;  // in (0, 1] when positive definite
     if (!(det > T(0))) return false;
@@ -677,39 +695,40 @@ class KalmanTracker {
     mix_models(s, switch_probability);
     predict_model(s.model[0].x, s.model[0].p, dt, options_.accel_sigma);
     predict_model(s.model[1].x, s.model[1].p, dt, options_.manoeuvre_sigma);
-    combine_models(s);
+    combine_positions(s);
+  }
+
+  // The mixture's position and position covariance alone: all that gating and
+  // association read. A track the update corrects combines its models
+  // afterwards; one left unmatched combines them whole (combine_models) then.
+  static void combine_positions(Slot& s) noexcept {
+    const Gaussian &m0 = s.model[0], &m1 = s.model[1];
+    const T d[2] = {m1.x[0] - m0.x[0], m1.x[1] - m0.x[1]};
+    const T a = s.mu[0], b = s.mu[1], ab = a * b;
+    s.x[0] = m0.x[0] + b * d[0], s.x[1] = m0.x[1] + b * d[1];
+    s.p[0] = a * m0.p[0] + b * m1.p[0] + ab * d[0] * d[0];
+    s.p[1] = s.p[4] = a * m0.p[1] + b * m1.p[1] + ab * d[0] * d[1];
+    s.p[5] = a * m0.p[5] + b * m1.p[5] + ab * d[1] * d[1];
   }
 
   // x <- F x, P <- F P F^T + Q (rows and columns in the order x, y, vx, vy).
+  // With P's position block A, position-velocity block B and velocity block
+  // C, F P F^T = [[A + dt (B + B^T) + dt^2 C, B + dt C], [., C]]. Its upper
+  // triangle, each position entry as (A_ab + dt B_ba) + dt (B + dt C)_ab, is
+  // mirrored, so P stays exactly symmetric.
   static void predict_model(T* RANGEFUSE_RESTRICT x, T* RANGEFUSE_RESTRICT p, T dt, T accel_sigma) noexcept {
     x[0] += dt * x[2], x[1] += dt * x[3];
-    T fp[16];
-    for (int c = 0; c < 4; ++c) {
-      fp[0 * 4 + c] = p[0 * 4 + c] + dt * p[2 * 4 + c];
-      fp[1 * 4 + c] = p[1 * 4 + c] + dt * p[3 * 4 + c];
-      fp[2 * 4 + c] = p[2 * 4 + c];
-      fp[3 * 4 + c] = p[3 * 4 + c];
-    }
-    for (int r = 0; r < 4; ++r) {
-      p[r * 4 + 0] = fp[r * 4 + 0] + dt * fp[r * 4 + 2];
-      p[r * 4 + 1] = fp[r * 4 + 1] + dt * fp[r * 4 + 3];
-      p[r * 4 + 2] = fp[r * 4 + 2];
-      p[r * 4 + 3] = fp[r * 4 + 3];
-    }
     const T q = accel_sigma * accel_sigma, dt2 = dt * dt;
     const T qpp = q * dt2 * dt2 / T(4), qpv = q * dt2 * dt / T(2), qvv = q * dt2;
-    for (int a = 0; a < 2; ++a) {
-      p[a * 4 + a] += qpp, p[(a + 2) * 4 + (a + 2)] += qvv;
-      p[a * 4 + (a + 2)] += qpv, p[(a + 2) * 4 + a] += qpv;
-    }
-    symmetrise(p);              // F P F^T in two passes: symmetric only to rounding
+    const T b00 = p[2] + dt * p[10], b01 = p[3] + dt * p[11];  // (B + dt C): x and y rows
+    const T b10 = p[6] + dt * p[14], b11 = p[7] + dt * p[15];
+    p[0] = (p[0] + dt * p[2]) + dt * b00 + qpp;
+    p[1] = (p[1] + dt * p[6]) + dt * b01;
+    p[5] = (p[5] + dt * p[7]) + dt * b11 + qpp;
+    p[2] = b00 + qpv, p[3] = b01, p[6] = b10, p[7] = b11 + qpv;
+    p[10] += qvv, p[15] += qvv;
+    p[4] = p[1], p[8] = p[2], p[9] = p[6], p[12] = p[3], p[13] = p[7], p[14] = p[11];
     make_positive_definite(p);  // after a long gap Q's rank-one block dwarfs the rest
-  }
-
-  static void symmetrise(T p[16]) noexcept {
-    for (int r = 0; r < 4; ++r) {
-      for (int c = r + 1; c < 4; ++c) p[c * 4 + r] = p[r * 4 + c] = (p[r * 4 + c] + p[c * 4 + r]) / T(2);
-    }
   }
 
   // The moment-matched mixture of the two models at weights (a, b), a + b = 1:
@@ -721,11 +740,12 @@ class KalmanTracker {
     for (int k = 0; k < 4; ++k) d[k] = m1.x[k] - m0.x[k];
     for (int k = 0; k < 4; ++k) out_x[k] = m0.x[k] + b * d[k];
     const T ab = a * b;
+    for (int r = 0; r < 4; ++r) {  // whole rows (they vectorise), then the upper triangle mirrored
+      const T abd = ab * d[r];
+      for (int c = 0; c < 4; ++c) out_p[r * 4 + c] = a * m0.p[r * 4 + c] + b * m1.p[r * 4 + c] + abd * d[c];
+    }
     for (int r = 0; r < 4; ++r) {
-      for (int c = r; c < 4; ++c) {
-        const int k = r * 4 + c;
-        out_p[k] = out_p[c * 4 + r] = a * m0.p[k] + b * m1.p[k] + ab * d[r] * d[c];
-      }
+      for (int c = r + 1; c < 4; ++c) out_p[c * 4 + r] = out_p[r * 4 + c];
     }
   }
 
@@ -778,32 +798,40 @@ class KalmanTracker {
     const T forbidden = (T(2) * gate_ + options_.iou_weight) * T(2) * static_cast<T>(rows + n) + T(1);
     for (std::size_t k = 0; k < rows + n; ++k) parent_[k] = k;
     const std::size_t usable_count = sort_usable_by_x(z, n, second_pass);
-    const auto x_below = [z](std::size_t c, T x) { return z[c].x < x; };
+    const auto x_below = [](const Candidate& c, T x) { return c.x < x; };
     for (std::size_t r = 0; r < rows; ++r) {
       const Slot& s = slots_[live_[r]];
       const T reach = gate_reach(s);
-      const std::size_t* begin = by_x_.data();
-      const std::size_t* end = begin + usable_count;
-      for (const std::size_t* c = std::lower_bound(begin, end, s.x[0] - reach, x_below);
-           c != end && z[*c].x <= s.x[0] + reach; ++c) {
-        if (pair_cost(s, z[*c], forbidden, &gated_nis_[*c]) < forbidden) unite(r, rows + *c);
+      const Candidate* begin = by_x_.data();
+      const Candidate* end = begin + usable_count;
+      for (const Candidate* c = std::lower_bound(begin, end, s.x[0] - reach, x_below);
+           c != end && c->x <= s.x[0] + reach; ++c) {
+        if (!within_gates(s, c->x, c->y, c->xx, c->yy)) continue;  // pair_cost's first test, on the copy
+        if (pair_cost(s, z[c->index], forbidden, &gated_nis_[c->index]) < forbidden) unite(r, rows + c->index);
       }
     }
     const std::size_t clusters = group_by_cluster(rows, n);
     for (std::size_t k = 0; k < clusters; ++k) assign_cluster(k, z, forbidden, ids);
   }
 
-  // Sorts the indices of the pass's usable observations by x into by_x_ and
-  // keeps the largest trace of their covariances; returns how many there are.
+  // An observation's index and what the gates read of it, kept contiguous
+  // (sorted by x) for the scan of each track's reach.
+  struct Candidate {
+    T x, y, xx, yy;
+    std::size_t index;
+  };
+
+  // Copies the pass's usable observations into by_x_, sorted by x, and keeps
+  // the largest trace of their covariances; returns how many there are.
   std::size_t sort_usable_by_x(const PositionObservation<T>* z, std::size_t n, bool second_pass) noexcept {
     std::size_t m = 0;
     widest_observation_ = T(0);
     for (std::size_t c = 0; c < n; ++c) {
       if (!usable_[c] || z[c].second_pass != second_pass) continue;
-      by_x_[m++] = c;
+      by_x_[m++] = Candidate{z[c].x, z[c].y, z[c].xx, z[c].yy, c};
       widest_observation_ = std::max(widest_observation_, z[c].xx + z[c].yy);
     }
-    std::sort(by_x_.data(), by_x_.data() + m, [z](std::size_t a, std::size_t b) { return z[a].x < z[b].x; });
+    std::sort(by_x_.data(), by_x_.data() + m, [](const Candidate& a, const Candidate& b) { return a.x < b.x; });
     return m;
   }
 
@@ -860,13 +888,19 @@ class KalmanTracker {
   // gates; an allowed pair's d^2 goes to *gated_nis. Most pairs are refused
   // before S is inverted: d^2 >= |r|^2 / lambda_max(S) >= |r|^2 / trace(S).
   T pair_cost(const Slot& s, const PositionObservation<T>& z, T forbidden, T* gated_nis = nullptr) const noexcept {
-    const T dx = z.x - s.x[0], dy = z.y - s.x[1], e2 = dx * dx + dy * dy;
-    const T trace = s.p[0] + s.p[5] + z.xx + z.yy;
-    if (!(e2 <= options_.max_distance * options_.max_distance) || e2 > gate_ * trace) return forbidden;
+    if (!within_gates(s, z.x, z.y, z.xx, z.yy)) return forbidden;
     T d2;
     if (!nis(s, z, &d2) || !(d2 <= gate_)) return forbidden;
     if (gated_nis) *gated_nis = d2;
     return d2 + size_cost(s, z) + overlap_cost(s, z);
+  }
+
+  // Whether an observation at (x, y) of variances xx, yy is within the
+  // Euclidean gate and the bound |r|^2 <= gate trace(S) of the chi-square one.
+  bool within_gates(const Slot& s, T x, T y, T xx, T yy) const noexcept {
+    const T dx = x - s.x[0], dy = y - s.x[1], e2 = dx * dx + dy * dy;
+    const T trace = s.p[0] + s.p[5] + xx + yy;
+    return e2 <= options_.max_distance * options_.max_distance && !(e2 > gate_ * trace);
   }
 
   // Union-find over tracks (0, rows) and observations (rows, rows + n), with path halving.
@@ -1136,7 +1170,7 @@ class KalmanTracker {
   std::array<std::size_t, Capacity + 1> row_start_{}, col_start_{}, next_row_{}, next_col_{};
   std::array<std::size_t, Capacity> row_order_{};
   std::array<std::size_t, MaxObservations> col_order_{};
-  std::array<std::size_t, MaxObservations> by_x_{};
+  std::array<Candidate, MaxObservations> by_x_{};
   T widest_observation_{0};
   // noise adaptation
   std::array<NoiseSource<T>, max_noise_sources> noise_{};
