@@ -36,6 +36,9 @@ import rangefuse as rf
 
 DT = 0.1
 MATCH_METRES = 2.0
+# Seeds per scene: a scene's identity switches vary by 1-3 between seeds, so a mean over
+# six is what a bar of +2 switches can be read against.
+SEEDS = range(6)
 
 
 def observe(rng, pos, height_factor, p_detect, focal=1000.0, boxes=False):
@@ -281,14 +284,14 @@ def main():
         have_norfair = True
     except ImportError:
         have_norfair = False
-    print(f"rangefuse {rf.__version__}: mean over 3 seeds of 16 people, 200 frames at 10 Hz")
+    print(f"rangefuse {rf.__version__}: mean over {len(SEEDS)} seeds of 16 people, 200 frames at 10 Hz")
     reversing = partial(turning, reversals=True)
     scenes = {"crossing": (crossing, 1.0), "crossing, 20 % missed": (crossing, 0.8), "turning": (turning, 1.0),
               "turning, 20 % missed": (turning, 0.8), "turning back at once at the edges": (reversing, 1.0),
               "turning back at once, 20 % missed": (reversing, 0.8), "groups": (groups, 1.0),
               "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
     for name, (make_scene, p_detect) in scenes.items():
-        runs = [make_scene(seed, p_detect) for seed in range(3)]
+        runs = [make_scene(seed, p_detect) for seed in SEEDS]
         gates = (0.5, 1.0, 2.0)
         rows = [best_of(mm, runs, [("rf.Tracker()", rangefuse_tracker)]),
                 best_of(mm, runs, [("plain numpy Kalman", lambda: PlainKalman().update)]),
@@ -308,7 +311,7 @@ def main():
         print("\nnorfair skipped: pip install norfair --no-deps (and rich)")
     for name, make_scene in (("crossing", crossing), ("turning", turning)):
         print(f"\n{name}, 20 % of detections occluded to a low score, 3 low-score clutter detections per frame")
-        runs = [with_scores(make_scene(seed, 1.0), seed) for seed in range(3)]
+        runs = [with_scores(make_scene(seed, 1.0), seed) for seed in SEEDS]
         for label, idf1, switches, mota in scored_runs(mm, runs):
             print(f"  {label:<32} IDF1 {idf1:.3f}  switches {switches:6.1f}  MOTA {mota:.3f}")
     size_cue(mm, have_norfair)
@@ -322,7 +325,7 @@ def size_cue(mm, have_norfair):
     scenes = {"crossing": (crossing, 1.0), "turning": (turning, 1.0), "groups": (groups, 1.0),
               "groups, 20 % missed": (groups, 0.8)}  # fmt: skip
     for name, (make_scene, p_detect) in scenes.items():
-        runs = [make_scene(seed, p_detect, depth=True) for seed in range(3)]
+        runs = [make_scene(seed, p_detect, depth=True) for seed in SEEDS]
         rows = [best_of(mm, runs, [("rf.Tracker()", rangefuse_tracker)]),
                 best_of(mm, runs, [("rf.Tracker(size_cue=False)", lambda: rangefuse_tracker(size_cue=False))]),
                 best_of(mm, runs, [("plain numpy Kalman", lambda: PlainKalman().update)])]  # fmt: skip
@@ -345,7 +348,7 @@ def overlap_cue(mm):
         return lambda: (lambda step: lambda zs, rs, boxes: step(zs, rs, boxes=boxes))(rangefuse_tracker(**options))
 
     for name, (make_scene, p_detect) in scenes.items():
-        runs = [make_scene(seed, p_detect, boxes=True) for seed in range(3)]
+        runs = [make_scene(seed, p_detect, boxes=True) for seed in SEEDS]
         rows = [best_of(mm, runs, [("rf.Tracker()", with_boxes())])]
         rows += [best_of(mm, runs, [(f"rf.Tracker(iou_weight={w})", with_boxes(iou_weight=w))]) for w in (1, 4)]
         rows.append(("oracle (true ids)", *np.mean([score(mm, scene, None, oracle=True) for scene in runs], axis=0)))

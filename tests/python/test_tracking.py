@@ -111,8 +111,8 @@ def test_one_track_follows_the_textbook_imm_through_a_turn():
         a = rng.normal(size=(2, 2)) * 0.1
         rs.append(a @ a.T + np.eye(2) * 0.005)
     zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
-    tracker = rf.Tracker(n_init=1, adapt_noise=False)  # IMM at its defaults: 1 and 10 m/s^2, 1 switch/s
-    reference = reference_imm(zs, rs, times, (1.0, 10.0), 1.0, 2.0)
+    tracker = rf.Tracker(n_init=1, adapt_noise=False)  # IMM at its defaults: 1 and 5 m/s^2, 1 switch/s
+    reference = reference_imm(zs, rs, times, (1.0, 5.0), 1.0, 2.0)
     manoeuvring = []
     for k, (z, r) in enumerate(zip(zs, rs)):
         tracker.update(frame(z, cov=r[None]), t=times[k])
@@ -294,7 +294,7 @@ def test_confirmed_tracks_are_consistent_nees_within_chi2_bounds():
     assert lo <= np.mean(nees) <= hi, (np.mean(nees), lo, hi)
 
 
-def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):
+def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):  # None: the default
     """People 30 m apart who turn (up to 1.6 rad/s), stop and start (1.5 m/s^2): motion off both models.
 
     Returns the confirmed tracks' position NEES (after 2 s), the share inside the 95 % ellipse and the
@@ -304,7 +304,7 @@ def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):
     pos = np.column_stack([np.arange(people) * 30.0, np.zeros(people)])
     heading, speed = rng.uniform(-np.pi, np.pi, people), rng.uniform(1.0, 1.5, people)
     target, turn = speed.copy(), np.zeros(people)
-    tracker = rf.Tracker(manoeuvre_sigma=manoeuvre_sigma)
+    tracker = rf.Tracker() if manoeuvre_sigma is None else rf.Tracker(manoeuvre_sigma=manoeuvre_sigma)
     nees = []
     for k in range(frames):
         turn = np.where(rng.random(people) < 0.02, rng.uniform(-1.6, 1.6, people), turn)
@@ -328,9 +328,9 @@ def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):
 
 
 def test_the_imm_keeps_manoeuvring_people_and_stays_honest():
-    """Measured (3 seeds): IMM NEES 1.49, 98 % inside, 9-10 tracks for 8 people; the constant-velocity
-    filter alone: NEES 2.3, 91 %, 18-22 tracks (it loses people at their turns)."""
-    imm = [manoeuvring_run(10.0, seed) for seed in range(3)]
+    """Measured (3 seeds): the default IMM NEES 1.54-1.58, 97-98 % inside, 10 tracks for 8 people; the
+    constant-velocity filter alone: NEES 2.3, 91 %, 18-22 tracks (it loses people at their turns)."""
+    imm = [manoeuvring_run(None, seed) for seed in range(3)]
     cv = [manoeuvring_run(0.0, seed) for seed in range(3)]
     for nees, inside, started in imm:
         assert 1.0 < nees < 2.5 and inside > 0.93 and started <= 12, imm
