@@ -515,13 +515,21 @@ const TrackHistory* find_history(const Histories& h, std::int64_t id) {
 }
 
 // Track id's history, made empty where it has none; a new track's id is
-// above every other, so it joins at the end.
+// above every other, so it joins at the end. The entry after the last one
+// found is tried first: rows often come in the order of their tracks' ids.
 TrackHistory& PyTracker::history_of(std::int64_t id) {
-  if (histories_.empty() || histories_.back().first < id) return histories_.emplace_back(id, TrackHistory{}).second;
+  if (history_hint_ < histories_.size() && histories_[history_hint_].first == id) {
+    return histories_[history_hint_++].second;
+  }
+  if (histories_.empty() || histories_.back().first < id) {
+    history_hint_ = histories_.size() + 1;
+    return histories_.emplace_back(id, TrackHistory{}).second;
+  }
   const auto below = [](const auto& e, std::int64_t v) { return e.first < v; };
-  const auto it = std::lower_bound(histories_.begin(), histories_.end(), id, below);
-  if (it != histories_.end() && it->first == id) return it->second;
-  return histories_.emplace(it, id, TrackHistory{})->second;  // an id re-issued by re-filtering
+  auto it = std::lower_bound(histories_.begin(), histories_.end(), id, below);
+  if (it == histories_.end() || it->first != id) it = histories_.emplace(it, id, TrackHistory{});  // re-issued id
+  history_hint_ = static_cast<std::size_t>(it - histories_.begin()) + 1;
+  return it->second;
 }
 
 // Histories of tracks no longer live become finished (oldest track first), with the state they last had.

@@ -130,7 +130,8 @@ class PyTracker {
 
   std::unique_ptr<AnyTracker> core_;
   std::size_t keep_history_;
-  Histories histories_;  // by id: oldest track first
+  Histories histories_;          // by id: oldest track first
+  std::size_t history_hint_{0};  // where history_of looks first (any value is safe)
   std::vector<FinishedHistory> finished_;
   std::vector<PositionObservation<double>> observations_;
   std::vector<LiveTrack> live_;  // scratch of retire_deleted
