@@ -19,7 +19,8 @@ range bias moves one past the other). Scored with py-motmetrics: IDF1 and
 identity switches, MOTA. The trackers differ in their rules, so their outputs
 are compared by score, not for equality; the speed ratio is per frame on the
 same frames. Then the update time of 100 and 1,000 tracks (people on a grid,
-one observation each), rf.Tracker against the plain numpy Kalman. The tracker
+one observation each), rf.Tracker (a fresh tracker's first updates, and the
+updates after them) against the plain numpy Kalman. The tracker
 is single-threaded: one core and all cores are the same figure.
 """
 
@@ -410,8 +411,13 @@ def scored_runs(mm, runs):
     return rows
 
 
-def update_times(frames=50):
-    """Microseconds per update of n tracks, each matched by one observation, after they confirmed."""
+def update_times(frames=250, first=50):
+    """Microseconds per update of n tracks, each matched by one observation, after they confirmed.
+
+    rf.Tracker's median over a fresh tracker's updates 10 to `first` (its buffers still being
+    touched for the first time) and over the updates after them (a tracker that has run a while);
+    the plain numpy Kalman's over updates 10 to `first` (its cost does not change with time).
+    """
     print("\nupdate of n confirmed tracks, one observation each (people 3 m apart on a grid, walking)")
     for n in (100, 1000):
         side = int(math.ceil(math.sqrt(n)))
@@ -435,15 +441,16 @@ def update_times(frames=50):
             tracker.update(obs)
             through_python.append(time.perf_counter() - start)
         assert np.array_equal(obs.track_id, ids)  # the same update either way
-        for xy in frames_xy:
+        for xy in frames_xy[:first]:
             start = time.perf_counter()
             plain.update(xy, rs)
             theirs.append(time.perf_counter() - start)
         assert len(set(ids.tolist())) == n and (ids >= 0).all()  # every person tracked, none shared
-        ours_us, theirs_us = 1e6 * np.median(ours[10:]), 1e6 * np.median(theirs[10:])
-        python_us = 1e6 * np.median(through_python[10:])
-        print(f"  {n:5d} tracks: rf.Tracker {ours_us:8.1f} us (Tracker.update {python_us:.1f} us), plain numpy "
-              f"Kalman {theirs_us:9.1f} us: {theirs_us / ours_us:.1f}x (1 core = all cores)")  # fmt: skip
+        fresh_us, warm_us = 1e6 * np.median(ours[10:first]), 1e6 * np.median(ours[first:])
+        python_us, theirs_us = 1e6 * np.median(through_python[first:]), 1e6 * np.median(theirs[10:])
+        print(f"  {n:5d} tracks: rf.Tracker {fresh_us:8.1f} us over updates 10-{first}, {warm_us:.1f} us after them "
+              f"(Tracker.update {python_us:.1f} us), plain numpy Kalman {theirs_us:9.1f} us: "
+              f"{theirs_us / fresh_us:.1f}x (1 core = all cores)")  # fmt: skip
 
 
 if __name__ == "__main__":
