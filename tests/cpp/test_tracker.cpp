@@ -344,9 +344,35 @@ Model mixed(const Model (&m)[2], const double w[2]) {
   return out;
 }
 
+// The textbook IMM's mixing and prediction over dt (switch rate 1.5/s, models of 0.5 and 6 m/s^2):
+// m becomes each model mixed and predicted, mu the predicted mode probabilities c.
+void imm_predict(Model (&m)[2], double (&mu)[2], double dt) {
+  const double sw = (1 - std::exp(-2 * 1.5 * dt)) / 2;
+  const double pi[2][2] = {{1 - sw, sw}, {sw, 1 - sw}};
+  const double c[2] = {pi[0][0] * mu[0] + pi[1][0] * mu[1], pi[0][1] * mu[0] + pi[1][1] * mu[1]};
+  Model next[2];
+  for (int j = 0; j < 2; ++j) {
+    const double w[2] = {pi[0][j] * mu[0] / c[j], pi[1][j] * mu[1] / c[j]};
+    next[j] = predicted(mixed(m, w), dt, j == 0 ? 0.5 : 6.0);
+  }
+  m[0] = next[0], m[1] = next[1], mu[0] = c[0], mu[1] = c[1];
+}
+
+// The tracker's one track against the mixture of m at mu.
+void check_track(const KalmanTracker<4, 4, double>& tracker, const Model (&m)[2], const double (&mu)[2]) {
+  const Model combined = mixed(m, mu);
+  const auto v = tracks_of(tracker);
+  REQUIRE(v.size() == 1);
+  CHECK(v[0].manoeuvre_probability == Approx(mu[1]).margin(1e-12));
+  const double got[4] = {v[0].x, v[0].y, v[0].vx, v[0].vy};
+  for (int k = 0; k < 4; ++k) CHECK(got[k] == Approx(combined.x[k]).margin(1e-12));
+  for (int k = 0; k < 16; ++k) CHECK(v[0].p[k] == Approx(combined.p[k]).margin(1e-12));
+}
+
 }  // namespace
 
-TEST_CASE("IMM steps equal the textbook IMM equations (Bar-Shalom et al. 11.6.6)", "[tracker][imm]") {
+TEST_CASE("IMM steps, matched and coasting, equal the textbook IMM equations (Bar-Shalom et al. 11.6.6)",
+          "[tracker][imm]") {
   TrackerOptions<double> o;
   o.accel_sigma = 0.5, o.manoeuvre_sigma = 6.0, o.manoeuvre_rate = 1.5, o.initial_speed_sigma = 2.0;
   auto tracker = KalmanTracker<4, 4, double>::create(o).value;
@@ -363,26 +389,18 @@ TEST_CASE("IMM steps equal the textbook IMM equations (Bar-Shalom et al. 11.6.6)
   for (int step = 1; step < 4; ++step) {
     REQUIRE(tracker.update(&z[step], 1, t[step], &id) == Status::ok);
     REQUIRE(id == 0);
-    const double dt = t[step] - t[step - 1], sw = (1 - std::exp(-2 * 1.5 * dt)) / 2;
-    const double pi[2][2] = {{1 - sw, sw}, {sw, 1 - sw}};
-    const double c[2] = {pi[0][0] * mu[0] + pi[1][0] * mu[1], pi[0][1] * mu[0] + pi[1][1] * mu[1]};
-    Model next[2];
-    for (int j = 0; j < 2; ++j) {
-      const double w[2] = {pi[0][j] * mu[0] / c[j], pi[1][j] * mu[1] / c[j]};
-      next[j] = predicted(mixed(m, w), dt, j == 0 ? 0.5 : 6.0);
-    }
+    imm_predict(m, mu, t[step] - t[step - 1]);
     double likelihood[2];
-    for (int j = 0; j < 2; ++j) m[j] = next[j], likelihood[j] = corrected(m[j], z[step]);
-    const double total = c[0] * likelihood[0] + c[1] * likelihood[1];
-    mu[0] = c[0] * likelihood[0] / total, mu[1] = c[1] * likelihood[1] / total;
-    const Model combined = mixed(m, mu);
-    const auto v = tracks_of(tracker);
-    REQUIRE(v.size() == 1);
-    CHECK(v[0].manoeuvre_probability == Approx(mu[1]).margin(1e-12));
-    const double got[4] = {v[0].x, v[0].y, v[0].vx, v[0].vy};
-    for (int k = 0; k < 4; ++k) CHECK(got[k] == Approx(combined.x[k]).margin(1e-12));
-    for (int k = 0; k < 16; ++k) CHECK(v[0].p[k] == Approx(combined.p[k]).margin(1e-12));
+    for (int j = 0; j < 2; ++j) likelihood[j] = corrected(m[j], z[step]);
+    const double total = mu[0] * likelihood[0] + mu[1] * likelihood[1];
+    mu[0] = mu[0] * likelihood[0] / total, mu[1] = mu[1] * likelihood[1] / total;
+    check_track(tracker, m, mu);
   }
+  // A missed detection: the coasting track reports the mixture of both models predicted (mu = c).
+  REQUIRE(tracker.update(nullptr, 0, 0.45, &id) == Status::ok);
+  imm_predict(m, mu, 0.15);
+  CHECK(tracks_of(tracker)[0].state == TrackState::coasting);
+  check_track(tracker, m, mu);
 }
 
 TEST_CASE("an IMM of two equal models is the constant-velocity filter, and a turn raises mu", "[tracker][imm]") {
