@@ -98,7 +98,7 @@ enum class TrackState : std::uint8_t { tentative, confirmed, coasting };
 template <class T>
 struct TrackerOptions {
   T accel_sigma{T(1)};                                 // m/s^2, process noise (the quiet model)
-  T manoeuvre_sigma{T(5)};                             // m/s^2, the manoeuvring model's; 0: no IMM
+  T manoeuvre_sigma{T(10)};                            // m/s^2, the manoeuvring model's; 0: no IMM
   T manoeuvre_rate{T(1)};                              // mode switches per second, each way
   T gate_probability{T(0.997)};                        // chi-square gate, 2 dof
   T max_distance{std::numeric_limits<T>::infinity()};  // extra Euclidean gate, ground units

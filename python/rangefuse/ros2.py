@@ -46,7 +46,7 @@ and D; True: in image_proc's rectified image, its P) and ``base_frame``
 (base_link: the frame_id of what is published before any odometry).
 
 Tracker parameters (when no Tracker is passed in): ``tracker.accel_sigma``
-(1.0), ``tracker.manoeuvre_sigma`` (5.0; 0 for one constant-velocity model),
+(1.0), ``tracker.manoeuvre_sigma`` (10.0; 0 for one constant-velocity model),
 ``tracker.gate`` (0.997), ``tracker.n_init`` (3), ``tracker.max_missed`` (5)
 ``tracker.score_threshold`` (0.0: off; detections scoring below it take
 only the tracks the others left) and ``tracker.iou_weight`` (0.0: off; the
@@ -310,7 +310,7 @@ class FrameRunner:
         return value if value is not None and abs(value_t - t) <= self.slop else None
 
 
-TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 5.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
+TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
                       "score_threshold": 0.0, "iou_weight": 0.0}  # fmt: skip
 
 

@@ -232,7 +232,7 @@ class Tracker:
     acceleration noise of density ``accel_sigma``**2 (m/s^2). People turn,
     stop and start, so each track runs two such constant-velocity models, a
     quiet one (``accel_sigma``) and a manoeuvring one (``manoeuvre_sigma``,
-    default 5 m/s^2), as an interacting multiple model filter: the modes
+    default 10 m/s^2), as an interacting multiple model filter: the modes
     switch at ``manoeuvre_rate`` per second each way, each update weighs them
     by their likelihoods, and a track's estimate, gate and covariance are
     their mixture. ``manoeuvre_sigma=0`` gives the single constant-velocity
@@ -350,7 +350,7 @@ class Tracker:
         dt: float | None = None,
         adapt_noise: bool = True,
         noise_window: int = 200,
-        manoeuvre_sigma: float = 5.0,
+        manoeuvre_sigma: float = 10.0,
         manoeuvre_rate: float = 1.0,
         score_threshold: float | None = None,
         size_cue: bool = True,

@@ -214,7 +214,7 @@ def test_the_tracker_comes_from_the_nodes_parameters(ros):
 
     node = ros2.create_node(lambda image: BOXES, rf.SizePrior())
     tracker = node.runner.tracker
-    assert (tracker.accel_sigma, tracker.manoeuvre_sigma, tracker.score_threshold) == (1.0, 5.0, None)
+    assert (tracker.accel_sigma, tracker.manoeuvre_sigma, tracker.score_threshold) == (1.0, 10.0, None)
     assert tracker.iou_weight == 0.0 and node.runner.slop == 0.1
     node.destroy_node()
     overrides = [Parameter("tracker.manoeuvre_sigma", value=0.0), Parameter("tracker.score_threshold", value=0.4),

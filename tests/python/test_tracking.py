@@ -111,8 +111,8 @@ def test_one_track_follows_the_textbook_imm_through_a_turn():
         a = rng.normal(size=(2, 2)) * 0.1
         rs.append(a @ a.T + np.eye(2) * 0.005)
     zs = [p + rng.multivariate_normal([0, 0], r) for p, r in zip(truth, rs)]
-    tracker = rf.Tracker(n_init=1, adapt_noise=False)  # IMM at its defaults: 1 and 5 m/s^2, 1 switch/s
-    reference = reference_imm(zs, rs, times, (1.0, 5.0), 1.0, 2.0)
+    tracker = rf.Tracker(n_init=1, adapt_noise=False)  # IMM at its defaults: 1 and 10 m/s^2, 1 switch/s
+    reference = reference_imm(zs, rs, times, (1.0, 10.0), 1.0, 2.0)
     manoeuvring = []
     for k, (z, r) in enumerate(zip(zs, rs)):
         tracker.update(frame(z, cov=r[None]), t=times[k])
@@ -328,7 +328,7 @@ def manoeuvring_run(manoeuvre_sigma, seed, people=8, frames=300):  # None: the d
 
 
 def test_the_imm_keeps_manoeuvring_people_and_stays_honest():
-    """Measured (3 seeds): the default IMM NEES 1.54-1.58, 97-98 % inside, 10 tracks for 8 people; the
+    """Measured (3 seeds): the default IMM NEES 1.49, 98 % inside, 9-10 tracks for 8 people; the
     constant-velocity filter alone: NEES 2.3, 91 %, 18-22 tracks (it loses people at their turns)."""
     imm = [manoeuvring_run(None, seed) for seed in range(3)]
     cv = [manoeuvring_run(0.0, seed) for seed in range(3)]
