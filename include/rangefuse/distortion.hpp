@@ -186,33 +186,60 @@ struct Distortion {
   // 170-degree field (r = tan 85 deg), then bisecting the first step where the
   // slope or the denominator is not positive, or the map did not increase.
   // The denominator's sign changes are also found exactly, between its
-  // extrema, so two close roots inside one step are not missed.
+  // extrema, so two close roots inside one step are not missed. A dip of the
+  // slope below zero narrower than a step lies in a valley of the slope: each
+  // sampled local minimum of the slope is refined (golden section over its
+  // two steps), and the field ends before it when the least slope there is
+  // not positive.
   T find_limit() const noexcept {
     constexpr int steps = 2048;
     const bool fisheye = model == DistortionModel::equidistant;
     const T top = fisheye ? pi_v<T> / T(2) : T(11.430052302761343);  // pi/2, or tan(85 deg)
     const T pole = fisheye ? top : first_pole(top * top);
     auto map = [&](T s) { return fisheye ? theta_d(s) : s * radial_factor(s * s); };
-    auto valid = [&](T s) {
-      if (fisheye) return theta_d_slope(s) > T(0);
+    auto slope = [&](T s) {  // d map / ds
       const T r2 = s * s;
-      return r2 < pole && denominator(r2) > T(0) && radial_factor(r2) + T(2) * r2 * radial_slope(r2) > T(0);
+      return fisheye ? theta_d_slope(s) : radial_factor(r2) + T(2) * r2 * radial_slope(r2);
     };
-    T lo = 0, previous = T(0);
+    auto valid = [&](T s) {
+      return fisheye ? slope(s) > T(0) : s * s < pole && denominator(s * s) > T(0) && slope(s) > T(0);
+    };
+    auto first_invalid_after = [&](T lo, T hi) {  // valid(lo), !valid(hi): the boundary between
+      for (int it = 0; it < 60; ++it) {
+        const T mid = (lo + hi) / T(2);
+        (valid(mid) ? lo : hi) = mid;
+      }
+      return fisheye ? lo : lo * lo;
+    };
+    T lo = 0, previous = T(0), step_before = T(0), slope_before = slope(T(0)), slope_at_lo = slope_before;
     for (int i = 1; i <= steps; ++i) {
       const T s = top * static_cast<T>(i) / T(steps);
       const T value = map(s);
-      if (!valid(s) || !(value > previous)) {
-        T hi = s;
-        for (int it = 0; it < 60; ++it) {
-          const T mid = (lo + hi) / T(2);
-          (valid(mid) ? lo : hi) = mid;
-        }
-        return fisheye ? lo : lo * lo;
+      if (!valid(s) || !(value > previous)) return first_invalid_after(lo, s);
+      const T slope_here = slope(s);
+      if (i >= 2 && slope_at_lo < slope_before && slope_at_lo <= slope_here) {
+        const T least = least_slope(slope, step_before, s);
+        if (!valid(least)) return first_invalid_after(step_before, least);
       }
-      lo = s, previous = value;
+      step_before = lo, slope_before = slope_at_lo;
+      lo = s, previous = value, slope_at_lo = slope_here;
     }
     return fisheye ? top : std::numeric_limits<T>::infinity();
+  }
+
+  // Where f is least on [a, b], by golden-section search (f unimodal there).
+  template <class F>
+  static T least_slope(F&& f, T a, T b) noexcept {
+    const T ratio = T(0.6180339887498949);
+    T c = b - ratio * (b - a), d = a + ratio * (b - a), fc = f(c), fd = f(d);
+    for (int it = 0; it < 60; ++it) {
+      if (fc < fd) {
+        b = d, d = c, fd = fc, c = b - ratio * (b - a), fc = f(c);
+      } else {
+        a = c, c = d, fc = fd, d = a + ratio * (b - a), fd = f(d);
+      }
+    }
+    return fc < fd ? c : d;
   }
 
   // 1 + k4 u + k5 u^2 + k6 u^3 at u = r^2 (1 for plumb_bob).

@@ -186,6 +186,28 @@ TEST_CASE("the valid field ends where the radial map folds, and undistort says s
   CHECK_FALSE(nan_in.converged);
 }
 
+TEST_CASE("a fold of the radial map narrower than the search's step still ends the field", "[distortion]") {
+  // The fuzzer's lens: r radial(r^2) dips by 4e-8 over 0.003 around r = 0.657, inside one step (0.0056)
+  // of the stepping search. The field ends where the slope first stops being positive, found here by a
+  // dense scan of the slope (1e6 samples), independent of the search.
+  const double k[8] = {0, -2, 0, 0, 2, 2, -2, 0.57254901960784332};
+  const auto d = Distortion<double>::create(DistortionModel::rational_polynomial, k, 8);
+  REQUIRE(d.ok());
+  const auto slope = [&](double r) {
+    const double u = r * r, num = 1 + u * (k[0] + u * (k[1] + u * k[4])), den = 1 + u * (k[5] + u * (k[6] + u * k[7]));
+    const double dnum = k[0] + u * (2 * k[1] + 3 * k[4] * u), dden = k[5] + u * (2 * k[6] + 3 * k[7] * u);
+    return num / den + 2 * u * (dnum * den - num * dden) / (den * den);
+  };
+  double first_fold = 0;
+  for (int i = 1; i <= 1000000 && first_fold == 0; ++i) {
+    if (!(slope(1.3 * i / 1e6) > 0)) first_fold = 1.3 * i / 1e6;
+  }
+  REQUIRE(first_fold > 0.65);
+  CHECK(std::sqrt(d.value.limit) == Approx(first_fold).margin(2e-6));
+  const auto beyond = d.value.undistort({-4.0, 0.0});  // its preimage, r = 1.281, lies past the fold
+  CHECK_FALSE(beyond.converged);
+}
+
 TEST_CASE("distortion arguments are checked", "[distortion]") {
   const double k[8] = {0.1, 0, 0, 0, 0, 0, 0, 0};
   CHECK(Distortion<double>::create(DistortionModel::plumb_bob, k, 3).status == Status::invalid_distortion_count);
