@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dist=${1:-trixie}
 what=${2:-both}
-root=build/fresh-$dist
+root=$PWD/build/fresh-$dist  # absolute: debootstrap changes directory
 command -v debootstrap >/dev/null || { apt-get update -qq && apt-get install -y -qq debootstrap; }
 if [[ ! -x $root/usr/bin/python3 ]]; then
   debootstrap --variant=minbase --include=ca-certificates,python3,git,make "$dist" "$root" >/dev/null
