@@ -7,7 +7,10 @@ stop and start (1.5 m/s^2), the same people turning back at the edges at once
 two to four walking side by side 0.6-0.8 m apart, groups crossing groups; each
 with every detection seen and with 20 % missed. Each person's height differs from the
 size prior's (a range bias per person), box heights jitter by 4 %, bearings by
-2 px; the covariances are the size prior's own.
+2 px; the covariances are the size prior's own. The camera sees 65 degrees
+across (a 1280 px image, focal length 1000 px): people outside it are neither
+detected nor scored, so the straight walkers enter and leave the view, and the
+turning people's area lies inside it.
 
 Trackers, each on the same frames: rf.Tracker at its defaults; a plain
 constant-velocity Kalman filter in numpy + scipy's linear_sum_assignment (the
@@ -37,9 +40,19 @@ import rangefuse as rf
 
 DT = 0.1
 MATCH_METRES = 2.0
+# The camera's image is 1280 x 720 px, its focal length 1000 px and its principal point at the
+# centre (65 deg across): people beyond this bearing (rad) are outside the image, neither
+# detected nor scored.
+HALF_FIELD = math.atan(640 / 1000)
+# The bearing (rad) of the edges of the turning scenes' area: 0.1 rad inside the image's.
+AREA_HALF_FIELD = HALF_FIELD - 0.1
 # Seeds per scene: a scene's identity switches vary by 1-3 between seeds, so a mean over
 # six is what a bar of +2 switches can be read against.
 SEEDS = range(6)
+
+
+def in_view(x, y):
+    return x > 0 and abs(math.atan2(y, x)) <= HALF_FIELD
 
 
 def observe(rng, pos, height_factor, p_detect, focal=1000.0, boxes=False):
@@ -51,7 +64,7 @@ def observe(rng, pos, height_factor, p_detect, focal=1000.0, boxes=False):
     """
     seen, zs, rs, xyxy = [], [], [], []
     for i, (x, y) in enumerate(pos):
-        if rng.random() > p_detect:
+        if not in_view(x, y) or rng.random() > p_detect:
             continue
         bearing = -math.atan2(y, x)
         box_height = focal * 1.7 * height_factor[i] / x * (1 + rng.normal(0, 0.04))
@@ -76,7 +89,7 @@ def observe_depth(rng, pos, heights, p_detect, focal=1000.0, range_sigma=0.03):
     (seen, observations (N, 2), covariances (N, 2, 2), (heights, sigmas))."""
     seen, zs, rs, hs = [], [], [], []
     for i, (x, y) in enumerate(pos):
-        if rng.random() > p_detect:
+        if not in_view(x, y) or rng.random() > p_detect:
             continue
         b = -math.atan2(y, x) + rng.normal(0, 2.0 / focal)
         depth = x * (1 + rng.normal(0, range_sigma))
@@ -101,10 +114,13 @@ def crossing(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
 
 
 def observed(rng, pos, factor, p_detect, depth, boxes=False):
-    """A frame's (truth, seen, observations, covariances[, heights or boxes]): size-prior or depth-sensor ones."""
+    """A frame's (truth, seen, observations, covariances[, heights or boxes]): size-prior or depth-sensor
+    ones. truth is (ids, positions) of the people in the camera's view, the only ones scored."""
+    visible = np.flatnonzero([in_view(x, y) for x, y in pos])
+    truth = (visible, pos[visible])
     if depth:
-        return (pos, *observe_depth(rng, pos, 1.7 * factor, p_detect))
-    return (pos, *observe(rng, pos, factor, p_detect, boxes=boxes))
+        return (truth, *observe_depth(rng, pos, 1.7 * factor, p_detect))
+    return (truth, *observe(rng, pos, factor, p_detect, boxes=boxes))
 
 
 def straight_scene(rng, starts, velocities, p_detect, frames, depth=False, boxes=False):
@@ -118,11 +134,13 @@ def straight_scene(rng, starts, velocities, p_detect, frames, depth=False, boxes
 
 
 def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False, reversals=False):
-    """People in an 11 x 10 m area who turn (up to 1.6 rad/s, about 90 deg/s), stop and start; one who
-    leaves the area turns back towards its centre at 1.6 rad/s. With reversals=True they turn back at
-    once instead (a heading change of up to 180 deg in one frame: beyond the scene's 90 deg/s)."""
+    """People in an area of the view 4-15 m ahead, at most 5 m and AREA_HALF_FIELD to the side, who
+    turn (up to 1.6 rad/s, about 90 deg/s), stop and start; one who leaves the area turns back towards
+    its centre at 1.6 rad/s. With reversals=True they turn back at once instead (a heading change of up
+    to 180 deg in one frame: beyond the scene's 90 deg/s)."""
     rng = np.random.default_rng(seed)
-    pos = np.column_stack([rng.uniform(5, 14, people), rng.uniform(-4, 4, people)])
+    x = rng.uniform(5, 14, people)
+    pos = np.column_stack([x, rng.uniform(-1, 1, people) * np.minimum(4, x * math.tan(AREA_HALF_FIELD))])
     heading, speed = rng.uniform(-np.pi, np.pi, people), rng.uniform(1.0, 1.5, people)
     target, turn, factor = speed.copy(), np.zeros(people), rng.normal(1, 0.07, people)
     scene = []
@@ -133,11 +151,11 @@ def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False, rev
         target = np.where(stop, np.where(target > 0, 0.0, rng.uniform(1.0, 1.5, people)), target)
         speed = speed + np.clip(target - speed, -1.5 * DT, 1.5 * DT)
         inward = np.arctan2(-pos[:, 1], 9.5 - pos[:, 0])
-        out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
+        out = outside_area(pos)
         if reversals:
             heading = heading + turn * DT
             pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
-            out = (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5)
+            out = outside_area(pos)
             heading = np.where(out, np.arctan2(-pos[:, 1], 9.5 - pos[:, 0]), heading)
         else:
             back = np.clip(np.angle(np.exp(1j * (inward - heading))), -1.6 * DT, 1.6 * DT)
@@ -145,6 +163,11 @@ def turning(seed, p_detect, people=16, frames=200, depth=False, boxes=False, rev
             pos = pos + DT * speed[:, None] * np.column_stack([np.cos(heading), np.sin(heading)])
         scene.append(observed(rng, pos.copy(), factor, p_detect, depth, boxes))
     return scene
+
+
+def outside_area(pos):
+    bearing = np.abs(np.arctan2(pos[:, 1], pos[:, 0]))
+    return (pos[:, 0] < 4) | (pos[:, 0] > 15) | (np.abs(pos[:, 1]) > 5) | (bearing > AREA_HALF_FIELD)
 
 
 def groups(seed, p_detect, people=16, frames=200, depth=False, boxes=False):
@@ -254,14 +277,14 @@ def score(mm, scene, make, oracle=False):
     acc = mm.MOTAccumulator(auto_id=True)
     step = None if oracle else make()
     elapsed = 0.0
-    for pos, seen, zs, rs, *size in scene:
+    for (truth_ids, pos), seen, zs, rs, *size in scene:
         if oracle:
             ids, xy = seen, zs
         else:
             start = time.perf_counter()
             ids, xy = step(zs, rs, *size)
             elapsed += time.perf_counter() - start
-        acc.update(list(range(len(pos))), ids, mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2))
+        acc.update(truth_ids.tolist(), ids, mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2))
     summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"], name="run")
     idf1, switches, mota = (float(summary[key].iloc[0]) for key in ("idf1", "num_switches", "mota"))
     return idf1, switches, mota, elapsed / len(scene)
@@ -360,15 +383,17 @@ def overlap_cue(mm):
 
 def with_scores(scene, seed, low_share=0.2, clutter=3):
     """Scores for a scene's detections: low_share of them occluded (score 0.2-0.5), the rest 0.6-1.0,
-    plus `clutter` false detections per frame at 0.1-0.45 anywhere in the area, with size-prior covariances."""
+    plus `clutter` false detections per frame at 0.1-0.45 anywhere in the view 5-15 m ahead, with size-prior
+    covariances."""
     rng = np.random.default_rng(1000 + seed)
     out = []
-    for pos, seen, zs, rs in scene:
+    for truth, seen, zs, rs in scene:
         occluded = rng.random(len(zs)) < low_share
         scores = np.where(occluded, rng.uniform(0.2, 0.5, len(zs)), rng.uniform(0.6, 1.0, len(zs)))
-        fake = np.column_stack([rng.uniform(5, 15, clutter), rng.uniform(-6, 6, clutter)])
+        x = rng.uniform(5, 15, clutter)
+        fake = np.column_stack([x, rng.uniform(-1, 1, clutter) * np.minimum(6, x * math.tan(HALF_FIELD))])
         _, _, fake_rs = observe(rng, fake, np.ones(clutter), 1.0)
-        out.append((pos, seen, np.vstack([zs, fake]), np.concatenate([rs, fake_rs]),
+        out.append((truth, seen, np.vstack([zs, fake]), np.concatenate([rs, fake_rs]),
                     np.concatenate([scores, rng.uniform(0.1, 0.45, clutter)])))  # fmt: skip
     return out
 
@@ -401,10 +426,10 @@ def scored_runs(mm, runs):
         results = []
         for scene in runs:
             acc, step = mm.MOTAccumulator(auto_id=True), make()
-            for pos, _, zs, rs, scores in scene:
+            for (truth_ids, pos), _, zs, rs, scores in scene:
                 ids, xy = step(zs, rs, scores)
                 distances = mm.distances.norm2squared_matrix(pos, xy, max_d2=MATCH_METRES**2)
-                acc.update(list(range(len(pos))), ids, distances)
+                acc.update(truth_ids.tolist(), ids, distances)
             summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"], name="run")
             results.append([float(summary[key].iloc[0]) for key in ("idf1", "num_switches", "mota")])
         rows.append((label, *np.mean(results, axis=0)))
