@@ -1,7 +1,7 @@
 """Per-frame pipeline cost against a straightforward numpy + scipy pipeline, in the same run.
 
 Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
-with 5 % holes; median depth per box, bearings, ground positions with their
+with 5 % holes; median depth per box (of its centred half, DepthMap's default), bearings, ground positions with their
 covariances and a Kalman tracker update, in one compiled call per frame
 (Pipeline(..., tracker=Tracker())); then the same with a Fusion of the size
 prior and the depth map. The depth is either painted flat per box or, as a stereo or RGB-D map
@@ -28,6 +28,7 @@ import rangefuse as rf
 RNG = np.random.default_rng(3)
 WIDTH, HEIGHT, PEOPLE, FRAMES = 1920, 1080, 100, 20
 CAMERA = rf.PinholeCamera.from_fov(WIDTH, HEIGHT, 70)
+ROI = rf.DepthMap().roi  # the centred part of each box DepthMap reads, by default
 
 
 def grid_scene(frame):
@@ -79,9 +80,16 @@ def paint(boxes, z):
     return depth
 
 
+def central_pixels(boxes, roi):
+    """(col0, row0, col1, row1) of the pixels whose centres lie in each box's centred roi (DepthMap's region)."""
+    centre, half = (boxes[:, :2] + boxes[:, 2:]) / 2, (boxes[:, 2:] - boxes[:, :2]) * roi / 2
+    region = np.hstack([centre - half, centre + half])
+    return np.clip(np.ceil(region - 0.5), 0, [WIDTH, HEIGHT, WIDTH, HEIGHT]).astype(int)
+
+
 def numpy_frame(boxes, depth, state):
     values = np.empty(len(boxes))
-    for i, (x1, y1, x2, y2) in enumerate(boxes.astype(int)):
+    for i, (x1, y1, x2, y2) in enumerate(central_pixels(boxes, ROI)):
         region = depth[y1:y2, x1:x2]
         valid = region[np.isfinite(region) & (region > 0)]
         values[i] = np.median(valid) if valid.size else np.nan
@@ -109,7 +117,7 @@ def time_rangefuse(frames, threads, fused=False):
         ours[f] = time.perf_counter() - start
     for f, (boxes, depth) in enumerate(frames):
         start = time.perf_counter()
-        rf.box_depth(depth, boxes, "median", threads=threads)
+        rf.box_depth(depth, boxes, "median", roi=ROI, threads=threads)
         core[f] = time.perf_counter() - start
     frame_call = rf.pipeline._process_frame
     timed = {}
@@ -172,10 +180,10 @@ def measure(scene):
         xy = numpy_frame(boxes, depth, state)
         theirs[f] = time.perf_counter() - start
         np.testing.assert_allclose(pipeline.process(detections=boxes, depth=depth).xy, xy, rtol=1e-5)
-    pixels = float(np.mean([np.prod(b[:, 2:] - b[:, :2], axis=1).sum() for b, _ in frames]))
+    pixels = ROI**2 * float(np.mean([np.prod(b[:, 2:] - b[:, :2], axis=1).sum() for b, _ in frames]))
     t_np = np.median(theirs)
     print(f"{scene.__doc__.splitlines()[0]}{' Noisy depth.' if NOISY else ' Painted-flat depth.'}")
-    print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx of boxes, "
+    print(f"  {PEOPLE} detections/frame on {WIDTH}x{HEIGHT} float32, {pixels / 1e6:.1f} Mpx read (DepthMap's roi), "
           f"median of {FRAMES} frames; numpy + scipy {t_np * 1e3:7.2f} ms/frame")  # fmt: skip
     for threads in sorted({1, many}):
         label = f"{threads} thread{'s' if threads > 1 else ' '}"

@@ -106,6 +106,7 @@ BoxDepthOptions parse_box_depth_options(Statistic stat, const py::dict& kw) {
   if (!get("boxes_size").is_none()) {
     std::tie(o.boxes_width, o.boxes_height) = as_size(get("boxes_size"), "boxes_size", Status::invalid_boxes_size);
   }
+  if (!get("roi").is_none()) o.roi = as_real(get("roi"), "roi");
   return o;
 }
 
@@ -125,7 +126,7 @@ DepthImage as_depth_image(py::handle obj, py::object* owner) {
 namespace {
 
 struct Keywords {
-  py::handle q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size;
+  py::handle q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size, roi;
 };
 
 py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle stat, const Keywords& kw,
@@ -137,7 +138,7 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
   options["q"] = kw.q, options["shrink"] = kw.shrink, options["inner_weight"] = kw.inner_weight;
   options["outer_weight"] = kw.outer_weight, options["bin_width"] = kw.bin_width;
   options["valid_min"] = kw.valid_min, options["valid_max"] = kw.valid_max, options["scale"] = kw.scale;
-  options["boxes_size"] = kw.boxes_size;
+  options["boxes_size"] = kw.boxes_size, options["roi"] = kw.roi;
   const BoxDepthOptions o = parse_box_depth_options(parse_stat(stat), options);
   const std::vector<Box<double>> boxes = rows.boxes();
   py::array_t<double> values(rows.size());
@@ -191,6 +192,10 @@ scale : float
 boxes_size : (width, height), optional
     Size of the image the boxes refer to; they are rescaled onto the map
     (UGV thesis 3.3.4: boxes from the camera image on a 1/4-resolution map).
+roi : float, optional
+    Side ratio in (0, 1] of the centred part of each box that is read
+    (`shrink_boxes(boxes, roi)`, before any `boxes_size` rescale). Default 1:
+    the whole box.
 return_counts : bool
     Also return the number of valid pixels per box (``return_count``, the
     metrics' old spelling, is an alias).
@@ -262,17 +267,19 @@ void bind_box_depth(py::module_& m) {
       "box_depth",
       [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
          py::handle outer_weight, py::handle bin_width, py::handle valid_min, py::handle valid_max, py::handle scale,
-         py::handle boxes_size, bool return_counts, py::handle threads, py::handle return_count) {
+         py::handle boxes_size, py::handle roi, bool return_counts, py::handle threads, py::handle return_count) {
         const bool counts = return_count.is_none() ? return_counts : py::cast<bool>(return_count);
-        return box_depth_py(depth, boxes, stat,
-                            {q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size},
-                            counts, threads);
+        return box_depth_py(
+            depth, boxes, stat,
+            {q, shrink, inner_weight, outer_weight, bin_width, valid_min, valid_max, scale, boxes_size, roi}, counts,
+            threads);
       },
       py::arg("depth"), py::arg("boxes"), py::arg("stat") = "median", py::kw_only(), py::arg("q") = py::none(),
       py::arg("shrink") = py::none(), py::arg("inner_weight") = py::none(), py::arg("outer_weight") = py::none(),
       py::arg("bin_width") = py::none(), py::arg("valid_min") = py::none(), py::arg("valid_max") = py::none(),
-      py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("return_counts") = false,
-      py::arg("threads") = py::none(), py::arg("return_count") = py::none(), doc.c_str());
+      py::arg("scale") = 1.0, py::arg("boxes_size") = py::none(), py::arg("roi") = py::none(),
+      py::arg("return_counts") = false, py::arg("threads") = py::none(), py::arg("return_count") = py::none(),
+      doc.c_str());
   m.def("isa", &engine::current_isa,
         "The instruction set of box_depth's pixel kernels in use: 'baseline' (portable), 'avx2' or 'avx512'. "
         "At import it is the widest this CPU runs; RANGEFUSE_ISA or set_isa() chooses another.");

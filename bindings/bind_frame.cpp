@@ -119,12 +119,13 @@ SpreadRequest spread_request(const DepthMapPlan& p, const FrameData& f, std::vec
   BoxDepthOptions o;
   o.stat = Statistic::mad;
   o.valid_min = p.options.valid_min, o.valid_max = p.options.valid_max, o.scale = p.options.scale;
+  o.roi = p.options.roi;
   const bool given = !std::isnan(p.options.boxes_width);
   o.boxes_width = given ? p.options.boxes_width : static_cast<double>(f.depth->cols);
   o.boxes_height = given ? p.options.boxes_height : static_cast<double>(f.depth->rows);
   const double share = static_cast<double>(f.depth->rows * f.depth->cols) / (o.boxes_width * o.boxes_height);
   steps->resize(f.boxes.size());
-  spread_steps(f.boxes.data(), f.boxes.size(), o.boxes_width, o.boxes_height, share, steps->data());
+  spread_steps(f.boxes.data(), f.boxes.size(), o.boxes_width, o.boxes_height, share, o.roi, steps->data());
   return {o, steps->data(), mad};
 }
 

@@ -54,7 +54,8 @@ JobOptions job_options(const BoxDepthOptions& o) noexcept {
           o.valid_max,
           o.scale,
           o.boxes_width,
-          o.boxes_height};
+          o.boxes_height,
+          o.roi};
 }
 
 // One kernel job: `count` boxes of the map with options o, each box's results at values[i], counts[i].

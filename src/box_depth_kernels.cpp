@@ -24,7 +24,7 @@ core::BoxDepthOptions options_of(const JobOptions& j) noexcept {
   o.q = j.q, o.bin_width = j.bin_width, o.shrink = j.shrink;
   o.inner_weight = j.inner_weight, o.outer_weight = j.outer_weight;
   o.valid_min = j.valid_min, o.valid_max = j.valid_max, o.scale = j.scale;
-  o.boxes_width = j.boxes_width, o.boxes_height = j.boxes_height;
+  o.boxes_width = j.boxes_width, o.boxes_height = j.boxes_height, o.roi = j.roi;
   return o;
 }
 

@@ -21,7 +21,7 @@ enum class Pixel : std::uint8_t { u8, u16, f32, f64 };
 // it to its own options type; box_depth_batch.cpp checks that none is missed).
 struct JobOptions {
   std::uint8_t stat;
-  double q, bin_width, shrink, inner_weight, outer_weight, valid_min, valid_max, scale, boxes_width, boxes_height;
+  double q, bin_width, shrink, inner_weight, outer_weight, valid_min, valid_max, scale, boxes_width, boxes_height, roi;
 };
 
 struct BoxDepthJob {

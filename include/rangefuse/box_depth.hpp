@@ -79,6 +79,9 @@ struct BasicBoxDepthOptions {
   S scale{1};
   // Size of the image the boxes refer to; NaN means the depth map itself.
   S boxes_width{nan_v<S>}, boxes_height{nan_v<S>};
+  // Side ratio, (0, 1], of the centred part of each box that is read (shrink_box);
+  // 1 reads the whole box.
+  S roi{1};
 };
 using BoxDepthOptions = BasicBoxDepthOptions<double>;
 
@@ -152,6 +155,7 @@ Status check_box_depth_options(const BasicBoxDepthOptions<S>& o) noexcept {
   if (!is_positive_finite(o.scale)) return Status::invalid_scale;
   const bool no_size = std::isnan(o.boxes_width) && std::isnan(o.boxes_height);
   if (!no_size && check_image_size(o.boxes_width, o.boxes_height) != Status::ok) return Status::invalid_boxes_size;
+  if (!(o.roi > S(0) && o.roi <= S(1))) return Status::invalid_roi;
   return Status::ok;
 }
 
@@ -352,8 +356,9 @@ Value<S> weighted(const ImageView<T>& image, const Box<S>& box, const ValidRange
 
 template <class T, class S>
 Box<S> box_on_map(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
-  if (std::isnan(o.boxes_width)) return box;
-  return scale_box(box, o.boxes_width, o.boxes_height, static_cast<S>(image.cols), static_cast<S>(image.rows));
+  const Box<S> read = o.roi == S(1) ? box : shrink_box(box, o.roi);
+  if (std::isnan(o.boxes_width)) return read;
+  return scale_box(read, o.boxes_width, o.boxes_height, static_cast<S>(image.cols), static_cast<S>(image.rows));
 }
 
 // Histogram counters the statistic needs on an integer map (0: none, it copies

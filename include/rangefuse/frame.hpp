@@ -72,11 +72,15 @@ void depth_map_estimates(const DepthMapNoise<S>& p, Statistic stat, const Camera
 
 // The step of each box's spread grid (spread_step) on a map whose boxes are
 // in a frame of boxes_width x boxes_height px, the map holding map_share of
-// that frame's pixels.
+// that frame's pixels, for the centred roi of each box that is read (the
+// options' roi, in (0, 1]).
 template <class S>
-void spread_steps(const Box<S>* boxes, std::size_t n, S boxes_width, S boxes_height, S map_share,
+void spread_steps(const Box<S>* boxes, std::size_t n, S boxes_width, S boxes_height, S map_share, S roi,
                   std::ptrdiff_t* steps) noexcept {
-  for (std::size_t i = 0; i < n; ++i) steps[i] = spread_step(boxes[i], boxes_width, boxes_height, map_share);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Box<S> read = roi == S(1) ? boxes[i] : shrink_box(boxes[i], roi);
+    steps[i] = spread_step(read, boxes_width, boxes_height, map_share);
+  }
 }
 
 // The laser sector's estimate of each box.

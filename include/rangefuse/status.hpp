@@ -88,6 +88,7 @@ enum class Status : std::uint8_t {
   invalid_tracker_state,
   invalid_pose,
   too_late,
+  invalid_roi,
 };
 
 // A message that names the argument and says what a valid value is.
@@ -205,6 +206,8 @@ constexpr const char* status_message(Status status) noexcept {
       return "scale must be finite and > 0 (e.g. 0.001 for a map in millimetres)";
     case Status::invalid_boxes_size:
       return "boxes_size must be (width, height) of the boxes' image, finite and > 0";
+    case Status::invalid_roi:
+      return "roi must be in (0, 1]: the side ratio of the centred part of each box that is read (1: the whole box)";
     case Status::invalid_statistic:
       return "stat is not one of the box_depth statistics (rangefuse::statistic_rows)";
     case Status::invalid_window:

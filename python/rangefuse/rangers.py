@@ -169,6 +169,11 @@ class SizePrior:
 
 # DepthMap's shared per-object error without a sensor model (sigma_Z / Z).
 DEFAULT_RELATIVE_SIGMA = 0.05
+# The side ratio of the centred part of a box DepthMap reads (DepthAI's bounding-box
+# scale factor): on real stereo (OpenCV's Aloe pair, 46 objects in detector-like boxes
+# padded by 0-20 %) the median of the box's central half has a median relative error of
+# 0.010 against 0.012-0.033 for the whole box (examples/which_box_statistic.ipynb).
+DEFAULT_ROI = 0.5
 
 
 class DepthMap:
@@ -202,10 +207,16 @@ class DepthMap:
         Box-edge noise, hypot(pixel_sigma, box_sigma * h) pixels for a box h
         pixels high, for the bearing (sigma / sqrt(2) on the centre); defaults
         as SizePrior's.
+    roi : float, optional
+        The side ratio, in (0, 1], of the centred part of each box that is read
+        (``box_depth(..., roi=)``): a detector's box holds background around
+        the object, mostly at its edges. Default 0.5 (DepthAI's default ROI),
+        1 for 'weighted' (whose own inner box and ring are the whole box's).
+        The bearing is always the whole box's.
 
-    Noise model: the spread of the box's valid pixels, 1.4826 * MAD (a normal
-    sigma, from box_depth(stat='mad') on a grid of about 512 of the box's
-    pixels: every s-th row and column of the box clipped to the image, s the power of two nearest
+    Noise model: the spread of the valid pixels the box's roi reads, 1.4826 *
+    MAD (a normal sigma, from box_depth(stat='mad') on a grid of about 512 of
+    those pixels: the roi on the map read every s-th row and column, s the power of two nearest
     sqrt(pixels / 512) from below), over sqrt(n) for n valid pixels and times
     the statistic's inefficiency (sqrt(pi / 2) for median and percentile, 1 for
     means; 'center' reads one pixel, n = 1), combined in quadrature with the
@@ -219,8 +230,10 @@ class DepthMap:
 
     def __init__(self, stat: str = "median", scale: float = 1.0, *, sensor: uncertainty.SensorModel | None = None,
                  relative_sigma: float | None = None, pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
-                 box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA, **options):  # fmt: skip
+                 box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA, roi: float | None = None,
+                 **options):  # fmt: skip
         self.stat, self.scale, self.options = stat, scale, options
+        self.roi = (1.0 if stat == "weighted" else DEFAULT_ROI) if roi is None else roi
         if sensor is not None and not callable(sensor):
             raise TypeError(f"sensor must be a callable z-depth -> sigma_Z, e.g. rf.uncertainty.stereo(...), "
                             f"got {sensor!r}")  # fmt: skip
@@ -236,7 +249,7 @@ class DepthMap:
         # A wrong statistic or option fails here, not at the first frame: box_depth checks them on a 1-pixel map.
         probe = {k: v for k, v in options.items() if k not in ("boxes_size", "threads")}
         try:
-            box_depth(np.ones((1, 1), np.uint8), [0, 0, 1, 1], stat, scale=scale, **probe)
+            box_depth(np.ones((1, 1), np.uint8), [0, 0, 1, 1], stat, scale=scale, roi=self.roi, **probe)
         except (TypeError, ValueError) as error:
             raise type(error)(f"DepthMap({stat!r}, ...): {error}") from None
 
@@ -245,7 +258,7 @@ class DepthMap:
         options = {k: v for k, v in self.options.items() if k != "threads"}
         if "boxes_size" not in options:
             options["boxes_size"] = boxes_on(camera, depth)
-        options["scale"] = self.scale
+        options["scale"], options["roi"] = self.scale, self.roi
         coefficient = getattr(self.sensor, "z2_coefficient", 0.0) if self.sensor is not None else 0.0
         return _RangerPlan.depth_map(self.stat, options, coefficient, self.relative_sigma, self.pixel_sigma,
                                      self.box_sigma, self.options.get("threads"))  # fmt: skip
@@ -270,7 +283,7 @@ class DepthMap:
         options = "".join(f", {key}={value!r}" for key, value in self.options.items())
         sensor = "" if self.sensor is None else f", sensor={self.sensor!r}"
         noise = f"{sensor}, relative_sigma={self.relative_sigma}"
-        return f"DepthMap(stat={self.stat!r}, scale={self.scale}{noise}{options})"
+        return f"DepthMap(stat={self.stat!r}, scale={self.scale}{noise}, roi={self.roi}{options})"
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -157,6 +158,42 @@ TEST_CASE("mode, center, scale and options", "[box_depth]") {
   bad.stat = Statistic::weighted;
   bad.shrink = 1.5;
   CHECK(rangefuse::check_box_depth_options<double>(bad) == Status::invalid_shrink);
+}
+
+TEST_CASE("roi reads the centred part of each box: brute force over that box", "[box_depth]") {
+  std::mt19937 rng(11);
+  const int rows = 37, cols = 53;
+  const std::vector<float> map = random_map<float>(rng, rows, cols);
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  for (int trial = 0; trial < 40; ++trial) {
+    double xs[2] = {u(rng) * cols, u(rng) * cols}, ys[2] = {u(rng) * rows, u(rng) * rows};
+    const Box<double> box{std::min(xs[0], xs[1]), std::min(ys[0], ys[1]), std::max(xs[0], xs[1]),
+                          std::max(ys[0], ys[1])};
+    for (double roi : {1.0, 0.7, 0.5, 0.25}) {
+      // The centred box of roi times the sides, written out (not shrink_box).
+      const double cx = (box.x1 + box.x2) / 2, cy = (box.y1 + box.y2) / 2;
+      const double hw = (box.x2 - box.x1) * roi / 2, hh = (box.y2 - box.y1) * roi / 2;
+      const std::vector<double> s = sorted_valid(map, rows, cols, Box<double>{cx - hw, cy - hh, cx + hw, cy + hh});
+      BoxDepthOptions o;
+      o.roi = roi;
+      const DepthValue med = run(map, rows, cols, box, o);
+      CHECK(med.count == s.size());
+      if (s.empty()) {
+        CHECK(std::isnan(med.value));
+      } else {
+        CHECK(med.value == median(s));
+      }
+      // Boxes of an image twice the map's size: the roi is taken before the rescale.
+      o.boxes_width = 2.0 * cols, o.boxes_height = 2.0 * rows;
+      const Box<double> twice{2 * box.x1, 2 * box.y1, 2 * box.x2, 2 * box.y2};
+      CHECK(run(map, rows, cols, twice, o).count == s.size());
+    }
+  }
+  for (double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+    BoxDepthOptions o;
+    o.roi = bad;
+    CHECK(rangefuse::check_box_depth_options<float>(o) == Status::invalid_roi);
+  }
 }
 
 TEST_CASE("box_depth refuses a scratch buffer that is too small", "[box_depth]") {

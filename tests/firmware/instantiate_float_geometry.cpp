@@ -90,7 +90,7 @@ template void depth_map_estimates<PinholeCamera<float>, float>(const DepthMapNoi
 template void fuse_boxes<PinholeCamera<float>, float>(const PinholeCamera<float>&, const FusionGate<float>&,
                                                       const Estimate<float>* const*, std::size_t, const BoxRay<float>*,
                                                       std::size_t, Fused<float>*) noexcept;
-template void spread_steps<float>(const Box<float>*, std::size_t, float, float, float, std::ptrdiff_t*) noexcept;
+template void spread_steps<float>(const Box<float>*, std::size_t, float, float, float, float, std::ptrdiff_t*) noexcept;
 template ObservationRow<float> observation_row<float>(float, float, const Point2<float>&, const Cov2<float>&) noexcept;
 template void row_to_world<Pose2D<float>, float>(const Pose2D<float>&, ObservationRow<float>*) noexcept;
 template void row_to_world<Pose3D<float>, float>(const Pose3D<float>&, ObservationRow<float>*) noexcept;

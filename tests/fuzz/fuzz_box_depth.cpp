@@ -1,10 +1,11 @@
 // libFuzzer harness for box_depth: random maps of every dtype and layout,
-// random boxes and options (NaN and inf included). Checks, beyond ASan and
-// UBSan: counts never exceed the box's pixels, a NaN value means count 0 (or an
-// empty trimmed set), order statistics lie between the valid min and max, the
-// median, percentile and MAD equal a sort of the valid pixels, and
-// the batch path (split_by_weight into 1-9 worker ranges, each with scratch
-// sized for its own boxes, as the Python binding runs it) equals one call.
+// random boxes and options (NaN and inf included, roi and boxes_size too).
+// Checks, beyond ASan and UBSan: counts never exceed the box's pixels, a NaN
+// value means count 0 (or an empty trimmed set), order statistics lie between
+// the valid min and max, the median, percentile and MAD equal a sort of the
+// valid pixels, and the batch path (split_by_weight into 1-9 worker ranges,
+// each with scratch sized for its own boxes, as the Python binding runs it)
+// equals one call.
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -207,6 +208,7 @@ void run_on(Reader& in, const std::vector<T>& storage, int rows, int cols, int c
   o.inner_weight = in.take<double>(), o.outer_weight = in.take<double>();
   if (in.take<std::uint8_t>() & 1) o.valid_min = in.take<double>(), o.valid_max = in.take<double>();
   if (in.take<std::uint8_t>() & 1) o.boxes_width = in.take<double>(), o.boxes_height = in.take<double>();
+  if (in.take<std::uint8_t>() & 1) o.roi = in.take<double>();
   if (rangefuse::check_box_depth_options<T>(o) != rangefuse::Status::ok) return;
   const std::size_t parts = 1 + in.take<std::uint8_t>() % 9;
   std::vector<rangefuse::Box<double>> boxes(in.take<std::uint8_t>() % 16);

@@ -56,6 +56,9 @@ def shrink(box, factor):
     return [cx - hw, cy - hh, cx + hw, cy + hh]
 
 
+centred_part = shrink  # box_depth's `shrink` argument hides the function there
+
+
 def mode(values, bin_width, integer):
     if integer and bin_width is None:
         uniq, counts = np.unique(values, return_counts=True)
@@ -110,8 +113,10 @@ def one_box(depth, box, stat, q, shrink_factor, inner_weight, outer_weight, bin_
 
 
 def box_depth(depth, boxes, stat="median", *, q=None, shrink=None, inner_weight=None, outer_weight=None,
-              bin_width=None, valid_min=None, valid_max=None, scale=1.0, boxes_size=None):  # fmt: skip
+              bin_width=None, valid_min=None, valid_max=None, scale=1.0, boxes_size=None, roi=None):  # fmt: skip
     boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
+    if roi is not None:  # the centred part of each box, before any rescale; an ill-formed box stays ill-formed
+        boxes = np.array([centred_part(b, roi) if well_formed(b) else b for b in boxes]).reshape(-1, 4)
     if boxes_size is not None:
         sx, sy = depth.shape[1] / boxes_size[0], depth.shape[0] / boxes_size[1]
         boxes = boxes * [sx, sy, sx, sy]

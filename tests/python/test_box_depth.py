@@ -201,6 +201,43 @@ def test_boxes_size_rescales_onto_a_quarter_resolution_map():
         np.testing.assert_array_equal(got[0], rf.box_depth(d, scaled, stat))
 
 
+@pytest.mark.parametrize("stat", list(OPTIONS))
+def test_roi_reads_the_centred_part_of_each_box(stat):
+    """roi: the statistic of each box's centred part, roi times its sides, taken before a boxes_size rescale."""
+    rng = np.random.default_rng(zlib.crc32(f"roi-{stat}".encode()))
+    d = random_map(rng, np.float32, (41, 57))
+    kw = dict(OPTIONS[stat], **({"bin_width": 0.25} if stat == "mode" else {}))
+    boxes = random_boxes(rng, d.shape, 40)
+    for roi in (1.0, 0.5, 0.3):
+        got = rf.box_depth(d, boxes, stat, roi=roi, return_counts=True, **kw)
+        check(got, ref.box_depth(d, boxes, stat, roi=roi, **kw), np.float32, where=f"roi {roi}")
+    large = rf.scale_boxes(boxes, (57, 41), (114, 82))
+    got = rf.box_depth(d, large, stat, roi=0.5, boxes_size=(114, 82), return_counts=True, **kw)
+    check(got, ref.box_depth(d, large, stat, roi=0.5, boxes_size=(114, 82), **kw), np.float32, where="boxes_size")
+
+
+@pytest.mark.parametrize("roi", [0.0, -0.5, 1.5, float("nan"), float("inf")])
+def test_a_roi_outside_0_1_is_refused_naming_it(roi):
+    d = np.ones((4, 4), np.float32)
+    with pytest.raises(ValueError, match=r"roi must be in \(0, 1\]"):
+        rf.box_depth(d, [0, 0, 4, 4], roi=roi)
+    with pytest.raises(ValueError, match=r"DepthMap\('median'.*roi must be in \(0, 1\]"):
+        rf.DepthMap(roi=roi)
+
+
+def test_depth_map_reads_the_centred_half_by_default():
+    """The default region: the box's centred half for every statistic but 'weighted' (the whole box)."""
+    assert rf.DepthMap().roi == 0.5 and rf.DepthMap("mean").roi == 0.5 and rf.DepthMap(roi=1).roi == 1
+    assert rf.DepthMap("weighted", shrink=0.5, inner_weight=3.0, outer_weight=1.0).roi == 1.0
+    camera = rf.PinholeCamera.from_fov(64, 48, 60)
+    depth = np.full((48, 64), 9.0, np.float32)
+    depth[16:32, 16:48] = 3.0  # the object fills the box's central half; the rest is background
+    obs = rf.Pipeline(camera, rf.DepthMap()).process(detections=[[8.0, 8, 56, 40]], depth=depth)
+    assert obs.depth[0] == 3.0 and obs.bearing[0] == camera.box_bearing([8.0, 8, 56, 40])
+    whole = rf.Pipeline(camera, rf.DepthMap(roi=1.0)).process(detections=[[8.0, 8, 56, 40]], depth=depth)
+    assert whole.depth[0] == 9.0  # 512 of the 1536 pixels are the object's
+
+
 def test_integer_box_is_the_numpy_slice():
     rng = np.random.default_rng(19)
     d = rng.uniform(1, 10, (50, 60))

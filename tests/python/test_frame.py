@@ -106,7 +106,8 @@ def test_one_call_equals_the_python_path(camera, name):
 
 
 def test_depth_map_noise_model_matches_numpy_and_scipy():
-    """sigma_Z = sqrt(pi / 2) 1.4826 MAD / sqrt(n), MAD of the box read every s-th pixel, with the stereo c Z^2."""
+    """sigma_Z = sqrt(pi / 2) 1.4826 MAD / sqrt(n), MAD of the box's roi on the map read every s-th pixel, with
+    the stereo c Z^2."""
     stats = require_module("scipy.stats")
     rng = np.random.default_rng(6)
     depth = (8 * (1 + 0.05 * rng.standard_normal((HEIGHT, WIDTH)))).astype(np.float32)
@@ -118,12 +119,22 @@ def test_depth_map_noise_model_matches_numpy_and_scipy():
     f, b, sd = 500.0, 0.12, 0.3
     pipeline = rf.Pipeline(PLAIN, rf.DepthMap("median", sensor=rf.uncertainty.stereo(f, b, sd)))
     obs = pipeline.process(detections=boxes, depth=depth)
-    for i, (x1, y1, x2, y2) in enumerate(boxes.astype(int)):
+    # DepthMap reads each box's centred roi; these boxes' sides are multiples of 8, so its edges are whole pixels.
+    roi = rf.DepthMap().roi
+    centre, half = (boxes[:, :2] + boxes[:, 2:]) / 2, (boxes[:, 2:] - boxes[:, :2]) * roi / 2
+    read = np.hstack([centre - half, centre + half])
+    assert roi == 0.5 and np.array_equal(read, np.round(read))
+    for i, (x1, y1, x2, y2) in enumerate(read.astype(int)):
         region = depth[y1:y2, x1:x2]
         valid = region[region > 0]
         z = float(np.median(valid))
         step = max(1, 2 ** math.floor(math.log2(math.sqrt(max(region.size, 1) / 512))))
-        grid = depth[y1:y2:step, x1:x2:step]
+        # The map read every step-th row and column (depth[::step, ::step]), and the pixels of that grid
+        # whose centres, (j + 0.5) * step in the map's pixels, lie in the roi.
+        rows, cols = (np.arange(0, n, step) for n in (HEIGHT, WIDTH))
+        inside_rows = rows[(rows + step / 2 >= y1) & (rows + step / 2 < y2)]
+        inside_cols = cols[(cols + step / 2 >= x1) & (cols + step / 2 < x2)]
+        grid = depth[np.ix_(inside_rows, inside_cols)]
         mad = stats.median_abs_deviation(grid[grid > 0])
         sigma = math.hypot(math.sqrt(math.pi / 2) * 1.4826 * mad / math.sqrt(valid.size), z**2 * sd / (f * b))
         assert obs.depth[i] == pytest.approx(z, rel=1e-6)

@@ -164,11 +164,12 @@ def test_bad_arguments_name_what_to_fix():
 
 
 def test_a_depth_map_on_real_stereo_is_fitted_to_cover_its_errors():
-    """Middlebury Aloe (OpenCV's sample): SGBM depth in 600 random boxes against the ground-truth disparity's.
+    """Middlebury Aloe (OpenCV's sample): SGBM depth in 600 random boxes against the ground-truth disparity's,
+    each over the part of the box DepthMap reads (its centred half).
 
-    The errors are heavy-tailed (most boxes within 1 %, one in eight mixing surfaces). Held out, the defaults
-    (relative_sigma 0.05) cover 93 % with NEES 10; the fit (about 0.18) covers 96 %, NEES 0.8: honest in
-    coverage, pessimistic for the many good boxes, which no single Gaussian can avoid. Only relative_sigma is
+    The errors are heavy-tailed (most boxes within 1 %, one in ten off by more than 10 %). Held out, the
+    defaults (relative_sigma 0.05) cover 90 % with NEES 23; the fit (about 0.30) covers 97 %, NEES 0.7: honest
+    in coverage, pessimistic for the many good boxes, which no single Gaussian can avoid. Only relative_sigma is
     fitted: the truth shares each box's bearing, so the bearing's noise is not observed.
     """
     cv2 = require_module("cv2")
@@ -188,7 +189,8 @@ def test_a_depth_map_on_real_stereo_is_fitted_to_cover_its_errors():
     centre = rng.uniform([60, 60], [cols - 60, rows - 60], (600, 2))
     size = rng.uniform(30, 120, (600, 2))
     boxes = np.hstack([centre - size / 2, centre + size / 2])
-    z = rf.box_depth(rf.depth_from_disparity(truth_disparity, focal, baseline), boxes, "median")
+    truth_depth = rf.depth_from_disparity(truth_disparity, focal, baseline)
+    z = rf.box_depth(truth_depth, boxes, "median", roi=rf.DepthMap().roi)  # the truth of the region DepthMap reads
     truth = np.column_stack([z, -z * np.tan(camera.box_bearing(boxes))])
     keep = np.isfinite(truth).all(axis=1)
     boxes, truth = boxes[keep], truth[keep]
@@ -197,5 +199,5 @@ def test_a_depth_map_on_real_stereo_is_fitted_to_cover_its_errors():
                           depth=depth)  # fmt: skip
     held = rf.fit_noise(fitted, camera, boxes[half:], truth[half:], parameters=(), depth=depth).report
     defaults = rf.fit_noise(rf.DepthMap(), camera, boxes[half:], truth[half:], parameters=(), depth=depth).report
-    assert 0.1 < fitted.relative_sigma < 0.3
+    assert 0.1 < fitted.relative_sigma < 0.4
     assert defaults.nees_after > 5 and held.nees_after < 1.5 and held.inside_after >= 0.94, (defaults, held)

@@ -282,7 +282,8 @@ def test_depth_map_errors_early_and_prints_its_settings():
         rf.DepthMap("medain")
     with pytest.raises(ValueError, match="q"):
         rf.DepthMap("percentile")  # q missing: said at construction, not at the first frame
-    assert repr(rf.DepthMap("percentile", q=10)) == "DepthMap(stat='percentile', scale=1.0, relative_sigma=0.05, q=10)"
+    expected = "DepthMap(stat='percentile', scale=1.0, relative_sigma=0.05, roi=0.5, q=10)"
+    assert repr(rf.DepthMap("percentile", q=10)) == expected
     assert "**{}" not in repr(rf.DepthMap())
 
 
