@@ -76,15 +76,19 @@ std::vector<T> random_map(std::mt19937& rng, int rows, int cols) {
   return map;
 }
 
+// A box with corners anywhere from 20 % before to 20 % past the map's edges.
+Box<double> random_box(std::mt19937& rng, int rows, int cols) {
+  std::uniform_real_distribution<double> u(-0.2, 1.2);
+  double xs[2] = {u(rng) * cols, u(rng) * cols}, ys[2] = {u(rng) * rows, u(rng) * rows};
+  return {std::min(xs[0], xs[1]), std::min(ys[0], ys[1]), std::max(xs[0], xs[1]), std::max(ys[0], ys[1])};
+}
+
 template <class T>
 void check_order_statistics(int rows, int cols, std::uint32_t seed) {
   std::mt19937 rng(seed);
   const std::vector<T> map = random_map<T>(rng, rows, cols);
-  std::uniform_real_distribution<double> u(-0.2, 1.2);
   for (int trial = 0; trial < 20; ++trial) {
-    double xs[2] = {u(rng) * cols, u(rng) * cols}, ys[2] = {u(rng) * rows, u(rng) * rows};
-    const Box<double> box{std::min(xs[0], xs[1]), std::min(ys[0], ys[1]), std::max(xs[0], xs[1]),
-                          std::max(ys[0], ys[1])};
+    const Box<double> box = random_box(rng, rows, cols);
     const std::vector<double> s = sorted_valid(map, rows, cols, box);
     BoxDepthOptions o;
     o.stat = Statistic::median;
@@ -164,11 +168,8 @@ TEST_CASE("roi reads the centred part of each box: brute force over that box", "
   std::mt19937 rng(11);
   const int rows = 37, cols = 53;
   const std::vector<float> map = random_map<float>(rng, rows, cols);
-  std::uniform_real_distribution<double> u(-0.2, 1.2);
   for (int trial = 0; trial < 40; ++trial) {
-    double xs[2] = {u(rng) * cols, u(rng) * cols}, ys[2] = {u(rng) * rows, u(rng) * rows};
-    const Box<double> box{std::min(xs[0], xs[1]), std::min(ys[0], ys[1]), std::max(xs[0], xs[1]),
-                          std::max(ys[0], ys[1])};
+    const Box<double> box = random_box(rng, rows, cols);
     for (double roi : {1.0, 0.7, 0.5, 0.25}) {
       // The centred box of roi times the sides, written out (not shrink_box).
       const double cx = (box.x1 + box.x2) / 2, cy = (box.y1 + box.y2) / 2;
