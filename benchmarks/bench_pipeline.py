@@ -1,8 +1,9 @@
 """Per-frame pipeline cost against a straightforward numpy + scipy pipeline, in the same run.
 
 Workload (issue 5): 100 detections per frame on a 1920x1080 float32 depth map
-with 5 % holes; median depth per box (of its centred half, DepthMap's default), bearings, ground positions with their
-covariances and a Kalman tracker update, in one compiled call per frame
+with 5 % holes; median depth per box (of its centred half, DepthMap's default
+region), bearings, ground positions with their covariances and a Kalman
+tracker update, in one compiled call per frame
 (Pipeline(..., tracker=Tracker())); then the same with a Fusion of the size
 prior and the depth map. The depth is either painted flat per box or, as a stereo or RGB-D map
 is, noisy (2 % multiplicative noise on every pixel, a noisy floor behind).

@@ -356,7 +356,7 @@ Value<S> weighted(const ImageView<T>& image, const Box<S>& box, const ValidRange
 
 template <class T, class S>
 Box<S> box_on_map(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
-  const Box<S> read = o.roi == S(1) ? box : shrink_box(box, o.roi);
+  const Box<S> read = o.roi > S(0) && o.roi < S(1) ? shrink_box(box, o.roi) : box;  // a bad roi: refused by the check
   if (std::isnan(o.boxes_width)) return read;
   return scale_box(read, o.boxes_width, o.boxes_height, static_cast<S>(image.cols), static_cast<S>(image.rows));
 }
