@@ -159,6 +159,13 @@ Status check_box_depth_options(const BasicBoxDepthOptions<S>& o) noexcept {
   return Status::ok;
 }
 
+// The part of a box that options with this roi read: its centred roi (shrink_box)
+// for roi in (0, 1), else the box itself (1, or a roi the options check refuses).
+template <class S>
+Box<S> roi_of(const Box<S>& box, S roi) noexcept {
+  return roi > S(0) && roi < S(1) ? shrink_box(box, roi) : box;
+}
+
 namespace detail {
 
 template <class T, class S>
@@ -356,7 +363,7 @@ Value<S> weighted(const ImageView<T>& image, const Box<S>& box, const ValidRange
 
 template <class T, class S>
 Box<S> box_on_map(const ImageView<T>& image, const Box<S>& box, const BasicBoxDepthOptions<S>& o) noexcept {
-  const Box<S> read = o.roi > S(0) && o.roi < S(1) ? shrink_box(box, o.roi) : box;  // a bad roi: refused by the check
+  const Box<S> read = roi_of(box, o.roi);
   if (std::isnan(o.boxes_width)) return read;
   return scale_box(read, o.boxes_width, o.boxes_height, static_cast<S>(image.cols), static_cast<S>(image.rows));
 }

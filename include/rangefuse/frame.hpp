@@ -77,10 +77,8 @@ void depth_map_estimates(const DepthMapNoise<S>& p, Statistic stat, const Camera
 template <class S>
 void spread_steps(const Box<S>* boxes, std::size_t n, S boxes_width, S boxes_height, S map_share, S roi,
                   std::ptrdiff_t* steps) noexcept {
-  for (std::size_t i = 0; i < n; ++i) {
-    const Box<S> read = roi > S(0) && roi < S(1) ? shrink_box(boxes[i], roi) : boxes[i];
-    steps[i] = spread_step(read, boxes_width, boxes_height, map_share);
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    steps[i] = spread_step(roi_of(boxes[i], roi), boxes_width, boxes_height, map_share);
 }
 
 // The laser sector's estimate of each box.

@@ -18,7 +18,17 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from . import _core, uncertainty
-from ._core import MISSING_DEPTH, MISSING_SCAN, Mount, _focal_y, _ground_points, _measure, _RangerPlan, box_depth
+from ._core import (
+    MISSING_DEPTH,
+    MISSING_SCAN,
+    Mount,
+    _focal_y,
+    _ground_points,
+    _measure,
+    _RangerPlan,
+    box_depth,
+    box_depth_statistics,
+)
 
 
 class Measurement:
@@ -233,7 +243,7 @@ class DepthMap:
                  box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA, roi: float | None = None,
                  **options):  # fmt: skip
         self.stat, self.scale, self.options = stat, scale, options
-        self.roi = (1.0 if stat == "weighted" else DEFAULT_ROI) if roi is None else roi
+        self.roi = default_roi(stat) if roi is None else roi
         if sensor is not None and not callable(sensor):
             raise TypeError(f"sensor must be a callable z-depth -> sigma_Z, e.g. rf.uncertainty.stereo(...), "
                             f"got {sensor!r}")  # fmt: skip
@@ -284,6 +294,13 @@ class DepthMap:
         sensor = "" if self.sensor is None else f", sensor={self.sensor!r}"
         noise = f"{sensor}, relative_sigma={self.relative_sigma}"
         return f"DepthMap(stat={self.stat!r}, scale={self.scale}{noise}, roi={self.roi}{options})"
+
+
+def default_roi(stat: str) -> float:
+    """DepthMap's default region of a box for `stat`: the whole box for a statistic that weighs a
+    region of its own (one that reads `shrink`, in box_depth_statistics()), else DEFAULT_ROI."""
+    own_region = any(row.name == stat and "shrink" in row.options for row in box_depth_statistics())
+    return 1.0 if own_region else DEFAULT_ROI
 
 
 def boxes_on(camera, depth) -> tuple[float, float] | None:
