@@ -1,5 +1,5 @@
 # Short commands; each script installs what it needs (see scripts/).
-.PHONY: demo test bench lint format fuzz
+.PHONY: demo test bench lint format fuzz stubs
 
 demo:
 	bash scripts/demo.sh
@@ -15,6 +15,10 @@ lint:
 
 format:
 	bash scripts/lint.sh --fix
+
+# Regenerates python/rangefuse/_core/*.pyi from the freshly built module (commit the result).
+stubs:
+	bash scripts/stubs.sh
 
 # A long fuzzing campaign of every harness (an hour in all; make fuzz FUZZ_SECONDS=600 for less).
 fuzz:

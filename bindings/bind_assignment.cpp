@@ -7,7 +7,7 @@
 namespace rangefuse::bindings {
 namespace {
 
-py::tuple linear_sum_assignment_py(py::handle cost_obj, bool maximize) {
+Assignment linear_sum_assignment_py(ArrayLike cost_obj, bool maximize) {
   const py::array cost = as_float64_array(cost_obj, "cost_matrix");
   if (cost.ndim() != 2) {
     throw py::value_error("cost_matrix must be 2-D, got shape " + shape_text(cost));

@@ -12,7 +12,7 @@ std::pair<double, double> as_image_size(py::handle width, py::handle height) {
   return {w, h};
 }
 
-py::object iou_matrix(py::handle a_obj, py::handle b_obj) {
+FloatOrArray iou_matrix(ArrayLike a_obj, ArrayLike b_obj) {
   const Rows a = as_boxes(a_obj, "a");
   const Rows b = as_boxes(b_obj, "b");
   py::array_t<double> out({a.size(), b.size()});
@@ -34,7 +34,7 @@ py::object iou_matrix(py::handle a_obj, py::handle b_obj) {
 void bind_box(py::module_& m) {
   m.def(
       "xywh_to_xyxy",
-      [](py::handle boxes) {
+      [](ArrayLike boxes) {
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
                                   [](const BoxD& b) { return xywh_to_xyxy(b.x1, b.y1, b.x2, b.y2); });
       },
@@ -52,7 +52,7 @@ ndarray, float64, same shape as `boxes`
 )doc");
   m.def(
       "cxcywh_to_xyxy",
-      [](py::handle boxes) {
+      [](ArrayLike boxes) {
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
                                   [](const BoxD& b) { return cxcywh_to_xyxy(b.x1, b.y1, b.x2, b.y2); });
       },
@@ -70,7 +70,7 @@ ndarray, float64, same shape as `boxes`
 )doc");
   m.def(
       "normalized_to_pixels",
-      [](py::handle boxes, py::handle width, py::handle height) {
+      [](ArrayLike boxes, FloatArg width, FloatArg height) {
         const auto [w, h] = as_image_size(width, height);
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
                                   [w = w, h = h](const BoxD& b) { return normalized_to_pixels(b, w, h); });
@@ -92,7 +92,7 @@ ndarray, float64, same shape as `boxes`, in pixels
 )doc");
   m.def(
       "scale_boxes",
-      [](py::handle boxes, py::handle from_size, py::handle to_size) {
+      [](ArrayLike boxes, SizeArg from_size, SizeArg to_size) {
         const auto [fw, fh] = as_size(from_size, "from_size", Status::invalid_from_size);
         const auto [tw, th] = as_size(to_size, "to_size", Status::invalid_to_size);
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"), [fw = fw, fh = fh, tw = tw, th = th](const BoxD& b) {
@@ -118,7 +118,7 @@ ndarray, float64, same shape as `boxes`
 )doc");
   m.def(
       "clip_boxes",
-      [](py::handle boxes, py::handle width, py::handle height) {
+      [](ArrayLike boxes, FloatArg width, FloatArg height) {
         const auto [w, h] = as_image_size(width, height);
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
                                   [w = w, h = h](const BoxD& b) { return clip_box(b, w, h); });
@@ -138,7 +138,7 @@ ndarray, float64, same shape as `boxes`
 )doc");
   m.def(
       "shrink_boxes",
-      [](py::handle boxes, py::handle factor) {
+      [](ArrayLike boxes, FloatArg factor) {
         const double f = as_real(factor, "factor");
         raise_if_failed(check_shrink_factor(f));
         return map_boxes_to_boxes(as_boxes(boxes, "boxes"), [f](const BoxD& b) { return shrink_box(b, f); });

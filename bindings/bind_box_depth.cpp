@@ -261,13 +261,14 @@ void bind_box_depth(py::module_& m) {
                          efficiency_names[static_cast<std::size_t>(row.efficiency)], row.summary));
   }
   const py::tuple table(rows);
-  m.def("box_depth_statistics", [table]() { return table; }, box_depth_statistics_doc);
+  m.def("box_depth_statistics", [table]() -> StatisticTable { return table; }, box_depth_statistics_doc);
   static const std::string doc = box_depth_doc();
   m.def(
       "box_depth",
-      [](py::handle depth, py::handle boxes, py::handle stat, py::handle q, py::handle shrink, py::handle inner_weight,
-         py::handle outer_weight, py::handle bin_width, py::handle valid_min, py::handle valid_max, py::handle scale,
-         py::handle boxes_size, py::handle roi, bool return_counts, py::handle threads, py::handle return_count) {
+      [](DepthImageArg depth, ArrayLike boxes, StrArg stat, OptionalFloat q, OptionalFloat shrink,
+         OptionalFloat inner_weight, OptionalFloat outer_weight, OptionalFloat bin_width, OptionalFloat valid_min,
+         OptionalFloat valid_max, FloatArg scale, OptionalSize boxes_size, OptionalFloat roi, bool return_counts,
+         OptionalInt threads, OptionalBool return_count) -> BoxDepthResult {
         const bool counts = return_count.is_none() ? return_counts : py::cast<bool>(return_count);
         return box_depth_py(
             depth, boxes, stat,

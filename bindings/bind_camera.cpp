@@ -14,30 +14,30 @@ using Fov = FovCamera<double>;
 using Pinhole = PinholeCamera<double>;
 
 template <class Camera>
-py::object bearings(const Camera& camera, py::handle u) {
+FloatOrArray bearings(const Camera& camera, ArrayLike u) {
   return map_values<1>({u}, {"u"}, [&camera](const std::array<double, 1>& in) { return camera.bearing(in[0]); });
 }
 
 template <class Camera>
-py::object elevations(const Camera& camera, py::handle v) {
+FloatOrArray elevations(const Camera& camera, ArrayLike v) {
   return map_values<1>({v}, {"v"}, [&camera](const std::array<double, 1>& in) { return camera.elevation(in[0]); });
 }
 
 template <class Camera>
-py::object box_bearings(const Camera& camera, py::handle boxes) {
+FloatOrArray box_bearings(const Camera& camera, ArrayLike boxes) {
   return map_boxes_to_values(as_boxes(boxes, "boxes"),
                              [&camera](const Box<double>& b) { return camera.box_bearing(b); });
 }
 
 template <class Camera>
-Camera with_mount(Camera camera, py::handle mount) {
+Camera with_mount(Camera camera, OptionalMount mount) {
   if (!mount.is_none()) camera.mount = cast_arg<Mount<double>>(mount, "mount", "an rf.Mount or None");
   return camera;
 }
 
 // Base-frame points (..., 3) at z-depth `depth` through pixels (u, v).
 template <class Camera>
-py::object points_to_base(const Camera& c, py::handle u, py::handle v, py::handle depth) {
+Float64Array points_to_base(const Camera& c, ArrayLike u, ArrayLike v, ArrayLike depth) {
   return map_elementwise<double, 3, 3, true>({u, v, depth}, {"u", "v", "depth"}, [&c](const std::array<double, 3>& in) {
     if (!is_positive_finite(in[2])) return std::array<double, 3>{nan_v<double>, nan_v<double>, nan_v<double>};
     const Point3<double> p = pixel_to_base(c, in[0], in[1], in[2]);
@@ -47,7 +47,7 @@ py::object points_to_base(const Camera& c, py::handle u, py::handle v, py::handl
 
 // Base-frame points (N, 3) at z-depth depth[i] through the centre of box i.
 template <class Camera>
-py::array_t<double> boxes_to_base(const Camera& c, py::handle boxes_obj, py::handle depth_obj) {
+py::array_t<double> boxes_to_base(const Camera& c, ArrayLike boxes_obj, ArrayLike depth_obj) {
   const Rows boxes = as_boxes(boxes_obj, "boxes");
   const FlatArray depth = as_flat(depth_obj, "depth");
   if (depth.size() != boxes.size() && depth.size() != 1) {
@@ -69,7 +69,7 @@ py::array_t<double> boxes_to_base(const Camera& c, py::handle boxes_obj, py::han
 
 // Where rays through pixels (u, v) meet the base frame's ground plane z = 0.
 template <class Camera>
-py::object ground_points(const Camera& c, py::handle u, py::handle v, double min_depression) {
+Float64Array ground_points(const Camera& c, ArrayLike u, ArrayLike v, double min_depression) {
   if (!(min_depression >= 0.0 && min_depression < pi_v<double> / 2)) {
     throw py::value_error("min_depression must be in [0, pi/2) radians");
   }
@@ -170,8 +170,8 @@ double known_fov(double fov, const char* what) {
   return fov;
 }
 
-py::object fov_bearings(const Fov& camera, py::handle u, py::handle) { return bearings(camera, u); }
-py::object fov_elevations(const Fov& camera, py::handle v, py::handle) { return elevations(camera, v); }
+FloatOrArray fov_bearings(const Fov& camera, ArrayLike u, OptionalArrayLike) { return bearings(camera, u); }
+FloatOrArray fov_elevations(const Fov& camera, ArrayLike v, OptionalArrayLike) { return elevations(camera, v); }
 
 void bind_fov_camera(py::module_& m) {
   py::class_<Fov> cls(m, "FovCamera", R"doc(The FPV-to-BEV paper's linear bearing model.
@@ -193,7 +193,7 @@ mount : rf.Mount, optional
     The camera body's pose in the base frame; observations are then reported
     in the base frame.
 )doc");
-  cls.def(py::init([](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg, py::handle mount) {
+  cls.def(py::init([](FloatArg width, FloatArg height, FloatArg hfov_deg, OptionalFloat vfov_deg, OptionalMount mount) {
             return with_mount(
                 unwrap(Fov::from_deg(as_real(width, "width"), as_real(height, "height"), as_real(hfov_deg, "hfov_deg"),
                                      as_optional_real(vfov_deg, "vfov_deg"))),
@@ -224,7 +224,7 @@ mount : rf.Mount, optional
                       [](const py::tuple& t) {
                         Fov c = unwrap(Fov::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
                                                    t[3].cast<double>()));
-                        return with_mount(c, t[4]);
+                        return with_mount(c, py::object(t[4]));
                       }));
   bind_mount_methods(cls);
 }
@@ -257,8 +257,8 @@ mount : rf.Mount, optional
 )doc";
 
 void bind_pinhole_constructors(py::class_<Pinhole>& cls) {
-  cls.def(py::init([](py::handle fx, py::handle fy, py::handle cx, py::handle cy, py::handle width, py::handle height,
-                      py::handle dist, py::handle model, py::handle mount) {
+  cls.def(py::init([](FloatArg fx, FloatArg fy, FloatArg cx, FloatArg cy, OptionalFloat width, OptionalFloat height,
+                      OptionalArrayLike dist, StrArg model, OptionalMount mount) {
             return with_mount(unwrap(Pinhole::create(as_real(fx, "fx"), as_real(fy, "fy"), as_real(cx, "cx"),
                                                      as_real(cy, "cy"), as_optional_real(width, "width"),
                                                      as_optional_real(height, "height"), as_distortion(dist, model))),
@@ -269,7 +269,7 @@ void bind_pinhole_constructors(py::class_<Pinhole>& cls) {
           py::arg("mount") = py::none())
       .def_static(
           "from_fov",
-          [](py::handle width, py::handle height, py::handle hfov_deg, py::handle vfov_deg, py::handle mount) {
+          [](FloatArg width, FloatArg height, FloatArg hfov_deg, OptionalFloat vfov_deg, OptionalMount mount) {
             return with_mount(unwrap(Pinhole::from_fov(as_real(width, "width"), as_real(height, "height"),
                                                        deg_to_rad(as_real(hfov_deg, "hfov_deg")),
                                                        deg_to_rad(as_optional_real(vfov_deg, "vfov_deg")))),
@@ -295,7 +295,8 @@ mount : rf.Mount, optional
 )doc")
       .def_static(
           "from_matrix",
-          [](py::handle k, py::handle width, py::handle height, py::handle dist, py::handle model, py::handle mount) {
+          [](ArrayLike k, OptionalFloat width, OptionalFloat height, OptionalArrayLike dist, StrArg model,
+             OptionalMount mount) {
             return pinhole_from(as_matrix(k), width, height, false, as_distortion(dist, model), mount);
           },
           py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("dist") = py::none(),
@@ -313,7 +314,7 @@ dist, model, mount
 )doc")
       .def_static(
           "from_camera_info",
-          [](py::handle msg, bool rectified) {
+          [](Message msg, bool rectified) -> PinholeResult {
             // Reading ROS messages is the Python package's job (rangefuse.ros); this binds it as the class's own.
             return py::module_::import("rangefuse.ros").attr("camera_from_camera_info")(msg, rectified);
           },
@@ -325,7 +326,8 @@ binning and roi; rectified=True gives the camera of the rectified image (P).
 )doc")
       .def_static(
           "from_opencv",
-          [](py::handle k, py::handle width, py::handle height, py::handle dist, py::handle model, py::handle mount) {
+          [](ArrayLike k, OptionalFloat width, OptionalFloat height, OptionalArrayLike dist, StrArg model,
+             OptionalMount mount) {
             return pinhole_from(as_matrix(k), width, height, true, as_distortion(dist, model), mount);
           },
           py::arg("K"), py::arg("width") = py::none(), py::arg("height") = py::none(), py::arg("dist") = py::none(),
@@ -350,12 +352,12 @@ mount : rf.Mount, optional
 )doc");
 }
 
-py::object pinhole_bearings(const Pinhole& c, py::handle u, py::handle v) {
+FloatOrArray pinhole_bearings(const Pinhole& c, ArrayLike u, OptionalArrayLike v) {
   if (v.is_none()) return bearings(c, u);
   return map_values<2>({u, v}, {"u", "v"}, [&c](const std::array<double, 2>& in) { return c.bearing(in[0], in[1]); });
 }
 
-py::object pinhole_elevations(const Pinhole& c, py::handle v, py::handle u) {
+FloatOrArray pinhole_elevations(const Pinhole& c, ArrayLike v, OptionalArrayLike u) {
   if (u.is_none()) return elevations(c, v);
   return map_values<2>({v, u}, {"v", "u"}, [&c](const std::array<double, 2>& in) { return c.elevation(in[0], in[1]); });
 }
@@ -375,7 +377,7 @@ py::array_t<double> map_pixels(py::handle uv_obj, F&& f) {
 }
 
 // Raw pixels (N, 2) to ideal ones, undistorted together (PinholeCamera::undistort_pixels).
-py::array_t<double> undistort_pixels(const Pinhole& c, py::handle uv_obj) {
+py::array_t<double> undistort_pixels(const Pinhole& c, ArrayLike uv_obj) {
   const Rows uv(uv_obj, "uv", 2, "[u, v] in pixels");
   auto out = uv.make_output<double>(2);
   std::vector<Point2<double>> raw(static_cast<std::size_t>(uv.size())), ideal(raw.size());
@@ -389,21 +391,21 @@ py::array_t<double> undistort_pixels(const Pinhole& c, py::handle uv_obj) {
   return out;
 }
 
-py::object rays(const Pinhole& c, py::handle u, py::handle v, bool normalize) {
+Float64Array rays(const Pinhole& c, ArrayLike u, ArrayLike v, bool normalize) {
   return map_elementwise<double, 2, 3, true>({u, v}, {"u", "v"}, [&c, normalize](const std::array<double, 2>& in) {
     const Point3<double> r = normalize ? c.unit_ray(in[0], in[1]) : c.ray(in[0], in[1]);
     return std::array<double, 3>{r.x, r.y, r.z};
   });
 }
 
-py::object deprojections(const Pinhole& c, py::handle u, py::handle v, py::handle depth) {
+Float64Array deprojections(const Pinhole& c, ArrayLike u, ArrayLike v, ArrayLike depth) {
   return map_elementwise<double, 3, 3, true>({u, v, depth}, {"u", "v", "depth"}, [&c](const std::array<double, 3>& in) {
     const Point3<double> p = c.deproject(in[0], in[1], in[2]);
     return std::array<double, 3>{p.x, p.y, p.z};
   });
 }
 
-py::array_t<double> projections(const Pinhole& c, py::handle points_obj) {
+py::array_t<double> projections(const Pinhole& c, ArrayLike points_obj) {
   const Rows points(points_obj, "points", 3, "[x, y, z] in the camera frame");
   auto out = points.make_output<double>(2);
   double* o = out.mutable_data();
@@ -421,9 +423,11 @@ void bind_pinhole_methods(py::class_<Pinhole>& cls) {
       .def_readonly("cx", &Pinhole::cx, "Principal point column, rangefuse coordinates (px).")
       .def_readonly("cy", &Pinhole::cy, "Principal point row, rangefuse coordinates (px).")
       .def_property_readonly(
-          "width", [](const Pinhole& c) { return none_if_nan(c.width); }, "Image width (px) or None.")
+          "width", [](const Pinhole& c) -> OptionalFloatResult { return none_if_nan(c.width); },
+          "Image width (px) or None.")
       .def_property_readonly(
-          "height", [](const Pinhole& c) { return none_if_nan(c.height); }, "Image height (px) or None.")
+          "height", [](const Pinhole& c) -> OptionalFloatResult { return none_if_nan(c.height); },
+          "Image height (px) or None.")
       .def_property_readonly(
           "K",
           [](const Pinhole& c) {
@@ -461,7 +465,7 @@ NaN outside the lens model's valid field.
       .def("box_bearing", &box_bearings<Pinhole>, py::arg("boxes"),
            "Bearing in radians of each raw xyxy box's centre (of the undistorted box); shape (N,) for (N, 4) boxes.")
       .def(
-          "undistort_points", [](const Pinhole& c, py::handle uv) { return undistort_pixels(c, uv); }, py::arg("uv"),
+          "undistort_points", [](const Pinhole& c, ArrayLike uv) { return undistort_pixels(c, uv); }, py::arg("uv"),
           R"doc(Raw pixels (N, 2) to ideal (undistorted) pixels of the same K.
 
 Matches cv2.undistortPoints(..., P=K) (cv2.fisheye.undistortPoints) iterated
@@ -470,14 +474,14 @@ model's valid field (where the lens map folds over) or the iteration fails.
 )doc")
       .def(
           "distort_points",
-          [](const Pinhole& c, py::handle uv) {
+          [](const Pinhole& c, ArrayLike uv) {
             return map_pixels(uv, [&c](double u, double v) { return c.distort_pixel(u, v); });
           },
           py::arg("uv"),
           "Ideal pixels (N, 2) to the raw pixels the lens images them at; the inverse of undistort_points.")
       .def(
           "undistort_boxes",
-          [](const Pinhole& c, py::handle boxes) {
+          [](const Pinhole& c, ArrayLike boxes) {
             return map_boxes_to_boxes(as_boxes(boxes, "boxes"),
                                       [&c](const Box<double>& b) { return c.undistort_box(b); });
           },
@@ -489,7 +493,7 @@ outside the valid field. Triangle similarity uses this box's height.
 )doc")
       .def(
           "foot_points",
-          [](const Pinhole& c, py::handle boxes) {
+          [](const Pinhole& c, ArrayLike boxes) {
             const Rows rows = as_boxes(boxes, "boxes");
             auto out = rows.make_output<double>(2);
             double* o = out.mutable_data();
@@ -540,7 +544,7 @@ NaN where depth is not finite and > 0.
             return with_mount(unwrap(Pinhole::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>(),
                                                      t[3].cast<double>(), t[4].cast<double>(), t[5].cast<double>(),
                                                      as_distortion(dist, t[7]))),
-                              t[8]);
+                              py::object(t[8]));
           }));
   bind_mount_methods(cls);
 }

@@ -47,7 +47,7 @@ int as_degree(py::handle degree) {
   return degree.cast<int>();
 }
 
-Poly fit_polynomial_py(py::handle x_obj, py::handle y_obj, py::handle degree, py::handle weights) {
+Poly fit_polynomial_py(ArrayLike x_obj, ArrayLike y_obj, IntArg degree, OptionalArrayLike weights) {
   const auto x = as_series(x_obj, "x"), y = as_series(y_obj, "y");
   require_same_length(x, "x", y, "y");
   py::array_t<double> w;
@@ -67,7 +67,7 @@ Poly fit_polynomial_py(py::handle x_obj, py::handle y_obj, py::handle degree, py
   return p;
 }
 
-int select_degree_py(py::handle x_obj, py::handle y_obj, py::handle max_degree, const std::string& method, int folds) {
+int select_degree_py(ArrayLike x_obj, ArrayLike y_obj, IntArg max_degree, const std::string& method, int folds) {
   const auto x = as_series(x_obj, "x"), y = as_series(y_obj, "y");
   require_same_length(x, "x", y, "y");
   if (folds < 2) throw py::value_error("folds must be >= 2");
@@ -95,11 +95,11 @@ Parameters
 coef : array_like
     Ascending coefficients in powers of x: coef[0] + coef[1] x + ...
 )doc")
-      .def(py::init([](py::handle coef) { return Poly::from_coef(to_vector(as_series(coef, "coef"))); }),
+      .def(py::init([](ArrayLike coef) { return Poly::from_coef(to_vector(as_series(coef, "coef"))); }),
            py::arg("coef"))
       .def(
           "__call__",
-          [](const Poly& p, py::handle x) {
+          [](const Poly& p, ArrayLike x) -> FloatOrArray {
             return map_values<1>({x}, {"x"}, [&p](const std::array<double, 1>& a) { return p(a[0]); });
           },
           py::arg("x"), "Evaluate at x (scalar or array, broadcast).")
@@ -177,7 +177,7 @@ Parameters
 coef : array_like, shape (P,)
 intercept : float
 )doc")
-      .def(py::init([](py::handle coef, py::handle intercept) {
+      .def(py::init([](ArrayLike coef, FloatArg intercept) {
              Linear model;
              model.coef = to_vector(as_series(coef, "coef"));
              model.intercept = as_real(intercept, "intercept");
@@ -188,7 +188,7 @@ intercept : float
       .def_readonly("intercept", &Linear::intercept)
       .def(
           "__call__",
-          [](const Linear& l, py::handle X_obj) {
+          [](const Linear& l, ArrayLike X_obj) -> FloatOrArray {
             const Rows X(X_obj, "X", l.coef.size(), "of features");
             auto out = X.make_output<double>(0);
             double* o = out.mutable_data();
@@ -206,7 +206,7 @@ intercept : float
       });
   m.def(
       "fit_linear",
-      [](py::handle X_obj, py::handle y_obj) {
+      [](ArrayLike X_obj, ArrayLike y_obj) {
         const py::array X = as_float64_array(X_obj, "X");
         if (X.ndim() != 2) throw py::value_error("X must have shape (N, P), got " + shape_text(X));
         const auto Xc = py::array_t < double, py::array::c_style | py::array::forcecast > ::ensure(X);
@@ -224,8 +224,8 @@ Rows with a NaN are skipped; more rows than features are needed.
 )doc");
 }
 
-py::tuple fit_scale_shift_py(py::handle rel_obj, py::handle metric_obj, py::handle mask_obj, const std::string& space,
-                             bool robust) {
+Floats2 fit_scale_shift_py(ArrayLike rel_obj, ArrayLike metric_obj, OptionalArrayLike mask_obj,
+                           const std::string& space, bool robust) {
   const auto [r, g] = as_same_shape(rel_obj, "relative", metric_obj, "metric");
   const py::array rel = as_float64_array(rel_obj, "relative");
   using FlatMask = py::array_t<bool, py::array::c_style | py::array::forcecast>;
@@ -275,8 +275,8 @@ struct SurveyPoints {
   }
 };
 
-py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const PinholeCamera<double>& camera,
-                        py::handle start_obj) {
+Namespace fit_mount_py(ArrayLike boxes_obj, ArrayLike ground_obj, const PinholeCamera<double>& camera,
+                       OptionalMount start_obj) {
   const Mount<double> start =
       start_obj.is_none() ? camera.mount : cast_arg<Mount<double>>(start_obj, "start", "an rf.Mount or None");
   const SurveyPoints points(boxes_obj, ground_obj, "ground_xy", "[x, y] in the base frame");
@@ -303,8 +303,8 @@ py::object fit_mount_py(py::handle boxes_obj, py::handle ground_obj, const Pinho
   return py::module_::import("types").attr("SimpleNamespace")(**result);
 }
 
-py::object fit_camera_py(py::handle boxes_obj, py::handle world_obj, double width, double height, py::handle focal_obj,
-                         py::handle dist, py::handle model, bool robust) {
+Namespace fit_camera_py(ArrayLike boxes_obj, ArrayLike world_obj, double width, double height, OptionalFloat focal_obj,
+                        OptionalArrayLike dist, StrArg model, bool robust) {
   const SurveyPoints points(boxes_obj, world_obj, "world_xy", "[x, y] of surveyed ground points");
   const std::vector<Point2<double>>&foot = points.foot, &xy = points.ground;
   if (!(width > 0 && height > 0 && std::isfinite(width) && std::isfinite(height))) {

@@ -350,8 +350,8 @@ auto with_camera(py::handle camera, F&& f) {
 
 // One ranger's Measurement columns: (depth, bearing, depth_sigma, bearing_sigma, ground, cov); a ray
 // ranger has no ground (its point is on the box's ray), one that locates the object no sigmas.
-py::tuple measure_py(const PyRangerPlan& p, py::handle camera_obj, py::handle boxes, py::handle depth,
-                     py::handle scan) {
+AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes, OptionalDepthImage depth,
+                    OptionalScan scan) {
   py::object owner;
   DepthImage image{};
   FrameData f = frame_data(boxes, depth, scan, &owner, &image);
@@ -411,7 +411,7 @@ std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
 }
 
 // (depth, xy, cov, sources) of the fusion of the given sources for each box.
-py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes, const py::list& sources_obj) {
+AnyTuple fuse_py(const PyFusionGate& g, CameraArg camera_obj, ArrayLike boxes, const EstimateList& sources_obj) {
   FrameData f;
   f.boxes = as_boxes(boxes, "boxes").boxes();
   if (sources_obj.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
@@ -439,10 +439,10 @@ py::tuple fuse_py(const PyFusionGate& g, py::handle camera_obj, py::handle boxes
 }
 
 // A whole frame in one call: a dict of Observations' columns (track_id from the tracker, when given).
-py::dict process_frame_py(const py::list& rangers, const std::vector<int>& positions, py::handle gate_obj,
-                          py::handle camera_obj, py::handle boxes, py::handle depth, py::handle scan,
-                          py::handle pose_obj, py::handle tracker_obj, double t, double fallback_variance,
-                          py::handle second_pass_obj, std::int64_t box_height_bits) {
+AnyDict process_frame_py(const PlanList& rangers, const std::vector<int>& positions, OptionalGate gate_obj,
+                         CameraArg camera_obj, ArrayLike boxes, OptionalDepthImage depth, OptionalScan scan,
+                         OptionalPose pose_obj, OptionalTracker tracker_obj, double t, double fallback_variance,
+                         OptionalArrayLike second_pass_obj, std::int64_t box_height_bits) {
   FramePlan plan;
   for (py::handle r : rangers) plan.rangers.push_back(py::cast<const PyRangerPlan&>(r).plan);
   if (plan.rangers.empty()) throw py::value_error("a frame needs at least one ranger");
@@ -500,8 +500,8 @@ py::dict process_frame_py(const py::list& rangers, const std::vector<int>& posit
 // cov (N, 2, 2), sources (N,) for a fusion's rows, None for a lone ranger's),
 // NaN where the range came from the box height alone (range_beyond_box_height)
 // or the row is invalid: the compiled frame path's fill_heights, for the Python path.
-py::tuple object_heights_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj, py::handle range_obj,
-                            py::handle cov_obj, py::handle sources_obj, std::int64_t box_height_bits) {
+Arrays2 object_heights_py(CameraArg camera_obj, ArrayLike boxes_obj, ArrayLike depth_obj, ArrayLike range_obj,
+                          ArrayLike cov_obj, OptionalArrayLike sources_obj, std::int64_t box_height_bits) {
   const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
   const std::size_t n = boxes.size();
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
@@ -555,8 +555,8 @@ std::vector<BoxRay<double>> row_rays(py::handle camera_obj, py::handle boxes_obj
 
 // The (N, 2, 2) covariance of each row's ground point at z-depth depth[i] for
 // sigmas depth_sigma[i] and bearing_sigma[i] (uncertainty.hpp ray_cov) on its row_rays ray.
-py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
-                               py::handle bearing_obj, py::handle depth_sigma_obj, py::handle bearing_sigma_obj) {
+py::array_t<double> ray_cov_py(OptionalCamera camera_obj, OptionalArrayLike boxes_obj, ArrayLike depth_obj,
+                               ArrayLike bearing_obj, ArrayLike depth_sigma_obj, ArrayLike bearing_sigma_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
   const FlatArray depth_sigma = as_flat(depth_sigma_obj, "depth_sigma");
   const FlatArray bearing_sigma = as_flat(bearing_sigma_obj, "bearing_sigma");
@@ -576,8 +576,8 @@ py::array_t<double> ray_cov_py(py::handle camera_obj, py::handle boxes_obj, py::
 }
 
 // (N, 2) ground points at z-depth depth[i] on each row's row_rays ray (uncertainty.hpp, ray_point).
-py::array_t<double> ground_points_py(py::handle camera_obj, py::handle boxes_obj, py::handle depth_obj,
-                                     py::handle bearing_obj) {
+py::array_t<double> ground_points_py(OptionalCamera camera_obj, ArrayLike boxes_obj, ArrayLike depth_obj,
+                                     ArrayLike bearing_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
   const auto n = static_cast<std::size_t>(depth.size());
   if (bearing.size() != depth.size()) throw py::value_error("depth and bearing must have one value per row");
@@ -595,7 +595,8 @@ py::array_t<double> ground_points_py(py::handle camera_obj, py::handle boxes_obj
 // (valid, range, x, y, cov or None) of rows of depth, bearing, ground xy (N, 2)
 // and cov (N, 2, 2) or None (frame.hpp, observation_row); a valid row keeps its
 // cov as given, an invalid one is NaN.
-py::tuple observation_rows_py(py::handle depth_obj, py::handle bearing_obj, py::handle xy_obj, py::handle cov_obj) {
+ObservationColumns observation_rows_py(ArrayLike depth_obj, ArrayLike bearing_obj, ArrayLike xy_obj,
+                                       OptionalArrayLike cov_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
   const FlatArray xy = as_flat(xy_obj, "xy");
   const bool has_cov = !cov_obj.is_none();
@@ -625,7 +626,7 @@ py::tuple observation_rows_py(py::handle depth_obj, py::handle bearing_obj, py::
 }
 
 // Each fused mask (N,) with bit j as bit positions[j] (frame.hpp, frame_sources).
-py::array_t<std::int64_t> frame_sources_py(py::handle mask_obj, const std::vector<int>& positions) {
+py::array_t<std::int64_t> frame_sources_py(ArrayLike mask_obj, const std::vector<int>& positions) {
   const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> mask(
       py::reinterpret_borrow<py::object>(mask_obj));
   if (positions.size() > max_fusion_sources) raise_if_failed(Status::too_many_sources);
@@ -642,7 +643,7 @@ py::array_t<std::int64_t> frame_sources_py(py::handle mask_obj, const std::vecto
 
 // Each box's bearing sigma for edges of hypot(pixel_sigma, box_sigma * h) px
 // (uncertainty.hpp box_bearing_sigma: the rangers' ray_bearing_sigma without the rest of the ray).
-py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes_obj, double pixel_sigma,
+py::array_t<double> box_bearing_sigma_py(CameraArg camera_obj, ArrayLike boxes_obj, double pixel_sigma,
                                          double box_sigma) {
   const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
   py::array_t<double> out(static_cast<py::ssize_t>(boxes.size()));
@@ -656,8 +657,8 @@ py::array_t<double> box_bearing_sigma_py(py::handle camera_obj, py::handle boxes
   return out;
 }
 
-PyRangerPlan depth_map_plan(py::handle stat, const py::dict& options, double z2_coefficient, double relative_sigma,
-                            double pixel_sigma, double box_sigma, py::handle threads) {
+PyRangerPlan depth_map_plan(StrArg stat, const AnyDict& options, double z2_coefficient, double relative_sigma,
+                            double pixel_sigma, double box_sigma, OptionalInt threads) {
   DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
                  {z2_coefficient, relative_sigma, pixel_sigma, box_sigma},
                  as_threads(threads)};
@@ -714,7 +715,8 @@ void bind_frame(py::module_& m) {
   m.attr("MISSING_DEPTH") = missing_depth;
   m.attr("MISSING_SCAN") = missing_scan;
   m.def(
-      "_focal_y", [](py::handle camera) { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },
+      "_focal_y",
+      [](CameraArg camera) -> double { return with_camera(camera, [](const auto& c) { return focal_y(c); }); },
       py::arg("camera"), "fy in pixels; for a FovCamera, the pinhole fy of the same vertical FOV (rangers.hpp).");
   m.def("chi2_cdf", py::vectorize([](double x, int dof) { return chi2_cdf(x, dof); }), py::arg("x"), py::arg("dof"),
         "P(X <= x) for a chi-square X with dof degrees of freedom (fusion.hpp).");

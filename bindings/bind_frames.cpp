@@ -47,7 +47,7 @@ roll, pitch, yaw : float
 
 using PoseD = Pose2D<double>;
 
-PoseD pose_from(py::handle x, py::handle y, py::handle yaw, py::handle cov_obj) {
+PoseD pose_from(FloatArg x, FloatArg y, FloatArg yaw, OptionalArrayLike cov_obj) {
   const double values[3] = {as_real(x, "x"), as_real(y, "y"), as_real(yaw, "yaw")};
   if (cov_obj.is_none()) return unwrap(PoseD::create(values[0], values[1], values[2]));
   const Rows cov(cov_obj, "cov", 3, "of the 3x3 covariance of (x, y, yaw)");
@@ -64,8 +64,8 @@ PoseD pose_from(py::handle x, py::handle y, py::handle yaw, py::handle cov_obj) 
 
 using Pose3 = Pose3D<double>;
 
-Pose3 pose3_from(py::handle x, py::handle y, py::handle z, py::handle roll, py::handle pitch, py::handle yaw,
-                 py::handle cov_obj) {
+Pose3 pose3_from(FloatArg x, FloatArg y, FloatArg z, FloatArg roll, FloatArg pitch, FloatArg yaw,
+                 OptionalArrayLike cov_obj) {
   const double v[6] = {as_real(x, "x"),       as_real(y, "y"),         as_real(z, "z"),
                        as_real(roll, "roll"), as_real(pitch, "pitch"), as_real(yaw, "yaw")};
   if (cov_obj.is_none()) return unwrap(Pose3::create(v[0], v[1], v[2], v[3], v[4], v[5]));
@@ -85,7 +85,7 @@ Pose3 pose3_from(py::handle x, py::handle y, py::handle z, py::handle roll, py::
 
 // (xy (N, 2), cov (N, 2, 2) or None) of base-frame points in the world.
 template <class Pose>
-py::tuple pose_to_world(const Pose& pose, py::handle xy_obj, py::handle cov_obj) {
+WorldPoints pose_to_world(const Pose& pose, ArrayLike xy_obj, OptionalArrayLike cov_obj) {
   const Rows xy(xy_obj, "xy", 2, "[x, y] in the base frame");
   const auto n = xy.size();
   FlatArray cov;
@@ -176,7 +176,7 @@ void bind_frames(py::module_& m) {
                                     .format(o.x, o.y, o.z, o.roll, o.pitch, o.yaw);
              return text + (exact ? ")" : ", cov=...)");
            })
-      .def_static("from_odometry", ros_reader("pose3d_from_odometry"), py::arg("msg"),
+      .def_static("from_odometry", ros_reader<Pose3DResult>("pose3d_from_odometry"), py::arg("msg"),
                   "From nav_msgs/Odometry or geometry_msgs/PoseWithCovariance[Stamped] (a message or a dict): the "
                   "position, the roll, pitch and yaw of the orientation (rpy_from_quaternion) and the whole 6x6 "
                   "covariance, as rangefuse.ros.pose3d_from_odometry.")
@@ -185,7 +185,10 @@ void bind_frames(py::module_& m) {
             const Mount<double>& o = p.orientation;
             return py::make_tuple(o.x, o.y, o.z, o.roll, o.pitch, o.yaw, pose3_cov(p));
           },
-          [](const py::tuple& t) { return pose3_from(t[0], t[1], t[2], t[3], t[4], t[5], t[6]); }));
+          [](const py::tuple& t) {
+            return pose3_from(py::object(t[0]), py::object(t[1]), py::object(t[2]), py::object(t[3]), py::object(t[4]),
+                              py::object(t[5]), py::object(t[6]));
+          }));
   py::class_<PoseD>(m, "Pose2D", pose_doc)
       .def(py::init(&pose_from), py::arg("x") = 0.0, py::arg("y") = 0.0, py::arg("yaw") = 0.0,
            py::arg("cov") = py::none())
@@ -207,7 +210,7 @@ void bind_frames(py::module_& m) {
            })
       .def_static(
           "interpolate",
-          [](const PoseD& a, const PoseD& b, py::handle fraction) {
+          [](const PoseD& a, const PoseD& b, FloatArg fraction) {
             const double f = as_real(fraction, "fraction");
             if (!(f >= 0.0 && f <= 1.0)) throw py::value_error("fraction must lie in [0, 1] (0: a, 1: b)");
             return interpolate(a, b, f);
@@ -216,11 +219,13 @@ void bind_frames(py::module_& m) {
           "The pose `fraction` of the way from a to b: x, y and the covariance linearly, the yaw along the shorter "
           "turn. Between odometry at t_a and t_b, fraction = (t - t_a) / (t_b - t_a).")
       .def_static(
-          "from_odometry", ros_reader("pose_from_odometry"), py::arg("msg"),
+          "from_odometry", ros_reader<Pose2DResult>("pose_from_odometry"), py::arg("msg"),
           "From nav_msgs/Odometry or geometry_msgs/PoseWithCovariance[Stamped] (a message or a dict): x, y, the "
           "yaw of the orientation and the (x, y, yaw) block of the covariance, as rangefuse.ros.pose_from_odometry.")
       .def(py::pickle([](const PoseD& p) { return py::make_tuple(p.x, p.y, p.yaw, pose_cov(p)); },
-                      [](const py::tuple& t) { return pose_from(t[0], t[1], t[2], t[3]); }));
+                      [](const py::tuple& t) {
+                        return pose_from(py::object(t[0]), py::object(t[1]), py::object(t[2]), py::object(t[3]));
+                      }));
   m.def(
       "yaw_from_quaternion", [](double x, double y, double z, double w) { return yaw_from_quaternion(x, y, z, w); },
       py::arg("x"), py::arg("y"), py::arg("z"), py::arg("w"),
@@ -235,7 +240,7 @@ void bind_frames(py::module_& m) {
       "(roll, pitch, yaw) in radians of a unit quaternion (x, y, z, w), as tf2's Matrix3x3::getRPY: R = Rz(yaw) "
       "Ry(pitch) Rx(roll). At pitch +-pi/2 yaw is 0 and roll carries the rotation about the vertical.");
   py::class_<MountD>(m, "Mount", mount_doc)
-      .def(py::init([](py::handle x, py::handle y, py::handle z, py::handle roll, py::handle pitch, py::handle yaw) {
+      .def(py::init([](FloatArg x, FloatArg y, FloatArg z, FloatArg roll, FloatArg pitch, FloatArg yaw) {
              return unwrap(MountD::create(as_real(x, "x"), as_real(y, "y"), as_real(z, "z"), as_real(roll, "roll"),
                                           as_real(pitch, "pitch"), as_real(yaw, "yaw")));
            }),
@@ -257,10 +262,10 @@ void bind_frames(py::module_& m) {
           "R = Rz(yaw) @ Ry(pitch) @ Rx(roll), shape (3, 3): sensor-frame directions to base-frame ones.")
       .def_property_readonly("is_identity", &MountD::is_identity, "True for the default pose (the sensor's own frame).")
       .def(
-          "to_base", [](const MountD& mount, py::handle points) { return transform(mount, points, true); },
+          "to_base", [](const MountD& mount, ArrayLike points) { return transform(mount, points, true); },
           py::arg("points"), "Sensor-frame points (N, 3) in the base frame: R @ p + (x, y, z).")
       .def(
-          "from_base", [](const MountD& mount, py::handle points) { return transform(mount, points, false); },
+          "from_base", [](const MountD& mount, ArrayLike points) { return transform(mount, points, false); },
           py::arg("points"), "Base-frame points (N, 3) in the sensor's frame: R.T @ (p - (x, y, z)).")
       .def("__eq__",
            [](const MountD& a, const MountD& b) {

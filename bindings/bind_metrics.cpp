@@ -32,7 +32,7 @@ bool counts_flag(bool return_counts, py::handle return_count) {
   return return_count.is_none() ? return_counts : py::cast<bool>(return_count);
 }
 
-py::object with_count(const MetricValue& m, bool return_counts, py::handle return_count) {
+ScoreResult with_count(const MetricValue& m, bool return_counts, py::handle return_count) {
   if (counts_flag(return_counts, return_count)) return py::make_tuple(m.value, m.count);
   return py::float_(m.value);
 }
@@ -41,7 +41,7 @@ template <MetricValue (*Metric)(const double*, const double*, std::size_t) noexc
 void def_simple(py::module_& m, const char* name, const char* doc) {
   m.def(
       name,
-      [](py::handle truth, py::handle estimate, bool return_counts, py::handle return_count) {
+      [](ArrayLike truth, ArrayLike estimate, bool return_counts, OptionalBool return_count) {
         const Pair p = as_pair(truth, estimate);
         return with_count(score(p, Metric), return_counts, return_count);
       },
@@ -60,7 +60,7 @@ std::vector<double> spearman_buffers(std::size_t n, SpearmanScratch* s, std::vec
 void def_thresholds(py::module_& m) {
   m.def(
       "delta_abs",
-      [](py::handle truth, py::handle estimate, double threshold, bool return_counts, py::handle return_count) {
+      [](ArrayLike truth, ArrayLike estimate, double threshold, bool return_counts, OptionalBool return_count) {
         if (!(threshold >= 0) || !std::isfinite(threshold)) throw py::value_error("threshold must be finite and >= 0");
         const Pair p = as_pair(truth, estimate);
         const auto metric = [threshold](const double* g, const double* e, std::size_t n) {
@@ -74,7 +74,7 @@ void def_thresholds(py::module_& m) {
       "A NaN estimate (a missed detection) is skipped; an infinite one counts as a miss.");
   m.def(
       "delta_ratio",
-      [](py::handle truth, py::handle estimate, double k, bool return_counts, py::handle return_count) {
+      [](ArrayLike truth, ArrayLike estimate, double k, bool return_counts, OptionalBool return_count) {
         if (!std::isfinite(k) || !(k > 0)) throw py::value_error("k must be finite and > 0");
         const Pair p = as_pair(truth, estimate);
         const auto metric = [k](const double* g, const double* e, std::size_t n) { return delta_ratio(g, e, n, k); };
@@ -90,7 +90,7 @@ void def_thresholds(py::module_& m) {
 void def_covariance(py::module_& m) {
   m.def(
       "covariance",
-      [](py::handle truth, py::handle estimate) {
+      [](ArrayLike truth, ArrayLike estimate) {
         const Pair p = as_pair(truth, estimate);
         Covariance c{};
         {
@@ -106,7 +106,7 @@ void def_covariance(py::module_& m) {
       "The 2x2 sample covariance (ddof = 1, as np.cov) of truth and estimate; NaN with fewer than 2 pairs.");
   m.def(
       "covariance_ellipse",
-      [](py::handle x, py::handle y, double n_std) {
+      [](ArrayLike x, ArrayLike y, double n_std) {
         if (!(n_std > 0) || !std::isfinite(n_std)) throw py::value_error("n_std must be finite and > 0");
         const Pair p = as_pair(x, y);
         Ellipse e{};
@@ -125,7 +125,7 @@ takes degrees: np.degrees(angle)).
 )doc");
   m.def(
       "ellipse_axes",
-      [](py::handle cov_obj, double n_std) {
+      [](ArrayLike cov_obj, double n_std) {
         if (!(n_std > 0) || !std::isfinite(n_std)) throw py::value_error("n_std must be finite and > 0");
         using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
         const Contiguous cov(as_float64_array(cov_obj, "cov"));
@@ -163,7 +163,7 @@ void bind_metrics(py::module_& parent) {
   def_covariance(m);
   m.def(
       "derr",
-      [](py::handle truth, py::handle estimate) {
+      [](ArrayLike truth, ArrayLike estimate) -> FloatOrArray {
         return map_values<2>({truth, estimate}, {"truth", "estimate"},
                              [](const std::array<double, 2>& a) { return derr(a[0], a[1]); });
       },
@@ -171,7 +171,7 @@ void bind_metrics(py::module_& parent) {
       "Trajectories paper eq. 10: DERR = |Z - Z'| / Z per pair (a fraction; x100 for Table 1's percent).");
   m.def(
       "spearman",
-      [](py::handle truth, py::handle estimate, bool return_counts, py::handle return_count) {
+      [](ArrayLike truth, ArrayLike estimate, bool return_counts, OptionalBool return_count) {
         const Pair p = as_pair(truth, estimate);
         if (p.size() >= std::numeric_limits<std::uint32_t>::max()) throw py::value_error("too many pairs for spearman");
         SpearmanScratch s{};
@@ -190,7 +190,7 @@ void bind_metrics(py::module_& parent) {
       "Spearman rank correlation, ties given their average rank (as scipy.stats.spearmanr).");
   m.def(
       "binned_mae",
-      [](py::handle truth, py::handle estimate, py::handle edges_obj) {
+      [](ArrayLike truth, ArrayLike estimate, ArrayLike edges_obj) {
         const Pair p = as_pair(truth, estimate);
         const FlatArray edges = as_flat(edges_obj, "edges");
         if (edges.size() < 2) throw py::value_error("edges must hold at least 2 band limits");

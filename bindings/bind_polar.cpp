@@ -7,7 +7,7 @@ namespace rangefuse::bindings {
 void bind_polar(py::module_& m) {
   m.def(
       "polar_to_cartesian",
-      [](py::handle r, py::handle angle) {
+      [](ArrayLike r, ArrayLike angle) -> FloatsOrArrays2 {
         return map_elementwise<double, 2, 2, false>({r, angle}, {"r", "angle"}, [](const std::array<double, 2>& a) {
           const Point2<double> p = polar_to_cartesian(a[0], a[1]);
           return std::array<double, 2>{p.x, p.y};
@@ -29,7 +29,7 @@ Returns
 )doc");
   m.def(
       "cartesian_to_polar",
-      [](py::handle x, py::handle y) {
+      [](ArrayLike x, ArrayLike y) -> FloatsOrArrays2 {
         return map_elementwise<double, 2, 2, false>({x, y}, {"x", "y"}, [](const std::array<double, 2>& a) {
           const Polar<double> p = cartesian_to_polar(a[0], a[1]);
           return std::array<double, 2>{p.range, p.angle};
@@ -44,7 +44,7 @@ Returns
 )doc");
   m.def(
       "bev_from_camera",
-      [](py::handle range, py::handle bearing) {
+      [](ArrayLike range, ArrayLike bearing) -> FloatsOrArrays2 {
         return map_elementwise<double, 2, 2, false>({range, bearing}, {"range", "bearing"},
                                                     [](const std::array<double, 2>& a) {
                                                       const Point2<double> p = bev_from_camera(a[0], a[1]);

@@ -11,15 +11,15 @@ namespace {
 using Ipp = InversePixelProjection<double>;
 
 template <double (Ipp::*Method)(const Box<double>&) const noexcept>
-py::object per_box(const Ipp& model, py::handle boxes) {
+FloatOrArray per_box(const Ipp& model, ArrayLike boxes) {
   return map_boxes_to_values(as_boxes(boxes, "boxes"), [&model](const Box<double>& b) { return (model.*Method)(b); });
 }
 
-py::tuple locate_boxes(const Ipp& model, py::handle boxes) {
+FloatsOrArrays2 locate_boxes(const Ipp& model, ArrayLike boxes) {
   return py::make_tuple(per_box<&Ipp::forward>(model, boxes), per_box<&Ipp::lateral>(model, boxes));
 }
 
-Ipp fit_ipp(py::handle boxes_obj, py::handle distances_obj, py::handle lateral_obj, py::handle k1, py::handle k3) {
+Ipp fit_ipp(ArrayLike boxes_obj, ArrayLike distances_obj, OptionalArrayLike lateral_obj, FloatArg k1, FloatArg k3) {
   const Rows rows = as_boxes(boxes_obj, "boxes");
   const FlatArray distances = as_series(distances_obj, "distances");
   if (distances.size() != rows.size()) throw py::value_error("distances must have one value per box");
@@ -57,7 +57,7 @@ k2 : float
 k3 : float
     Focal length in pixels, > 0.
 )doc")
-      .def(py::init([](py::handle k1, py::handle k2, py::handle k3) {
+      .def(py::init([](FloatArg k1, FloatArg k2, FloatArg k3) {
              return unwrap(Ipp::create(as_real(k1, "k1"), as_real(k2, "k2"), as_real(k3, "k3")));
            }),
            py::arg("k1") = 800.0, py::arg("k2") = 7500.0, py::arg("k3") = 1300.0)
@@ -96,7 +96,7 @@ lateral : array_like, shape (N,), optional
       .def(py::pickle(
           [](const py::object& self) {
             const Ipp& p = self.cast<const Ipp&>();
-            return py::make_tuple(p.k1, p.k2, p.k3, self.attr("__dict__"));
+            return py::make_tuple(p.k1, p.k2, p.k3, py::dict(self.attr("__dict__")));
           },
           [](const py::tuple& t) {
             auto made = unwrap(Ipp::create(t[0].cast<double>(), t[1].cast<double>(), t[2].cast<double>()));
@@ -108,7 +108,7 @@ lateral : array_like, shape (N,), optional
 void bind_size_ranging(py::module_& m) {
   m.def(
       "focal_from_reference",
-      [](py::handle distance, py::handle real_size, py::handle pixel_size) {
+      [](ArrayLike distance, ArrayLike real_size, ArrayLike pixel_size) -> FloatOrArray {
         return map_values<3>({distance, real_size, pixel_size}, {"distance", "real_size", "pixel_size"},
                              [](const std::array<double, 3>& a) { return focal_from_reference(a[0], a[1], a[2]); });
       },
@@ -128,7 +128,7 @@ pixel_size : float or array_like
 )doc");
   m.def(
       "distance_from_size",
-      [](py::handle focal_px, py::handle real_size, py::handle pixel_size) {
+      [](ArrayLike focal_px, ArrayLike real_size, ArrayLike pixel_size) -> FloatOrArray {
         return map_values<3>({focal_px, real_size, pixel_size}, {"focal_px", "real_size", "pixel_size"},
                              [](const std::array<double, 3>& a) { return distance_from_size(a[0], a[1], a[2]); });
       },
@@ -152,7 +152,7 @@ pixel_size : float or array_like
 void bind_depth_maps(py::module_& m) {
   m.def(
       "depth_from_disparity",
-      [](py::handle disparity, py::handle focal_px, py::handle baseline, py::handle doffs) {
+      [](ArrayLike disparity, FloatArg focal_px, FloatArg baseline, FloatArg doffs) -> FloatOrArray {
         const double f = as_real(focal_px, "focal_px"), b = as_real(baseline, "baseline");
         const double offset = as_real(doffs, "doffs");
         raise_if_failed(check_stereo(f, b));
@@ -185,7 +185,7 @@ float or ndarray of float64, shaped like `disparity`
 )doc");
   m.def(
       "disp_to_depth",
-      [](py::handle sigmoid, py::handle min_depth, py::handle max_depth) {
+      [](ArrayLike sigmoid, FloatArg min_depth, FloatArg max_depth) -> FloatOrArray {
         const double lo = as_real(min_depth, "min_depth"), hi = as_real(max_depth, "max_depth");
         raise_if_failed(check_depth_range(lo, hi));
         return map_values<1>({sigmoid}, {"sigmoid"},

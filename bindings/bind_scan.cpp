@@ -30,8 +30,8 @@ py::array_t<double> copy_ranges(py::handle obj) {
   return owned;
 }
 
-PyLaserScan make_scan(py::handle ranges, py::handle angle_min, py::handle angle_increment, py::handle range_min,
-                      py::handle range_max) {
+PyLaserScan make_scan(ArrayLike ranges, FloatArg angle_min, FloatArg angle_increment, FloatArg range_min,
+                      FloatArg range_max) {
   PyLaserScan scan{copy_ranges(ranges), {}};
   scan.view = unwrap(Scan::create(scan.ranges.data(), static_cast<std::size_t>(scan.ranges.size()),
                                   as_real(angle_min, "angle_min"), as_real(angle_increment, "angle_increment"),
@@ -39,7 +39,7 @@ PyLaserScan make_scan(py::handle ranges, py::handle angle_min, py::handle angle_
   return scan;
 }
 
-PyLaserScan make_hokuyo(py::handle ranges, py::handle range_min, py::handle range_max) {
+PyLaserScan make_hokuyo(ArrayLike ranges, FloatArg range_min, FloatArg range_max) {
   PyLaserScan scan{copy_ranges(ranges), {}};
   const auto result = Scan::hokuyo_utm30lx(scan.ranges.data(), static_cast<std::size_t>(scan.ranges.size()),
                                            as_real(range_min, "range_min"), as_real(range_max, "range_max"));
@@ -87,7 +87,7 @@ std::shared_ptr<const AngleTable> angle_table(const Scan& view) {
   return table;
 }
 
-py::tuple to_cartesian(const PyLaserScan& s) {
+ScanPoints to_cartesian(const PyLaserScan& s) {
   const auto n = static_cast<py::ssize_t>(s.view.count);
   py::array_t<double> points({n, py::ssize_t{2}});
   py::array_t<bool> valid(n);
@@ -108,13 +108,13 @@ py::tuple to_cartesian(const PyLaserScan& s) {
   return py::make_tuple(points, valid);
 }
 
-py::object beam_indices(const PyLaserScan& s, py::handle angle) {
+IntOrArray beam_indices(const PyLaserScan& s, ArrayLike angle) {
   return map_elementwise<std::int64_t, 1, 1, false>({angle}, {"angle"}, [&s](const std::array<double, 1>& a) {
     return std::array<std::int64_t, 1>{static_cast<std::int64_t>(s.view.beam_index(a[0]))};
   });
 }
 
-py::object nearest(const PyLaserScan& s, py::handle lo, py::handle hi) {
+FloatsOrArrays2 nearest(const PyLaserScan& s, ArrayLike lo, ArrayLike hi) {
   return map_elementwise<double, 2, 2, false>({lo, hi}, {"angle_lo", "angle_hi"}, [&s](const std::array<double, 2>& a) {
     const SectorHit<double> hit = s.view.nearest_in_sector(a[0], a[1]);
     return std::array<double, 2>{hit.range, hit.angle};
@@ -151,7 +151,7 @@ range_min, range_max : float
 )doc")
       .def(py::init(&make_scan), py::arg("ranges"), py::arg("angle_min"), py::arg("angle_increment"),
            py::arg("range_min") = 0.0, py::arg("range_max") = std::numeric_limits<double>::infinity())
-      .def_static("from_ros", ros_reader("scan_from_ros"), py::arg("msg"),
+      .def_static("from_ros", ros_reader<LaserScanResult>("scan_from_ros"), py::arg("msg"),
                   "From sensor_msgs/LaserScan (ROS 1 or 2; a message or a dict): ranges, angle_min, angle_increment, "
                   "range_min and range_max, as rangefuse.ros.scan_from_ros reads them.")
       .def_static("hokuyo_utm30lx", &make_hokuyo, py::arg("ranges"), py::arg("range_min") = 0.0,
@@ -216,7 +216,9 @@ Returns
             return py::make_tuple(s.ranges, s.view.angle_min, s.view.angle_increment, s.view.range_min,
                                   s.view.range_max);
           },
-          [](const py::tuple& t) { return make_scan(t[0], t[1], t[2], t[3], t[4]); }));
+          [](const py::tuple& t) {
+            return make_scan(py::object(t[0]), py::object(t[1]), py::object(t[2]), py::object(t[3]), py::object(t[4]));
+          }));
 }
 
 }  // namespace rangefuse::bindings

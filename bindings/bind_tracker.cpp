@@ -103,9 +103,10 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
 // update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None,
 // second_pass (N,) bool or None, height and height_sigma (N,) or None, boxes (N, 4) or None)
 // -> track id per row (-1: not tracked).
-py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::handle cov_obj, double t,
-                                 double fallback_variance, py::handle sources_obj, py::handle second_pass_obj,
-                                 py::handle height_obj, py::handle height_sigma_obj, py::handle boxes_obj) {
+py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalArrayLike cov_obj, double t,
+                                 double fallback_variance, OptionalArrayLike sources_obj,
+                                 OptionalArrayLike second_pass_obj, OptionalArrayLike height_obj,
+                                 OptionalArrayLike height_sigma_obj, OptionalArrayLike boxes_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -166,7 +167,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, py::handle xy_obj, py::hand
 // 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy), P (K, 4, 4)
 // the manoeuvring model's probability (K,), the height (m) and its sigma (K,),
 // and the predicted box (K, 4) (pixels), NaN unknown.
-py::tuple tracks(const PyTracker& tracker) {
+TrackArrays tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
     py::gil_scoped_release release;
@@ -196,7 +197,7 @@ py::tuple tracks(const PyTracker& tracker) {
 }
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
-py::dict histories(const PyTracker& tracker, std::size_t min_length) {
+HistoryDict histories(const PyTracker& tracker, std::size_t min_length) {
   const std::lock_guard<std::mutex> lock(tracker.mutex());
   py::dict out;
   for (const auto& [id, h] : tracker.histories()) {
@@ -207,7 +208,7 @@ py::dict histories(const PyTracker& tracker, std::size_t min_length) {
 
 // Each row's track state after the last update, for track ids (N,): 0
 // tentative, 1 confirmed, 2 coasting, 3 none (-1, or a track no longer live).
-py::array_t<std::uint8_t> row_states(const PyTracker& tracker, py::handle ids_obj) {
+py::array_t<std::uint8_t> row_states(const PyTracker& tracker, ArrayLike ids_obj) {
   using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
   const Ints ids(py::reinterpret_borrow<py::object>(ids_obj));
   py::array_t<std::uint8_t> out(ids.size());
@@ -226,7 +227,7 @@ py::tuple finished_tuple(const FinishedHistory& f) {
 }
 
 // [(id, last state, t, xy)] of the tracks deleted since the last call, oldest first.
-py::list take_finished(PyTracker& tracker) {
+FinishedList take_finished(PyTracker& tracker) {
   const std::lock_guard<std::mutex> lock(tracker.mutex());
   py::list out;
   for (const FinishedHistory& f : tracker.take_finished()) out.append(finished_tuple(f));
@@ -235,7 +236,7 @@ py::list take_finished(PyTracker& tracker) {
 
 // [(source mask, pairs seen, mean NIS, (scale along the major axis, across it))]
 // of the sources whose noise adapts, in the order first seen.
-py::list consistency(const PyTracker& tracker) {
+ConsistencyList consistency(const PyTracker& tracker) {
   const std::lock_guard<std::mutex> lock(tracker.mutex());
   py::list out;
   for (const NoiseSource<double>& n : tracker.core().noise_sources()) {

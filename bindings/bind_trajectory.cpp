@@ -41,7 +41,7 @@ py::array_t<double> smoothed(const Trajectory& tr) {
   return out;
 }
 
-Trajectory smooth(py::handle t_obj, py::handle xy_obj, py::handle degree, const std::string& mode, int max_degree,
+Trajectory smooth(ArrayLike t_obj, ArrayLike xy_obj, IntOrStr degree, const std::string& mode, int max_degree,
                   const std::string& method) {
   const Rows rows(xy_obj, "xy", 2, "[x, y]");
   py::array_t<double, py::array::c_style> xy({rows.size(), py::ssize_t{2}});
@@ -91,22 +91,22 @@ void bind_trajectory(py::module_& m) {
       .def_readonly("xy", &Trajectory::xy, "Smoothed points, shape (N, 2); gaps in t are filled in parametric mode.")
       .def_readonly("mode", &Trajectory::mode)
       .def_property_readonly(
-          "fits", [](const Trajectory& tr) { return py::tuple(py::cast(tr.fits)); },
+          "fits", [](const Trajectory& tr) -> PolynomialTuple { return py::tuple(py::cast(tr.fits)); },
           "(x(t), y(t)) in parametric mode, (y(x),) in y_of_x mode.")
       .def_property_readonly("degree",
-                             [](const Trajectory& tr) {
+                             [](const Trajectory& tr) -> IntTuple {
                                py::list out;
                                for (const Poly& p : tr.fits) out.append(p.degree());
                                return py::tuple(out);
                              })
       .def_property_readonly("rmse",
-                             [](const Trajectory& tr) {
+                             [](const Trajectory& tr) -> FloatTuple {
                                py::list out;
                                for (const Poly& p : tr.fits) out.append(p.rmse);
                                return py::tuple(out);
                              })
       .def_property_readonly("r2",
-                             [](const Trajectory& tr) {
+                             [](const Trajectory& tr) -> FloatTuple {
                                py::list out;
                                for (const Poly& p : tr.fits) out.append(p.r2);
                                return py::tuple(out);

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "py_types.hpp"
 #include "rangefuse/box.hpp"
 #include "rangefuse/distortion.hpp"
 #include "rangefuse/status.hpp"
@@ -300,8 +301,9 @@ void bind_frame(py::module_& m);
 
 // A static method reading a ROS message through rangefuse.ros.<reader> (reading
 // messages is the Python package's job; this binds it as the class's own).
-inline auto ros_reader(const char* reader) {
-  return [reader](py::handle msg) { return py::module_::import("rangefuse.ros").attr(reader)(msg); };
+template <class Result>
+auto ros_reader(const char* reader) {
+  return [reader](Message msg) -> Result { return py::module_::import("rangefuse.ros").attr(reader)(msg); };
 }
 
 }  // namespace rangefuse::bindings
