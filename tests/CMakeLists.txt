@@ -7,7 +7,8 @@ include(CTest)
 set(RANGEFUSE_STRICT_FLAGS -Wall -Wextra -Wpedantic -Werror -Wconversion -Wshadow)
 
 add_executable(rangefuse_tests cpp/test_box.cpp cpp/test_camera.cpp cpp/test_ranging.cpp cpp/test_scan.cpp cpp/test_box_depth.cpp cpp/test_fit.cpp
-                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp cpp/test_box_depth_batch.cpp cpp/test_rangers.cpp cpp/test_frame.cpp)
+                               cpp/test_partition.cpp cpp/test_distortion.cpp cpp/test_assignment.cpp cpp/test_tracker.cpp cpp/test_fusion.cpp cpp/test_thread_pool.cpp cpp/test_box_depth_batch.cpp cpp/test_rangers.cpp cpp/test_frame.cpp
+                               cpp/test_frame_engine.cpp)
 find_package(Threads REQUIRED)
 target_compile_options(rangefuse_tests PRIVATE -Wall -Wextra -Wpedantic -Werror)
 option(RANGEFUSE_SANITIZE "Build the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

@@ -2,8 +2,9 @@
 // estimates, their fusion and the rows of observations (valid, range, the
 // ground position and its covariance, in the base or the world frame), with
 // each row's object height, the source mask the tracker adapts its noise by,
-// and the tracker's observation of a row. The one-call frame path of the
-// Python bindings and the firmware example both run these.
+// and the tracker's observation of a row. The engine's one-call frame
+// (src/frame_engine.hpp, which the Python bindings call) and the firmware
+// example both run these.
 //
 // Heap-free and templated on the scalar: every array is the caller's, of n
 // boxes (sources: of source_count arrays of n). Reading the depth map (the
