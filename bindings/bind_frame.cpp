@@ -304,6 +304,34 @@ std::vector<BoxRay<double>> row_rays(py::handle camera_obj, py::handle boxes_obj
   return rays;
 }
 
+// (N, 2, 2): what the calibration covariance cov (7, 7) of (focal, x, y, z,
+// roll, pitch, yaw) adds to the ground point of each raw pixel (u[i], v[i])
+// (uncertainty.hpp, calibration_ground_cov).
+py::array_t<double> calibration_cov_py(const Pinhole& camera, ArrayLike cov_obj, ArrayLike u_obj, ArrayLike v_obj,
+                                       double min_depression) {
+  const FlatArray cov = as_flat(cov_obj, "cov");
+  const py::array shaped = as_float64_array(cov_obj, "cov");
+  if (shaped.ndim() != 2 || shaped.shape(0) != 7 || shaped.shape(1) != 7) {
+    throw py::value_error(
+        "the calibration's cov must be 7x7 over (focal, x, y, z, roll, pitch, yaw), as "
+        "rf.fit_camera(...).cov; got shape " +
+        shape_text(shaped));
+  }
+  for (py::ssize_t i = 0; i < 49; ++i) {
+    if (!std::isfinite(cov.data()[i])) throw py::value_error("the calibration's cov must be finite");
+  }
+  const auto [u, v] = as_same_shape(u_obj, "u", v_obj, "v");
+  const auto n = u.size();
+  py::array_t<double> out({n, py::ssize_t{2}, py::ssize_t{2}});
+  double* o = out.mutable_data();
+  py::gil_scoped_release release;
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const Cov2<double> c = calibration_ground_cov(camera, cov.data(), u.data()[i], v.data()[i], min_depression);
+    o[4 * i] = c.xx, o[4 * i + 1] = o[4 * i + 2] = c.xy, o[4 * i + 3] = c.yy;
+  }
+  return out;
+}
+
 // The (N, 2, 2) covariance of each row's ground point at z-depth depth[i] for
 // sigmas depth_sigma[i] and bearing_sigma[i] (uncertainty.hpp ray_cov) on its row_rays ray.
 py::array_t<double> ray_cov_py(OptionalCamera camera_obj, OptionalArrayLike boxes_obj, ArrayLike depth_obj,
@@ -457,6 +485,8 @@ void bind_frame(py::module_& m) {
   m.attr("DEFAULT_BOX_SIGMA") = default_box_sigma<double>;
   m.def("_ray_cov", &ray_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"),
         py::arg("depth_sigma"), py::arg("bearing_sigma"));
+  m.def("_calibration_cov", &calibration_cov_py, py::arg("camera"), py::arg("cov"), py::arg("u"), py::arg("v"),
+        py::arg("min_depression"));
   m.def("_ground_points", &ground_points_py, py::arg("camera"), py::arg("boxes"), py::arg("depth"), py::arg("bearing"));
   m.def("_observation_rows", &observation_rows_py, py::arg("depth"), py::arg("bearing"), py::arg("xy"), py::arg("cov"));
   m.def("_frame_sources", &frame_sources_py, py::arg("mask"), py::arg("positions"));

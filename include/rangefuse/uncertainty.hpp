@@ -368,5 +368,54 @@ Cov2<S> rotate_cov(const Mount<S>& m, const Cov2<S>& c) noexcept {
   return {xx, xy, yy};
 }
 
+// Calibration parameters q = (focal, x, y, z, roll, pitch, yaw), in fit_camera's
+// order: a copy of `camera` whose fx and fy both change by q's focal change and
+// whose mount is q's.
+template <class S>
+PinholeCamera<S> with_calibration(const PinholeCamera<S>& camera, const S* q) noexcept {
+  const S change = q[0] - camera.fx;
+  PinholeCamera<S> c = PinholeCamera<S>::create(camera.fx + change, camera.fy + change, camera.cx, camera.cy,
+                                                camera.width, camera.height, camera.distortion)
+                           .value;
+  c.mount = Mount<S>::create(q[1], q[2], q[3], q[4], q[5], q[6]).value;
+  return c;
+}
+
+// The covariance a camera's calibration error adds to the ground point of raw
+// pixel (u, v) (ground_point): J C J^T, with J = d(x, y)/dq the Jacobian in the
+// calibration's parameters q = (focal, x, y, z, roll, pitch, yaw) at the
+// camera's own values, and C their 7x7 covariance (row-major, fit_camera's).
+// That error is one for every pixel of every frame: a bias all the rows share,
+// which no number of them averages out. J by central differences of step
+// cbrt(eps) times the parameter's scale (the focal length, the height, a
+// radian); NaN where the pixel or a step has no ground point.
+template <class S>
+Cov2<S> calibration_ground_cov(const PinholeCamera<S>& camera, const S* cov, S u, S v, S min_depression) noexcept {
+  const Mount<S>& m = camera.mount;
+  const S q0[7] = {camera.fx, m.x, m.y, m.z, m.roll, m.pitch, m.yaw};
+  const S step = std::cbrt(std::numeric_limits<S>::epsilon());
+  const S length = std::fmax(S(1), std::fabs(m.z));
+  const S scale[7] = {camera.fx, length, length, length, S(1), S(1), S(1)};
+  S jx[7], jy[7];
+  for (int k = 0; k < 7; ++k) {
+    S q[7];
+    for (int j = 0; j < 7; ++j) q[j] = q0[j];
+    const S h = step * scale[k];
+    q[k] = q0[k] + h;
+    const Point3<S> up = ground_point(with_calibration(camera, q), u, v, min_depression);
+    q[k] = q0[k] - h;
+    const Point3<S> down = ground_point(with_calibration(camera, q), u, v, min_depression);
+    jx[k] = (up.x - down.x) / (2 * h), jy[k] = (up.y - down.y) / (2 * h);
+  }
+  S xx = 0, xy = 0, yy = 0;
+  for (int a = 0; a < 7; ++a) {
+    for (int b = 0; b < 7; ++b) {
+      const S c = cov[7 * a + b];
+      xx += jx[a] * c * jx[b], xy += jx[a] * c * jy[b], yy += jy[a] * c * jy[b];
+    }
+  }
+  return {xx, xy, yy};
+}
+
 }  // namespace RANGEFUSE_ISA_NAMESPACE
 }  // namespace rangefuse

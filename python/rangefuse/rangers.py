@@ -408,6 +408,19 @@ class LaserSector:
         return f"LaserSector(mount={self.mount!r})"
 
 
+def calibration_cov(calibration) -> np.ndarray | None:
+    """The (7, 7) covariance of (focal, x, y, z, roll, pitch, yaw) of rf.fit_camera's result or of its cov."""
+    if calibration is None:
+        return None
+    cov = np.asarray(getattr(calibration, "cov", calibration), dtype=np.float64)
+    if cov.shape != (7, 7) or not np.all(np.isfinite(cov)):
+        raise ValueError(
+            "calibration must be rf.fit_camera's result or its finite (7, 7) cov over (focal, x, y, z, roll, "
+            f"pitch, yaw), got shape {cov.shape}"
+        )
+    return cov
+
+
 class GroundPlane:
     """Where each box's foot ray meets the ground (the geometric FPV-to-BEV inverse pixel projection).
 
@@ -430,14 +443,22 @@ class GroundPlane:
         Radians: a foot ray less than this far below the horizon (or above it) gives
         NaN, never a negative or unbounded range. Default 1e-3 (about 0.06 deg, a
         range of 1000 camera heights).
+    calibration : rf.fit_camera's result, or its (7, 7) ``cov``, optional
+        The calibration of this camera: the covariance of its (focal, x, y, z,
+        roll, pitch, yaw). Each foot point then carries J C J^T, the error the
+        calibration leaves, through the foot pixel's own Jacobian J (C++
+        calibration_ground_cov), in place of pitch_sigma and height_sigma (both
+        then default to 0). That error is one bias shared by every box of every
+        frame, so rows of one frame are not independent in it.
     pitch_sigma, height_sigma, pixel_sigma, box_sigma : float
-        Noise model: the mount's pitch (radians, default 0.5 deg) and height
-        (default 2 cm) and the box edges (hypot(pixel_sigma, box_sigma * h)
-        pixels, as SizePrior's). A foot ray at depression theta meets the ground
-        at horizontal distance d = h / tan(theta), so sigma_d^2 = (d sigma_h /
-        h)^2 + ((d^2 + h^2) / h)^2 sigma_theta^2 with sigma_theta^2 =
-        pitch_sigma^2 + (sigma_e / fy)^2 for the foot row's edge sigma sigma_e;
-        across the line of sight, d times the bearing's sigma (the centre column).
+        Noise model: the mount's pitch (radians, default 0.5 deg, for a mount
+        set by hand) and height (default 2 cm) and the box edges
+        (hypot(pixel_sigma, box_sigma * h) pixels, as SizePrior's). A foot ray
+        at depression theta meets the ground at horizontal distance d = h /
+        tan(theta), so sigma_d^2 = (d sigma_h / h)^2 + ((d^2 + h^2) / h)^2
+        sigma_theta^2 with sigma_theta^2 = pitch_sigma^2 + (sigma_e / fy)^2 for
+        the foot row's edge sigma sigma_e; across the line of sight, d times the
+        bearing's sigma (the centre column).
     """
 
     needs: tuple[str, ...] = ()
@@ -448,8 +469,9 @@ class GroundPlane:
         mount: Mount | None = None,
         min_depression: float = 1e-3,
         *,
-        pitch_sigma: float = math.radians(0.5),
-        height_sigma: float = 0.02,
+        calibration=None,
+        pitch_sigma: float | None = None,
+        height_sigma: float | None = None,
         pixel_sigma: float = uncertainty.DEFAULT_PIXEL_SIGMA,
         box_sigma: float = uncertainty.DEFAULT_BOX_SIGMA,
         max_range: float = 100.0,
@@ -460,6 +482,12 @@ class GroundPlane:
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
         self.mount, self.min_depression = mount, float(min_depression)
+        self.calibration_cov = calibration_cov(calibration)
+        calibrated = self.calibration_cov is not None
+        if pitch_sigma is None:
+            pitch_sigma = 0.0 if calibrated else math.radians(0.5)
+        if height_sigma is None:
+            height_sigma = 0.0 if calibrated else 0.02
         self.pitch_sigma = uncertainty.check_sigma("pitch_sigma", pitch_sigma)
         self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
@@ -490,7 +518,13 @@ class GroundPlane:
         theta_var = self.pitch_sigma**2 + (edge / focal_y(camera)) ** 2
         along = np.hypot(d * self.height_sigma / h, (d**2 + h**2) / h * np.sqrt(theta_var))
         across = d * uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, box_sigma=self.box_sigma)
-        return uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
+        cov = uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
+        if self.calibration_cov is None:
+            return cov
+        if not isinstance(camera, _core.PinholeCamera):
+            raise TypeError(f"GroundPlane(calibration=...) needs the calibrated rf.PinholeCamera, got {camera!r}")
+        u, v = (boxes[:, 0] + boxes[:, 2]) / 2, boxes[:, 3]
+        return cov + _core._calibration_cov(camera, self.calibration_cov, u, v, self.min_depression)
 
     def __repr__(self) -> str:
         return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression}, max_range={self.max_range})"

@@ -89,3 +89,32 @@ TEST_CASE("the laser sector takes the nearest beam between the box's edges, by b
   CHECK(e.depth == Approx(nearest * std::cos(angle)).epsilon(1e-12));
   CHECK(e.usable());
 }
+
+TEST_CASE("a calibration's covariance reaches the ground as the geometry's derivatives say", "[rangers]") {
+  // A level camera (no roll or yaw) h above the ground, pitched theta down: the
+  // centre column's foot row v has depression a = theta + atan((v - cy) / fy) and
+  // meets the ground at d = h / tan(a), so dd/dpitch = -(d^2 + h^2) / h, dd/dz =
+  // d / h and the point moves with the camera's x and y one for one.
+  PinholeCamera<double> c = camera;
+  const double h = 4.0, theta = 0.1, v = 300.0;
+  c.mount = rangefuse::Mount<double>::create(1.0, -2.0, h, 0.0, theta, 0.0).value;
+  const double a = theta + std::atan((v - 240.0) / 500.0), d = h / std::tan(a);
+  const auto only = [](int k, double variance) {
+    std::vector<double> cov(49, 0.0);
+    cov[static_cast<std::size_t>(8 * k)] = variance;
+    return cov;
+  };
+  const double sigma = 1e-3;
+  const auto pitch = rangefuse::calibration_ground_cov(c, only(5, sigma * sigma).data(), 320.0, v, 1e-3);
+  CHECK(pitch.xx == Approx(std::pow((d * d + h * h) / h * sigma, 2)).epsilon(1e-7));
+  CHECK(std::fabs(pitch.xy) < 1e-12);
+  CHECK(std::fabs(pitch.yy) < 1e-12);
+  const auto height = rangefuse::calibration_ground_cov(c, only(3, sigma * sigma).data(), 320.0, v, 1e-3);
+  CHECK(height.xx == Approx(std::pow(d / h * sigma, 2)).epsilon(1e-7));
+  const auto y = rangefuse::calibration_ground_cov(c, only(2, sigma * sigma).data(), 320.0, v, 1e-3);
+  CHECK(y.yy == Approx(sigma * sigma).epsilon(1e-7));
+  CHECK(std::fabs(y.xx) < 1e-12);
+  // A pixel above the horizon has no ground point, so no covariance either.
+  const auto sky = rangefuse::calibration_ground_cov(c, only(5, sigma * sigma).data(), 320.0, 10.0, 1e-3);
+  CHECK(std::isnan(sky.xx));
+}

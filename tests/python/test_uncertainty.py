@@ -190,6 +190,104 @@ def test_ground_plane_covariance_is_consistent():
     check_consistent(obs.xy - truth, obs.cov)
 
 
+# A fixed camera calibrated by rf.fit_camera: its calibration error is one bias
+# shared by every box (issue 17: "a mount's pitch/roll error is a bias shared by
+# every box in a frame, not independent noise").
+CALIBRATED_TRUTH = rf.PinholeCamera(
+    1000.0, 1000.0, 640.0, 360.0, 1280.0, 720.0,
+    mount=rf.Mount(0.0, 0.0, 6.0, math.radians(0.3), math.radians(10), math.radians(2)),
+)  # fmt: skip
+
+
+def people_boxes(rng, xy):
+    """Boxes of 1.7 m people standing at ground points xy, each edge off by hypot(1, 0.02 h) px."""
+    body = CALIBRATED_TRUTH.mount.from_base(np.column_stack([xy, np.zeros(len(xy))]))
+    u, v = CALIBRATED_TRUTH.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])).T
+    h = CALIBRATED_TRUTH.fx * 1.7 / np.hypot(xy[:, 0], xy[:, 1])
+    edges = rng.normal(0.0, 1.0, (len(xy), 4)) * np.hypot(1.0, 0.02 * h)[:, None]
+    return np.column_stack([u - 0.2 * h, v - h, u + 0.2 * h, v]) + edges
+
+
+def ground_spots(rng, n):
+    d, a = rng.uniform(10, 40, n), rng.uniform(-0.3, 0.3, n)
+    return np.column_stack([d * np.cos(a), d * np.sin(a)])
+
+
+def per_axis_nees(errors, cov, xy):
+    """(NEES, its share inside the 95 % ellipse, along-sight and across-sight NEES of 1 dof) of rows."""
+    d2 = np.einsum("ni,nij,nj->n", errors, np.linalg.inv(cov), errors)
+    along = xy / np.linalg.norm(xy, axis=1)[:, None]
+    across = np.column_stack([-along[:, 1], along[:, 0]])
+    axis = [np.mean((errors * a).sum(1) ** 2 / np.einsum("ni,nij,nj->n", a, cov, a)) for a in (along, across)]
+    return float(d2.mean()), float(np.mean(d2 < 5.991)), *axis
+
+
+def test_calibration_covariance_matches_cameras_drawn_from_it():
+    """J C J^T of a foot pixel against the ground points of 8000 cameras drawn from N(calibration, C)."""
+    rng = np.random.default_rng(11)
+    survey = ground_spots(rng, 10)
+    fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+    camera = fit.camera
+    q = np.array([camera.fx, *(getattr(camera.mount, k) for k in ("x", "y", "z", "roll", "pitch", "yaw"))])
+    u, v = np.array([200.0, 640.0, 1100.0]), np.array([420.0, 500.0, 650.0])
+    cov = rf._core._calibration_cov(camera, fit.cov, u, v, 1e-3)
+    drawn = rng.multivariate_normal(q, fit.cov, size=8000)
+    points = np.array([
+        rf.PinholeCamera(f, f, camera.cx, camera.cy, 1280.0, 720.0, mount=rf.Mount(*p)).ground_points(u, v)[:, :2]
+        for f, *p in drawn
+    ])  # fmt: skip
+    for i in range(3):
+        sample = np.cov(points[:, i].T)
+        scale = np.sqrt(np.outer(np.diag(sample), np.diag(sample)))
+        np.testing.assert_allclose(cov[i] / scale, sample / scale, atol=0.06)  # 8000 draws: about 2 % each
+
+
+def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not():
+    """40 cameras calibrated from 10 noisy survey points each, then 100 people per camera.
+
+    At the defaults (0.5 deg of pitch, no yaw or focal error) the along-sight
+    sigma is about 4 times the real error and the across-sight one too small;
+    without any mount error the calibration's own error is missed. With
+    calibration= both axes are honest. Seeds 0-39 give NEES 2.05, 94.5 %
+    inside, along 1.11 and across 0.94; seeds 100-139 2.08, 94.4 %.
+    """
+    rows = {"default": [], "none": [], "calibrated": []}
+    rangers = {
+        "default": lambda fit: rf.GroundPlane(),
+        "none": lambda fit: rf.GroundPlane(pitch_sigma=0, height_sigma=0),
+        "calibrated": lambda fit: rf.GroundPlane(calibration=fit),
+    }
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        survey = ground_spots(rng, 10)
+        fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+        xy = ground_spots(rng, 100)
+        boxes = people_boxes(rng, xy)
+        for name, make in rangers.items():
+            m = make(fit).measure(fit.camera, rf.Detections(boxes))
+            rows[name].append((m.ground - xy, m.ground_cov, xy))
+    stats = {k: per_axis_nees(*(np.concatenate(c) for c in zip(*v))) for k, v in rows.items()}
+    nees, inside, along, across = stats["calibrated"]
+    assert 1.7 < nees < 2.4 and 0.93 < inside < 0.97, stats
+    assert 0.8 < along < 1.3 and 0.8 < across < 1.2, stats
+    assert stats["default"][2] < 0.15 and stats["default"][3] > 1.5, stats  # the issue's 50x-pessimistic along-sight
+    assert stats["none"][0] > 3.0, stats
+
+
+def test_ground_plane_calibration_argument_is_checked():
+    with pytest.raises(ValueError, match="7, 7"):
+        rf.GroundPlane(calibration=np.eye(6))
+    with pytest.raises(ValueError, match="finite"):
+        rf.GroundPlane(calibration=np.full((7, 7), np.nan))
+    calibrated = rf.GroundPlane(calibration=np.eye(7) * 1e-6)
+    assert calibrated.pitch_sigma == 0 and calibrated.height_sigma == 0
+    assert rf.GroundPlane(calibration=np.eye(7), pitch_sigma=0.01).pitch_sigma == 0.01
+    assert rf.GroundPlane().pitch_sigma == pytest.approx(math.radians(0.5))
+    fov = rf.FovCamera(640, 480, 60, mount=rf.Mount(z=1.5, pitch=0.1))
+    with pytest.raises(TypeError, match="PinholeCamera"):
+        calibrated.measure(fov, rf.Detections(np.array([[300.0, 200.0, 340.0, 400.0]])))
+
+
 def test_pixel_projection_noise_is_a_size_prior_set_per_instance():
     """sigma_Z = forward * hypot(height_sigma, sqrt(2) sigma_e / h), like SizePrior's; the settings survive pickle."""
     import pickle

@@ -1127,6 +1127,13 @@ def _box_bearing_sigma(
     pixel_sigma: typing.SupportsFloat | typing.SupportsIndex,
     box_sigma: typing.SupportsFloat | typing.SupportsIndex,
 ) -> numpy.typing.NDArray[numpy.float64]: ...
+def _calibration_cov(
+    camera: PinholeCamera,
+    cov: numpy.typing.ArrayLike,
+    u: numpy.typing.ArrayLike,
+    v: numpy.typing.ArrayLike,
+    min_depression: typing.SupportsFloat | typing.SupportsIndex,
+) -> numpy.typing.NDArray[numpy.float64]: ...
 def _focal_y(camera: PinholeCamera | FovCamera) -> float:
     """
     fy in pixels; for a FovCamera, the pinhole fy of the same vertical FOV (rangers.hpp).
