@@ -436,6 +436,56 @@ py::array_t<double> box_bearing_sigma_py(CameraArg camera_obj, ArrayLike boxes_o
   return out;
 }
 
+// The parameters of GroundPlane's noise model (rangers.py), as uncertainty.hpp takes them.
+struct GroundPlaneNoise {
+  double pitch_sigma, height_sigma, pixel_sigma, box_sigma;
+};
+
+// (N, 2, 2): GroundPlane's covariance of each box's foot point points[i] (N, 2),
+// seen from the camera's mount (uncertainty.hpp, ground_plane_cov).
+py::array_t<double> ground_plane_cov_py(CameraArg camera_obj, ArrayLike boxes_obj, ArrayLike points_obj,
+                                        double pitch_sigma, double height_sigma, double pixel_sigma, double box_sigma) {
+  const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+  const Rows points(points_obj, "points", 2, "[x, y] in the base frame");
+  if (points.size() != static_cast<py::ssize_t>(boxes.size())) {
+    throw py::value_error("points must hold one ground point per box");
+  }
+  const GroundPlaneNoise noise{pitch_sigma, height_sigma, pixel_sigma, box_sigma};
+  py::array_t<double> out({points.size(), py::ssize_t{2}, py::ssize_t{2}});
+  double* o = out.mutable_data();
+  with_camera(camera_obj, [&](const auto& camera) {
+    const Mount<double>& m = camera.mount;
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const auto k = static_cast<py::ssize_t>(i);
+      const double edge = box_edge_sigma(noise.pixel_sigma, noise.box_sigma, boxes[i].y2 - boxes[i].y1);
+      const double bearing = box_bearing_sigma(camera, boxes[i], noise.pixel_sigma, noise.box_sigma);
+      const Cov2<double> c = ground_plane_cov(points.at(k, 0) - m.x, points.at(k, 1) - m.y, m.z, noise.height_sigma,
+                                              noise.pitch_sigma, edge, focal_y(camera), bearing);
+      o[4 * i] = c.xx, o[4 * i + 1] = o[4 * i + 2] = c.xy, o[4 * i + 3] = c.yy;
+    }
+    return 0;
+  });
+  return out;
+}
+
+// (N,): the size prior's sigma of each z-depth depth[i] from box i's height
+// (uncertainty.hpp, size_prior_sigma), for rangers whose depth is a size prior.
+py::array_t<double> size_prior_sigma_py(ArrayLike depth_obj, ArrayLike boxes_obj, double height_sigma,
+                                        double pixel_sigma, double box_sigma) {
+  const FlatArray depth = as_flat(depth_obj, "depth");
+  const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+  if (depth.size() != static_cast<py::ssize_t>(boxes.size())) {
+    throw py::value_error("depth must hold one z-depth per box");
+  }
+  py::array_t<double> out(depth.size());
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const double h = boxes[i].y2 - boxes[i].y1;
+    out.mutable_data()[i] =
+        size_prior_sigma(depth.data()[i], h, height_sigma, box_edge_sigma(pixel_sigma, box_sigma, h));
+  }
+  return out;
+}
+
 PyRangerPlan depth_map_plan(StrArg stat, const AnyDict& options, double z2_coefficient, double relative_sigma,
                             double pixel_sigma, double box_sigma, OptionalInt threads) {
   DepthMapPlan p{parse_box_depth_options(parse_stat(stat), options),
@@ -492,6 +542,10 @@ void bind_frame(py::module_& m) {
   m.def("_frame_sources", &frame_sources_py, py::arg("mask"), py::arg("positions"));
   m.def("_box_bearing_sigma", &box_bearing_sigma_py, py::arg("camera"), py::arg("boxes"), py::arg("pixel_sigma"),
         py::arg("box_sigma"));
+  m.def("_ground_plane_cov", &ground_plane_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("points"),
+        py::arg("pitch_sigma"), py::arg("height_sigma"), py::arg("pixel_sigma"), py::arg("box_sigma"));
+  m.def("_size_prior_sigma", &size_prior_sigma_py, py::arg("depth"), py::arg("boxes"), py::arg("height_sigma"),
+        py::arg("pixel_sigma"), py::arg("box_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)
   m.attr("MISSING_DEPTH") = missing_depth;
   m.attr("MISSING_SCAN") = missing_scan;

@@ -337,6 +337,20 @@ Cov2<S> polar_cov(S r, S a, S range_sigma, S angle_sigma) noexcept {
   return outer(Point2<S>{c, s}, range_sigma) + outer(Point2<S>{-s * r, c * r}, angle_sigma);
 }
 
+// GroundPlane's noise of a foot point (dx, dy) from the camera's ground position,
+// seen from height h: a foot ray at depression theta meets the ground at d = h /
+// tan(theta), so along the line of sight sigma_d^2 = (d sigma_h / h)^2 + ((d^2 +
+// h^2) / h)^2 (pitch_sigma^2 + (edge_sigma / fy)^2), the foot row's edge sigma
+// through fy; across it d times the bearing's sigma.
+template <class S>
+Cov2<S> ground_plane_cov(S dx, S dy, S height, S height_sigma, S pitch_sigma, S edge_sigma, S focal_y,
+                         S bearing_sigma) noexcept {
+  const S d = std::hypot(dx, dy), row = edge_sigma / focal_y;
+  const S along = std::hypot(d * height_sigma / height,
+                             (d * d + height * height) / height * std::sqrt(pitch_sigma * pitch_sigma + row * row));
+  return polar_cov(d, std::atan2(dy, dx), along, bearing_sigma);
+}
+
 // The nearest of an object's k returns in a LIDAR sector, as an estimate of the
 // object's nearest surface: in range, its offset from the mean of the returns
 // (the least reading's bias below the surface, about the noise's expected

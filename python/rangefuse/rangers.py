@@ -458,7 +458,8 @@ class GroundPlane:
         tan(theta), so sigma_d^2 = (d sigma_h / h)^2 + ((d^2 + h^2) / h)^2
         sigma_theta^2 with sigma_theta^2 = pitch_sigma^2 + (sigma_e / fy)^2 for
         the foot row's edge sigma sigma_e; across the line of sight, d times the
-        bearing's sigma (the centre column).
+        bearing's sigma (the centre column). Both are the C++ core's
+        (uncertainty.hpp, ground_plane_cov and calibration_ground_cov).
     """
 
     needs: tuple[str, ...] = ()
@@ -511,14 +512,8 @@ class GroundPlane:
                            ground_cov=self.ground_cov(camera, boxes, points))  # fmt: skip
 
     def ground_cov(self, camera, boxes, points) -> np.ndarray:
-        m = camera.mount
-        h = m.z
-        d = np.hypot(points[:, 0] - m.x, points[:, 1] - m.y)
-        edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, self.box_sigma)
-        theta_var = self.pitch_sigma**2 + (edge / focal_y(camera)) ** 2
-        along = np.hypot(d * self.height_sigma / h, (d**2 + h**2) / h * np.sqrt(theta_var))
-        across = d * uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, box_sigma=self.box_sigma)
-        cov = uncertainty.along_across_cov(points[:, :2], [m.x, m.y], along, across)
+        noise = (self.pitch_sigma, self.height_sigma, self.pixel_sigma, self.box_sigma)
+        cov = _core._ground_plane_cov(camera, boxes, np.ascontiguousarray(points[:, :2]), *noise)
         if self.calibration_cov is None:
             return cov
         if not isinstance(camera, _core.PinholeCamera):
@@ -575,10 +570,7 @@ class InversePixelProjection(_core.InversePixelProjection):
         mount = getattr(camera, "mount", None)
         bearing = np.asarray(self.bearing(boxes), dtype=np.float64).reshape(n)
         # Noise model: like the size prior's (K2 / h is a size prior): top and bottom edges on the box height h.
-        edge = uncertainty.edge_sigma(boxes, self.pixel_sigma, self.box_sigma)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            height_px = boxes[:, 3] - boxes[:, 1]
-            depth_sigma = forward * np.hypot(self.height_sigma, math.sqrt(2) * edge / height_px)
+        depth_sigma = _core._size_prior_sigma(forward, boxes, self.height_sigma, self.pixel_sigma, self.box_sigma)
         bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing,
                                                   box_sigma=self.box_sigma)  # fmt: skip
         cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)

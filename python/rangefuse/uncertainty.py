@@ -153,16 +153,3 @@ def depth_bearing_cov(depth, bearing, depth_sigma, bearing_sigma, camera=None, b
                          f"got shapes {shapes}") from None  # fmt: skip
     z, b, sz, sb = (np.ascontiguousarray(c).reshape(-1) for c in columns)
     return _core._ray_cov(camera, boxes, z, b, sz, sb)
-
-
-def along_across_cov(points_xy, origin_xy, along_sigma, across_sigma) -> np.ndarray:
-    """(N, 2, 2) covariance with sigma along the horizontal line from origin to each point, and across it."""
-    d = np.asarray(points_xy, dtype=np.float64) - np.asarray(origin_xy, dtype=np.float64)
-    norm = np.hypot(d[:, 0], d[:, 1])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        u = d / norm[:, None]
-    normal = np.column_stack([-u[:, 1], u[:, 0]])
-    along, across = np.asarray(along_sigma, dtype=np.float64), np.asarray(across_sigma, dtype=np.float64)
-    return (along**2)[:, None, None] * np.einsum("ni,nj->nij", u, u) + (across**2)[:, None, None] * np.einsum(
-        "ni,nj->nij", normal, normal
-    )

@@ -1,7 +1,8 @@
 // The built-in rangers of rangers.hpp against hand arithmetic and brute force:
 // the size prior Z = fy H / h (Trajectories paper, eq. 1) with its first-order
 // sigma, the depth map's sigma terms, the spread grid's powers of two, and the
-// laser sector's nearest return found by scanning every beam.
+// laser sector's nearest return found by scanning every beam; GroundPlane's
+// noise and a calibration's covariance against the ground point's derivatives.
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -114,6 +115,14 @@ TEST_CASE("a calibration's covariance reaches the ground as the geometry's deriv
   const auto y = rangefuse::calibration_ground_cov(c, only(2, sigma * sigma).data(), 320.0, v, 1e-3);
   CHECK(y.yy == Approx(sigma * sigma).epsilon(1e-7));
   CHECK(std::fabs(y.xx) < 1e-12);
+  // GroundPlane's closed form (ground_plane_cov) for a pitch and a height error,
+  // against the same errors as a calibration's, by central differences.
+  std::vector<double> both(49, 0.0);
+  both[8 * 3] = 0.02 * 0.02, both[8 * 5] = sigma * sigma;
+  const auto numeric = rangefuse::calibration_ground_cov(c, both.data(), 320.0, v, 1e-3);
+  const auto closed = rangefuse::ground_plane_cov(d, 0.0, h, 0.02, sigma, 0.0, 500.0, 0.0);
+  CHECK(closed.xx == Approx(numeric.xx).epsilon(1e-7));
+  CHECK(std::fabs(closed.xy) < 1e-12);
   // A pixel above the horizon has no ground point, so no covariance either.
   const auto sky = rangefuse::calibration_ground_cov(c, only(5, sigma * sigma).data(), 320.0, 10.0, 1e-3);
   CHECK(std::isnan(sky.xx));

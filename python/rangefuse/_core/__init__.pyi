@@ -1148,6 +1148,15 @@ def _fuse(
     boxes: numpy.typing.ArrayLike,
     sources: list[tuple[typing.Any, ...]],
 ) -> tuple[typing.Any, ...]: ...
+def _ground_plane_cov(
+    camera: PinholeCamera | FovCamera,
+    boxes: numpy.typing.ArrayLike,
+    points: numpy.typing.ArrayLike,
+    pitch_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    height_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    pixel_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    box_sigma: typing.SupportsFloat | typing.SupportsIndex,
+) -> numpy.typing.NDArray[numpy.float64]: ...
 def _ground_points(
     camera: PinholeCamera | FovCamera | None,
     boxes: numpy.typing.ArrayLike,
@@ -1212,6 +1221,13 @@ def _ray_cov(
     bearing: numpy.typing.ArrayLike,
     depth_sigma: numpy.typing.ArrayLike,
     bearing_sigma: numpy.typing.ArrayLike,
+) -> numpy.typing.NDArray[numpy.float64]: ...
+def _size_prior_sigma(
+    depth: numpy.typing.ArrayLike,
+    boxes: numpy.typing.ArrayLike,
+    height_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    pixel_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    box_sigma: typing.SupportsFloat | typing.SupportsIndex,
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 def available_isas() -> list[str]:
     """
