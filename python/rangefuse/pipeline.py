@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     import pandas
 
 COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", "xyxy")
+POSE_FIELDS = {Pose2D: ("x", "y", "yaw"), Pose3D: ("x", "y", "z", "roll", "pitch", "yaw")}  # a pose without its cov
 
 
 class Observations:
@@ -54,7 +55,10 @@ class Observations:
     Observations built by hand; a Tracker associates on them (its size cue).
     ``frame`` is "base", or "world" when Pipeline.process was given a pose:
     x, y and cov are then in the world (odom) frame, depth, bearing and range
-    still relative to the camera.
+    still relative to the camera. ``bias_cov`` (N, 2, 2), or None, is the part
+    of ``cov`` that is one error shared by every row and frame (a fixed
+    camera's calibration error, GroundPlane(calibration=)): a Tracker filters
+    on ``cov - bias_cov`` and adds ``bias_cov`` back to its tracks' covariance.
     """
 
     depth: NDArray[np.float64]
@@ -70,6 +74,7 @@ class Observations:
     track_id: NDArray[np.int64]
     track_state: NDArray[np.object_]
     cov: NDArray[np.float64] | None
+    bias_cov: NDArray[np.float64] | None
     depth_sigma: NDArray[np.float64] | None
     bearing_sigma: NDArray[np.float64] | None
     sources: NDArray[np.int64] | None
@@ -80,7 +85,7 @@ class Observations:
 
     def __init__(self, depth, bearing, detections: Detections, t=None, *, camera=None, ground=None, cov=None,
                  depth_sigma=None, bearing_sigma=None, sources=None, source_names=None, height=None,
-                 height_sigma=None):  # fmt: skip
+                 height_sigma=None, bias_cov=None):  # fmt: skip
         n = len(detections)
         self.depth = np.asarray(depth, dtype=np.float64).reshape(n)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(n)
@@ -97,6 +102,10 @@ class Observations:
         self.track_id = np.full(n, -1, np.int64)
         self.track_state = np.full(n, None, object)
         self.cov = cov
+        self.bias_cov = None
+        if bias_cov is not None and cov is not None:
+            bias = np.asarray(bias_cov, dtype=np.float64).reshape(n, 2, 2)
+            self.bias_cov = np.where(self.valid[:, None, None], bias, np.nan)
         self.depth_sigma = None if depth_sigma is None else finite_or_nan(depth_sigma, n)
         self.bearing_sigma = None if bearing_sigma is None else finite_or_nan(bearing_sigma, n)
         self.sources = None if sources is None else np.asarray(sources, dtype=np.int64).reshape(n)
@@ -110,6 +119,9 @@ class Observations:
         if self.frame != "base":
             raise ValueError(f"these observations are in the {self.frame} frame already")
         xy, cov = pose.to_world(np.where(self.valid[:, None], self.xy, np.nan), self.cov)
+        if getattr(self, "bias_cov", None) is not None:  # turned with the base frame, without the pose's own cov
+            exact = type(pose)(**{k: getattr(pose, k) for k in POSE_FIELDS[type(pose)]})
+            self.bias_cov = exact.to_world(np.where(self.valid[:, None], self.xy, np.nan), self.bias_cov)[1]
         self.x, self.y, self.cov, self.frame = xy[:, 0], xy[:, 1], cov, "world"
 
     @classmethod
@@ -120,6 +132,7 @@ class Observations:
         obs.class_id, obs.score, obs.xyxy = detections.class_ids, detections.scores, detections.xyxy
         obs.t, obs.source_names = t, source_names
         obs.track_state = np.full(len(obs.depth), None, object)
+        obs.bias_cov = None  # no built-in compiled ranger has a shared error
         return obs
 
     def __len__(self) -> int:
@@ -355,7 +368,8 @@ class Pipeline:
         obs = Observations(m.depth, m.bearing, detections, t=t, camera=self.camera, ground=m.ground,
                            cov=m.cov(self.camera, detections.xyxy), depth_sigma=m.depth_sigma,
                            bearing_sigma=m.bearing_sigma, sources=getattr(m, "sources", None),
-                           source_names=getattr(m, "source_names", None))  # fmt: skip
+                           source_names=getattr(m, "source_names", None),
+                           bias_cov=getattr(m, "ground_bias_cov", None))  # fmt: skip
         if obs.cov is not None:
             sources = obs.sources if isinstance(self.ranger, Fusion) else None
             obs.height, obs.height_sigma = _object_heights(self.camera, detections.xyxy, obs.depth, obs.range,

@@ -51,10 +51,14 @@ class Measurement:
         (None: the ranger has none).
     ground_cov : ndarray (N, 2, 2) or None
         Covariance of `ground`, for rangers that locate the object themselves.
+    ground_bias_cov : ndarray (N, 2, 2) or None
+        The part of `ground_cov` that is one error shared by every row and every
+        frame (a fixed camera's calibration error, GroundPlane(calibration=)):
+        a Tracker filters on the rest and adds it back to its tracks.
     """
 
     def __init__(self, depth, bearing, ground=None, *, depth_sigma=None, bearing_sigma=None, ground_cov=None,
-                 ray_cov=None):  # fmt: skip
+                 ray_cov=None, ground_bias_cov=None):  # fmt: skip
         self.depth = np.asarray(depth, dtype=np.float64).reshape(-1)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(self.depth.shape)
         self.ground = None if ground is None else np.asarray(ground, dtype=np.float64).reshape(-1, 2)
@@ -62,6 +66,9 @@ class Measurement:
         self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
         self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
         self.ground_cov = None if ground_cov is None else np.asarray(ground_cov, dtype=np.float64).reshape(n, 2, 2)
+        self.ground_bias_cov = None
+        if ground_bias_cov is not None:
+            self.ground_bias_cov = np.asarray(ground_bias_cov, dtype=np.float64).reshape(n, 2, 2)
         self._ray_cov = ray_cov  # a compiled ranger's covariance of its ray point (uncertainty.hpp)
 
     def cov(self, camera, boxes) -> np.ndarray | None:
@@ -508,18 +515,23 @@ class GroundPlane:
         with np.errstate(invalid="ignore"):
             too_far = np.hypot(points[:, 0] - camera.mount.x, points[:, 1] - camera.mount.y) > self.max_range
         points[too_far] = np.nan
+        noise, bias = self.ground_cov(camera, boxes, points), self.bias_cov(camera, boxes)
         return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
-                           ground_cov=self.ground_cov(camera, boxes, points))  # fmt: skip
+                           ground_cov=noise if bias is None else noise + bias, ground_bias_cov=bias)  # fmt: skip
 
     def ground_cov(self, camera, boxes, points) -> np.ndarray:
+        """(N, 2, 2): the noise of each foot point from the box edges and the mount's pitch and height sigmas."""
         noise = (self.pitch_sigma, self.height_sigma, self.pixel_sigma, self.box_sigma)
-        cov = _core._ground_plane_cov(camera, boxes, np.ascontiguousarray(points[:, :2]), *noise)
+        return _core._ground_plane_cov(camera, boxes, np.ascontiguousarray(points[:, :2]), *noise)
+
+    def bias_cov(self, camera, boxes) -> np.ndarray | None:
+        """(N, 2, 2): the calibration's error at each foot point, shared by every box (None without one)."""
         if self.calibration_cov is None:
-            return cov
+            return None
         if not isinstance(camera, _core.PinholeCamera):
             raise TypeError(f"GroundPlane(calibration=...) needs the calibrated rf.PinholeCamera, got {camera!r}")
         u, v = (boxes[:, 0] + boxes[:, 2]) / 2, boxes[:, 3]
-        return cov + _core._calibration_cov(camera, self.calibration_cov, u, v, self.min_depression)
+        return _core._calibration_cov(camera, self.calibration_cov, u, v, self.min_depression)
 
     def __repr__(self) -> str:
         return f"GroundPlane(mount={self.mount!r}, min_depression={self.min_depression}, max_range={self.max_range})"

@@ -274,6 +274,64 @@ def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not(
     assert stats["none"][0] > 3.0, stats
 
 
+def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out():
+    """10 calibrated cameras, 8 people walking 20 s at 10 Hz each; confirmed tracks against the truth.
+
+    A track averages its rows' independent noise but not the calibration's
+    error, which every row shares: filtering on the whole covariance makes
+    tracks too confident (mean NEES 4.8, 73 % inside the 95 % ellipse when
+    written); filtering on cov - bias_cov and adding bias_cov back gives 2.4
+    and 92 %. A pickled tracker keeps what it holds.
+    """
+    import copy
+    import pickle
+
+    d2 = {"shared": [], "as independent": []}
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        survey = ground_spots(rng, 10)
+        fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+        start = np.column_stack([rng.uniform(12, 35, 8), rng.uniform(-8, 8, 8)])
+        heading = rng.uniform(0, 2 * math.pi, 8)
+        velocity = 1.4 * np.column_stack([np.cos(heading), np.sin(heading)])
+        pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit))
+        trackers = {"shared": rf.Tracker(), "as independent": rf.Tracker()}
+        for k in range(200):
+            xy = start + velocity * 0.1 * k
+            obs = pipeline.process(detections=people_boxes(rng, xy), t=0.1 * k)
+            assert obs.bias_cov is not None and np.all(obs.bias_cov[obs.valid, 0, 0] > 0)
+            trackers["shared"].update(obs)
+            independent = copy.copy(obs)
+            independent.bias_cov = None
+            trackers["as independent"].update(independent)
+            if k == 100:
+                trackers["shared"] = pickle.loads(pickle.dumps(trackers["shared"]))
+            for name, tracker in trackers.items():
+                for track in tracker.active():
+                    if k >= 20 and track.state == "confirmed":
+                        e = track.position - xy[np.argmin(np.linalg.norm(xy - track.position, axis=1))]
+                        d2[name].append(e @ np.linalg.solve(track.position_cov, e))
+    shared, independent = np.array(d2["shared"]), np.array(d2["as independent"])
+    assert 0.88 < np.mean(shared < 5.991) < 0.97 and np.median(shared) < 2.0, (shared.mean(), np.median(shared))
+    assert np.mean(independent < 5.991) < 0.8 and np.median(independent) > 2.5
+
+
+def test_the_shared_error_turns_with_the_base_frame_into_the_world():
+    """In the world frame bias_cov is R B R^T: the pose's own covariance goes to cov, not to the shared part."""
+    rng = np.random.default_rng(5)
+    survey = ground_spots(rng, 10)
+    fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+    boxes = people_boxes(rng, ground_spots(rng, 5))
+    pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit))
+    base = pipeline.process(detections=boxes)
+    pose = rf.Pose2D(3.0, -1.0, 0.6, cov=np.diag([0.01, 0.02, 0.003]))
+    world = pipeline.process(detections=boxes, pose=pose)
+    c, s = math.cos(0.6), math.sin(0.6)
+    turn = np.array([[c, -s], [s, c]])
+    np.testing.assert_allclose(world.bias_cov, turn @ base.bias_cov @ turn.T, rtol=1e-12, atol=1e-15)
+    assert np.all(np.linalg.eigvalsh(world.cov - world.bias_cov) > 0)  # the rest stays a covariance
+
+
 def test_ground_plane_calibration_argument_is_checked():
     with pytest.raises(ValueError, match="7, 7"):
         rf.GroundPlane(calibration=np.eye(6))
