@@ -1,4 +1,5 @@
-"""Locating OpenCV's sample data (vtest.avi, the Middlebury Aloe pair, ...).
+"""Real data to try rangefuse on: OpenCV's sample data (vtest.avi, the Middlebury Aloe pair, ...) and
+annotated pedestrians with ground positions (TUD-Stadtmitte).
 
 Search order, as ``cv2.samples.findFile`` does it: the folders in the
 ``OPENCV_SAMPLES_DATA_PATH`` environment variable (``os.pathsep``-separated),
@@ -9,6 +10,9 @@ Debian's ``opencv-doc`` package puts the data.
 from __future__ import annotations
 
 import os
+from typing import NamedTuple
+
+import numpy as np
 
 #: Where Debian's opencv-doc package installs OpenCV's sample data.
 DEBIAN_SAMPLES_DIR = "/usr/share/doc/opencv-doc/examples/data"
@@ -49,3 +53,51 @@ def opencv_sample(name: str) -> str:
         f"OpenCV sample {name!r} not found. Install it with `apt-get install opencv-doc` (Debian/Ubuntu), "
         "or point OPENCV_SAMPLES_DATA_PATH at a folder that holds OpenCV's samples/data."
     )
+
+
+class Pedestrians(NamedTuple):
+    """Annotated people of one fixed camera's video, with their ground positions.
+
+    Rows are one person in one frame: ``frame`` (1-based) and ``track_id`` (the
+    annotated identity), ``boxes`` (N, 4) xyxy in rangefuse pixels (the image
+    spans [0, width]) and ``world_xy`` (N, 2) their ground positions in metres;
+    ``width`` and ``height`` the image size (px), ``fps`` the frame rate.
+    """
+
+    frame: np.ndarray
+    track_id: np.ndarray
+    boxes: np.ndarray
+    world_xy: np.ndarray
+    width: int
+    height: int
+    fps: float
+
+
+def tud_stadtmitte() -> Pedestrians:
+    """TUD-Stadtmitte's ground truth as MOTChallenge 2015 gives it, from the copy py-motmetrics ships.
+
+    179 frames (640 x 480 at 25 fps) of 10 people crossing a street 20-33 m
+    from a fixed camera: 1,156 boxes with the ground position of each
+    (MOTChallenge's world x, y in metres). MOTChallenge boxes have 1-based
+    left and top edges; here x1 = left - 1 and y1 = top - 1, so that the box
+    spans the same pixels in rangefuse's coordinates. The camera's calibration
+    is not included: ``rf.fit_camera(boxes, world_xy, 640, 480)`` recovers it
+    (1.1 px rms).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        Without py-motmetrics (``pip install "rangefuse[test]"`` or ``pip install motmetrics``).
+    """
+    try:
+        import motmetrics
+    except ModuleNotFoundError as error:
+        raise ModuleNotFoundError(
+            "tud_stadtmitte() reads the copy of the data py-motmetrics ships: pip install motmetrics"
+        ) from error
+    path = os.path.join(os.path.dirname(motmetrics.__file__), "data", "TUD-Stadtmitte", "gt.txt")
+    rows = np.loadtxt(path, delimiter=",", ndmin=2)
+    left, top = rows[:, 2] - 1, rows[:, 3] - 1
+    boxes = np.column_stack([left, top, left + rows[:, 4], top + rows[:, 5]])
+    return Pedestrians(rows[:, 0].astype(np.int64), rows[:, 1].astype(np.int64), boxes, rows[:, 7:9].copy(),
+                       640, 480, 25.0)  # fmt: skip

@@ -1,0 +1,127 @@
+"""Real pedestrians: TUD-Stadtmitte's annotated boxes with their ground positions (rf.datasets.tud_stadtmitte).
+
+A fixed camera 20-33 m from 10 people crossing a street, 1,156 boxes. The
+camera is calibrated by rf.fit_camera from 20 of the boxes (a survey) and
+everything is scored on the other 1,136: ground-position NEES and the share
+inside the 95 % ellipse at the defaults, the fused error against each ranger,
+and the tracker's identities on the boxes jittered as a detector's.
+
+The ground positions are MOTChallenge's, computed from the annotated foot
+points through its calibration, so a GroundPlane's error against them is only
+the calibrations' difference (0.06 m), not the annotation's noise: its
+covariance is pessimistic here by design.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import require_module
+
+import rangefuse as rf
+
+CHI2_95 = 5.991
+
+
+@pytest.fixture(scope="module")
+def scene():
+    require_module("motmetrics")
+    data = rf.datasets.tud_stadtmitte()
+    survey = np.random.default_rng(0).choice(len(data.boxes), 20, replace=False)
+    held = np.setdiff1d(np.arange(len(data.boxes)), survey)
+    fit = rf.fit_camera(data.boxes[survey], data.world_xy[survey], data.width, data.height)
+    return data, fit, survey, held
+
+
+def scores(ranger, camera, boxes, truth):
+    """(mean NEES, share inside the 95 % ellipse, median error in m) of a ranger's held-out rows."""
+    obs = rf.Pipeline(camera, ranger).process(detections=boxes)
+    e = (obs.xy - truth)[obs.valid]
+    d2 = np.einsum("ni,nij,nj->n", e, np.linalg.inv(obs.cov[obs.valid]), e)
+    return float(d2.mean()), float(np.mean(d2 < CHI2_95)), float(np.median(np.linalg.norm(e, axis=1)))
+
+
+def test_the_data_and_its_calibration(scene):
+    data, fit, survey, held = scene
+    assert len(data.boxes) == 1156 and len(np.unique(data.track_id)) == 10 and data.frame.max() == 179
+    assert fit.count == 20 and fit.rms < 1.5  # 1.08 px
+    d = np.hypot(*(data.world_xy - [fit.camera.mount.x, fit.camera.mount.y]).T)
+    assert 19 < d.min() and d.max() < 34  # the issue's "18-32 m"
+    # The survey's own fit places the other 1,136 feet within centimetres.
+    points = fit.camera.ground_points(*rf.PinholeCamera.foot_points(fit.camera, data.boxes[held]).T)[:, :2]
+    assert np.median(np.linalg.norm(points - data.world_xy[held], axis=1)) < 0.1
+
+
+def test_the_size_prior_is_honest_at_its_defaults(scene):
+    """NEES 2.60 with 99.5 % inside when written (issue 17 measured 14.0 and 28 % before box_sigma)."""
+    data, fit, _, held = scene
+    nees, inside, median = scores(rf.SizePrior(), fit.camera, data.boxes[held], data.world_xy[held])
+    assert 1.5 < nees < 3.5 and inside > 0.95, (nees, inside)
+    assert 1.0 < median < 2.5  # 1.72 m: people's heights differ
+
+
+def test_the_ground_plane_with_its_calibration_covers_the_real_errors(scene):
+    """Median error 0.060 m; NEES 0.63, 99.5 % inside: pessimistic, as the positions come from the boxes."""
+    data, fit, _, held = scene
+    for ranger in (rf.GroundPlane(calibration=fit), rf.GroundPlane()):
+        nees, inside, median = scores(ranger, fit.camera, data.boxes[held], data.world_xy[held])
+        assert inside > 0.95 and nees < 2.0 and median < 0.1, (ranger, nees, inside, median)
+
+
+def test_a_fusion_fitted_to_the_survey_is_within_1_2_of_its_better_ranger(scene):
+    """fit_noise on the 20 survey boxes, scored on the rest: 0.063 m fused against 0.060 m for the ground plane.
+
+    At the defaults the fusion follows the size prior (1.27 m, 21 times the
+    ground plane's error): the ground plane's default 0.5 deg of pitch, for a
+    mount set by hand, claims an along-sight sigma of 3.9 m at 28 m, more
+    than the size prior's 2.2 m. With calibration= it is 0.136 m; fitted to the
+    survey, 0.063 m. The fitted fusion's NEES is 3.8 (across the line of sight
+    3.7): a pixel sigma that fits the foot row is too small for the centre
+    column here.
+    """
+    data, fit, survey, held = scene
+    fusion = rf.Fusion([rf.GroundPlane(calibration=fit), rf.SizePrior()])
+    fitted = rf.fit_noise(fusion, fit.camera, data.boxes[survey], data.world_xy[survey])
+    truth = data.world_xy[held]
+    fused = scores(fitted, fit.camera, data.boxes[held], truth)
+    members = [scores(r, fit.camera, data.boxes[held], truth) for r in fitted.rangers]
+    better = min(m[2] for m in members)
+    assert fused[2] <= 1.2 * better, (fused, members)
+    assert fused[1] > 0.7 and fused[0] < 5.0, fused
+    calibrated = scores(fusion, fit.camera, data.boxes[held], truth)
+    assert calibrated[2] < 0.2 and calibrated[1] > 0.95, calibrated
+
+
+def identities(ranger, data, camera, seed, jitter=3.0, drop=0.1):
+    """IDF1, identity switches and MOTA of a default Tracker on boxes jittered by `jitter` px, `drop` missed.
+
+    A track's row is scored against the annotated identity of the box it came from.
+    """
+    mm = require_module("motmetrics")
+    rng = np.random.default_rng(seed)
+    pipeline = rf.Pipeline(camera, ranger, tracker=rf.Tracker())
+    acc = mm.MOTAccumulator(auto_id=True)
+    for frame in np.unique(data.frame):
+        rows = np.flatnonzero(data.frame == frame)
+        kept = rows[rng.random(len(rows)) > drop]
+        boxes = data.boxes[kept] + rng.normal(0.0, jitter, (len(kept), 4))
+        obs = pipeline.process(detections=boxes, t=(frame - 1) / data.fps)
+        tracked = [(int(i), row) for i, row in zip(obs.track_id, kept) if i >= 0]
+        same_box = np.array([[0.0 if row == r else np.nan for _, r in tracked] for row in rows])
+        acc.update(data.track_id[rows].tolist(), [i for i, _ in tracked], same_box.reshape(len(rows), len(tracked)))
+    summary = mm.metrics.create().compute(acc, metrics=["idf1", "num_switches", "mota"])
+    return float(summary["idf1"].iloc[0]), int(summary["num_switches"].iloc[0]), float(summary["mota"].iloc[0])
+
+
+@pytest.mark.parametrize("ranger", ["ground_plane", "size_prior"])
+def test_the_tracker_keeps_real_people_through_detector_jitter_at_its_defaults(scene, ranger):
+    """3 px of jitter on every edge and 10 % of the boxes dropped: IDF1 0.943 and 0.942 over 3 seeds when written.
+
+    Issue 17 measured IDF1 0.34 with 311 switches at the defaults of the time.
+    """
+    data, fit, _, _ = scene
+    make = {"ground_plane": lambda: rf.GroundPlane(calibration=fit), "size_prior": rf.SizePrior}[ranger]
+    runs = [identities(make(), data, fit.camera, seed) for seed in range(3)]
+    idf1 = np.mean([r[0] for r in runs])
+    assert idf1 >= 0.9, runs
+    assert np.mean([r[2] for r in runs]) > 0.85, runs  # 10 % missed caps MOTA at 0.9
