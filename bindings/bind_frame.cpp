@@ -468,6 +468,16 @@ py::array_t<double> ground_plane_cov_py(CameraArg camera_obj, ArrayLike boxes_ob
   return out;
 }
 
+// (N,): each box's edge sigma hypot(pixel_sigma, box_sigma h) (uncertainty.hpp, box_edge_sigma).
+py::array_t<double> box_edge_sigma_py(ArrayLike boxes_obj, double pixel_sigma, double box_sigma) {
+  const std::vector<Box<double>> boxes = as_boxes(boxes_obj, "boxes").boxes();
+  py::array_t<double> out(static_cast<py::ssize_t>(boxes.size()));
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    out.mutable_data()[i] = box_edge_sigma(pixel_sigma, box_sigma, boxes[i].y2 - boxes[i].y1);
+  }
+  return out;
+}
+
 // (N,): the size prior's sigma of each z-depth depth[i] from box i's height
 // (uncertainty.hpp, size_prior_sigma), for rangers whose depth is a size prior.
 py::array_t<double> size_prior_sigma_py(ArrayLike depth_obj, ArrayLike boxes_obj, double height_sigma,
@@ -544,6 +554,7 @@ void bind_frame(py::module_& m) {
         py::arg("box_sigma"));
   m.def("_ground_plane_cov", &ground_plane_cov_py, py::arg("camera"), py::arg("boxes"), py::arg("points"),
         py::arg("pitch_sigma"), py::arg("height_sigma"), py::arg("pixel_sigma"), py::arg("box_sigma"));
+  m.def("_box_edge_sigma", &box_edge_sigma_py, py::arg("boxes"), py::arg("pixel_sigma"), py::arg("box_sigma"));
   m.def("_size_prior_sigma", &size_prior_sigma_py, py::arg("depth"), py::arg("boxes"), py::arg("height_sigma"),
         py::arg("pixel_sigma"), py::arg("box_sigma"));
   m.attr("MAX_FUSION_SOURCES") = max_fusion_sources;  // rangers a Fusion takes at most (fusion.hpp)

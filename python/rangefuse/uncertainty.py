@@ -105,9 +105,8 @@ def positive_sigma(name: str, value: float) -> float:
 
 
 def edge_sigma(boxes: np.ndarray, pixel_sigma: float, box_sigma: float = 0.0) -> np.ndarray:
-    """Each box edge's sigma in pixels: hypot(pixel_sigma, box_sigma * box height)."""
-    boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 4)
-    return np.hypot(pixel_sigma, box_sigma * (boxes[:, 3] - boxes[:, 1]))
+    """Each box edge's sigma in pixels: hypot(pixel_sigma, box_sigma * box height) (uncertainty.hpp, box_edge_sigma)."""
+    return _core._box_edge_sigma(np.asarray(boxes, dtype=np.float64).reshape(-1, 4), pixel_sigma, box_sigma)
 
 
 def bearing_sigma(camera, boxes: np.ndarray, pixel_sigma: float, bearing_of=None, box_sigma: float = 0.0) -> np.ndarray:

@@ -36,3 +36,7 @@ def require_module(name):
         except ImportError as error:
             pytest.fail(f"{name} is missing ({error}); scripts/bootstrap.sh dev installs it")
     return pytest.importorskip(name)
+
+
+# Values that are no real number (nor an array of them), for the input-contract tests of each area.
+NOT_NUMBERS = ["abc", b"12", None, [1, "a"], {"a": 1}, 1 + 2j, [[1, 2], [3]]]

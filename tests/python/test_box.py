@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from conftest import NOT_NUMBERS
 
 import rangefuse as rf
 
@@ -119,3 +120,26 @@ def test_bad_sizes_for_scale_boxes():
         rf.scale_boxes([0, 0, 1, 1], (10, 10), (5, -5))
     with pytest.raises(ValueError, match="from_size"):
         rf.scale_boxes([0, 0, 1, 1], (10, 10, 3), (5, 5))
+
+
+# The papers' worked examples (docs/methods.md; formerly test_papers.py): expected values are the papers'
+# printed digits, or docs/methods.md's resolution of a misprint, never values computed by rangefuse.
+
+
+def test_ugv_thesis_box_rescaled_to_quarter_resolution_depth():
+    """UGV thesis 3.3.4: the depth net predicts at 1/4 resolution; boxes move with it."""
+    out = rf.scale_boxes([[100, 40, 500, 480]], (1280, 720), (320, 180))
+    np.testing.assert_array_equal(out, [[25, 10, 125, 120]])
+
+
+# The input contract (formerly test_bad_input.py): a ValueError or TypeError naming the argument, or NaN.
+
+
+@pytest.mark.parametrize("bad", NOT_NUMBERS)
+def test_box_functions_refuse_non_numbers_naming_the_argument(bad):
+    with pytest.raises(TypeError, match="boxes"):
+        rf.shrink_boxes(bad, 0.5)
+
+
+def test_iou_takes_empty_inputs():
+    assert rf.iou(np.empty((0, 4)), np.empty((3, 4))).shape == (0, 3)

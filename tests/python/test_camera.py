@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from conftest import NOT_NUMBERS
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -256,3 +257,44 @@ def test_an_fov_cameras_focal_length_in_y_is_the_pinholes_of_its_vertical_fov():
         assert rangers.focal_y(camera) == pytest.approx((camera.height / 2) / math.tan(camera.vfov / 2), rel=1e-15)
     pinhole = rf.PinholeCamera(500.0, 510.0, 320, 240, 640, 480)
     assert rangers.focal_y(pinhole) == 510.0
+
+
+# The papers' worked examples (docs/methods.md; formerly test_papers.py): expected values are the papers'
+# printed digits, or docs/methods.md's resolution of a misprint, never values computed by rangefuse.
+
+
+def test_fpv_to_bev_angle_equation_worked_checks():
+    """FPV to BEV, "Angle" equation: W/2 -> 0, W -> +FOV/2, 3W/4 -> +FOV/4."""
+    width, fov_deg = 1920, 69.0
+    camera = rf.FovCamera(width, 1080, fov_deg)
+    half = math.radians(fov_deg) / 2
+    assert camera.bearing(width / 2) == 0.0
+    assert camera.bearing(width) == pytest.approx(half, rel=1e-12)
+    assert camera.bearing(3 * width / 4) == pytest.approx(half / 2, rel=1e-12)
+
+
+# The input contract (formerly test_bad_input.py): a ValueError or TypeError naming the argument, or NaN.
+
+
+@pytest.mark.parametrize("bad", NOT_NUMBERS)
+def test_cameras_refuse_non_numbers_naming_the_argument(bad):
+    with pytest.raises(TypeError, match="hfov_deg"):
+        rf.FovCamera(640, 480, bad)
+    with pytest.raises(TypeError, match="u must be a real number"):
+        rf.PinholeCamera(500, 500, 320, 240).bearing(bad)
+
+
+def test_cameras_refuse_arrays_where_scalars_belong_and_unbroadcastable_shapes():
+    with pytest.raises(TypeError, match="width must be a single real number"):
+        rf.FovCamera([640, 320], 480, 60)
+    with pytest.raises(ValueError, match="cannot be broadcast"):
+        rf.PinholeCamera(500, 500, 320, 240).deproject(np.ones(3), np.ones(2), 1.0)
+    with pytest.raises(TypeError, match="mount"):
+        rf.PinholeCamera.from_fov(640, 480, 70).with_mount("x")
+
+
+def test_cameras_take_empty_inputs():
+    camera = rf.FovCamera(640, 480, 60)
+    assert camera.bearing(np.array([])).shape == (0,)
+    assert camera.box_bearing(np.empty((0, 4))).shape == (0,)
+    assert rf.PinholeCamera(1, 1, 0, 0).project(np.empty((0, 3))).shape == (0, 2)

@@ -148,3 +148,25 @@ dymax=0
     path.write_text("doffs=1\nbaseline=2\n")
     with pytest.raises(ValueError, match="cam0"):
         ds.read_middlebury_calib(path)
+
+
+# The papers' worked examples (docs/methods.md; formerly test_papers.py): expected values are the papers'
+# printed digits, or docs/methods.md's resolution of a misprint, never values computed by rangefuse.
+
+
+def test_ugv_thesis_stereo_depth():
+    """UGV thesis 2.4: d = f b / z; z <= 0 has no depth."""
+    out = rf.depth_from_disparity(np.array([64.0, 0.0, -2.0, 8.0]), 700.0, 0.12)
+    np.testing.assert_allclose(out[[0, 3]], [700 * 0.12 / 64, 700 * 0.12 / 8], rtol=1e-15)
+    assert np.isnan(out[1]) and np.isnan(out[2])
+
+
+def test_monodepth_disp_to_depth_eq_3_7():
+    """Monodepth thesis eq. 3.7 (Monodepth2's disp_to_depth): 0 -> 100, 1 -> 0.1, 0.5 -> 0.1998."""
+    out = rf.disp_to_depth(np.array([0.0, 1.0, 0.5]))
+    assert out[0] == pytest.approx(100.0, rel=1e-12)
+    assert out[1] == pytest.approx(0.1, rel=1e-12)
+    assert out[2] == pytest.approx(0.1998, abs=5e-5)
+    # Monodepth2's own code: scaled_disp = min_disp + (max_disp - min_disp) * disp.
+    min_disp, max_disp = 1 / 100, 1 / 0.1
+    assert out[2] == pytest.approx(1 / (min_disp + (max_disp - min_disp) * 0.5), rel=1e-15)

@@ -219,3 +219,9 @@ def test_fit_bad_input():
         rf.fit_scale_shift(np.ones(5), np.ones(4))
     with pytest.raises(ValueError, match="space"):
         rf.fit_scale_shift(np.arange(5.0), np.arange(1.0, 6.0), space="log")
+
+
+def test_fit_mount_refuses_a_start_that_is_no_mount():
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    with pytest.raises(TypeError, match="start"):
+        rf.fit_mount([[0, 0, 10, 10]] * 3, [[1, 0], [2, 0], [3, 1]], camera, start="x")

@@ -300,3 +300,37 @@ def test_ragged_boxes_get_a_rangefuse_message():
         rf.Pipeline(camera, rf.SizePrior()).process(detections=[[0, 0, 1, 1], [0, 0, 1]])
     with pytest.raises(ValueError, match="xyxy must be rows of equal length"):
         rf.Detections([[0, 0, 1, 1], [0, 0, 1]])
+
+
+def assert_no_inf(obs):
+    for name in ("depth", "bearing", "range", "x", "y", "depth_sigma", "bearing_sigma", "cov"):
+        values = getattr(obs, name)
+        if values is not None:
+            assert not np.isinf(values).any(), name
+    assert not np.isfinite(obs.x[~obs.valid]).any()
+
+
+def test_huge_values_give_nan_rows_never_inf():
+    """Every ranger and a Fusion on values near the float range (issue 22, defects 10-12)."""
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    boxes = np.array([[300.0, 100, 340, 380], [10, 10, 20, 30]])
+    huge = np.full((480, 640), 1e308)
+    cases = [
+        (rf.SizePrior(1e306), {}),
+        (rf.SizePrior(1.7, height_sigma=1e306), {}),
+        (rf.DepthMap(), {"depth": huge}),
+        (rf.DepthMap(sensor=rf.uncertainty.proportional(1e300)), {"depth": np.full((480, 640), 5.0)}),
+        (rf.LaserSector(), {"scan": rf.LaserScan(np.full(360, 1e308), -np.pi, np.radians(1))}),
+        (rf.Fusion([rf.SizePrior(1e306), rf.DepthMap()]), {"depth": huge}),
+    ]
+    for ranger, data in cases:
+        obs = rf.Pipeline(camera, ranger).process(detections=boxes, **data)
+        assert_no_inf(obs)
+        assert not obs.valid.any(), ranger
+
+
+def test_a_pipeline_refuses_a_missing_camera_or_ranger_by_name():
+    with pytest.raises(TypeError, match="camera"):
+        rf.Pipeline(None, rf.DepthMap())
+    with pytest.raises(TypeError, match="ranger"):
+        rf.Pipeline(rf.PinholeCamera.from_fov(640, 480, 70), None)

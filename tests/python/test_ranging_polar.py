@@ -1,5 +1,7 @@
 """Ranging and polar helpers against numpy formulas and hypothesis properties."""
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -147,3 +149,60 @@ def test_bad_depth_ranges():
         rf.disp_to_depth(0.5, min_depth=0.0)
     with pytest.raises(ValueError, match="min_depth must be smaller"):
         rf.disp_to_depth(0.5, min_depth=10.0, max_depth=1.0)
+
+
+# The papers' worked examples (docs/methods.md; formerly test_papers.py): expected values are the papers'
+# printed digits, or docs/methods.md's resolution of a misprint, never values computed by rangefuse.
+
+
+def test_fpv_to_bev_inverse_pixel_projection_eqs_1_to_4():
+    """FPV to BEV eqs. 1-4, K1-K3 = 800, 7500, 1300: the box (1100, 300, 1300, 982)."""
+    ipp = rf.InversePixelProjection(800, 7500, 1300)
+    box = [1100, 300, 1300, 982]
+    assert ipp.diagonal(box) == pytest.approx(10.99707, abs=5e-6)  # eq. 2
+    assert ipp.forward(box) == pytest.approx(10.51077, abs=5e-6)  # eq. 3
+    assert ipp.lateral(box) == pytest.approx(3.23408, abs=5e-6)  # eq. 4, read as forward * x / K3
+    forward, lateral = ipp.locate(box)
+    assert math.hypot(forward, lateral) == pytest.approx(ipp.diagonal(box), rel=1e-12)
+    assert ipp.bearing(box) == pytest.approx(math.atan(400 / 1300), rel=1e-12)
+
+
+def test_fpv_to_bev_default_constants_are_the_papers():
+    ipp = rf.InversePixelProjection()
+    assert (ipp.k1, ipp.k2, ipp.k3) == (800.0, 7500.0, 1300.0)
+
+
+def test_fpv_to_bev_inverted_box_has_no_distance():
+    """FPV to BEV: a box with y2 <= y1 gives NaN, never inf."""
+    ipp = rf.InversePixelProjection()
+    out = ipp.diagonal([[0, 500, 10, 500], [0, 500, 10, 400]])
+    assert np.isnan(out).all()
+
+
+def test_trajectories_triangle_similarity_eqs_2_and_3():
+    """Trajectories eq. 2: f = 380 cm * 346 px / 34 cm = 3867.0588 px; eq. 3: 302.2529 cm."""
+    f = rf.focal_from_reference(380.0, 34.0, 346.0)
+    assert f == pytest.approx(3867.0588, abs=1e-4)
+    d = rf.distance_from_size(f, 34.0, 435.0)
+    assert d == pytest.approx(302.2529, abs=1e-4)
+    assert round(d / 100, 2) == 3.02  # the paper's 3.02 m
+
+
+def test_trajectories_lidar_eqs_7_8_with_the_papers_pi():
+    """Trajectories eqs. 7-8: r = 2000 mm * 0.05 at 90 deg, with pi ~ 3.14 -> x = 0.079, y = -99.99."""
+    r = 2000 * 0.05
+    x, y = rf.polar_to_cartesian(r, 90 * 3.14 / 180)
+    assert x == pytest.approx(0.0796, abs=5e-5)
+    assert math.floor(x * 1000) / 1000 == 0.079  # the paper truncates
+    assert -y == pytest.approx(-99.99997, abs=5e-6)  # the paper plots -sin
+
+
+def test_trajectories_lidar_eqs_7_8_with_exact_pi():
+    x, y = rf.polar_to_cartesian(100.0, math.pi / 2)
+    assert abs(x) < 1e-13
+    assert y == pytest.approx(100.0, rel=1e-15)
+
+
+def test_polar_refuses_unbroadcastable_shapes_naming_both():
+    with pytest.raises(ValueError, match="r with shape .* and angle with shape .* cannot be broadcast"):
+        rf.polar_to_cartesian(np.ones(3), np.ones(4))

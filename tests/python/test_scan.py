@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import NOT_NUMBERS
 
 import rangefuse as rf
 
@@ -197,3 +198,36 @@ def test_nan_inf_negative_scan_ranges_are_invalid_beams():
     points, valid = scan.to_cartesian()
     np.testing.assert_array_equal(valid, [False, False, False, False, True])
     assert np.isfinite(points[4]).all() and np.isnan(points[:4]).all()
+
+
+# The papers' worked examples (docs/methods.md; formerly test_papers.py): expected values are the papers'
+# printed digits, or docs/methods.md's resolution of a misprint, never values computed by rangefuse.
+
+
+def test_trajectories_scan_table_eq_9():
+    """Trajectories eq. 9: alpha(value) = (-270/2 + value/1080 * 270) * pi / 180, value = 1..1080."""
+    scan = rf.LaserScan.hokuyo_utm30lx(np.ones(1080))
+    value = np.arange(1, 1081)
+    table = (-270 / 2 + value / 1080 * 270) * np.pi / 180
+    np.testing.assert_allclose(scan.angles(), table, rtol=1e-12, atol=1e-15)
+    assert math.degrees(scan.angles()[0]) == pytest.approx(-134.75, abs=1e-12)
+    assert scan.angles()[539] == 0.0
+    assert math.degrees(scan.angle_max) == pytest.approx(135.0, abs=1e-12)
+    assert len(scan) == 1080
+
+
+def test_trajectories_nearest_object_in_a_sector():
+    """Trajectories: the nearest object at an angle is the minimum valid range of that sector."""
+    ranges = np.full(1080, 8.0)
+    ranges[535:545] = [3.1, 2.9, np.nan, 3.0, 2.95, np.inf, 3.3, -1.0, 2.7, 4.0]
+    scan = rf.LaserScan.hokuyo_utm30lx(ranges)
+    r, a = scan.nearest_in_sector(math.radians(-1.0), math.radians(1.0))
+    # Beams 535..543 span -1.0 .. +1.0 deg; the smallest valid range there is 2.7 at beam 543.
+    assert r == 2.7
+    assert a == pytest.approx(math.radians(-134.75 + 0.25 * 543), rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", NOT_NUMBERS)
+def test_scans_refuse_non_numbers_naming_the_argument(bad):
+    with pytest.raises(TypeError, match="ranges"):
+        rf.LaserScan(bad, 0.0, 0.1)

@@ -1215,3 +1215,8 @@ def test_a_state_saved_before_the_overlap_cue_loads_and_a_corrupt_box_state_is_r
         bad[20][0] = corrupt
         with pytest.raises(ValueError, match="tracker state"):
             type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(bad))
+
+
+def test_a_count_that_is_not_an_integer_is_a_type_error_naming_it():
+    with pytest.raises(TypeError, match="n_init"):
+        rf.Tracker(n_init=float("inf"))

@@ -512,3 +512,8 @@ def test_bearing_sigma_is_the_central_difference_of_the_box_bearing(dist):
     np.testing.assert_allclose(ours, step * edge / math.sqrt(2), rtol=1e-9)
     custom = rf.uncertainty.bearing_sigma(camera, boxes, 2.0, bearing_of=lambda b: 2 * camera.box_bearing(b))
     np.testing.assert_allclose(custom, 2 * step * 2.0 / math.sqrt(2), rtol=1e-12)
+
+
+def test_the_stereo_model_refuses_a_string_focal_length():
+    with pytest.raises(TypeError, match="focal_px"):
+        rf.uncertainty.stereo("500", 0.1)

@@ -1127,6 +1127,11 @@ def _box_bearing_sigma(
     pixel_sigma: typing.SupportsFloat | typing.SupportsIndex,
     box_sigma: typing.SupportsFloat | typing.SupportsIndex,
 ) -> numpy.typing.NDArray[numpy.float64]: ...
+def _box_edge_sigma(
+    boxes: numpy.typing.ArrayLike,
+    pixel_sigma: typing.SupportsFloat | typing.SupportsIndex,
+    box_sigma: typing.SupportsFloat | typing.SupportsIndex,
+) -> numpy.typing.NDArray[numpy.float64]: ...
 def _calibration_cov(
     camera: PinholeCamera,
     cov: numpy.typing.ArrayLike,
