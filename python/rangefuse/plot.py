@@ -23,6 +23,15 @@ if TYPE_CHECKING:
     from .tracker import Tracker
 
 
+def require_cv2():
+    """OpenCV's module, or an ImportError saying how to install it (drawing frames, rangefuse video)."""
+    try:
+        import cv2
+    except ImportError:
+        raise ImportError("rangefuse video needs OpenCV: pip install 'rangefuse[cv]'") from None
+    return cv2
+
+
 def _axes(ax: Axes | None) -> Axes:
     if ax is None:
         import matplotlib.pyplot as plt
@@ -204,8 +213,6 @@ def annotate(
     the camera, labelled "coasting" (observations in the base frame only).
     Needs OpenCV.
     """
-    from .video import require_cv2
-
     cv2 = require_cv2()
     out = np.ascontiguousarray(frame).copy()
     ids = np.asarray(observations.track_id)

@@ -17,6 +17,7 @@ from ._core import FovCamera, Mount, PinholeCamera, smooth_trajectory
 from .camera_files import load_camera
 from .detections import Detections
 from .pipeline import Pipeline
+from .plot import require_cv2
 from .rangers import GroundPlane, SizePrior
 from .tracker import Tracker
 
@@ -76,14 +77,6 @@ def load_detector(name: str):
         raise ValueError(f"--detector {name!r}: {module}.{attribute}() returned a {type(detector).__name__}, "
                          "not a callable frame -> detections")  # fmt: skip
     return detector
-
-
-def require_cv2():
-    try:
-        import cv2
-    except ImportError:
-        raise ImportError("rangefuse video needs OpenCV: pip install 'rangefuse[cv]'") from None
-    return cv2
 
 
 @dataclass
