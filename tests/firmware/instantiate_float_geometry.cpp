@@ -49,6 +49,9 @@ template float box_bearing_sigma<PinholeCamera<float>, float>(const PinholeCamer
                                                               float) noexcept;
 template Cov2<float> polar_cov<float>(float, float, float, float) noexcept;
 template Cov2<float> rotate_cov<float>(const Mount<float>&, const Cov2<float>&) noexcept;
+template Cov2<float> ground_plane_cov<float>(float, float, float, float, float, float, float, float) noexcept;
+template Cov2<float> calibration_ground_cov<float>(const PinholeCamera<float>&, const float*, float, float,
+                                                   float) noexcept;
 
 // One detection's fusion on a pinhole camera's box ray, as firmware calls it.
 Fused<float> fuse_on_ray(const PinholeCamera<float>& camera, const Box<float>& box, const Estimate<float>* e,
