@@ -436,11 +436,6 @@ py::array_t<double> box_bearing_sigma_py(CameraArg camera_obj, ArrayLike boxes_o
   return out;
 }
 
-// The parameters of GroundPlane's noise model (rangers.py), as uncertainty.hpp takes them.
-struct GroundPlaneNoise {
-  double pitch_sigma, height_sigma, pixel_sigma, box_sigma;
-};
-
 // (N, 2, 2): GroundPlane's covariance of each box's foot point points[i] (N, 2),
 // seen from the camera's mount (uncertainty.hpp, ground_plane_cov).
 py::array_t<double> ground_plane_cov_py(CameraArg camera_obj, ArrayLike boxes_obj, ArrayLike points_obj,
@@ -450,17 +445,16 @@ py::array_t<double> ground_plane_cov_py(CameraArg camera_obj, ArrayLike boxes_ob
   if (points.size() != static_cast<py::ssize_t>(boxes.size())) {
     throw py::value_error("points must hold one ground point per box");
   }
-  const GroundPlaneNoise noise{pitch_sigma, height_sigma, pixel_sigma, box_sigma};
   py::array_t<double> out({points.size(), py::ssize_t{2}, py::ssize_t{2}});
   double* o = out.mutable_data();
   with_camera(camera_obj, [&](const auto& camera) {
     const Mount<double>& m = camera.mount;
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       const auto k = static_cast<py::ssize_t>(i);
-      const double edge = box_edge_sigma(noise.pixel_sigma, noise.box_sigma, boxes[i].y2 - boxes[i].y1);
-      const double bearing = box_bearing_sigma(camera, boxes[i], noise.pixel_sigma, noise.box_sigma);
-      const Cov2<double> c = ground_plane_cov(points.at(k, 0) - m.x, points.at(k, 1) - m.y, m.z, noise.height_sigma,
-                                              noise.pitch_sigma, edge, focal_y(camera), bearing);
+      const double edge = box_edge_sigma(pixel_sigma, box_sigma, boxes[i].y2 - boxes[i].y1);
+      const double bearing = box_bearing_sigma(camera, boxes[i], pixel_sigma, box_sigma);
+      const Cov2<double> c = ground_plane_cov(points.at(k, 0) - m.x, points.at(k, 1) - m.y, m.z, height_sigma,
+                                              pitch_sigma, edge, focal_y(camera), bearing);
       o[4 * i] = c.xx, o[4 * i + 1] = o[4 * i + 2] = c.xy, o[4 * i + 3] = c.yy;
     }
     return 0;

@@ -395,22 +395,17 @@ PinholeCamera<S> with_calibration(const PinholeCamera<S>& camera, const S* q) no
   return c;
 }
 
-// The covariance a camera's calibration error adds to the ground point of raw
-// pixel (u, v) (ground_point): J C J^T, with J = d(x, y)/dq the Jacobian in the
-// calibration's parameters q = (focal, x, y, z, roll, pitch, yaw) at the
-// camera's own values, and C their 7x7 covariance (row-major, fit_camera's).
-// That error is one for every pixel of every frame: a bias all the rows share,
-// which no number of them averages out. J by central differences of step
-// cbrt(eps) times the parameter's scale (the focal length, the height, a
-// radian); NaN where the pixel or a step has no ground point.
+// jx[k], jy[k] = d(x, y)/dq_k of the ground point of raw pixel (u, v)
+// (ground_point) in the calibration's parameters q = (focal, x, y, z, roll,
+// pitch, yaw) at the camera's own values: central differences of step cbrt(eps)
+// times the parameter's scale (the focal length, the height, a radian); NaN
+// where the pixel or a step has no ground point.
 template <class S>
-Cov2<S> calibration_ground_cov(const PinholeCamera<S>& camera, const S* cov, S u, S v, S min_depression) noexcept {
+void calibration_jacobian(const PinholeCamera<S>& camera, S u, S v, S min_depression, S* jx, S* jy) noexcept {
   const Mount<S>& m = camera.mount;
   const S q0[7] = {camera.fx, m.x, m.y, m.z, m.roll, m.pitch, m.yaw};
-  const S step = std::cbrt(std::numeric_limits<S>::epsilon());
-  const S length = std::fmax(S(1), std::fabs(m.z));
+  const S step = std::cbrt(std::numeric_limits<S>::epsilon()), length = std::fmax(S(1), std::fabs(m.z));
   const S scale[7] = {camera.fx, length, length, length, S(1), S(1), S(1)};
-  S jx[7], jy[7];
   for (int k = 0; k < 7; ++k) {
     S q[7];
     for (int j = 0; j < 7; ++j) q[j] = q0[j];
@@ -421,6 +416,17 @@ Cov2<S> calibration_ground_cov(const PinholeCamera<S>& camera, const S* cov, S u
     const Point3<S> down = ground_point(with_calibration(camera, q), u, v, min_depression);
     jx[k] = (up.x - down.x) / (2 * h), jy[k] = (up.y - down.y) / (2 * h);
   }
+}
+
+// The covariance a camera's calibration error adds to the ground point of raw
+// pixel (u, v): J C J^T, J the calibration_jacobian and C the 7x7 covariance of
+// (focal, x, y, z, roll, pitch, yaw) (row-major, fit_camera's). That error is
+// one for every pixel of every frame: a bias all the rows share, which no
+// number of them averages out.
+template <class S>
+Cov2<S> calibration_ground_cov(const PinholeCamera<S>& camera, const S* cov, S u, S v, S min_depression) noexcept {
+  S jx[7], jy[7];
+  calibration_jacobian(camera, u, v, min_depression, jx, jy);
   S xx = 0, xy = 0, yy = 0;
   for (int a = 0; a < 7; ++a) {
     for (int b = 0; b < 7; ++b) {
