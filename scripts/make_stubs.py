@@ -8,7 +8,8 @@ pybind11-stubgen reads the module's signatures, whose types the bindings state
 cannot state (a scalar in gives a float out, a flag selects a tuple) are kept in
 scripts/stubs/: each overlay def replaces the generated def of the same name,
 keeping its docstring (on the first overload), and must take the same parameters. An overlay class with
-bases replaces the generated class; one without patches its methods.
+bases replaces the generated class; one without patches its methods. The overlay's private type aliases
+(``_Name: typing.TypeAlias = ...``) go before the generated module's first class or function.
 """
 
 from __future__ import annotations
@@ -105,9 +106,23 @@ def apply_overlay(text: str, overlay: str) -> str:
             edits.append((first_line(target), target.end_lineno, segment(overlay_lines, node)))
         else:
             edits += function_edits(f"{node.name}.", target.body, node.body, lines, overlay_lines)
+    aliases = [node for node in overlay_tree.body if isinstance(node, ast.AnnAssign)]
+    if aliases:
+        first_def = next(n for n in tree.body if isinstance(n, (ast.ClassDef, ast.FunctionDef)))
+        edits.append((first_line(first_def), first_line(first_def) - 1, [*alias_lines(overlay_lines, aliases), "\n"]))
     for first, last, new in sorted(edits, reverse=True):
         lines[first - 1 : last] = new
     return "".join(lines)
+
+
+def alias_lines(overlay_lines: list[str], aliases: list[ast.AnnAssign]) -> list[str]:
+    """The overlay's private type aliases, as written."""
+    out: list[str] = []
+    for node in aliases:
+        if not (isinstance(node.target, ast.Name) and node.target.id.startswith("_")):
+            raise SystemExit(f"make_stubs: the overlay's alias {ast.unparse(node.target)} must be private (_Name)")
+        out += segment(overlay_lines, node)
+    return out
 
 
 def ruff(*args: str) -> None:

@@ -9,6 +9,9 @@ import typing
 import numpy
 import numpy.typing
 
+# One real number: what a scalar-in, float-out overload takes.
+_Scalar: typing.TypeAlias = float | numpy.floating[typing.Any] | numpy.integer[typing.Any]
+
 class FovCamera:
     @typing.overload
     def box_bearing(self, boxes: tuple[float, float, float, float]) -> float: ...
@@ -47,9 +50,9 @@ class PinholeCamera:
 
 @typing.overload
 def focal_from_reference(
-    distance: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    real_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    pixel_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    distance: _Scalar,
+    real_size: _Scalar,
+    pixel_size: _Scalar,
 ) -> float: ...
 @typing.overload
 def focal_from_reference(
@@ -57,9 +60,9 @@ def focal_from_reference(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def distance_from_size(
-    focal_px: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    real_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    pixel_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    focal_px: _Scalar,
+    real_size: _Scalar,
+    pixel_size: _Scalar,
 ) -> float: ...
 @typing.overload
 def distance_from_size(
@@ -67,7 +70,7 @@ def distance_from_size(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def depth_from_disparity(
-    disparity: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    disparity: _Scalar,
     focal_px: float,
     baseline: float,
     doffs: float = 0.0,
@@ -78,7 +81,7 @@ def depth_from_disparity(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def disp_to_depth(
-    sigmoid: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    sigmoid: _Scalar,
     min_depth: float = 0.1,
     max_depth: float = 100.0,
 ) -> float: ...
@@ -88,8 +91,8 @@ def disp_to_depth(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def polar_to_cartesian(
-    r: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    angle: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    r: _Scalar,
+    angle: _Scalar,
 ) -> tuple[float, float]: ...
 @typing.overload
 def polar_to_cartesian(
@@ -97,8 +100,8 @@ def polar_to_cartesian(
 ) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]: ...
 @typing.overload
 def cartesian_to_polar(
-    x: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    y: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    x: _Scalar,
+    y: _Scalar,
 ) -> tuple[float, float]: ...
 @typing.overload
 def cartesian_to_polar(
@@ -106,8 +109,8 @@ def cartesian_to_polar(
 ) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]: ...
 @typing.overload
 def bev_from_camera(
-    range: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    bearing: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    range: _Scalar,
+    bearing: _Scalar,
 ) -> tuple[float, float]: ...
 @typing.overload
 def bev_from_camera(

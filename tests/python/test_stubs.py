@@ -78,6 +78,18 @@ class C:
     assert [ast.get_docstring(m) for m in methods] == ["Docs of g.", None]
 
 
+def test_an_overlay_alias_goes_before_the_first_definition_and_must_be_private():
+    overlay = (
+        "import typing\n\n_Real: typing.TypeAlias = float | int\n\ndef f(x: _Real, y: float = 1.0) -> float: ...\n"
+    )
+    merged = make_stubs().apply_overlay(GENERATED, overlay)
+    body = ast.parse(merged).body
+    assert [type(n).__name__ for n in body] == ["Import", "AnnAssign", "FunctionDef", "ClassDef"]
+    assert ast.unparse(body[2].args.args[0].annotation) == "_Real"
+    with pytest.raises(SystemExit, match="must be private"):
+        make_stubs().apply_overlay(GENERATED, overlay.replace("_Real", "Real"))
+
+
 @pytest.mark.parametrize(
     "overlay",
     [

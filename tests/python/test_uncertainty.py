@@ -213,6 +213,12 @@ def ground_spots(rng, n):
     return np.column_stack([d * np.cos(a), d * np.sin(a)])
 
 
+def calibrated(rng):
+    """rf.fit_camera's calibration of CALIBRATED_TRUTH from 10 survey points seen through people_boxes."""
+    survey = ground_spots(rng, 10)
+    return rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+
+
 def per_axis_nees(errors, cov, xy):
     """(NEES, its share inside the 95 % ellipse, along-sight and across-sight NEES of 1 dof) of rows."""
     d2 = np.einsum("ni,nij,nj->n", errors, np.linalg.inv(cov), errors)
@@ -225,8 +231,7 @@ def per_axis_nees(errors, cov, xy):
 def test_calibration_covariance_matches_cameras_drawn_from_it():
     """J C J^T of a foot pixel against the ground points of 8000 cameras drawn from N(calibration, C)."""
     rng = np.random.default_rng(11)
-    survey = ground_spots(rng, 10)
-    fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+    fit = calibrated(rng)
     camera = fit.camera
     q = np.array([camera.fx, *(getattr(camera.mount, k) for k in ("x", "y", "z", "roll", "pitch", "yaw"))])
     u, v = np.array([200.0, 640.0, 1100.0]), np.array([420.0, 500.0, 650.0])
@@ -259,8 +264,7 @@ def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not(
     }
     for seed in range(40):
         rng = np.random.default_rng(seed)
-        survey = ground_spots(rng, 10)
-        fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+        fit = calibrated(rng)
         xy = ground_spots(rng, 100)
         boxes = people_boxes(rng, xy)
         for name, make in rangers.items():
@@ -289,8 +293,7 @@ def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out():
     d2 = {"shared": [], "as independent": []}
     for seed in range(10):
         rng = np.random.default_rng(seed)
-        survey = ground_spots(rng, 10)
-        fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+        fit = calibrated(rng)
         start = np.column_stack([rng.uniform(12, 35, 8), rng.uniform(-8, 8, 8)])
         heading = rng.uniform(0, 2 * math.pi, 8)
         velocity = 1.4 * np.column_stack([np.cos(heading), np.sin(heading)])
@@ -319,8 +322,7 @@ def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out():
 def test_the_shared_error_turns_with_the_base_frame_into_the_world():
     """In the world frame bias_cov is R B R^T: the pose's own covariance goes to cov, not to the shared part."""
     rng = np.random.default_rng(5)
-    survey = ground_spots(rng, 10)
-    fit = rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+    fit = calibrated(rng)
     boxes = people_boxes(rng, ground_spots(rng, 5))
     pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit))
     base = pipeline.process(detections=boxes)

@@ -66,6 +66,7 @@ __all__: list[str] = [
     "xywh_to_xyxy",
     "yaw_from_quaternion",
 ]
+_Scalar: typing.TypeAlias = float | numpy.floating[typing.Any] | numpy.integer[typing.Any]
 
 class Pose3D:
     """
@@ -1241,8 +1242,8 @@ def available_isas() -> list[str]:
 
 @typing.overload
 def bev_from_camera(
-    range: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    bearing: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    range: _Scalar,
+    bearing: _Scalar,
 ) -> tuple[float, float]:
     """
     Ground-frame (REP-103) position of an object seen by the camera.
@@ -1413,8 +1414,8 @@ def box_depth_statistics() -> tuple[BoxDepthStatistic, ...]:
 
 @typing.overload
 def cartesian_to_polar(
-    x: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    y: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    x: _Scalar,
+    y: _Scalar,
 ) -> tuple[float, float]:
     """
     r = hypot(x, y), angle = atan2(y, x) in (-pi, pi].
@@ -1492,7 +1493,7 @@ def default_threads() -> int:
 
 @typing.overload
 def depth_from_disparity(
-    disparity: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    disparity: _Scalar,
     focal_px: float,
     baseline: float,
     doffs: float = 0.0,
@@ -1526,7 +1527,7 @@ def depth_from_disparity(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def disp_to_depth(
-    sigmoid: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    sigmoid: _Scalar,
     min_depth: float = 0.1,
     max_depth: float = 100.0,
 ) -> float:
@@ -1550,9 +1551,9 @@ def disp_to_depth(
 ) -> numpy.typing.NDArray[numpy.float64]: ...
 @typing.overload
 def distance_from_size(
-    focal_px: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    real_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    pixel_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    focal_px: _Scalar,
+    real_size: _Scalar,
+    pixel_size: _Scalar,
 ) -> float:
     """
     Triangle similarity d = focal_px * real_size / pixel_size (Trajectories paper, eqs. 1, 3).
@@ -1698,9 +1699,9 @@ def fit_scale_shift(
 
 @typing.overload
 def focal_from_reference(
-    distance: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    real_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    pixel_size: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    distance: _Scalar,
+    real_size: _Scalar,
+    pixel_size: _Scalar,
 ) -> float:
     """
     Focal length in pixels from one reference shot (Trajectories paper, eq. 2).
@@ -1795,8 +1796,8 @@ def normalized_to_pixels(
 
 @typing.overload
 def polar_to_cartesian(
-    r: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
-    angle: float | numpy.floating[typing.Any] | numpy.integer[typing.Any],
+    r: _Scalar,
+    angle: _Scalar,
 ) -> tuple[float, float]:
     """
     x = r cos(angle), y = r sin(angle) (Trajectories paper, eqs. 5-6).
