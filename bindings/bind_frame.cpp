@@ -135,10 +135,13 @@ AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes
                         column(cov, {n, 2, 2}));
 }
 
-// Estimates from arrays a Python Fusion gathered: (on_ray, depth, depth_sigma, bearing_sigma, xy, cov) per source.
+// Estimates from arrays a Python Fusion gathered: (on_ray, depth, depth_sigma, bearing_sigma, xy, cov,
+// shares_bearing) per source.
 std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
   const auto t = py::cast<py::tuple>(source);
-  const bool ray = py::cast<bool>(t[0]);
+  if (t.size() != 7)
+    throw py::value_error("every source is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing)");
+  const bool ray = py::cast<bool>(t[0]), shares_bearing = py::cast<bool>(t[6]);
   const FlatArray depth = as_flat(t[1], "depth"), xy = as_flat(t[4], "xy"), cov = as_flat(t[5], "cov");
   const FlatArray depth_sigma = ray ? as_flat(t[2], "depth_sigma") : FlatArray(),
                   bearing_sigma = ray ? as_flat(t[3], "bearing_sigma") : FlatArray();
@@ -150,7 +153,7 @@ std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
   }
   std::vector<Estimate<double>> e(n);
   for (std::size_t i = 0; i < n; ++i) {
-    e[i].on_ray = ray, e[i].depth = depth.data()[i];
+    e[i].on_ray = ray, e[i].shares_bearing = shares_bearing, e[i].depth = depth.data()[i];
     if (ray) e[i].depth_sigma = depth_sigma.data()[i], e[i].bearing_sigma = bearing_sigma.data()[i];
     e[i].xy = {xy.data()[2 * i], xy.data()[2 * i + 1]};
     const double* c = cov.data() + 4 * i;

@@ -3,9 +3,13 @@
 //
 // Estimates on the camera ray (z-depth with sigma_Z, sharing the box's bearing
 // and so its error: size prior, depth map) are fused in z-depth first
-// (inverse-variance weights, one degree of freedom each); that point on the ray
-// joins the estimates that locate the object themselves (a LIDAR return) in the
-// ground plane, in information form (two degrees of freedom each). The gate
+// (inverse-variance weights, one degree of freedom each, the members' largest
+// bearing sigma); that point on the ray joins the estimates that locate the
+// object themselves (a LIDAR return) in the ground plane, in information form
+// (two degrees of freedom each). An estimate of its own position that reads
+// the box's centre column (a ground plane's foot point) shares the bearing
+// error too: it joins the ray's members as its position in the ray's own
+// coordinates (on_the_ray), so the one bearing error is not counted twice. The gate
 // compares the sum of normalised squared residuals with the chi-square
 // quantile of its degrees of freedom. A failing set of three or more loses the
 // member whose removal leaves the rest most consistent (the lowest
@@ -89,6 +93,9 @@ struct FusionGate {
 template <class S>
 struct Estimate {
   bool on_ray{false};
+  // Off the ray, whether the error across the ray is the box's bearing error
+  // (the position reads the box's centre column): fused as on_the_ray(*this).
+  bool shares_bearing{false};
   S depth{nan_v<S>}, depth_sigma{nan_v<S>}, bearing_sigma{nan_v<S>};
   Point2<S> xy{nan_v<S>, nan_v<S>};
   Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
@@ -124,6 +131,25 @@ struct Combination {
   int dof{0};
 };
 
+// A shares_bearing estimate as one on the ray: its position solved for (Z, t)
+// in xy = origin + Z per_depth + t per_bearing (t = Z db, BoxRay's first
+// order), with depth Z, and the sigmas of Z and t / Z from its covariance. Its
+// offset across the ray (db) is dropped: the ray's bearing is the fused one.
+// Unusable (NaN) where the ray's two directions are parallel.
+template <class S>
+Estimate<S> on_the_ray(const Estimate<S>& e, const BoxRay<S>& ray) noexcept {
+  const Point2<S> u = ray.per_depth, p = ray.per_bearing;
+  const S det = u.x * p.y - u.y * p.x;
+  const Point2<S> to_depth{p.y / det, -p.x / det}, to_shift{-u.y / det, u.x / det};  // rows of [u p]^-1
+  const Point2<S> d{e.xy.x - ray.origin.x, e.xy.y - ray.origin.y};
+  Estimate<S> r = e;
+  r.on_ray = true, r.shares_bearing = false;
+  r.depth = to_depth.x * d.x + to_depth.y * d.y;
+  r.depth_sigma = std::sqrt(e.cov.quadratic(to_depth));
+  r.bearing_sigma = std::sqrt(e.cov.quadratic(to_shift)) / r.depth;
+  return r;
+}
+
 // The z-depth whose ray point is nearest xy in the metric cov^-1 (least squares on the ray).
 template <class S>
 S depth_on_ray(const BoxRay<S>& ray, const Point2<S>& xy, const Cov2<S>& cov) noexcept {
@@ -140,12 +166,12 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
   Combination<S> c;
   S weights = S(0), weighted = S(0);
   int on_ray = 0, in_plane = 0;
-  const Estimate<S>* first_on_ray = nullptr;
+  S bearing_sigma = S(0);
   for (std::size_t k = 0; k < n; ++k) {
     if (!(mask >> k & 1u) || !e[k].on_ray) continue;
     const S w = S(1) / (e[k].depth_sigma * e[k].depth_sigma);
     weights += w, weighted += w * e[k].depth, ++on_ray;
-    if (!first_on_ray) first_on_ray = &e[k];
+    bearing_sigma = e[k].bearing_sigma > bearing_sigma ? e[k].bearing_sigma : bearing_sigma;
   }
   Cov2<S> info{};
   Point2<S> info_xy{S(0), S(0)};
@@ -161,7 +187,7 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
     c.dof = on_ray - 1;
     c.fused.depth = depth;
     ray_xy = point_on_ray(depth);
-    ray_info = ray_cov(ray, depth, std::sqrt(S(1) / weights), first_on_ray->bearing_sigma).inverse();
+    ray_info = ray_cov(ray, depth, std::sqrt(S(1) / weights), bearing_sigma).inverse();
     info = ray_info;
     info_xy = ray_info * ray_xy;
   }
@@ -226,8 +252,13 @@ template <class S, class PointOnRay>
 Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, const BoxRay<S>& ray,
               PointOnRay&& point_on_ray) noexcept {
   n = n < max_fusion_sources ? n : max_fusion_sources;
+  Estimate<S> fused_as[max_fusion_sources];  // e, with shares_bearing estimates on the ray
   std::uint32_t mask = 0;
-  for (std::size_t k = 0; k < n; ++k) mask |= std::uint32_t{e[k].usable()} << k;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Estimate<S> on_ray = e[k].shares_bearing && !e[k].on_ray ? detail::on_the_ray(e[k], ray) : e[k];
+    fused_as[k] = on_ray.usable() ? on_ray : e[k];
+    mask |= std::uint32_t{e[k].usable()} << k;
+  }
   for (;;) {
     const int members = detail::bit_count(mask);
     if (members == 0) return {};
@@ -236,10 +267,10 @@ Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, co
       while (!(mask >> k & 1u)) ++k;
       return {e[k].depth, e[k].xy, e[k].cov, mask};
     }
-    const detail::Combination<S> c = detail::combine(e, n, mask, ray, point_on_ray);
+    const detail::Combination<S> c = detail::combine(fused_as, n, mask, ray, point_on_ray);
     if (c.statistic <= gate.threshold[c.dof]) return c.fused;
     mask = members == 2 ? detail::wider_of_pair(e, n, mask)
-                        : mask & ~detail::least_consistent(e, n, mask, ray, point_on_ray);
+                        : mask & ~detail::least_consistent(fused_as, n, mask, ray, point_on_ray);
   }
 }
 

@@ -26,7 +26,11 @@ class Fusion:
     the box's bearing and its error, so they are combined in z-depth first
     (inverse-variance, a degree of freedom each); that point on the ray then
     joins the rangers that locate the object themselves (LaserSector,
-    GroundPlane) in the ground plane (two degrees of freedom each). The gate
+    GroundPlane) in the ground plane (two degrees of freedom each). A position
+    read at the box's centre column (``Measurement.shares_bearing``: GroundPlane's
+    foot point, a mounted InversePixelProjection) has the box's bearing error
+    too, so it joins the ray as its depth along it, and that one error is
+    counted once, at the largest bearing sigma of the ray's members. The gate
     compares the sum of the normalised squared residuals with the chi-square
     quantile of its degrees of freedom.
     When it fails, with three or more estimates the one whose removal leaves the
@@ -97,12 +101,15 @@ class Fusion:
 
 
 def estimate_arrays(m: Measurement, camera, boxes: np.ndarray, cov: np.ndarray) -> tuple:
-    """A Measurement as the compiled fusion reads it: (on_ray, depth, depth_sigma, bearing_sigma, xy, cov).
+    """A Measurement as the compiled fusion reads it.
+
+    That is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing).
 
     A ranger with depth and bearing sigmas and no position of its own is on the
-    box's ray; one with a position (or a ground covariance) locates the object.
+    box's ray; one with a position (or a ground covariance) locates the object,
+    sharing the box's bearing error when ``m.shares_bearing``.
     """
     own_position = m.ground is not None or m.ground_cov is not None
     on_ray = not own_position and m.depth_sigma is not None and m.bearing_sigma is not None
     xy = rangers.ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
-    return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov)
+    return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov, getattr(m, "shares_bearing", False))

@@ -55,10 +55,16 @@ class Measurement:
         The part of `ground_cov` that is one error shared by every row and every
         frame (a fixed camera's calibration error, GroundPlane(calibration=)):
         a Tracker filters on the rest and adds it back to its tracks.
+    shares_bearing : bool
+        Whether `ground` is read at the box's centre column (a foot point), so
+        that its error across the ray through the box is the box's bearing
+        error, the same error as every ranger on that ray: a Fusion then counts
+        it once (fusion.hpp, on_the_ray). Default False: an error of its own (a
+        LIDAR return).
     """
 
     def __init__(self, depth, bearing, ground=None, *, depth_sigma=None, bearing_sigma=None, ground_cov=None,
-                 ray_cov=None, ground_bias_cov=None):  # fmt: skip
+                 ray_cov=None, ground_bias_cov=None, shares_bearing=False):  # fmt: skip
         self.depth = np.asarray(depth, dtype=np.float64).reshape(-1)
         self.bearing = np.asarray(bearing, dtype=np.float64).reshape(self.depth.shape)
         self.ground = None if ground is None else np.asarray(ground, dtype=np.float64).reshape(-1, 2)
@@ -69,6 +75,7 @@ class Measurement:
         self.ground_bias_cov = None
         if ground_bias_cov is not None:
             self.ground_bias_cov = np.asarray(ground_bias_cov, dtype=np.float64).reshape(n, 2, 2)
+        self.shares_bearing = bool(shares_bearing)
         self._ray_cov = ray_cov  # a compiled ranger's covariance of its ray point (uncertainty.hpp)
 
     def cov(self, camera, boxes) -> np.ndarray | None:
@@ -517,7 +524,8 @@ class GroundPlane:
         points[too_far] = np.nan
         noise, bias = self.ground_cov(camera, boxes, points), self.bias_cov(camera, boxes)
         return Measurement(optical_depth(camera, points), bearings(camera, boxes), ground=points[:, :2],
-                           ground_cov=noise if bias is None else noise + bias, ground_bias_cov=bias)  # fmt: skip
+                           ground_cov=noise if bias is None else noise + bias, ground_bias_cov=bias,
+                           shares_bearing=True)  # fmt: skip
 
     def ground_cov(self, camera, boxes, points) -> np.ndarray:
         """(N, 2, 2): the noise of each foot point from the box edges and the mount's pitch and height sigmas."""
@@ -591,7 +599,7 @@ class InversePixelProjection(_core.InversePixelProjection):
             turn = mount.rotation[:2, :2]
             cov = turn @ cov @ turn.T
         return Measurement(forward, bearing, ground=ground, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma,
-                           ground_cov=cov)  # fmt: skip
+                           ground_cov=cov, shares_bearing=True)  # fmt: skip
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:

@@ -9,6 +9,7 @@
 
 using rangefuse::Box;
 using rangefuse::BoxRay;
+using rangefuse::Cov2;
 using rangefuse::Estimate;
 using rangefuse::Fused;
 using rangefuse::FusionGate;
@@ -62,6 +63,40 @@ TEST_CASE("two consistent ray estimates fuse by inverse variance, a lone one is 
   CHECK(alone.depth == e[1].depth);
   CHECK(alone.xy.x == e[1].xy.x);
   CHECK(alone.cov.yy == e[1].cov.yy);
+}
+
+TEST_CASE("a position sharing the box's bearing joins the ray as its depth, in float too", "[fusion]") {
+  rangefuse::Mount<float> mount{};
+  mount.z = 3.0f, mount.pitch = 0.1f, mount.yaw = 0.2f;
+  auto made = PinholeCamera<float>::from_fov(640, 480, 1.2217305f);
+  REQUIRE(made.ok());
+  PinholeCamera<float> camera = made.value;
+  camera.mount = mount;
+  const Box<float> box{400, 150, 440, 300};
+  const BoxRay<float> ray = rangefuse::box_ray(camera, box);
+  // A position 0.5 m farther on the ray than z = 12, shifted across it by t = 0.3 (db = 0.3 / 12.5), with the
+  // covariance of depth sigma 0.4 and bearing sigma 0.004 at 12.5 m: on the ray it is exactly those three.
+  Estimate<float> foot;
+  foot.shares_bearing = true, foot.depth = 99.0f;  // its own depth (optical, of the foot) is not the ray's
+  const rangefuse::Point2<float> p = rangefuse::ray_point(camera.mount, ray, 12.5f);
+  foot.xy = {p.x + 0.3f * ray.per_bearing.x, p.y + 0.3f * ray.per_bearing.y};
+  foot.cov = rangefuse::ray_cov(ray, 12.5f, 0.4f, 0.004f);
+  const Estimate<float> on = rangefuse::detail::on_the_ray(foot, ray);
+  CHECK(on.on_ray);
+  CHECK(std::fabs(on.depth - 12.5f) < 1e-4f);
+  CHECK(std::fabs(on.depth_sigma - 0.4f) < 1e-5f);
+  CHECK(std::fabs(on.bearing_sigma - 0.004f) < 1e-6f);
+  // Fused with a size prior at 12.5 m of the same bearing sigma: the across-ray variance is that bearing's once,
+  // where two independent positions would halve it.
+  const Estimate<float> prior = on_ray(camera, box, 12.5f, 0.4f);
+  Estimate<float> pair[2] = {foot, prior};
+  pair[1].bearing_sigma = 0.004f, pair[1].cov = rangefuse::ray_cov(ray, 12.5f, 0.4f, 0.004f);
+  const Fused<float> fused = fuse_all(camera, box, pair, 2);
+  CHECK(fused.sources == 3u);
+  const Cov2<float> expected = rangefuse::ray_cov(ray, 12.5f, 0.4f / std::sqrt(2.0f), 0.004f);
+  CHECK(std::fabs(fused.cov.yy - expected.yy) < 1e-4f * expected.yy + 1e-7f);
+  CHECK(std::fabs(fused.cov.xx - expected.xx) < 1e-4f * expected.xx + 1e-7f);
+  CHECK(std::fabs(fused.depth - 12.5f) < 1e-4f);
 }
 
 TEST_CASE("a failing pair keeps the wider estimate (the first listed on a tie), and unusable ones are left out",

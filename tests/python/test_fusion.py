@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from conftest import require_module
-from test_uncertainty import CAMERA, noisy_boxes
+from test_uncertainty import CAMERA, nees_bounds, noisy_boxes, per_axis_nees
 
 import rangefuse as rf
 
@@ -244,3 +244,46 @@ def test_a_fusion_takes_at_most_eight_rangers_as_documented():
     assert eight.valid.all() and eight.source_names == ["SizePrior"] * 8
     with pytest.raises(ValueError, match="at most 8 rangers, got 9"):
         rf.Fusion([rf.SizePrior()] * 9)
+
+
+# A camera 3 m up, level (an upright person's box is then upright too), turned 2 deg left.
+LEVEL_MOUNTED = rf.PinholeCamera(1000.0, 1000.0, 640.0, 360.0, 1280.0, 720.0, mount=rf.Mount(0, 0, 3.0, 0, 0, 0.035))
+
+
+def standing_people(rng, n):
+    """(truth, boxes) of people 1.7 m +- 7 % tall, 8-30 m from LEVEL_MOUNTED, each edge off by hypot(1, 0.02 h).
+
+    Both rangers below read the box's centre column, so its error is one error of both.
+    """
+    d, a = rng.uniform(8, 30, n), rng.uniform(-0.3, 0.3, n)
+    truth = np.column_stack([d * np.cos(a), d * np.sin(a)])
+    body = LEVEL_MOUNTED.mount.from_base(np.column_stack([truth, np.zeros(n)]))
+    u, v = LEVEL_MOUNTED.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])).T
+    h = LEVEL_MOUNTED.fx * 1.7 * (1 + rng.normal(0, 0.07, n)) / body[:, 0]
+    edges = rng.normal(0.0, 1.0, (n, 4)) * np.hypot(1.0, 0.02 * h)[:, None]
+    return truth, np.column_stack([u - 0.2 * h, v - h, u + 0.2 * h, v]) + edges
+
+
+def test_a_foot_point_and_a_size_prior_count_their_one_bearing_error_once():
+    """GroundPlane and SizePrior both take the bearing from the box's centre column.
+
+    Fused as independent positions, the across-sight variance was halved: a
+    NEES of 1.9 across the line of sight on data drawn from both models (0.018 m
+    claimed against 0.021 m on real pedestrians). Counted once, each axis of the
+    fusion's NEES is 1 and the total is inside chi-square's 95 % bounds for 2,000 rows.
+    """
+    rng = np.random.default_rng(17)
+    truth, boxes = standing_people(rng, 2000)
+    ground = rf.GroundPlane(pitch_sigma=0.0, height_sigma=0.0)  # the camera is exact
+    fused = rf.Pipeline(LEVEL_MOUNTED, rf.Fusion([ground, rf.SizePrior(1.7)])).process(detections=boxes)
+    alone = rf.Pipeline(LEVEL_MOUNTED, ground).process(detections=boxes)
+    assert fused.valid.all() and np.mean(fused.sources == 3) > 0.99  # the gate drops 0.3 % of honest pairs
+    base = truth
+    nees, inside, along, across = per_axis_nees(fused.xy - truth, fused.cov, base)
+    assert 0.85 < along < 1.15 and 0.85 < across < 1.15, (along, across)
+    lo, hi = nees_bounds(len(truth))
+    assert lo <= nees <= hi and inside > 0.93, (nees, inside)
+    # the size prior adds along the line of sight only: across it, the fusion is the foot point's
+    across = np.column_stack([-base[:, 1], base[:, 0]]) / np.linalg.norm(base, axis=1)[:, None]
+    across_sd = [np.std(np.sum((o.xy - truth) * across, axis=1)) for o in (fused, alone)]
+    assert across_sd[0] == pytest.approx(across_sd[1], rel=0.05), across_sd
