@@ -32,7 +32,6 @@ from ._core import (
     depth_from_disparity,
     disp_to_depth,
     distance_from_size,
-    fit_camera,
     fit_linear,
     fit_mount,
     fit_polynomial,
@@ -53,6 +52,7 @@ from ._core import (
     yaw_from_quaternion,
 )
 from ._paths import get_cmake_dir, get_include
+from .calibration import CalibratedCamera, fit_camera
 from .detections import Detections
 from .fusion import Fusion
 from .noise_fit import NoiseReport, fit_noise
@@ -91,6 +91,7 @@ __all__ = [
     "Pose2D",
     "Pose3D",
     "PinholeCamera",
+    "CalibratedCamera",
     "Polynomial",
     "Trajectory",
     "__version__",

@@ -144,8 +144,15 @@ def negative_log_likelihood(errors: np.ndarray, covariances: np.ndarray) -> floa
     return float(np.sum(log_det + nees_of(errors, covariances)))
 
 
+def as_measured_with(ranger, camera):
+    """The ranger as it measures with `camera`: its ``for_camera`` (GroundPlane on a calibrated camera), else itself."""
+    for_camera = getattr(ranger, "for_camera", None)
+    return for_camera(camera) if callable(for_camera) else ranger
+
+
 def fit_one(ranger, camera, frames, names: tuple[str, ...], robust: bool):
-    """The ranger with `names` fitted by maximum likelihood, and its report."""
+    """The ranger with `names` fitted by maximum likelihood (from its values with `camera`), and its report."""
+    ranger = as_measured_with(ranger, camera)
     errors, before_cov = errors_and_covariances(ranger, camera, frames)
     nees_before, inside_before = consistency(errors, before_cov) if len(errors) else (math.nan, math.nan)
     if not names:  # scoring only (held-out data)

@@ -12,6 +12,7 @@ raw pixels; a camera with distortion undistorts them. A camera with a mount
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Protocol, runtime_checkable
 
@@ -29,6 +30,7 @@ from ._core import (
     box_depth,
     box_depth_statistics,
 )
+from .calibration import calibration_cov, camera_calibration
 
 
 class Measurement:
@@ -422,17 +424,9 @@ class LaserSector:
         return f"LaserSector(mount={self.mount!r})"
 
 
-def calibration_cov(calibration) -> np.ndarray | None:
-    """The (7, 7) covariance of (focal, x, y, z, roll, pitch, yaw) of rf.fit_camera's result or of its cov."""
-    if calibration is None:
-        return None
-    cov = np.asarray(getattr(calibration, "cov", calibration), dtype=np.float64)
-    if cov.shape != (7, 7) or not np.all(np.isfinite(cov)):
-        raise ValueError(
-            "calibration must be rf.fit_camera's result or its finite (7, 7) cov over (focal, x, y, z, roll, "
-            f"pitch, yaw), got shape {cov.shape}"
-        )
-    return cov
+# A mount set by hand: GroundPlane's pitch and height sigmas without a calibration.
+HAND_SET_PITCH_SIGMA = math.radians(0.5)
+HAND_SET_HEIGHT_SIGMA = 0.02
 
 
 class GroundPlane:
@@ -463,10 +457,13 @@ class GroundPlane:
         calibration leaves, through the foot pixel's own Jacobian J (C++
         calibration_ground_cov), in place of pitch_sigma and height_sigma (both
         then default to 0). That error is one bias shared by every box of every
-        frame, so rows of one frame are not independent in it.
+        frame, so rows of one frame are not independent in it. Default: the
+        camera's own, when it is rf.fit_camera's (an rf.CalibratedCamera) and
+        no ``mount`` replaces its mount; else none.
     pitch_sigma, height_sigma, pixel_sigma, box_sigma : float
         Noise model: the mount's pitch (radians, default 0.5 deg, for a mount
-        set by hand) and height (default 2 cm) and the box edges
+        set by hand; 0 with a calibration) and height (default 2 cm; 0 with a
+        calibration) and the box edges
         (hypot(pixel_sigma, box_sigma * h) pixels, as SizePrior's). A foot ray
         at depression theta meets the ground at horizontal distance d = h /
         tan(theta), so sigma_d^2 = (d sigma_h / h)^2 + ((d^2 + h^2) / h)^2
@@ -497,18 +494,57 @@ class GroundPlane:
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
         self.mount, self.min_depression = mount, float(min_depression)
-        self.calibration_cov = calibration_cov(calibration)
+        self.calibration_cov = None if calibration is None else calibration_cov(calibration)
         calibrated = self.calibration_cov is not None
-        if pitch_sigma is None:
-            pitch_sigma = 0.0 if calibrated else math.radians(0.5)
-        if height_sigma is None:
-            height_sigma = 0.0 if calibrated else 0.02
-        self.pitch_sigma = uncertainty.check_sigma("pitch_sigma", pitch_sigma)
-        self.height_sigma = uncertainty.check_sigma("height_sigma", height_sigma)
+        self.pitch_sigma = (0.0 if calibrated else HAND_SET_PITCH_SIGMA) if pitch_sigma is None else pitch_sigma
+        self.height_sigma = (0.0 if calibrated else HAND_SET_HEIGHT_SIGMA) if height_sigma is None else height_sigma
+        # the sigmas left at a hand-set mount's defaults, which a camera's calibration zeroes (for_camera)
+        self._hand_set = frozenset(
+            name for name, v in (("pitch_sigma", pitch_sigma), ("height_sigma", height_sigma)) if v is None
+        )
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
         self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
 
+    @property
+    def pitch_sigma(self) -> float:
+        """Radians: the mount's pitch error beyond its calibration."""
+        return self._pitch_sigma
+
+    @pitch_sigma.setter
+    def pitch_sigma(self, value: float) -> None:
+        self._pitch_sigma = uncertainty.check_sigma("pitch_sigma", value)
+        self._hand_set = getattr(self, "_hand_set", frozenset()) - {"pitch_sigma"}
+
+    @property
+    def height_sigma(self) -> float:
+        """Ground units: the mount's height error beyond its calibration."""
+        return self._height_sigma
+
+    @height_sigma.setter
+    def height_sigma(self, value: float) -> None:
+        self._height_sigma = uncertainty.check_sigma("height_sigma", value)
+        self._hand_set = getattr(self, "_hand_set", frozenset()) - {"height_sigma"}
+
+    def for_camera(self, camera) -> GroundPlane:
+        """This ranger as it measures with `camera`: with the calibration of an rf.CalibratedCamera.
+
+        Where neither ``calibration=`` nor ``mount=`` was given, the camera's
+        calibration is taken and the hand-set pitch and height sigmas that were
+        left at their defaults become 0. Otherwise the ranger itself.
+        """
+        calibration = camera_calibration(camera)
+        if calibration is None or self.calibration_cov is not None or self.mount is not None:
+            return self
+        out = copy.copy(self)
+        out.calibration_cov = calibration
+        for name in self._hand_set:
+            setattr(out, name, 0.0)
+        return out
+
     def measure(self, camera, detections, depth=None, scan=None) -> Measurement:
+        ranger = self.for_camera(camera)
+        if ranger is not self:
+            return ranger.measure(camera, detections, depth=depth, scan=scan)
         camera = camera.with_mount(self.mount) if self.mount is not None else camera
         if not camera.mount.z > 0:
             raise ValueError(

@@ -60,36 +60,70 @@ def test_the_size_prior_is_honest_at_its_defaults(scene):
     assert 1.0 < median < 2.5  # 1.72 m: people's heights differ
 
 
-def test_the_ground_plane_with_its_calibration_covers_the_real_errors(scene):
-    """Median error 0.060 m; NEES 0.63, 99.5 % inside: pessimistic, as the positions come from the boxes."""
+def test_the_ground_plane_on_the_calibrated_camera_covers_the_real_errors(scene):
+    """Median error 0.060 m; NEES 0.63, 99.6 % inside: pessimistic, as the positions come from the boxes.
+
+    fit_camera's camera keeps its calibration, so GroundPlane() on it is
+    GroundPlane(calibration=fit). On the same camera as a plain PinholeCamera
+    the defaults assume a mount set by hand (0.5 deg of pitch): an along-sight
+    sigma of 4.1 m at 20-33 m against a real error of 0.09 m.
+    """
     data, fit, _, held = scene
     for ranger in (rf.GroundPlane(calibration=fit), rf.GroundPlane()):
         nees, inside, median = scores(ranger, fit.camera, data.boxes[held], data.world_xy[held])
         assert inside > 0.95 and nees < 2.0 and median < 0.1, (ranger, nees, inside, median)
+    hand_set = rf.Pipeline(fit.camera.uncalibrated(), rf.GroundPlane()).process(detections=data.boxes[held])
+    calibrated = rf.Pipeline(fit.camera, rf.GroundPlane()).process(detections=data.boxes[held])
+    spread = [np.median(np.trace(obs.cov, axis1=1, axis2=2)) for obs in (hand_set, calibrated)]
+    assert spread[0] > 30 * spread[1], spread
+
+
+def jittered(data, rows, seed, jitter=3.0):
+    """The boxes of `rows` with N(0, jitter) px on every edge, as a detector's."""
+    return data.boxes[rows] + np.random.default_rng(seed).normal(0.0, jitter, (len(rows), 4))
+
+
+def test_the_fusion_at_the_defaults_is_within_1_2_of_its_better_ranger_on_detector_jittered_boxes(scene):
+    """Fusion([GroundPlane(), SizePrior()]) on fit_camera's camera, boxes with 3 px of jitter, 3 seeds.
+
+    0.367 m fused against 0.341 m for the ground plane (1.08x) and 1.78 m for
+    the size prior, NEES 3.10 with 86 % inside, when written (2 px: 0.272 m
+    against 0.233 m, NEES 2.18 with 95 % inside). The issue
+    measured 21x at the defaults of the time. On the annotated boxes
+    themselves it is 0.135 m against 0.060 m: the ground positions were made
+    from those very foot points, so the ground plane's foot-row noise, which
+    the fusion rightly weighs, is not in its error there.
+    """
+    data, fit, _, held = scene
+    truth = data.world_xy[held]
+    fusion = rf.Fusion([rf.GroundPlane(), rf.SizePrior()])
+    runs = []
+    for seed in range(3):
+        boxes = jittered(data, held, seed)
+        runs.append([scores(r, fit.camera, boxes, truth) for r in (fusion, *fusion.rangers)])
+    fused, *members = np.mean(runs, axis=0)
+    assert fused[2] <= 1.2 * min(m[2] for m in members), (fused, members)
+    assert 1.0 <= fused[0] <= 3.5 and fused[1] > 0.8, fused
+    annotated = scores(fusion, fit.camera, data.boxes[held], truth)
+    assert annotated[2] < 0.2 and annotated[1] > 0.95, annotated
 
 
 def test_a_fusion_fitted_to_the_survey_is_within_1_2_of_its_better_ranger(scene):
-    """fit_noise on the 20 survey boxes, scored on the rest: 0.063 m fused against 0.060 m for the ground plane.
+    """fit_noise on the 20 survey boxes, scored on the rest: 0.067 m fused against 0.060 m for the ground plane.
 
-    At the defaults the fusion follows the size prior (1.27 m, 21 times the
-    ground plane's error): the ground plane's default 0.5 deg of pitch, for a
-    mount set by hand, claims an along-sight sigma of 3.9 m at 28 m, more
-    than the size prior's 2.2 m. With calibration= it is 0.136 m; fitted to the
-    survey, 0.063 m. The fitted fusion's NEES is 3.8 (across the line of sight
-    3.7): a pixel sigma that fits the foot row is too small for the centre
-    column here.
+    Its NEES is 1.39 with 100 % inside. Both rangers read the box's centre
+    column, so the fusion counts that bearing error once at the larger of the
+    two fitted sigmas; counted twice, across-sight NEES was 3.7 and the total 3.8.
     """
     data, fit, survey, held = scene
-    fusion = rf.Fusion([rf.GroundPlane(calibration=fit), rf.SizePrior()])
+    fusion = rf.Fusion([rf.GroundPlane(), rf.SizePrior()])
     fitted = rf.fit_noise(fusion, fit.camera, data.boxes[survey], data.world_xy[survey])
     truth = data.world_xy[held]
     fused = scores(fitted, fit.camera, data.boxes[held], truth)
     members = [scores(r, fit.camera, data.boxes[held], truth) for r in fitted.rangers]
     better = min(m[2] for m in members)
     assert fused[2] <= 1.2 * better, (fused, members)
-    assert fused[1] > 0.7 and fused[0] < 5.0, fused
-    calibrated = scores(fusion, fit.camera, data.boxes[held], truth)
-    assert calibrated[2] < 0.2 and calibrated[1] > 0.95, calibrated
+    assert 1.0 <= fused[0] <= 3.5 and fused[1] > 0.9, fused
 
 
 def identities(ranger, data, camera, seed, jitter=3.0, drop=0.1):

@@ -250,17 +250,20 @@ def test_calibration_covariance_matches_cameras_drawn_from_it():
 def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not():
     """40 cameras calibrated from 10 noisy survey points each, then 100 people per camera.
 
-    At the defaults (0.5 deg of pitch, no yaw or focal error) the along-sight
+    On the fitted camera as a plain PinholeCamera, the defaults assume a mount
+    set by hand (0.5 deg of pitch, no yaw or focal error): the along-sight
     sigma is about 4 times the real error and the across-sight one too small;
     without any mount error the calibration's own error is missed. With
-    calibration= both axes are honest. Seeds 0-39 give NEES 2.05, 94.5 %
-    inside, along 1.11 and across 0.94; seeds 100-139 2.08, 94.4 %.
+    calibration=, or at the defaults on fit_camera's own CalibratedCamera, both
+    axes are honest. Seeds 0-39 give NEES 2.05, 94.5 % inside, along 1.11 and
+    across 0.94; seeds 100-139 2.08, 94.4 %.
     """
-    rows = {"default": [], "none": [], "calibrated": []}
-    rangers = {
-        "default": lambda fit: rf.GroundPlane(),
-        "none": lambda fit: rf.GroundPlane(pitch_sigma=0, height_sigma=0),
-        "calibrated": lambda fit: rf.GroundPlane(calibration=fit),
+    rows = {"hand-set": [], "none": [], "calibrated": [], "camera's own": []}
+    rangers = {  # (ranger, camera) of a fit
+        "hand-set": lambda fit: (rf.GroundPlane(), fit.camera.uncalibrated()),
+        "none": lambda fit: (rf.GroundPlane(pitch_sigma=0, height_sigma=0), fit.camera.uncalibrated()),
+        "calibrated": lambda fit: (rf.GroundPlane(calibration=fit), fit.camera.uncalibrated()),
+        "camera's own": lambda fit: (rf.GroundPlane(), fit.camera),
     }
     for seed in range(40):
         rng = np.random.default_rng(seed)
@@ -268,13 +271,15 @@ def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not(
         xy = ground_spots(rng, 100)
         boxes = people_boxes(rng, xy)
         for name, make in rangers.items():
-            m = make(fit).measure(fit.camera, rf.Detections(boxes))
+            ranger, camera = make(fit)
+            m = ranger.measure(camera, rf.Detections(boxes))
             rows[name].append((m.ground - xy, m.ground_cov, xy))
     stats = {k: per_axis_nees(*(np.concatenate(c) for c in zip(*v))) for k, v in rows.items()}
+    assert stats["camera's own"] == stats["calibrated"]
     nees, inside, along, across = stats["calibrated"]
     assert 1.7 < nees < 2.4 and 0.93 < inside < 0.97, stats
     assert 0.8 < along < 1.3 and 0.8 < across < 1.2, stats
-    assert stats["default"][2] < 0.15 and stats["default"][3] > 1.5, stats  # the issue's 50x-pessimistic along-sight
+    assert stats["hand-set"][2] < 0.15 and stats["hand-set"][3] > 1.5, stats  # the issue's 50x-pessimistic along-sight
     assert stats["none"][0] > 3.0, stats
 
 
@@ -346,6 +351,54 @@ def test_ground_plane_calibration_argument_is_checked():
     fov = rf.FovCamera(640, 480, 60, mount=rf.Mount(z=1.5, pitch=0.1))
     with pytest.raises(TypeError, match="PinholeCamera"):
         calibrated.measure(fov, rf.Detections(np.array([[300.0, 200.0, 340.0, 400.0]])))
+
+
+def test_fit_camera_s_camera_keeps_its_calibration_through_pickles_copies_and_processes():
+    """rf.fit_camera's camera is a CalibratedCamera; a GroundPlane at its defaults uses the calibration.
+
+    Explicit sigmas, set at construction or later (as rf.fit_noise sets them),
+    add to it; a GroundPlane(mount=) or a camera with another mount has none.
+    """
+    import copy
+    import multiprocessing
+    import pickle
+
+    fit = calibrated(np.random.default_rng(3))
+    camera = fit.camera
+    assert isinstance(camera, rf.CalibratedCamera) and isinstance(camera, rf.PinholeCamera)
+    np.testing.assert_array_equal(camera.calibration, fit.cov)
+    assert "pitch sigma" in repr(camera) and "CalibratedCamera" in rf.fit_camera.__doc__
+    with pytest.raises(AttributeError):
+        camera.calibrtion = fit.cov  # a typo is an error, not a new attribute
+    with pytest.raises(ValueError, match="read-only"):
+        camera.calibration[0, 0] = 1.0
+    boxes = rf.Detections(people_boxes(np.random.default_rng(4), ground_spots(np.random.default_rng(5), 6)))
+    expected = rf.GroundPlane(calibration=fit).measure(camera.uncalibrated(), boxes)
+    for other in (pickle.loads(pickle.dumps(camera)), copy.deepcopy(camera), copy.copy(camera)):
+        assert type(other) is rf.CalibratedCamera and other.fx == camera.fx
+        got = rf.GroundPlane().measure(other, boxes)
+        np.testing.assert_array_equal(got.ground_cov, expected.ground_cov)
+        np.testing.assert_array_equal(got.ground_bias_cov, expected.ground_bias_cov)
+    with multiprocessing.get_context("fork").Pool(1) as pool:  # a process pool pickles the camera both ways
+        sent = pool.apply(pickle.loads, (pickle.dumps(camera),))
+    np.testing.assert_array_equal(sent.calibration, fit.cov)
+    # explicit sigmas add to the calibration, including ones set after construction
+    later = rf.GroundPlane()
+    later.pitch_sigma = 0.01
+    for ranger in (rf.GroundPlane(pitch_sigma=0.01), later):
+        wider = ranger.measure(camera, boxes)
+        assert np.all(wider.ground_cov[:, 0, 0] + wider.ground_cov[:, 1, 1] >
+                      expected.ground_cov[:, 0, 0] + expected.ground_cov[:, 1, 1])  # fmt: skip
+        np.testing.assert_array_equal(wider.ground_bias_cov, expected.ground_bias_cov)
+    # another mount is another camera: no calibration
+    moved = camera.with_mount(camera.mount)
+    assert type(moved) is rf.PinholeCamera
+    for ranger, cam in ((rf.GroundPlane(mount=camera.mount), camera), (rf.GroundPlane(), moved)):
+        assert ranger.measure(cam, boxes).ground_bias_cov is None
+    with pytest.raises(TypeError, match="PinholeCamera"):
+        rf.CalibratedCamera(rf.FovCamera(640, 480, 60), fit.cov)
+    with pytest.raises(ValueError, match="7, 7"):
+        rf.CalibratedCamera(camera.uncalibrated(), np.eye(3))
 
 
 def test_pixel_projection_noise_is_a_size_prior_set_per_instance():

@@ -1,0 +1,89 @@
+"""A fixed camera calibrated from surveyed ground points, which keeps how well it was calibrated.
+
+``rf.fit_camera`` is the compiled calibration (fit.hpp); its ``camera`` is a
+CalibratedCamera: a PinholeCamera that also carries the calibration's (7, 7)
+covariance, so that a GroundPlane on it uses the error the calibration leaves
+instead of a hand-set mount's 0.5 deg of pitch.
+"""
+
+from __future__ import annotations
+
+import types
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from . import _core
+
+__all__ = ["CalibratedCamera", "calibration_cov", "fit_camera"]
+
+
+def calibration_cov(calibration) -> np.ndarray:
+    """The (7, 7) covariance of (focal, x, y, z, roll, pitch, yaw) of rf.fit_camera's result or of its cov."""
+    cov = np.asarray(getattr(calibration, "cov", calibration), dtype=np.float64)
+    if cov.shape != (7, 7) or not np.all(np.isfinite(cov)):
+        raise ValueError(
+            "calibration must be rf.fit_camera's result or its finite (7, 7) cov over (focal, x, y, z, roll, "
+            f"pitch, yaw), got shape {cov.shape}"
+        )
+    return cov
+
+
+def camera_calibration(camera) -> np.ndarray | None:
+    """A CalibratedCamera's (7, 7) calibration covariance; None for any other camera."""
+    return camera.calibration if isinstance(camera, CalibratedCamera) else None
+
+
+class CalibratedCamera(_core.PinholeCamera):
+    """A PinholeCamera with its calibration's covariance, as rf.fit_camera returns it.
+
+    Everything takes it where a PinholeCamera goes. ``calibration`` is the (7, 7)
+    covariance of (focal, x, y, z, roll, pitch, yaw): GroundPlane() on this
+    camera carries it into every foot point (as ``GroundPlane(calibration=)``
+    does) and its mount's hand-set sigmas default to 0. The camera's methods that
+    make another camera (``with_mount``, ``scaled``...) return a plain
+    PinholeCamera: the calibration is of this one. Pickles and copies keep it.
+    """
+
+    __slots__ = ("calibration",)
+
+    def __init__(self, camera: _core.PinholeCamera, calibration):
+        if not isinstance(camera, _core.PinholeCamera):
+            raise TypeError(f"CalibratedCamera needs an rf.PinholeCamera, got {camera!r}")
+        cov = np.array(calibration_cov(calibration))
+        _core.PinholeCamera.__setstate__(self, _core.PinholeCamera.__getstate__(camera))
+        cov.setflags(write=False)
+        self.calibration = cov
+
+    def uncalibrated(self) -> _core.PinholeCamera:
+        """The same camera as a plain PinholeCamera (GroundPlane then assumes a hand-set mount)."""
+        return self.with_mount(self.mount)
+
+    def __reduce__(self):
+        return (CalibratedCamera, (self.uncalibrated(), np.array(self.calibration)))
+
+    def __repr__(self) -> str:
+        pitch = np.degrees(np.sqrt(self.calibration[5, 5]))
+        return f"CalibratedCamera({_core.PinholeCamera.__repr__(self)}, calibration=<7x7, pitch sigma {pitch:.3g} deg>)"
+
+
+def fit_camera(
+    boxes: ArrayLike,
+    world_xy: ArrayLike,
+    width: float,
+    height: float,
+    *,
+    focal: float | None = None,
+    dist: ArrayLike | None = None,
+    model: str = "plumb_bob",
+    robust: bool = True,
+) -> types.SimpleNamespace:
+    fit = _core.fit_camera(boxes, world_xy, width, height, focal=focal, dist=dist, model=model, robust=robust)
+    fit.camera = CalibratedCamera(fit.camera, fit.cov)
+    return fit
+
+
+# The compiled calibration's own documentation, with the camera it returns here.
+fit_camera.__doc__ = (_core.fit_camera.__doc__ or "").replace(
+    "``camera`` (a PinholeCamera whose", "``camera`` (a CalibratedCamera, keeping ``cov``, whose"
+)
