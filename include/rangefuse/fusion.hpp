@@ -245,20 +245,15 @@ std::uint32_t wider_of_pair(const Estimate<S>* e, std::size_t n, std::uint32_t m
 
 }  // namespace detail
 
-// The fusion of one detection's estimates e[0, n) on the box's ray (estimates
-// past max_fusion_sources are ignored); point_on_ray(z) gives the ray's ground
-// point at z-depth z.
+namespace detail {
+
+// The gate and the weighting of the estimates e[0, n), combined as `fused_as`
+// (e itself, or e with its shares_bearing members on the ray); n <= max_fusion_sources.
 template <class S, class PointOnRay>
-Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, const BoxRay<S>& ray,
-              PointOnRay&& point_on_ray) noexcept {
-  n = n < max_fusion_sources ? n : max_fusion_sources;
-  Estimate<S> fused_as[max_fusion_sources];  // e, with shares_bearing estimates on the ray
+Fused<S> fuse_as(const Estimate<S>* e, const Estimate<S>* fused_as, std::size_t n, const FusionGate<S>& gate,
+                 const BoxRay<S>& ray, PointOnRay&& point_on_ray) noexcept {
   std::uint32_t mask = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Estimate<S> on_ray = e[k].shares_bearing && !e[k].on_ray ? detail::on_the_ray(e[k], ray) : e[k];
-    fused_as[k] = on_ray.usable() ? on_ray : e[k];
-    mask |= std::uint32_t{e[k].usable()} << k;
-  }
+  for (std::size_t k = 0; k < n; ++k) mask |= std::uint32_t{e[k].usable()} << k;
   for (;;) {
     const int members = detail::bit_count(mask);
     if (members == 0) return {};
@@ -267,11 +262,30 @@ Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, co
       while (!(mask >> k & 1u)) ++k;
       return {e[k].depth, e[k].xy, e[k].cov, mask};
     }
-    const detail::Combination<S> c = detail::combine(fused_as, n, mask, ray, point_on_ray);
+    const Combination<S> c = combine(fused_as, n, mask, ray, point_on_ray);
     if (c.statistic <= gate.threshold[c.dof]) return c.fused;
-    mask = members == 2 ? detail::wider_of_pair(e, n, mask)
-                        : mask & ~detail::least_consistent(fused_as, n, mask, ray, point_on_ray);
+    mask = members == 2 ? wider_of_pair(e, n, mask) : mask & ~least_consistent(fused_as, n, mask, ray, point_on_ray);
   }
+}
+
+}  // namespace detail
+
+// The fusion of one detection's estimates e[0, n) on the box's ray (estimates
+// past max_fusion_sources are ignored); point_on_ray(z) gives the ray's ground
+// point at z-depth z.
+template <class S, class PointOnRay>
+Fused<S> fuse(const Estimate<S>* e, std::size_t n, const FusionGate<S>& gate, const BoxRay<S>& ray,
+              PointOnRay&& point_on_ray) noexcept {
+  n = n < max_fusion_sources ? n : max_fusion_sources;
+  bool shared = false;
+  for (std::size_t k = 0; k < n; ++k) shared = shared || (e[k].shares_bearing && !e[k].on_ray);
+  if (!shared) return detail::fuse_as(e, e, n, gate, ray, point_on_ray);
+  Estimate<S> on_ray[max_fusion_sources];  // e, with its shares_bearing estimates on the ray where they can be
+  for (std::size_t k = 0; k < n; ++k) {
+    const Estimate<S> moved = e[k].shares_bearing && !e[k].on_ray ? detail::on_the_ray(e[k], ray) : e[k];
+    on_ray[k] = moved.usable() ? moved : e[k];
+  }
+  return detail::fuse_as(e, on_ray, n, gate, ray, point_on_ray);
 }
 
 }  // namespace RANGEFUSE_ISA_NAMESPACE
