@@ -135,12 +135,25 @@ AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes
                         column(cov, {n, 2, 2}));
 }
 
+// Each estimate's bias from (N, 2, 2) covariances, read as cov is.
+void set_biases(const FlatArray& bias, std::vector<Estimate<double>>* e) {
+  if (static_cast<std::size_t>(bias.size()) != 4 * e->size()) {
+    throw py::value_error("a source's bias must be (N, 2, 2) for the N boxes, or None");
+  }
+  for (std::size_t i = 0; i < e->size(); ++i) {
+    const double* c = bias.data() + 4 * i;
+    (*e)[i].bias = {c[0], (c[1] + c[2]) / 2, c[3]};
+  }
+}
+
 // Estimates from arrays a Python Fusion gathered: (on_ray, depth, depth_sigma, bearing_sigma, xy, cov,
-// shares_bearing) per source.
+// shares_bearing, bias or None) per source.
 std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
   const auto t = py::cast<py::tuple>(source);
-  if (t.size() != 7)
-    throw py::value_error("every source is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing)");
+  if (t.size() != 8) {
+    throw py::value_error(
+        "every source is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing, bias or None)");
+  }
   const bool ray = py::cast<bool>(t[0]), shares_bearing = py::cast<bool>(t[6]);
   const FlatArray depth = as_flat(t[1], "depth"), xy = as_flat(t[4], "xy"), cov = as_flat(t[5], "cov");
   const FlatArray depth_sigma = ray ? as_flat(t[2], "depth_sigma") : FlatArray(),
@@ -159,10 +172,12 @@ std::vector<Estimate<double>> estimates_of(py::handle source, std::size_t n) {
     const double* c = cov.data() + 4 * i;
     e[i].cov = {c[0], (c[1] + c[2]) / 2, c[3]};
   }
+  if (!t[7].is_none()) set_biases(as_flat(t[7], "bias"), &e);
   return e;
 }
 
-// (depth, xy, cov, sources) of the fusion of the given sources for each box.
+// (depth, xy, cov, sources, bias) of the fusion of the given sources for each box; bias None
+// when no source has one.
 AnyTuple fuse_py(const PyFusionGate& g, CameraArg camera_obj, ArrayLike boxes, const EstimateList& sources_obj) {
   FrameData f;
   f.boxes = as_boxes(boxes, "boxes").boxes();
@@ -180,14 +195,18 @@ AnyTuple fuse_py(const PyFusionGate& g, CameraArg camera_obj, ArrayLike boxes, c
     return 0;
   });
   const auto n = static_cast<py::ssize_t>(f.boxes.size());
-  std::vector<double> depth(fused.size()), xy(2 * fused.size()), cov(4 * fused.size());
+  std::vector<double> depth(fused.size()), xy(2 * fused.size()), cov(4 * fused.size()), bias(4 * fused.size());
   std::vector<std::int64_t> mask(fused.size());
   for (std::size_t i = 0; i < fused.size(); ++i) {
     const Fused<double>& r = fused[i];
     depth[i] = r.depth, xy[2 * i] = r.xy.x, xy[2 * i + 1] = r.xy.y, mask[i] = r.sources;
     cov[4 * i] = r.cov.xx, cov[4 * i + 1] = cov[4 * i + 2] = r.cov.xy, cov[4 * i + 3] = r.cov.yy;
+    bias[4 * i] = r.bias.xx, bias[4 * i + 1] = bias[4 * i + 2] = r.bias.xy, bias[4 * i + 3] = r.bias.yy;
   }
-  return py::make_tuple(column(depth, {n}), column(xy, {n, 2}), column(cov, {n, 2, 2}), column(mask, {n}));
+  bool biased = false;
+  for (py::handle s : sources_obj) biased = biased || !py::cast<py::tuple>(s)[7].is_none();
+  return py::make_tuple(column(depth, {n}), column(xy, {n, 2}), column(cov, {n, 2, 2}), column(mask, {n}),
+                        biased ? py::object(column(bias, {n, 2, 2})) : py::object(py::none()));
 }
 
 // A whole frame in one call: a dict of Observations' columns (track_id from the tracker, when given).

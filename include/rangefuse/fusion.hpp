@@ -99,6 +99,9 @@ struct Estimate {
   S depth{nan_v<S>}, depth_sigma{nan_v<S>}, bearing_sigma{nan_v<S>};
   Point2<S> xy{nan_v<S>, nan_v<S>};
   Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
+  // The part of cov that is one error shared by every box (a fixed camera's
+  // calibration error); zero: none. Fused through the fusion's gains.
+  Cov2<S> bias{};
 
   // A finite, positive depth with a finite position and a positive-definite covariance.
   bool usable() const noexcept {
@@ -114,6 +117,7 @@ struct Fused {
   Point2<S> xy{nan_v<S>, nan_v<S>};
   Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
   std::uint32_t sources{0};  // bit k: estimate k contributed
+  Cov2<S> bias{};            // the part of cov shared by every box: the members' biases through their gains
 };
 
 namespace detail {
@@ -129,7 +133,37 @@ struct Combination {
   Fused<S> fused;
   S statistic{0};
   int dof{0};
+  // The ray step's: its members' summed depth weights (1 / depth_sigma^2; 0
+  // without members), its z-depth, the member whose bearing sigma it carries,
+  // and its point's information in the ground plane.
+  S depth_weights{0}, ray_depth{0};
+  std::size_t bearing_of{0};
+  Cov2<S> ray_info{};
 };
+
+// The rows of [per_depth per_bearing]^-1: a ground offset from the ray's
+// origin in the ray's own coordinates (Z, t = Z db), to first order.
+template <class S>
+struct RayCoordinates {
+  Point2<S> to_depth, to_shift;
+};
+
+template <class S>
+RayCoordinates<S> ray_coordinates(const BoxRay<S>& ray) noexcept {
+  const Point2<S> u = ray.per_depth, p = ray.per_bearing;
+  const S det = u.x * p.y - u.y * p.x;
+  return {{p.y / det, -p.x / det}, {-u.y / det, u.x / det}};
+}
+
+// G B G^T for the fusion gain G = P W of an estimate of information W in a fusion of covariance P.
+template <class S>
+Cov2<S> through_gain(const Cov2<S>& p, const Cov2<S>& w, const Cov2<S>& b) noexcept {
+  const S g11 = p.xx * w.xx + p.xy * w.xy, g12 = p.xx * w.xy + p.xy * w.yy;
+  const S g21 = p.xy * w.xx + p.yy * w.xy, g22 = p.xy * w.xy + p.yy * w.yy;
+  const S h11 = g11 * b.xx + g12 * b.xy, h12 = g11 * b.xy + g12 * b.yy;  // G B
+  const S h21 = g21 * b.xx + g22 * b.xy, h22 = g21 * b.xy + g22 * b.yy;
+  return {h11 * g11 + h12 * g12, h11 * g21 + h12 * g22, h21 * g21 + h22 * g22};
+}
 
 // A shares_bearing estimate as one on the ray: its position solved for (Z, t)
 // in xy = origin + Z per_depth + t per_bearing (t = Z db, BoxRay's first
@@ -138,15 +172,13 @@ struct Combination {
 // Unusable (NaN) where the ray's two directions are parallel.
 template <class S>
 Estimate<S> on_the_ray(const Estimate<S>& e, const BoxRay<S>& ray) noexcept {
-  const Point2<S> u = ray.per_depth, p = ray.per_bearing;
-  const S det = u.x * p.y - u.y * p.x;
-  const Point2<S> to_depth{p.y / det, -p.x / det}, to_shift{-u.y / det, u.x / det};  // rows of [u p]^-1
+  const RayCoordinates<S> c = ray_coordinates(ray);
   const Point2<S> d{e.xy.x - ray.origin.x, e.xy.y - ray.origin.y};
   Estimate<S> r = e;
   r.on_ray = true, r.shares_bearing = false;
-  r.depth = to_depth.x * d.x + to_depth.y * d.y;
-  r.depth_sigma = std::sqrt(e.cov.quadratic(to_depth));
-  r.bearing_sigma = std::sqrt(e.cov.quadratic(to_shift)) / r.depth;
+  r.depth = c.to_depth.x * d.x + c.to_depth.y * d.y;
+  r.depth_sigma = std::sqrt(e.cov.quadratic(c.to_depth));
+  r.bearing_sigma = std::sqrt(e.cov.quadratic(c.to_shift)) / r.depth;
   return r;
 }
 
@@ -171,7 +203,7 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
     if (!(mask >> k & 1u) || !e[k].on_ray) continue;
     const S w = S(1) / (e[k].depth_sigma * e[k].depth_sigma);
     weights += w, weighted += w * e[k].depth, ++on_ray;
-    bearing_sigma = e[k].bearing_sigma > bearing_sigma ? e[k].bearing_sigma : bearing_sigma;
+    if (e[k].bearing_sigma > bearing_sigma) bearing_sigma = e[k].bearing_sigma, c.bearing_of = k;
   }
   Cov2<S> info{};
   Point2<S> info_xy{S(0), S(0)};
@@ -190,6 +222,7 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
     ray_info = ray_cov(ray, depth, std::sqrt(S(1) / weights), bearing_sigma).inverse();
     info = ray_info;
     info_xy = ray_info * ray_xy;
+    c.depth_weights = weights, c.ray_depth = depth, c.ray_info = ray_info;
   }
   for (std::size_t k = 0; k < n; ++k) {
     if (!(mask >> k & 1u) || e[k].on_ray) continue;
@@ -209,6 +242,37 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
   if (in_plane) c.fused.depth = depth_on_ray(ray, xy, c.fused.cov);
   c.fused.sources = mask;
   return c;
+}
+
+// The shared part of the ray point's covariance, in ray_cov's form: its
+// members' depth biases through their depth weights, and the bias of the
+// bearing it carries (that member's).
+template <class S>
+Cov2<S> ray_bias(const Estimate<S>* e, std::size_t n, std::uint32_t mask, const Combination<S>& c,
+                 const BoxRay<S>& ray) noexcept {
+  const RayCoordinates<S> rc = ray_coordinates(ray);
+  S depth_bias = S(0);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u) || !e[k].on_ray) continue;
+    const S w = S(1) / (e[k].depth_sigma * e[k].depth_sigma);
+    depth_bias += w * w * e[k].bias.quadratic(rc.to_depth);
+  }
+  const Estimate<S>& b = e[c.bearing_of];
+  const S shift = std::sqrt(b.bias.quadratic(rc.to_shift));
+  return ray_cov(ray, c.ray_depth, std::sqrt(depth_bias) / c.depth_weights, shift / b.depth);
+}
+
+// The shared part of a combination's covariance: each member's bias through its gain.
+template <class S>
+Cov2<S> fused_bias(const Estimate<S>* e, std::size_t n, std::uint32_t mask, const Combination<S>& c,
+                   const BoxRay<S>& ray) noexcept {
+  Cov2<S> bias{};
+  if (c.depth_weights > S(0)) bias = through_gain(c.fused.cov, c.ray_info, ray_bias(e, n, mask, c, ray));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!(mask >> k & 1u) || e[k].on_ray) continue;
+    bias = bias + through_gain(c.fused.cov, e[k].cov.inverse(), e[k].bias);
+  }
+  return bias;
 }
 
 // The member of a failing set of three or more whose removal leaves the rest most consistent.
@@ -253,17 +317,24 @@ template <class S, class PointOnRay>
 Fused<S> fuse_as(const Estimate<S>* e, const Estimate<S>* fused_as, std::size_t n, const FusionGate<S>& gate,
                  const BoxRay<S>& ray, PointOnRay&& point_on_ray) noexcept {
   std::uint32_t mask = 0;
-  for (std::size_t k = 0; k < n; ++k) mask |= std::uint32_t{e[k].usable()} << k;
+  bool biased = false;
+  for (std::size_t k = 0; k < n; ++k) {
+    mask |= std::uint32_t{e[k].usable()} << k;
+    biased = biased || e[k].bias.xx != S(0) || e[k].bias.yy != S(0);
+  }
   for (;;) {
-    const int members = detail::bit_count(mask);
+    const int members = bit_count(mask);
     if (members == 0) return {};
     if (members == 1) {
       std::size_t k = 0;
       while (!(mask >> k & 1u)) ++k;
-      return {e[k].depth, e[k].xy, e[k].cov, mask};
+      return {e[k].depth, e[k].xy, e[k].cov, mask, e[k].bias};
     }
-    const Combination<S> c = combine(fused_as, n, mask, ray, point_on_ray);
-    if (c.statistic <= gate.threshold[c.dof]) return c.fused;
+    Combination<S> c = combine(fused_as, n, mask, ray, point_on_ray);
+    if (c.statistic <= gate.threshold[c.dof]) {
+      if (biased) c.fused.bias = fused_bias(fused_as, n, mask, c, ray);
+      return c.fused;
+    }
     mask = members == 2 ? wider_of_pair(e, n, mask) : mask & ~least_consistent(fused_as, n, mask, ray, point_on_ray);
   }
 }

@@ -42,7 +42,10 @@ class Fusion:
     outlier (an occluded depth box, a return off another surface).
     One ranger alone gives exactly that ranger's result. The Measurement's
     ``sources`` holds, per detection, a bit per contributing ranger (bit k for
-    ``rangers[k]``), named in ``source_names``. At most 8 rangers.
+    ``rangers[k]``), named in ``source_names``. At most 8 rangers. A member's
+    shared error (``ground_bias_cov``: a GroundPlane's calibration) reaches the
+    fused rows' ``ground_bias_cov`` through the fusion's gains, G B G^T, so a
+    Tracker keeps it as it does the ranger's own.
     """
 
     def __init__(self, rangers_: list, gate: float = 0.997):
@@ -93,8 +96,9 @@ class Fusion:
                 raise ValueError(f"Fusion: {self.source_names[k]} gives no covariance; give it a noise model")
             sources.append(estimate_arrays(m, camera, boxes, cov))
             index.append(k)
-        depth_out, xy, cov, mask = _fuse(self.compiled_gate(), camera, boxes, sources)
-        result = Measurement(depth_out, rangers.bearings(camera, boxes), ground=xy, ground_cov=cov)
+        depth_out, xy, cov, mask, bias = _fuse(self.compiled_gate(), camera, boxes, sources)
+        result = Measurement(depth_out, rangers.bearings(camera, boxes), ground=xy, ground_cov=cov,
+                             ground_bias_cov=bias)  # fmt: skip
         result.sources = _frame_sources(mask, index)  # bit j of the fusion as the Fusion's bit index[j]
         result.source_names = self.source_names
         return result
@@ -103,7 +107,7 @@ class Fusion:
 def estimate_arrays(m: Measurement, camera, boxes: np.ndarray, cov: np.ndarray) -> tuple:
     """A Measurement as the compiled fusion reads it.
 
-    That is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing).
+    That is (on_ray, depth, depth_sigma, bearing_sigma, xy, cov, shares_bearing, bias or None).
 
     A ranger with depth and bearing sigmas and no position of its own is on the
     box's ray; one with a position (or a ground covariance) locates the object,
@@ -112,4 +116,5 @@ def estimate_arrays(m: Measurement, camera, boxes: np.ndarray, cov: np.ndarray) 
     own_position = m.ground is not None or m.ground_cov is not None
     on_ray = not own_position and m.depth_sigma is not None and m.bearing_sigma is not None
     xy = rangers.ground_positions(m.depth, m.bearing, boxes, camera, m.ground)
-    return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov, getattr(m, "shares_bearing", False))
+    shares_bearing, bias = getattr(m, "shares_bearing", False), getattr(m, "ground_bias_cov", None)
+    return (on_ray, m.depth, m.depth_sigma, m.bearing_sigma, xy, cov, shares_bearing, bias)

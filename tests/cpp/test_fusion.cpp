@@ -99,6 +99,51 @@ TEST_CASE("a position sharing the box's bearing joins the ray as its depth, in f
   CHECK(std::fabs(fused.depth - 12.5f) < 1e-4f);
 }
 
+namespace {
+
+// An estimate of its own position at xy with covariance cov and shared part bias.
+Estimate<double> located(rangefuse::Point2<double> xy, Cov2<double> cov, Cov2<double> bias) {
+  Estimate<double> e;
+  e.depth = 1.0, e.xy = xy, e.cov = cov, e.bias = bias;
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("a fused bias is each member's bias through its gain, the gain measured by moving the member", "[fusion]") {
+  auto made = PinholeCamera<double>::from_fov(640, 480, 1.2217305);
+  REQUIRE(made.ok());
+  PinholeCamera<double> camera = made.value;
+  camera.mount.z = 3.0, camera.mount.pitch = 0.05;
+  const Box<double> box{400, 150, 440, 300};
+  // Two positions of their own near (10, -2): one with a calibration-like shared part, one (a LIDAR's) without.
+  Estimate<double> e[2] = {located({10.0, -2.0}, {0.30, 0.05, 0.04}, {0.10, 0.02, 0.01}),
+                           located({10.1, -2.05}, {0.02, -0.004, 0.05}, {0.0, 0.0, 0.0})};
+  const Fused<double> f = fuse_all(camera, box, e, 2);
+  REQUIRE(f.sources == 3u);
+  // The gain of member 0, column by column: how far the fused point moves when its position moves.
+  const double h = 1e-4;
+  double gain[2][2];
+  for (int axis = 0; axis < 2; ++axis) {
+    Estimate<double> moved[2] = {e[0], e[1]};
+    (axis == 0 ? moved[0].xy.x : moved[0].xy.y) += h;
+    const Fused<double> g = fuse_all(camera, box, moved, 2);
+    gain[0][axis] = (g.xy.x - f.xy.x) / h, gain[1][axis] = (g.xy.y - f.xy.y) / h;
+  }
+  const Cov2<double> b = e[0].bias;
+  const double gb[2][2] = {{gain[0][0] * b.xx + gain[0][1] * b.xy, gain[0][0] * b.xy + gain[0][1] * b.yy},
+                           {gain[1][0] * b.xx + gain[1][1] * b.xy, gain[1][0] * b.xy + gain[1][1] * b.yy}};
+  CHECK(close(f.bias.xx, gb[0][0] * gain[0][0] + gb[0][1] * gain[0][1], 1e-9));
+  CHECK(close(f.bias.xy, gb[0][0] * gain[1][0] + gb[0][1] * gain[1][1], 1e-9));
+  CHECK(close(f.bias.yy, gb[1][0] * gain[1][0] + gb[1][1] * gain[1][1], 1e-9));
+  // What remains is a covariance: the shared part never exceeds the whole.
+  const Cov2<double> rest{f.cov.xx - f.bias.xx, f.cov.xy - f.bias.xy, f.cov.yy - f.bias.yy};
+  CHECK(rest.positive_definite());
+  // Alone, a member keeps its own.
+  CHECK(fuse_all(camera, box, e, 1).bias.xx == b.xx);
+  CHECK(fuse_all(camera, box, e + 1, 1).bias.xx == 0.0);
+}
+
 TEST_CASE("a failing pair keeps the wider estimate (the first listed on a tie), and unusable ones are left out",
           "[fusion]") {
   const auto camera = PinholeCamera<float>::from_fov(640, 480, 1.2217305f);

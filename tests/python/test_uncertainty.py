@@ -197,15 +197,35 @@ CALIBRATED_TRUTH = rf.PinholeCamera(
     1000.0, 1000.0, 640.0, 360.0, 1280.0, 720.0,
     mount=rf.Mount(0.0, 0.0, 6.0, math.radians(0.3), math.radians(10), math.radians(2)),
 )  # fmt: skip
+# The same 3 m up and level: an upright person's box is upright too, so its
+# centre column is its foot's, as both a GroundPlane and a SizePrior assume.
+LEVEL_TRUTH = rf.PinholeCamera(
+    1000.0, 1000.0, 640.0, 360.0, 1280.0, 720.0, mount=rf.Mount(0.0, 0.0, 3.0, 0.0, 0.0, math.radians(2))
+)
 
 
-def people_boxes(rng, xy):
-    """Boxes of 1.7 m people standing at ground points xy, each edge off by hypot(1, 0.02 h) px."""
-    body = CALIBRATED_TRUTH.mount.from_base(np.column_stack([xy, np.zeros(len(xy))]))
-    u, v = CALIBRATED_TRUTH.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])).T
-    h = CALIBRATED_TRUTH.fx * 1.7 / np.hypot(xy[:, 0], xy[:, 1])
+def people_boxes(rng, xy, truth=CALIBRATED_TRUTH):
+    """Boxes of 1.7 m people standing at ground points xy, each edge off by hypot(1, 0.02 h) px.
+
+    The foot and the head are projected; the box is h = their rows' difference tall and 0.4 h wide,
+    centred on the foot's column.
+    """
+
+    def pixels(z):
+        body = truth.mount.from_base(np.column_stack([xy, np.full(len(xy), z)]))
+        return truth.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])).T
+
+    u, v = pixels(0.0)
+    h = v - pixels(1.7)[1]
     edges = rng.normal(0.0, 1.0, (len(xy), 4)) * np.hypot(1.0, 0.02 * h)[:, None]
     return np.column_stack([u - 0.2 * h, v - h, u + 0.2 * h, v]) + edges
+
+
+def in_view(boxes, xy, truth=CALIBRATED_TRUTH):
+    """Which of the people at xy the camera sees whole (in front of it, the box inside its 1280 x 720 image)."""
+    ahead = truth.mount.from_base(np.column_stack([xy, np.zeros(len(xy))]))[:, 0] > 1.0
+    inside = (boxes[:, 0] >= 0) & (boxes[:, 1] >= 0) & (boxes[:, 2] <= 1280) & (boxes[:, 3] <= 720)
+    return ahead & inside
 
 
 def ground_spots(rng, n):
@@ -213,10 +233,10 @@ def ground_spots(rng, n):
     return np.column_stack([d * np.cos(a), d * np.sin(a)])
 
 
-def calibrated(rng):
-    """rf.fit_camera's calibration of CALIBRATED_TRUTH from 10 survey points seen through people_boxes."""
+def calibrated(rng, truth=CALIBRATED_TRUTH):
+    """rf.fit_camera's calibration of the truth camera from 10 survey points seen through people_boxes."""
     survey = ground_spots(rng, 10)
-    return rf.fit_camera(people_boxes(rng, survey), survey, 1280, 720)
+    return rf.fit_camera(people_boxes(rng, survey, truth), survey, 1280, 720)
 
 
 def per_axis_nees(errors, cov, xy):
@@ -255,7 +275,7 @@ def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not(
     sigma is about 4 times the real error and the across-sight one too small;
     without any mount error the calibration's own error is missed. With
     calibration=, or at the defaults on fit_camera's own CalibratedCamera, both
-    axes are honest. Seeds 0-39 give NEES 2.05, 94.5 % inside, along 1.11 and
+    axes are honest. Seeds 0-39 give NEES 2.04, 94.5 % inside, along 1.11 and
     across 0.94; seeds 100-139 2.08, 94.4 %.
     """
     rows = {"hand-set": [], "none": [], "calibrated": [], "camera's own": []}
@@ -283,31 +303,41 @@ def test_ground_plane_with_its_calibration_is_honest_where_the_defaults_are_not(
     assert stats["none"][0] > 3.0, stats
 
 
-def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out():
+@pytest.mark.parametrize("fused", [False, True], ids=["ground plane", "fused with a size prior"])
+def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out(fused):
     """10 calibrated cameras, 8 people walking 20 s at 10 Hz each; confirmed tracks against the truth.
 
-    A track averages its rows' independent noise but not the calibration's
-    error, which every row shares: filtering on the whole covariance makes
-    tracks too confident (mean NEES 4.8, 73 % inside the 95 % ellipse when
-    written); filtering on cov - bias_cov and adding bias_cov back gives 2.4
-    and 92 %. A pickled tracker keeps what it holds.
+    Only the people in view are detected. A track averages its rows'
+    independent noise but not the calibration's error, which every row
+    shares: filtering on the whole covariance makes tracks too confident (mean
+    NEES 4.1, 77 % inside the 95 % ellipse when written); filtering on cov -
+    bias_cov and adding bias_cov back gives 2.4 and 91 %. Fused with a size
+    prior (Fusion([GroundPlane(), SizePrior()]) on fit_camera's camera, here
+    a level one: the size prior's ray is the box centre's), the fusion carries
+    the calibration's share through its gains: 91 % inside (mean 4.2, from a
+    few tracks that swap people) against 76 % (7.7). A pickled tracker keeps
+    what it holds.
     """
     import copy
     import pickle
 
     d2 = {"shared": [], "as independent": []}
+    truth = LEVEL_TRUTH if fused else CALIBRATED_TRUTH
     for seed in range(10):
         rng = np.random.default_rng(seed)
-        fit = calibrated(rng)
+        fit = calibrated(rng, truth)
         start = np.column_stack([rng.uniform(12, 35, 8), rng.uniform(-8, 8, 8)])
         heading = rng.uniform(0, 2 * math.pi, 8)
         velocity = 1.4 * np.column_stack([np.cos(heading), np.sin(heading)])
-        pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit))
+        ranger = rf.Fusion([rf.GroundPlane(), rf.SizePrior()]) if fused else rf.GroundPlane(calibration=fit)
+        pipeline = rf.Pipeline(fit.camera, ranger)
         trackers = {"shared": rf.Tracker(), "as independent": rf.Tracker()}
         for k in range(200):
             xy = start + velocity * 0.1 * k
-            obs = pipeline.process(detections=people_boxes(rng, xy), t=0.1 * k)
-            assert obs.bias_cov is not None and np.all(obs.bias_cov[obs.valid, 0, 0] > 0)
+            boxes = people_boxes(rng, xy, truth)
+            obs = pipeline.process(detections=boxes[in_view(boxes, xy, truth)], t=0.1 * k)
+            with_ground = obs.valid & (obs.sources % 2 == 1) if fused else obs.valid  # a size prior alone has none
+            assert obs.bias_cov is not None and np.all(obs.bias_cov[with_ground, 0, 0] > 0)
             trackers["shared"].update(obs)
             independent = copy.copy(obs)
             independent.bias_cov = None
@@ -321,7 +351,8 @@ def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out():
                         d2[name].append(e @ np.linalg.solve(track.position_cov, e))
     shared, independent = np.array(d2["shared"]), np.array(d2["as independent"])
     assert 0.88 < np.mean(shared < 5.991) < 0.97 and np.median(shared) < 2.0, (shared.mean(), np.median(shared))
-    assert np.mean(independent < 5.991) < 0.8 and np.median(independent) > 2.5
+    inside_as_independent = np.mean(independent < 5.991)
+    assert inside_as_independent < 0.85 and np.mean(independent) > 3.5, (independent.mean(), inside_as_independent)
 
 
 def test_the_shared_error_turns_with_the_base_frame_into_the_world():
