@@ -147,14 +147,20 @@ def identities(ranger, data, camera, seed, jitter=3.0, drop=0.1):
     return float(summary["idf1"].iloc[0]), int(summary["num_switches"].iloc[0]), float(summary["mota"].iloc[0])
 
 
-@pytest.mark.parametrize("ranger", ["ground_plane", "size_prior"])
+@pytest.mark.parametrize("ranger", ["ground_plane", "size_prior", "fusion"])
 def test_the_tracker_keeps_real_people_through_detector_jitter_at_its_defaults(scene, ranger):
-    """3 px of jitter on every edge and 10 % of the boxes dropped: IDF1 0.943 and 0.942 over 3 seeds when written.
+    """3 px of jitter on every edge and 10 % of the boxes dropped, on fit_camera's camera, 3 seeds.
+
+    IDF1 0.943 (ground plane), 0.942 (size prior) and 0.938 (their Fusion) when written.
 
     Issue 17 measured IDF1 0.34 with 311 switches at the defaults of the time.
     """
     data, fit, _, _ = scene
-    make = {"ground_plane": lambda: rf.GroundPlane(calibration=fit), "size_prior": rf.SizePrior}[ranger]
+    make = {
+        "ground_plane": rf.GroundPlane,
+        "size_prior": rf.SizePrior,
+        "fusion": lambda: rf.Fusion([rf.GroundPlane(), rf.SizePrior()]),
+    }[ranger]
     runs = [identities(make(), data, fit.camera, seed) for seed in range(3)]
     idf1 = np.mean([r[0] for r in runs])
     assert idf1 >= 0.9, runs
