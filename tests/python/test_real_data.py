@@ -79,3 +79,38 @@ def test_sgbm_depth_is_close_to_ground_truth_inside_boxes(aloe):
     both = np.isfinite(truth) & np.isfinite(estimate)
     assert both.mean() > 0.8
     assert np.median(np.abs(estimate[both] - truth[both])) < 2.0  # pixels of disparity
+
+
+def test_depth_limits_add_little_to_the_default_region_on_real_stereo(aloe):
+    """DepthMap's default (the median of each box's centred half) on SGBM depth, against the ground truth's.
+
+    DepthAI's own default thresholds are 0-65,535 mm (none); its example sets
+    0.1-10 m. On 2,000 boxes of Aloe (a nominal f = 700 px, B = 0.16 m: the
+    scene is 0.75-2.5 m) those limits moved the mean relative error from
+    0.047 to 0.044 and the median (0.004) not at all when written, so no
+    limits are the default: a sensor's range is the user's to give
+    (valid_min=, valid_max=).
+    """
+    gt, disparity = aloe
+    depth = rf.depth_from_disparity(disparity, 700.0, 0.16)
+    truth_depth = rf.depth_from_disparity(gt.astype(np.float32), 700.0, 0.16)
+    rows, cols = depth.shape
+    rng = np.random.default_rng(0)
+    centre = rng.uniform([60, 60], [cols - 60, rows - 60], (2000, 2))
+    size = rng.uniform(30, 120, (2000, 2))
+    boxes = np.hstack([centre - size / 2, centre + size / 2])
+    roi = rf.DepthMap().roi
+    truth = rf.box_depth(truth_depth, boxes, "median", roi=roi)
+
+    def relative_errors(**limits):
+        z = rf.box_depth(depth, boxes, "median", roi=roi, **limits)
+        ok = np.isfinite(z) & np.isfinite(truth)
+        return np.abs(z[ok] - truth[ok]) / truth[ok]
+
+    default, limited = relative_errors(), relative_errors(valid_min=0.1, valid_max=10.0)
+    assert np.median(default) < 0.01 and default.mean() < 0.06, (np.median(default), default.mean())
+    assert abs(limited.mean() - default.mean()) < 0.1 * default.mean()
+    assert abs(np.median(limited) - np.median(default)) < 0.001
+    whole = rf.box_depth(depth, boxes, "median")
+    ok = np.isfinite(whole) & np.isfinite(truth)
+    assert np.median(np.abs(whole[ok] - truth[ok]) / truth[ok]) > 1.3 * np.median(default)  # the region matters
