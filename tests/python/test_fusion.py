@@ -190,9 +190,9 @@ def test_a_depth_map_with_a_sensor_model_may_drop_the_relative_term():
 # --- data that follows no model: the fusion is never worse than its better ranger --------
 
 
-def unmodelled_frame(rng, per=4, occluded=0.2, bias=0.05):
+def unmodelled_frame(rng, per=4, occluded=0.2, bias=0.05, cover=0.8):
     """People of a height mixture; Student-t box noise of 2 % of the height; a depth map off by 5 % per object
-    (shared by the box), with 1 % pixel noise, and 20 % of the boxes 80 % covered by a nearer occluder."""
+    (shared by the box), with 1 % pixel noise, and 20 % of the boxes 80 % (`cover`) covered by a nearer occluder."""
     truth = np.column_stack([rng.uniform(4, 12, per), np.linspace(-3, 3, per)])
     truth[:, 1] *= truth[:, 0] / 12
     tall = rng.random(per) < 0.5
@@ -207,8 +207,35 @@ def unmodelled_frame(rng, per=4, occluded=0.2, bias=0.05):
         z = truth[i, 0] * (1 + rng.normal(0, bias))
         depth[rows, cols] = z * (1 + rng.normal(0, 0.01, depth[rows, cols].shape))
         if rng.random() < occluded:
-            depth[rows, slice(max(0, x1), max(0, int(x1 + 0.8 * (x2 - x1))))] = 0.6 * truth[i, 0]
+            depth[rows, slice(max(0, x1), max(0, int(x1 + cover * (x2 - x1))))] = 0.6 * truth[i, 0]
     return truth, boxes, depth
+
+
+@pytest.mark.parametrize("cover", [0.0, 0.4, 0.8])
+def test_a_depth_map_at_the_defaults_is_honest_until_an_occluder_fills_the_region_it_reads(cover):
+    """A depth source off by 5 % per object, 20 % of the boxes partly covered by someone at 0.6 of the depth.
+
+    Measured at the defaults (relative_sigma 0.05, the median of the centred
+    half): NEES 2.22 with 94 % inside with no occluder and with occluders over
+    40 % of the box's width; from half the width on the occluder fills the
+    centred half, the median reads it and no statistic of the box can tell
+    (NEES 37, 75 % inside at 80 %). A Fusion with a size prior drops those
+    boxes (test below).
+    """
+    rng = np.random.default_rng(21)
+    errors, covs = [], []
+    for _ in range(150):
+        truth, boxes, depth = unmodelled_frame(rng, cover=cover)
+        obs = rf.Pipeline(CAMERA, rf.DepthMap()).process(detections=boxes, depth=depth)
+        errors.append(obs.xy - truth)
+        covs.append(obs.cov)
+    e, c = np.vstack(errors), np.vstack(covs)
+    ok = np.isfinite(e).all(axis=1)
+    d2 = np.einsum("ni,nij,nj->n", e[ok], np.linalg.inv(c[ok]), e[ok])
+    if cover < 0.5:
+        assert ok.mean() > 0.99 and 1.5 < d2.mean() <= 4 and np.mean(d2 < 5.991) > 0.9, (d2.mean(), np.mean(d2 < 5.991))
+    else:
+        assert d2.mean() > 10, d2.mean()
 
 
 def test_the_fusion_at_the_defaults_is_never_worse_than_its_better_ranger_on_unmodelled_data():
