@@ -203,7 +203,7 @@ Combination<S> combine(const Estimate<S>* e, std::size_t n, std::uint32_t mask, 
     if (!(mask >> k & 1u) || !e[k].on_ray) continue;
     const S w = S(1) / (e[k].depth_sigma * e[k].depth_sigma);
     weights += w, weighted += w * e[k].depth, ++on_ray;
-    if (e[k].bearing_sigma > bearing_sigma) bearing_sigma = e[k].bearing_sigma, c.bearing_of = k;
+    if (on_ray == 1 || e[k].bearing_sigma > bearing_sigma) bearing_sigma = e[k].bearing_sigma, c.bearing_of = k;
   }
   Cov2<S> info{};
   Point2<S> info_xy{S(0), S(0)};
@@ -306,10 +306,6 @@ std::uint32_t wider_of_pair(const Estimate<S>* e, std::size_t n, std::uint32_t m
   };
   return std::uint32_t{1} << (root_det(e[b].cov) > root_det(e[a].cov) ? b : a);
 }
-
-}  // namespace detail
-
-namespace detail {
 
 // The gate and the weighting of the estimates e[0, n), combined as `fused_as`
 // (e itself, or e with its shares_bearing members on the ray); n <= max_fusion_sources.
