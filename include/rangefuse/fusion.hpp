@@ -155,14 +155,18 @@ RayCoordinates<S> ray_coordinates(const BoxRay<S>& ray) noexcept {
   return {{p.y / det, -p.x / det}, {-u.y / det, u.x / det}};
 }
 
-// G B G^T for the fusion gain G = P W of an estimate of information W in a fusion of covariance P.
+// G B G^T for the fusion gain G = P W of an estimate of information W in a
+// fusion of covariance P, as (G L)(G L)^T with B = L L^T (Cholesky, B's
+// rounding below zero floored), so that its variances are never negative.
 template <class S>
 Cov2<S> through_gain(const Cov2<S>& p, const Cov2<S>& w, const Cov2<S>& b) noexcept {
   const S g11 = p.xx * w.xx + p.xy * w.xy, g12 = p.xx * w.xy + p.xy * w.yy;
   const S g21 = p.xy * w.xx + p.yy * w.xy, g22 = p.xy * w.xy + p.yy * w.yy;
-  const S h11 = g11 * b.xx + g12 * b.xy, h12 = g11 * b.xy + g12 * b.yy;  // G B
-  const S h21 = g21 * b.xx + g22 * b.xy, h22 = g21 * b.xy + g22 * b.yy;
-  return {h11 * g11 + h12 * g12, h11 * g21 + h12 * g22, h21 * g21 + h22 * g22};
+  const S l11 = b.xx > S(0) ? std::sqrt(b.xx) : S(0), l21 = l11 > S(0) ? b.xy / l11 : S(0);
+  const S rest = b.yy - l21 * l21, l22 = rest > S(0) ? std::sqrt(rest) : S(0);
+  const S m11 = g11 * l11 + g12 * l21, m12 = g12 * l22;  // G L, L lower triangular
+  const S m21 = g21 * l11 + g22 * l21, m22 = g22 * l22;
+  return {m11 * m11 + m12 * m12, m11 * m21 + m12 * m22, m21 * m21 + m22 * m22};
 }
 
 // A shares_bearing estimate as one on the ray: its position solved for (Z, t)

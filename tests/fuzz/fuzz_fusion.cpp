@@ -1,10 +1,12 @@
 // libFuzzer harness for fusion.hpp: one to eight random estimates per
 // detection, on the ray (z-depth, sigma_Z, sigma_b) and in the plane (a point
-// with a covariance of condition numbers up to 1e27), NaN and zero sigmas
-// included. Checks, beyond ASan and UBSan: the fused covariance is finite and
-// positive definite whenever an estimate contributed, NaN otherwise; the
+// with a covariance of condition numbers up to 1e27, some sharing the box's
+// bearing), NaN and zero sigmas included, some with a shared part (bias) of
+// their covariance. Checks, beyond ASan and UBSan: the fused covariance is
+// finite and positive definite whenever an estimate contributed, NaN
+// otherwise, and its shared part finite with a non-negative diagonal; the
 // sources are a subset of the usable estimates; a lone usable estimate is
-// returned exactly.
+// returned exactly, its shared part too.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -46,6 +48,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       x.xy = point_on_ray(x.depth);
       x.xy = {x.xy.x + in.in(-2, 2), x.xy.y + in.in(-2, 2)};
       x.cov = {big * c * c + small * s * s, (big - small) * c * s, big * s * s + small * c * c};
+      x.shares_bearing = kind % 4 == 1;
+    }
+    if (kind % 3 == 0) {
+      const double share = in.in(0, 1);
+      x.bias = {share * x.cov.xx, share * x.cov.xy, share * x.cov.yy};
     }
     usable |= std::uint32_t{x.usable()} << k;
   }
@@ -56,11 +63,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   require(f.cov.finite() && f.cov.positive_definite());
+  require(f.bias.finite() && f.bias.xx >= -1e-9 * f.cov.xx && f.bias.yy >= -1e-9 * f.cov.yy);
   if (rangefuse::detail::bit_count(usable) == 1) {
     std::size_t k = 0;
     while (!(usable >> k & 1u)) ++k;
     require(f.depth == e[k].depth && f.xy.x == e[k].xy.x && f.xy.y == e[k].xy.y);
     require(f.cov.xx == e[k].cov.xx && f.cov.xy == e[k].cov.xy && f.cov.yy == e[k].cov.yy);
+    require(f.bias.xx == e[k].bias.xx && f.bias.yy == e[k].bias.yy);
   }
   return 0;
 }
