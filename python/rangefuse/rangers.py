@@ -429,6 +429,19 @@ HAND_SET_PITCH_SIGMA = math.radians(0.5)
 HAND_SET_HEIGHT_SIGMA = 0.02
 
 
+def mount_sigma(name: str, doc: str) -> property:
+    """A GroundPlane sigma of the mount: checked when set, and no longer a hand-set default once set."""
+
+    def get(self) -> float:
+        return self.__dict__["_" + name]
+
+    def set_(self, value: float) -> None:
+        self.__dict__["_" + name] = uncertainty.check_sigma(name, value)
+        self._hand_set = getattr(self, "_hand_set", frozenset()) - {name}
+
+    return property(get, set_, doc=doc)
+
+
 class GroundPlane:
     """Where each box's foot ray meets the ground (the geometric FPV-to-BEV inverse pixel projection).
 
@@ -505,25 +518,8 @@ class GroundPlane:
         self.pixel_sigma = uncertainty.positive_sigma("pixel_sigma", pixel_sigma)
         self.box_sigma = uncertainty.check_sigma("box_sigma", box_sigma)
 
-    @property
-    def pitch_sigma(self) -> float:
-        """Radians: the mount's pitch error beyond its calibration."""
-        return self._pitch_sigma
-
-    @pitch_sigma.setter
-    def pitch_sigma(self, value: float) -> None:
-        self._pitch_sigma = uncertainty.check_sigma("pitch_sigma", value)
-        self._hand_set = getattr(self, "_hand_set", frozenset()) - {"pitch_sigma"}
-
-    @property
-    def height_sigma(self) -> float:
-        """Ground units: the mount's height error beyond its calibration."""
-        return self._height_sigma
-
-    @height_sigma.setter
-    def height_sigma(self, value: float) -> None:
-        self._height_sigma = uncertainty.check_sigma("height_sigma", value)
-        self._hand_set = getattr(self, "_hand_set", frozenset()) - {"height_sigma"}
+    pitch_sigma = mount_sigma("pitch_sigma", "Radians: the mount's pitch error beyond its calibration.")
+    height_sigma = mount_sigma("height_sigma", "Ground units: the mount's height error beyond its calibration.")
 
     def for_camera(self, camera) -> GroundPlane:
         """This ranger as it measures with `camera`: with the calibration of an rf.CalibratedCamera.
