@@ -48,10 +48,17 @@ using engine::WorldPose;
 // The tracker updated with a frame's rows: their ids in c->ids.
 Status update_tracker(PyTracker* tracker, const FrameData& f, const std::uint8_t* second_pass, double t,
                       double fallback_variance, Columns* c) {
-  std::vector<double> xy, boxes;
+  std::vector<double> xy, boxes, independent;
   engine::tracker_inputs(f, *c, &xy, &boxes);
-  const TrackerRows rows{xy.data(),        c->cov.data(),          c->sources.data(), second_pass,
-                         c->height.data(), c->height_sigma.data(), boxes.data()};
+  if (c->biased) {  // filter on the part of each row's cov that is new each frame (Tracker.keep_bias keeps the rest)
+    independent.resize(c->cov.size());
+    for (std::size_t k = 0; k < independent.size(); ++k) {
+      independent[k] = std::isfinite(c->bias[k]) ? c->cov[k] - c->bias[k] : c->cov[k];
+    }
+  }
+  const double* cov = c->biased ? independent.data() : c->cov.data();
+  const TrackerRows rows{xy.data(),   cov, c->sources.data(), second_pass, c->height.data(), c->height_sigma.data(),
+                         boxes.data()};
   return tracker->update_rows(rows, f.boxes.size(), t, fallback_variance, c->ids.data());
 }
 
@@ -97,8 +104,9 @@ auto with_camera(py::handle camera, F&& f) {
   throw py::type_error("camera must be an rf.PinholeCamera or rf.FovCamera, got " + describe(camera));
 }
 
-// One ranger's Measurement columns: (depth, bearing, depth_sigma, bearing_sigma, ground, cov); a ray
-// ranger has no ground (its point is on the box's ray), one that locates the object no sigmas.
+// One ranger's Measurement columns: (depth, bearing, depth_sigma, bearing_sigma, ground, cov, bias); a ray
+// ranger has no ground (its point is on the box's ray), one that locates the object no sigmas, and bias
+// (the part of cov repeated every frame, Estimate::bias) is None when it is zero.
 AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes, OptionalDepthImage depth,
                     OptionalScan scan) {
   py::object owner;
@@ -119,20 +127,24 @@ AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes
   });
   const auto n = static_cast<py::ssize_t>(f.boxes.size());
   std::vector<double> depth_col(f.boxes.size()), sigma(f.boxes.size()), ground(2 * f.boxes.size()),
-      cov(4 * f.boxes.size());
+      cov(4 * f.boxes.size()), bias(4 * f.boxes.size());
+  bool biased = false;
   for (std::size_t i = 0; i < f.boxes.size(); ++i) {
     const Estimate<double>& e = m.estimates[i];
     depth_col[i] = e.depth, sigma[i] = e.depth_sigma;
     ground[2 * i] = e.xy.x, ground[2 * i + 1] = e.xy.y;
     cov[4 * i] = e.cov.xx, cov[4 * i + 1] = cov[4 * i + 2] = e.cov.xy, cov[4 * i + 3] = e.cov.yy;
+    bias[4 * i] = e.bias.xx, bias[4 * i + 1] = bias[4 * i + 2] = e.bias.xy, bias[4 * i + 3] = e.bias.yy;
+    biased = biased || e.bias.xx != 0 || e.bias.yy != 0;
   }
   const py::object none = py::none();
+  const py::object bias_col = biased ? py::object(column(bias, {n, 2, 2})) : none;
   if (m.on_ray) {
     return py::make_tuple(column(depth_col, {n}), column(m.bearing, {n}), column(sigma, {n}),
-                          column(m.bearing_sigma, {n}), none, column(cov, {n, 2, 2}));
+                          column(m.bearing_sigma, {n}), none, column(cov, {n, 2, 2}), bias_col);
   }
   return py::make_tuple(column(depth_col, {n}), column(m.bearing, {n}), none, none, column(ground, {n, 2}),
-                        column(cov, {n, 2, 2}));
+                        column(cov, {n, 2, 2}), bias_col);
 }
 
 // Each estimate's bias from (N, 2, 2) covariances, read as cov is.
@@ -265,6 +277,7 @@ AnyDict process_frame_py(const PlanList& rangers, const std::vector<int>& positi
   out["sources"] = c.fused ? py::object(column(c.sources, {n})) : py::object(py::none());
   out["track_id"] = column(c.ids, {n});
   out["height"] = column(c.height, {n}), out["height_sigma"] = column(c.height_sigma, {n});
+  out["bias_cov"] = c.biased ? py::object(column(c.bias, {n, 2, 2})) : py::object(py::none());
   return out;
 }
 

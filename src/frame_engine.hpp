@@ -170,9 +170,10 @@ void fuse_frame(const Camera& camera, const FrameData& f, const FusionGate<doubl
 // One frame's columns as Observations hold them.
 struct Columns {
   std::vector<double> depth, bearing, range, x, y, cov, depth_sigma, bearing_sigma, height, height_sigma;
+  std::vector<double> bias;  // (n, 2, 2): the part of cov repeated every frame (Estimate::bias); NaN where invalid
   std::vector<std::uint8_t> valid;
   std::vector<std::int64_t> sources, ids;
-  bool sigmas{false}, fused{false};
+  bool sigmas{false}, fused{false}, biased{false};
 
   explicit Columns(std::size_t n)
       : depth(n),
@@ -185,6 +186,7 @@ struct Columns {
         bearing_sigma(n),
         height(n),
         height_sigma(n),
+        bias(4 * n),
         valid(n),
         sources(n),
         ids(n, -1) {}
@@ -198,6 +200,18 @@ struct Columns {
   ObservationRow<double> row(std::size_t i) const {  // as set() left it: cov[4i + 1] == cov[4i + 2]
     const double* c = cov.data() + 4 * i;
     return {depth[i], bearing[i], range[i], x[i], y[i], {c[0], c[1], c[3]}, valid[i] != 0};
+  }
+  // Row i's bias (after set(i, ...)): NaN where the row is invalid.
+  void set_bias(std::size_t i, const Cov2<double>& b) {
+    const double nan = nan_v<double>;
+    const Cov2<double> v = valid[i] ? b : Cov2<double>{nan, nan, nan};
+    const double entries[4] = {v.xx, v.xy, v.xy, v.yy};
+    for (int k = 0; k < 4; ++k) bias[4 * i + k] = entries[k];
+    biased = biased || (valid[i] && (b.xx != 0 || b.yy != 0));
+  }
+  Cov2<double> bias_of(std::size_t i) const {
+    const double* c = bias.data() + 4 * i;
+    return {c[0], c[1], c[3]};
   }
 };
 
@@ -237,6 +251,7 @@ template <class Pose>
 void to_world(const Pose& pose, Columns* out) {
   for (std::size_t i = 0; i < out->valid.size(); ++i) {
     ObservationRow<double> r = out->row(i);
+    if (out->biased && r.valid) out->set_bias(i, bias_to_world(pose, Point2<double>{r.x, r.y}, out->bias_of(i)));
     row_to_world(pose, &r);
     out->set(i, r);
   }
@@ -265,6 +280,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
     for (std::size_t i = 0; i < n; ++i) {
       out->sources[i] = frame_sources(fused[i].sources, positions, index.size());
       out->set(i, observation_row(fused[i].depth, f.rays[i].bearing, fused[i].xy, fused[i].cov));
+      out->set_bias(i, fused[i].bias);
     }
   } else {
     const Measured& m = measured.front();
@@ -272,6 +288,7 @@ Status run_frame(const FramePlan& plan, const Camera& camera, const FrameData& f
     for (std::size_t i = 0; i < n; ++i) {
       const Estimate<double>& e = m.estimates[i];
       out->set(i, observation_row(e.depth, m.bearing[i], e.xy, e.cov));
+      out->set_bias(i, e.bias);
       out->depth_sigma[i] = std::isfinite(e.depth_sigma) ? e.depth_sigma : nan_v<double>;
       out->bearing_sigma[i] = std::isfinite(m.bearing_sigma[i]) ? m.bearing_sigma[i] : nan_v<double>;
     }

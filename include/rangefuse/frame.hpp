@@ -145,6 +145,17 @@ void row_to_world(const Pose& pose, ObservationRow<S>* row) noexcept {
   row->x = world.x, row->y = world.y;
 }
 
+// A row's bias (the part of its covariance repeated every frame) in the world
+// frame of `pose`, at the row's base-frame position: turned with the base
+// frame, R B R^T, without the pose's own covariance, which row_to_world gives
+// the row.
+template <class Pose, class S>
+Cov2<S> bias_to_world(const Pose& pose, const Point2<S>& base, const Cov2<S>& bias) noexcept {
+  Pose exact = pose;
+  for (S& c : exact.cov) c = S(0);
+  return exact.to_world(base, bias);
+}
+
 // The physical height of a valid row's object (rangers.hpp, object_height)
 // from its ideal box, at the default box noise, with the row's range variance
 // the major eigenvalue of its ground covariance (the line of sight).

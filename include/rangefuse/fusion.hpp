@@ -99,8 +99,9 @@ struct Estimate {
   S depth{nan_v<S>}, depth_sigma{nan_v<S>}, bearing_sigma{nan_v<S>};
   Point2<S> xy{nan_v<S>, nan_v<S>};
   Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
-  // The part of cov that is one error shared by every box (a fixed camera's
-  // calibration error); zero: none. Fused through the fusion's gains.
+  // The part of cov that is one error repeated in every frame: shared by every
+  // box (a fixed camera's calibration error) or by the rows of one object (its
+  // height against a size prior); zero: none. Fused through the fusion's gains.
   Cov2<S> bias{};
 
   // A finite, positive depth with a finite position and a positive-definite covariance.
@@ -117,7 +118,7 @@ struct Fused {
   Point2<S> xy{nan_v<S>, nan_v<S>};
   Cov2<S> cov{nan_v<S>, nan_v<S>, nan_v<S>};
   std::uint32_t sources{0};  // bit k: estimate k contributed
-  Cov2<S> bias{};            // the part of cov shared by every box: the members' biases through their gains
+  Cov2<S> bias{};            // the part of cov repeated every frame: the members' biases through their gains
 };
 
 namespace detail {

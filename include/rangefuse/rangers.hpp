@@ -87,7 +87,10 @@ Estimate<S> ray_estimate(const Mount<S>& camera_mount, const BoxRay<S>& ray, S z
 }
 
 // The size prior Z = fy H / h (Trajectories paper, eqs. 1-3) on the ideal box's height;
-// ray is box_ray(camera, box).
+// ray is box_ray(camera, box). Its bias is the class's height spread along the
+// ray, sigma_Z = Z sigma_H / H: one object's height is off by the same share in
+// every frame, an error its track cannot average out (the box edges' is new
+// each frame).
 template <class Camera, class S>
 Estimate<S> size_prior_estimate(const SizePriorParams<S>& p, const Camera& camera, const Box<S>& box,
                                 const BoxRay<S>& ray) noexcept {
@@ -95,7 +98,9 @@ Estimate<S> size_prior_estimate(const SizePriorParams<S>& p, const Camera& camer
   const S z = distance_from_size(focal_y(camera), p.real_height, h);
   const S edge = box_edge_sigma(p.pixel_sigma, p.box_sigma, box.height());
   const S bearing_sigma = bearing_sigma_of_step(ray.bearing_step, edge);
-  return ray_estimate(camera.mount, ray, z, size_prior_sigma(z, h, p.height_sigma, edge), bearing_sigma);
+  Estimate<S> e = ray_estimate(camera.mount, ray, z, size_prior_sigma(z, h, p.height_sigma, edge), bearing_sigma);
+  e.bias = outer(ray.per_depth, z * p.height_sigma);
+  return e;
 }
 
 // The depth map's estimate from the box's statistic z, the MAD of its spread

@@ -74,8 +74,9 @@
 // used once noise_min_pairs pairs were seen (1 before). The scales only grow
 // by default (noise_scale_min = 1): innovations see the noise that changes from
 // frame to frame, not a bias that stays with an object (a person's height
-// against a size prior), which R rightly holds. Up to max_noise_sources
-// distinct masks adapt; others keep R as it is.
+// against a size prior), which an R that holds it rightly keeps (the Python
+// Tracker passes cov - bias_cov and adds the bias back to its tracks). Up to
+// max_noise_sources distinct masks adapt; others keep R as it is.
 #pragma once
 
 #include <algorithm>

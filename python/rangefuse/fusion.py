@@ -43,9 +43,10 @@ class Fusion:
     One ranger alone gives exactly that ranger's result. The Measurement's
     ``sources`` holds, per detection, a bit per contributing ranger (bit k for
     ``rangers[k]``), named in ``source_names``. At most 8 rangers. A member's
-    shared error (``ground_bias_cov``: a GroundPlane's calibration) reaches the
-    fused rows' ``ground_bias_cov`` through the fusion's gains, G B G^T, so a
-    Tracker keeps it as it does the ranger's own.
+    shared error (``ground_bias_cov``: a GroundPlane's calibration, a
+    SizePrior's height spread) reaches the fused rows' ``ground_bias_cov``
+    through the fusion's gains, G B G^T, so a Tracker keeps it as it does the
+    ranger's own.
     """
 
     def __init__(self, rangers_: list, gate: float = 0.997):

@@ -56,9 +56,10 @@ class Observations:
     ``frame`` is "base", or "world" when Pipeline.process was given a pose:
     x, y and cov are then in the world (odom) frame, depth, bearing and range
     still relative to the camera. ``bias_cov`` (N, 2, 2), or None, is the part
-    of ``cov`` that is one error shared by every row and frame (a fixed
-    camera's calibration error, GroundPlane(calibration=)): a Tracker filters
-    on ``cov - bias_cov`` and adds ``bias_cov`` back to its tracks' covariance.
+    of ``cov`` that is one error repeated in every frame, shared by every row
+    (a fixed camera's calibration error, GroundPlane(calibration=)) or by one
+    object's rows (its height against a SizePrior's): a Tracker filters on
+    ``cov - bias_cov`` and adds ``bias_cov`` back to its tracks' covariance.
     """
 
     depth: NDArray[np.float64]
@@ -132,7 +133,7 @@ class Observations:
         obs.class_id, obs.score, obs.xyxy = detections.class_ids, detections.scores, detections.xyxy
         obs.t, obs.source_names = t, source_names
         obs.track_state = np.full(len(obs.depth), None, object)
-        obs.bias_cov = None  # no built-in compiled ranger has a shared error
+        obs.bias_cov = columns["bias_cov"]  # None, or NaN in invalid rows
         return obs
 
     def __len__(self) -> int:
@@ -357,6 +358,8 @@ class Pipeline:
                                      core, frame_t, fallback_variance, second_pass, height_bits)  # fmt: skip
             obs = Observations.from_columns(columns, detections, t=t, source_names=names)
             obs.frame = "base" if pose is None else "world"
+            if core is not None:  # the compiled update filtered on cov - bias_cov; the track keeps the rest
+                tracker.keep_bias(obs.track_id, obs.bias_cov)
             return obs
 
         if tracker is None:

@@ -54,9 +54,11 @@ class Measurement:
     ground_cov : ndarray (N, 2, 2) or None
         Covariance of `ground`, for rangers that locate the object themselves.
     ground_bias_cov : ndarray (N, 2, 2) or None
-        The part of `ground_cov` that is one error shared by every row and every
-        frame (a fixed camera's calibration error, GroundPlane(calibration=)):
-        a Tracker filters on the rest and adds it back to its tracks.
+        The part of the covariance that is one error repeated in every frame,
+        shared by every row (a fixed camera's calibration error,
+        GroundPlane(calibration=)) or by one object's rows (its height against
+        a SizePrior's): a Tracker filters on the rest and adds it back to its
+        tracks.
     shares_bearing : bool
         Whether `ground` is read at the box's centre column (a foot point), so
         that its error across the ray through the box is the box's bearing
@@ -126,10 +128,11 @@ class Ranger(Protocol):
 
 def compiled_measure(plan, camera, detections, depth=None, scan=None) -> Measurement:
     """A built-in ranger's Measurement from the compiled rangers (bind_frame.cpp, uncertainty.hpp)."""
-    z, bearing, depth_sigma, bearing_sigma, ground, cov = _measure(plan, camera, detections.xyxy, depth, scan)
+    z, bearing, depth_sigma, bearing_sigma, ground, cov, bias = _measure(plan, camera, detections.xyxy, depth, scan)
     if ground is not None:
-        return Measurement(z, bearing, ground, ground_cov=cov)
-    return Measurement(z, bearing, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma, ray_cov=cov)
+        return Measurement(z, bearing, ground, ground_cov=cov, ground_bias_cov=bias)
+    return Measurement(z, bearing, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma, ray_cov=cov,
+                       ground_bias_cov=bias)  # fmt: skip
 
 
 def focal_y(camera) -> float:
@@ -161,7 +164,10 @@ class SizePrior:
     docs/conventions.md). The height reads the top and bottom edges, sigma_h =
     sqrt(2) sigma_e, so sigma_Z / Z = sqrt((sigma_H / H)^2 + (sigma_h / h)^2)
     (first-order propagation of Z = fy H / h); the bearing reads the centre
-    column, sigma_e / sqrt(2), through the camera model.
+    column, sigma_e / sqrt(2), through the camera model. The height spread's
+    part, Z sigma_H / H along the ray, is the rows' ``ground_bias_cov``: one
+    object is off by the same share in every frame, so a Tracker keeps it
+    instead of averaging it away.
 
     Its range comes from the box height (``range_from_box_height``), so its
     observations carry no physical height for a tracker's size cue.
@@ -584,7 +590,8 @@ class InversePixelProjection(_core.InversePixelProjection):
     ``locate``, ``fit``) with a noise model: its distance K2 / h is a size
     prior, so it takes SizePrior's (``height_sigma`` the relative spread of
     K2 over objects, ``pixel_sigma`` and ``box_sigma`` the box edges' noise),
-    settable per instance, by keyword or attribute, and kept by pickle. Its
+    settable per instance, by keyword or attribute, and kept by pickle. As
+    SizePrior's, its height spread's part is the rows' ``ground_bias_cov``. Its
     range comes from the box height (``range_from_box_height``), so its rows
     carry no measured height.
     """
@@ -626,12 +633,14 @@ class InversePixelProjection(_core.InversePixelProjection):
         bearing_sigma = uncertainty.bearing_sigma(camera, boxes, self.pixel_sigma, bearing_of=self.bearing,
                                                   box_sigma=self.box_sigma)  # fmt: skip
         cov = uncertainty.depth_bearing_cov(forward, bearing, depth_sigma, bearing_sigma)
+        # SizePrior's bias: the object's own K2 is off by the same share in every frame
+        bias = uncertainty.depth_bearing_cov(forward, bearing, forward * self.height_sigma, 0.0)
         if mount is not None and not mount.is_identity and n:
             ground = mount.to_base(np.column_stack([forward, -lateral, np.zeros(n)]))[:, :2]
             turn = mount.rotation[:2, :2]
-            cov = turn @ cov @ turn.T
+            cov, bias = turn @ cov @ turn.T, turn @ bias @ turn.T
         return Measurement(forward, bearing, ground=ground, depth_sigma=depth_sigma, bearing_sigma=bearing_sigma,
-                           ground_cov=cov, shares_bearing=True)  # fmt: skip
+                           ground_cov=cov, ground_bias_cov=bias, shares_bearing=True)  # fmt: skip
 
 
 def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:

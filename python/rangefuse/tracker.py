@@ -484,9 +484,10 @@ class Tracker:
         """Each assigned track's shared error: its last observation's bias_cov (zero without one)."""
         if bias is None and not self._bias:
             return  # no shared error seen yet
-        for i, track_id in enumerate(np.asarray(ids).tolist()):
-            if track_id >= 0:
-                self._bias[track_id] = np.zeros((2, 2)) if bias is None else bias[i].copy()
+        ids = np.asarray(ids)
+        assigned = ids >= 0
+        rows = np.zeros((int(assigned.sum()), 2, 2)) if bias is None else np.array(bias[assigned], dtype=np.float64)
+        self._bias.update(zip(ids[assigned].tolist(), rows))
 
     def second_pass(self, scores) -> np.ndarray | None:
         """The rows left to the second pass: scores below score_threshold (NaN: none); None without one."""

@@ -40,6 +40,11 @@ TEST_CASE("the size prior is fy H / h with its first-order sigma on the box's ra
   CHECK(e.cov.xx == Approx(sz * sz).epsilon(1e-12));
   CHECK(e.cov.xy == Approx(-t * sz * sz).epsilon(1e-12));
   CHECK(e.cov.yy == Approx(t * t * sz * sz + (z / c2) * (z / c2) * sb * sb).epsilon(1e-12));
+  // The bias is the height spread's part alone, along the ray: J diag((0.07 z)^2, 0) J^T.
+  const double sh = 0.07 * z;
+  CHECK(e.bias.xx == Approx(sh * sh).epsilon(1e-12));
+  CHECK(e.bias.xy == Approx(-t * sh * sh).epsilon(1e-12));
+  CHECK(e.bias.yy == Approx(t * t * sh * sh).epsilon(1e-12));
 }
 
 TEST_CASE("the depth map's sigma adds the spread, the sensor and the shared error in quadrature", "[rangers]") {

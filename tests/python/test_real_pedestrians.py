@@ -165,3 +165,52 @@ def test_the_tracker_keeps_real_people_through_detector_jitter_at_its_defaults(s
     idf1 = np.mean([r[0] for r in runs])
     assert idf1 >= 0.9, runs
     assert np.mean([r[2] for r in runs]) > 0.85, runs  # 10 % missed caps MOTA at 0.9
+
+
+def track_errors(ranger, data, camera, shared=True):
+    """(mean NEES along the line of sight, across it, 2-dof mean NEES, share inside the 95 % ellipse) of the
+    confirmed tracks of a default Tracker on the annotated boxes, each track scored against the ground
+    position of the person of its row; with shared=False the rows' bias_cov is filtered as frame noise."""
+    pipeline, tracker = rf.Pipeline(camera, ranger), rf.Tracker()
+    camera_xy = np.array([camera.mount.x, camera.mount.y])
+    along, across, d2 = [], [], []
+    for frame in np.unique(data.frame):
+        rows = np.flatnonzero(data.frame == frame)
+        obs = pipeline.process(detections=data.boxes[rows], t=(frame - 1) / data.fps)
+        if not shared:
+            obs.bias_cov = None
+        person = dict(zip(tracker.update(obs).tolist(), rows.tolist()))
+        for track in tracker.active():
+            if track.state != "confirmed" or track.id not in person:
+                continue
+            truth = data.world_xy[person[track.id]]
+            e, cov = track.position - truth, track.position_cov
+            u = (truth - camera_xy) / np.linalg.norm(truth - camera_xy)
+            for axis, out in ((u, along), (np.array([-u[1], u[0]]), across)):
+                out.append((e @ axis) ** 2 / (axis @ cov @ axis))
+            d2.append(e @ np.linalg.solve(cov, e))
+    d2 = np.array(d2)
+    return float(np.mean(along)), float(np.mean(across)), float(d2.mean()), float(np.mean(d2 < CHI2_95))
+
+
+def test_size_prior_tracks_keep_each_persons_height_error_on_real_people(scene):
+    """A person's height is off the class's 1.7 m by the same share in every frame: the size prior's
+    bias_cov, which a Tracker adds back to the track instead of averaging it away.
+
+    When written, on the annotated boxes: the size prior's tracks have along-sight NEES 1.33 (17.1 with
+    the height spread filtered as frame noise: 12 % inside the 95 % ellipse), the Fusion's 0.71 (1.29:
+    the ground plane leads it). Across the line of sight both are 3.3-3.5 against the ground plane's
+    1.3: the camera's 1.6 deg roll puts a person's mid-body about 2 px beside their feet in a 155 px
+    box, so the box's centre column, which a size prior reads at mid-body, is 2 cm from the
+    bottom-centre foot point the ground truth was made from (the size prior's rows are 2.2 cm off it on
+    average); tracks average the bearing's noise below that. Mean 2-dof NEES 5.1
+    with 60 % inside (size prior), 4.1 with 76 % (Fusion), 1.6 with 95 % (ground plane).
+    """
+    data, fit, _, _ = scene
+    size_prior = track_errors(rf.SizePrior(), data, fit.camera)
+    assert 0.7 < size_prior[0] < 2.0 and size_prior[1] < 5.0, size_prior
+    assert track_errors(rf.SizePrior(), data, fit.camera, shared=False)[0] > 8.0
+    fused = track_errors(rf.Fusion([rf.GroundPlane(), rf.SizePrior()]), data, fit.camera)
+    assert 0.4 < fused[0] < 2.0 and fused[1] < 5.0, fused
+    ground = track_errors(rf.GroundPlane(), data, fit.camera)
+    assert ground[2] < 2.5 and ground[3] > 0.9, ground

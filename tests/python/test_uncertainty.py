@@ -204,19 +204,20 @@ LEVEL_TRUTH = rf.PinholeCamera(
 )
 
 
-def people_boxes(rng, xy, truth=CALIBRATED_TRUTH):
-    """Boxes of 1.7 m people standing at ground points xy, each edge off by hypot(1, 0.02 h) px.
+def people_boxes(rng, xy, truth=CALIBRATED_TRUTH, heights=1.7):
+    """Boxes of people `heights` m tall (1.7, or one per point) standing at ground points xy, each edge
+    off by hypot(1, 0.02 h) px.
 
     The foot and the head are projected; the box is h = their rows' difference tall and 0.4 h wide,
     centred on the foot's column.
     """
 
     def pixels(z):
-        body = truth.mount.from_base(np.column_stack([xy, np.full(len(xy), z)]))
+        body = truth.mount.from_base(np.column_stack([xy, np.broadcast_to(z, len(xy))]))
         return truth.project(np.column_stack([-body[:, 1], -body[:, 2], body[:, 0]])).T
 
     u, v = pixels(0.0)
-    h = v - pixels(1.7)[1]
+    h = v - pixels(heights)[1]
     edges = rng.normal(0.0, 1.0, (len(xy), 4)) * np.hypot(1.0, 0.02 * h)[:, None]
     return np.column_stack([u - 0.2 * h, v - h, u + 0.2 * h, v]) + edges
 
@@ -355,17 +356,89 @@ def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out(fused):
     assert inside_as_independent < 0.85 and np.mean(independent) > 3.5, (independent.mean(), inside_as_independent)
 
 
-def test_the_shared_error_turns_with_the_base_frame_into_the_world():
-    """In the world frame bias_cov is R B R^T: the pose's own covariance goes to cov, not to the shared part."""
+def test_a_size_priors_bias_is_the_spread_of_its_points_over_the_class_heights():
+    """Brute force: the ground points of SizePrior(H) for 4000 heights H ~ N(1.7, 0.07 x 1.7) have the
+    covariance bias_cov (exactly: the point is linear in Z = fy H / h), through a mounted camera."""
+    rng = np.random.default_rng(3)
+    xy = ground_spots(rng, 4)
+    boxes = people_boxes(rng, xy)
+    m = rf.SizePrior().measure(CALIBRATED_TRUTH, rf.Detections(boxes))
+    heights = rng.normal(1.7, 0.07 * 1.7, 4000)
+    points = np.array([rf.Pipeline(CALIBRATED_TRUTH, rf.SizePrior(h)).process(detections=boxes).xy for h in heights])
+    for i in range(len(boxes)):
+        sample = np.cov(points[:, i].T)
+        np.testing.assert_allclose(m.ground_bias_cov[i], sample, rtol=0.06, atol=0.06 * sample[0, 0])
+    assert np.all(np.linalg.eigvalsh(m.cov(CALIBRATED_TRUTH, boxes) - m.ground_bias_cov) > 0)  # the edges' rest
+
+
+def test_a_size_prior_track_keeps_each_persons_height_error():
+    """10 scenes of 8 people walking 20 s at 10 Hz on the level camera, each person of a height of their
+    own (N(1.7, 0.07 x 1.7), as SizePrior's height_sigma says), drawn once; confirmed tracks against
+    the truth.
+
+    A person's height is off by the same share in every frame, so a track cannot average it out.
+    Filtered as frame noise it makes tracks too confident along the line of sight (mean NEES 8.0,
+    59 % inside the 95 % ellipse when written); kept as each track's own bias (the size prior's
+    bias_cov) it gives 2.0 and 95 %. Each track is scored against the person of its row. The one-call
+    Pipeline (compiled frame and update) and a Tracker updated with a Pipeline's observations agree
+    to the last digit.
+    """
+    import copy
+
+    d2 = {"shared": [], "as independent": []}
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        start = np.column_stack([rng.uniform(12, 35, 8), rng.uniform(-8, 8, 8)])
+        heading = rng.uniform(0, 2 * math.pi, 8)
+        velocity = 1.4 * np.column_stack([np.cos(heading), np.sin(heading)])
+        heights = rng.normal(1.7, 0.07 * 1.7, 8)
+        one_call = rf.Pipeline(LEVEL_TRUTH, rf.SizePrior(), tracker=rf.Tracker())
+        pipeline = rf.Pipeline(LEVEL_TRUTH, rf.SizePrior())
+        trackers = {"shared": rf.Tracker(), "as independent": rf.Tracker()}
+        for k in range(200):
+            xy = start + velocity * 0.1 * k
+            boxes = people_boxes(rng, xy, LEVEL_TRUTH, heights)
+            who = np.flatnonzero(in_view(boxes, xy, LEVEL_TRUTH))
+            obs = pipeline.process(detections=boxes[who], t=0.1 * k)
+            assert obs.bias_cov is not None
+            independent = copy.copy(obs)
+            independent.bias_cov = None
+            ids = {"shared": trackers["shared"].update(obs)}
+            ids["as independent"] = trackers["as independent"].update(independent)
+            np.testing.assert_array_equal(one_call.process(detections=boxes[who], t=0.1 * k).track_id, ids["shared"])
+            compiled = {t.id: t.position_cov for t in one_call.tracker.active()}
+            for name, tracker in trackers.items():
+                person = dict(zip(ids[name].tolist(), who.tolist()))  # each track's person: its row's
+                for track in tracker.active():
+                    if name == "shared":
+                        np.testing.assert_allclose(compiled[track.id], track.position_cov, rtol=1e-12, atol=0)
+                    if k >= 20 and track.state == "confirmed" and track.id in person:
+                        e = track.position - xy[person[track.id]]
+                        d2[name].append(e @ np.linalg.solve(track.position_cov, e))
+    shared, independent = np.array(d2["shared"]), np.array(d2["as independent"])
+    assert 0.9 < np.mean(shared < 5.991) < 0.98 and 1.5 < shared.mean() < 2.6, (shared.mean(), np.mean(shared < 5.991))
+    assert np.mean(independent < 5.991) < 0.7 and independent.mean() > 5, (independent.mean(),)
+
+
+@pytest.mark.parametrize("ranger", ["ground plane", "size prior"])
+@pytest.mark.parametrize("planar", [True, False], ids=["Pose2D", "Pose3D"])
+def test_the_shared_error_turns_with_the_base_frame_into_the_world(ranger, planar):
+    """In the world frame bias_cov is A B A^T, A the top-left 2x2 of the pose's rotation (scipy's, from
+    its roll, pitch and yaw): the pose's own covariance goes to cov, not to the shared part. The ground
+    plane runs in Python, the size prior compiled."""
+    rotation = require_module("scipy.spatial.transform").Rotation
     rng = np.random.default_rng(5)
     fit = calibrated(rng)
     boxes = people_boxes(rng, ground_spots(rng, 5))
-    pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit))
+    pipeline = rf.Pipeline(fit.camera, rf.GroundPlane(calibration=fit) if ranger == "ground plane" else rf.SizePrior())
     base = pipeline.process(detections=boxes)
-    pose = rf.Pose2D(3.0, -1.0, 0.6, cov=np.diag([0.01, 0.02, 0.003]))
+    angles = (0.0, 0.0, 0.6) if planar else (0.05, -0.08, 0.6)
+    if planar:
+        pose = rf.Pose2D(3.0, -1.0, 0.6, cov=np.diag([0.01, 0.02, 0.003]))
+    else:
+        pose = rf.Pose3D(3.0, -1.0, 0.2, *angles, cov=np.diag([0.01, 0.02, 0.01, 0.001, 0.002, 0.003]))
     world = pipeline.process(detections=boxes, pose=pose)
-    c, s = math.cos(0.6), math.sin(0.6)
-    turn = np.array([[c, -s], [s, c]])
+    turn = rotation.from_euler("xyz", angles).as_matrix()[:2, :2]
     np.testing.assert_allclose(world.bias_cov, turn @ base.bias_cov @ turn.T, rtol=1e-12, atol=1e-15)
     assert np.all(np.linalg.eigvalsh(world.cov - world.bias_cov) > 0)  # the rest stays a covariance
 

@@ -392,11 +392,13 @@ def standing_tracks(seed, with_pose):
 
 def test_a_robot_weaving_at_30_deg_per_s_sees_standing_people_stand_in_the_world_frame():
     """Measured over 6 seeds: with the pose every standing person keeps one track for at least 98.6 %
-    of their detections and ends at 0.00-0.22 m/s; without it (the base frame) their tracks break
-    (16-81 % kept) and the fastest of the four ends at 1.3-8 m/s."""
+    of their detections and ends at 0.00-0.27 m/s; without it (the base frame) their tracks break
+    (16-81 % kept) and the fastest of the four ends at 1.3-8 m/s. (The size prior's height spread is
+    each person's own error, not the frame's, so the tracks filter on the box edges' noise alone and
+    follow it: 0.00-0.22 m/s when the height spread was filtered as frame noise.)"""
     for seed in range(6):
         kept, speeds = standing_tracks(seed, with_pose=True)
-        assert min(kept) >= 0.9 and len(speeds) == 4 and max(speeds) < 0.25, (seed, kept, speeds)
+        assert min(kept) >= 0.9 and len(speeds) == 4 and max(speeds) < 0.35, (seed, kept, speeds)
         kept, speeds = standing_tracks(seed, with_pose=False)
         assert min(kept) < 0.9 and max(speeds) > 1.0, (seed, kept, speeds)
 
