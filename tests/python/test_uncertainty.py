@@ -356,15 +356,19 @@ def test_a_tracker_keeps_a_calibration_error_it_cannot_average_out(fused):
     assert inside_as_independent < 0.85 and np.mean(independent) > 3.5, (independent.mean(), inside_as_independent)
 
 
-def test_a_size_priors_bias_is_the_spread_of_its_points_over_the_class_heights():
-    """Brute force: the ground points of SizePrior(H) for 4000 heights H ~ N(1.7, 0.07 x 1.7) have the
-    covariance bias_cov (exactly: the point is linear in Z = fy H / h), through a mounted camera."""
+@pytest.mark.parametrize("ranger", ["size prior", "inverse pixel projection"])
+def test_a_size_priors_bias_is_the_spread_of_its_points_over_the_class_heights(ranger):
+    """Brute force: the ground points of SizePrior(H) for 4000 heights H ~ N(1.7, 0.07 x 1.7) (of
+    InversePixelProjection(k2=K) for K ~ N(7500, 0.07 x 7500)) have the covariance bias_cov (exactly:
+    the point is linear in Z = fy H / h, in K2 / h), through a mounted camera."""
     rng = np.random.default_rng(3)
     xy = ground_spots(rng, 4)
     boxes = people_boxes(rng, xy)
-    m = rf.SizePrior().measure(CALIBRATED_TRUTH, rf.Detections(boxes))
-    heights = rng.normal(1.7, 0.07 * 1.7, 4000)
-    points = np.array([rf.Pipeline(CALIBRATED_TRUTH, rf.SizePrior(h)).process(detections=boxes).xy for h in heights])
+    make = rf.SizePrior if ranger == "size prior" else lambda k: rf.InversePixelProjection(k2=k)
+    nominal = 1.7 if ranger == "size prior" else 7500.0
+    m = make(nominal).measure(CALIBRATED_TRUTH, rf.Detections(boxes))
+    drawn = rng.normal(nominal, 0.07 * nominal, 4000)
+    points = np.array([rf.Pipeline(CALIBRATED_TRUTH, make(k)).process(detections=boxes).xy for k in drawn])
     for i in range(len(boxes)):
         sample = np.cov(points[:, i].T)
         np.testing.assert_allclose(m.ground_bias_cov[i], sample, rtol=0.06, atol=0.06 * sample[0, 0])
