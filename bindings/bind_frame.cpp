@@ -48,17 +48,11 @@ using engine::WorldPose;
 // The tracker updated with a frame's rows: their ids in c->ids.
 Status update_tracker(PyTracker* tracker, const FrameData& f, const std::uint8_t* second_pass, double t,
                       double fallback_variance, Columns* c) {
-  std::vector<double> xy, boxes, independent;
+  std::vector<double> xy, boxes;
   engine::tracker_inputs(f, *c, &xy, &boxes);
-  if (c->biased) {  // filter on the part of each row's cov that is new each frame (Tracker.keep_bias keeps the rest)
-    independent.resize(c->cov.size());
-    for (std::size_t k = 0; k < independent.size(); ++k) {
-      independent[k] = std::isfinite(c->bias[k]) ? c->cov[k] - c->bias[k] : c->cov[k];
-    }
-  }
-  const double* cov = c->biased ? independent.data() : c->cov.data();
-  const TrackerRows rows{xy.data(),   cov, c->sources.data(), second_pass, c->height.data(), c->height_sigma.data(),
-                         boxes.data()};
+  const TrackerRows rows{
+      xy.data(),        c->cov.data(),          c->sources.data(), second_pass,
+      c->height.data(), c->height_sigma.data(), boxes.data(),      c->biased ? c->bias.data() : nullptr};
   return tracker->update_rows(rows, f.boxes.size(), t, fallback_variance, c->ids.data());
 }
 

@@ -101,12 +101,13 @@ TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj)
 }
 
 // update(xy (N, 2), cov (N, 2, 2) or None, t, fallback_variance, sources (N,) or None,
-// second_pass (N,) bool or None, height and height_sigma (N,) or None, boxes (N, 4) or None)
-// -> track id per row (-1: not tracked).
+// second_pass (N,) bool or None, height and height_sigma (N,) or None, boxes (N, 4) or None,
+// bias (N, 2, 2) or None: the part of cov repeated every frame) -> track id per row (-1: not tracked).
 py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalArrayLike cov_obj, double t,
                                  double fallback_variance, OptionalArrayLike sources_obj,
                                  OptionalArrayLike second_pass_obj, OptionalArrayLike height_obj,
-                                 OptionalArrayLike height_sigma_obj, OptionalArrayLike boxes_obj) {
+                                 OptionalArrayLike height_sigma_obj, OptionalArrayLike boxes_obj,
+                                 OptionalArrayLike bias_obj) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
   const Contiguous xy(as_float64_array(xy_obj, "xy"));
   if (xy.ndim() != 2 || xy.shape(1) != 2) throw py::value_error("xy must have shape (N, 2), got " + shape_text(xy));
@@ -116,6 +117,14 @@ py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalA
     cov = Contiguous(as_float64_array(cov_obj, "cov"));
     if (cov.ndim() != 3 || cov.shape(0) != n || cov.shape(1) != 2 || cov.shape(2) != 2) {
       throw py::value_error("cov must have shape (N, 2, 2) with N = " + std::to_string(n) + ", got " + shape_text(cov));
+    }
+  }
+  Contiguous bias;
+  if (!bias_obj.is_none()) {
+    bias = Contiguous(as_float64_array(bias_obj, "bias"));
+    if (bias.ndim() != 3 || bias.shape(0) != n || bias.shape(1) != 2 || bias.shape(2) != 2) {
+      throw py::value_error("bias must have shape (N, 2, 2) with N = " + std::to_string(n) + ", got " +
+                            shape_text(bias));
     }
   }
   using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
@@ -156,7 +165,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalA
                            second_pass.data(),
                            given(height_obj, height),
                            given(height_sigma_obj, height_sigma),
-                           given(boxes_obj, boxes)};
+                           given(boxes_obj, boxes),
+                           given(bias_obj, bias)};
     status = tracker.update_rows(rows, static_cast<std::size_t>(n), t, fallback_variance, ids.mutable_data());
   }
   if (status != Status::too_late) raise_if_failed(status);  // refused late: ids -1, counted in refused
@@ -166,7 +176,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalA
 // The live tracks as arrays, oldest (lowest id) first: id (K,), state (K,) as
 // 0 tentative, 1 confirmed, 2 coasting, x (K, 4) = (x, y, vx, vy), P (K, 4, 4)
 // the manoeuvring model's probability (K,), the height (m) and its sigma (K,),
-// and the predicted box (K, 4) (pixels), NaN unknown.
+// the predicted box (K, 4) (pixels), NaN unknown, and the last observation's bias (K, 2, 2).
 TrackArrays tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
@@ -181,6 +191,7 @@ TrackArrays tracks(const PyTracker& tracker) {
   py::array_t<double> x({k, py::ssize_t{4}});
   py::array_t<double> cov({k, py::ssize_t{4}, py::ssize_t{4}});
   py::array_t<double> manoeuvre(k), height(k), height_sigma(k), box({k, py::ssize_t{4}});
+  py::array_t<double> bias({k, py::ssize_t{2}, py::ssize_t{2}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackView<double>& v = views[static_cast<std::size_t>(i)];
     id.mutable_data()[i] = v.id;
@@ -192,8 +203,10 @@ TrackArrays tracks(const PyTracker& tracker) {
     height.mutable_data()[i] = v.height, height_sigma.mutable_data()[i] = std::sqrt(v.height_var);
     double* b = box.mutable_data() + 4 * i;
     b[0] = v.box.x1, b[1] = v.box.y1, b[2] = v.box.x2, b[3] = v.box.y2;
+    double* s = bias.mutable_data() + 4 * i;
+    s[0] = v.bias[0], s[1] = s[2] = v.bias[1], s[3] = v.bias[2];
   }
-  return py::make_tuple(id, state, x, cov, manoeuvre, height, height_sigma, box);
+  return py::make_tuple(id, state, x, cov, manoeuvre, height, height_sigma, box, bias);
 }
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
@@ -285,10 +298,11 @@ py::tuple get_state(const PyTracker& tracker) {
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
   py::array_t<double> model_x({k, py::ssize_t{2}, py::ssize_t{4}});
   py::array_t<double> model_p({k, py::ssize_t{2}, py::ssize_t{4}, py::ssize_t{4}}), mu({k, py::ssize_t{2}});
-  py::array_t<double> height({k, py::ssize_t{2}}), box({k, py::ssize_t{box_state_size}});
+  py::array_t<double> height({k, py::ssize_t{2}}), box({k, py::ssize_t{box_state_size}}), bias({k, py::ssize_t{3}});
   for (py::ssize_t i = 0; i < k; ++i) {
     const TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
     height.mutable_data()[2 * i] = r.height, height.mutable_data()[2 * i + 1] = r.height_var;
+    std::copy(r.bias, r.bias + 3, bias.mutable_data() + 3 * i);
     box_state_to(r, box.mutable_data() + box_state_size * i);
     std::copy(&r.model_x[0][0], &r.model_x[0][0] + 8, model_x.mutable_data() + 8 * i);
     std::copy(&r.model_p[0][0], &r.model_p[0][0] + 32, model_p.mutable_data() + 32 * i);
@@ -308,10 +322,10 @@ py::tuple get_state(const PyTracker& tracker) {
       py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
                      o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max,
                      o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue, o.iou_weight);
-  return py::make_tuple(5, options, tracker.capacity(), tracker.keep_history(),
+  return py::make_tuple(6, options, tracker.capacity(), tracker.keep_history(),
                         py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
                         histories, finished, tentative_missed, noise, model_x, model_p, mu, height, core.max_delay(),
-                        box);
+                        box, bias);
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -387,6 +401,17 @@ void restore_heights(const py::tuple& state, std::vector<TrackRecord<double>>& r
   }
 }
 
+// The biases (xx, xy, yy) of a version-6 state into its records (older: none).
+void restore_biases(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
+  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  const Doubles bias(state[21]);
+  if (bias.size() != 3 * static_cast<py::ssize_t>(records.size())) {
+    throw py::value_error("tracker state: the track arrays differ in length");
+  }
+  for (std::size_t i = 0; i < records.size(); ++i)
+    std::copy(bias.data() + 3 * i, bias.data() + 3 * i + 3, records[i].bias);
+}
+
 // The box state of a version-5 state into its records (older: unknown).
 void restore_boxes(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
   using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
@@ -401,7 +426,7 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
   if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
         (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20) ||
-        (version == 5 && state.size() == 21))) {
+        (version == 5 && state.size() == 21) || (version == 6 && state.size() == 22))) {
     throw py::value_error("tracker state: not a state saved by this version of rangefuse");
   }
   const double max_delay = version >= 4 ? state[19].cast<double>() : 0.0;  // older: no late updates
@@ -434,6 +459,7 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   if (version >= 3) restore_models(state, records);
   if (version >= 4) restore_heights(state, records);
   if (version >= 5) restore_boxes(state, records);
+  if (version >= 6) restore_biases(state, records);
   std::vector<FinishedHistory> finished = histories_from(state[12].cast<py::list>());
   std::vector<NoiseSource<double>> noise;
   if (version >= 2) {
@@ -486,8 +512,9 @@ Status PyTracker::update_rows(const TrackerRows& rows, std::size_t n, double t, 
   for (std::size_t i = 0; i < n; ++i) {
     const auto source = static_cast<std::uint32_t>(rows.sources ? rows.sources[i] : 0);
     const double* row_cov = rows.cov ? rows.cov + 4 * i : nullptr;
+    const double* row_bias = rows.bias ? rows.bias + 4 * i : nullptr;
     PositionObservation<double>& z = observations_[i];
-    z = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, source, fallback_variance);
+    z = tracker_observation(xy[2 * i], xy[2 * i + 1], row_cov, row_bias, source, fallback_variance);
     z.second_pass = rows.second_pass && rows.second_pass[i];
     if (rows.height && rows.height_sigma) {
       z.height = rows.height[i], z.height_var = rows.height_sigma[i] * rows.height_sigma[i];
@@ -581,7 +608,7 @@ void bind_tracker(py::module_& m) {
            py::arg("size_cue") = true, py::arg("max_delay") = 0.0, py::arg("iou_weight") = 0.0)
       .def("update", &update, py::arg("xy"), py::arg("cov"), py::arg("t"), py::arg("fallback_variance"),
            py::arg("sources") = py::none(), py::arg("second_pass") = py::none(), py::arg("height") = py::none(),
-           py::arg("height_sigma") = py::none(), py::arg("boxes") = py::none())
+           py::arg("height_sigma") = py::none(), py::arg("boxes") = py::none(), py::arg("bias") = py::none())
       .def("consistency", &consistency)
       .def("tracks", &tracks)
       .def("histories", &histories, py::arg("min_length") = 1)

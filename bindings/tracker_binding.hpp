@@ -99,6 +99,7 @@ struct TrackerRows {
   const double* height{nullptr};
   const double* height_sigma{nullptr};
   const double* boxes{nullptr};
+  const double* bias{nullptr};  // (n, 2, 2): the part of cov repeated every frame (PositionObservation's bias)
 };
 
 class PyTracker {

@@ -8,7 +8,9 @@
 // fusion (frame.hpp, as the Python pipeline's one-call frame runs them) gives
 // the REP-103 ground position and its covariance,
 // which the Kalman tracker takes as its measurement noise (tracker.hpp:
-// constant velocity, chi-square gate, optimal assignment, track states).
+// constant velocity, chi-square gate, optimal assignment, track states), with
+// the part of it that repeats every frame (the size prior's height spread) as
+// the track's bias.
 // The camera rides a moving base: each frame's odometry pose (Pose2D,
 // uncertainty.hpp) takes the fused row and its covariance into the world
 // (odom) frame (frame.hpp, row_to_world), where the tracker runs, so the robot's own motion does not
@@ -144,10 +146,13 @@ int main() {
     fuse_boxes(camera.value, gate.value, sources, 3, &ray, 1, &fused);
     if (fused.sources != 7u) return 1;  // the three agree on this scene
     ObservationRow<float> row = observation_row(fused.depth, ray.bearing, fused.xy, fused.cov);
+    // The size prior's height spread, through the fusion's gains, is the same in every frame: the
+    // track carries it instead of averaging it away (tracker.hpp, PositionObservation's bias).
+    const Cov2<float> bias = bias_to_world(base, Point2<float>{row.x, row.y}, fused.bias);
     row_to_world(base, &row);  // the fusion's covariance and the pose's
     if (!row.valid) return 1;
     track.value.add(kFrameSeconds * frame, row.y);
-    const PositionObservation<float> seen = tracker_observation(row, 0u, 0.25f);
+    const PositionObservation<float> seen = tracker_observation(row, bias, 0u, 0.25f);
     const float t = kFrameSeconds * static_cast<float>(frame);
     std::int64_t id = -1;
     if (in_order.update(&seen, 1, t, &id) != Status::ok || id != 0) return 1;

@@ -187,12 +187,33 @@ PositionObservation<S> tracker_observation(S x, S y, const S* cov, std::uint32_t
   return {x, y, fallback_variance, S(0), fallback_variance, source};
 }
 
+// As above, with the row-major bias (null: none), the part of cov repeated in
+// every frame (Estimate::bias), kept only with cov itself.
+template <class S>
+PositionObservation<S> tracker_observation(S x, S y, const S* cov, const S* bias, std::uint32_t source,
+                                           S fallback_variance) noexcept {
+  PositionObservation<S> z = tracker_observation(x, y, cov, source, fallback_variance);
+  if (bias && cov && symmetric_positive_definite(cov)) {
+    z.bias_xx = bias[0], z.bias_xy = (bias[1] + bias[2]) / S(2), z.bias_yy = bias[3];
+  }
+  return z;
+}
+
 // The tracker's observation of a row (invalid rows are NaN: not tracked).
 template <class S>
 PositionObservation<S> tracker_observation(const ObservationRow<S>& row, std::uint32_t source,
                                            S fallback_variance) noexcept {
   const S cov[4] = {row.cov.xx, row.cov.xy, row.cov.xy, row.cov.yy};
   return tracker_observation(row.x, row.y, cov, source, fallback_variance);
+}
+
+// The tracker's observation of a row and its bias (a fusion's Fused::bias, in the row's frame).
+template <class S>
+PositionObservation<S> tracker_observation(const ObservationRow<S>& row, const Cov2<S>& bias, std::uint32_t source,
+                                           S fallback_variance) noexcept {
+  const S cov[4] = {row.cov.xx, row.cov.xy, row.cov.xy, row.cov.yy};
+  const S shared[4] = {bias.xx, bias.xy, bias.xy, bias.yy};
+  return tracker_observation(row.x, row.y, cov, shared, source, fallback_variance);
 }
 
 }  // namespace RANGEFUSE_ISA_NAMESPACE

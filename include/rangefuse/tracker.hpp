@@ -74,9 +74,9 @@
 // used once noise_min_pairs pairs were seen (1 before). The scales only grow
 // by default (noise_scale_min = 1): innovations see the noise that changes from
 // frame to frame, not a bias that stays with an object (a person's height
-// against a size prior), which an R that holds it rightly keeps (the Python
-// Tracker passes cov - bias_cov and adds the bias back to its tracks). Up to
-// max_noise_sources distinct masks adapt; others keep R as it is.
+// against a size prior), which an observation's bias carries (the scales apply
+// to the rest). Up to max_noise_sources distinct masks adapt; others keep R as
+// it is.
 #pragma once
 
 #include <algorithm>
@@ -149,7 +149,12 @@ struct NoiseSource {
 // to the tracks the others left unmatched, and never starts a track. height
 // and height_var are the object's physical height (m) and its variance, NaN
 // when unknown (the size cue, above). box is the detector's box (pixels),
-// NaN when unknown (the overlap cue).
+// NaN when unknown (the overlap cue). The bias is the part of the covariance
+// that is one error repeated in every frame (a fixed camera's calibration, an
+// object's height against a size prior; zero: none): a track filters on the
+// rest and carries its last observation's bias (TrackView::bias), which no
+// number of frames averages out. Where the rest is not a covariance the filter
+// can invert, the whole covariance is filtered and no bias kept.
 template <class T>
 struct PositionObservation {
   T x, y;
@@ -159,6 +164,7 @@ struct PositionObservation {
   T height{std::numeric_limits<T>::quiet_NaN()};
   T height_var{std::numeric_limits<T>::quiet_NaN()};
   Box<T> box{nan_box<T>()};
+  T bias_xx{0}, bias_xy{0}, bias_yy{0};
 };
 
 template <class T>
@@ -170,6 +176,9 @@ struct TrackView {
   T manoeuvre_probability{};  // mu of the manoeuvring model (0 without IMM)
   T height{}, height_var{};   // the physical height (m) and its variance; NaN unknown
   Box<T> box{nan_box<T>()};   // the box predicted to the tracker's time (pixels); NaN unknown
+  // (xx, xy, yy): the last observation's bias; the position's covariance is
+  // p's top-left 2x2 block plus it.
+  T bias[3]{};
 };
 
 // A live track's whole filter state, for saving and restoring a tracker.
@@ -191,6 +200,7 @@ struct TrackRecord {
   Box<T> box{nan_box<T>()};
   Box<T> box_rate{};
   T box_age{0};
+  T bias[3]{};  // the last observation's bias (xx, xy, yy)
 };
 
 // The tracker's clock and id counter, for saving and restoring it.
@@ -304,6 +314,7 @@ class KalmanTracker {
       TrackView<T> v{s.id, s.state, s.x[0], s.x[1], s.x[2], s.x[3], {}, imm() ? s.mu[1] : T(0), s.height, s.height_var};
       v.box = s.box;
       for (int j = 0; j < 16; ++j) v.p[j] = s.p[j];
+      for (int j = 0; j < 3; ++j) v.bias[j] = s.bias[j];
       f(v);
     }
   }
@@ -332,6 +343,7 @@ class KalmanTracker {
       r.id = s.id, r.state = s.state, r.hits = s.hits, r.missed = s.missed, r.tentative_missed = s.tentative_missed;
       r.height = s.height, r.height_var = s.height_var;
       r.box = s.box, r.box_rate = s.box_rate, r.box_age = s.box_age;
+      for (int j = 0; j < 3; ++j) r.bias[j] = s.bias[j];
       copy(s.x, s.p, r.x, r.p);
       for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
       f(r);
@@ -346,7 +358,7 @@ class KalmanTracker {
       const TrackRecord<T>& r = records[i];
       if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
           r.tentative_missed < 0 || !valid_mode_probabilities(r.mu) || !valid_height(r.height, r.height_var) ||
-          !valid_box_state(r)) {
+          !valid_box_state(r) || !valid_bias(r.bias[0], r.bias[1], r.bias[2])) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -363,6 +375,7 @@ class KalmanTracker {
       slot.tentative_missed = r.tentative_missed;
       slot.height = r.height, slot.height_var = r.height_var;
       slot.box = r.box, slot.box_rate = r.box_rate, slot.box_age = r.box_age;
+      for (int j = 0; j < 3; ++j) slot.bias[j] = r.bias[j];
       copy(r.x, r.p, slot.x, slot.p);
       const bool fresh = r.mu[0] == T(0) && r.mu[1] == T(0);
       const T total = r.mu[0] + r.mu[1];
@@ -396,6 +409,7 @@ class KalmanTracker {
     Box<T> box{nan_box<T>()};  // predicted to the tracker's time; NaN: unknown
     Box<T> box_rate{};         // pixels/s of each edge
     T box_age{0};              // seconds since the box was measured
+    T bias[3]{};               // the last observation's bias (xx, xy, yy)
   };
 
   bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
@@ -564,7 +578,8 @@ class KalmanTracker {
   // pair statistics, which are kept with adaptation off too); as given when
   // adaptation is off or its covariance unusable. usable_[i] says whether it
   // is usable, as given and so as scaled (an unusable scaling is not applied).
-  PositionObservation<T> scaled(const PositionObservation<T>& z, std::size_t i) noexcept {
+  PositionObservation<T> scaled(const PositionObservation<T>& given, std::size_t i) noexcept {
+    const PositionObservation<T> z = without_bias(given);
     noise_of_[i] = max_noise_sources;
     usable_[i] = usable(z);
     if (!usable_[i]) return z;
@@ -647,6 +662,28 @@ class KalmanTracker {
                                                      : options_.noise_scale_min;
       }
     }
+  }
+
+  // A bias the filter can carry: finite, with a non-negative diagonal.
+  static bool valid_bias(T xx, T xy, T yy) noexcept {
+    return std::isfinite(xx) && std::isfinite(xy) && std::isfinite(yy) && xx >= T(0) && yy >= T(0);
+  }
+
+  // The observation with the covariance the filter weighs: the part new each
+  // frame, cov - bias, and its bias kept; the whole one with no bias where
+  // that part is not invertible or the bias not valid_bias.
+  static PositionObservation<T> without_bias(const PositionObservation<T>& z) noexcept {
+    if (z.bias_xx == T(0) && z.bias_xy == T(0) && z.bias_yy == T(0)) return z;
+    PositionObservation<T> rest = z;
+    rest.xx = z.xx - z.bias_xx, rest.xy = z.xy - z.bias_xy, rest.yy = z.yy - z.bias_yy;
+    if (valid_bias(z.bias_xx, z.bias_xy, z.bias_yy) && usable(rest)) return rest;
+    rest = z;
+    rest.bias_xx = rest.bias_xy = rest.bias_yy = T(0);
+    return rest;
+  }
+
+  static void keep_bias(Slot& s, const PositionObservation<T>& z) noexcept {
+    s.bias[0] = z.bias_xx, s.bias[1] = z.bias_xy, s.bias[2] = z.bias_yy;
   }
 
   static bool usable(const PositionObservation<T>& z) noexcept {
@@ -953,6 +990,7 @@ class KalmanTracker {
     }
     correct_height(s, z);
     correct_box(s, z);
+    keep_bias(s, z);
     ++s.hits;
     s.missed = 0;
   }
@@ -1123,6 +1161,7 @@ class KalmanTracker {
       for (Gaussian& m : s.model) copy(s.x, s.p, m.x, m.p);
       if (has_height(z)) s.height = z.height, s.height_var = z.height_var;
       if (has_box(z.box)) s.box = z.box;
+      keep_bias(s, z);
       s.state = options_.n_init <= 1 ? TrackState::confirmed : TrackState::tentative;
       return s.id;
     }

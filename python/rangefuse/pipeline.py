@@ -358,8 +358,6 @@ class Pipeline:
                                      core, frame_t, fallback_variance, second_pass, height_bits)  # fmt: skip
             obs = Observations.from_columns(columns, detections, t=t, source_names=names)
             obs.frame = "base" if pose is None else "world"
-            if core is not None:  # the compiled update filtered on cov - bias_cov; the track keeps the rest
-                tracker.keep_bias(obs.track_id, obs.bias_cov)
             return obs
 
         if tracker is None:

@@ -438,7 +438,6 @@ class Tracker:
         self._finished: deque[FinishedTrack] = deque(maxlen=int(keep_finished))
         self._last_finished: list[FinishedTrack] = []  # deleted by the last update
         self._frame = 0
-        self._bias: dict[int, np.ndarray] = {}  # track id: the shared error of its last observation (2x2)
         self._lock = threading.RLock()
 
     def __getstate__(self) -> dict:
@@ -449,7 +448,10 @@ class Tracker:
     def __setstate__(self, state: dict) -> None:
         state.setdefault("size_cue", False)  # saved before the size cue: it ran without
         state.setdefault("iou_weight", 0.0)  # saved before the overlap cue: it ran without
-        state.setdefault("_bias", {})  # saved before shared errors: none
+        if state.pop("_bias", None):  # kept here before the compiled tracker kept it
+            warnings.warn("Tracker: this tracker was saved by an earlier rangefuse, which kept its tracks' "
+                          "shared errors (bias_cov) outside its state; each track takes its own back from its "
+                          "next observation", RuntimeWarning, stacklevel=2)  # fmt: skip
         self.__dict__.update(state)
         self._lock = threading.RLock()
 
@@ -471,23 +473,11 @@ class Tracker:
         if height is None or height_sigma is None:
             height = height_sigma = None
         boxes = getattr(observations, "xyxy", None)
-        bias = getattr(observations, "bias_cov", None)
-        if bias is not None and cov is not None:
-            cov = cov - bias  # filter on the independent part; the shared one is added back in active()
+        bias = getattr(observations, "bias_cov", None) if cov is not None else None
         ids = self._core.update(xy, cov, t, self.measurement_sigma**2, sources, second_pass, height, height_sigma,
-                                boxes)  # fmt: skip
+                                boxes, bias)  # fmt: skip
         observations.track_id = ids
-        self.keep_bias(ids, bias)
         return ids
-
-    def keep_bias(self, ids: np.ndarray, bias: np.ndarray | None) -> None:
-        """Each assigned track's shared error: its last observation's bias_cov (zero without one)."""
-        if bias is None and not self._bias:
-            return  # no shared error seen yet
-        ids = np.asarray(ids)
-        assigned = ids >= 0
-        rows = np.zeros((int(assigned.sum()), 2, 2)) if bias is None else np.array(bias[assigned], dtype=np.float64)
-        self._bias.update(zip(ids[assigned].tolist(), rows))
 
     def second_pass(self, scores) -> np.ndarray | None:
         """The rows left to the second pass: scores below score_threshold (NaN: none); None without one."""
@@ -566,8 +556,6 @@ class Tracker:
             FinishedTrack(i, STATES[state], times, points) for i, state, times, points in self._core.take_finished()
         ]
         self._last_finished = done
-        for track in done:
-            self._bias.pop(track.id, None)
         if self._finished.maxlen:
             self._finished.extend(done)
         errors: list[BaseException] = []
@@ -582,12 +570,12 @@ class Tracker:
     def active(self) -> list[TrackEstimate]:
         """The live tracks (tentative, confirmed and coasting), oldest first, with their filtered estimates."""
         with self._lock:
-            ids, states, x, p, manoeuvre, height, height_sigma, box = self._core.tracks()
+            ids, states, x, p, manoeuvre, height, height_sigma, box, bias = self._core.tracks()
             history = self._core.histories()
         out = []
         for k, track_id in enumerate(ids.tolist()):
             times, points = history.get(track_id, (np.empty(0), np.empty((0, 2))))
-            position_cov = p[k, :2, :2] + self._bias.get(track_id, 0.0)
+            position_cov = p[k, :2, :2] + bias[k]  # the filter's and its last observation's bias
             estimate = (x[k, :2].copy(), x[k, 2:].copy(), position_cov, p[k, 2:, 2:].copy())
             size = float(height[k]), float(height_sigma[k])
             cues = (float(manoeuvre[k]), *size, box[k].copy())

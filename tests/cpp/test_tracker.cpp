@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -86,6 +87,42 @@ TEST_CASE("one predict and update step equals the textbook Kalman equations", "[
       const double expected = p[r * 4 + c] - k[r * 2] * p[c] - k[r * 2 + 1] * p[4 + c];
       CHECK(tracks[0].p[r * 4 + c] == Approx(expected).margin(1e-12));
     }
+  }
+}
+
+TEST_CASE("an observation's bias is left out of the filter and carried by its track", "[tracker]") {
+  TrackerOptions<double> o;
+  o.accel_sigma = 0.7, o.initial_speed_sigma = 2.0, o.manoeuvre_sigma = 0.0, o.adapt_noise = false;
+  auto plain = KalmanTracker<4, 4, double>::create(o).value, biased = plain;
+  const PositionObservation<double> z[2] = {{1.0, 2.0, 0.04, 0.01, 0.09}, {1.3, 1.8, 0.05, -0.02, 0.08}};
+  const double shared[2][3] = {{0.3, 0.1, 0.2}, {0.5, -0.1, 0.25}};
+  for (int k = 0; k < 2; ++k) {
+    PositionObservation<double> with = z[k];
+    with.xx += shared[k][0], with.xy += shared[k][1], with.yy += shared[k][2];
+    with.bias_xx = shared[k][0], with.bias_xy = shared[k][1], with.bias_yy = shared[k][2];
+    std::int64_t a = -2, b = -2;
+    REQUIRE(plain.update(&z[k], 1, 0.5 * k, &a) == Status::ok);
+    REQUIRE(biased.update(&with, 1, 0.5 * k, &b) == Status::ok);
+    CHECK(a == b);
+  }
+  // The textbook step above, on the covariances without their bias; the track reports the last bias.
+  const TrackView<double> p = tracks_of(plain).at(0), b = tracks_of(biased).at(0);
+  CHECK(b.x == Approx(p.x).margin(1e-14));
+  CHECK(b.vy == Approx(p.vy).margin(1e-14));
+  for (int k = 0; k < 16; ++k) CHECK(b.p[k] == Approx(p.p[k]).margin(1e-14));
+  for (int k = 0; k < 3; ++k) CHECK(b.bias[k] == shared[1][k]);
+  for (int k = 0; k < 3; ++k) CHECK(p.bias[k] == 0.0);
+  // A bias the covariance cannot hold (nothing left to filter), or not finite: the whole is filtered, no bias kept.
+  for (const double bad : {0.05, std::numeric_limits<double>::quiet_NaN()}) {
+    auto t = KalmanTracker<4, 4, double>::create(o).value;
+    PositionObservation<double> whole = z[0];
+    whole.bias_xx = bad, whole.bias_xy = 0.01, whole.bias_yy = 0.09;
+    std::int64_t id = -2;
+    REQUIRE(t.update(&whole, 1, 0.0, &id) == Status::ok);
+    const TrackView<double> v = tracks_of(t).at(0);
+    CHECK(id == 0);
+    CHECK(v.p[0] == 0.04);
+    CHECK(v.bias[0] == 0.0);
   }
 }
 

@@ -66,6 +66,11 @@ PositionObservation<double> observation(Reader& in) {
     const double x1 = in.in(-1e4, 1e4), y1 = in.in(-1e4, 1e4);
     z.box = {x1, y1, box < 128 ? x1 : x1 + in.in(-10, 1e3), box < 240 ? y1 + in.in(-10, 1e3) : std::nan("")};
   }
+  const std::uint8_t shared = in.take<std::uint8_t>();  // a bias: none, a share of the covariance, more, bad
+  if (shared >= 96) {
+    z.bias_xx = in.in(-0.2, 1.2) * xx, z.bias_yy = in.in(-0.2, 1.2) * yy;
+    z.bias_xy = shared < 224 ? in.in(-1.0, 1.0) * std::sqrt(std::fabs(z.bias_xx * z.bias_yy)) : std::nan("");
+  }
   return z;
 }
 
@@ -112,6 +117,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (std::size_t j = 0; j < count; ++j) require(live[j] != v.id);
       live[count++] = v.id;
       require(positive_definite(v.p));
+      require(std::isfinite(v.bias[0]) && std::isfinite(v.bias[1]) && std::isfinite(v.bias[2]));
+      require(v.bias[0] >= 0 && v.bias[2] >= 0);
       require((std::isnan(v.height) && std::isnan(v.height_var)) ||
               (std::isfinite(v.height) && std::isfinite(v.height_var) && v.height_var > 0));
       const rangefuse::Box<double>& b = v.box;

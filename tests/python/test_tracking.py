@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import math
+import pickle
 import time
 import tracemalloc
 from types import SimpleNamespace
@@ -1202,7 +1203,7 @@ def test_a_state_saved_before_the_overlap_cue_loads_and_a_corrupt_box_state_is_r
         boxes = np.array([[100.0, 50, 160, 230], [400, 60, 450, 210]]) + k
         tracker._core.update(np.array([[5.0, 0.0], [8.0, 1.0]]) + 0.1 * k, None, 0.1 * k, 0.25, boxes=boxes)
     state = list(tracker._core.__getstate__())
-    assert state[0] == 5 and state[20].shape == (2, 9)
+    assert state[0] == 6 and state[20].shape == (2, 9)
     np.testing.assert_allclose(state[20][0, :4], [102.0, 52, 162, 232])  # the last box, predicted 0 s on
     np.testing.assert_allclose(state[20][0, 8], 0.0)
     old = type(tracker._core).__new__(type(tracker._core))
@@ -1215,6 +1216,55 @@ def test_a_state_saved_before_the_overlap_cue_loads_and_a_corrupt_box_state_is_r
         bad[20][0] = corrupt
         with pytest.raises(ValueError, match="tracker state"):
             type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(bad))
+
+
+def test_a_tracks_bias_is_its_last_observations_and_survives_its_state():
+    """The filter weighs cov - bias and the track reports its filter's covariance plus its last
+    observation's bias: against a numpy Kalman filter of the same constant-velocity model. A version-5
+    state (before biases) loads with none; a bias that is not finite or has a negative variance is refused."""
+    tracker = rf.Tracker(n_init=1, accel_sigma=1.0, initial_speed_sigma=2.0, adapt_noise=False, manoeuvre_sigma=0)
+    cov, bias = np.array([[0.09, 0.01], [0.01, 0.04]]), np.array([[0.5, 0.1], [0.1, 0.2]])
+    rng = np.random.default_rng(7)
+    x, p = None, None
+    for k in range(6):
+        z = np.array([[3.0 + 0.5 * k, 1.0]]) + rng.normal(0, 0.2, (1, 2))
+        tracker._core.update(z, (cov + bias)[None], 0.1 * k, 0.25, bias=bias[None])
+        if x is None:  # the first observation starts the track at its own (independent) noise
+            x, p = np.array([*z[0], 0, 0]), np.diag([0.0, 0.0, 4.0, 4.0])
+            p[:2, :2] = cov
+            continue
+        f = np.eye(4)
+        f[0, 2] = f[1, 3] = 0.1
+        g = np.array([[0.005, 0], [0, 0.005], [0.1, 0], [0, 0.1]])  # white acceleration over dt = 0.1 s
+        x, p = f @ x, f @ p @ f.T + g @ g.T
+        h = np.eye(2, 4)
+        gain = p @ h.T @ np.linalg.inv(h @ p @ h.T + cov)
+        x, p = x + gain @ (z[0] - h @ x), (np.eye(4) - gain @ h) @ p
+    track = tracker.active()[0]
+    np.testing.assert_allclose(track.position, x[:2], rtol=1e-12)
+    np.testing.assert_allclose(track.position_cov, p[:2, :2] + bias, rtol=1e-10)
+    copied = pickle.loads(pickle.dumps(tracker))
+    np.testing.assert_array_equal(copied.active()[0].position_cov, track.position_cov)
+    state = list(tracker._core.__getstate__())
+    assert state[0] == 6 and state[21].shape == (1, 3)
+    old = type(tracker._core).__new__(type(tracker._core))
+    old.__setstate__((5, *state[1:21]))
+    np.testing.assert_array_equal(old.tracks()[8], 0.0)
+    for corrupt in ([np.nan, 0, 0.1], [-0.1, 0, 0.1], [0.1, np.inf, 0.1]):
+        bad = [*state]
+        bad[21] = np.array([corrupt])
+        with pytest.raises(ValueError, match="tracker state"):
+            type(tracker._core).__new__(type(tracker._core)).__setstate__(tuple(bad))
+    with pytest.raises(ValueError, match=r"bias must have shape \(N, 2, 2\)"):
+        tracker._core.update(np.zeros((2, 2)), np.tile(cov, (2, 1, 1)), 1.0, 0.25, bias=np.zeros((2, 3)))
+
+
+def test_a_tracker_saved_with_its_biases_outside_its_state_says_so():
+    tracker = rf.Tracker()
+    state = tracker.__getstate__()
+    state["_bias"] = {0: np.eye(2)}  # how the Python Tracker kept them before
+    with pytest.warns(RuntimeWarning, match="next observation"):
+        rf.Tracker.__new__(rf.Tracker).__setstate__(state)
 
 
 def test_a_count_that_is_not_an_integer_is_a_type_error_naming_it():

@@ -1071,6 +1071,7 @@ class _KalmanTracker:
         height: numpy.typing.ArrayLike | None = None,
         height_sigma: numpy.typing.ArrayLike | None = None,
         boxes: numpy.typing.ArrayLike | None = None,
+        bias: numpy.typing.ArrayLike | None = None,
     ) -> numpy.typing.NDArray[numpy.int64]: ...
     @property
     def capacity(self) -> int: ...
