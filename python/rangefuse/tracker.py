@@ -266,7 +266,13 @@ class Tracker:
 
     Each observation's
     covariance (``observations.cov``, (N, 2, 2), when the rangers give it; else
-    ``measurement_sigma``**2 I) is its measurement noise. A track and an
+    ``measurement_sigma``**2 I) is its measurement noise. Its part repeated in
+    every frame (``observations.bias_cov``: a calibration's error, an object's
+    height against a size prior) is left out of the filter and added to the
+    track's ``position_cov``, as the track's last row had it; where
+    ``cov - bias_cov`` is not a covariance, or ``bias_cov`` is not finite with
+    non-negative variances, the row is filtered on its whole ``cov`` and keeps
+    none (tracker.hpp, PositionObservation). A track and an
     observation may pair when the squared Mahalanobis distance of the
     innovation is within the chi-square quantile of ``gate`` (2 degrees of
     freedom) and the distance within ``max_distance``; pairs are chosen by

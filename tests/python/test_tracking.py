@@ -1259,6 +1259,23 @@ def test_a_tracks_bias_is_its_last_observations_and_survives_its_state():
         tracker._core.update(np.zeros((2, 2)), np.tile(cov, (2, 1, 1)), 1.0, 0.25, bias=np.zeros((2, 3)))
 
 
+@pytest.mark.parametrize(
+    "bias",
+    [[[0.2, 0.0], [0.0, 0.01]], [[np.nan, 0.0], [0.0, 0.01]], [[-0.01, 0.0], [0.0, 0.01]]],
+    ids=["more than cov", "not finite", "negative"],
+)
+def test_a_bias_the_covariance_cannot_hold_is_filtered_with_it_and_not_kept(bias):
+    """As documented on Tracker: the row is filtered on its whole cov and its track keeps no bias."""
+    cov = np.array([[[0.1, 0.0], [0.0, 0.1]]])
+    with_bias, plain = rf.Tracker(n_init=1), rf.Tracker(n_init=1)
+    for k in range(4):
+        obs = frame([[5.0 + 0.1 * k, 1.0]], cov=cov, t=k * DT)
+        obs.bias_cov = np.array([bias])
+        with_bias.update(obs)
+        plain.update(frame([[5.0 + 0.1 * k, 1.0]], cov=cov, t=k * DT))
+    assert tracker_state(with_bias) == tracker_state(plain)
+
+
 def test_a_tracker_saved_with_its_biases_outside_its_state_says_so():
     tracker = rf.Tracker()
     state = tracker.__getstate__()
