@@ -180,23 +180,22 @@ bool symmetric_positive_definite(const S* cov) noexcept {
 // The tracker's observation at (x, y) with the row-major covariance cov (null:
 // none) from noise source `source`: cov when it is symmetric positive
 // definite, else fallback_variance on both axes (never a covariance the
-// filter cannot invert). A non-finite position is kept: the tracker skips it.
-template <class S>
-PositionObservation<S> tracker_observation(S x, S y, const S* cov, std::uint32_t source, S fallback_variance) noexcept {
-  if (cov && symmetric_positive_definite(cov)) return {x, y, cov[0], (cov[1] + cov[2]) / S(2), cov[3], source};
-  return {x, y, fallback_variance, S(0), fallback_variance, source};
-}
-
-// As above, with the row-major bias (null: none), the part of cov repeated in
-// every frame (Estimate::bias), kept only with cov itself.
+// filter cannot invert), with the row-major bias (null: none), the part of cov
+// repeated in every frame (Estimate::bias), kept only with cov itself. A
+// non-finite position is kept: the tracker skips it.
 template <class S>
 PositionObservation<S> tracker_observation(S x, S y, const S* cov, const S* bias, std::uint32_t source,
                                            S fallback_variance) noexcept {
-  PositionObservation<S> z = tracker_observation(x, y, cov, source, fallback_variance);
-  if (bias && cov && symmetric_positive_definite(cov)) {
-    z.bias_xx = bias[0], z.bias_xy = (bias[1] + bias[2]) / S(2), z.bias_yy = bias[3];
-  }
+  if (!(cov && symmetric_positive_definite(cov))) return {x, y, fallback_variance, S(0), fallback_variance, source};
+  PositionObservation<S> z{x, y, cov[0], (cov[1] + cov[2]) / S(2), cov[3], source};
+  if (bias) z.bias_xx = bias[0], z.bias_xy = (bias[1] + bias[2]) / S(2), z.bias_yy = bias[3];
   return z;
+}
+
+// As above, without a bias.
+template <class S>
+PositionObservation<S> tracker_observation(S x, S y, const S* cov, std::uint32_t source, S fallback_variance) noexcept {
+  return tracker_observation(x, y, cov, static_cast<const S*>(nullptr), source, fallback_variance);
 }
 
 // The tracker's observation of a row (invalid rows are NaN: not tracked).

@@ -133,7 +133,6 @@ class Observations:
         obs.class_id, obs.score, obs.xyxy = detections.class_ids, detections.scores, detections.xyxy
         obs.t, obs.source_names = t, source_names
         obs.track_state = np.full(len(obs.depth), None, object)
-        obs.bias_cov = columns["bias_cov"]  # None, or NaN in invalid rows
         return obs
 
     def __len__(self) -> int:
