@@ -11,6 +11,7 @@ set(_rf_fit_bindings bind_fit.cpp bind_trajectory.cpp)
 set(_rf_other_bindings
     module.cpp
     common.cpp
+    fork_safe_mutex.cpp
     bind_box.cpp
     bind_frames.cpp
     bind_camera.cpp

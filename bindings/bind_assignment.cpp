@@ -19,7 +19,7 @@ Assignment linear_sum_assignment_py(ArrayLike cost_obj, bool maximize) {
   std::vector<std::ptrdiff_t> indices(need.indices), col_for_row(nr);
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = detail::linear_sum_assignment(
         static_cast<const double*>(cost.data()), nr, nc, cost.strides(0) / item, cost.strides(1) / item, maximize,
         {values.data(), values.size(), indices.data(), indices.size()}, col_for_row.data());

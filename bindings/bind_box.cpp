@@ -18,7 +18,7 @@ FloatOrArray iou_matrix(ArrayLike a_obj, ArrayLike b_obj) {
   py::array_t<double> out({a.size(), b.size()});
   double* o = out.mutable_data();
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     for (py::ssize_t i = 0; i < a.size(); ++i) {
       for (py::ssize_t j = 0; j < b.size(); ++j) *o++ = iou(a.box(i), b.box(j));
     }

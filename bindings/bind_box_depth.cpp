@@ -149,7 +149,7 @@ py::object box_depth_py(py::handle depth_obj, py::handle boxes_obj, py::handle s
   raise_if_failed(check_options(image, o));
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = box_depth_batch(image, boxes.data(), boxes.size(), o, n_threads, v, c);
   }
   raise_if_failed(status);

@@ -57,7 +57,7 @@ py::array_t<double> boxes_to_base(const Camera& c, ArrayLike boxes_obj, ArrayLik
   auto out = boxes.make_output<double>(3);
   double* o = out.mutable_data();
   const double* d = depth.data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < boxes.size(); ++i) {
     const double z = d[depth.size() == 1 ? 0 : i];
     const Point3<double> p = is_positive_finite(z) ? box_to_base(c, boxes.box(i), z)
@@ -368,7 +368,7 @@ py::array_t<double> map_pixels(py::handle uv_obj, F&& f) {
   const Rows uv(uv_obj, "uv", 2, "[u, v] in pixels");
   auto out = uv.make_output<double>(2);
   double* o = out.mutable_data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < uv.size(); ++i) {
     const Point2<double> p = f(uv.at(i, 0), uv.at(i, 1));
     o[2 * i] = p.x, o[2 * i + 1] = p.y;
@@ -383,7 +383,7 @@ py::array_t<double> undistort_pixels(const Pinhole& c, ArrayLike uv_obj) {
   std::vector<Point2<double>> raw(static_cast<std::size_t>(uv.size())), ideal(raw.size());
   for (py::ssize_t i = 0; i < uv.size(); ++i) raw[static_cast<std::size_t>(i)] = {uv.at(i, 0), uv.at(i, 1)};
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     c.undistort_pixels(raw.data(), ideal.data(), raw.size());
   }
   double* o = out.mutable_data();
@@ -409,7 +409,7 @@ py::array_t<double> projections(const Pinhole& c, ArrayLike points_obj) {
   const Rows points(points_obj, "points", 3, "[x, y, z] in the camera frame");
   auto out = points.make_output<double>(2);
   double* o = out.mutable_data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < points.size(); ++i) {
     const Point2<double> uv = c.project({points.at(i, 0), points.at(i, 1), points.at(i, 2)});
     o[2 * i] = uv.x, o[2 * i + 1] = uv.y;

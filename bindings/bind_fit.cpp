@@ -59,7 +59,7 @@ Poly fit_polynomial_py(ArrayLike x_obj, ArrayLike y_obj, IntArg degree, Optional
   Poly p;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = fit_polynomial<double>(x.data(), y.data(), weights.is_none() ? nullptr : w.data(),
                                     static_cast<std::size_t>(x.size()), d, &p);
   }
@@ -76,7 +76,7 @@ int select_degree_py(ArrayLike x_obj, ArrayLike y_obj, IntArg max_degree, const 
   int best = -1;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = select_degree<double>(x.data(), y.data(), static_cast<std::size_t>(x.size()), max_d, m, folds, &best);
   }
   raise_if_failed(status);
@@ -242,7 +242,7 @@ Floats2 fit_scale_shift_py(ArrayLike rel_obj, ArrayLike metric_obj, OptionalArra
   double s = 0, t = 0;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = fit_scale_shift<double>(r.data(), g.data(), mask_obj.is_none() ? nullptr : mask.data(),
                                      static_cast<std::size_t>(r.size()),
                                      space == "inverse" ? DepthSpace::inverse : DepthSpace::depth, robust, &s, &t);
@@ -284,7 +284,7 @@ Namespace fit_mount_py(ArrayLike boxes_obj, ArrayLike ground_obj, const PinholeC
   MountFit<double> fit;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = fit_mount(camera, foot.data(), xy.data(), foot.size(), start, &fit);
   }
   if (status == Status::too_few_points) {
@@ -318,7 +318,7 @@ Namespace fit_camera_py(ArrayLike boxes_obj, ArrayLike world_obj, double width, 
   CameraFit<double> fit;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = fit_camera(foot.data(), xy.data(), foot.size(), width, height, focal, distortion, robust, &fit);
   }
   if (status == Status::too_few_points) {

@@ -112,7 +112,7 @@ AnyTuple measure_py(const PyRangerPlan& p, CameraArg camera_obj, ArrayLike boxes
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       engine::locate(camera, threads, &f);
       s = engine::measure_any(p.plan, camera, f, &m);
     }
@@ -195,7 +195,7 @@ AnyTuple fuse_py(const PyFusionGate& g, CameraArg camera_obj, ArrayLike boxes, c
   std::vector<Fused<double>> fused;
   const std::size_t threads = as_threads(py::none());
   with_camera(camera_obj, [&](const auto& camera) {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     engine::locate(camera, threads, &f);
     engine::fuse_frame(camera, f, g.gate, pointers, &fused);
     return 0;
@@ -253,7 +253,7 @@ AnyDict process_frame_py(const PlanList& rangers, const std::vector<int>& positi
   with_camera(camera_obj, [&](const auto& camera) {
     Status s;
     {
-      py::gil_scoped_release release;
+      ReleaseGil release;
       engine::locate(camera, threads, &f);
       s = engine::run_frame(plan, camera, f, pose, &c);
       if (s == Status::ok && tracker) s = update_tracker(tracker, f, second_pass.data(), t, fallback_variance, &c);
@@ -353,7 +353,7 @@ py::array_t<double> calibration_cov_py(const Pinhole& camera, ArrayLike cov_obj,
   const auto n = u.size();
   py::array_t<double> out({n, py::ssize_t{2}, py::ssize_t{2}});
   double* o = out.mutable_data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < n; ++i) {
     const Cov2<double> c = calibration_ground_cov(camera, cov.data(), u.data()[i], v.data()[i], min_depression);
     o[4 * i] = c.xx, o[4 * i + 1] = o[4 * i + 2] = c.xy, o[4 * i + 3] = c.yy;

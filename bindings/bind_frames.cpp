@@ -14,7 +14,7 @@ py::array_t<double> transform(const MountD& m, py::handle points_obj, bool to_ba
   const Rows points(points_obj, "points", 3, "[x, y, z]");
   auto out = points.make_output<double>(3);
   double* o = out.mutable_data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < points.size(); ++i) {
     const Point3<double> p{points.at(i, 0), points.at(i, 1), points.at(i, 2)};
     const Point3<double> q = to_base ? m.to_base(p) : m.from_base(p);

@@ -22,7 +22,7 @@ Pair as_pair(py::handle truth, py::handle estimate) {
 // Runs a metric over the pair with the GIL released.
 template <class F>
 MetricValue score(const Pair& p, F&& metric) {
-  py::gil_scoped_release release;
+  ReleaseGil release;
   return metric(p.truth.data(), p.estimate.data(), p.size());
 }
 
@@ -94,7 +94,7 @@ void def_covariance(py::module_& m) {
         const Pair p = as_pair(truth, estimate);
         Covariance c{};
         {
-          py::gil_scoped_release release;
+          ReleaseGil release;
           c = covariance(p.truth.data(), p.estimate.data(), p.size());
         }
         py::array_t<double> out({2, 2});
@@ -111,7 +111,7 @@ void def_covariance(py::module_& m) {
         const Pair p = as_pair(x, y);
         Ellipse e{};
         {
-          py::gil_scoped_release release;
+          ReleaseGil release;
           e = covariance_ellipse(p.truth.data(), p.estimate.data(), p.size(), n_std);
         }
         return py::make_tuple(e.cx, e.cy, e.width, e.height, e.angle);
@@ -180,7 +180,7 @@ void bind_metrics(py::module_& parent) {
         const std::vector<double> buffer = spearman_buffers(p.size(), &s, &keys, &order, &counts);
         MetricValue value{};
         {
-          py::gil_scoped_release release;
+          ReleaseGil release;
           value = spearman(p.truth.data(), p.estimate.data(), p.size(), s);
         }
         return with_count(value, return_counts, return_count);
@@ -199,7 +199,7 @@ void bind_metrics(py::module_& parent) {
         }
         std::vector<MetricValue> bands(static_cast<std::size_t>(edges.size() - 1));
         {
-          py::gil_scoped_release release;
+          ReleaseGil release;
           binned_mae(p.truth.data(), p.estimate.data(), p.size(), edges.data(), static_cast<std::size_t>(edges.size()),
                      bands.data());
         }

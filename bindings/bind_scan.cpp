@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "fork_safe_mutex.hpp"
 #include "rangefuse/scan.hpp"
 
 namespace rangefuse::bindings {
@@ -72,9 +73,9 @@ std::shared_ptr<const AngleTable> angle_table(const Scan& view) {
     std::shared_ptr<const AngleTable> table;
   };
   constexpr std::size_t layouts_kept = 8;
-  static std::mutex mutex;
+  static ForkSafeMutex mutex;
   static std::vector<Entry> recent;
-  const std::lock_guard<std::mutex> lock(mutex);
+  const std::lock_guard<ForkSafeMutex> lock(mutex);
   for (const Entry& e : recent) {
     if (e.angle_min == view.angle_min && e.increment == view.angle_increment && e.count == view.count) return e.table;
   }
@@ -94,7 +95,7 @@ ScanPoints to_cartesian(const PyLaserScan& s) {
   double* p = points.mutable_data();
   bool* v = valid.mutable_data();
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     const std::shared_ptr<const AngleTable> table = angle_table(s.view);
     const double* c = table->cos.data();
     const double* sn = table->sin.data();

@@ -4,6 +4,7 @@
 // (py::pickle): options, clock, every live track's filter state and history.
 #include <algorithm>
 #include <iterator>
+#include <limits>
 #include <string>
 #include <tuple>
 
@@ -87,16 +88,41 @@ py::tuple history_arrays(const TrackHistory& h) {
   return py::make_tuple(t, xy);
 }
 
-TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj) {
+// The length of a saved sequence, read before it is converted (and so before
+// anything of that length is allocated).
+std::size_t saved_length(py::handle obj) {
+  const py::ssize_t n = PyObject_Length(obj.ptr());
+  if (n < 0) {
+    PyErr_Clear();
+    throw py::value_error("tracker state: a value that should be a sequence has no length");
+  }
+  return static_cast<std::size_t>(n);
+}
+
+// A saved history of at most keep_history points, its length checked before
+// anything is copied: finite times in order and finite positions.
+TrackHistory history_from(py::handle state, py::handle t_obj, py::handle xy_obj, std::size_t keep_history) {
   using Contiguous = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  if (saved_length(t_obj) > keep_history || saved_length(xy_obj) > keep_history) {
+    throw py::value_error("tracker state: a history holds more than keep_history=" + std::to_string(keep_history) +
+                          " points");
+  }
   const Contiguous t(py::reinterpret_borrow<py::object>(t_obj)), xy(py::reinterpret_borrow<py::object>(xy_obj));
   if (t.ndim() != 1 || xy.ndim() != 2 || xy.shape(1) != 2 || xy.shape(0) != t.shape(0)) {
     throw py::value_error("tracker state: a history needs times (K,) and positions (K, 2)");
   }
+  const int code = state.cast<int>();
+  if (code < 0 || code > 2) throw py::value_error("tracker state: a history's track state is not 0, 1 or 2");
   TrackHistory h;
-  h.state = static_cast<TrackState>(std::clamp(state.cast<int>(), 0, 2));
-  for (py::ssize_t i = 0; i < t.shape(0); ++i)
-    h.points.push_back({t.data()[i], xy.data()[2 * i], xy.data()[2 * i + 1]});
+  h.state = static_cast<TrackState>(code);
+  for (py::ssize_t i = 0; i < t.shape(0); ++i) {
+    const HistoryPoint point{t.data()[i], xy.data()[2 * i], xy.data()[2 * i + 1]};
+    const bool ordered = h.points.empty() || h.points.back().t <= point.t;
+    if (!std::isfinite(point.t) || !std::isfinite(point.x) || !std::isfinite(point.y) || !ordered) {
+      throw py::value_error("tracker state: a history's times and positions must be finite, the times in order");
+    }
+    h.points.push_back(point);
+  }
   return h;
 }
 
@@ -157,7 +183,7 @@ py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalA
   py::array_t<std::int64_t> ids(n);
   Status status = Status::ok;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     const auto given = [](py::handle obj, const auto& array) { return obj.is_none() ? nullptr : array.data(); };
     const TrackerRows rows{xy.data(),
                            given(cov_obj, cov),
@@ -180,8 +206,8 @@ py::array_t<std::int64_t> update(PyTracker& tracker, ArrayLike xy_obj, OptionalA
 TrackArrays tracks(const PyTracker& tracker) {
   std::vector<TrackView<double>> views;
   {
-    py::gil_scoped_release release;
-    const std::lock_guard<std::mutex> lock(tracker.mutex());
+    ReleaseGil release;
+    const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
     views = tracker.views();
   }
   std::sort(views.begin(), views.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
@@ -211,7 +237,7 @@ TrackArrays tracks(const PyTracker& tracker) {
 
 // {id: (t, xy)} of the live tracks with at least min_length observations kept, oldest track first.
 HistoryDict histories(const PyTracker& tracker, std::size_t min_length) {
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   py::dict out;
   for (const auto& [id, h] : tracker.histories()) {
     if (h.points.size() >= min_length) out[py::int_(id)] = history_arrays(h);
@@ -226,7 +252,7 @@ py::array_t<std::uint8_t> row_states(const PyTracker& tracker, ArrayLike ids_obj
   const Ints ids(py::reinterpret_borrow<py::object>(ids_obj));
   py::array_t<std::uint8_t> out(ids.size());
   std::uint8_t* state = out.mutable_data();
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   for (py::ssize_t i = 0; i < ids.size(); ++i) {
     const TrackHistory* h = find_history(tracker.histories(), ids.data()[i]);
     state[i] = h ? static_cast<std::uint8_t>(h->state) : std::uint8_t{3};
@@ -241,7 +267,7 @@ py::tuple finished_tuple(const FinishedHistory& f) {
 
 // [(id, last state, t, xy)] of the tracks deleted since the last call, oldest first.
 FinishedList take_finished(PyTracker& tracker) {
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   py::list out;
   for (const FinishedHistory& f : tracker.take_finished()) out.append(finished_tuple(f));
   return out;
@@ -250,7 +276,7 @@ FinishedList take_finished(PyTracker& tracker) {
 // [(source mask, pairs seen, mean NIS, (scale along the major axis, across it))]
 // of the sources whose noise adapts, in the order first seen.
 ConsistencyList consistency(const PyTracker& tracker) {
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   py::list out;
   for (const NoiseSource<double>& n : tracker.core().noise_sources()) {
     const double nis = n.count ? n.mean_nis : nan_v<double>;
@@ -288,7 +314,7 @@ void box_state_from(const double* in, TrackRecord<double>& r) {
 
 // The whole state as picklable values (see set_state).
 py::tuple get_state(const PyTracker& tracker) {
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   const AnyTracker& core = tracker.core();
   const TrackerOptions<double>& o = core.options();
   const TrackerClock<double> clock = core.clock();
@@ -350,20 +376,34 @@ TrackerOptions<double> options_from(const py::tuple& o) {
   return options;
 }
 
-// Saved (id, state, t, xy) rows, in the order saved (oldest track first).
-std::vector<FinishedHistory> histories_from(const py::list& rows) {
+// Saved (id, state, t, xy) rows, in the order saved (oldest track first): at
+// most `most` rows of at most keep_history points each, checked before copying.
+std::vector<FinishedHistory> histories_from(const py::list& rows, std::size_t most, std::size_t keep_history) {
+  if (rows.size() > most) {
+    throw py::value_error("tracker state: " + std::to_string(rows.size()) + " histories, more than the " +
+                          std::to_string(most) + " this tracker can hold");
+  }
   std::vector<FinishedHistory> out;
   for (py::handle row : rows) {
     const py::tuple r = row.cast<py::tuple>();
-    out.push_back({r[0].cast<std::int64_t>(), history_from(r[1], r[2], r[3])});
+    if (r.size() != 4) throw py::value_error("tracker state: a history needs (id, state, t, xy)");
+    out.push_back({r[0].cast<std::int64_t>(), history_from(r[1], r[2], r[3], keep_history)});
   }
   return out;
 }
 
-// Live histories by id; a repeated id is a corrupt state.
-Histories live_histories_from(const py::list& rows) {
+// Live histories by id (at most capacity, each of a live track); a repeated id is a corrupt state.
+Histories live_histories_from(const py::list& rows, const std::vector<TrackRecord<double>>& records,
+                              const PyTracker& tracker) {
   Histories out;
-  for (FinishedHistory& f : histories_from(rows)) out.emplace_back(f.id, std::move(f.history));
+  for (FinishedHistory& f : histories_from(rows, tracker.capacity(), tracker.keep_history())) {
+    const auto live = [&](const TrackRecord<double>& r) { return static_cast<std::int64_t>(r.id) == f.id; };
+    if (std::none_of(records.begin(), records.end(), live)) {
+      throw py::value_error("tracker state: a history is saved for track " + std::to_string(f.id) +
+                            ", which is not among the live tracks");
+    }
+    out.emplace_back(f.id, std::move(f.history));
+  }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   const auto same_id = [](const auto& a, const auto& b) { return a.first == b.first; };
   if (std::adjacent_find(out.begin(), out.end(), same_id) != out.end()) {
@@ -422,7 +462,11 @@ void restore_boxes(const py::tuple& state, std::vector<TrackRecord<double>>& rec
   for (std::size_t i = 0; i < records.size(); ++i) box_state_from(box.data() + box_state_size * i, records[i]);
 }
 
-std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
+// Finished tracks a saved state may hold for take_finished: those of up to
+// kept_updates updates (a late update re-filters that many) of a full tracker.
+std::size_t most_pending_finished(const PyTracker& tracker) { return kept_updates * tracker.capacity(); }
+
+std::unique_ptr<PyTracker> state_to_tracker(const py::tuple& state) {
   const int version = state.size() ? state[0].cast<int>() : 0;
   if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
         (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20) ||
@@ -433,10 +477,15 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
                                              state[3].cast<std::size_t>(), max_delay);
   const py::tuple clock_values = state[4].cast<py::tuple>();
+  if (clock_values.size() != 3) throw py::value_error("tracker state: the clock needs (time, started, next id)");
   const TrackerClock<double> clock{clock_values[0].cast<double>(), clock_values[1].cast<bool>(),
                                    clock_values[2].cast<std::uint32_t>()};
   using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
   using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+  if (saved_length(state[5]) > tracker->capacity()) {
+    throw py::value_error("tracker state: " + std::to_string(saved_length(state[5])) +
+                          " tracks, more than its capacity of " + std::to_string(tracker->capacity()));
+  }
   const Ints ids(state[5]), states(state[6]), hits(state[7]), missed(state[8]), tentative_missed(state[13]);
   const Doubles x(state[9]), p(state[10]);
   const py::ssize_t k = ids.size();
@@ -447,10 +496,15 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   std::vector<TrackRecord<double>> records(static_cast<std::size_t>(k));
   for (py::ssize_t i = 0; i < k; ++i) {
     TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
-    if (ids.data()[i] < 0 || ids.data()[i] > 0xffffffffLL)
-      throw py::value_error("tracker state: a track id is out of range");
+    const auto in_range = [](std::int64_t v, std::int64_t most) { return v >= 0 && v <= most; };
+    const std::int64_t counts_most = std::numeric_limits<int>::max();
+    if (!in_range(ids.data()[i], 0xffffffffLL) || !in_range(states.data()[i], 2) ||
+        !in_range(hits.data()[i], counts_most) || !in_range(missed.data()[i], counts_most) ||
+        !in_range(tentative_missed.data()[i], counts_most)) {
+      throw py::value_error("tracker state: a track's id, state (0, 1 or 2) or counts are out of range");
+    }
     r.id = static_cast<std::uint32_t>(ids.data()[i]);
-    r.state = static_cast<TrackState>(std::clamp<std::int64_t>(states.data()[i], 0, 3));
+    r.state = static_cast<TrackState>(states.data()[i]);
     r.hits = static_cast<int>(hits.data()[i]), r.missed = static_cast<int>(missed.data()[i]);
     r.tentative_missed = static_cast<int>(tentative_missed.data()[i]);
     std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
@@ -460,13 +514,35 @@ std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
   if (version >= 4) restore_heights(state, records);
   if (version >= 5) restore_boxes(state, records);
   if (version >= 6) restore_biases(state, records);
-  std::vector<FinishedHistory> finished = histories_from(state[12].cast<py::list>());
+  const std::size_t keep = tracker->keep_history();
+  std::vector<FinishedHistory> finished =
+      histories_from(state[12].cast<py::list>(), most_pending_finished(*tracker), keep);
   std::vector<NoiseSource<double>> noise;
   if (version >= 2) {
-    for (py::handle n : state[14].cast<py::list>()) noise.push_back(noise_from(n.cast<py::tuple>()));
+    const py::list sources = state[14].cast<py::list>();
+    if (sources.size() > max_noise_sources) throw py::value_error("tracker state: too many noise sources");
+    for (py::handle n : sources) noise.push_back(noise_from(n.cast<py::tuple>()));
   }
-  tracker->restore(records, clock, noise, live_histories_from(state[11].cast<py::list>()), std::move(finished));
+  Histories live = live_histories_from(state[11].cast<py::list>(), records, *tracker);
+  tracker->restore(records, clock, noise, std::move(live), std::move(finished));
   return tracker;
+}
+
+// A tracker from a saved state, or a ValueError saying what in it is wrong:
+// every field is checked, and every size before anything of that size is
+// allocated (a state's values of the wrong type are a ValueError too, not
+// pybind11's RuntimeError).
+std::unique_ptr<PyTracker> set_state(const py::tuple& state) {
+  try {
+    return state_to_tracker(state);
+  } catch (const py::cast_error& e) {
+    throw py::value_error(std::string("tracker state: a value of the wrong type (") + e.what() + ")");
+  } catch (py::error_already_set& e) {  // numpy's conversions: a value that is no number, or of no length
+    if (!e.matches(PyExc_ValueError) && !e.matches(PyExc_TypeError)) throw;
+    const std::string message = e.what();
+    if (message.rfind("tracker state", 0) == 0) throw;
+    throw py::value_error("tracker state: a value of the wrong type (" + message + ")");
+  }
 }
 
 }  // namespace
@@ -491,7 +567,7 @@ PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std:
 void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
                         const std::vector<NoiseSource<double>>& noise, Histories histories,
                         std::vector<FinishedHistory> finished) {
-  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::lock_guard<ForkSafeMutex> lock(mutex_);
   raise_if_failed(core_->restore(records, clock));
   raise_if_failed(core_->restore_noise(noise));
   histories_ = std::move(histories);
@@ -506,7 +582,7 @@ std::vector<TrackView<double>> PyTracker::views() const {
 
 Status PyTracker::update_rows(const TrackerRows& rows, std::size_t n, double t, double fallback_variance,
                               std::int64_t* ids) {
-  const std::lock_guard<std::mutex> lock(mutex_);
+  const std::lock_guard<ForkSafeMutex> lock(mutex_);
   observations_.resize(n);
   const double* xy = rows.xy;
   for (std::size_t i = 0; i < n; ++i) {
@@ -584,7 +660,7 @@ void PyTracker::retire_deleted() {
 
 // Late updates re-filtered in (or refused), under the tracker's lock.
 std::uint32_t late_count(const PyTracker& tracker, bool refused) {
-  const std::lock_guard<std::mutex> lock(tracker.mutex());
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
   return refused ? tracker.core().refused() : tracker.core().late();
 }
 

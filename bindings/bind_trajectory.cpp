@@ -71,7 +71,7 @@ Trajectory smooth(ArrayLike t_obj, ArrayLike xy_obj, IntOrStr degree, const std:
   const TrajectoryMode tm = mode == "parametric" ? TrajectoryMode::parametric : TrajectoryMode::y_of_x;
   Status status;
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     status = fit_trajectory<double>(t.data(), x.data(), y.data(), static_cast<std::size_t>(t.size()), d, tm, max_degree,
                                     m, &fit);
   }

@@ -7,9 +7,11 @@
 #include <pybind11/pybind11.h>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -35,6 +37,40 @@ V unwrap(const Result<V>& result) {
   raise_if_failed(result.status);
   return result.value;
 }
+
+// The GIL released around a C++ loop, as py::gil_scoped_release, but safe in
+// a daemon thread at interpreter exit. There, taking the GIL back ends the
+// thread with pthread_exit, whose forced unwind through pybind11's noexcept
+// destructor calls std::terminate (SIGABRT, "terminate called without an
+// active exception"). Once the interpreter is finalizing, this thread parks
+// instead (as Python 3.14 does with such threads) and the process exits
+// around it; should finalization start while it waits for the GIL, the
+// destructor lets the forced unwind through (noexcept(false)) instead of
+// terminating.
+class ReleaseGil {
+ public:
+  ReleaseGil() {
+    py::detail::get_internals();  // as gil_scoped_release: ready for other threads' gil_scoped_acquire
+    state_ = PyEval_SaveThread();
+  }
+  ReleaseGil(const ReleaseGil&) = delete;
+  ReleaseGil& operator=(const ReleaseGil&) = delete;
+  ~ReleaseGil() noexcept(false) {
+    while (interpreter_finalizing()) std::this_thread::sleep_for(std::chrono::hours(1));
+    PyEval_RestoreThread(state_);
+  }
+
+ private:
+  static bool interpreter_finalizing() {
+#if PY_VERSION_HEX >= 0x030D0000
+    return Py_IsFinalizing() != 0;
+#else
+    return _Py_IsFinalizing() != 0;
+#endif
+  }
+
+  PyThreadState* state_;
+};
 
 inline py::module_ numpy() { return py::module_::import("numpy"); }
 
@@ -184,7 +220,7 @@ py::object map_boxes_to_values(const Rows& boxes, F&& f) {
   auto out = boxes.make_output<double>(0);
   double* o = out.mutable_data();
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     for (py::ssize_t i = 0; i < boxes.size(); ++i) o[i] = f(boxes.box(i));
   }
   if (boxes.single()) return py::float_(o[0]);
@@ -196,7 +232,7 @@ template <class F>
 py::array_t<double> map_boxes_to_boxes(const Rows& boxes, F&& f) {
   auto out = boxes.make_output<double>(4);
   double* o = out.mutable_data();
-  py::gil_scoped_release release;
+  ReleaseGil release;
   for (py::ssize_t i = 0; i < boxes.size(); ++i) {
     const Box<double> b = f(boxes.box(i));
     o[4 * i] = b.x1, o[4 * i + 1] = b.y1, o[4 * i + 2] = b.x2, o[4 * i + 3] = b.y2;
@@ -259,7 +295,7 @@ py::object map_elementwise(const std::array<py::handle, NIn>& inputs, const std:
   std::array<Out*, Packed ? 1 : NOut> write{};
   for (std::size_t k = 0; k < outs.size(); ++k) write[k] = outs[k].mutable_data();
   {
-    py::gil_scoped_release release;
+    ReleaseGil release;
     for_each_element<NIn>(b, [&](const std::array<const char*, NIn>& ptr) {
       std::array<double, NIn> in{};
       for (std::size_t k = 0; k < NIn; ++k) in[k] = *reinterpret_cast<const double*>(ptr[k]);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "common.hpp"
+#include "fork_safe_mutex.hpp"
 #include "rangefuse/tracker.hpp"
 
 namespace rangefuse::bindings {
@@ -112,7 +113,7 @@ class PyTracker {
   std::size_t capacity() const { return core_->capacity(); }
   std::size_t keep_history() const { return keep_history_; }
   double gate() const { return core_->gate(); }
-  std::mutex& mutex() const { return mutex_; }
+  ForkSafeMutex& mutex() const { return mutex_; }
 
   // These need the mutex held (mutex()).
   const Histories& histories() const { return histories_; }
@@ -136,7 +137,7 @@ class PyTracker {
   std::vector<FinishedHistory> finished_;
   std::vector<PositionObservation<double>> observations_;
   std::vector<LiveTrack> live_;  // scratch of retire_deleted
-  mutable std::mutex mutex_;
+  mutable ForkSafeMutex mutex_;  // fork-safe: see fork_safe_mutex.hpp
 };
 
 }  // namespace rangefuse::bindings

@@ -351,14 +351,16 @@ class KalmanTracker {
   }
 
   // Replaces every track by `records` (at most Capacity, ids below clock.next_id
-  // and distinct) and sets the clock: the state for_each_record and clock() saved.
+  // and distinct, each estimate valid_gaussian) and sets the clock: the state
+  // for_each_record and clock() saved. An invalid one changes nothing.
   Status restore(const TrackRecord<T>* records, std::size_t n, const TrackerClock<T>& clock) noexcept {
     if (n > Capacity || !std::isfinite(clock.time)) return Status::invalid_tracker_state;
     for (std::size_t i = 0; i < n; ++i) {
       const TrackRecord<T>& r = records[i];
       if (r.id >= clock.next_id || static_cast<int>(r.state) > 2 || r.hits < 0 || r.missed < 0 ||
-          r.tentative_missed < 0 || !valid_mode_probabilities(r.mu) || !valid_height(r.height, r.height_var) ||
-          !valid_box_state(r) || !valid_bias(r.bias[0], r.bias[1], r.bias[2])) {
+          r.tentative_missed < 0 || !valid_gaussian(r.x, r.p) || !valid_mode_probabilities(r.mu) || !valid_models(r) ||
+          !valid_height(r.height, r.height_var) || !valid_box_state(r) ||
+          !valid_bias(r.bias[0], r.bias[1], r.bias[2])) {
         return Status::invalid_tracker_state;
       }
       for (std::size_t j = 0; j < i; ++j) {
@@ -534,6 +536,54 @@ class KalmanTracker {
     } else {
       s.box = nan_box<T>(), s.box_rate = Box<T>{}, s.box_age = T(0);
     }
+  }
+
+  // A saved estimate the filter can go on from: x finite and p a covariance,
+  // finite, symmetric to rounding and positive definite. Tested on the
+  // correlation matrix r_ij = p_ij / (s_i s_j), s_i = sqrt(p_ii) (no product
+  // overflows, whatever the units), whose Cholesky pivots must stay positive.
+  static bool valid_gaussian(const T x[4], const T p[16]) noexcept {
+    T sd[4];
+    for (int i = 0; i < 4; ++i) {
+      if (!std::isfinite(x[i]) || !is_positive_finite(p[5 * i])) return false;
+      sd[i] = std::sqrt(p[5 * i]);
+    }
+    T r[16];
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < 4; ++j) r[4 * i + j] = i == j ? T(1) : p[4 * i + j] / sd[i] / sd[j];
+    }
+    const T tolerance = T(64) * std::numeric_limits<T>::epsilon();
+    for (int i = 0; i < 4; ++i) {
+      for (int j = 0; j < i; ++j) {
+        if (!std::isfinite(r[4 * i + j]) || !(std::fabs(r[4 * i + j] - r[4 * j + i]) <= tolerance)) return false;
+      }
+    }
+    return correlation_factorises(r);
+  }
+
+  // Whether the symmetric correlation matrix r (unit diagonal) has a Cholesky
+  // factor with every pivot above rounding: r is positive definite.
+  static bool correlation_factorises(const T r[16]) noexcept {
+    T l[16]{};
+    for (int j = 0; j < 4; ++j) {
+      T pivot = r[5 * j];
+      for (int k = 0; k < j; ++k) pivot -= l[4 * j + k] * l[4 * j + k];
+      if (!(pivot > T(16) * std::numeric_limits<T>::epsilon())) return false;
+      l[5 * j] = std::sqrt(pivot);
+      for (int i = j + 1; i < 4; ++i) {
+        T sum = r[4 * i + j];
+        for (int k = 0; k < j; ++k) sum -= l[4 * i + k] * l[4 * j + k];
+        l[4 * i + j] = sum / l[5 * j];
+      }
+    }
+    return true;
+  }
+
+  // Both models' estimates valid_gaussian, unless mu is all zero (the models
+  // start from the track's own estimate).
+  static bool valid_models(const TrackRecord<T>& r) noexcept {
+    if (r.mu[0] == T(0) && r.mu[1] == T(0)) return true;
+    return valid_gaussian(r.model_x[0], r.model_p[0]) && valid_gaussian(r.model_x[1], r.model_p[1]);
   }
 
   // Finite, non-negative, and either both zero or of a positive sum.

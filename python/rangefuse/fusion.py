@@ -50,11 +50,17 @@ class Fusion:
     """
 
     def __init__(self, rangers_: list, gate: float = 0.997):
+        if isinstance(rangers_, (str, bytes)) or not hasattr(rangers_, "__iter__"):
+            raise TypeError(f"Fusion takes a list of rangers, e.g. Fusion([rf.GroundPlane(), rf.SizePrior()]), "
+                            f"got {type(rangers_).__name__}")  # fmt: skip
+        rangers_ = list(rangers_)
+        for k, ranger in enumerate(rangers_):
+            rangers.check_ranger(ranger, f"Fusion's rangers[{k}]")
         if not rangers_:
             raise ValueError("Fusion needs at least one ranger")
         if len(rangers_) > MAX_FUSION_SOURCES:
             raise ValueError(f"Fusion takes at most {MAX_FUSION_SOURCES} rangers, got {len(rangers_)}")
-        if not 0 < gate < 1:
+        if not (isinstance(gate, (int, float)) and 0 < gate < 1):
             raise ValueError(f"gate must be a probability in (0, 1), e.g. 0.997; got {gate!r}")
         self.rangers, self.gate = list(rangers_), float(gate)
         self.needs = tuple(sorted({need for r in self.rangers for need in rangers.needs(r)}))

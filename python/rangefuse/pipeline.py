@@ -237,9 +237,7 @@ class Pipeline:
                  tracker: Tracker | None = None) -> None:  # fmt: skip
         if not hasattr(camera, "box_bearing"):
             raise TypeError(f"camera must be an rf.PinholeCamera or rf.FovCamera, got {type(camera).__name__}")
-        if not hasattr(ranger, "measure"):
-            raise TypeError(f"ranger must be a ranger (SizePrior, DepthMap, LaserSector, GroundPlane, a Fusion, or "
-                            f"an object with needs and measure), got {type(ranger).__name__}")  # fmt: skip
+        rangers.check_ranger(ranger)
         for name, value in (("detector", detector), ("depth", depth)):
             if value is not None and not callable(value):
                 raise TypeError(f"{name} must be a callable image -> ..., got {type(value).__name__}")
@@ -285,6 +283,9 @@ class Pipeline:
             depth = self.depth(image)
         if depth is not None:
             depth = np.asanyarray(depth)
+            if depth.ndim != 2:
+                raise ValueError(f"depth must be a 2-D (H, W) z-depth map, got shape {depth.shape}; one value for "
+                                 f"every box is not a map (an (H, W, 1) map: depth[..., 0])")  # fmt: skip
         plans = compiled_plans(self.ranger, self.camera, depth, scan)
         tracker = self.tracker
         if plans is not None and (tracker is None or type(tracker) is Tracker):

@@ -510,6 +510,9 @@ class GroundPlane:
         if not (isinstance(max_range, (int, float)) and max_range > 0):
             raise ValueError(f"max_range must be > 0 (ground units; math.inf for none), got {max_range!r}")
         self.max_range = float(max_range)
+        if mount is not None and not isinstance(mount, Mount):
+            raise TypeError(f"mount must be an rf.Mount (e.g. rf.Mount(z=1.5, pitch=0.1)) or None, got "
+                            f"{type(mount).__name__} {mount!r:.60}")  # fmt: skip
         if mount is not None and not mount.z > 0:
             raise ValueError(f"GroundPlane needs the camera above the ground: mount.z must be > 0, got {mount.z}")
         self.mount, self.min_depression = mount, float(min_depression)
@@ -651,6 +654,14 @@ def measure(ranger, camera, detections, depth=None, scan=None) -> Measurement:
 def as_measurement(result) -> Measurement:
     """A plug-in ranger may return a Measurement or a (depth, bearing) pair."""
     return result if isinstance(result, Measurement) else Measurement(*result)
+
+
+def check_ranger(ranger, name: str = "ranger") -> None:
+    """TypeError unless `ranger` is one: an object with a callable measure (and optionally needs)."""
+    if not callable(getattr(ranger, "measure", None)):
+        raise TypeError(f"{name} must be a ranger (SizePrior, DepthMap, LaserSector, GroundPlane, "
+                        f"InversePixelProjection, a Fusion, or an object with needs and measure), "
+                        f"got {type(ranger).__name__} {ranger!r:.60}")  # fmt: skip
 
 
 def needs(ranger) -> tuple[str, ...]:

@@ -9,8 +9,10 @@ comparison.
 from __future__ import annotations
 
 import math
+import os
 import threading
 import warnings
+import weakref
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -24,6 +26,38 @@ STATES = ("tentative", "confirmed", "coasting")
 ROW_STATES = np.array([*STATES, None], object)  # by _KalmanTracker.row_states' codes
 
 VELOCITY_WINDOW = 10
+
+# Every live Tracker, for the fork handlers below.
+_LIVE_TRACKERS: weakref.WeakSet = weakref.WeakSet()
+
+
+def _hold_tracker_locks() -> None:
+    """Before fork: takes every tracker's lock, so that no update is half done in the child."""
+    for tracker in list(_LIVE_TRACKERS):
+        tracker._lock.acquire()
+
+
+def _release_tracker_locks() -> None:
+    for tracker in list(_LIVE_TRACKERS):
+        tracker._lock.release()
+
+
+def _renew_tracker_locks() -> None:
+    """In a forked child: each tracker gets a free lock (the parent's threads are not there to free theirs)."""
+    for tracker in list(_LIVE_TRACKERS):
+        tracker._lock = threading.RLock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(before=_hold_tracker_locks, after_in_parent=_release_tracker_locks,
+                        after_in_child=_renew_tracker_locks)  # fmt: skip
+
+
+def _is_count_to_report(count: int) -> bool:
+    """True for 1, 10, 100, ...: a cause repeated a million times warns 7 times, not a million."""
+    while count >= 10 and count % 10 == 0:
+        count //= 10
+    return count == 1
 
 
 class Track:
@@ -222,6 +256,104 @@ def check_count(name: str, value) -> None:
         raise TypeError(f"{name} must be an integer, got {value!r}")
 
 
+def _is_real(value) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
+def _finite_above(low: float, inclusive: bool = False):
+    return lambda v: _is_real(v) and math.isfinite(v) and (v >= low if inclusive else v > low)
+
+
+# Each Tracker setting's rule: (test, what it must be). check_settings applies
+# the rules of the settings it is given; counts are integers first (TypeError).
+_SETTING_RULES = {
+    "accel_sigma": (_finite_above(0), "a finite value > 0 (m/s^2)"),
+    "manoeuvre_sigma": (
+        _finite_above(0, True),
+        "a finite value >= 0 (m/s^2; 0 for the constant-velocity filter alone)",
+    ),
+    "manoeuvre_rate": (_finite_above(0), "a finite value > 0 (mode switches per second)"),
+    "gate": (lambda v: _is_real(v) and 0 < v < 1, "a probability in (0, 1), e.g. 0.997"),
+    "max_distance": (lambda v: _is_real(v) and v > 0, "> 0 (ground units), or math.inf for none"),
+    "n_init": (lambda v: v >= 1, "an integer >= 1"),
+    "max_missed": (lambda v: v >= 0, "an integer >= 0"),
+    "tentative_misses": (lambda v: v >= 0, "an integer >= 0"),
+    "measurement_sigma": (_finite_above(0), "a finite value > 0 (ground units)"),
+    "initial_speed_sigma": (_finite_above(0), "a finite value > 0 (units/s)"),
+    "keep_finished": (lambda v: v >= 0, "an integer >= 0"),
+    "keep_history": (lambda v: v >= 0, "an integer >= 0 (points kept per live track)"),
+    "capacity": (lambda v: v >= 1, "an integer >= 1 (live tracks, and observations per update)"),
+    "noise_window": (lambda v: v >= 1, "an integer >= 1 (pairs averaged per source)"),
+    "score_threshold": (
+        lambda v: v is None or (_is_real(v) and math.isfinite(v)),
+        "a finite detector score (e.g. 0.5), or None",
+    ),
+    "iou_weight": (
+        lambda v: _is_real(v) and 0 <= v <= 1e6,
+        "a weight in [0, 1e6] (the cost of boxes that do not overlap; 0: the cue is off)",
+    ),
+    "max_delay": (_finite_above(0, True), "seconds >= 0 (0: refuse every late update)"),
+    "dt": (lambda v: v is None or (_is_real(v) and math.isfinite(v) and v > 0), "seconds > 0, or None"),
+}
+_COUNT_SETTINGS = ("n_init", "max_missed", "keep_finished", "keep_history", "capacity", "tentative_misses",
+                   "noise_window")  # fmt: skip
+_FLAG_SETTINGS = ("adapt_noise", "size_cue")
+
+
+def check_settings(**settings) -> None:
+    """TypeError or ValueError naming the first Tracker setting that breaks its rule (_SETTING_RULES)."""
+    for name in _FLAG_SETTINGS:
+        if name in settings and not isinstance(settings[name], (bool, np.bool_)):
+            raise TypeError(f"{name} must be True or False, got {settings[name]!r}")
+    for name in _COUNT_SETTINGS:
+        if name in settings:
+            check_count(name, settings[name])
+    if "on_finished" in settings and not (settings["on_finished"] is None or callable(settings["on_finished"])):
+        raise TypeError(f"on_finished must be a callable taking a FinishedTrack, or None, got "
+                        f"{settings['on_finished']!r}")  # fmt: skip
+    for name, value in settings.items():
+        if name in _SETTING_RULES and not (_is_real(value) or (value is None and name in ("dt", "score_threshold"))):
+            raise TypeError(f"{name} must be a number, got {value!r}")
+        if name in _SETTING_RULES:
+            test, rule = _SETTING_RULES[name]
+            if not test(value):
+                raise ValueError(f"{name} must be {rule}, got {value!r}")
+
+
+# A saved Tracker's attributes (besides its lock) and, where older states lack one, what it ran without.
+_SAVED_ATTRIBUTES = ("dt", "_last_time", "accel_sigma", "gate", "max_distance", "n_init", "max_missed",
+                     "tentative_misses", "measurement_sigma", "adapt_noise", "noise_window", "manoeuvre_sigma",
+                     "manoeuvre_rate", "score_threshold", "size_cue", "iou_weight", "on_finished", "_core",
+                     "_finished", "_last_finished", "_frame")  # fmt: skip
+
+
+def check_saved_state(state) -> None:
+    """ValueError (TypeError for a state that is not a dict) unless `state` is a Tracker's saved __dict__."""
+    if not isinstance(state, dict):
+        raise TypeError(f"Tracker state must be the dict a Tracker pickles, got {type(state).__name__}")
+    missing = [name for name in _SAVED_ATTRIBUTES if name not in state]
+    unknown = [name for name in state if name not in _SAVED_ATTRIBUTES]
+    if missing or unknown:
+        raise ValueError(f"Tracker state: not a saved Tracker (missing {missing}, unknown {unknown})")
+    if not isinstance(state["_core"], _KalmanTracker):
+        raise ValueError(f"Tracker state: _core must be the compiled tracker, got {type(state['_core']).__name__}")
+    finished, last = state["_finished"], state["_last_finished"]
+    if not isinstance(finished, deque) or finished.maxlen is None or not isinstance(last, list):
+        raise ValueError("Tracker state: the finished tracks must be a bounded deque and a list")
+    if not all(isinstance(track, FinishedTrack) for track in (*finished, *last)):
+        raise ValueError("Tracker state: the finished tracks must be FinishedTrack values")
+    last_time, frame = state["_last_time"], state["_frame"]
+    if not (last_time is None or (_is_real(last_time) and math.isfinite(last_time))):
+        raise ValueError(f"Tracker state: the last update's time must be finite or None, got {last_time!r}")
+    if not (isinstance(frame, int) and frame >= 0):
+        raise ValueError(f"Tracker state: the frame count must be an integer >= 0, got {frame!r}")
+    names = [name for name in _SAVED_ATTRIBUTES if name in _SETTING_RULES or name in _FLAG_SETTINGS]
+    try:
+        check_settings(**{name: state[name] for name in names}, on_finished=state["on_finished"])
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"Tracker state: {error}") from None
+
+
 ZED_STATES = {"tentative": "off", "confirmed": "ok", "coasting": "searching"}  # ZED's OBJECT_TRACKING_STATE
 
 
@@ -303,7 +435,9 @@ class Tracker:
     update's ids are returned; the ones applied again keep those they were
     given). An update later than that, or before the oldest kept update, is
     refused: every id is -1, ``refused_updates`` counts it and a
-    RuntimeWarning says so, but it is never applied out of order.
+    RuntimeWarning says so (for the 1st, 10th, 100th, ... refused update, so
+    that a flood of late data cannot flood stderr or the warnings registry),
+    but it is never applied out of order.
     ``late_updates`` counts the ones re-filtered in. ``max_delay=0`` refuses
     every late update and keeps none (keeping them copies the live tracks'
     state at each update: about a tenth of an update's time).
@@ -330,8 +464,15 @@ class Tracker:
     Thread safety: a Tracker may be shared between threads; its updates (and
     those of Pipelines holding it) are serialised by a lock, in the order the
     threads take it; an update whose time comes before another's is a late one (above).
+    ``os.fork`` while another thread updates waits for that update to end, so
+    the child gets a whole tracker with its lock free; a daemon thread inside an
+    update when the interpreter exits is parked, never aborting the process.
     A Tracker pickles and deep-copies mid-stream (``on_finished`` must then be
     picklable too); the copy continues with identical ids, states and positions.
+    A state to unpickle is checked field by field (finite estimates with
+    positive definite covariances, histories of live tracks within
+    ``keep_history``, at most ``capacity`` tracks, each length before anything
+    of that length is allocated): anything else is a ValueError.
 
     When ``on_finished`` raises, the update still completes: every finished
     track is kept and handed to the callback, then a ``CallbackError`` carrying
@@ -363,66 +504,13 @@ class Tracker:
         max_delay: float = 0.5,
         iou_weight: float = 0.0,
     ):
-        counts = {"n_init": n_init, "max_missed": max_missed, "keep_finished": keep_finished,
-                  "keep_history": keep_history, "capacity": capacity,
-                  "tentative_misses": tentative_misses, "noise_window": noise_window}  # fmt: skip
-        for name, flag in (("adapt_noise", adapt_noise), ("size_cue", size_cue)):
-            if not isinstance(flag, (bool, np.bool_)):
-                raise TypeError(f"{name} must be True or False, got {flag!r}")
-        for name, value in counts.items():
-            check_count(name, value)
-        checks = {
-            "accel_sigma": (accel_sigma, math.isfinite(accel_sigma) and accel_sigma > 0, "a finite value > 0 (m/s^2)"),
-            "manoeuvre_sigma": (
-                manoeuvre_sigma,
-                math.isfinite(manoeuvre_sigma) and manoeuvre_sigma >= 0,
-                "a finite value >= 0 (m/s^2; 0 for the constant-velocity filter alone)",
-            ),  # fmt: skip
-            "manoeuvre_rate": (
-                manoeuvre_rate,
-                math.isfinite(manoeuvre_rate) and manoeuvre_rate > 0,
-                "a finite value > 0 (mode switches per second)",
-            ),  # fmt: skip
-            "gate": (gate, 0 < gate < 1, "a probability in (0, 1), e.g. 0.997"),
-            "max_distance": (max_distance, max_distance > 0, "> 0 (ground units), or math.inf for none"),
-            "n_init": (n_init, n_init >= 1, "an integer >= 1"),
-            "max_missed": (max_missed, max_missed >= 0, "an integer >= 0"),
-            "tentative_misses": (tentative_misses, tentative_misses >= 0, "an integer >= 0"),
-            "measurement_sigma": (
-                measurement_sigma,
-                math.isfinite(measurement_sigma) and measurement_sigma > 0,
-                "a finite value > 0 (ground units)",
-            ),  # fmt: skip
-            "initial_speed_sigma": (
-                initial_speed_sigma,
-                math.isfinite(initial_speed_sigma) and initial_speed_sigma > 0,
-                "a finite value > 0 (units/s)",
-            ),  # fmt: skip
-            "keep_finished": (keep_finished, keep_finished >= 0, "an integer >= 0"),
-            "keep_history": (keep_history, keep_history >= 0, "an integer >= 0 (points kept per live track)"),
-            "noise_window": (noise_window, noise_window >= 1, "an integer >= 1 (pairs averaged per source)"),
-        }
-        if score_threshold is not None:
-            checks["score_threshold"] = (
-                score_threshold,
-                isinstance(score_threshold, (int, float)) and math.isfinite(score_threshold),
-                "a finite detector score (e.g. 0.5), or None",
-            )  # fmt: skip
-        checks["iou_weight"] = (
-            iou_weight,
-            isinstance(iou_weight, (int, float)) and 0 <= iou_weight <= 1e6,
-            "a weight in [0, 1e6] (the cost of boxes that do not overlap; 0: the cue is off)",
-        )  # fmt: skip
-        checks["max_delay"] = (
-            max_delay,
-            isinstance(max_delay, (int, float)) and math.isfinite(max_delay) and max_delay >= 0,
-            "seconds >= 0 (0: refuse every late update)",
-        )  # fmt: skip
-        if dt is not None:
-            checks["dt"] = (dt, isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0, "seconds > 0, or None")
-        for name, (value, ok, rule) in checks.items():
-            if not ok:
-                raise ValueError(f"{name} must be {rule}, got {value!r}")
+        check_settings(accel_sigma=accel_sigma, gate=gate, max_distance=max_distance, n_init=n_init,
+                       max_missed=max_missed, tentative_misses=tentative_misses, measurement_sigma=measurement_sigma,
+                       initial_speed_sigma=initial_speed_sigma, keep_finished=keep_finished, capacity=capacity,
+                       keep_history=keep_history, dt=dt, adapt_noise=adapt_noise, noise_window=noise_window,
+                       manoeuvre_sigma=manoeuvre_sigma, manoeuvre_rate=manoeuvre_rate,
+                       score_threshold=score_threshold, size_cue=size_cue, max_delay=max_delay,
+                       iou_weight=iou_weight, on_finished=on_finished)  # fmt: skip
         self.dt = None if dt is None else float(dt)
         self._last_time: float | None = None
 
@@ -445,6 +533,7 @@ class Tracker:
         self._last_finished: list[FinishedTrack] = []  # deleted by the last update
         self._frame = 0
         self._lock = threading.RLock()
+        _LIVE_TRACKERS.add(self)
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
@@ -452,14 +541,20 @@ class Tracker:
         return state
 
     def __setstate__(self, state: dict) -> None:
+        if not isinstance(state, dict):
+            raise TypeError(f"Tracker state must be the dict a Tracker pickles, got {type(state).__name__}")
+        state = dict(state)
         state.setdefault("size_cue", False)  # saved before the size cue: it ran without
         state.setdefault("iou_weight", 0.0)  # saved before the overlap cue: it ran without
+        state.setdefault("_last_finished", [])  # saved before to_ros reported deleted tracks
         if state.pop("_bias", None):  # kept here before the compiled tracker kept it
             warnings.warn("Tracker: this tracker was saved by an earlier rangefuse, which kept its tracks' "
                           "shared errors (bias_cov) outside its state; each track takes its own back from its "
                           "next observation", RuntimeWarning, stacklevel=2)  # fmt: skip
+        check_saved_state(state)
         self.__dict__.update(state)
         self._lock = threading.RLock()
+        _LIVE_TRACKERS.add(self)
 
     def __repr__(self) -> str:
         settings = f"accel_sigma={self.accel_sigma}, gate={self.gate}, n_init={self.n_init}"
@@ -526,9 +621,7 @@ class Tracker:
             self._frame += 1
             self._last_time = time if self._last_time is None else max(self._last_time, time)
             if self._core.refused > refused:
-                warnings.warn(f"Tracker: an update at t={time} is more than max_delay={self._core.max_delay} s "
-                              f"before the latest (t={self._last_time}) or before the updates kept: refused, "
-                              f"not applied (refused_updates counts it)", RuntimeWarning, stacklevel=3)  # fmt: skip
+                self.warn_refused(time)
             self.set_track_states(result if observations is None else observations)
             errors = self.hand_over_finished()
         if errors:
@@ -536,6 +629,16 @@ class Tracker:
             message = f"on_finished raised {errors[0]!r}; the update completed and kept every finished track"
             raise CallbackError(message + " (error.observations has the frame)", frame, errors) from errors[0]
         return result
+
+    def warn_refused(self, time: float) -> None:
+        """A RuntimeWarning for the 1st, 10th, 100th, ... refused update; refused_updates counts every one."""
+        count = self._core.refused
+        if not _is_count_to_report(count):
+            return
+        warnings.warn(f"Tracker: an update at t={time} is more than max_delay={self._core.max_delay} s before the "
+                      f"latest (t={self._last_time}) or before the updates kept: refused, not applied; "
+                      f"{count} refused so far (refused_updates counts them; this warning repeats only at the "
+                      f"10th, 100th, ...)", RuntimeWarning, stacklevel=4)  # fmt: skip
 
     def set_track_states(self, observations) -> None:
         """observations.track_state: each row's track state after the update (None where not tracked)."""
@@ -619,7 +722,7 @@ class Tracker:
         covariance (none when ``keep_history=0`` kept no position).
         """
         with self._lock:  # the live tracks and the deleted ones of one update
-            tracks, ended = self.active(), list(getattr(self, "_last_finished", []))
+            tracks, ended = self.active(), list(self._last_finished)
             if stamp is None:
                 stamp = self._last_time
         messages = []

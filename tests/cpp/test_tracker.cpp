@@ -247,6 +247,41 @@ TEST_CASE("a restored tracker continues exactly as the original", "[tracker]") {
   CHECK(twin.restore(records.data(), 1, clock) == Status::invalid_tracker_state);
 }
 
+TEST_CASE("a saved estimate that is not finite or not positive definite is refused, whole", "[tracker]") {
+  // The reference is numpy's view of each matrix: eigenvalues of [[1, 2], [2, 1]] are 3 and -1 (indefinite).
+  TrackerOptions<double> o;
+  auto tracker = KalmanTracker<4, 4, double>::create(o).value;
+  std::int64_t ids[2];
+  const PositionObservation<double> z[2] = {at(4.0, 1.0), at(7.0, -1.0)};
+  for (int k = 0; k < 5; ++k) REQUIRE(tracker.update(z, 2, 0.1 * k, ids) == Status::ok);
+  std::vector<rangefuse::TrackRecord<double>> saved;
+  tracker.for_each_record([&](const rangefuse::TrackRecord<double>& r) { saved.push_back(r); });
+  REQUIRE(saved.size() == 2);
+  const auto refused = [&](auto&& spoil) {
+    auto records = saved;
+    spoil(records[1]);
+    auto twin = KalmanTracker<4, 4, double>::create(o).value;
+    REQUIRE(twin.update(z, 1, 0.0, ids) == Status::ok);
+    const bool refused = twin.restore(records.data(), records.size(), tracker.clock()) == Status::invalid_tracker_state;
+    return refused && tracks_of(twin).size() == 1;  // nothing of the bad state was taken
+  };
+  using Record = rangefuse::TrackRecord<double>;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  CHECK(refused([&](Record& r) { r.x[0] = nan; }));
+  CHECK(refused([&](Record& r) { r.x[3] = inf; }));
+  CHECK(refused([&](Record& r) { r.p[5] = nan; }));
+  CHECK(refused([&](Record& r) { r.p[0] = -1.0; }));
+  CHECK(refused([&](Record& r) { r.p[1] += 0.1 * r.p[0]; }));  // not symmetric
+  CHECK(refused([&](Record& r) { r.p[0] = 1.0, r.p[5] = 1.0, r.p[1] = r.p[4] = 2.0; }));
+  CHECK(refused([&](Record& r) { r.model_x[1][2] = nan; }));
+  CHECK(refused([&](Record& r) { r.model_p[0][0] = 0.0; }));
+  // A record without IMM models (mu all zero) starts both from (x, p): its models are not read.
+  auto records = saved;
+  records[1].mu[0] = records[1].mu[1] = 0.0, records[1].model_x[1][2] = nan;
+  auto twin = KalmanTracker<4, 4, double>::create(o).value;
+  CHECK(twin.restore(records.data(), records.size(), tracker.clock()) == Status::ok);
+}
+
 TEST_CASE("the Joseph-form update keeps P positive definite after huge gaps, in float too", "[tracker]") {
   for (const double gap : {1e-3, 1.0, 1e4, 1.7e9}) {
     auto tracker = KalmanTracker<2, 2, double>::create(TrackerOptions<double>{}).value;
