@@ -1,6 +1,23 @@
 find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.12 CONFIG REQUIRED)
 
+# pip builds every install in a new isolated environment, so pybind11's headers
+# sit under a new temporary path each time, and with them every compile line:
+# the persistent build folder (build/{wheel_tag}) was compiled anew by each
+# `pip install .`. A copy of the headers in the build folder, rewritten only
+# where a header's content changed (configure_file), keeps the compile lines
+# and the headers' times, so that an install with nothing changed compiles
+# nothing.
+get_target_property(_rf_pybind11_include pybind11::pybind11_headers INTERFACE_INCLUDE_DIRECTORIES)
+set(_rf_pybind11_copy "${CMAKE_BINARY_DIR}/pybind11-include")
+foreach(_rf_dir IN LISTS _rf_pybind11_include)
+  file(GLOB_RECURSE _rf_headers RELATIVE "${_rf_dir}" "${_rf_dir}/pybind11/*")
+  foreach(_rf_header IN LISTS _rf_headers)
+    configure_file("${_rf_dir}/${_rf_header}" "${_rf_pybind11_copy}/${_rf_header}" COPYONLY)
+  endforeach()
+endforeach()
+set_target_properties(pybind11::pybind11_headers PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_rf_pybind11_copy}")
+
 # The Eigen fits take about half the compile time; they build as one unity
 # translation unit and the other bindings as another, one per core of a small
 # machine. Parsing pybind11 and Eigen once per group instead of once per file

@@ -29,8 +29,16 @@ fi
 
 # scikit-build-core's build runs one compile per core (ninja); make and cmake --build read this.
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
-echo "bootstrap: pip install '.[$extras]' with $("$PYTHON" --version): fetches the Python packages and compiles" \
-  "the C++ extension on $CMAKE_BUILD_PARALLEL_LEVEL cores, about a minute on 2 (quiet until it is done)"
 start=$SECONDS
-"$PYTHON" -m pip install --quiet --disable-pip-version-check ".[$extras]"
+# The build's own requirements (pyproject.toml's [build-system]) and its tools
+# go into this environment, and the package is built without pip's isolation:
+# the build folder build/<wheel tag> keeps its compiled objects from one run
+# to the next, so that a second `make demo` (or `make test`) with nothing
+# changed compiles nothing, where an isolated build compiled everything anew.
+mapfile -t build_requires < <("$PYTHON" scripts/build_requires.py)
+"$PYTHON" -m pip install --quiet --disable-pip-version-check "${build_requires[@]}" "cmake>=3.20" ninja
+echo "bootstrap: pip install '.[$extras]' with $("$PYTHON" --version): fetches the Python packages and compiles" \
+  "the C++ extension on $CMAKE_BUILD_PARALLEL_LEVEL cores, about a minute on 2 the first time and seconds when" \
+  "nothing changed (quiet until it is done)"
+"$PYTHON" -m pip install --quiet --disable-pip-version-check --no-build-isolation ".[$extras]"
 echo "bootstrap: installed in $((SECONDS - start)) s"
