@@ -173,6 +173,22 @@ double known_fov(double fov, const char* what) {
 FloatOrArray fov_bearings(const Fov& camera, ArrayLike u, OptionalArrayLike) { return bearings(camera, u); }
 FloatOrArray fov_elevations(const Fov& camera, ArrayLike v, OptionalArrayLike) { return elevations(camera, v); }
 
+// A field of view below this many degrees is most likely radians passed as
+// degrees (hfov_deg=1.2 for 69 degrees): a UserWarning says so, the value is kept.
+constexpr double fov_hint_below_deg = 5.0;
+
+// deg, with the hint above for a finite value in (0, fov_hint_below_deg) (NaN: not given).
+double hinted_fov_deg(double deg, const char* name) {
+  if (deg > 0.0 && deg < fov_hint_below_deg) {
+    const auto text = [](double v) { return std::string(py::str(py::float_(v))); };
+    const std::string message = std::string(name) + "=" + text(deg) + " is a field of view below " +
+                                text(fov_hint_below_deg) + " degrees; if it is in radians, pass " + name +
+                                "=math.degrees(" + text(deg) + ") = " + text(deg * 180.0 / pi_v<double>) + " instead";
+    if (PyErr_WarnEx(PyExc_UserWarning, message.c_str(), 1) != 0) throw py::error_already_set();
+  }
+  return deg;
+}
+
 void bind_fov_camera(py::module_& m) {
   py::class_<Fov> cls(m, "FovCamera", R"doc(The FPV-to-BEV paper's linear bearing model.
 
@@ -194,10 +210,10 @@ mount : rf.Mount, optional
     in the base frame.
 )doc");
   cls.def(py::init([](FloatArg width, FloatArg height, FloatArg hfov_deg, OptionalFloat vfov_deg, OptionalMount mount) {
-            return with_mount(
-                unwrap(Fov::from_deg(as_real(width, "width"), as_real(height, "height"), as_real(hfov_deg, "hfov_deg"),
-                                     as_optional_real(vfov_deg, "vfov_deg"))),
-                mount);
+            return with_mount(unwrap(Fov::from_deg(as_real(width, "width"), as_real(height, "height"),
+                                                   hinted_fov_deg(as_real(hfov_deg, "hfov_deg"), "hfov_deg"),
+                                                   hinted_fov_deg(as_optional_real(vfov_deg, "vfov_deg"), "vfov_deg"))),
+                              mount);
           }),
           py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none(), py::kw_only(),
           py::arg("mount") = py::none())
@@ -270,9 +286,10 @@ void bind_pinhole_constructors(py::class_<Pinhole>& cls) {
       .def_static(
           "from_fov",
           [](FloatArg width, FloatArg height, FloatArg hfov_deg, OptionalFloat vfov_deg, OptionalMount mount) {
-            return with_mount(unwrap(Pinhole::from_fov(as_real(width, "width"), as_real(height, "height"),
-                                                       deg_to_rad(as_real(hfov_deg, "hfov_deg")),
-                                                       deg_to_rad(as_optional_real(vfov_deg, "vfov_deg")))),
+            return with_mount(unwrap(Pinhole::from_fov(
+                                  as_real(width, "width"), as_real(height, "height"),
+                                  deg_to_rad(hinted_fov_deg(as_real(hfov_deg, "hfov_deg"), "hfov_deg")),
+                                  deg_to_rad(hinted_fov_deg(as_optional_real(vfov_deg, "vfov_deg"), "vfov_deg")))),
                               mount);
           },
           py::arg("width"), py::arg("height"), py::arg("hfov_deg"), py::arg("vfov_deg") = py::none(), py::kw_only(),

@@ -33,7 +33,10 @@ def rosbags_modules():
         from rosbags.rosbag2 import Writer
         from rosbags.typesys import Stores, get_typestore
     except ImportError as error:
-        raise ImportError(f"rangefuse bag reads bags with rosbags: pip install 'rangefuse[ros2]' ({error})") from None
+        raise ImportError(
+            f"rangefuse bag reads bags with rosbags: pip install rosbags, or pip install '.[ros2]' "
+            f"in rangefuse's clone ({error})"
+        ) from None
     return AnyReader, Writer, get_typestore(Stores.ROS2_HUMBLE)
 
 

@@ -60,7 +60,10 @@ def _from_opencv_storage(path, width, height) -> PinholeCamera:
     try:
         import cv2
     except ImportError as error:
-        raise ImportError("reading an OpenCV calibration file needs OpenCV: pip install 'rangefuse[cv]'") from error
+        raise ImportError(
+            "reading an OpenCV calibration file needs OpenCV: pip install opencv-python-headless, "
+            "or pip install '.[cv]' in rangefuse's clone"
+        ) from error
     storage = cv2.FileStorage(path, cv2.FILE_STORAGE_READ)
     if not storage.isOpened():
         raise ValueError(f"cannot read {path} as an OpenCV FileStorage (YAML or JSON) file")
@@ -107,7 +110,10 @@ def _from_ros_yaml(path, text, width, height) -> PinholeCamera:
     try:
         import yaml
     except ImportError as error:
-        raise ImportError("reading a ROS camera_info YAML needs PyYAML: pip install 'rangefuse[cv]'") from error
+        raise ImportError(
+            "reading a ROS camera_info YAML needs PyYAML: pip install pyyaml, or pip install '.[cv]' "
+            "in rangefuse's clone"
+        ) from error
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:

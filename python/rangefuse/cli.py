@@ -26,7 +26,7 @@ def _demo(args: argparse.Namespace) -> int:
     for path in written:
         print(f"wrote {path}")
     if len(written) == 1:
-        print("bev.png skipped: pip install 'rangefuse[plot]' for matplotlib")
+        print("bev.png skipped: pip install matplotlib (or '.[plot]' in rangefuse's clone)")
     return 0
 
 

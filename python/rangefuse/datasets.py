@@ -87,7 +87,7 @@ def tud_stadtmitte() -> Pedestrians:
     Raises
     ------
     ModuleNotFoundError
-        Without py-motmetrics (``pip install "rangefuse[test]"`` or ``pip install motmetrics``).
+        Without py-motmetrics (``pip install motmetrics``, or ``pip install ".[test]"`` in the clone).
     """
     try:
         import motmetrics

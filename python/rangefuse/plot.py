@@ -28,7 +28,10 @@ def require_cv2():
     try:
         import cv2
     except ImportError:
-        raise ImportError("rangefuse video needs OpenCV: pip install 'rangefuse[cv]'") from None
+        raise ImportError(
+            "rangefuse video needs OpenCV: pip install opencv-python-headless, or pip install '.[cv]' "
+            "in rangefuse's clone"
+        ) from None
     return cv2
 
 

@@ -85,7 +85,8 @@ def require_rclpy():
     try:
         import rclpy  # noqa: F401
     except ImportError as error:
-        raise ImportError(f"the ROS 2 node needs rclpy and the ROS message packages: pip install 'rangefuse[ros2]' "
+        raise ImportError(f"the ROS 2 node needs rclpy and the ROS message packages: pip install '.[ros2]' "
+                          f"in rangefuse's clone "
                           f"({error})") from None  # fmt: skip
 
 

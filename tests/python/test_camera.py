@@ -2,6 +2,7 @@
 
 import math
 import pickle
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -95,6 +96,7 @@ def test_pinhole_bearing_is_atan_and_positive_right():
     aspect=st.floats(0.2, 2.0),
     hfov_deg=st.floats(1.0, 179.0),
 )
+@pytest.mark.filterwarnings("ignore:hfov_deg=.* below 5")  # telephoto fields of view are valid, and hinted at
 def test_fov_and_pinhole_agree_at_centre_and_edges(width, aspect, hfov_deg):
     height = width * aspect
     fov = rf.FovCamera(width, height, hfov_deg)
@@ -298,3 +300,17 @@ def test_cameras_take_empty_inputs():
     assert camera.bearing(np.array([])).shape == (0,)
     assert camera.box_bearing(np.empty((0, 4))).shape == (0,)
     assert rf.PinholeCamera(1, 1, 0, 0).project(np.empty((0, 3))).shape == (0, 2)
+
+
+@pytest.mark.parametrize("make", [lambda fov: rf.PinholeCamera.from_fov(1280, 720, hfov_deg=fov),
+                                  lambda fov: rf.FovCamera(1280, 720, fov),
+                                  lambda fov: rf.PinholeCamera.from_fov(1280, 720, 60, vfov_deg=fov)],
+                         ids=["from_fov", "FovCamera", "vfov_deg"])  # fmt: skip
+def test_a_field_of_view_below_5_degrees_hints_at_radians(make):
+    """Before: from_fov(..., hfov_deg=1.2), radians by mistake, silently gave fx = 61113 px."""
+    with pytest.warns(UserWarning, match=r"math.degrees\(1.2\) = 68.75"):
+        camera = make(1.2)
+    assert camera.width == 1280  # the value is kept: a 1.2 deg telephoto lens is possible
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        make(60.0)

@@ -66,3 +66,23 @@ def test_a_missing_optional_dependency_fails_in_ci_and_skips_only_elsewhere(tmp_
         done = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(tmp_path)],
                               capture_output=True, text=True, env=env, cwd=tmp_path)  # fmt: skip
         assert outcome in done.stdout, done.stdout[-2000:]
+
+
+def test_the_examples_extra_brings_a_jupyter_front_end():
+    """Before: [examples] had a kernel but nothing to open the notebooks with."""
+    import importlib.metadata
+
+    extras = importlib.metadata.metadata("rangefuse").get_all("Requires-Dist")
+    examples = [r for r in extras if 'extra == "examples"' in r]
+    assert any(r.split()[0].startswith(("notebook", "jupyterlab")) for r in examples), examples
+
+
+def test_the_compile_lines_do_not_hold_the_isolated_build_environment():
+    """pip builds each install in a new isolated environment; the build folder's compile lines must not hold
+    its path (bindings/CMakeLists.txt copies pybind11's headers), or every install compiles everything again."""
+    build = ROOT / "build"
+    ninja_files = sorted(build.glob("cp3*/build.ninja"))
+    require_or_skip(ninja_files, "no scikit-build-core build folder in build/ (pip install . makes one)")
+    includes = [line for line in ninja_files[0].read_text().splitlines() if line.strip().startswith("INCLUDES =")]
+    assert includes and all("pip-build-env" not in line for line in includes)
+    assert any("/pybind11-include" in line for line in includes)

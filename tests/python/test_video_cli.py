@@ -149,7 +149,7 @@ def test_missing_opencv_names_the_cv_extra(tmp_path):
     code = ("import sys; sys.modules['cv2'] = None; from rangefuse.cli import main; "
             f"sys.exit(main(['video', {str(tmp_path / 'x.avi')!r}]))")  # fmt: skip
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert proc.returncode == 2 and "pip install 'rangefuse[cv]'" in proc.stderr, proc.stderr
+    assert proc.returncode == 2 and "pip install '.[cv]' in rangefuse's clone" in proc.stderr, proc.stderr
 
 
 def test_a_tight_box_detector_from_the_working_directory_gets_no_hog_correction(vtest, tmp_path):
