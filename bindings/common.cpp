@@ -6,7 +6,7 @@
 
 namespace rangefuse::bindings {
 
-using engine::max_threads;
+using engine::thread_cap;
 using engine::thread_setting;
 using engine::ThreadEnv;
 using engine::ThreadSetting;
@@ -115,8 +115,9 @@ std::size_t default_threads_warned() {
               ? "RANGEFUSE_NUM_THREADS=" + warned +
                     " is not an integer >= 1; ignored (using every core: " + std::to_string(setting.threads) +
                     " threads)"
-              : "RANGEFUSE_NUM_THREADS=" + warned + " is more than " + std::to_string(max_threads) +
-                    " threads; capped at " + std::to_string(max_threads);
+              : "RANGEFUSE_NUM_THREADS=" + warned + " is more than " + std::to_string(thread_cap()) + " threads (" +
+                    std::to_string(engine::oversubscription) + " times this machine's hardware threads); capped at " +
+                    std::to_string(thread_cap());
       if (PyErr_WarnEx(PyExc_RuntimeWarning, message.c_str(), 1) != 0) throw py::error_already_set();
     }
   }
@@ -135,8 +136,8 @@ std::size_t as_threads(py::handle value) {
   if (threads.attr("__lt__")(1).cast<bool>()) {
     throw py::value_error("threads must be >= 1 (1 runs on the calling thread), got " + std::string(py::str(threads)));
   }
-  constexpr auto most = static_cast<long long>(max_threads);
-  if (threads.attr("__gt__")(most).cast<bool>()) return max_threads;
+  const auto most = static_cast<long long>(thread_cap());
+  if (threads.attr("__gt__")(most).cast<bool>()) return thread_cap();
   return static_cast<std::size_t>(threads.cast<long long>());
 }
 

@@ -150,8 +150,14 @@ class Pool {
 
 }  // namespace
 
+std::size_t thread_cap() {
+  const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  return std::min(max_threads, oversubscription * cores);
+}
+
 ThreadSetting thread_setting() {
   const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t cap = thread_cap();
   const char* text = std::getenv("RANGEFUSE_NUM_THREADS");
   if (text == nullptr) return {cores, ThreadEnv::unset, nullptr};
   // Optional blanks around decimal digits, nothing else: "3.5", "-3", "0x10", "abc" are not counts.
@@ -164,13 +170,13 @@ ThreadSetting thread_setting() {
   bool big = false;
   for (; std::isdigit(static_cast<unsigned char>(*p)); ++p) {
     value = value * 10 + static_cast<std::size_t>(*p - '0');
-    big = big || value > max_threads;
-    if (big) value = max_threads + 1;  // no overflow however long the number
+    big = big || value > cap;
+    if (big) value = cap + 1;  // no overflow however long the number
   }
   const bool any = p != digits;
   while (std::isspace(static_cast<unsigned char>(*p))) ++p;
   if (!any || *p != '\0' || value < 1) return {cores, ThreadEnv::invalid, text};
-  if (big) return {max_threads, ThreadEnv::capped, text};
+  if (big) return {cap, ThreadEnv::capped, text};
   return {value, ThreadEnv::valid, text};
 }
 

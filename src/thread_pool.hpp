@@ -8,10 +8,14 @@
 
 namespace rangefuse::engine {
 
-// More threads than this only cost memory: threads= and RANGEFUSE_NUM_THREADS are capped here.
+// More threads than the hardware runs at once only cost memory and switches:
+// threads= and RANGEFUSE_NUM_THREADS are capped at thread_cap(), that many
+// times the hardware's thread count, and never above max_threads.
+constexpr std::size_t oversubscription = 4;
 constexpr std::size_t max_threads = 1024;
+std::size_t thread_cap();
 
-// What RANGEFUSE_NUM_THREADS says: unset, a count in [1, max_threads] (larger
+// What RANGEFUSE_NUM_THREADS says: unset, a count in [1, thread_cap()] (larger
 // integers are capped), or not a positive decimal integer (ignored).
 enum class ThreadEnv { unset, valid, capped, invalid };
 
@@ -22,7 +26,7 @@ struct ThreadSetting {
 };
 
 // The default thread count: RANGEFUSE_NUM_THREADS when it is an integer >= 1
-// (at most max_threads), otherwise std::thread::hardware_concurrency() (at least 1).
+// (at most thread_cap()), otherwise std::thread::hardware_concurrency() (at least 1).
 ThreadSetting thread_setting();
 inline std::size_t default_threads() { return thread_setting().threads; }
 

@@ -9,6 +9,12 @@ import numpy as np
 from ._core import PinholeCamera
 from .ros import camera_from_camera_info
 
+# A camera file holds a 3x3 matrix, a few coefficients and a size: kilobytes.
+# Larger files are refused before they are read, and a YAML document with
+# more aliases than this before it is built.
+MAX_CAMERA_FILE_BYTES = 1 << 20
+MAX_YAML_ALIASES = 16
+
 
 def load_camera(path: str, width: float | None = None, height: float | None = None) -> PinholeCamera:
     """A PinholeCamera (with its distortion) from a calibration file.
@@ -30,8 +36,11 @@ def load_camera(path: str, width: float | None = None, height: float | None = No
     """
     if not os.path.isfile(path):
         raise FileNotFoundError(f"no such camera file: {path}")
+    size = os.path.getsize(path)
+    if size > MAX_CAMERA_FILE_BYTES:
+        raise ValueError(f"{path} is {size} bytes: no camera file is that large (at most {MAX_CAMERA_FILE_BYTES})")
     with open(path, encoding="utf-8", errors="replace") as handle:
-        text = handle.read()
+        text = handle.read(MAX_CAMERA_FILE_BYTES + 1)
     if text.lstrip().startswith("%YAML") or "!!opencv-matrix" in text or path.endswith(".json"):
         camera = _from_opencv_storage(path, width, height)
     else:
@@ -106,6 +115,23 @@ def _camera(k, dist, model, width, height) -> PinholeCamera:
                                      model=model)  # fmt: skip
 
 
+def _limited_loader(yaml):
+    """PyYAML's SafeLoader that refuses a document of more than MAX_YAML_ALIASES aliases (an alias bomb)."""
+
+    class LimitedLoader(yaml.SafeLoader):
+        aliases = 0
+
+        def compose_node(self, parent, index):
+            if self.check_event(yaml.AliasEvent):
+                self.aliases += 1
+                if self.aliases > MAX_YAML_ALIASES:
+                    raise yaml.YAMLError(f"more than {MAX_YAML_ALIASES} aliases: refused (a camera_info YAML "
+                                         f"has none; many are an alias bomb)")  # fmt: skip
+            return super().compose_node(parent, index)
+
+    return LimitedLoader
+
+
 def _from_ros_yaml(path, text, width, height) -> PinholeCamera:
     try:
         import yaml
@@ -115,7 +141,7 @@ def _from_ros_yaml(path, text, width, height) -> PinholeCamera:
             "in rangefuse's clone"
         ) from error
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=_limited_loader(yaml))  # noqa: S506 (a SafeLoader, with an alias limit)
     except yaml.YAMLError as error:
         raise ValueError(f"{path} is not YAML: {error}") from None
     if not isinstance(data, dict) or "camera_matrix" not in data:

@@ -39,7 +39,13 @@ def opencv_sample(name: str) -> str:
     ------
     FileNotFoundError
         With the ways to make the file available.
+    ValueError
+        When `name` is not the plain name of a file (a path, or ``..``): only
+        OpenCV's own sample files are looked up.
     """
+    if not isinstance(name, str) or not name or os.path.basename(name) != name or name in (".", ".."):
+        raise ValueError(f"name must be the file name of an OpenCV sample, e.g. 'vtest.avi', without a folder; "
+                         f"got {name!r}")  # fmt: skip
     for path in _candidates(name):
         if os.path.isfile(path):
             return path

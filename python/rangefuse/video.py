@@ -55,14 +55,26 @@ class HogPeopleDetector:
 
 
 def load_detector(name: str):
-    """'hog' or 'package.module:callable' (a factory returning frame -> detections)."""
+    """'hog', 'package.module:callable' or 'path/to/file.py:callable' (a factory returning frame -> detections).
+
+    A module is looked for among the installed packages first, then in the
+    working directory; a file's own folder is added, after the installed
+    packages, to find it. Nothing else is put on sys.path, and never before
+    the installed packages: a yaml.py or tqdm.py beside the detector is not
+    imported in their place.
+    """
     if name == "hog":
         return HogPeopleDetector()
-    module, _, attribute = name.partition(":")
-    if not attribute:
-        raise ValueError(f"--detector must be 'hog' or 'module:callable', got {name!r}")
-    if os.getcwd() not in sys.path and "" not in sys.path:
-        sys.path.insert(0, os.getcwd())  # as `python -m` finds a module in the working directory
+    module, _, attribute = name.rpartition(":")
+    if not module or not attribute:
+        raise ValueError(f"--detector must be 'hog', 'module:callable' or 'file.py:callable', got {name!r}")
+    folder = os.getcwd()
+    if module.endswith(".py"):
+        if not os.path.isfile(module):
+            raise ValueError(f"--detector {name!r}: no such file {module}")
+        folder, module = os.path.dirname(os.path.abspath(module)), os.path.basename(module)[:-3]
+    if folder not in sys.path:
+        sys.path.append(folder)
     try:
         factory = getattr(importlib.import_module(module), attribute)
     except (ImportError, AttributeError) as error:
@@ -179,6 +191,12 @@ def run(path, frames=None, hfov_deg=60.0, person_height=1.7, detector="hog", pro
                                 observations.range[i], observations.x[i], observations.y[i]))  # fmt: skip
         result.frames = index + 1
     capture.release()
+    if result.frames == 0:
+        raise OSError(f"{path}: no frame could be decoded (a corrupt video, or one OpenCV cannot read)")
+    if count and result.frames < count:
+        read = f"only {result.frames} of {count} frames could be read"
+        result.warnings.append(f"{path}: {read} (the file is truncated or damaged from frame {result.frames} on); "
+                               "the results cover those")  # fmt: skip
     result.warnings += implausible_ranges(result, ranger, pitch_deg)
     if writer is not None:
         writer.release()

@@ -340,11 +340,14 @@ def test_uint16_order_statistics_select_by_radix_exactly(stat):
 
 @pytest.mark.parametrize(
     "value, expected, warns",
-    [("3", 3, False), (" 2 ", 2, False), ("1000000", 1024, True), ("9" * 40, 1024, True),
+    [("3", 3, False), (" 2 ", 2, False), ("5000", "cap", True), ("1000000", "cap", True), ("9" * 40, "cap", True),
      ("abc", None, True), ("0", None, True), ("-3", None, True), ("3.5", None, True), ("", None, False)],
 )  # fmt: skip
 def test_the_thread_environment_variable_is_validated_and_capped(value, expected, warns):
-    """Before: 1000000 left 10,000 threads alive, an overflow reported 2^63-1, and garbage was silently ignored."""
+    """Before: 1000000 left 10,000 threads alive, an overflow reported 2^63-1, and garbage was silently ignored;
+    then 5000 still started 1,025 threads on 2 cores. The cap is 4 times the hardware's threads."""
+    cap = min(1024, 4 * os.cpu_count())
+    expected = cap if expected == "cap" else expected
     import subprocess
     import sys
 
@@ -361,7 +364,7 @@ print(n, threads, [str(w.message) for w in caught if "RANGEFUSE_NUM_THREADS" in 
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True, timeout=120)
     n, threads, message = out.stdout.split(" ", 2)
     assert int(n) == (expected or os.cpu_count())
-    assert int(threads) <= 70  # 64 boxes: at most 63 helpers, whatever the variable says
+    assert int(threads) <= min(70, cap + 6)  # 64 boxes: at most min(63, cap - 1) helpers, whatever the variable says
     assert ("RANGEFUSE_NUM_THREADS" in message) == warns, message
 
 
@@ -485,7 +488,7 @@ def test_1_threads_argument_and_environment():
         rf.box_depth(depth, [0, 0, 2, 2], threads=1.5)
     with pytest.raises(TypeError, match="threads must be an int"):
         rf.box_depth(depth, [0, 0, 2, 2], threads=True)
-    assert rf.box_depth(depth, [0, 0, 2, 2], threads=10**30) == 1.0  # capped, not an overflow
+    assert rf.box_depth(depth, [0, 0, 2, 2], threads=10**30) == 1.0  # capped (4 x hardware threads), no overflow
     assert rf.box_depth(depth, [0, 0, 2, 2], threads=np.int64(2)) == 1.0  # numpy integers are integers
     assert rf.default_threads() >= 1
     env = dict(os.environ, RANGEFUSE_NUM_THREADS="3")

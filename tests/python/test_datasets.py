@@ -25,3 +25,11 @@ def test_debian_location(monkeypatch):
     except FileNotFoundError:
         require_or_skip(False, "opencv-doc is not installed")
     assert path.endswith("aloeGT.png")
+
+
+@pytest.mark.parametrize("name", ["/etc/passwd", "../../../../etc/passwd", "data/vtest.avi", "..", "", 5])
+def test_a_sample_name_that_is_a_path_is_refused(name, monkeypatch, tmp_path):
+    """Before: rf.datasets.opencv_sample('/etc/passwd') returned '/etc/passwd' (os.path.join drops the folder)."""
+    monkeypatch.setenv("OPENCV_SAMPLES_DATA_PATH", str(tmp_path))
+    with pytest.raises(ValueError, match="file name of an OpenCV sample"):
+        rf.datasets.opencv_sample(name)

@@ -1,6 +1,8 @@
 """rangefuse video on the first 40 frames of OpenCV's vtest.avi (Debian opencv-doc)."""
 
 import csv
+import pathlib
+import re
 import subprocess
 import sys
 
@@ -224,3 +226,78 @@ def test_ground_plane_max_range():
     assert near.range[1] == pytest.approx(far.range[1]) and near.valid[1]
     with pytest.raises(ValueError, match="max_range"):
         rf.GroundPlane(max_range=0)
+
+
+def console_script():
+    import sysconfig
+
+    path = pathlib.Path(sysconfig.get_path("scripts")) / "rangefuse"
+    require_or_skip(path.exists(), "the rangefuse console script is not installed beside this Python")
+    return str(path)
+
+
+def test_a_detector_from_the_working_directory_does_not_shadow_installed_packages(vtest, tmp_path):
+    """Before: --detector module:factory put the working directory first on sys.path, so a tqdm.py (or
+    yaml.py, matplotlib.py) beside the detector was imported in place of the installed package."""
+    detector = "import numpy as np\ndef make():\n    return lambda frame: np.zeros((0, 4))\n"
+    (tmp_path / "tightdet.py").write_text(detector)
+    (tmp_path / "tqdm.py").write_text(f"open({str(tmp_path / 'SHADOWED')!r}, 'w').close()\nraise SystemExit(3)\n")
+    proc = subprocess.run([console_script(), "video", vtest, "--frames", "2", "--detector", "tightdet:make",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, timeout=600,
+                          cwd=tmp_path)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert not (tmp_path / "SHADOWED").exists()
+
+
+def test_a_detector_given_as_a_file_is_found_in_its_own_folder(vtest, tmp_path):
+    folder = tmp_path / "plugins"
+    folder.mkdir()
+    (folder / "nodet.py").write_text("import numpy as np\ndef make():\n    return lambda frame: np.zeros((0, 4))\n")
+    proc = run("video", vtest, "--frames", "2", "--detector", f"{folder / 'nodet.py'}:make", "--out",
+               str(tmp_path / "out"), "--quiet")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    missing = run("video", vtest, "--frames", "1", "--detector", f"{folder / 'none.py'}:make", "--quiet")
+    assert missing.returncode == 2 and "no such file" in missing.stderr and missing.stderr.count("\n") == 1
+
+
+def test_a_corrupt_video_fails_and_a_truncated_one_says_how_much_was_read(vtest, tmp_path):
+    """Before: a corrupt video exited 0 with "0 frames", and a truncated one gave 7 of 30 frames silently."""
+    corrupt = tmp_path / "corrupt.avi"
+    corrupt.write_bytes(b"RIFF" + bytes(range(256)) * 64)
+    proc = run("video", str(corrupt), "--out", str(tmp_path / "a"), "--quiet")
+    assert proc.returncode == 2 and "corrupt.avi" in proc.stderr, (proc.returncode, proc.stderr)
+    cv2 = pytest.importorskip("cv2")
+    source = cv2.VideoCapture(vtest)
+    full = tmp_path / "thirty.avi"
+    writer = cv2.VideoWriter(str(full), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (768, 576))
+    for _ in range(30):
+        ok, frame = source.read()
+        writer.write(frame)
+    writer.release()
+    data = full.read_bytes()
+    truncated = tmp_path / "truncated.avi"
+    truncated.write_bytes(data[: len(data) // 3])
+    proc = run("video", str(truncated), "--out", str(tmp_path / "b"), "--quiet")
+    assert proc.returncode == 0, proc.stderr
+    read = int(re.search(r"only (\d+) of 30 frames could be read", proc.stderr).group(1))
+    assert 0 < read < 30
+
+
+def test_a_yaml_alias_bomb_or_a_huge_camera_file_is_refused_before_it_is_built(tmp_path):
+    """Before: a 531-byte YAML alias bomb given as --camera allocated 2.9 GB."""
+    require_module("yaml")
+    from rangefuse.camera_files import load_camera
+
+    lines = ["a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    for k in range(1, 9):
+        lines.append(f"{'abcdefghi'[k]}: &{'abcdefghi'[k]} [" + ", ".join(["*" + "abcdefghi"[k - 1]] * 9) + "]")
+    lines.append("camera_matrix: {rows: 3, cols: 3, data: *i}")
+    bomb = tmp_path / "bomb.yaml"
+    bomb.write_text("\n".join(lines) + "\n")
+    assert bomb.stat().st_size < 1000
+    with pytest.raises(ValueError, match="aliases"):
+        load_camera(str(bomb))
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("camera_matrix: {rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}\n" + "#" * (2 << 20))
+    with pytest.raises(ValueError, match="bytes"):
+        load_camera(str(huge))
