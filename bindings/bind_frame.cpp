@@ -402,7 +402,7 @@ py::array_t<double> ground_points_py(OptionalCamera camera_obj, ArrayLike boxes_
 
 // (valid, range, x, y, cov or None) of rows of depth, bearing, ground xy (N, 2)
 // and cov (N, 2, 2) or None (frame.hpp, observation_row); a valid row keeps its
-// cov as given, an invalid one is NaN.
+// cov as given (symmetric positive definite), an invalid one is NaN.
 ObservationColumns observation_rows_py(ArrayLike depth_obj, ArrayLike bearing_obj, ArrayLike xy_obj,
                                        OptionalArrayLike cov_obj) {
   const FlatArray depth = as_flat(depth_obj, "depth"), bearing = as_flat(bearing_obj, "bearing");
@@ -420,10 +420,10 @@ ObservationColumns observation_rows_py(ArrayLike depth_obj, ArrayLike bearing_ob
   py::array_t<double> cov_out(has_cov ? std::vector<py::ssize_t>{rows, 2, 2} : std::vector<py::ssize_t>{0});
   for (std::size_t i = 0; i < n; ++i) {
     const double* c = has_cov ? cov.data() + 4 * i : nullptr;
-    const Cov2<double> given = c ? Cov2<double>{c[0], c[1], c[3]} : Cov2<double>{0.0, 0.0, 0.0};
     const Point2<double> p{xy.data()[2 * i], xy.data()[2 * i + 1]};
-    const ObservationRow<double> row = observation_row(depth.data()[i], bearing.data()[i], p, given);
-    const bool ok = row.valid && (!c || std::isfinite(c[2]));  // the lower entry, as given, finite too
+    const ObservationRow<double> row = c ? observation_row(depth.data()[i], bearing.data()[i], p, {c[0], c[1], c[3]})
+                                         : observation_row(depth.data()[i], bearing.data()[i], p);
+    const bool ok = row.valid && (!c || symmetric_positive_definite(c));  // as given, the lower entry included
     const double nan = nan_v<double>;
     valid.mutable_data()[i] = ok;
     range.mutable_data()[i] = ok ? row.range : nan, x.mutable_data()[i] = ok ? row.x : nan;

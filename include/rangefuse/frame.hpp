@@ -112,6 +112,18 @@ inline std::int64_t frame_sources(std::uint32_t fused_mask, const int* positions
   return sources;
 }
 
+// Whether a row-major 2x2 covariance is symmetric (to a relative 1e-9 in
+// double, 1e-5 in float) and positive definite; scaled, so nothing overflows.
+template <class S>
+bool symmetric_positive_definite(const S* cov) noexcept {
+  const S tolerance = std::numeric_limits<S>::digits > 30 ? S(1e-9) : S(1e-5);
+  const S xx = cov[0], yy = cov[3], scale = std::fabs(xx) > std::fabs(yy) ? std::fabs(xx) : std::fabs(yy);
+  if (!(xx > S(0) && yy > S(0) && std::isfinite(scale))) return false;
+  if (!(std::fabs(cov[1] - cov[2]) <= tolerance * scale)) return false;
+  const S a = xx / scale, b = (cov[1] + cov[2]) / (S(2) * scale), c = yy / scale;
+  return a * c - b * b > S(0);
+}
+
 // One row of observations: z-depth and bearing as measured, and, when valid,
 // the range, the ground position and its covariance; NaN otherwise.
 template <class S>
@@ -121,28 +133,54 @@ struct ObservationRow {
   bool valid;
 };
 
-// The row of a ground position and covariance. It is valid when z > 0 and
-// every value, the range z / cos(bearing) included, is finite: never inf.
+// The row, valid when z > 0, every value is finite and cov_ok.
 template <class S>
-ObservationRow<S> observation_row(S z, S bearing, const Point2<S>& xy, const Cov2<S>& cov) noexcept {
+ObservationRow<S> checked_row(S z, S bearing, const Point2<S>& xy, const Cov2<S>& cov, bool cov_ok) noexcept {
   const S range = z / std::cos(bearing);
   const bool ok = std::isfinite(z) && z > S(0) && std::isfinite(bearing) && std::isfinite(xy.x) &&
-                  std::isfinite(xy.y) && std::isfinite(range) && cov.finite();
+                  std::isfinite(xy.y) && std::isfinite(range) && cov_ok;
   const S nan = std::numeric_limits<S>::quiet_NaN();
   if (!ok) return {z, bearing, nan, nan, nan, {nan, nan, nan}, false};
   return {z, bearing, range, xy.x, xy.y, cov, true};
 }
 
+// Whether cov is a covariance a row may carry: symmetric positive definite
+// (an all-zero one, underflowed from sigmas of 1e-300, is not).
+template <class S>
+bool usable_covariance(const Cov2<S>& cov) noexcept {
+  const S c[4] = {cov.xx, cov.xy, cov.xy, cov.yy};
+  return symmetric_positive_definite(c);
+}
+
+// The row of a ground position and covariance. It is valid when z > 0, every
+// value (the range z / cos(bearing) included) is finite, never inf, and the
+// covariance is positive definite; otherwise its range, position and
+// covariance are NaN.
+template <class S>
+ObservationRow<S> observation_row(S z, S bearing, const Point2<S>& xy, const Cov2<S>& cov) noexcept {
+  return checked_row(z, bearing, xy, cov, usable_covariance(cov));
+}
+
+// The row of a ground position that comes without a covariance (a ranger of
+// the user's that has no noise model): valid on its values alone, cov NaN.
+template <class S>
+ObservationRow<S> observation_row(S z, S bearing, const Point2<S>& xy) noexcept {
+  const S nan = std::numeric_limits<S>::quiet_NaN();
+  return checked_row(z, bearing, xy, Cov2<S>{nan, nan, nan}, true);
+}
+
 // A valid row's position and covariance in the world frame of `pose` (a
 // Pose2D or Pose3D of the base, uncertainty.hpp), the pose's own covariance
-// included; an invalid row is left as it is.
+// included; an invalid row is left as it is. The row is checked again in the
+// world frame, as observation_row checks it: a pose far away (4e175 m) or a
+// pose covariance of 1e308 makes it invalid, never a valid row with an inf or
+// NaN covariance.
 template <class Pose, class S>
 void row_to_world(const Pose& pose, ObservationRow<S>* row) noexcept {
   if (!row->valid) return;
   const Point2<S> base{row->x, row->y};
   const Point2<S> world = pose.to_world(base);
-  row->cov = pose.to_world(base, row->cov);
-  row->x = world.x, row->y = world.y;
+  *row = observation_row(row->depth, row->bearing, world, pose.to_world(base, row->cov));
 }
 
 // A row's bias (the part of its covariance repeated every frame) in the world
@@ -163,18 +201,6 @@ template <class Camera, class S>
 ObjectHeight<S> row_height(const Camera& camera, const Box<S>& ideal, const ObservationRow<S>& row) noexcept {
   return object_height(ideal.height(), row.depth, row.range, major_variance(row.cov), focal_y(camera),
                        default_pixel_sigma<S>, default_box_sigma<S>);
-}
-
-// Whether a row-major 2x2 covariance is symmetric (to a relative 1e-9 in
-// double, 1e-5 in float) and positive definite; scaled, so nothing overflows.
-template <class S>
-bool symmetric_positive_definite(const S* cov) noexcept {
-  const S tolerance = std::numeric_limits<S>::digits > 30 ? S(1e-9) : S(1e-5);
-  const S xx = cov[0], yy = cov[3], scale = std::fabs(xx) > std::fabs(yy) ? std::fabs(xx) : std::fabs(yy);
-  if (!(xx > S(0) && yy > S(0) && std::isfinite(scale))) return false;
-  if (!(std::fabs(cov[1] - cov[2]) <= tolerance * scale)) return false;
-  const S a = xx / scale, b = (cov[1] + cov[2]) / (S(2) * scale), c = yy / scale;
-  return a * c - b * b > S(0);
 }
 
 // The tracker's observation at (x, y) with the row-major covariance cov (null:

@@ -116,9 +116,10 @@ constexpr const char* status_message(Status status) noexcept {
     case Status::infeasible_assignment:
       return "cost is infeasible: the allowed (finite) pairs cannot pair every row of the shorter side";
     case Status::invalid_tracker_options:
-      return "tracker options: accel_sigma and initial_speed_sigma finite and > 0, gate_probability in (0, 1), "
-             "max_distance > 0, n_init >= 1, max_missed >= 0, tentative_misses >= 0, manoeuvre_sigma finite and >= 0 "
-             "(0: no IMM), manoeuvre_rate finite and > 0, noise_window >= 1, noise_scale_min <= 1 <= noise_scale_max";
+      return "tracker options: accel_sigma and initial_speed_sigma in (0, 1e6], gate_probability in (0, 1), "
+             "max_distance > 0, n_init >= 1, max_missed >= 0, tentative_misses >= 0, manoeuvre_sigma in [0, 1e6] "
+             "(0: no IMM), manoeuvre_rate finite and > 0, noise_window >= 1, noise_scale_min <= 1 <= noise_scale_max "
+             "(the sigmas at most 1e3 in float)";
     case Status::too_many_observations:
       return "more observations than the tracker's MaxObservations in one update";
     case Status::invalid_time:

@@ -118,6 +118,12 @@ struct TrackerOptions {
 template <class T>
 constexpr T height_drift = T(0.02);
 
+// The largest accel_sigma and manoeuvre_sigma (m/s^2) and initial_speed_sigma
+// (m/s): far beyond any object's, and small enough that Q's sigma^2 dt^4 and
+// the prior's sigma^2 stay finite (3e221 overflowed sigma^2 and put NaN in P).
+template <class T>
+constexpr T max_motion_sigma = std::numeric_limits<T>::digits > 30 ? T(1e6) : T(1e3);
+
 // The largest iou_weight (it keeps every assignment's total cost finite).
 template <class T>
 constexpr T max_iou_weight = T(1e6);
@@ -215,14 +221,16 @@ template <std::size_t Capacity, std::size_t MaxObservations, class T>
 class KalmanTracker {
  public:
   static Status check_options(const TrackerOptions<T>& o) noexcept {
-    const bool imm =
-        std::isfinite(o.manoeuvre_sigma) && o.manoeuvre_sigma >= T(0) && is_positive_finite(o.manoeuvre_rate);
-    const bool ok =
-        imm && is_positive_finite(o.accel_sigma) && o.gate_probability > T(0) && o.gate_probability < T(1) &&
-        !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
-        o.tentative_misses >= 0 && is_positive_finite(o.initial_speed_sigma) && o.noise_window >= 1 &&
-        is_positive_finite(o.noise_scale_min) && is_positive_finite(o.noise_scale_max) && o.noise_scale_min <= T(1) &&
-        o.noise_scale_max >= T(1) && o.iou_weight >= T(0) && o.iou_weight <= max_iou_weight<T>;
+    const T most = max_motion_sigma<T>;
+    const bool imm = std::isfinite(o.manoeuvre_sigma) && o.manoeuvre_sigma >= T(0) && o.manoeuvre_sigma <= most &&
+                     is_positive_finite(o.manoeuvre_rate);
+    const bool motion = is_positive_finite(o.accel_sigma) && o.accel_sigma <= most &&
+                        is_positive_finite(o.initial_speed_sigma) && o.initial_speed_sigma <= most;
+    const bool ok = imm && motion && o.gate_probability > T(0) && o.gate_probability < T(1) &&
+                    !std::isnan(o.max_distance) && o.max_distance > T(0) && o.n_init >= 1 && o.max_missed >= 0 &&
+                    o.tentative_misses >= 0 && o.noise_window >= 1 && is_positive_finite(o.noise_scale_min) &&
+                    is_positive_finite(o.noise_scale_max) && o.noise_scale_min <= T(1) && o.noise_scale_max >= T(1) &&
+                    o.iou_weight >= T(0) && o.iou_weight <= max_iou_weight<T>;
     return ok ? Status::ok : Status::invalid_tracker_options;
   }
 

@@ -26,6 +26,11 @@ def calibration_cov(calibration) -> np.ndarray:
             "calibration must be rf.fit_camera's result or its finite (7, 7) cov over (focal, x, y, z, roll, "
             f"pitch, yaw), got shape {cov.shape}"
         )
+    scale = float(np.abs(np.diag(cov)).max())
+    symmetric = np.allclose(cov, cov.T, rtol=1e-9, atol=1e-12 * scale)
+    if not symmetric or np.linalg.eigvalsh((cov + cov.T) / 2).min() < -1e-9 * scale:
+        raise ValueError("calibration must be a covariance: symmetric and positive semi-definite (no negative "
+                         "variance); rf.fit_camera's result.cov is one")  # fmt: skip
     return cov
 
 

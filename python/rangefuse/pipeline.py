@@ -123,7 +123,10 @@ class Observations:
         if getattr(self, "bias_cov", None) is not None:  # turned with the base frame, without the pose's own cov
             exact = type(pose)(**{k: getattr(pose, k) for k in POSE_FIELDS[type(pose)]})
             self.bias_cov = exact.to_world(np.where(self.valid[:, None], self.xy, np.nan), self.bias_cov)[1]
-        self.x, self.y, self.cov, self.frame = xy[:, 0], xy[:, 1], cov, "world"
+        # checked again in the world frame (frame.hpp, row_to_world): a pose far away or of a huge
+        # covariance makes a row invalid, never valid with an inf covariance
+        self.valid, self.range, self.x, self.y, self.cov = _observation_rows(self.depth, self.bearing, xy, cov)
+        self.frame = "world"
 
     @classmethod
     def from_columns(cls, columns: dict, detections: Detections, t=None, source_names=None) -> Observations:

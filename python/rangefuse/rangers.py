@@ -76,6 +76,10 @@ class Measurement:
         self.depth_sigma = None if depth_sigma is None else np.asarray(depth_sigma, dtype=np.float64).reshape(n)
         self.bearing_sigma = None if bearing_sigma is None else np.asarray(bearing_sigma, dtype=np.float64).reshape(n)
         self.ground_cov = None if ground_cov is None else np.asarray(ground_cov, dtype=np.float64).reshape(n, 2, 2)
+        for name, sigma in (("depth_sigma", self.depth_sigma), ("bearing_sigma", self.bearing_sigma)):
+            if sigma is not None and np.any(sigma < 0):
+                raise ValueError(f"{name} must be >= 0 (a standard deviation; NaN: none for that row), got "
+                                 f"{sigma[sigma < 0][0]!r}")  # fmt: skip
         self.ground_bias_cov = None
         if ground_bias_cov is not None:
             self.ground_bias_cov = np.asarray(ground_bias_cov, dtype=np.float64).reshape(n, 2, 2)

@@ -37,6 +37,9 @@ TEST_CASE("a row's range is z / cos(bearing), and a row with anything non-finite
       rangefuse::observation_row(4.0, not_a_number, Point2<double>{4.0, 0.0}, {0.1, 0.0, 0.1}),  // no bearing
       rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {inf, 0.0, 0.1}),           // an inf variance
       rangefuse::observation_row(1e308, 1.5, Point2<double>{1e308, 0.0}, {0.1, 0.0, 0.1}),       // the range overflows
+      rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {0.0, 0.0, 0.0}),           // underflowed to zero
+      rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {-0.1, 0.0, 0.1}),          // a negative variance
+      rangefuse::observation_row(4.0, 0.1, Point2<double>{4.0, 0.0}, {1.0, 2.0, 1.0}),           // eigenvalues 3 and -1
   };
   for (const ObservationRow<double>& r : bad) {
     CHECK_FALSE(r.valid);
@@ -77,6 +80,15 @@ TEST_CASE("a row goes into the world as R p + t with covariance R C R^T plus the
   ObservationRow<double> invalid = rangefuse::observation_row(-1.0, 0.0, Point2<double>{-1.0, 0.0}, {0.1, 0.0, 0.1});
   rangefuse::row_to_world(pose, &invalid);
   CHECK(std::isnan(invalid.x));  // an invalid row stays NaN, not moved by the pose
+  // Checked again in the world: a pose covariance of 1e308 (valid as a pose) overflows the row's.
+  const double huge[9] = {1e308, 0.0, 0.0, 0.0, 1e308, 0.0, 0.0, 0.0, 1e308};
+  const auto vague = rangefuse::Pose2D<double>::create(0.0, 0.0, 0.3, huge);
+  REQUIRE(vague.status == rangefuse::Status::ok);
+  ObservationRow<double> r3 = rangefuse::observation_row(3.0, 0.0, Point2<double>{3.0, 0.0}, {0.09, 0.0, 0.01});
+  rangefuse::row_to_world(vague.value, &r3);
+  CHECK_FALSE(r3.valid);
+  CHECK(std::isnan(r3.cov.xx));
+  CHECK(r3.depth == 3.0);  // as measured
 }
 
 TEST_CASE("the frame's loops give each box what the one-box functions give it", "[frame]") {

@@ -334,3 +334,87 @@ def test_a_pipeline_refuses_a_missing_camera_or_ranger_by_name():
         rf.Pipeline(None, rf.DepthMap())
     with pytest.raises(TypeError, match="ranger"):
         rf.Pipeline(rf.PinholeCamera.from_fov(640, 480, 70), None)
+
+
+# --- answers that were silently wrong: rows checked wherever they are made or moved ----------
+
+CAMERA_720P = rf.PinholeCamera.from_fov(1280, 720, 70)
+TWO_BOXES = np.array([[560.0, 200, 640, 480], [900, 260, 950, 415]])
+
+
+def test_a_covariance_that_underflows_to_zero_makes_the_row_invalid():
+    """Before: SizePrior(pixel_sigma=1e-300, box_sigma=0, height_sigma=0) and LaserSector(range_sigma=1e-200)
+    gave valid rows with an all-zero covariance, which no filter can weigh."""
+    tiny = rf.Pipeline(CAMERA_720P, rf.SizePrior(pixel_sigma=1e-300, box_sigma=0, height_sigma=0))
+    obs = tiny.process(detections=TWO_BOXES)
+    assert not obs.valid.any() and np.isnan(obs.cov).all()
+    scan = rf.LaserScan(np.full(361, 6.0), angle_min=-np.pi / 2, angle_increment=np.radians(0.5), range_max=30.0)
+    obs = rf.Pipeline(CAMERA_720P, rf.LaserSector(range_sigma=1e-200)).process(detections=TWO_BOXES, scan=scan)
+    assert not obs.valid.any()
+    # the reference: the defaults on the same boxes are valid, with numpy's positive eigenvalues
+    obs = rf.Pipeline(CAMERA_720P, rf.SizePrior()).process(detections=TWO_BOXES)
+    assert obs.valid.all() and (np.linalg.eigvalsh(obs.cov) > 0).all()
+
+
+class PlugIn:
+    """A ranger of the user's that returns what it is given."""
+
+    needs = ()
+
+    def __init__(self, **measured):
+        self.measured = measured
+
+    def measure(self, camera, detections, depth=None, scan=None):
+        n = len(detections.xyxy)
+        return rf.Measurement(**{"depth": np.full(n, 5.0), "bearing": camera.box_bearing(detections.xyxy),
+                                 **self.measured})  # fmt: skip
+
+
+def test_a_plug_in_rangers_inf_depth_or_negative_covariance_is_not_a_valid_row():
+    """Before: a plug-in ranger's inf depth or negative covariance passed as a valid row."""
+    obs = rf.Pipeline(CAMERA_720P, PlugIn(depth=np.array([np.inf, 5.0]))).process(detections=TWO_BOXES)
+    assert obs.valid.tolist() == [False, True]
+    bad_cov = np.array([[[-1.0, 0.0], [0.0, 1.0]], [[1.0, 0.0], [0.0, 1.0]]])
+    located = PlugIn(ground=np.array([[5.0, 0.0], [6.0, 1.0]]), ground_cov=bad_cov)
+    obs = rf.Pipeline(CAMERA_720P, located).process(detections=TWO_BOXES)
+    assert obs.valid.tolist() == [False, True]
+    with pytest.raises(ValueError, match="depth_sigma must be >= 0"):
+        rf.Pipeline(CAMERA_720P, PlugIn(depth_sigma=np.array([-1.0, 0.1]))).process(detections=TWO_BOXES)
+
+
+@pytest.mark.parametrize("compiled", [True, False], ids=["compiled frame", "Python frame"])
+def test_a_pose_of_a_huge_covariance_makes_rows_invalid_not_inf(compiled):
+    """Before: a pose covariance of 1e308 gave valid rows with inf covariances."""
+    ranger = rf.SizePrior() if compiled else PlugIn(depth_sigma=np.full(2, 0.1), bearing_sigma=np.full(2, 0.01))
+    pose = rf.Pose2D(x=1.0, y=0.0, yaw=0.0, cov=np.eye(3) * 1e308)
+    obs = rf.Pipeline(CAMERA_720P, ranger).process(detections=TWO_BOXES, pose=pose)
+    assert not obs.valid.any() and np.isnan(obs.cov).all()
+    fine = rf.Pipeline(CAMERA_720P, ranger).process(detections=TWO_BOXES, pose=rf.Pose2D(x=1.0, y=0.0, yaw=0.0))
+    assert fine.valid.all() and np.isfinite(fine.cov).all()
+
+
+def test_boxes_scaled_by_1e300_track_nothing_rather_than_ten_ghosts():
+    """Before: boxes scaled by 1e300 made 10 tracks of 2 people (an underflowed covariance the filter took)."""
+    tracker = rf.Tracker()
+    pipeline = rf.Pipeline(CAMERA_720P, rf.SizePrior(), tracker=tracker)
+    for k in range(10):
+        obs = pipeline.process(detections=(TWO_BOXES + k) * 1e300, t=0.1 * k)
+    assert not obs.valid.any() and tracker.active() == []
+
+
+def test_a_motion_noise_whose_square_overflows_is_refused():
+    """Before: accel_sigma=3e221 with a tiny dt put NaN in P (sigma^2 overflowed)."""
+    for name in ("accel_sigma", "manoeuvre_sigma", "initial_speed_sigma"):
+        with pytest.raises(ValueError, match="1e6"):
+            rf.Tracker(**{name: 3e221})
+
+
+def test_a_calibration_covariance_with_a_negative_variance_is_refused():
+    """Before: GroundPlane(calibration=-np.eye(7)) gave negative variances."""
+    with pytest.raises(ValueError, match="positive semi-definite"):
+        rf.GroundPlane(calibration=-np.eye(7))
+    asymmetric = np.eye(7)
+    asymmetric[0, 1] = 0.5
+    with pytest.raises(ValueError, match="symmetric"):
+        rf.GroundPlane(calibration=asymmetric)
+    rf.GroundPlane(calibration=np.diag([1.0, 0, 0, 1e-4, 1e-6, 1e-6, 0]))  # semi-definite: fixed parameters
