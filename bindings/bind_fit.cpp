@@ -260,8 +260,17 @@ Floats2 fit_scale_shift_py(ArrayLike rel_obj, ArrayLike metric_obj, OptionalArra
 struct SurveyPoints {
   std::vector<Point2<double>> foot, ground;
 
+  // Inverted boxes (x2 < x1 or y2 < y1) are refused: their foot row is a head's.
   SurveyPoints(py::handle boxes_obj, py::handle ground_obj, const char* name, const char* layout) {
     const Rows boxes = as_boxes(boxes_obj, "boxes");
+    for (py::ssize_t i = 0; i < boxes.size(); ++i) {
+      const Box<double> b = boxes.box(i);
+      if (b.x2 < b.x1 || b.y2 < b.y1) {
+        throw py::value_error("boxes[" + std::to_string(i) + "] is inverted (x2 < x1 or y2 < y1): boxes are " +
+                              "[x1, y1, x2, y2] with y2 the bottom row, the foot; cv2's (x, y, w, h) needs " +
+                              "rf.Detections.from_xywh");
+      }
+    }
     const Rows points(ground_obj, name, 2, layout);
     if (points.size() != boxes.size()) {
       throw py::value_error(std::string("boxes and ") + name + " must have one row each per object, got " +
@@ -339,6 +348,12 @@ Namespace fit_camera_py(ArrayLike boxes_obj, ArrayLike world_obj, double width, 
   result["count"] = fit.count;
   result["cov"] = cov;
   result["parameters"] = py::make_tuple("focal", "x", "y", "z", "roll", "pitch", "yaw");
+  result["condition"] = fit.condition;
+  result["trusted"] = camera_fit_trusted(fit, width, height);
+  result["limits"] = py::dict(py::arg("rms_px") = camera_fit_max_rms_share<double> * std::max(width, height),
+                              py::arg("focal_px") = py::make_tuple(camera_fit_min_focal_share<double> * width,
+                                                                   camera_fit_max_focal_share<double> * width),
+                              py::arg("condition") = camera_fit_max_condition<double>);
   return py::module_::import("types").attr("SimpleNamespace")(**result);
 }
 
@@ -371,9 +386,14 @@ SimpleNamespace with ``camera`` (a PinholeCamera whose Mount is in the survey's
 frame: GroundPlane then gives survey coordinates), ``rms`` (residual, pixels
 per coordinate), ``count`` (points used), ``cov`` (7x7 covariance of
 ``parameters`` = (focal, x, y, z, roll, pitch, yaw); focal's row and column are
-zero when it was given).
+zero when it was given), ``condition`` (of J^T J scaled to unit diagonal: how
+nearly the parameters trade off), ``trusted`` and its ``limits``: False, with
+a RuntimeWarning, when the rms exceeds 2 % of the image's larger side, the
+focal length lies outside 0.05-10 times the width, or the condition exceeds
+1e12 (the boxes are not of these points, or the survey cannot pin the camera).
 
-Raises ValueError for fewer than 6 usable points or points on one line.)doc");
+Raises ValueError for fewer than 6 usable points, points on one line, or an
+inverted box.)doc");
   m.def("fit_mount", &fit_mount_py, py::arg("boxes"), py::arg("ground_xy"), py::arg("camera"),
         py::arg("start") = py::none(),
         R"doc(Least-squares camera mount from boxes of objects at surveyed ground points.

@@ -217,7 +217,34 @@ struct CameraFit {
   // Covariance of (focal, x, y, z, roll, pitch, yaw), row-major; focal's row
   // and column are zero when the focal length was given.
   T cov[49]{};
+  // The condition number of J^T J with its columns scaled to unit diagonal
+  // (how nearly the parameters trade off against each other; inf: some do exactly).
+  T condition{nan_v<T>};
 };
+
+// The limits past which a camera fit is not to be trusted (camera_fit_trusted):
+// a residual above this share of the image's larger side (the foot pixels are
+// then not of these survey points: swapped rows, random boxes), a focal length
+// outside this range of the image width (a field of view below about 6 or
+// above about 175 degrees), or a condition number above this (parameters the
+// survey cannot tell apart: points nearly on one line, or all at one range).
+template <class T>
+constexpr T camera_fit_max_rms_share = T(0.02);
+template <class T>
+constexpr T camera_fit_min_focal_share = T(0.05);
+template <class T>
+constexpr T camera_fit_max_focal_share = T(10);
+template <class T>
+constexpr T camera_fit_max_condition = T(1e12);
+
+// Whether a fit of a width x height image is within the limits above.
+template <class T>
+bool camera_fit_trusted(const CameraFit<T>& fit, T width, T height) noexcept {
+  const T side = width > height ? width : height;
+  const T focal = fit.camera.fx;
+  return fit.rms <= camera_fit_max_rms_share<T> * side && focal >= camera_fit_min_focal_share<T> * width &&
+         focal <= camera_fit_max_focal_share<T> * width && fit.condition <= camera_fit_max_condition<T>;
+}
 
 namespace detail {
 
@@ -347,6 +374,22 @@ bool huber_weights(const PinholeCamera<T>& camera, const std::vector<Point2<T>>&
   return true;
 }
 
+// The condition number of J^T J scaled to unit diagonal, D J^T J D with
+// D = diag(J^T J)^(-1/2): its largest over its smallest eigenvalue (inf when
+// a column of J is zero or the smallest is not positive).
+template <class T>
+T scaled_condition(const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>& J) {
+  using Matrix = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+  const Matrix normal = J.transpose() * J;
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> diagonal = normal.diagonal();
+  if (!(diagonal.minCoeff() > T(0)) || !diagonal.allFinite()) return std::numeric_limits<T>::infinity();
+  const Eigen::Matrix<T, Eigen::Dynamic, 1> d = diagonal.cwiseSqrt().cwiseInverse();
+  const Matrix scaled = d.asDiagonal() * normal * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Matrix> eigen(scaled, Eigen::EigenvaluesOnly);
+  const T smallest = eigen.eigenvalues().minCoeff(), largest = eigen.eigenvalues().maxCoeff();
+  return smallest > T(0) ? largest / smallest : std::numeric_limits<T>::infinity();
+}
+
 }  // namespace detail
 
 // Calibrates a fixed camera from the raw foot pixels foot[i] of objects
@@ -419,6 +462,7 @@ Status fit_camera(const Point2<T>* foot, const Point2<T>* ground, std::size_t n,
                 (J.transpose() * J).ldlt().solve(Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Identity(p, p)) *
                 (r.squaredNorm() / dof))
           : Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>::Constant(p, p, nan_v<T>);
+  out->condition = ok ? detail::scaled_condition<T>(J) : std::numeric_limits<T>::infinity();
   for (int i = 0; i < 49; ++i) out->cov[i] = T(0);
   for (Eigen::Index i = 0; i < p; ++i) {
     for (Eigen::Index j = 0; j < p; ++j) out->cov[(i + 7 - p) * 7 + (j + 7 - p)] = cov(i, j);

@@ -9,6 +9,7 @@ instead of a hand-set mount's 0.5 deg of pitch.
 from __future__ import annotations
 
 import types
+import warnings
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -16,6 +17,13 @@ from numpy.typing import ArrayLike
 from . import _core
 
 __all__ = ["CalibratedCamera", "calibration_cov", "fit_camera"]
+
+
+def is_covariance(cov: np.ndarray) -> bool:
+    """Whether the finite square `cov` is symmetric and positive semi-definite, to rounding."""
+    scale = float(np.abs(np.diag(cov)).max())
+    symmetric = np.allclose(cov, cov.T, rtol=1e-9, atol=1e-12 * scale)
+    return symmetric and np.linalg.eigvalsh((cov + cov.T) / 2).min() >= -1e-9 * scale
 
 
 def calibration_cov(calibration) -> np.ndarray:
@@ -26,9 +34,7 @@ def calibration_cov(calibration) -> np.ndarray:
             "calibration must be rf.fit_camera's result or its finite (7, 7) cov over (focal, x, y, z, roll, "
             f"pitch, yaw), got shape {cov.shape}"
         )
-    scale = float(np.abs(np.diag(cov)).max())
-    symmetric = np.allclose(cov, cov.T, rtol=1e-9, atol=1e-12 * scale)
-    if not symmetric or np.linalg.eigvalsh((cov + cov.T) / 2).min() < -1e-9 * scale:
+    if not is_covariance(cov):
         raise ValueError("calibration must be a covariance: symmetric and positive semi-definite (no negative "
                          "variance); rf.fit_camera's result.cov is one")  # fmt: skip
     return cov
@@ -84,7 +90,19 @@ def fit_camera(
     robust: bool = True,
 ) -> types.SimpleNamespace:
     fit = _core.fit_camera(boxes, world_xy, width, height, focal=focal, dist=dist, model=model, robust=robust)
+    if not (np.isfinite(fit.cov).all() and is_covariance(fit.cov)):
+        raise ValueError(f"fit_camera: the survey does not pin the camera down (the fit's covariance is no finite "
+                         f"covariance; "
+                         f"condition {fit.condition:.3g}, rms {fit.rms:.3g} px): check that each box is of its survey "
+                         "point and that the points spread over the ground")  # fmt: skip
     fit.camera = CalibratedCamera(fit.camera, fit.cov)
+    if not fit.trusted:
+        limits = fit.limits
+        warnings.warn(f"fit_camera: the fit is past its limits and not to be trusted: rms {fit.rms:.3g} px (limit "
+                      f"{limits['rms_px']:.3g}), focal {fit.camera.fx:.4g} px (limits {limits['focal_px'][0]:.3g}-"
+                      f"{limits['focal_px'][1]:.4g}), condition {fit.condition:.3g} (limit {limits['condition']:.3g}); "
+                      "check that each box is of its survey point and that the points spread over the ground",
+                      RuntimeWarning, stacklevel=2)  # fmt: skip
     return fit
 
 

@@ -5,6 +5,8 @@ comparison with OpenCV or ROS shifts by 0.5.
 """
 
 import math
+import re
+import warnings
 from types import SimpleNamespace
 
 import numpy as np
@@ -602,6 +604,35 @@ def test_fit_camera_is_robust_to_a_wrong_survey_point_and_its_covariance_covers_
     assert np.mean(z**2) < 2.0 and np.abs(z).max() < 4.5, np.mean(z**2, axis=0)
     assert np.median(robust_focal_errors) < 0.5 * np.median(plain_focal_errors), (
         np.median(robust_focal_errors), np.median(plain_focal_errors))  # fmt: skip
+
+
+def test_fit_camera_refuses_inverted_boxes_and_flags_boxes_not_of_the_survey():
+    """Before: inverted boxes were fitted (z 4.66 m instead of 6) and random boxes too (fx 0.023 px, rms 148 px),
+    both without a word. The rendered plaza is the reference: its exact fit is trusted, rms 1e-9 px."""
+    truth, boxes, ground = plaza_scene()
+    exact = rf.fit_camera(boxes, ground, 1280, 720, dist=truth.dist.tolist())
+    assert exact.trusted and exact.condition < exact.limits["condition"]
+    inverted = boxes[:, [0, 3, 2, 1]]  # y1 and y2 swapped: the foot row becomes the head's
+    with pytest.raises(ValueError, match=r"boxes\[0\] is inverted"):
+        rf.fit_camera(inverted, ground, 1280, 720)
+    flagged = refused = 0
+    for seed in range(6):  # random boxes, and the right boxes paired with the wrong points: refused or flagged
+        rng = np.random.default_rng(seed)
+        corner = rng.uniform([0, 0], [1260, 640], (len(boxes), 2))
+        random_boxes = np.column_stack([corner, corner + rng.uniform([5, 20], [20, 80], (len(boxes), 2))])
+        for wrong in (random_boxes, boxes[rng.permutation(len(boxes))]):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    fit = rf.fit_camera(wrong, ground, 1280, 720)
+                except ValueError as error:
+                    assert re.search("one line|does not pin the camera down", str(error)), error
+                    refused += 1
+                    continue
+            assert not fit.trusted and fit.rms > 100
+            assert any("not to be trusted" in str(w.message) for w in caught)
+            flagged += 1
+    assert flagged >= 2 and flagged + refused == 12, (flagged, refused)
 
 
 def opencv_pixels(corners):

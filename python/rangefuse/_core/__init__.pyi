@@ -1611,9 +1611,14 @@ def fit_camera(
     frame: GroundPlane then gives survey coordinates), ``rms`` (residual, pixels
     per coordinate), ``count`` (points used), ``cov`` (7x7 covariance of
     ``parameters`` = (focal, x, y, z, roll, pitch, yaw); focal's row and column are
-    zero when it was given).
+    zero when it was given), ``condition`` (of J^T J scaled to unit diagonal: how
+    nearly the parameters trade off), ``trusted`` and its ``limits``: False, with
+    a RuntimeWarning, when the rms exceeds 2 % of the image's larger side, the
+    focal length lies outside 0.05-10 times the width, or the condition exceeds
+    1e12 (the boxes are not of these points, or the survey cannot pin the camera).
 
-    Raises ValueError for fewer than 6 usable points or points on one line.
+    Raises ValueError for fewer than 6 usable points, points on one line, or an
+    inverted box.
     """
 
 def fit_linear(X: numpy.typing.ArrayLike, y: numpy.typing.ArrayLike) -> LinearModel:
