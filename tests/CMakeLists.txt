@@ -102,7 +102,7 @@ if(RANGEFUSE_CLANGXX)
                    -DSECONDS=${RANGEFUSE_FUZZ_SECONDS} -P ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/run_fuzzer.cmake)
   set_tests_properties(fuzz_box_depth PROPERTIES TIMEOUT 600)
   # One harness per core header with a state or a solver of its own.
-  foreach(_rf_target IN ITEMS distortion tracker assignment fusion)
+  foreach(_rf_target IN ITEMS distortion tracker assignment fusion frame)
     add_test(NAME fuzz_${_rf_target}
              COMMAND ${CMAKE_COMMAND} -DCLANGXX=${RANGEFUSE_CLANGXX}
                      -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_${_rf_target}.cpp

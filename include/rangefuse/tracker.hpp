@@ -547,9 +547,12 @@ class KalmanTracker {
   }
 
   // A saved estimate the filter can go on from: x finite and p a covariance,
-  // finite, symmetric to rounding and positive definite. Tested on the
-  // correlation matrix r_ij = p_ij / (s_i s_j), s_i = sqrt(p_ii) (no product
-  // overflows, whatever the units), whose Cholesky pivots must stay positive.
+  // finite with a positive diagonal, symmetric to rounding and positive
+  // semi-definite to rounding (a track started from an observation whose
+  // covariance is nearly singular keeps such a p, and its state must load).
+  // Tested on the correlation matrix r_ij = p_ij / (s_i s_j), s_i = sqrt(p_ii)
+  // (no product overflows, whatever the units), whose Cholesky pivots must not
+  // fall below -64 eps: [[1, 2], [2, 1]] (a pivot of -3) is refused.
   static bool valid_gaussian(const T x[4], const T p[16]) noexcept {
     T sd[4];
     for (int i = 0; i < 4; ++i) {
@@ -569,19 +572,25 @@ class KalmanTracker {
     return correlation_factorises(r);
   }
 
-  // Whether the symmetric correlation matrix r (unit diagonal) has a Cholesky
-  // factor with every pivot above rounding: r is positive definite.
+  // Whether the symmetric correlation matrix r (unit diagonal) is positive
+  // semi-definite to rounding: its Cholesky pivots stay above -64 eps (a pivot
+  // at or below zero, up to rounding, factors as zero: its column is dependent).
   static bool correlation_factorises(const T r[16]) noexcept {
+    const T tolerance = T(64) * std::numeric_limits<T>::epsilon();
     T l[16]{};
     for (int j = 0; j < 4; ++j) {
       T pivot = r[5 * j];
       for (int k = 0; k < j; ++k) pivot -= l[4 * j + k] * l[4 * j + k];
-      if (!(pivot > T(16) * std::numeric_limits<T>::epsilon())) return false;
-      l[5 * j] = std::sqrt(pivot);
+      if (!(pivot >= -tolerance)) return false;
+      l[5 * j] = pivot > T(0) ? std::sqrt(pivot) : T(0);
       for (int i = j + 1; i < 4; ++i) {
         T sum = r[4 * i + j];
         for (int k = 0; k < j; ++k) sum -= l[4 * i + k] * l[4 * j + k];
-        l[4 * i + j] = sum / l[5 * j];
+        if (l[5 * j] > T(0)) {
+          l[4 * i + j] = sum / l[5 * j];
+        } else if (!(std::fabs(sum) <= tolerance)) {
+          return false;  // a dependent column must be dependent in every row
+        }
       }
     }
     return true;

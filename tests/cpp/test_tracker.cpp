@@ -275,6 +275,15 @@ TEST_CASE("a saved estimate that is not finite or not positive definite is refus
   CHECK(refused([&](Record& r) { r.p[0] = 1.0, r.p[5] = 1.0, r.p[1] = r.p[4] = 2.0; }));
   CHECK(refused([&](Record& r) { r.model_x[1][2] = nan; }));
   CHECK(refused([&](Record& r) { r.model_p[0][0] = 0.0; }));
+  // A position block singular to rounding, as a track started from a nearly singular observation keeps it
+  // (found by fuzz_frame: the tracker's own state refused), loads.
+  auto singular = saved;
+  const double a = 2.58467e-106, c = 3.90125e-108, b = std::sqrt(a * c) * (1 - 1e-15);
+  for (const int k : {2, 3, 6, 7, 8, 9, 12, 13}) singular[1].p[k] = 0.0;  // no position-velocity terms
+  singular[1].p[0] = a, singular[1].p[1] = singular[1].p[4] = b, singular[1].p[5] = c;
+  singular[1].mu[0] = singular[1].mu[1] = 0.0;
+  auto loaded = KalmanTracker<4, 4, double>::create(o).value;
+  CHECK(loaded.restore(singular.data(), singular.size(), tracker.clock()) == Status::ok);
   // A record without IMM models (mu all zero) starts both from (x, p): its models are not read.
   auto records = saved;
   records[1].mu[0] = records[1].mu[1] = 0.0, records[1].model_x[1][2] = nan;
