@@ -1,78 +1,58 @@
-"""Range many frames on a dask.distributed cluster, with the same Pipeline a notebook uses.
+"""Track many sequences on a dask.distributed cluster: one Pipeline and one Tracker per sequence.
 
-The frames here are synthetic (people at known positions, their boxes and a
-z-depth map), so the script runs anywhere; replace `make_frame` with reading your
-dataset. Run it as a script for a LocalCluster on this machine:
+A sequence's frames depend on each other through its tracker, so the task is
+the sequence, not the frame (a frame's ranging alone, a few milliseconds, is
+smaller than dask's own cost per task). Each sequence here is synthetic
+(rf.batch.SyntheticJob: walkers, their boxes and a rendered 1280x720 z-depth
+map per frame, DepthMap and a Tracker), so the script runs anywhere; videos
+are rf.batch.VideoJob (or `rangefuse batch VIDEO ...`). It runs the sequences
+serially in this process, then on a LocalCluster of 1, 2, ... worker
+processes, checks that every run gives the same rows, and prints the times:
 
-    python examples/dask_dataset.py --frames 64 --workers 2
+    python examples/dask_dataset.py --sequences 8 --frames 100
 
 On several hosts, start a scheduler and workers with rangefuse installed
 (`dask scheduler` on one host, `dask worker tcp://SCHEDULER:8786` on each) and
-pass `--scheduler tcp://SCHEDULER:8786`: the code is unchanged, because a
-Pipeline and its parts pickle and every task is a pure function of its frame.
+pass `--scheduler tcp://SCHEDULER:8786`: the code is unchanged, because every
+task is a pure function of its job.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 
 import numpy as np
 
 import rangefuse as rf
 
-CAMERA = rf.PinholeCamera.from_fov(1280, 720, 70)
 
-
-def make_frame(index: int):
-    """Frame `index`: boxes of 1.7 m people, a z-depth map with them painted in, and their true ground positions."""
-    rng = np.random.default_rng(index)
-    ground = np.column_stack([rng.uniform(3, 20, 8), rng.uniform(-3, 3, 8)])
-    z, right = ground[:, 0], -ground[:, 1]
-    top = CAMERA.project(np.column_stack([right - 0.25, np.full(8, -0.3), z]))
-    bottom = CAMERA.project(np.column_stack([right + 0.25, np.full(8, 1.4), z]))
-    boxes = rf.clip_boxes(np.round(np.hstack([top, bottom])), 1280, 720)
-    depth = np.full((720, 1280), 60.0, np.float32)
-    for k in np.argsort(-z):
-        x1, y1, x2, y2 = boxes[k].astype(int)
-        depth[y1:y2, x1:x2] = z[k]
-    return boxes, depth, ground
-
-
-def range_frame(pipeline: rf.Pipeline, index: int) -> np.ndarray:
-    """One task: rows (frame, depth, bearing, x, y) for the frame's detections."""
-    boxes, depth, _ = make_frame(index)
-    obs = pipeline.process(detections=boxes, depth=depth, t=float(index))
-    return np.column_stack([np.full(len(obs), index), obs.depth, obs.bearing, obs.x, obs.y])
-
-
-def run_serial(pipeline: rf.Pipeline, frames: int) -> np.ndarray:
-    return np.vstack([range_frame(pipeline, i) for i in range(frames)])
-
-
-def run_distributed(pipeline: rf.Pipeline, frames: int, client) -> np.ndarray:
-    shared = client.scatter(pipeline, broadcast=True)
-    futures = client.map(range_frame, [shared] * frames, range(frames))
-    return np.vstack(client.gather(futures))
+def same_rows(a: list, b: list) -> bool:
+    return all(np.array_equal(x.rows, y.rows, equal_nan=True) for x, y in zip(a, b))
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=64)
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--sequences", type=int, default=8)
+    parser.add_argument("--frames", type=int, default=100)
+    parser.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="the most workers to try")
     parser.add_argument("--scheduler", default=None, help="address of an existing cluster (default: a LocalCluster)")
     args = parser.parse_args(argv)
-    from dask.distributed import Client, LocalCluster
-
-    pipeline = rf.Pipeline(CAMERA, rf.DepthMap("median"))
+    jobs = [rf.batch.SyntheticJob(seed, frames=args.frames) for seed in range(args.sequences)]
+    serial, serial_seconds = rf.batch.run(jobs, workers=0)
+    rows = sum(len(r.rows) for r in serial)
+    print(f"{args.sequences} sequences of {args.frames} frames ({rows} ranged detections)")
+    print(f"serial, in this process: {serial_seconds:.2f} s")
+    identical = True
+    runs: list[tuple[int | None, str | None]] = [(n, None) for n in range(1, args.workers + 1)]
     if args.scheduler:
-        client = Client(args.scheduler)
-    else:
-        client = Client(LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True))
-    with client:
-        distributed = run_distributed(pipeline, args.frames, client)
-    serial = run_serial(pipeline, args.frames)
-    identical = np.array_equal(distributed, serial, equal_nan=True)
-    print(f"{args.frames} frames, {len(serial)} detections; distributed result identical to serial: {identical}")
+        runs = [(None, args.scheduler)]
+    for workers, scheduler in runs:
+        results, seconds = rf.batch.run(jobs, workers=workers, scheduler=scheduler)
+        identical = identical and same_rows(results, serial)
+        where = scheduler or f"{workers} worker process{'es' if workers != 1 else ''}"
+        print(f"distributed, {where}: {seconds:.2f} s, speed-up {serial_seconds / seconds:.2f}x")
+    print(f"every distributed result identical to the serial one: {identical}")
     return 0 if identical else 1
 
 

@@ -8,7 +8,7 @@ ground frame is ROS REP-103 (x forward, y left); depth maps give z-depth.
 
 import os as _os
 
-from . import datasets, depth_sources, metrics, plot, presets, synthetic, uncertainty
+from . import batch, datasets, depth_sources, metrics, plot, presets, synthetic, uncertainty
 from ._core import (
     BoxDepthStatistic,
     FovCamera,
@@ -95,6 +95,7 @@ __all__ = [
     "Polynomial",
     "Trajectory",
     "__version__",
+    "batch",
     "datasets",
     "depth_sources",
     "metrics",

@@ -92,6 +92,37 @@ def _bag_to(out: pathlib.Path, run):
         raise
 
 
+def _batch(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import batch
+
+    out = pathlib.Path(args.out)
+    options = {"frames": args.frames, "hfov_deg": args.hfov_deg, "detector": args.detector}
+    jobs = [batch.VideoJob(path, str(out / pathlib.Path(path).stem), options) for path in args.videos]
+    jobs += [batch.SyntheticJob(seed, frames=args.frames or 100) for seed in range(args.synthetic)]
+    if not jobs:
+        print("rangefuse batch: give videos, or --synthetic N sequences", file=sys.stderr)
+        return 2
+    try:
+        results, seconds = batch.run(jobs, workers=args.workers, scheduler=args.scheduler)
+    except (ImportError, ValueError, OSError) as error:
+        print(f"rangefuse batch: {error}", file=sys.stderr)
+        return 2
+    for result in results:
+        state = f"error: {result.error}" if result.error else f"{result.frames} frames, {result.tracks} tracks"
+        print(f"{result.name}: {state} ({result.seconds:.2f} s)")
+    where = args.scheduler or f"{args.workers if args.workers is not None else 'one per core'} worker processes"
+    print(f"{len(jobs)} sequences in {seconds:.2f} s on {where}")
+    if args.serial and (args.workers != 0 or args.scheduler):
+        serial, serial_seconds = batch.run(jobs, workers=0)
+        same = all(np.array_equal(a.rows, b.rows, equal_nan=True) for a, b in zip(results, serial))
+        print(f"serial: {serial_seconds:.2f} s; speed-up {serial_seconds / seconds:.2f}x; the same rows: {same}")
+        if not same:
+            return 1
+    return 1 if any(result.error for result in results) else 0
+
+
 def _role_topic(text: str) -> tuple[str, str]:
     from .bag import TOPICS
 
@@ -201,6 +232,21 @@ def build_parser() -> argparse.ArgumentParser:
                      help="seconds a depth image or scan may be from a frame (default: %(default)s)")  # fmt: skip
     bag.add_argument("--quiet", action="store_true", help="no progress bar")
     bag.set_defaults(run=_bag)
+    many = commands.add_parser("batch", help="many videos (or synthetic sequences) in parallel, a tracker each")
+    many.add_argument("videos", nargs="*", help="video files, each processed as `rangefuse video` does")
+    many.add_argument("--synthetic", type=int, default=0, metavar="N", help="also N synthetic sequences")
+    many.add_argument("--frames", type=_positive(int), default=None, help="frames per sequence (synthetic: 100)")
+    many.add_argument("--hfov-deg", type=_positive(float, 180.0), default=60.0,
+                      help="the videos' horizontal field of view in degrees (default: %(default)s)")  # fmt: skip
+    many.add_argument("--detector", default="hog", help="'hog' (default) or module:factory, for the videos")
+    many.add_argument("--workers", type=int, default=None,
+                      help="worker processes (default: one per core; 0: in this process)")  # fmt: skip
+    many.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                      help="a running dask scheduler, e.g. tcp://host:8786, instead of a local cluster")  # fmt: skip
+    many.add_argument("--serial", action="store_true",
+                      help="also run serially: print the speed-up and check the rows are the same")  # fmt: skip
+    many.add_argument("--out", default="rangefuse-batch", help="a folder per video in here (default: %(default)s)")
+    many.set_defaults(run=_batch)
     return parser
 
 

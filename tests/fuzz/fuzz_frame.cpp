@@ -53,9 +53,8 @@ Box<double> random_box(Reader& in) {
 
 rangefuse::PinholeCamera<double> random_camera(Reader& in) {
   auto camera = rangefuse::PinholeCamera<double>::from_fov(640.0, 480.0, in.in(0.05, 3.0)).value;
-  const auto mount =
-      rangefuse::Mount<double>::create(in.in(-1, 1), in.in(-1, 1), in.in(0.1, 10), in.in(-0.2, 0.2), in.in(-0.6, 1.2),
-                                       in.in(-3.2, 3.2));
+  const auto mount = rangefuse::Mount<double>::create(in.in(-1, 1), in.in(-1, 1), in.in(0.1, 10), in.in(-0.2, 0.2),
+                                                      in.in(-0.6, 1.2), in.in(-3.2, 3.2));
   if (mount.status == rangefuse::Status::ok) camera.mount = mount.value;
   return camera;
 }
@@ -139,13 +138,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   rangefuse::depth_map_estimates(map, rangefuse::Statistic::median, camera, boxes, rays, z, mad, counts, n, depth);
   for (std::size_t i = 0; i < n; ++i) laser[i] = Estimate<double>{};
-  if (scan.status == rangefuse::Status::ok) rangefuse::laser_sector_estimates(sector, camera, scan.value, boxes, n, laser);
+  if (scan.status == rangefuse::Status::ok)
+    rangefuse::laser_sector_estimates(sector, camera, scan.value, boxes, n, laser);
 
   const Estimate<double>* sources[3] = {prior_estimates, depth, laser};
   const std::size_t used = 1 + in.take<std::uint8_t>() % 3;
   rangefuse::Fused<double> fused[max_boxes];
-  rangefuse::fuse_boxes(camera, rangefuse::FusionGate<double>::create(in.in(0.5, 0.9999)).value, sources, used, rays,
-                        n, fused);
+  rangefuse::fuse_boxes(camera, rangefuse::FusionGate<double>::create(in.in(0.5, 0.9999)).value, sources, used, rays, n,
+                        fused);
 
   ObservationRow<double> rows[max_boxes];
   rangefuse::PositionObservation<double> observations[max_boxes];
