@@ -31,6 +31,10 @@ COLUMNS = ("bearing", "range", "depth", "x", "y", "valid", "class_id", "score", 
 POSE_FIELDS = {Pose2D: ("x", "y", "yaw"), Pose3D: ("x", "y", "z", "roll", "pitch", "yaw")}  # a pose without its cov
 
 
+# Rows an Observations shows when printed.
+REPR_ROWS = 10
+
+
 class Observations:
     """Per-detection results of one frame, as columns of equal length.
 
@@ -142,7 +146,18 @@ class Observations:
         return len(self.depth)
 
     def __repr__(self) -> str:
-        return f"Observations({len(self)} detections, {int(self.valid.sum())} valid, t={self.t})"
+        head = f"Observations({len(self)} detections, {int(self.valid.sum())} valid, t={self.t}, {self.frame} frame)"
+        if not len(self):
+            return head
+        lines = [head, "   row  valid  range m  bearing deg       x m       y m  sigma_x m  sigma_y m  track"]
+        for i in range(min(len(self), REPR_ROWS)):
+            sx, sy = (np.sqrt(self.cov[i, 0, 0]), np.sqrt(self.cov[i, 1, 1])) if self.cov is not None else (np.nan,) * 2
+            lines.append(f"{i:6d}  {'yes' if self.valid[i] else 'no':>5}  {self.range[i]:7.2f}  "
+                         f"{np.degrees(self.bearing[i]):11.2f}  {self.x[i]:8.2f}  {self.y[i]:8.2f}  {sx:9.3f}  "
+                         f"{sy:9.3f}  {self.track_id[i]:5d}")  # fmt: skip
+        if len(self) > REPR_ROWS:
+            lines.append(f"   ... {len(self) - REPR_ROWS} more rows (obs.to_pandas() has them all)")
+        return "\n".join(lines)
 
     @property
     def xy(self) -> np.ndarray:
@@ -160,7 +175,7 @@ class Observations:
         """The track ids (``track_id``), as supervision.Detections names them."""
         return self.track_id
 
-    def to_records(self) -> list[dict]:
+    def to_records(self) -> list[dict[str, object]]:
         """One dict per detection (xyxy as x1, y1, x2, y2)."""
         records = []
         for i in range(len(self)):
@@ -170,7 +185,7 @@ class Observations:
             records.append(row)
         return records
 
-    def to_ros(self, frame_id: str | None = None, stamp: float | None = None) -> list[dict]:
+    def to_ros(self, frame_id: str | None = None, stamp: float | None = None) -> list[dict[str, object]]:
         """The valid detections as dicts shaped like derived_object_msgs/ObjectWithCovariance.
 
         ``detection_level`` is OBJECT_DETECTED, ``id`` the track id where a

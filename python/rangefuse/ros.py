@@ -137,7 +137,7 @@ def covariance_36(block) -> list[float]:
 MAX_STAMP = 2**31 - 1
 
 
-def ros_header(frame_id: str, stamp: float | None) -> dict:
+def ros_header(frame_id: str, stamp: float | None) -> dict[str, object]:
     """std_msgs/Header with the stamp (seconds) split into sec and nanosec.
 
     A stamp must be a finite number of seconds in [-2^31, 2^31) (ROS Time's
@@ -154,7 +154,7 @@ def ros_header(frame_id: str, stamp: float | None) -> dict:
 
 
 def object_message(object_id, detection_level, position, position_cov, frame_id, stamp, *, velocity=None,
-                   velocity_cov=None) -> dict:  # fmt: skip
+                   velocity_cov=None) -> dict[str, object]:  # fmt: skip
     """A dict shaped like derived_object_msgs/ObjectWithCovariance (the message's own field names; no ROS import).
 
     Only the ground (x, y) blocks are estimated: the covariances' rows and columns

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ._core import _KalmanTracker, linear_sum_assignment
 from .ros import OBJECT_TRACKED, object_message
@@ -127,7 +128,7 @@ class NearestNeighbourTracker:
     def active(self) -> list[Track]:
         return [track for track in self.tracks.values() if track.missed <= self.max_missed]
 
-    def update(self, observations, t: float | None = None) -> np.ndarray:
+    def update(self, observations, t: float | None = None) -> NDArray[np.int64]:
         """Assigns track ids to `observations` (and stores them in observations.track_id); -1 for invalid rows."""
         if t is None:
             t = observations.t if observations.t is not None else float(self._frame)
@@ -189,16 +190,16 @@ class TrackEstimate:
 
     id: int
     state: str
-    position: np.ndarray
-    velocity: np.ndarray
-    position_cov: np.ndarray
-    velocity_cov: np.ndarray
+    position: NDArray[np.float64]
+    velocity: NDArray[np.float64]
+    position_cov: NDArray[np.float64]
+    velocity_cov: NDArray[np.float64]
     manoeuvre_probability: float = 0.0
     height: float = math.nan
     height_sigma: float = math.nan
-    box: np.ndarray = field(default_factory=lambda: np.full(4, np.nan), repr=False)
-    t: np.ndarray = field(default_factory=lambda: np.empty(0), repr=False)
-    xy: np.ndarray = field(default_factory=lambda: np.empty((0, 2)), repr=False)
+    box: NDArray[np.float64] = field(default_factory=lambda: np.full(4, np.nan), repr=False)
+    t: NDArray[np.float64] = field(default_factory=lambda: np.empty(0), repr=False)
+    xy: NDArray[np.float64] = field(default_factory=lambda: np.empty((0, 2)), repr=False)
 
     def __repr__(self) -> str:
         x, y = self.position
@@ -215,8 +216,8 @@ class FinishedTrack:
 
     id: int
     last_state: str
-    t: np.ndarray = field(repr=False)
-    xy: np.ndarray = field(repr=False)
+    t: NDArray[np.float64] = field(repr=False)
+    xy: NDArray[np.float64] = field(repr=False)
 
 
 @dataclass(frozen=True)
@@ -561,7 +562,7 @@ class Tracker:
         settings += f", max_missed={self.max_missed}"
         return f"Tracker({settings}; {len(self._core.tracks()[0])} live, {len(self._finished)} finished kept)"
 
-    def update(self, observations, t: float | None = None) -> np.ndarray:
+    def update(self, observations, t: float | None = None) -> NDArray[np.int64]:
         """Assigns track ids to `observations` (also stored in observations.track_id); -1 for rows not tracked."""
         with self._lock:
             return self.tracked(observations, lambda time: self.core_update(observations, time), t)
@@ -695,7 +696,7 @@ class Tracker:
         """The most recently deleted tracks (at most keep_finished), oldest first."""
         return list(self._finished)
 
-    def trajectories(self, min_length: int = 1) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    def trajectories(self, min_length: int = 1) -> dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]]:
         """{track id: (t, xy)} of observed positions, kept finished tracks and live ones, for smooth_trajectory."""
         with self._lock:
             out = {f.id: (f.t, f.xy) for f in self._finished if len(f.t) >= min_length}
@@ -703,7 +704,7 @@ class Tracker:
         return out
 
     def to_ros(self, frame_id: str = "base_link", stamp: float | None = None, *,
-               tracking_state: bool = False) -> list[dict]:  # fmt: skip
+               tracking_state: bool = False) -> list[dict[str, object]]:  # fmt: skip
         """The live tracks as dicts shaped like derived_object_msgs/ObjectWithCovariance.
 
         Field names are the message's own (``pose.pose.position.x``,

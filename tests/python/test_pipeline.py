@@ -418,3 +418,19 @@ def test_a_calibration_covariance_with_a_negative_variance_is_refused():
     with pytest.raises(ValueError, match="symmetric"):
         rf.GroundPlane(calibration=asymmetric)
     rf.GroundPlane(calibration=np.diag([1.0, 0, 0, 1e-4, 1e-6, 1e-6, 0]))  # semi-definite: fixed parameters
+
+
+def test_printed_observations_show_their_rows():
+    """Before: an Observations printed only its counts. The reference is numpy's own formatting of the columns."""
+    tracker = rf.Tracker()
+    boxes = np.vstack([TWO_BOXES, [[0.0, 0.0, -1.0, -1.0]]])
+    obs = rf.Pipeline(CAMERA_720P, rf.SizePrior(), tracker=tracker).process(detections=boxes, t=0.0)
+    lines = repr(obs).splitlines()
+    assert lines[0] == "Observations(3 detections, 2 valid, t=0.0, base frame)"
+    for i, line in enumerate(lines[2:]):
+        fields = line.split()
+        assert int(fields[0]) == i and fields[1] == ("yes" if obs.valid[i] else "no")
+        assert fields[2] == f"{obs.range[i]:.2f}" and fields[4] == f"{obs.x[i]:.2f}" and fields[5] == f"{obs.y[i]:.2f}"
+        assert fields[6] == f"{np.sqrt(obs.cov[i, 0, 0]):.3f}" and int(fields[-1]) == obs.track_id[i]
+    many = rf.Pipeline(CAMERA_720P, rf.SizePrior()).process(detections=np.tile(TWO_BOXES, (8, 1)))
+    assert repr(many).splitlines()[-1] == "   ... 6 more rows (obs.to_pandas() has them all)"

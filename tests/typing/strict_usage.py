@@ -25,4 +25,13 @@ if TYPE_CHECKING:
     assert_type(rf.plot.annotate(np.zeros((720, 1280, 3), np.uint8), obs, tracker, camera), NDArray[np.uint8])
     axes = rf.plot.bev(obs, hfov=camera.hfov)
     rf.plot.trajectories(tracker.trajectories(), ax=axes)
+    assert_type(tracker.update(obs), NDArray[np.int64])
+    estimate = tracker.active()[0]
+    assert_type(estimate.position, NDArray[np.float64])
+    assert_type(estimate.position_cov, NDArray[np.float64])
+    assert_type(estimate.xy, NDArray[np.float64])
+    assert_type(tracker.finished()[0].t, NDArray[np.float64])
+    assert_type(tracker.trajectories(), dict[int, tuple[NDArray[np.float64], NDArray[np.float64]]])
+    assert_type(tracker.to_ros(), list[dict[str, object]])
+    assert_type(obs.to_ros(), list[dict[str, object]])
     frame = obs.to_pandas()
