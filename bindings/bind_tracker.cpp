@@ -3,6 +3,8 @@
 // keeps the finished tracks it was handed and the callback. The state pickles
 // (py::pickle): options, clock, every live track's filter state and history.
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <iterator>
 #include <limits>
 #include <string>
@@ -52,9 +54,29 @@ class SizedTracker final : public AnyTracker {
   double max_delay() const override { return core_.max_delay(); }
   std::uint32_t late() const override { return core_.late(); }
   std::uint32_t refused() const override { return core_.refused(); }
+  std::vector<KeptUpdate> kept() const override {
+    std::vector<KeptUpdate> out;
+    core_.for_each_kept(
+        [&](double t, const PositionObservation<double>* z, std::size_t n) { out.push_back({t, {z, z + n}}); });
+    return out;
+  }
+  std::optional<SavedFilter> state_before_kept() const override {
+    const auto* state = core_.state_before_kept();
+    if (state == nullptr) return std::nullopt;
+    SavedFilter saved;
+    Filter::for_each_record_of(*state, [&](const TrackRecord<double>& r) { saved.records.push_back(r); });
+    saved.clock = Filter::clock_of(*state);
+    Filter::for_each_noise_source_of(*state, [&](const NoiseSource<double>& n) { saved.noise.push_back(n); });
+    return saved;
+  }
+  Status replay(const PositionObservation<double>* z, std::size_t n, double t) override {
+    std::vector<std::int64_t> ids(n);
+    return core_.replay(z, n, t, ids.data());
+  }
 
  private:
-  const KalmanTracker<Capacity, Capacity, double>& filter() const { return core_.tracker(); }
+  using Filter = KalmanTracker<Capacity, Capacity, double>;
+  const Filter& filter() const { return core_.tracker(); }
   ReorderingTracker<Capacity, Capacity, kept_updates, double> core_;
 };
 
@@ -312,13 +334,10 @@ void box_state_from(const double* in, TrackRecord<double>& r) {
   r.box = {in[0], in[1], in[2], in[3]}, r.box_rate = {in[4], in[5], in[6], in[7]}, r.box_age = in[8];
 }
 
-// The whole state as picklable values (see set_state).
-py::tuple get_state(const PyTracker& tracker) {
-  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
-  const AnyTracker& core = tracker.core();
-  const TrackerOptions<double>& o = core.options();
-  const TrackerClock<double> clock = core.clock();
-  const std::vector<TrackRecord<double>> records = core.records();
+// A list of records as arrays, one row per track: (ids, states, hits, missed,
+// x (K, 4), p (K, 4, 4), tentative_missed, model_x (K, 2, 4), model_p (K, 2,
+// 4, 4), mu (K, 2), height (K, 2) as (height, variance), box (K, 9), bias (K, 3)).
+py::tuple record_arrays(const std::vector<TrackRecord<double>>& records) {
   const auto k = static_cast<py::ssize_t>(records.size());
   py::array_t<std::int64_t> ids(k), states(k), hits(k), missed(k), tentative_missed(k);
   py::array_t<double> x({k, py::ssize_t{4}}), p({k, py::ssize_t{4}, py::ssize_t{4}});
@@ -339,19 +358,61 @@ py::tuple get_state(const PyTracker& tracker) {
     std::copy(r.x, r.x + 4, x.mutable_data() + 4 * i);
     std::copy(r.p, r.p + 16, p.mutable_data() + 16 * i);
   }
+  return py::make_tuple(ids, states, hits, missed, x, p, tentative_missed, model_x, model_p, mu, height, box, bias);
+}
+
+py::tuple clock_tuple(const TrackerClock<double>& clock) {
+  return py::make_tuple(clock.time, clock.started, clock.next_id);
+}
+
+py::list noise_list(const std::vector<NoiseSource<double>>& sources) {
+  py::list out;
+  for (const NoiseSource<double>& n : sources) out.append(noise_tuple(n));
+  return out;
+}
+
+// The values of one kept observation (PositionObservation), kept_values of them.
+constexpr py::ssize_t kept_values = 16;
+
+// The kept updates (tracker.hpp, ReorderingTracker::for_each_kept) and the
+// filter's state before the oldest: (clock, record arrays, noise, [(t, z (n,
+// kept_values))]), or None when none is kept.
+py::object kept_state(const AnyTracker& core) {
+  const std::optional<SavedFilter> base = core.state_before_kept();
+  if (!base) return py::none();
+  py::list frames;
+  for (const KeptUpdate& u : core.kept()) {
+    py::array_t<double> z({static_cast<py::ssize_t>(u.z.size()), kept_values});
+    double* out = z.mutable_data();
+    for (const PositionObservation<double>& o : u.z) {
+      const double values[kept_values] = {
+          o.x,       o.y,          o.xx,     o.xy,     o.yy,     double(o.source), double(o.second_pass),
+          o.height,  o.height_var, o.box.x1, o.box.y1, o.box.x2, o.box.y2,         o.bias_xx,
+          o.bias_xy, o.bias_yy};
+      out = std::copy(values, values + kept_values, out);
+    }
+    frames.append(py::make_tuple(u.t, z));
+  }
+  return py::make_tuple(clock_tuple(base->clock), record_arrays(base->records), noise_list(base->noise), frames);
+}
+
+// The whole state as picklable values (see set_state). Version 7 is version
+// 6's and, at [22], the kept updates with the state before them (kept_state).
+py::tuple get_state(const PyTracker& tracker) {
+  const std::lock_guard<ForkSafeMutex> lock(tracker.mutex());
+  const AnyTracker& core = tracker.core();
+  const TrackerOptions<double>& o = core.options();
+  const py::tuple r = record_arrays(core.records());
   py::list histories, finished;
   for (const auto& [id, h] : tracker.histories()) histories.append(finished_tuple({id, h}));
   for (const FinishedHistory& f : tracker.pending_finished()) finished.append(finished_tuple(f));
-  py::list noise;
-  for (const NoiseSource<double>& n : core.noise_sources()) noise.append(noise_tuple(n));
   const py::tuple options =
       py::make_tuple(o.accel_sigma, o.gate_probability, o.max_distance, o.n_init, o.max_missed, o.initial_speed_sigma,
                      o.tentative_misses, o.adapt_noise, o.noise_window, o.noise_scale_min, o.noise_scale_max,
                      o.manoeuvre_sigma, o.manoeuvre_rate, o.size_cue, o.iou_weight);
-  return py::make_tuple(6, options, tracker.capacity(), tracker.keep_history(),
-                        py::make_tuple(clock.time, clock.started, clock.next_id), ids, states, hits, missed, x, p,
-                        histories, finished, tentative_missed, noise, model_x, model_p, mu, height, core.max_delay(),
-                        box, bias);
+  return py::make_tuple(7, options, tracker.capacity(), tracker.keep_history(), clock_tuple(core.clock()), r[0], r[1],
+                        r[2], r[3], r[4], r[5], histories, finished, r[6], noise_list(core.noise_sources()), r[7], r[8],
+                        r[9], r[10], core.max_delay(), r[11], r[12], kept_state(core));
 }
 
 TrackerOptions<double> options_from(const py::tuple& o) {
@@ -412,87 +473,52 @@ Histories live_histories_from(const py::list& rows, const std::vector<TrackRecor
   return out;
 }
 
-// The IMM models and probabilities of a version-3 state into its records
-// (older states leave mu zero: both models start from the track's estimate).
-void restore_models(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  const Doubles model_x(state[15]), model_p(state[16]), mu(state[17]);
-  const auto k = static_cast<py::ssize_t>(records.size());
-  if (model_x.size() != 8 * k || model_p.size() != 32 * k || mu.size() != 2 * k) {
-    throw py::value_error("tracker state: the track arrays differ in length");
-  }
-  for (py::ssize_t i = 0; i < k; ++i) {
-    TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
-    std::copy(model_x.data() + 8 * i, model_x.data() + 8 * i + 8, &r.model_x[0][0]);
-    std::copy(model_p.data() + 32 * i, model_p.data() + 32 * i + 32, &r.model_p[0][0]);
-    std::copy(mu.data() + 2 * i, mu.data() + 2 * i + 2, r.mu);
-  }
+// The arrays of record_arrays, as a state of `version` holds them (absent: None).
+struct SavedRecordArrays {
+  py::object ids, states, hits, missed, x, p, tentative_missed, model_x, model_p, mu, height, box, bias;
+};
+
+SavedRecordArrays record_arrays_of(const py::tuple& state, int version) {
+  const auto at = [&](int k, int since) { return version >= since ? py::object(state[k]) : py::object(py::none()); };
+  return {state[5],  state[6],  state[7],  state[8],  state[9],  state[10], state[13],
+          at(15, 3), at(16, 3), at(17, 3), at(18, 4), at(20, 5), at(21, 6)};
 }
 
-// The heights (height, variance) of a version-4 state into its records (older: unknown).
-void restore_heights(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  const Doubles height(state[18]);
-  if (height.size() != 2 * static_cast<py::ssize_t>(records.size())) {
-    throw py::value_error("tracker state: the track arrays differ in length");
-  }
-  for (std::size_t i = 0; i < records.size(); ++i) {
-    records[i].height = height.data()[2 * i], records[i].height_var = height.data()[2 * i + 1];
-  }
+SavedRecordArrays record_arrays_of(const py::tuple& r) {
+  if (r.size() != 13) throw py::value_error("tracker state: a list of tracks needs 13 arrays");
+  return {r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10], r[11], r[12]};
 }
 
-// The biases (xx, xy, yy) of a version-6 state into its records (older: none).
-void restore_biases(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  const Doubles bias(state[21]);
-  if (bias.size() != 3 * static_cast<py::ssize_t>(records.size())) {
-    throw py::value_error("tracker state: the track arrays differ in length");
-  }
-  for (std::size_t i = 0; i < records.size(); ++i)
-    std::copy(bias.data() + 3 * i, bias.data() + 3 * i + 3, records[i].bias);
+using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// arrays[k] as doubles of `per_track` values per track (None: absent, null).
+std::optional<Doubles> per_track(const py::object& array, py::ssize_t tracks, py::ssize_t per_track) {
+  if (array.is_none()) return std::nullopt;
+  Doubles values(array);
+  if (values.size() != per_track * tracks) throw py::value_error("tracker state: the track arrays differ in length");
+  return values;
 }
 
-// The box state of a version-5 state into its records (older: unknown).
-void restore_boxes(const py::tuple& state, std::vector<TrackRecord<double>>& records) {
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  const Doubles box(state[20]);
-  if (box.size() != box_state_size * static_cast<py::ssize_t>(records.size())) {
-    throw py::value_error("tracker state: the track arrays differ in length");
+// The records of saved arrays, of at most `capacity` tracks, each field
+// checked before anything of its size is copied (the core checks the values).
+// Fields a state's version does not have keep their defaults: older IMM
+// states start both models from the estimate (mu zero), and heights, boxes
+// and biases are unknown.
+std::vector<TrackRecord<double>> records_from(const SavedRecordArrays& a, std::size_t capacity) {
+  if (saved_length(a.ids) > capacity) {
+    throw py::value_error("tracker state: " + std::to_string(saved_length(a.ids)) +
+                          " tracks, more than its capacity of " + std::to_string(capacity));
   }
-  for (std::size_t i = 0; i < records.size(); ++i) box_state_from(box.data() + box_state_size * i, records[i]);
-}
-
-// Finished tracks a saved state may hold for take_finished: those of up to
-// kept_updates updates (a late update re-filters that many) of a full tracker.
-std::size_t most_pending_finished(const PyTracker& tracker) { return kept_updates * tracker.capacity(); }
-
-std::unique_ptr<PyTracker> state_to_tracker(const py::tuple& state) {
-  const int version = state.size() ? state[0].cast<int>() : 0;
-  if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
-        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20) ||
-        (version == 5 && state.size() == 21) || (version == 6 && state.size() == 22))) {
-    throw py::value_error("tracker state: not a state saved by this version of rangefuse");
-  }
-  const double max_delay = version >= 4 ? state[19].cast<double>() : 0.0;  // older: no late updates
-  auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
-                                             state[3].cast<std::size_t>(), max_delay);
-  const py::tuple clock_values = state[4].cast<py::tuple>();
-  if (clock_values.size() != 3) throw py::value_error("tracker state: the clock needs (time, started, next id)");
-  const TrackerClock<double> clock{clock_values[0].cast<double>(), clock_values[1].cast<bool>(),
-                                   clock_values[2].cast<std::uint32_t>()};
   using Ints = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
-  using Doubles = py::array_t<double, py::array::c_style | py::array::forcecast>;
-  if (saved_length(state[5]) > tracker->capacity()) {
-    throw py::value_error("tracker state: " + std::to_string(saved_length(state[5])) +
-                          " tracks, more than its capacity of " + std::to_string(tracker->capacity()));
-  }
-  const Ints ids(state[5]), states(state[6]), hits(state[7]), missed(state[8]), tentative_missed(state[13]);
-  const Doubles x(state[9]), p(state[10]);
+  const Ints ids(a.ids), states(a.states), hits(a.hits), missed(a.missed), tentative_missed(a.tentative_missed);
   const py::ssize_t k = ids.size();
-  if (states.size() != k || hits.size() != k || missed.size() != k || tentative_missed.size() != k ||
-      x.size() != 4 * k || p.size() != 16 * k) {
+  if (states.size() != k || hits.size() != k || missed.size() != k || tentative_missed.size() != k) {
     throw py::value_error("tracker state: the track arrays differ in length");
   }
+  const Doubles x = *per_track(a.x, k, 4), p = *per_track(a.p, k, 16);
+  const auto model_x = per_track(a.model_x, k, 8), model_p = per_track(a.model_p, k, 32), mu = per_track(a.mu, k, 2);
+  const auto height = per_track(a.height, k, 2), box = per_track(a.box, k, box_state_size);
+  const auto bias = per_track(a.bias, k, 3);
   std::vector<TrackRecord<double>> records(static_cast<std::size_t>(k));
   for (py::ssize_t i = 0; i < k; ++i) {
     TrackRecord<double>& r = records[static_cast<std::size_t>(i)];
@@ -509,22 +535,101 @@ std::unique_ptr<PyTracker> state_to_tracker(const py::tuple& state) {
     r.tentative_missed = static_cast<int>(tentative_missed.data()[i]);
     std::copy(x.data() + 4 * i, x.data() + 4 * i + 4, r.x);
     std::copy(p.data() + 16 * i, p.data() + 16 * i + 16, r.p);
+    if (model_x) {
+      std::copy(model_x->data() + 8 * i, model_x->data() + 8 * i + 8, &r.model_x[0][0]);
+      std::copy(model_p->data() + 32 * i, model_p->data() + 32 * i + 32, &r.model_p[0][0]);
+      std::copy(mu->data() + 2 * i, mu->data() + 2 * i + 2, r.mu);
+    }
+    if (height) r.height = height->data()[2 * i], r.height_var = height->data()[2 * i + 1];
+    if (box) box_state_from(box->data() + box_state_size * i, r);
+    if (bias) std::copy(bias->data() + 3 * i, bias->data() + 3 * i + 3, r.bias);
   }
-  if (version >= 3) restore_models(state, records);
-  if (version >= 4) restore_heights(state, records);
-  if (version >= 5) restore_boxes(state, records);
-  if (version >= 6) restore_biases(state, records);
+  return records;
+}
+
+TrackerClock<double> clock_from(py::handle obj) {
+  const py::tuple values = obj.cast<py::tuple>();
+  if (values.size() != 3) throw py::value_error("tracker state: the clock needs (time, started, next id)");
+  return {values[0].cast<double>(), values[1].cast<bool>(), values[2].cast<std::uint32_t>()};
+}
+
+std::vector<NoiseSource<double>> noise_from_list(py::handle obj) {
+  const py::list sources = obj.cast<py::list>();
+  if (sources.size() > max_noise_sources) throw py::value_error("tracker state: too many noise sources");
+  std::vector<NoiseSource<double>> noise;
+  for (py::handle n : sources) noise.push_back(noise_from(n.cast<py::tuple>()));
+  return noise;
+}
+
+// The kept updates of a version-7 state (kept_state), checked: at most
+// kept_updates of them, each of at most `capacity` observations.
+std::optional<KeptState> kept_from(py::handle obj, std::size_t capacity) {
+  if (obj.is_none()) return std::nullopt;
+  const py::tuple kept = obj.cast<py::tuple>();
+  if (kept.size() != 4) throw py::value_error("tracker state: the kept updates need (clock, tracks, noise, updates)");
+  KeptState out;
+  out.base.clock = clock_from(kept[0]);
+  out.base.records = records_from(record_arrays_of(kept[1].cast<py::tuple>()), capacity);
+  out.base.noise = noise_from_list(kept[2]);
+  const py::list frames = kept[3].cast<py::list>();
+  if (frames.size() > kept_updates) throw py::value_error("tracker state: more kept updates than a tracker keeps");
+  for (py::handle frame : frames) {
+    const py::tuple f = frame.cast<py::tuple>();
+    if (f.size() != 2 || saved_length(f[1]) > capacity) {
+      throw py::value_error("tracker state: a kept update needs (t, observations) of at most capacity rows");
+    }
+    const Doubles z(py::reinterpret_borrow<py::object>(f[1]));
+    if (z.ndim() != 2 || z.shape(1) != kept_values) {
+      throw py::value_error("tracker state: a kept update's observations need shape (n, 16)");
+    }
+    KeptUpdate u{f[0].cast<double>(), {}};
+    for (py::ssize_t i = 0; i < z.shape(0); ++i) {
+      const double* v = z.data() + kept_values * i;
+      if (!(v[5] >= 0 && v[5] <= 0xffffffff && v[5] == std::floor(v[5]))) {
+        throw py::value_error("tracker state: a kept observation's source is not a mask");
+      }
+      PositionObservation<double> o{v[0], v[1], v[2], v[3], v[4], static_cast<std::uint32_t>(v[5])};
+      o.second_pass = v[6] != 0, o.height = v[7], o.height_var = v[8];
+      o.box = {v[9], v[10], v[11], v[12]}, o.bias_xx = v[13], o.bias_xy = v[14], o.bias_yy = v[15];
+      u.z.push_back(o);
+    }
+    out.updates.push_back(std::move(u));
+  }
+  return out;
+}
+
+// Finished tracks a saved state may hold for take_finished: those of up to
+// kept_updates updates (a late update re-filters that many) of a full tracker.
+std::size_t most_pending_finished(const PyTracker& tracker) { return kept_updates * tracker.capacity(); }
+
+std::unique_ptr<PyTracker> state_to_tracker(const py::tuple& state) {
+  const int version = state.size() ? state[0].cast<int>() : 0;
+  if (!((version == 1 && state.size() == 14) || (version == 2 && state.size() == 15) ||
+        (version == 3 && state.size() == 18) || (version == 4 && state.size() == 20) ||
+        (version == 5 && state.size() == 21) || (version == 6 && state.size() == 22) ||
+        (version == 7 && state.size() == 23))) {
+    throw py::value_error("tracker state: not a state saved by this version of rangefuse");
+  }
+  const double max_delay = version >= 4 ? state[19].cast<double>() : 0.0;  // older: no late updates
+  auto tracker = std::make_unique<PyTracker>(options_from(state[1].cast<py::tuple>()), state[2].cast<py::ssize_t>(),
+                                             state[3].cast<std::size_t>(), max_delay);
+  const TrackerClock<double> clock = clock_from(state[4]);
+  const std::vector<TrackRecord<double>> records = records_from(record_arrays_of(state, version), tracker->capacity());
   const std::size_t keep = tracker->keep_history();
   std::vector<FinishedHistory> finished =
       histories_from(state[12].cast<py::list>(), most_pending_finished(*tracker), keep);
-  std::vector<NoiseSource<double>> noise;
-  if (version >= 2) {
-    const py::list sources = state[14].cast<py::list>();
-    if (sources.size() > max_noise_sources) throw py::value_error("tracker state: too many noise sources");
-    for (py::handle n : sources) noise.push_back(noise_from(n.cast<py::tuple>()));
-  }
+  const std::vector<NoiseSource<double>> noise =
+      version >= 2 ? noise_from_list(state[14]) : std::vector<NoiseSource<double>>{};
   Histories live = live_histories_from(state[11].cast<py::list>(), records, *tracker);
-  tracker->restore(records, clock, noise, std::move(live), std::move(finished));
+  const std::optional<KeptState> kept = version >= 7 ? kept_from(state[22], tracker->capacity()) : std::nullopt;
+  const SavedFilter now{records, clock, noise};
+  if (!tracker->restore(now, kept, std::move(live), std::move(finished)) &&
+      PyErr_WarnEx(PyExc_RuntimeWarning,
+                   "Tracker: the kept updates of this saved tracker did not replay to its saved state; it re-filters "
+                   "late updates from its saved state on only",
+                   1) != 0) {
+    throw py::error_already_set();
+  }
   return tracker;
 }
 
@@ -564,14 +669,55 @@ PyTracker::PyTracker(const TrackerOptions<double>& o, py::ssize_t capacity, std:
   raise_if_failed(core_->reset(o, max_delay));
 }
 
-void PyTracker::restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-                        const std::vector<NoiseSource<double>>& noise, Histories histories,
+namespace {
+
+bool same_bits(const double* a, const double* b, std::size_t n) { return std::memcmp(a, b, n * sizeof(double)) == 0; }
+
+bool same_record(const TrackRecord<double>& a, const TrackRecord<double>& b) {
+  const double ha[] = {a.height,      a.height_var,  a.box.x1,      a.box.y1,      a.box.x2, a.box.y2,
+                       a.box_rate.x1, a.box_rate.y1, a.box_rate.x2, a.box_rate.y2, a.box_age};
+  const double hb[] = {b.height,      b.height_var,  b.box.x1,      b.box.y1,      b.box.x2, b.box.y2,
+                       b.box_rate.x1, b.box_rate.y1, b.box_rate.x2, b.box_rate.y2, b.box_age};
+  return a.id == b.id && a.state == b.state && a.hits == b.hits && a.missed == b.missed &&
+         a.tentative_missed == b.tentative_missed && same_bits(a.x, b.x, 4) && same_bits(a.p, b.p, 16) &&
+         same_bits(&a.model_x[0][0], &b.model_x[0][0], 8) && same_bits(&a.model_p[0][0], &b.model_p[0][0], 32) &&
+         same_bits(a.mu, b.mu, 2) && same_bits(a.bias, b.bias, 3) && same_bits(ha, hb, 11);
+}
+
+// Whether the core's tracks and clock are `saved`'s, bit for bit (in id order).
+bool holds(const AnyTracker& core, const SavedFilter& saved) {
+  std::vector<TrackRecord<double>> a = core.records(), b = saved.records;
+  const auto by_id = [](const TrackRecord<double>& x, const TrackRecord<double>& y) { return x.id < y.id; };
+  std::sort(a.begin(), a.end(), by_id), std::sort(b.begin(), b.end(), by_id);
+  const TrackerClock<double> c = core.clock();
+  bool same = a.size() == b.size() && c.started == saved.clock.started && c.next_id == saved.clock.next_id &&
+              same_bits(&c.time, &saved.clock.time, 1);
+  for (std::size_t i = 0; same && i < a.size(); ++i) same = same_record(a[i], b[i]);
+  return same;
+}
+
+}  // namespace
+
+bool PyTracker::replay(const KeptState& kept) {
+  raise_if_failed(core_->restore(kept.base.records, kept.base.clock));
+  raise_if_failed(core_->restore_noise(kept.base.noise));
+  for (const KeptUpdate& u : kept.updates) {
+    if (core_->replay(u.z.data(), u.z.size(), u.t) != Status::ok) return false;
+  }
+  return true;
+}
+
+bool PyTracker::restore(const SavedFilter& now, const std::optional<KeptState>& kept, Histories histories,
                         std::vector<FinishedHistory> finished) {
   const std::lock_guard<ForkSafeMutex> lock(mutex_);
-  raise_if_failed(core_->restore(records, clock));
-  raise_if_failed(core_->restore_noise(noise));
+  const bool replayed = kept && replay(*kept) && holds(*core_, now);
+  if (!replayed) {
+    raise_if_failed(core_->restore(now.records, now.clock));
+    raise_if_failed(core_->restore_noise(now.noise));
+  }
   histories_ = std::move(histories);
   finished_ = std::move(finished);
+  return replayed || !kept;
 }
 
 std::vector<TrackView<double>> PyTracker::views() const {

@@ -11,6 +11,7 @@
 #include <deque>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -37,6 +38,25 @@ struct LiveTrack {
   TrackState state;
 };
 
+// A filter's saved state: its tracks, clock and noise adaptation.
+struct SavedFilter {
+  std::vector<TrackRecord<double>> records;
+  TrackerClock<double> clock{};
+  std::vector<NoiseSource<double>> noise;
+};
+
+// An update a ReorderingTracker keeps to re-filter late ones from.
+struct KeptUpdate {
+  double t;
+  std::vector<PositionObservation<double>> z;
+};
+
+// The kept updates, oldest first, and the filter's state before the oldest.
+struct KeptState {
+  SavedFilter base;
+  std::vector<KeptUpdate> updates;
+};
+
 class AnyTracker {
  public:
   virtual ~AnyTracker() = default;
@@ -56,6 +76,10 @@ class AnyTracker {
   virtual double max_delay() const = 0;
   virtual std::uint32_t late() const = 0;     // late updates re-filtered in
   virtual std::uint32_t refused() const = 0;  // late updates refused (Status::too_late)
+  // tracker.hpp, ReorderingTracker::for_each_kept, state_before_kept and replay.
+  virtual std::vector<KeptUpdate> kept() const = 0;
+  virtual std::optional<SavedFilter> state_before_kept() const = 0;
+  virtual Status replay(const PositionObservation<double>* z, std::size_t n, double t) = 0;
 };
 
 // Updates a Python tracker keeps to re-filter late ones from (tracker.hpp, ReorderingTracker).
@@ -120,14 +144,18 @@ class PyTracker {
   std::vector<FinishedHistory> take_finished() { return std::move(finished_); }
   std::vector<TrackView<double>> views() const;
   const AnyTracker& core() const { return *core_; }
-  // Replaces the whole state (as saved by core(), histories() and the pending finished tracks).
-  void restore(const std::vector<TrackRecord<double>>& records, const TrackerClock<double>& clock,
-               const std::vector<NoiseSource<double>>& noise, Histories histories,
+  // Replaces the whole state (as saved by core(), histories() and the pending
+  // finished tracks). With the kept updates, the filter goes back to the state
+  // before them and replays them, so that a late update is re-filtered as the
+  // saved tracker would have; false (and `now` restored without them) when the
+  // replay does not end at `now` bit for bit.
+  bool restore(const SavedFilter& now, const std::optional<KeptState>& kept, Histories histories,
                std::vector<FinishedHistory> finished);
   const std::vector<FinishedHistory>& pending_finished() const { return finished_; }
 
  private:
   void retire_deleted();
+  bool replay(const KeptState& kept);  // the base restored and the updates applied; false when one fails
   TrackHistory& history_of(std::int64_t id);
 
   std::unique_ptr<AnyTracker> core_;

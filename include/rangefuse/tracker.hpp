@@ -344,18 +344,7 @@ class KalmanTracker {
   // Calls f(TrackRecord) for every live track, in slot order.
   template <class F>
   void for_each_record(F&& f) const noexcept {
-    for (std::size_t k = 0; k < slots_in_use_; ++k) {
-      if (!alive_[k]) continue;
-      const Slot& s = slots_[k];
-      TrackRecord<T> r{};
-      r.id = s.id, r.state = s.state, r.hits = s.hits, r.missed = s.missed, r.tentative_missed = s.tentative_missed;
-      r.height = s.height, r.height_var = s.height_var;
-      r.box = s.box, r.box_rate = s.box_rate, r.box_age = s.box_age;
-      for (int j = 0; j < 3; ++j) r.bias[j] = s.bias[j];
-      copy(s.x, s.p, r.x, r.p);
-      for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
-      f(r);
-    }
+    records_of(slots_.data(), alive_.data(), slots_in_use_, f);
   }
 
   // Replaces every track by `records` (at most Capacity, ids below clock.next_id
@@ -424,6 +413,23 @@ class KalmanTracker {
 
   bool imm() const noexcept { return options_.manoeuvre_sigma > T(0); }
 
+  // f(TrackRecord) for each live slot of slots[0, in_use).
+  template <class F>
+  static void records_of(const Slot* slots, const bool* alive, std::size_t in_use, F&& f) noexcept {
+    for (std::size_t k = 0; k < in_use; ++k) {
+      if (!alive[k]) continue;
+      const Slot& s = slots[k];
+      TrackRecord<T> r{};
+      r.id = s.id, r.state = s.state, r.hits = s.hits, r.missed = s.missed, r.tentative_missed = s.tentative_missed;
+      r.height = s.height, r.height_var = s.height_var;
+      r.box = s.box, r.box_rate = s.box_rate, r.box_age = s.box_age;
+      for (int j = 0; j < 3; ++j) r.bias[j] = s.bias[j];
+      copy(s.x, s.p, r.x, r.p);
+      for (int m = 0; m < 2; ++m) copy(s.model[m].x, s.model[m].p, r.model_x[m], r.model_p[m]), r.mu[m] = s.mu[m];
+      f(r);
+    }
+  }
+
  public:
   // The filter's whole state (tracks, clock, noise adaptation) without the
   // update's scratch: what save() keeps and load() puts back, so that a
@@ -438,6 +444,17 @@ class KalmanTracker {
     std::size_t noise_count{0};
     std::size_t slots_in_use{0};  // alive[k] is read only below it
   };
+
+  // for_each_record, clock() and for_each_noise_source of a state save() kept.
+  template <class F>
+  static void for_each_record_of(const State& state, F&& f) noexcept {
+    records_of(state.slots.data(), state.alive.data(), state.slots_in_use, f);
+  }
+  static TrackerClock<T> clock_of(const State& state) noexcept { return {state.time, state.started, state.next_id}; }
+  template <class F>
+  static void for_each_noise_source_of(const State& state, F&& f) noexcept {
+    for (std::size_t k = 0; k < state.noise_count; ++k) f(state.noise[k]);
+  }
 
   // Copies the state into s: the slots in use, in one block (dead ones too:
   // their fields are never read), so time grows with them, not with Capacity.
@@ -1347,7 +1364,8 @@ class ReorderingTracker {
   std::uint32_t refused() const noexcept { return refused_; }  // late updates refused
 
   // KalmanTracker::restore and restore_noise; the kept updates are dropped
-  // (a restored tracker re-filters only from its restored state on).
+  // (a restored tracker re-filters only from its restored state on, unless
+  // the kept updates are replayed, below).
   Status restore(const TrackRecord<T>* records, std::size_t n, const TrackerClock<T>& clock) noexcept {
     count_ = 0;
     return tracker_.restore(records, n, clock);
@@ -1355,6 +1373,29 @@ class ReorderingTracker {
   Status restore_noise(const NoiseSource<T>* sources, std::size_t n) noexcept {
     count_ = 0;
     return tracker_.restore_noise(sources, n);
+  }
+
+  // What a saved tracker needs to keep re-filtering late updates as its
+  // original would: the kept updates, oldest first, as f(t, z, n), and the
+  // filter's state before the oldest of them (null when none is kept). Restore
+  // that state, then replay() each kept update in order: the kept updates are
+  // rebuilt and the filter is where the original's is.
+  template <class F>
+  void for_each_kept(F&& f) const noexcept {
+    for (std::size_t k = 0; k < count_; ++k) {
+      const Frame& g = frames_[(first_ + k) % Frames];
+      f(g.t, g.z.data(), g.n);
+    }
+  }
+  const typename Tracker::State* state_before_kept() const noexcept {
+    return count_ ? &frames_[first_].before : nullptr;
+  }
+  // A kept update, applied in order (never as a late one) and kept again.
+  Status replay(const PositionObservation<T>* z, std::size_t n, T t, std::int64_t* ids) noexcept {
+    if (n > MaxObservations) return Status::too_many_observations;
+    const TrackerClock<T> clock = tracker_.clock();
+    if (!std::isfinite(t) || (clock.started && t < clock.time)) return Status::invalid_time;
+    return append(z, n, t, ids);
   }
 
  private:

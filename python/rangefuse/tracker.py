@@ -469,7 +469,9 @@ class Tracker:
     the child gets a whole tracker with its lock free; a daemon thread inside an
     update when the interpreter exits is parked, never aborting the process.
     A Tracker pickles and deep-copies mid-stream (``on_finished`` must then be
-    picklable too); the copy continues with identical ids, states and positions.
+    picklable too); the copy continues with identical ids, states and positions,
+    and keeps the updates it may re-filter, so that a late update after
+    unpickling is re-filtered as the original re-filters it.
     A state to unpickle is checked field by field (finite estimates with
     positive definite covariances, histories of live tracks within
     ``keep_history``, at most ``capacity`` tracks, each length before anything

@@ -322,3 +322,80 @@ def test_a_tracker_callback_that_cannot_be_called_is_a_type_error(callback):
     """Before: Tracker(on_finished=5) was accepted and failed at the first finished track."""
     with pytest.raises(TypeError, match="on_finished"):
         rf.Tracker(on_finished=callback)
+
+
+# --- pickling mid-stream: a late update after unpickling ----------------------
+
+
+def walker_frames(count, seed=0):
+    rng = np.random.default_rng(seed)
+    start = rng.uniform([4, -3], [12, 3], (5, 2))
+    for k in range(count):
+        xy = start + [0.1 * k, 0.05 * k] + rng.normal(0, 0.05, (5, 2))
+        yield SimpleNamespace(xy=xy, valid=np.ones(5, bool), cov=np.tile(np.eye(2) * 0.01, (5, 1, 1)), t=0.1 * k,
+                              track_id=None)  # fmt: skip
+
+
+def walked_tracker():
+    """A tracker after 6 frames of 5 walkers, keeping its updates for late ones (max_delay 0.5 s)."""
+    tracker = rf.Tracker(max_delay=0.5)
+    for obs in walker_frames(6):
+        tracker.update(obs)
+    return tracker
+
+
+@pytest.mark.parametrize("imm", [True, False], ids=["IMM", "one model"])
+def test_a_late_update_after_unpickling_is_re_filtered_as_the_original_does(imm):
+    """Before: the copy had no kept updates, so it refused a late update that the original re-filtered, and the
+    two diverged. The reference is the original tracker itself, fed the same late update."""
+    original = rf.Tracker(max_delay=0.5, manoeuvre_sigma=10.0 if imm else 0.0)
+    frames = list(walker_frames(12))
+    for obs in frames[:10]:
+        original.update(obs)
+    copy = pickle.loads(pickle.dumps(original))
+    late = SimpleNamespace(**{**vars(frames[10]), "t": 0.85})  # between the frames at 0.8 and 0.9
+    ids = [tracker.update(SimpleNamespace(**vars(late))).tolist() for tracker in (original, copy)]
+    assert ids[0] == ids[1] and original.late_updates == copy.late_updates == 1
+    assert copy.refused_updates == 0
+    for obs in frames[11:]:
+        same_frame = [SimpleNamespace(**vars(obs)) for _ in range(2)]
+        assert original.update(same_frame[0]).tolist() == copy.update(same_frame[1]).tolist()
+    a, b = original.active(), copy.active()
+    assert [t.id for t in a] == [t.id for t in b]
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x.position, y.position)
+        np.testing.assert_array_equal(x.position_cov, y.position_cov)
+
+
+def test_kept_updates_that_do_not_replay_to_the_saved_state_warn_and_load_the_state():
+    tracker = walked_tracker()
+    state = list(tracker._core.__getstate__())
+    clock, records, noise, frames = state[22]
+    t, z = frames[-1]
+    z = np.array(z)
+    z[:, 0] += 3.0  # a kept update that is not the one the saved state came from
+    state[22] = (clock, records, noise, [*frames[:-1], (t, z)])
+    with pytest.warns(RuntimeWarning, match="did not replay"):
+        core = type(tracker._core).__new__(type(tracker._core))
+        core.__setstate__(tuple(state))
+    restored = [(v.tolist()) for v in core.tracks()[2]]
+    assert restored == [v.tolist() for v in tracker._core.tracks()[2]]  # the saved state, as it was
+
+
+def test_a_hostile_kept_update_is_a_value_error():
+    tracker = walked_tracker()
+    good = list(tracker._core.__getstate__())
+    clock, records, noise, frames = good[22]
+    for bad_frames in ([(0.5, np.zeros((3, 15)))], [(0.5, Huge())], [(0.5, np.zeros((1, 16)))] * 20):
+        state = [*good[:22], (clock, records, noise, bad_frames)]
+        with pytest.raises(ValueError, match="tracker state"):
+            restore_core(state)
+
+
+def test_a_version_6_state_without_kept_updates_still_loads():
+    tracker = walked_tracker()
+    state = tracker._core.__getstate__()
+    assert state[0] == 7
+    core = type(tracker._core).__new__(type(tracker._core))
+    core.__setstate__((6, *state[1:22]))
+    np.testing.assert_array_equal(core.tracks()[2], tracker._core.tracks()[2])

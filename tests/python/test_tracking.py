@@ -1203,7 +1203,7 @@ def test_a_state_saved_before_the_overlap_cue_loads_and_a_corrupt_box_state_is_r
         boxes = np.array([[100.0, 50, 160, 230], [400, 60, 450, 210]]) + k
         tracker._core.update(np.array([[5.0, 0.0], [8.0, 1.0]]) + 0.1 * k, None, 0.1 * k, 0.25, boxes=boxes)
     state = list(tracker._core.__getstate__())
-    assert state[0] == 6 and state[20].shape == (2, 9)
+    assert state[0] == 7 and state[20].shape == (2, 9)
     np.testing.assert_allclose(state[20][0, :4], [102.0, 52, 162, 232])  # the last box, predicted 0 s on
     np.testing.assert_allclose(state[20][0, 8], 0.0)
     old = type(tracker._core).__new__(type(tracker._core))
@@ -1246,7 +1246,7 @@ def test_a_tracks_bias_is_its_last_observations_and_survives_its_state():
     copied = pickle.loads(pickle.dumps(tracker))
     np.testing.assert_array_equal(copied.active()[0].position_cov, track.position_cov)
     state = list(tracker._core.__getstate__())
-    assert state[0] == 6 and state[21].shape == (1, 3)
+    assert state[0] == 7 and state[21].shape == (1, 3)
     old = type(tracker._core).__new__(type(tracker._core))
     old.__setstate__((5, *state[1:21]))
     np.testing.assert_array_equal(old.tracks()[8], 0.0)
