@@ -133,7 +133,7 @@ def write_bev_png(result: DemoResult, path: str, tour_result: dict | None = None
 
     from . import plot
 
-    fig, ax = plt.subplots(figsize=(6, 7))
+    fig, ax = plt.subplots(figsize=(9.5, 6.5))
     if tour_result is not None:
         s = tour_result["smoothed"]
         ax.plot(-s.raw[:, 1], s.raw[:, 0], ".", color="tab:purple", ms=4, label="walking person (raw)")
@@ -143,9 +143,10 @@ def write_bev_png(result: DemoResult, path: str, tour_result: dict | None = None
         draw_rangers(ax, tour_result["results"])
     ax.set_xlabel("right of camera (m)")
     ax.set_ylabel("forward (m)")
-    ax.legend(loc="upper left", fontsize=8)
+    # beside the axes: inside, any corner covers a field-of-view line or a person
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight")
     plt.close(fig)
 
 

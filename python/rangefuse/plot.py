@@ -85,7 +85,7 @@ def bev(
         for (x, y), text in zip(xy, labels):
             if np.isfinite(x) and np.isfinite(y):
                 ax.annotate(str(text), (-y, x), textcoords="offset points", xytext=(4, 4), fontsize=8)
-    ax.legend(loc="lower right")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)  # beside: inside covers the view
     return _finish(ax, title)
 
 
@@ -159,7 +159,7 @@ def trajectories(tracks: Mapping[int, tuple[ArrayLike, ArrayLike]], *, smoothed:
     if hfov is not None:
         handles += [Line2D([], [], color="0.6", lw=1, label="field of view"),
                     Line2D([], [], ls="none", marker="^", color="black", label="camera")]  # fmt: skip
-    ax.legend(handles=handles, loc="lower right", fontsize=8)
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
     finished = _finish(ax, title)
     fit_axes(ax, points)
     return finished
@@ -220,6 +220,7 @@ def annotate(
     out = np.ascontiguousarray(frame).copy()
     ids = np.asarray(observations.track_id)
     states = getattr(observations, "track_state", None)
+    placed: list[tuple[int, int, int, int]] = []  # the labels drawn so far: none is drawn over another
     for i, box in enumerate(np.asarray(observations.xyxy, dtype=np.float64)):
         if not np.isfinite(box).all():
             continue
@@ -232,7 +233,7 @@ def annotate(
             cv2.rectangle(out, (x1, y1), (x2, y2), colour, 2 if track >= 0 else 1)
         distance = f"{observations.range[i]:.1f} m" if observations.valid[i] else "no range"
         name = f"#{track}{'?' if state == 'tentative' else ''} " if track >= 0 else ""
-        draw_label(cv2, out, name + distance, x1, y1, colour)
+        draw_label(cv2, out, name + distance, x1, y1, colour, placed)
     projects = hasattr(camera, "project")  # a PinholeCamera (an FovCamera has no lens model to project with)
     if tracker is not None and projects and getattr(observations, "frame", "base") == "base":
         draw_coasting(cv2, out, tracker, camera)
@@ -258,14 +259,27 @@ def dashed_rectangle(cv2, image, top_left, bottom_right, colour) -> None:
             cv2.line(image, tuple(p), tuple(q), colour, 2)
 
 
-def draw_label(cv2, image, text: str, x: int, y: int, colour) -> None:
-    """text on a filled box of `colour` just above (x, y), moved inside the image where it would leave it."""
+def draw_label(cv2, image, text: str, x: int, y: int, colour, placed: list | None = None) -> None:
+    """text on a filled box of `colour` just above (x, y), moved inside the image where it would leave it.
+
+    With `placed` (the labels' rectangles drawn so far, which this one joins), a label that would overlap one
+    moves down a line at a time until it overlaps none (or reaches the image's bottom): neighbours' labels
+    stay readable.
+    """
     font = cv2.FONT_HERSHEY_SIMPLEX
     (width, height), baseline = cv2.getTextSize(text, font, LABEL_FONT_SCALE, 1)
     box_w, box_h = width + 6, height + baseline + 6
     rows, cols = image.shape[:2]
     left = int(np.clip(x, 0, max(cols - box_w, 0)))
     top = int(np.clip(y - box_h, 0, max(rows - box_h, 0)))
+    if placed is not None:
+
+        def overlaps(t: int) -> bool:
+            return any(left < r[2] and r[0] < left + box_w and t < r[3] and r[1] < t + box_h for r in placed)
+
+        while overlaps(top) and top + box_h < rows - box_h:
+            top += box_h
+        placed.append((left, top, left + box_w, top + box_h))
     cv2.rectangle(image, (left, top), (left + box_w - 1, top + box_h - 1), colour, -1)
     ink = (0, 0, 0) if sum(colour) > 380 else (255, 255, 255)  # dark text on light colours
     cv2.putText(image, text, (left + 3, top + 3 + height), font, LABEL_FONT_SCALE, ink, 1, cv2.LINE_AA)

@@ -127,3 +127,25 @@ def test_the_annotated_mp4_is_h264_where_opencv_has_it_and_says_so_where_not(tmp
         assert fourcc in ("avc1", "h264")
     else:
         assert fourcc in ("mp4v", "fmp4") and "H.264" in note and "ffmpeg" in note  # FFmpeg reads mp4v as fmp4
+
+
+def test_neighbouring_labels_do_not_overlap():
+    """Before: the labels of two people side by side were drawn over each other."""
+    cv2 = require_module("cv2")
+    image = np.zeros((480, 640, 3), np.uint8)
+    placed: list = []
+    for x in (200, 215, 230):  # three boxes 15 px apart, their tops on one row
+        rf.plot.draw_label(cv2, image, "#3 12.4 m", x, 150, (0, 200, 255), placed)
+    for k, (l1, t1, r1, b1) in enumerate(placed):
+        assert 0 <= l1 and r1 <= 640 and 0 <= t1 and b1 <= 480
+        for l2, t2, r2, b2 in placed[k + 1 :]:
+            assert not (l1 < r2 and l2 < r1 and t1 < b2 and t2 < b1)  # no two rectangles intersect
+    assert placed[0][3] == 150  # the first sits just above its box, as before
+    # in annotate: two neighbours' labels fill twice the rows of one
+    camera = rf.PinholeCamera.from_fov(640, 480, 70)
+    neighbours = np.array([[200.0, 150, 260, 330], [215, 150, 275, 330]])
+    obs = rf.Pipeline(camera, rf.SizePrior()).process(detections=neighbours)
+    drawn = rf.plot.annotate(np.zeros((480, 640, 3), np.uint8), obs)
+    label_rows = np.flatnonzero(drawn[:, 230:255].max(axis=(1, 2)) > 0)
+    height = placed[0][3] - placed[0][1]
+    assert (label_rows < 150).sum() == height and ((label_rows > 150) & (label_rows < 150 + height)).sum() >= height - 2
