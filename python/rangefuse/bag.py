@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import csv
 import pathlib
+from collections import Counter
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -51,19 +53,70 @@ def with_progress(messages, total: int, progress: bool):
     return tqdm(messages, total=total, unit="msg", desc="rangefuse bag")
 
 
+def open_reader(path: pathlib.Path, typestore):
+    """rosbags' AnyReader on `path`, opened; a missing, empty or unreadable bag is one ValueError naming it."""
+    AnyReader, _, _ = rosbags_modules()
+    try:
+        reader = AnyReader([path], default_typestore=typestore)
+        reader.open()
+    except Exception as error:  # rosbags raises its own errors, and OSError, sqlite3 or struct ones, for a bad file
+        raise ValueError(f"{path} is not a bag rosbags can read (a rosbag2 folder or a ROS 1 .bag): "
+                         f"{type(error).__name__}: {error}") from None  # fmt: skip
+    return reader
+
+
 def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = False):
-    """(role, message) in the bag's time order, for the topics of `topics` (role -> topic name)."""
-    AnyReader, _, typestore = rosbags_modules()
+    """(index, role, topic, decode) in the bag's time order, for the topics of `topics` (role -> topic name).
+
+    decode() deserializes the message: a torn message raises there, costing that message alone. A bag damaged
+    part way raises BagDamaged from the iteration, after every message before the damage.
+    """
+    _, _, typestore = rosbags_modules()
     role_of = {topic: role for role, topic in topics.items()}
-    with AnyReader([path], default_typestore=typestore) as reader:
+    reader = open_reader(path, typestore)
+    try:
         wanted = [c for c in reader.connections if c.topic in role_of]
         missing = sorted({topics["camera_info"], topics["image"]} - {c.topic for c in wanted})
         if missing:
             present = sorted({c.topic for c in reader.connections})
             raise ValueError(f"the bag has no topic {missing[0]!r}; it has {present}: name them with --topic ROLE=NAME")
         messages = with_progress(reader.messages(connections=wanted), sum(c.msgcount for c in wanted), progress)
-        for connection, _, raw in messages:
-            yield role_of[connection.topic], reader.deserialize(raw, connection.msgtype)
+        index = -1
+        try:
+            for index, (connection, _, raw) in enumerate(messages):
+                decode = lambda raw=raw, kind=connection.msgtype: reader.deserialize(raw, kind)  # noqa: E731
+                yield index, role_of[connection.topic], connection.topic, decode
+        except Exception as error:  # rosbags', sqlite3's, struct's and OSError for a file cut or overwritten
+            raise BagDamaged(f"{path}: unreadable after message {index}: {type(error).__name__}: {error}") from None
+    finally:
+        try:
+            reader.close()
+        except Exception:  # closing a damaged bag may fail too; what was read stands
+            pass
+
+
+class BagDamaged(Exception):
+    """A bag that cannot be read past some message (truncated, overwritten): the message says where."""
+
+
+@dataclass
+class BagSummary:
+    """What a run of a bag read and did: messages, images, frames tracked, skipped frames by reason, bad
+    messages (index, topic, reason), and the damage that ended it early (None: read to the end)."""
+
+    messages: int = 0
+    images: int = 0
+    frames: int = 0
+    skipped: Counter = field(default_factory=Counter)
+    bad: list = field(default_factory=list)
+    damaged: str | None = None
+
+    def line(self) -> str:
+        skipped = sum(self.skipped.values())
+        reasons = "; ".join(f"{n} {reason}" for reason, n in self.skipped.most_common())
+        text = (f"{self.messages} messages read: {self.images} images, {self.frames} frames tracked, {skipped} "
+                f"skipped{f' ({reasons})' if reasons else ''}, {len(self.bad)} bad messages")  # fmt: skip
+        return text + (f"; stopped early: {self.damaged}" if self.damaged else "")
 
 
 class TrackBag:
@@ -121,41 +174,85 @@ def run(
     tracks: TrackBag | None = None,
     progress: bool = False,
     slop: float = 0.1,
-) -> tuple[list[dict], FrameRunner]:
-    """The observation rows of every image of the bag, and the runner (its tracker holds the tracks);
-    each frame's tracks also go to `tracks` when given. `progress` shows a bar of the messages read;
-    `slop` is FrameRunner's (s)."""
+    on_rows=None,
+) -> tuple[list[dict], FrameRunner, BagSummary]:
+    """The observation rows of every image of the bag, the runner (its tracker holds the tracks) and a
+    BagSummary. Each frame's tracks go to `tracks` and its rows to `on_rows(rows)` as the frame is processed,
+    so that a later failure costs nothing before it. A message that does not decode, or that the detector,
+    the camera model or the pipeline refuses, costs that message alone: it is counted in summary.bad with its
+    index, topic and reason. A bag damaged part way is read up to the damage (summary.damaged says where).
+    `progress` shows a bar of the messages read; `slop` is FrameRunner's (s)."""
     path = pathlib.Path(path)
     if not path.exists():
         raise FileNotFoundError(f"no bag at {str(path)!r}")
     runner = FrameRunner(ranger, slop=slop)
     handlers = {"camera_info": runner.on_camera_info, "depth": runner.on_depth, "scan": runner.on_scan,
                 "odom": runner.on_odometry}  # fmt: skip
-    rows = []
-    for role, msg in read_messages(path, {**TOPICS, **(topics or {})}, progress):
-        if role != "image":
-            handlers[role](msg)
-            continue
-        obs = runner.process(detector(image_array(msg)), msg.header.stamp)
-        if obs is None:
-            continue
-        if tracks is not None:
-            tracks.write(runner, msg.header.stamp)
-        for i in range(len(obs)):
-            if not obs.valid[i]:
+    rows: list[dict] = []
+    summary = BagSummary()
+    try:
+        for index, role, topic, decode in read_messages(path, {**TOPICS, **(topics or {})}, progress):
+            summary.messages += 1
+            summary.images += role == "image"
+            try:
+                frame_rows = take_message(runner, handlers, role, decode(), detector, tracks, summary)
+            except Exception as error:  # the message's own fault: a torn image, a CameraInfo of NaN, a detector's
+                summary.bad.append((index, topic, f"{type(error).__name__}: {error}"))
                 continue
-            cov = obs.cov[i] if obs.cov is not None else [[float("nan")] * 2] * 2
-            rows.append({"t": obs.t, "frame": runner.frames - 1, "frame_id": runner.frame_id,
-                         "track_id": int(obs.track_id[i]), "track_state": obs.track_state[i],
-                         "x": obs.x[i], "y": obs.y[i], "cov_xx": cov[0][0], "cov_xy": cov[0][1],
-                         "cov_yy": cov[1][1]})  # fmt: skip
-    return rows, runner
+            rows += frame_rows
+            if on_rows is not None and frame_rows:
+                on_rows(frame_rows)
+    except BagDamaged as damage:
+        summary.damaged = str(damage)
+    return rows, runner, summary
 
 
-def write_csv(rows: list[dict], out) -> pathlib.Path:
-    path = pathlib.Path(out) / "observations.csv"
-    with path.open("w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
+def take_message(runner: FrameRunner, handlers, role: str, msg, detector, tracks, summary: BagSummary) -> list[dict]:
+    """One message through the runner; an image's frame rows (none while a frame is skipped)."""
+    if role != "image":
+        handlers[role](msg)
+        return []
+    obs = runner.process(detector(image_array(msg)), msg.header.stamp)
+    if obs is None:
+        summary.skipped[runner.skipped.replace(": frame skipped", "")] += 1
+        return []
+    summary.frames += 1
+    if tracks is not None:
+        tracks.write(runner, msg.header.stamp)
+    frame_rows = []
+    for i in np.flatnonzero(obs.valid):
+        cov = obs.cov[i] if obs.cov is not None else [[float("nan")] * 2] * 2
+        frame_rows.append({"t": obs.t, "frame": runner.frames - 1, "frame_id": runner.frame_id,
+                           "track_id": int(obs.track_id[i]), "track_state": obs.track_state[i],
+                           "x": obs.x[i], "y": obs.y[i], "cov_xx": cov[0][0], "cov_xy": cov[0][1],
+                           "cov_yy": cov[1][1]})  # fmt: skip
+    return frame_rows
+
+
+class CsvRows:
+    """observations.csv in `out`, written a frame at a time (its header first) and flushed after each frame.
+
+    The file is made at the first rows, or by finish() for a bag with none: a run refused before it read a
+    frame leaves no file behind.
+    """
+
+    def __init__(self, out):
+        self.path = pathlib.Path(out) / "observations.csv"
+        self.handle = None
+
+    def __call__(self, rows: list[dict]) -> None:
+        if self.handle is None:
+            self.handle = self.path.open("w", newline="")
+            self.writer = csv.DictWriter(self.handle, fieldnames=COLUMNS)
+            self.writer.writeheader()
+        self.writer.writerows(rows)
+        self.handle.flush()
+
+    def finish(self) -> None:
+        """The file, with its header alone when no frame had rows; closed."""
+        self([])
+        self.close()
+
+    def close(self) -> None:
+        if self.handle is not None:
+            self.handle.close()

@@ -62,17 +62,37 @@ def _bag(args: argparse.Namespace) -> int:
         topics = dict(_role_topic(text) for text in args.topic)
         detector, ranger = load_detector(args.detector), make_ranger(args.ranger, args.real_height)
         out = pathlib.Path(args.out)
-        rows, runner = _bag_to(out, lambda tracks: bag.run(args.path, detector, ranger, topics, tracks=tracks,
-                                                            progress=not args.quiet, slop=args.slop))  # fmt: skip
-        written = bag.write_csv(rows, out)
+        csv_rows = None
+
+        def run(tracks):
+            nonlocal csv_rows
+            csv_rows = bag.CsvRows(out)
+            return bag.run(args.path, detector, ranger, topics, tracks=tracks, progress=not args.quiet,
+                           slop=args.slop, on_rows=csv_rows)  # fmt: skip
+
+        try:
+            rows, runner, summary = _bag_to(out, run)
+            csv_rows.finish()
+        finally:
+            if csv_rows is not None:
+                csv_rows.close()
     except (FileNotFoundError, ValueError, ImportError) as error:
         print(f"rangefuse bag: {error}", file=sys.stderr)
         return 2
     except OSError as error:
         print(f"rangefuse bag: {error.strerror or error}", file=sys.stderr)
         return 2
-    print(f"{runner.frames} frames, {len(rows)} observations, {len(runner.tracker.trajectories())} tracks")
-    print(f"wrote {written} and the tracks' messages to {out / 'tracks'}")
+    shown = 10
+    for index, topic, reason in summary.bad[:shown]:
+        print(f"rangefuse bag: message {index} on {topic} refused: {reason}", file=sys.stderr)
+    if len(summary.bad) > shown:
+        print(f"rangefuse bag: ... and {len(summary.bad) - shown} more bad messages", file=sys.stderr)
+    print(summary.line())
+    print(f"{len(rows)} observations, {len(runner.tracker.trajectories())} tracks; wrote {csv_rows.path} and the "
+          f"tracks' messages to {out / 'tracks'}")  # fmt: skip
+    if summary.damaged:
+        print(f"rangefuse bag: {summary.damaged}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -30,9 +30,10 @@ def make():
 """
 
 
-def write_bag(path, frames=12, storage="sqlite3"):
+def write_bag(path, frames=12, storage="sqlite3", torn=None):
     """A bag of a walk: CameraInfo, odometry and images, as rosbag2 ("sqlite3" or "mcap", CDR) or as
-    a ROS 1 bag ("ros1", at path.bag). Returns the odometry poses and the bag's path."""
+    a ROS 1 bag ("ros1", at path.bag). The image of frame `torn` (None: none) is cut to 40 bytes.
+    Returns the odometry poses and the bag's path."""
     require_module("rosbags")
     from rosbags.typesys import Stores, get_typestore
 
@@ -90,7 +91,8 @@ def write_bag(path, frames=12, storage="sqlite3"):
             pixels = np.zeros(640 * 480, np.uint8)
             image = T["sensor_msgs/msg/Image"](header=header(ns, "camera"), height=480, width=640, encoding="mono8",
                                                is_bigendian=0, step=640, data=pixels)  # fmt: skip
-            writer.write(connections["/image"], ns, serialize(image, image.__msgtype__))
+            raw = serialize(image, image.__msgtype__)
+            writer.write(connections["/image"], ns, raw[:40] if k == torn else raw)
             poses.append(rf.Pose2D(0.05 * k, 0.0, yaw, cov=np.diag([0.01, 0.01, 1e-4])))
     return poses, path
 
@@ -163,3 +165,68 @@ def test_bad_bags_and_topics_exit_2_with_one_line(tmp_path, monkeypatch, capsys)
     assert "no topic '/camera/image_raw'" in capsys.readouterr().err
     assert main(["bag", "walk", "--detector", "bag_detector:make", "--topic", "lidar"]) == 2
     assert "ROLE=NAME" in capsys.readouterr().err
+
+
+# --- bags that fail well ---------------------------------------------------------------------------
+
+
+def run_cli(tmp_path, bag, *extra):
+    """rangefuse bag in a child process (a traceback there is seen, not swallowed): (rc, stdout, stderr)."""
+    import subprocess
+    import sys
+
+    (tmp_path / "bag_detector.py").write_text(DETECTOR)
+    proc = subprocess.run([sys.executable, "-m", "rangefuse", "bag", str(bag), "--detector", "bag_detector:make",
+                           "--out", str(tmp_path / "out"), "--quiet", *extra], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=300)  # fmt: skip
+    assert "Traceback" not in proc.stderr, proc.stderr
+    return proc.returncode, proc.stdout, proc.stderr
+
+
+def observation_frames(tmp_path):
+    with open(tmp_path / "out" / "observations.csv") as f:
+        return sorted({int(row["frame"]) for row in csv.DictReader(f)})
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap", "ros1"])
+def test_a_torn_frame_costs_that_frame_alone(tmp_path, storage):
+    """Before: one torn frame in the middle of a bag discarded the whole run's output (rc 2)."""
+    _, bag = write_bag(tmp_path / "walk", frames=30, storage=storage, torn=15)
+    rc, out, err = run_cli(tmp_path, bag)
+    assert rc == 0, err
+    assert "on /image refused" in err and err.count("\n") == 1
+    assert "30 images, 29 frames tracked, 0 skipped, 1 bad messages" in out
+    assert len(observation_frames(tmp_path)) == 29
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_truncated_bag_is_one_line_naming_it_and_keeps_what_was_read(tmp_path, storage):
+    """rosbags opens neither a cut sqlite3 database nor an mcap without its footer, so such a bag is refused at
+    open; damage rosbags meets later ends the run there with what was read before it written."""
+    _, bag = write_bag(tmp_path / "walk", frames=30, storage=storage)
+    data = next(p for p in bag.iterdir() if p.suffix in (".db3", ".mcap"))
+    blob = data.read_bytes()
+    data.write_bytes(blob[: len(blob) // 2])
+    rc, out, err = run_cli(tmp_path, bag)
+    assert rc == 2 and err.count("\n") == 1 and str(bag) in err, (rc, err)
+    if (tmp_path / "out" / "observations.csv").exists():  # what was read before the damage is kept
+        assert len(observation_frames(tmp_path)) < 30
+
+
+@pytest.mark.parametrize("kind", ["missing", "empty folder", "empty file", "text file", "truncated ROS 1 bag"])
+def test_a_bag_that_is_no_bag_is_one_line_and_exit_2(tmp_path, kind):
+    """Before: 12 of 25 damaged bags ended in a rosbags traceback."""
+    bag = tmp_path / "bag"
+    if kind == "empty folder":
+        bag.mkdir()
+    elif kind == "empty file":
+        bag.write_bytes(b"")
+    elif kind == "text file":
+        bag.write_text("not a bag\n" * 100)
+    elif kind == "truncated ROS 1 bag":
+        _, ros1 = write_bag(tmp_path / "walk", frames=10, storage="ros1")
+        bag = ros1
+        bag.write_bytes(bag.read_bytes()[:2000])
+    rc, out, err = run_cli(tmp_path, bag)
+    assert rc == 2 and err.count("\n") == 1, (rc, err)
+    assert str(bag.name) in err
