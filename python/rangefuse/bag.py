@@ -16,8 +16,10 @@ at each frame's stamp.
 from __future__ import annotations
 
 import csv
+import math
 import pathlib
-from collections import Counter
+from collections import Counter, deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -66,9 +68,9 @@ def open_reader(path: pathlib.Path, typestore):
 
 
 def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = False):
-    """(index, role, topic, decode) in the bag's time order, for the topics of `topics` (role -> topic name).
+    """Each Message in the bag's time order, for the topics of `topics` (role -> topic name).
 
-    decode() deserializes the message: a torn message raises there, costing that message alone. A bag damaged
+    Its decode() deserializes it: a torn message raises there, costing that message alone. A bag damaged
     part way raises BagDamaged from the iteration, after every message before the damage.
     """
     _, _, typestore = rosbags_modules()
@@ -83,9 +85,9 @@ def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = F
         messages = with_progress(reader.messages(connections=wanted), sum(c.msgcount for c in wanted), progress)
         index = -1
         try:
-            for index, (connection, _, raw) in enumerate(messages):
+            for index, (connection, ns, raw) in enumerate(messages):
                 decode = lambda raw=raw, kind=connection.msgtype: reader.deserialize(raw, kind)  # noqa: E731
-                yield index, role_of[connection.topic], connection.topic, decode
+                yield Message(index, role_of[connection.topic], connection.topic, ns, decode)
         except Exception as error:  # rosbags', sqlite3's, struct's and OSError for a file cut or overwritten
             raise BagDamaged(f"{path}: unreadable after message {index}: {type(error).__name__}: {error}") from None
     finally:
@@ -93,6 +95,17 @@ def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = F
             reader.close()
         except Exception:  # closing a damaged bag may fail too; what was read stands
             pass
+
+
+@dataclass
+class Message:
+    """A message of the bag: its index, role, topic, record time (ns) and its decoder."""
+
+    index: int
+    role: str
+    topic: str
+    ns: int
+    decode: Callable
 
 
 class BagDamaged(Exception):
@@ -178,7 +191,9 @@ def run(
 ) -> tuple[list[dict], FrameRunner, BagSummary]:
     """The observation rows of every image of the bag, the runner (its tracker holds the tracks) and a
     BagSummary. Each frame's tracks go to `tracks` and its rows to `on_rows(rows)` as the frame is processed,
-    so that a later failure costs nothing before it. A message that does not decode, or that the detector,
+    so that a later failure costs nothing before it. An image is held until the bag's time passes its own by
+    `slop`, so that a depth image or scan recorded just after it is still its partner (FrameRunner pairs the
+    nearest within slop). A message that does not decode, or that the detector,
     the camera model or the pipeline refuses, costs that message alone: it is counted in summary.bad with its
     index, topic and reason. A bag damaged part way is read up to the damage (summary.damaged says where).
     `progress` shows a bar of the messages read; `slop` is FrameRunner's (s)."""
@@ -190,28 +205,48 @@ def run(
                 "odom": runner.on_odometry}  # fmt: skip
     rows: list[dict] = []
     summary = BagSummary()
-    try:
-        for index, role, topic, decode in read_messages(path, {**TOPICS, **(topics or {})}, progress):
-            summary.messages += 1
-            summary.images += role == "image"
-            try:
-                frame_rows = take_message(runner, handlers, role, decode(), detector, tracks, summary)
-            except Exception as error:  # the message's own fault: a torn image, a CameraInfo of NaN, a detector's
-                summary.bad.append((index, topic, f"{type(error).__name__}: {error}"))
-                continue
-            rows += frame_rows
+    pending: deque = deque()  # images held for `slop` s of the bag's time: their partners may follow them
+
+    def release(until_ns: float) -> None:
+        while pending and pending[0][0].ns < until_ns:
+            message, image = pending.popleft()
+            frame_rows = guarded(message, lambda image=image: take_image(runner, image, detector, tracks, summary),
+                                 summary)  # fmt: skip
+            rows.extend(frame_rows or [])
             if on_rows is not None and frame_rows:
                 on_rows(frame_rows)
+
+    try:
+        for message in read_messages(path, {**TOPICS, **(topics or {})}, progress):
+            release(message.ns - slop * 1e9)
+            summary.messages += 1
+            summary.images += message.role == "image"
+            msg = guarded(message, message.decode, summary)
+            if msg is None:
+                continue
+            if message.role == "image":
+                pending.append((message, msg))
+            else:
+                guarded(message, lambda role=message.role, msg=msg: handlers[role](msg), summary)
     except BagDamaged as damage:
         summary.damaged = str(damage)
+    release(math.inf)
     return rows, runner, summary
 
 
-def take_message(runner: FrameRunner, handlers, role: str, msg, detector, tracks, summary: BagSummary) -> list[dict]:
-    """One message through the runner; an image's frame rows (none while a frame is skipped)."""
-    if role != "image":
-        handlers[role](msg)
-        return []
+def guarded(message: Message, step: Callable, summary: BagSummary):
+    """step()'s result; None, with the message counted bad, when it fails (the message's own fault: a torn
+    image, a CameraInfo of NaN, a detector that raises)."""
+    try:
+        result = step()
+    except Exception as error:
+        summary.bad.append((message.index, message.topic, f"{type(error).__name__}: {error}"))
+        return None
+    return True if result is None else result
+
+
+def take_image(runner: FrameRunner, msg, detector, tracks, summary: BagSummary) -> list[dict]:
+    """An image through the detector and the runner: its frame's rows (none while a frame is skipped)."""
     obs = runner.process(detector(image_array(msg)), msg.header.stamp)
     if obs is None:
         summary.skipped[runner.skipped.replace(": frame skipped", "")] += 1

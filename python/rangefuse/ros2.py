@@ -216,6 +216,36 @@ def make_ranger(name: str, real_height: float):
             "lidar": LaserSector}[name]()  # fmt: skip
 
 
+class Recent:
+    """The last `kept` messages of one sensor with their stamps (s), in arrival order.
+
+    A frame's partner is the message whose stamp is nearest the frame's, within
+    the slop, whichever of the two arrived first: message_filters'
+    ApproximateTime pairs the same way. A depth image recorded 2 ns after its
+    camera image is its partner, as is one recorded 2 ns before.
+    """
+
+    def __init__(self, kept: int = 16):
+        self.kept = kept
+        self.items: list[tuple[float, object]] = []
+
+    def add(self, stamp: float, value) -> None:
+        self.items.append((stamp, value))
+        del self.items[: -self.kept]
+
+    def nearest(self, t: float, slop: float):
+        """(stamp, value) of the message nearest t within slop, or None."""
+        near = [(abs(stamp - t), k) for k, (stamp, _) in enumerate(self.items) if abs(stamp - t) <= slop]
+        return self.items[min(near)[1]] if near else None
+
+    def remove(self, stamp: float) -> None:
+        self.items = [item for item in self.items if item[0] != stamp]
+
+    @property
+    def latest(self):
+        return self.items[-1] if self.items else (None, None)
+
+
 class FrameRunner:
     """The latest camera, depth, scan and odometry, and each frame through a Pipeline and its Tracker.
 
@@ -223,7 +253,10 @@ class FrameRunner:
     returns the frame's Observations, or None (with the reason in ``skipped``)
     before a CameraInfo, or while a lone ranger's data has not arrived.
     A depth image or scan is used with a frame only when its stamp is within
-    ``slop`` seconds of the frame's. Each scan is used once, at its own stamp
+    ``slop`` seconds of the frame's: the nearest of the last few (Recent),
+    whether it arrived before the frame or after it (a caller that holds a
+    frame until its partners may have arrived, as ``rangefuse bag`` does for
+    ``slop`` seconds of the bag's time, pairs both orders of arrival). Each scan is used once, at its own stamp
     (Pipeline.process's scan_t). The pose at a time is interpolated between
     the odometry messages around it (the last ``odometry_kept``, by stamp),
     or the nearest one outside them.
@@ -242,8 +275,7 @@ class FrameRunner:
         self.slop = float(slop)
         self.rectified, self.base_frame = bool(rectified), str(base_frame)
         self.camera = self.pipeline = None
-        self.depth = self.scan = None
-        self.depth_t = self.scan_t = None
+        self.depths, self.scans = Recent(), Recent()
         self.pose_stamps: list[float] = []  # increasing, with the poses in the same order
         self.poses: list[Pose2D] = []
         self.world_frame = "odom"
@@ -256,10 +288,20 @@ class FrameRunner:
             self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
 
     def on_depth(self, msg) -> None:
-        self.depth, self.depth_t = image_array(msg), stamp_seconds(msg.header.stamp)
+        self.depths.add(stamp_seconds(msg.header.stamp), image_array(msg))
 
     def on_scan(self, msg) -> None:
-        self.scan, self.scan_t = ros_shapes.scan_from_ros(msg), stamp_seconds(msg.header.stamp)
+        self.scans.add(stamp_seconds(msg.header.stamp), ros_shapes.scan_from_ros(msg))
+
+    @property
+    def depth_t(self) -> float | None:
+        """The stamp of the depth image that arrived last (None: none yet)."""
+        return self.depths.latest[0]
+
+    @property
+    def scan(self):
+        """The scan that arrived last and is not yet used (None: none)."""
+        return self.scans.latest[1]
 
     def on_odometry(self, msg) -> None:
         stamp = stamp_seconds(msg.header.stamp)
@@ -289,10 +331,8 @@ class FrameRunner:
             self.skipped = "no camera_info yet: frame skipped"
             return None
         t = stamp_seconds(stamp)
-        data = {
-            "depth": self.synchronised(self.depth, self.depth_t, t),
-            "scan": self.synchronised(self.scan, self.scan_t, t),
-        }
+        depth, scan = self.depths.nearest(t, self.slop), self.scans.nearest(t, self.slop)
+        data = {"depth": None if depth is None else depth[1], "scan": None if scan is None else scan[1]}
         if not isinstance(self.ranger, Fusion):  # a Fusion uses what is present; a ranger only its own
             needs = set(getattr(self.ranger, "needs", ()))
             if any(data[n] is None for n in needs):
@@ -300,15 +340,11 @@ class FrameRunner:
                 return None
             data = {key: value for key, value in data.items() if key in needs}
         if data.get("scan") is not None:
-            data.update(scan_t=self.scan_t, scan_pose=self.pose_at(self.scan_t))
-            self.scan = None  # measured once, at its own time
+            data.update(scan_t=scan[0], scan_pose=self.pose_at(scan[0]))
+            self.scans.remove(scan[0])  # measured once, at its own time
         obs = self.pipeline.process(detections=detections, t=t, pose=self.pose_at(t), **data)
         self.frames += 1
         return obs
-
-    def synchronised(self, value, value_t, t: float):
-        """value, when its stamp value_t is within slop of the frame's time t; else None."""
-        return value if value is not None and abs(value_t - t) <= self.slop else None
 
 
 TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,

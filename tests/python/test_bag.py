@@ -30,10 +30,11 @@ def make():
 """
 
 
-def write_bag(path, frames=12, storage="sqlite3", torn=None):
+def write_bag(path, frames=12, storage="sqlite3", torn=None, depth_after_ns=None):
     """A bag of a walk: CameraInfo, odometry and images, as rosbag2 ("sqlite3" or "mcap", CDR) or as
-    a ROS 1 bag ("ros1", at path.bag). The image of frame `torn` (None: none) is cut to 40 bytes.
-    Returns the odometry poses and the bag's path."""
+    a ROS 1 bag ("ros1", at path.bag). The image of frame `torn` (None: none) is cut to 40 bytes. With
+    `depth_after_ns`, each frame also has a 32FC1 depth image of 5 m stamped as its image and recorded that
+    many ns after it (negative: before). Returns the odometry poses and the bag's path."""
     require_module("rosbags")
     from rosbags.typesys import Stores, get_typestore
 
@@ -67,7 +68,8 @@ def write_bag(path, frames=12, storage="sqlite3", torn=None):
         plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
         writer = Writer(path, version=8, storage_plugin=plugin)
     with writer:
-        kinds = {"/camera_info": info.__msgtype__, "/image": "sensor_msgs/msg/Image", "/odom": "nav_msgs/msg/Odometry"}
+        kinds = {"/camera_info": info.__msgtype__, "/image": "sensor_msgs/msg/Image", "/odom": "nav_msgs/msg/Odometry",
+                 "/depth": "sensor_msgs/msg/Image"}  # fmt: skip
         connections = {topic: writer.add_connection(topic, kind, typestore=ts) for topic, kind in kinds.items()}
         writer.write(connections["/camera_info"], 1, serialize(info, info.__msgtype__))
         for k in range(frames):
@@ -93,6 +95,12 @@ def write_bag(path, frames=12, storage="sqlite3", torn=None):
                                                is_bigendian=0, step=640, data=pixels)  # fmt: skip
             raw = serialize(image, image.__msgtype__)
             writer.write(connections["/image"], ns, raw[:40] if k == torn else raw)
+            if depth_after_ns is not None:
+                metres = np.full(640 * 480, 5.0, np.float32).view(np.uint8)
+                depth = T["sensor_msgs/msg/Image"](header=header(ns, "camera"), height=480, width=640,
+                                                   encoding="32FC1", is_bigendian=0, step=2560,
+                                                   data=metres)  # fmt: skip
+                writer.write(connections["/depth"], ns + depth_after_ns, serialize(depth, depth.__msgtype__))
             poses.append(rf.Pose2D(0.05 * k, 0.0, yaw, cov=np.diag([0.01, 0.01, 1e-4])))
     return poses, path
 
@@ -112,6 +120,10 @@ def test_the_bag_gives_what_the_pipeline_gives(tmp_path, monkeypatch, storage):
     expected, tracks = [], []
     detect = __import__("bag_detector").make()
     for k, pose in enumerate(poses):
+        # The pose at the image's time: the bag tool holds each image 0.1 s (--slop) for partners recorded after
+        # it, and meanwhile reads the next odometry, 0.1 s - 1 us after this one: interpolated 1 us past pose k.
+        if k + 1 < len(poses):
+            pose = rf.Pose2D.interpolate(pose, poses[k + 1], 1e-6 / 0.1)
         obs = pipeline.process(detections=detect(None), t=100 + k * 0.1, pose=pose)
         expected += [(k, int(obs.track_id[i]), obs.x[i], obs.y[i], obs.cov[i, 0, 0]) for i in range(len(obs))]
         tracks.append([t for t in pipeline.tracker.active() if t.state != "tentative"])
@@ -230,3 +242,15 @@ def test_a_bag_that_is_no_bag_is_one_line_and_exit_2(tmp_path, kind):
     rc, out, err = run_cli(tmp_path, bag)
     assert rc == 2 and err.count("\n") == 1, (rc, err)
     assert str(bag.name) in err
+
+
+@pytest.mark.parametrize("after_ns", [2, -2], ids=["depth 2 ns after", "depth 2 ns before"])
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_depth_image_recorded_just_after_its_image_is_paired(tmp_path, storage, after_ns):
+    """Before: a depth image stamped as its frame but recorded 2 ns after it was not paired: rangefuse bag
+    --ranger depth_map ranged 17 of 30 frames. Now 30 of 30 in both orders of arrival, at the map's 5 m."""
+    _, bag = write_bag(tmp_path / "walk", frames=30, storage=storage, depth_after_ns=after_ns)
+    rc, out, err = run_cli(tmp_path, bag, "--ranger", "depth_map", "--slop", "0.05")  # the frames are 0.1 s apart
+    assert rc == 0, err
+    assert "30 images, 30 frames tracked, 0 skipped" in out, out
+    assert observation_frames(tmp_path) == list(range(30))
