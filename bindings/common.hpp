@@ -119,8 +119,8 @@ inline py::array as_float64_array(py::handle obj, const char* name) {
     converted = numpy().attr("asarray")(obj);
   } catch (py::error_already_set& e) {
     if (e.matches(PyExc_ValueError)) {  // numpy's "inhomogeneous shape": rows of different lengths
-      throw py::value_error(std::string(name) + " must be a rectangular array (rows of equal length, e.g. one " +
-                            "[x1, y1, x2, y2] box per row); some rows differ in length: " + describe(obj));
+      throw py::value_error(std::string(name) + " must be a rectangular array of real numbers (rows of equal " +
+                            "length); some rows differ in length: " + describe(obj));
     }
     throw py::type_error(std::string(name) + " must be a real number or an array of real numbers, got " +
                          describe(obj));

@@ -38,5 +38,7 @@ def require_module(name):
     return pytest.importorskip(name)
 
 
-# Values that are no real number (nor an array of them), for the input-contract tests of each area.
-NOT_NUMBERS = ["abc", b"12", None, [1, "a"], {"a": 1}, 1 + 2j, [[1, 2], [3]]]
+# Values that are no real number (nor an array of them), for the input-contract tests of each area: a
+# TypeError naming the argument. A ragged list (rows of different lengths) is of the wrong shape: a ValueError.
+NOT_NUMBERS = ["abc", b"12", None, [1, "a"], {"a": 1}, 1 + 2j]
+RAGGED = [[1, 2], [3]]

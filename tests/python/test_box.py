@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from conftest import NOT_NUMBERS
+from conftest import NOT_NUMBERS, RAGGED
 
 import rangefuse as rf
 
@@ -139,6 +139,14 @@ def test_ugv_thesis_box_rescaled_to_quarter_resolution_depth():
 def test_box_functions_refuse_non_numbers_naming_the_argument(bad):
     with pytest.raises(TypeError, match="boxes"):
         rf.shrink_boxes(bad, 0.5)
+
+
+def test_ragged_boxes_are_a_value_error_naming_them():
+    """Before: box_bearing and box_depth said only "must be a real number" of ragged boxes."""
+    for call in (lambda b: rf.shrink_boxes(b, 0.5), lambda b: rf.box_depth(np.ones((4, 4)), b),
+                 lambda b: rf.PinholeCamera.from_fov(640, 480, 60).box_bearing(b)):  # fmt: skip
+        with pytest.raises(ValueError, match="boxes must be a rectangular array"):
+            call(RAGGED)
 
 
 def test_iou_takes_empty_inputs():

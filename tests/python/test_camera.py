@@ -7,7 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from conftest import NOT_NUMBERS
+from conftest import NOT_NUMBERS, RAGGED
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -284,6 +284,8 @@ def test_cameras_refuse_non_numbers_naming_the_argument(bad):
         rf.FovCamera(640, 480, bad)
     with pytest.raises(TypeError, match="u must be a real number"):
         rf.PinholeCamera(500, 500, 320, 240).bearing(bad)
+    with pytest.raises(ValueError, match="u must be a rectangular array"):
+        rf.PinholeCamera(500, 500, 320, 240).bearing(RAGGED)
 
 
 def test_cameras_refuse_arrays_where_scalars_belong_and_unbroadcastable_shapes():

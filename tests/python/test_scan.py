@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import NOT_NUMBERS
+from conftest import NOT_NUMBERS, RAGGED
 
 import rangefuse as rf
 
@@ -231,3 +231,5 @@ def test_trajectories_nearest_object_in_a_sector():
 def test_scans_refuse_non_numbers_naming_the_argument(bad):
     with pytest.raises(TypeError, match="ranges"):
         rf.LaserScan(bad, 0.0, 0.1)
+    with pytest.raises(ValueError, match="ranges must be a rectangular array"):
+        rf.LaserScan(RAGGED, 0.0, 0.1)
