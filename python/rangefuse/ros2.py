@@ -63,6 +63,7 @@ import json
 import math
 import sys
 import time
+from collections import Counter
 from collections.abc import Sequence
 
 import numpy as np
@@ -351,14 +352,16 @@ TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997
                       "score_threshold": 0.0, "iou_weight": 0.0}  # fmt: skip
 
 
-def diagnostics(tracker: Tracker, stamp: float, milliseconds: float) -> str:
-    """The JSON of tracks/diagnostics: counts, the frame's processing time and the tracker's consistency."""
+def diagnostics(tracker: Tracker, stamp: float, milliseconds: float, refused=None, skipped=None) -> str:
+    """The JSON of tracks/diagnostics: counts, the frame's processing time, the tracker's consistency, and the
+    messages refused per topic and the frames skipped per reason so far."""
     states = [track.state for track in tracker.active()]
     sources = {str(source): {"pairs": c.count, "mean_nis": None if math.isnan(c.mean_nis) else c.mean_nis,
                              "scale": list(c.scale)}
                for source, c in tracker.consistency().items()}  # fmt: skip
     return json.dumps({"stamp": stamp, "live": len(states), "confirmed": states.count("confirmed"),
-                       "processing_ms": milliseconds, "sources": sources})  # fmt: skip
+                       "processing_ms": milliseconds, "sources": sources, "refused": dict(refused or {}),
+                       "skipped": dict(skipped or {})})  # fmt: skip
 
 
 def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rangefuse", parameter_overrides=None):
@@ -386,24 +389,49 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
                 self.declare_parameter("base_frame", "base_link").value,
             )
             self.detector = detector
-            self.create_subscription(CameraInfo, topics["camera_info"], self.runner.on_camera_info, 10)
-            self.create_subscription(Image, topics["depth"], self.runner.on_depth, 10)
-            self.create_subscription(LaserScan, topics["scan"], self.runner.on_scan, 10)
-            self.create_subscription(Odometry, topics["odom"], self.runner.on_odometry, 10)
+            self.refused: Counter = Counter()  # messages refused, per topic
+            self.skipped: Counter = Counter()  # frames skipped, per reason
+            subscribe = self.create_guarded_subscription
+            subscribe(CameraInfo, topics["camera_info"], self.runner.on_camera_info)
+            subscribe(Image, topics["depth"], self.runner.on_depth)
+            subscribe(LaserScan, topics["scan"], self.runner.on_scan)
+            subscribe(Odometry, topics["odom"], self.runner.on_odometry)
             if detector is not None:
-                self.create_subscription(Image, topics["image"], self.on_image, 10)
+                subscribe(Image, topics["image"], self.on_image)
             else:
                 try:
                     from vision_msgs.msg import Detection2DArray
                 except ImportError:
                     raise ImportError("without --detector the node reads vision_msgs/Detection2DArray, and "
                                       "vision_msgs is not importable") from None  # fmt: skip
-                self.create_subscription(Detection2DArray, topics["detections"], self.on_detections, 10)
+                subscribe(Detection2DArray, topics["detections"], self.on_detections)
             self.markers = self.create_publisher(MarkerArray, "tracks/markers", 10)
             self.poses = self.create_publisher(PoseArray, "tracks/poses", 10)
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
             self.diagnostics = self.create_publisher(String, "tracks/diagnostics", 10)
             self.live: set[int] = set()
+            frames = topics["image"] if detector is not None else topics["detections"]
+            self.get_logger().info(
+                f"rangefuse: ranger {type(self.runner.ranger).__name__}, frames from {frames}, camera from "
+                f"{topics['camera_info']}, depth {topics['depth']}, scan {topics['scan']}, odometry "
+                f"{topics['odom']}; publishing tracks/poses, tracks/pose, tracks/markers, tracks/diagnostics; "
+                f"waiting for camera_info on {topics['camera_info']}"
+            )
+
+        def create_guarded_subscription(self, kind, topic: str, callback) -> None:
+            """A subscription whose callback's failure costs that message alone: counted in self.refused
+            (and tracks/diagnostics) and logged, throttled, with the topic and the reason; the node goes on."""
+
+            def guarded(msg) -> None:
+                try:
+                    callback(msg)
+                except Exception as error:  # a malformed message, or a detector that raises or returns garbage
+                    self.refused[topic] += 1
+                    reason = f"{type(error).__name__}: {error}"
+                    self.get_logger().warning(f"{topic}: message refused ({self.refused[topic]} so far): {reason}",
+                                              throttle_duration_sec=5.0)  # fmt: skip
+
+            self.create_subscription(kind, topic, guarded, 10)
 
         def ranger_from_parameters(self):
             name = self.declare_parameter("ranger", "size_prior").value
@@ -437,12 +465,14 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
         def process(self, detections, header) -> None:
             start = time.perf_counter()
             if self.runner.process(detections, header.stamp) is None:
+                self.skipped[self.runner.skipped.replace(": frame skipped", "")] += 1
                 self.get_logger().warning(self.runner.skipped, throttle_duration_sec=5.0)
                 return
             self.publish(header)
             stamp = header.stamp.sec + header.stamp.nanosec * 1e-9
             milliseconds = 1e3 * (time.perf_counter() - start)
-            self.diagnostics.publish(String(data=diagnostics(self.runner.tracker, stamp, milliseconds)))
+            report = diagnostics(self.runner.tracker, stamp, milliseconds, self.refused, self.skipped)
+            self.diagnostics.publish(String(data=report))
 
         def publish(self, image_header) -> None:
             from std_msgs.msg import Header
@@ -491,9 +521,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"rangefuse.ros2: {error}", file=sys.stderr)
         rclpy.shutdown()
         return 2
+    from rclpy.executors import ExternalShutdownException
+
     try:
         rclpy.spin(node)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):  # SIGINT, or SIGTERM through rclpy's handlers: exit 0
         pass
     finally:
         node.destroy_node()

@@ -500,3 +500,70 @@ def test_the_node_tracks_people_from_camera_depth_scan_and_odometry_against_the_
     latencies = [json.loads(m.data)["processing_ms"] for m in received["diagnostics"]]
     print(f"\nnode, five inputs: {frames} frames; track errors {np.round(errors, 3)} m, NEES {np.round(nees, 2)}; "
           f"processing {np.median(latencies):.2f} ms per frame (median)")  # fmt: skip
+
+
+def test_no_malformed_message_takes_the_node_down(ros):
+    """Before: 11 of 17 malformed messages ended the node with a traceback. Each is now refused, counted per
+    topic in tracks/diagnostics, and the next good frame is tracked as if nothing had come."""
+    from nav_msgs.msg import Odometry
+    from sensor_msgs.msg import CameraInfo, Image
+
+    from rangefuse import ros2
+
+    calls = {"n": 0}
+
+    def detector(frame):
+        calls["n"] += 1
+        if calls["n"] == 1:
+            raise RuntimeError("the detector failed on this frame")
+        if calls["n"] == 2:
+            return "garbage"
+        return BOXES
+
+    node = ros2.create_node(detector, rf.SizePrior(), rf.Tracker(n_init=1))
+    probe = NodeProbe(ros, node, "malformed_probe", {"camera_info": CameraInfo, "image": Image, "odom": Odometry,
+                                                      "depth": Image})  # fmt: skip
+    nan_info = camera_info()
+    nan_info.k = [float("nan")] * 9
+    short = image(0)
+    short.data = bytes(100)
+    bgra = Image(height=480, width=640, encoding="bgra8", step=640 * 4, data=bytes(640 * 480 * 4))
+    depth3 = Image(height=480, width=640, encoding="8UC3", step=640 * 3, data=bytes(640 * 480 * 3))
+    still = odometry(0)
+    still.pose.pose.orientation.z = still.pose.pose.orientation.w = 0.0  # a zero quaternion
+    bad = [("camera_info", nan_info), ("odom", still), ("depth", depth3)]
+    try:
+        for topic, message in bad:
+            probe.publish(topic, message)
+        probe.spin_until(lambda: sum(node.refused.values()) == 3)
+        probe.publish("camera_info", camera_info())
+        probe.spin_until(lambda: node.camera is not None)
+        for message in (short, bgra, image(1), image(2)):  # two bad images, then the detector raises and lies
+            probe.publish("image", message)
+        probe.spin_until(lambda: sum(node.refused.values()) == 7)
+        probe.publish("image", image(3))
+        probe.spin_until(lambda: len(probe.received["poses"]) == 1)
+        probe.settle()
+    finally:
+        probe.close()
+    report = json.loads(probe.received["diagnostics"][-1].data)
+    assert report["refused"] == {"camera_info": 1, "odom": 1, "depth": 1, "image": 4}, report
+    assert len(probe.received["poses"][-1].poses) == 2  # the good frame: both people, confirmed at n_init=1
+
+
+def test_sigterm_ends_the_node_with_status_0_and_no_traceback(tmp_path):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    require_module("rclpy")
+    (tmp_path / "still.py").write_text("import numpy as np\ndef make():\n    return lambda image: np.zeros((0, 4))\n")
+    node = subprocess.Popen([sys.executable, "-m", "rangefuse.ros2", "--detector", "still:make"], cwd=tmp_path,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    time.sleep(4)
+    node.send_signal(signal.SIGTERM)
+    out, err = node.communicate(timeout=30)
+    assert node.returncode == 0, err
+    assert "Traceback" not in err and "terminate called" not in err
+    assert "waiting for camera_info" in out + err  # the start-up log names what it waits for
