@@ -247,7 +247,7 @@ def guarded(message: Message, step: Callable, summary: BagSummary):
 
 def take_image(runner: FrameRunner, msg, detector, tracks, summary: BagSummary) -> list[dict]:
     """An image through the detector and the runner: its frame's rows (none while a frame is skipped)."""
-    obs = runner.process(detector(image_array(msg)), msg.header.stamp)
+    obs = runner.process(detector(image_array(msg)), msg.header.stamp, (msg.width, msg.height))
     if obs is None:
         summary.skipped[runner.skipped.replace(": frame skipped", "")] += 1
         return []

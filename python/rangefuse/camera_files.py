@@ -45,18 +45,19 @@ def load_camera(path: str, width: float | None = None, height: float | None = No
         camera = _from_opencv_storage(path, width, height)
     else:
         camera = _from_ros_yaml(path, text, width, height)
-    return _resized(camera, width, height, path)
+    return resized(camera, width, height, path)
 
 
-def _resized(camera: PinholeCamera, width, height, path) -> PinholeCamera:
-    """camera at width x height: rescaled when only the resolution differs, refused when the aspect ratio does."""
+def resized(camera: PinholeCamera, width, height, source) -> PinholeCamera:
+    """camera at width x height: rescaled when only the resolution differs (as image_geometry does for binning),
+    a ValueError naming `source` (a calibration file, a CameraInfo) when the aspect ratio does."""
     if width is None or height is None or camera.width is None or camera.height is None:
         return camera
     if (camera.width, camera.height) == (width, height):
         return camera
     sx, sy = width / camera.width, height / camera.height
     if abs(sx - sy) > 1e-3 * max(sx, sy):
-        raise ValueError(f"{path} was calibrated at {camera.width:g}x{camera.height:g} but the images are "
+        raise ValueError(f"{source} was calibrated at {camera.width:g}x{camera.height:g} but the images are "
                          f"{width:g}x{height:g}: another aspect ratio (a crop?), so it cannot be rescaled; "
                          "calibrate at this size")  # fmt: skip
     dist = camera.dist if camera.has_distortion else None

@@ -71,6 +71,7 @@ import numpy as np
 from . import metrics
 from . import ros as ros_shapes
 from ._core import Pose2D
+from .camera_files import resized
 from .detections import Detections
 from .fusion import Fusion
 from .pipeline import Pipeline
@@ -277,6 +278,7 @@ class FrameRunner:
         self.rectified, self.base_frame = bool(rectified), str(base_frame)
         self.camera = self.pipeline = None
         self.depths, self.scans = Recent(), Recent()
+        self.resized = None  # (image size, the pipeline of the CameraInfo's camera rescaled to it)
         self.pose_stamps: list[float] = []  # increasing, with the poses in the same order
         self.poses: list[Pose2D] = []
         self.world_frame = "odom"
@@ -287,6 +289,7 @@ class FrameRunner:
         camera = ros_shapes.camera_from_camera_info(msg, rectified=self.rectified)
         if self.camera is None or repr(camera) != repr(self.camera):
             self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
+            self.resized = None
 
     def on_depth(self, msg) -> None:
         self.depths.add(stamp_seconds(msg.header.stamp), image_array(msg))
@@ -327,10 +330,22 @@ class FrameRunner:
     def frame_id(self) -> str:
         return self.world_frame if self.poses else self.base_frame
 
-    def process(self, detections, stamp):
+    def pipeline_for(self, image_size) -> Pipeline:
+        """The pipeline for images of image_size (width, height; None: the CameraInfo's): the CameraInfo's
+        camera rescaled when only the resolution differs, a ValueError when the aspect ratio does."""
+        if image_size is None or self.camera.width is None or tuple(image_size) == (self.camera.width,
+                                                                                    self.camera.height):  # fmt: skip
+            return self.pipeline
+        if self.resized is None or self.resized[0] != tuple(image_size):
+            camera = resized(self.camera, image_size[0], image_size[1], "the CameraInfo")
+            self.resized = (tuple(image_size), Pipeline(camera, self.ranger, tracker=self.tracker))
+        return self.resized[1]
+
+    def process(self, detections, stamp, image_size=None):
         if self.pipeline is None:
             self.skipped = "no camera_info yet: frame skipped"
             return None
+        pipeline = self.pipeline_for(image_size)
         t = stamp_seconds(stamp)
         depth, scan = self.depths.nearest(t, self.slop), self.scans.nearest(t, self.slop)
         data = {"depth": None if depth is None else depth[1], "scan": None if scan is None else scan[1]}
@@ -343,7 +358,7 @@ class FrameRunner:
         if data.get("scan") is not None:
             data.update(scan_t=scan[0], scan_pose=self.pose_at(scan[0]))
             self.scans.remove(scan[0])  # measured once, at its own time
-        obs = self.pipeline.process(detections=detections, t=t, pose=self.pose_at(t), **data)
+        obs = pipeline.process(detections=detections, t=t, pose=self.pose_at(t), **data)
         self.frames += 1
         return obs
 
@@ -457,14 +472,14 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             return self.runner.poses[-1] if self.runner.poses else None
 
         def on_image(self, msg):
-            self.process(self.detector(image_array(msg)), msg.header)
+            self.process(self.detector(image_array(msg)), msg.header, (msg.width, msg.height))
 
         def on_detections(self, msg):
             self.process(boxes_from_detection_array(msg), msg.header)
 
-        def process(self, detections, header) -> None:
+        def process(self, detections, header, image_size=None) -> None:
             start = time.perf_counter()
-            if self.runner.process(detections, header.stamp) is None:
+            if self.runner.process(detections, header.stamp, image_size) is None:
                 self.skipped[self.runner.skipped.replace(": frame skipped", "")] += 1
                 self.get_logger().warning(self.runner.skipped, throttle_duration_sec=5.0)
                 return

@@ -567,3 +567,23 @@ def test_sigterm_ends_the_node_with_status_0_and_no_traceback(tmp_path):
     assert node.returncode == 0, err
     assert "Traceback" not in err and "terminate called" not in err
     assert "waiting for camera_info" in out + err  # the start-up log names what it waits for
+
+
+def test_an_image_of_another_size_than_its_camera_info_is_rescaled_or_refused():
+    """Before: a 640x480 image with a CameraInfo for 320x240 was ranged with the 320x240 intrinsics, without a
+    word. Same aspect ratio: the intrinsics scale with the image (image_geometry's binning); another: refused."""
+    from rangefuse import ros2
+
+    info = camera_info()
+    info.width, info.height = 320, 240
+    info.k = [250.0, 0.0, 159.5, 0.0, 250.0, 119.5, 0.0, 0.0, 1.0]
+    info.p = [250.0, 0.0, 159.5, 0.0, 0.0, 250.0, 119.5, 0.0, 0.0, 0.0, 1.0, 0.0]
+    runner = ros2.FrameRunner(rf.SizePrior(), rf.Tracker())
+    runner.on_camera_info(info)
+    stamp = image(0).header.stamp
+    obs = runner.process(BOXES, stamp, (640, 480))
+    full = rf.PinholeCamera(500.0, 500.0, 320.0, 240.0, 640, 480)  # the 320x240 calibration at 640x480
+    expected = rf.Pipeline(full, rf.SizePrior()).process(detections=BOXES)
+    np.testing.assert_allclose(obs.xy, expected.xy, rtol=1e-12)
+    with pytest.raises(ValueError, match="CameraInfo was calibrated at 320x240 but the images are 640x360"):
+        runner.process(BOXES, stamp, (640, 360))
