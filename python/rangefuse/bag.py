@@ -24,9 +24,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .ros2 import FrameRunner, image_array, published_tracks, track_pose_values, yaw_quaternion_values
+from . import vision_msgs_types
+from .ros2 import (
+    FrameRunner,
+    boxes_from_detection_array,
+    image_array,
+    published_tracks,
+    track_pose_values,
+    yaw_quaternion_values,
+)
 
-TOPICS = {"camera_info": "/camera_info", "image": "/image", "depth": "/depth", "scan": "/scan", "odom": "/odom"}
+TOPICS = {"camera_info": "/camera_info", "image": "/image", "depth": "/depth", "scan": "/scan", "odom": "/odom",
+          "detections": "/detections"}  # fmt: skip
 COLUMNS = ("t", "frame", "frame_id", "track_id", "track_state", "x", "y", "cov_xx", "cov_xy", "cov_yy")
 
 
@@ -41,7 +50,9 @@ def rosbags_modules():
             f"rangefuse bag reads bags with rosbags: pip install rosbags, or pip install '.[ros2]' "
             f"in rangefuse's clone ({error})"
         ) from None
-    return AnyReader, Writer, get_typestore(Stores.ROS2_HUMBLE)
+    typestore = get_typestore(Stores.ROS2_HUMBLE)
+    vision_msgs_types.register(typestore)  # Detection2DArray, which no PyPI package ships
+    return AnyReader, Writer, typestore
 
 
 def with_progress(messages, total: int, progress: bool):
@@ -67,9 +78,16 @@ def open_reader(path: pathlib.Path, typestore):
     return reader
 
 
-def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = False):
+def frames_role(connection, role_of: dict, detections: bool) -> bool:
+    """Whether a connection is read: frames come from images (with a detector) or from detections, not both."""
+    role = role_of[connection.topic]
+    return role != ("image" if detections else "detections")
+
+
+def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = False, detections: bool = False):
     """Each Message in the bag's time order, for the topics of `topics` (role -> topic name).
 
+    Frames are the images (for a detector), or with `detections` the vision_msgs/Detection2DArray messages.
     Its decode() deserializes it: a torn message raises there, costing that message alone. A bag damaged
     part way raises BagDamaged from the iteration, after every message before the damage.
     """
@@ -77,8 +95,9 @@ def read_messages(path: pathlib.Path, topics: dict[str, str], progress: bool = F
     role_of = {topic: role for role, topic in topics.items()}
     reader = open_reader(path, typestore)
     try:
-        wanted = [c for c in reader.connections if c.topic in role_of]
-        missing = sorted({topics["camera_info"], topics["image"]} - {c.topic for c in wanted})
+        wanted = [c for c in reader.connections if c.topic in role_of and frames_role(c, role_of, detections)]
+        frames = topics["detections"] if detections else topics["image"]
+        missing = sorted({topics["camera_info"], frames} - {c.topic for c in wanted})
         if missing:
             present = sorted({c.topic for c in reader.connections})
             raise ValueError(f"the bag has no topic {missing[0]!r}; it has {present}: name them with --topic ROLE=NAME")
@@ -189,7 +208,8 @@ def run(
     slop: float = 0.1,
     on_rows=None,
 ) -> tuple[list[dict], FrameRunner, BagSummary]:
-    """The observation rows of every image of the bag, the runner (its tracker holds the tracks) and a
+    """The observation rows of every image of the bag (through `detector`; None: every vision_msgs
+    Detection2DArray of the detections topic instead), the runner (its tracker holds the tracks) and a
     BagSummary. Each frame's tracks go to `tracks` and its rows to `on_rows(rows)` as the frame is processed,
     so that a later failure costs nothing before it. An image is held until the bag's time passes its own by
     `slop`, so that a depth image or scan recorded just after it is still its partner (FrameRunner pairs the
@@ -217,14 +237,14 @@ def run(
                 on_rows(frame_rows)
 
     try:
-        for message in read_messages(path, {**TOPICS, **(topics or {})}, progress):
+        for message in read_messages(path, {**TOPICS, **(topics or {})}, progress, detections=detector is None):
             release(message.ns - slop * 1e9)
             summary.messages += 1
-            summary.images += message.role == "image"
+            summary.images += message.role in ("image", "detections")
             msg = guarded(message, message.decode, summary)
             if msg is None:
                 continue
-            if message.role == "image":
+            if message.role in ("image", "detections"):
                 pending.append((message, msg))
             else:
                 guarded(message, lambda role=message.role, msg=msg: handlers[role](msg), summary)
@@ -246,8 +266,12 @@ def guarded(message: Message, step: Callable, summary: BagSummary):
 
 
 def take_image(runner: FrameRunner, msg, detector, tracks, summary: BagSummary) -> list[dict]:
-    """An image through the detector and the runner: its frame's rows (none while a frame is skipped)."""
-    obs = runner.process(detector(image_array(msg)), msg.header.stamp, (msg.width, msg.height))
+    """An image through the detector and the runner (or, without a detector, a Detection2DArray's boxes): its
+    frame's rows (none while a frame is skipped)."""
+    if detector is None:
+        obs = runner.process(boxes_from_detection_array(msg), msg.header.stamp)
+    else:
+        obs = runner.process(detector(image_array(msg)), msg.header.stamp, (msg.width, msg.height))
     if obs is None:
         summary.skipped[runner.skipped.replace(": frame skipped", "")] += 1
         return []

@@ -60,7 +60,8 @@ def _bag(args: argparse.Namespace) -> int:
 
     try:
         topics = dict(_role_topic(text) for text in args.topic)
-        detector, ranger = load_detector(args.detector), make_ranger(args.ranger, args.real_height)
+        detector = load_detector(args.detector) if args.detector else None  # None: the bag's detections
+        ranger = make_ranger(args.ranger, args.real_height)
         out = pathlib.Path(args.out)
         csv_rows = None
 
@@ -240,12 +241,14 @@ def build_parser() -> argparse.ArgumentParser:
     video.set_defaults(run=_video)
     bag = commands.add_parser("bag", help="the ROS 2 node's pipeline, offline, on a rosbag2 or ROS 1 bag")
     bag.add_argument("path", help="a rosbag2 folder or a ROS 1 .bag (read with rosbags)")
-    bag.add_argument("--detector", required=True, help="module:factory returning image -> boxes")
+    bag.add_argument("--detector", default=None,
+                     help="module:factory returning image -> boxes (default: read the bag's vision_msgs/"
+                          "Detection2DArray messages on the detections topic)")  # fmt: skip
     bag.add_argument("--ranger", default="size_prior", choices=("size_prior", "depth_map", "fusion", "lidar"))
     bag.add_argument("--real-height", type=_positive(float), default=1.7, help="metres (default: %(default)s)")
     bag.add_argument("--topic", action="append", default=[], metavar="ROLE=NAME",
-                     help="a topic's name for camera_info, image, depth, scan or odom (defaults: /camera_info, "
-                          "/image, /depth, /scan, /odom)")  # fmt: skip
+                     help="a topic's name for camera_info, image, depth, scan, odom or detections (defaults: "
+                          "/camera_info, /image, /depth, /scan, /odom, /detections)")  # fmt: skip
     bag.add_argument("--out", default="rangefuse-bag",
                      help="folder for observations.csv and the rosbag2 'tracks' (default: %(default)s)")  # fmt: skip
     bag.add_argument("--slop", type=_at_least_zero, default=0.1,

@@ -254,3 +254,64 @@ def test_a_depth_image_recorded_just_after_its_image_is_paired(tmp_path, storage
     assert rc == 0, err
     assert "30 images, 30 frames tracked, 0 skipped" in out, out
     assert observation_frames(tmp_path) == list(range(30))
+
+
+@pytest.mark.parametrize("storage", ["sqlite3", "mcap"])
+def test_a_bag_of_detection_arrays_is_tracked_without_a_detector(tmp_path, storage):
+    """Before: rangefuse bag needed --detector (vision_msgs does not install from PyPI). The bag's
+    vision_msgs/Detection2DArray messages, registered from their definitions, now give the frames; the
+    reference is rf.Pipeline on the same boxes."""
+    require_module("rosbags")
+    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.typesys import Stores, get_typestore
+
+    from rangefuse import vision_msgs_types
+    from rangefuse.cli import main
+
+    ts = get_typestore(Stores.ROS2_HUMBLE)
+    vision_msgs_types.register(ts)
+    T = ts.types
+    path = tmp_path / "detections"
+    detect = type("Detect", (), {})()
+    exec(DETECTOR, detect.__dict__)
+    boxes_of = detect.make()
+    info = T["sensor_msgs/msg/CameraInfo"](
+        header=T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=0, nanosec=1), frame_id="camera"),
+        height=480, width=640, distortion_model="plumb_bob", binning_x=0, binning_y=0,
+        roi=T["sensor_msgs/msg/RegionOfInterest"](x_offset=0, y_offset=0, height=0, width=0, do_rectify=False),
+        d=np.zeros(5), k=np.array(K), r=np.eye(3).ravel(),
+        p=np.array([500.0, 0, 319.5, 0, 0, 500.0, 239.5, 0, 0, 0, 1, 0]))  # fmt: skip
+    frames = []
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    with Writer(path, version=8, storage_plugin=plugin) as writer:
+        info_c = writer.add_connection("/camera_info", info.__msgtype__, typestore=ts)
+        det_c = writer.add_connection("/detections", "vision_msgs/msg/Detection2DArray", typestore=ts)
+        writer.write(info_c, 1, ts.serialize_cdr(info, info.__msgtype__))
+        for k in range(10):
+            ns = 100 * 10**9 + k * 100_000_000
+            header = T["std_msgs/msg/Header"](stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9,
+                                                                                      nanosec=ns % 10**9),
+                                              frame_id="camera")  # fmt: skip
+            boxes = boxes_of(None)
+            frames.append(boxes)
+            detections = []
+            for x1, y1, x2, y2 in boxes:
+                centre = T["vision_msgs/msg/Pose2D"](
+                    position=T["vision_msgs/msg/Point2D"](x=(x1 + x2) / 2, y=(y1 + y2) / 2), theta=0.0
+                )
+                bbox = T["vision_msgs/msg/BoundingBox2D"](center=centre, size_x=x2 - x1, size_y=y2 - y1)
+                detections.append(T["vision_msgs/msg/Detection2D"](header=header, results=[], bbox=bbox, id=""))
+            array = T["vision_msgs/msg/Detection2DArray"](header=header, detections=detections)
+            writer.write(det_c, ns, ts.serialize_cdr(array, "vision_msgs/msg/Detection2DArray"))
+    assert main(["bag", str(path), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    with open(tmp_path / "out" / "observations.csv") as f:
+        rows = list(csv.DictReader(f))
+    pipeline = rf.Pipeline(rf.PinholeCamera(500.0, 500.0, 320.0, 240.0, 640, 480), rf.SizePrior(), tracker=rf.Tracker())
+    expected = []
+    for k, boxes in enumerate(frames):
+        obs = pipeline.process(detections=boxes, t=100 + 0.1 * k)
+        expected += [(k, int(obs.track_id[i]), obs.x[i], obs.y[i]) for i in range(len(obs))]
+    assert len(rows) == len(expected) == 20
+    for row, (k, track_id, x, y) in zip(rows, expected):
+        assert int(row["frame"]) == k and int(row["track_id"]) == track_id
+        assert float(row["x"]) == pytest.approx(x, rel=1e-12) and float(row["y"]) == pytest.approx(y, rel=1e-12)
