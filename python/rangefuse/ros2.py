@@ -99,20 +99,28 @@ def stamp_seconds(stamp) -> float:
 
 def image_array(msg) -> np.ndarray:
     """A sensor_msgs/Image as an array: 32FC1 metres and 16UC1 millimetres as float32 metres (0 -> NaN),
-    mono8 (H, W) and rgb8 / bgr8 (H, W, 3, BGR order as OpenCV's) as uint8."""
+    mono8 (H, W) and rgb8 / bgr8 / rgba8 / bgra8 (H, W, 3, BGR order as OpenCV's, alpha dropped) as uint8.
+    Data shorter than height x step is a ValueError."""
     layouts = {"32FC1": (np.float32, 1), "16UC1": (np.uint16, 1), "mono8": (np.uint8, 1), "8UC1": (np.uint8, 1),
-               "bgr8": (np.uint8, 3), "rgb8": (np.uint8, 3)}  # fmt: skip
+               "bgr8": (np.uint8, 3), "rgb8": (np.uint8, 3),
+               "bgra8": (np.uint8, 4), "rgba8": (np.uint8, 4)}  # fmt: skip
     if msg.encoding not in layouts:
         raise ValueError(f"image encoding {msg.encoding!r} is not read; use one of {sorted(layouts)}")
     dtype, channels = layouts[msg.encoding]
     item = np.dtype(dtype).itemsize
     if msg.step < msg.width * channels * item:
         raise ValueError(f"image step {msg.step} is shorter than a row of {msg.width} {msg.encoding} pixels")
-    raw = np.frombuffer(bytes(msg.data), np.uint8).reshape(msg.height, msg.step)[:, : msg.width * channels * item]
+    data = bytes(msg.data)
+    if len(data) < msg.height * msg.step:
+        raise ValueError(f"image data is {len(data)} bytes, shorter than height {msg.height} x step {msg.step}")
+    raw = np.frombuffer(data[: msg.height * msg.step], np.uint8).reshape(msg.height, msg.step)
+    raw = raw[:, : msg.width * channels * item]
     array = raw.copy().view(np.dtype(dtype).newbyteorder(">" if msg.is_bigendian else "<"))
     array = array.reshape(msg.height, msg.width, channels) if channels > 1 else array.reshape(msg.height, msg.width)
-    if msg.encoding == "rgb8":
-        return array[..., ::-1]
+    if msg.encoding in ("rgb8", "rgba8"):
+        return np.ascontiguousarray(array[..., 2::-1])
+    if msg.encoding == "bgra8":
+        return np.ascontiguousarray(array[..., :3])
     if msg.encoding == "16UC1":
         metres = array.astype(np.float32) / 1000.0
         return np.where(array == 0, np.float32(np.nan), metres)  # REP-118: 0 is no measurement

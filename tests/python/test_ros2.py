@@ -188,6 +188,15 @@ def test_images_decode_as_rep_118_says():
     np.testing.assert_array_equal(image_array(msg), rgb[..., ::-1])  # BGR, as OpenCV's
     with pytest.raises(ValueError, match="encoding 'yuv422'"):
         image_array(Image(height=1, width=1, encoding="yuv422", step=2, data=bytes(2)))
+    # bgra8 and rgba8 (cameras and simulators publish them; they ended the node): BGR with the alpha dropped,
+    # as cv2.cvtColor(COLOR_BGRA2BGR) and (COLOR_RGBA2BGR) give
+    cv2 = require_module("cv2")
+    rgba = np.arange(16, dtype=np.uint8).reshape(2, 2, 4)
+    for encoding, code in (("bgra8", cv2.COLOR_BGRA2BGR), ("rgba8", cv2.COLOR_RGBA2BGR)):
+        msg = Image(height=2, width=2, encoding=encoding, step=8, data=rgba.tobytes())
+        np.testing.assert_array_equal(image_array(msg), cv2.cvtColor(rgba, code))
+    with pytest.raises(ValueError, match="image data is 100 bytes, shorter than height 480 x step 640"):
+        image_array(Image(height=480, width=640, encoding="mono8", step=640, data=bytes(100)))
 
 
 def test_the_command_line_refuses_a_bad_detector_with_one_line():
@@ -503,7 +512,8 @@ def test_the_node_tracks_people_from_camera_depth_scan_and_odometry_against_the_
 
 
 def test_no_malformed_message_takes_the_node_down(ros):
-    """Before: 11 of 17 malformed messages ended the node with a traceback. Each is now refused, counted per
+    """Before: 11 of 17 malformed messages ended the node with a traceback (a bgra8 image among them, which is
+    now read). Each is now refused, counted per
     topic in tracks/diagnostics, and the next good frame is tracked as if nothing had come."""
     from nav_msgs.msg import Odometry
     from sensor_msgs.msg import CameraInfo, Image
@@ -527,7 +537,7 @@ def test_no_malformed_message_takes_the_node_down(ros):
     nan_info.k = [float("nan")] * 9
     short = image(0)
     short.data = bytes(100)
-    bgra = Image(height=480, width=640, encoding="bgra8", step=640 * 4, data=bytes(640 * 480 * 4))
+    yuv = Image(height=480, width=640, encoding="yuv422", step=640 * 2, data=bytes(640 * 480 * 2))
     depth3 = Image(height=480, width=640, encoding="8UC3", step=640 * 3, data=bytes(640 * 480 * 3))
     still = odometry(0)
     still.pose.pose.orientation.z = still.pose.pose.orientation.w = 0.0  # a zero quaternion
@@ -538,7 +548,7 @@ def test_no_malformed_message_takes_the_node_down(ros):
         probe.spin_until(lambda: sum(node.refused.values()) == 3)
         probe.publish("camera_info", camera_info())
         probe.spin_until(lambda: node.camera is not None)
-        for message in (short, bgra, image(1), image(2)):  # two bad images, then the detector raises and lies
+        for message in (short, yuv, image(1), image(2)):  # two bad images, then the detector raises and lies
             probe.publish("image", message)
         probe.spin_until(lambda: sum(node.refused.values()) == 7)
         probe.publish("image", image(3))
@@ -552,21 +562,27 @@ def test_no_malformed_message_takes_the_node_down(ros):
 
 
 def test_sigterm_ends_the_node_with_status_0_and_no_traceback(tmp_path):
+    """Started as docs/ros2.md says (the console script, the example parameters file), the node logs what it
+    reads and waits for, and SIGTERM (before: a traceback and "terminate called") ends it with status 0."""
+    import pathlib
     import signal
     import subprocess
-    import sys
+    import sysconfig
     import time
 
     require_module("rclpy")
+    script = pathlib.Path(sysconfig.get_path("scripts")) / "rangefuse-ros2"
+    params = pathlib.Path(__file__).resolve().parents[2] / "examples" / "ros2" / "rangefuse.params.yaml"
     (tmp_path / "still.py").write_text("import numpy as np\ndef make():\n    return lambda image: np.zeros((0, 4))\n")
-    node = subprocess.Popen([sys.executable, "-m", "rangefuse.ros2", "--detector", "still:make"], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
+    node = subprocess.Popen([str(script), "--detector", "still:make", "--ros-args", "--params-file", str(params)],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)  # fmt: skip
     time.sleep(4)
     node.send_signal(signal.SIGTERM)
     out, err = node.communicate(timeout=30)
     assert node.returncode == 0, err
     assert "Traceback" not in err and "terminate called" not in err
     assert "waiting for camera_info" in out + err  # the start-up log names what it waits for
+    assert "ranger DepthMap" in out + err  # the parameters file's ranger
 
 
 def test_an_image_of_another_size_than_its_camera_info_is_rescaled_or_refused():
