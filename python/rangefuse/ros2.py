@@ -13,10 +13,12 @@ Subscribes (topic names are ROS parameters of the same name, remappable):
   vision_msgs is importable;
 - ``depth`` (sensor_msgs/Image, 32FC1 in metres or 16UC1 in millimetres, the
   REP-118 encodings), ``scan`` (sensor_msgs/LaserScan) and ``odom``
-  (nav_msgs/Odometry): the latest of each is used with the next frame when
-  its stamp is within ``slop`` seconds of the frame's (a ROS parameter,
-  default 0.1, as message_filters' approximate-time slop; farther, the frame
-  runs without it, or waits when its lone ranger needs it); a scan once
+  (nav_msgs/Odometry): the one stamped nearest a frame within ``slop``
+  seconds (a ROS parameter, default 0.1, as message_filters'
+  approximate-time slop), whichever arrived first: a frame is held until its
+  ranger's sensors have sent a message stamped at its time or later, or for
+  ``slop`` seconds (farther, the frame runs without it, or is skipped when
+  its lone ranger needs it); a scan once
   only, measured at its own stamp (``scan_t``: the tracker takes it at that
   time, re-filtering it in when it is older than the frame). With
   odometry, observations and tracks are in its world frame (``header.frame_id``,
@@ -63,7 +65,7 @@ import json
 import math
 import sys
 import time
-from collections import Counter
+from collections import Counter, deque
 from collections.abc import Sequence
 
 import numpy as np
@@ -338,6 +340,16 @@ class FrameRunner:
     def frame_id(self) -> str:
         return self.world_frame if self.poses else self.base_frame
 
+    def frame_ready(self, t: float) -> bool:
+        """Whether a frame at t need not wait for more: every sensor its ranger reads (a Fusion: every one
+        that has sent anything) has a message stamped at t or later, so no nearer one is still to come."""
+        buffers = {"depth": self.depths, "scan": self.scans}
+        if isinstance(self.ranger, Fusion):
+            needs = [name for name, buffer in buffers.items() if buffer.items]
+        else:
+            needs = [name for name in getattr(self.ranger, "needs", ()) if name in buffers]
+        return all(buffers[name].items and max(stamp for stamp, _ in buffers[name].items) >= t for name in needs)
+
     def pipeline_for(self, image_size) -> Pipeline:
         """The pipeline for images of image_size (width, height; None: the CameraInfo's): the CameraInfo's
         camera rescaled when only the resolution differs, a ValueError when the aspect ratio does."""
@@ -370,6 +382,9 @@ class FrameRunner:
         self.frames += 1
         return obs
 
+
+# Frames the node holds for their partners at most (a flood beyond it drops the oldest, counted).
+max_pending = 32
 
 TRACKER_PARAMETERS = {"accel_sigma": 1.0, "manoeuvre_sigma": 10.0, "gate": 0.997, "n_init": 3, "max_missed": 5,
                       "score_threshold": 0.0, "iou_weight": 0.0}  # fmt: skip
@@ -416,8 +431,8 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.skipped: Counter = Counter()  # frames skipped, per reason
             subscribe = self.create_guarded_subscription
             subscribe(CameraInfo, topics["camera_info"], self.runner.on_camera_info)
-            subscribe(Image, topics["depth"], self.runner.on_depth)
-            subscribe(LaserScan, topics["scan"], self.runner.on_scan)
+            subscribe(Image, topics["depth"], lambda msg: self.with_release(self.runner.on_depth, msg))
+            subscribe(LaserScan, topics["scan"], lambda msg: self.with_release(self.runner.on_scan, msg))
             subscribe(Odometry, topics["odom"], self.runner.on_odometry)
             if detector is not None:
                 subscribe(Image, topics["image"], self.on_image)
@@ -433,6 +448,9 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             self.pose_each = self.create_publisher(PoseWithCovarianceStamped, "tracks/pose", 10)
             self.diagnostics = self.create_publisher(String, "tracks/diagnostics", 10)
             self.live: set[int] = set()
+            # frames held until their depth and scan may have come (frame_ready), at most slop seconds
+            self.pending: deque = deque()
+            self.create_timer(max(self.runner.slop / 4, 0.005), self.release)
             frames = topics["image"] if detector is not None else topics["detections"]
             self.get_logger().info(
                 f"rangefuse: ranger {type(self.runner.ranger).__name__}, frames from {frames}, camera from "
@@ -480,10 +498,38 @@ def create_node(detector=None, ranger=None, tracker=None, node_name: str = "rang
             return self.runner.poses[-1] if self.runner.poses else None
 
         def on_image(self, msg):
-            self.process(self.detector(image_array(msg)), msg.header, (msg.width, msg.height))
+            self.hold(self.detector(image_array(msg)), msg.header, (msg.width, msg.height))
 
         def on_detections(self, msg):
-            self.process(boxes_from_detection_array(msg), msg.header)
+            self.hold(boxes_from_detection_array(msg), msg.header)
+
+        def hold(self, detections, header, image_size=None) -> None:
+            """Queues a frame until frame_ready or `slop` seconds; the oldest gives way past max_pending."""
+            if len(self.pending) == max_pending:
+                self.pending.popleft()
+                self.skipped["more frames waiting for their partners than the node holds"] += 1
+            detections = Detections.coerce(detections)  # a detector's garbage is the image's fault, refused now
+            self.pending.append((time.monotonic(), detections, header, image_size))
+            self.release()
+
+        def with_release(self, callback, msg) -> None:
+            callback(msg)
+            self.release()
+
+        def release(self) -> None:
+            """Processes the held frames, oldest first, that are ready or have waited `slop` seconds."""
+            while self.pending:
+                arrived, detections, header, image_size = self.pending[0]
+                waited = time.monotonic() - arrived >= self.runner.slop
+                if not (waited or self.runner.frame_ready(stamp_seconds(header.stamp))):
+                    return
+                self.pending.popleft()
+                try:
+                    self.process(detections, header, image_size)
+                except Exception as error:  # a frame the pipeline refuses costs that frame alone
+                    self.refused["frames"] += 1
+                    self.get_logger().warning(f"frame refused: {type(error).__name__}: {error}",
+                                              throttle_duration_sec=5.0)  # fmt: skip
 
         def process(self, detections, header, image_size=None) -> None:
             start = time.perf_counter()

@@ -603,3 +603,36 @@ def test_an_image_of_another_size_than_its_camera_info_is_rescaled_or_refused():
     np.testing.assert_allclose(obs.xy, expected.xy, rtol=1e-12)
     with pytest.raises(ValueError, match="CameraInfo was calibrated at 320x240 but the images are 640x360"):
         runner.process(BOXES, stamp, (640, 360))
+
+
+@pytest.mark.parametrize("depth_first", [False, True], ids=["depth after its image", "depth before its image"])
+def test_the_node_pairs_depth_that_arrives_after_its_image(ros, depth_first):
+    """Before: depth stamped as its frame but arriving just after it was not paired: the live node published
+    14 of 30 frames. The node now holds a frame until its depth may have come (at most the slop): 30 of 30,
+    in both orders of arrival."""
+    from sensor_msgs.msg import CameraInfo, Image
+
+    from rangefuse import ros2
+
+    node = ros2.create_node(lambda frame: BOXES, rf.DepthMap(), rf.Tracker(n_init=1),
+                            parameter_overrides=[ros_parameter("slop", 0.05)])  # fmt: skip
+    probe = NodeProbe(ros, node, "pairing_probe", {"camera_info": CameraInfo, "image": Image, "depth": Image})
+    try:
+        probe.publish("camera_info", camera_info())
+        probe.spin_until(lambda: node.camera is not None)
+        for k in range(30):
+            frame, depth = image(k), depth_message(100 + 0.1 * k)
+            depth.header.stamp = frame.header.stamp  # stamped as its frame
+            for topic, message in (("depth", depth), ("image", frame))[:: 1 if depth_first else -1]:
+                probe.publish(topic, message)
+            probe.spin_until(lambda k=k: len(probe.received["poses"]) == k + 1)
+        probe.settle()
+    finally:
+        probe.close()
+    assert len(probe.received["poses"]) == 30 and node.skipped == {}
+
+
+def ros_parameter(name, value):
+    from rclpy.parameter import Parameter
+
+    return Parameter(name, value=value)
