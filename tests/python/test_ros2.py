@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 
 import numpy as np
 import pytest
@@ -636,3 +637,44 @@ def ros_parameter(name, value):
     from rclpy.parameter import Parameter
 
     return Parameter(name, value=value)
+
+
+def test_a_30_second_flood_of_1000_images_a_second_keeps_memory_flat_and_counts_what_it_skips(ros):
+    """Issue 40's flood: 30 s of images at 1000 a second to a node whose depth never comes. Frames wait at most
+    the slop, at most 32 of them; every one the node could not range is counted (skipped, per reason), and the
+    process's memory stays flat (under +50 MB from the first second to the end)."""
+    import resource
+
+    from sensor_msgs.msg import CameraInfo, Image
+
+    from rangefuse import ros2
+
+    small = camera_info()
+    small.width, small.height = 64, 48
+    small.k = [50.0, 0.0, 31.5, 0.0, 50.0, 23.5, 0.0, 0.0, 1.0]
+    small.p = [50.0, 0.0, 31.5, 0.0, 0.0, 50.0, 23.5, 0.0, 0.0, 0.0, 1.0, 0.0]
+    node = ros2.create_node(lambda frame: np.array([[20.0, 10, 30, 40]]), rf.DepthMap(), rf.Tracker())
+    probe = NodeProbe(ros, node, "flood_probe", {"camera_info": CameraInfo, "image": Image})
+    sent, start, rss = 0, time.monotonic(), []
+    try:
+        probe.publish("camera_info", small)
+        probe.spin_until(lambda: node.camera is not None)
+        while time.monotonic() - start < 30.0:
+            due = int((time.monotonic() - start) * 1000)
+            while sent < due:
+                msg = Image(height=48, width=64, encoding="mono8", step=64, data=bytes(64 * 48))
+                msg.header.stamp.sec, msg.header.stamp.nanosec = 100 + sent // 1000, (sent % 1000) * 1_000_000
+                probe.publish("image", msg)
+                sent += 1
+            probe.executor.spin_once(timeout_sec=0.0)
+            if not rss or time.monotonic() - start > len(rss):
+                rss.append(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)
+        for _ in range(50):
+            probe.executor.spin_once(timeout_sec=0.01)
+    finally:
+        probe.close()
+    skipped = sum(node.skipped.values())
+    print(f"\nflood: {sent} images sent in 30 s, {skipped} skipped by the node "
+          f"({dict(node.skipped)}), peak memory {rss[1]:.0f} -> {rss[-1]:.0f} MB")  # fmt: skip
+    assert sent >= 25_000 and skipped > 0 and node.frames == 0
+    assert rss[-1] - rss[1] < 50
