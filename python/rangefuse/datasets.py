@@ -107,3 +107,29 @@ def tud_stadtmitte() -> Pedestrians:
     boxes = np.column_stack([left, top, left + rows[:, 4], top + rows[:, 5]])
     return Pedestrians(rows[:, 0].astype(np.int64), rows[:, 1].astype(np.int64), boxes, rows[:, 7:9].copy(),
                        640, 480, 25.0)  # fmt: skip
+
+
+class Trajectories(NamedTuple):
+    """Real pedestrians' ground trajectories: one row per person and sample, with the sequence's rate."""
+
+    frame: np.ndarray  # (N,) the data's frame numbers
+    t: np.ndarray  # (N,) seconds from the first sample
+    person: np.ndarray  # (N,) each row's person id
+    xy: np.ndarray  # (N, 2) ground position, metres
+    rate: float  # samples per second
+
+
+def students003() -> Trajectories:
+    """UCY's students003 (ETH/UCY "univ"): 17,953 samples of a dense crowd at 2.5 Hz, in metres.
+
+    Shipped with rangefuse (data/eth_ucy, its source and checksum beside it): real pedestrian motion, for
+    tracking at the data's own rate and resampled (the frame numbers step by 10 at 25 fps).
+    """
+    from importlib import resources
+
+    text = resources.files("rangefuse").joinpath("data/eth_ucy/students003.txt").read_text()
+    rows = np.array([line.split() for line in text.splitlines() if line.strip()], dtype=np.float64)
+    frame = rows[:, 0].astype(np.int64)
+    fps, step = 25.0, 10  # the UCY video's frame rate and the sampling step of its frame numbers
+    return Trajectories(frame, (frame - frame.min()) / fps, rows[:, 1].astype(np.int64), rows[:, 2:4].copy(),
+                        fps / step)  # fmt: skip
