@@ -142,12 +142,15 @@ class BagSummary:
     skipped: Counter = field(default_factory=Counter)
     bad: list = field(default_factory=list)
     damaged: str | None = None
+    fallbacks: Counter = field(default_factory=Counter)  # a Fusion's rows, by the rangers they went without
 
     def line(self) -> str:
         skipped = sum(self.skipped.values())
         reasons = "; ".join(f"{n} {reason}" for reason, n in self.skipped.most_common())
         text = (f"{self.messages} messages read: {self.images} images, {self.frames} frames tracked, {skipped} "
                 f"skipped{f' ({reasons})' if reasons else ''}, {len(self.bad)} bad messages")  # fmt: skip
+        if self.fallbacks:
+            text += "; fused rows without " + ", ".join(f"{' and '.join(k)}: {n}" for k, n in self.fallbacks.items())
         return text + (f"; stopped early: {self.damaged}" if self.damaged else "")
 
 
@@ -276,6 +279,7 @@ def take_image(runner: FrameRunner, msg, detector, tracks, summary: BagSummary) 
         summary.skipped[runner.skipped.replace(": frame skipped", "")] += 1
         return []
     summary.frames += 1
+    count_fallbacks(obs, summary.fallbacks)
     if tracks is not None:
         tracks.write(runner, msg.header.stamp)
     frame_rows = []
@@ -286,6 +290,18 @@ def take_image(runner: FrameRunner, msg, detector, tracks, summary: BagSummary) 
                            "x": obs.x[i], "y": obs.y[i], "cov_xx": cov[0][0], "cov_xy": cov[0][1],
                            "cov_yy": cov[1][1]})  # fmt: skip
     return frame_rows
+
+
+def count_fallbacks(obs, fallbacks: Counter) -> None:
+    """Counts a Fusion's valid rows by the rangers missing from their sources (a row of the size prior alone
+    when the depth map had no depth there: ("DepthMap",)); nothing for a lone ranger."""
+    names = getattr(obs, "source_names", None)
+    if obs.sources is None or not names or len(names) < 2:
+        return
+    for mask in obs.sources[obs.valid]:
+        missing = tuple(name for j, name in enumerate(names) if not (int(mask) >> j) & 1)
+        if missing:
+            fallbacks[missing] += 1
 
 
 class CsvRows:

@@ -315,3 +315,18 @@ def test_a_bag_of_detection_arrays_is_tracked_without_a_detector(tmp_path, stora
     for row, (k, track_id, x, y) in zip(rows, expected):
         assert int(row["frame"]) == k and int(row["track_id"]) == track_id
         assert float(row["x"]) == pytest.approx(x, rel=1e-12) and float(row["y"]) == pytest.approx(y, rel=1e-12)
+
+
+def test_a_fusions_rows_without_depth_are_counted_in_the_summary(tmp_path):
+    """Before: --ranger fusion (SizePrior, DepthMap, LaserSector) silently fell back to fewer rangers for rows
+    without their data. These bags have no scan, and one has no depth either: the summary counts each row by
+    the rangers it went without (2 people in 10 frames)."""
+    _, bag = write_bag(tmp_path / "walk", frames=10, depth_after_ns=2)
+    rc, out, err = run_cli(tmp_path, bag, "--ranger", "fusion", "--slop", "0.05")
+    assert rc == 0, err
+    assert "fused rows without LaserSector: 20" in out and "DepthMap" not in out, out
+    second = tmp_path / "second"
+    second.mkdir()
+    _, bag = write_bag(second / "nodepth", frames=10)
+    rc, out, err = run_cli(second, bag, "--ranger", "fusion")
+    assert rc == 0 and "fused rows without DepthMap and LaserSector: 20" in out, (out, err)
