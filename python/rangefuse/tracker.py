@@ -28,23 +28,31 @@ ROW_STATES = np.array([*STATES, None], object)  # by _KalmanTracker.row_states' 
 
 VELOCITY_WINDOW = 10
 
-# Every live Tracker, for the fork handlers below.
+# Every live Tracker, for the fork handlers below, and the locks the last fork took.
 _LIVE_TRACKERS: weakref.WeakSet = weakref.WeakSet()
+_HELD_FOR_FORK: list = []
+# Seconds a fork waits for an update in another thread to end (one that waits on the forking thread itself,
+# from an on_finished callback, would otherwise hang the fork).
+FORK_WAIT_SECONDS = 5.0
 
 
 def _hold_tracker_locks() -> None:
     """Before fork: takes every tracker's lock, so that no update is half done in the child."""
+    _HELD_FOR_FORK.clear()
     for tracker in list(_LIVE_TRACKERS):
-        tracker._lock.acquire()
+        if tracker._lock.acquire(timeout=FORK_WAIT_SECONDS):
+            _HELD_FOR_FORK.append(tracker._lock)
 
 
 def _release_tracker_locks() -> None:
-    for tracker in list(_LIVE_TRACKERS):
-        tracker._lock.release()
+    for lock in _HELD_FOR_FORK:
+        lock.release()
+    _HELD_FOR_FORK.clear()
 
 
 def _renew_tracker_locks() -> None:
     """In a forked child: each tracker gets a free lock (the parent's threads are not there to free theirs)."""
+    _HELD_FOR_FORK.clear()
     for tracker in list(_LIVE_TRACKERS):
         tracker._lock = threading.RLock()
 
