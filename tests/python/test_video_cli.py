@@ -266,7 +266,7 @@ def test_a_corrupt_video_fails_and_a_truncated_one_says_how_much_was_read(vtest,
     corrupt.write_bytes(b"RIFF" + bytes(range(256)) * 64)
     proc = run("video", str(corrupt), "--out", str(tmp_path / "a"), "--quiet")
     assert proc.returncode == 2 and "corrupt.avi" in proc.stderr, (proc.returncode, proc.stderr)
-    cv2 = pytest.importorskip("cv2")
+    cv2 = require_module("cv2")  # in CI a missing OpenCV fails, never skips
     source = cv2.VideoCapture(vtest)
     full = tmp_path / "thirty.avi"
     writer = cv2.VideoWriter(str(full), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (768, 576))
