@@ -288,7 +288,7 @@ class FrameRunner:
         self.rectified, self.base_frame = bool(rectified), str(base_frame)
         self.camera = self.pipeline = None
         self.depths, self.scans = Recent(), Recent()
-        self.resized = None  # (image size, the pipeline of the CameraInfo's camera rescaled to it)
+        self.rescaled = None  # (image size, the pipeline of the CameraInfo's camera rescaled to it)
         self.pose_stamps: list[float] = []  # increasing, with the poses in the same order
         self.poses: list[Pose2D] = []
         self.world_frame = "odom"
@@ -299,7 +299,7 @@ class FrameRunner:
         camera = ros_shapes.camera_from_camera_info(msg, rectified=self.rectified)
         if self.camera is None or repr(camera) != repr(self.camera):
             self.camera, self.pipeline = camera, Pipeline(camera, self.ranger, tracker=self.tracker)
-            self.resized = None
+            self.rescaled = None
 
     def on_depth(self, msg) -> None:
         self.depths.add(stamp_seconds(msg.header.stamp), image_array(msg))
@@ -356,10 +356,10 @@ class FrameRunner:
         if image_size is None or self.camera.width is None or tuple(image_size) == (self.camera.width,
                                                                                     self.camera.height):  # fmt: skip
             return self.pipeline
-        if self.resized is None or self.resized[0] != tuple(image_size):
+        if self.rescaled is None or self.rescaled[0] != tuple(image_size):
             camera = resized(self.camera, image_size[0], image_size[1], "the CameraInfo")
-            self.resized = (tuple(image_size), Pipeline(camera, self.ranger, tracker=self.tracker))
-        return self.resized[1]
+            self.rescaled = (tuple(image_size), Pipeline(camera, self.ranger, tracker=self.tracker))
+        return self.rescaled[1]
 
     def process(self, detections, stamp, image_size=None):
         if self.pipeline is None:

@@ -321,15 +321,16 @@ def check_settings(**settings) -> None:
         raise TypeError(f"on_finished must be a callable taking a FinishedTrack, or None, got "
                         f"{settings['on_finished']!r}")  # fmt: skip
     for name, value in settings.items():
-        if name in _SETTING_RULES and not (_is_real(value) or (value is None and name in ("dt", "score_threshold"))):
+        if name not in _SETTING_RULES:
+            continue
+        if not (_is_real(value) or (value is None and name in ("dt", "score_threshold"))):
             raise TypeError(f"{name} must be a number, got {value!r}")
-        if name in _SETTING_RULES:
-            test, rule = _SETTING_RULES[name]
-            if not test(value):
-                raise ValueError(f"{name} must be {rule}, got {value!r}")
+        test, rule = _SETTING_RULES[name]
+        if not test(value):
+            raise ValueError(f"{name} must be {rule}, got {value!r}")
 
 
-# A saved Tracker's attributes (besides its lock) and, where older states lack one, what it ran without.
+# A saved Tracker's attributes besides its lock (__setstate__ fills in those that older states lack).
 _SAVED_ATTRIBUTES = ("dt", "_last_time", "accel_sigma", "gate", "max_distance", "n_init", "max_missed",
                      "tentative_misses", "measurement_sigma", "adapt_noise", "noise_window", "manoeuvre_sigma",
                      "manoeuvre_rate", "score_threshold", "size_cue", "iou_weight", "on_finished", "_core",
